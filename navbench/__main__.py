@@ -1,0 +1,3 @@
+from navbench.cli import app
+
+app(prog_name="navbench")

@@ -1,0 +1,74 @@
+"""WGS-84 Earth model in the MODEL.md conventions (n = East-North-Up).
+
+Functions take and return JAX or NumPy arrays (angles in rad, lengths in m, rates in rad/s)
+and broadcast over leading dimensions.
+"""
+
+import jax.numpy as jnp
+
+A_M = 6378137.0  # semi-major axis
+FLATTENING = 1.0 / 298.257223563
+E2 = FLATTENING * (2.0 - FLATTENING)  # first eccentricity squared
+OMEGA_IE_RADPS = 7.2921151467e-5  # Earth rotation rate
+G0_MPS2 = 9.7805  # equatorial normal gravity, the paper's g0 (section 4, item 3)
+C_MPS = 299792458.0  # speed of light
+
+
+def radii(lat):
+    """Meridian and prime-vertical radii of curvature (R_M, R_N) of the paper's eq. (7)."""
+    w2 = 1.0 - E2 * jnp.sin(lat) ** 2
+    return A_M * (1.0 - E2) / w2**1.5, A_M / jnp.sqrt(w2)
+
+
+def gravity(lat, h, g0=G0_MPS2):
+    """Normal gravity magnitude g(lat, h) in m/s^2 (MODEL.md)."""
+    s2 = jnp.sin(lat) ** 2
+    return g0 * (1.0 + 5.27094e-3 * s2 + 2.32718e-5 * s2**2) - 3.086e-6 * h
+
+
+def gravity_n(lat, h, g0=G0_MPS2):
+    """Gravity vector in n: [0, 0, -g]."""
+    g = gravity(lat, h, g0)
+    return jnp.stack([jnp.zeros_like(g), jnp.zeros_like(g), -g], axis=-1)
+
+
+def omega_ie_n(lat):
+    """Earth rate in n: [0, w cos lat, w sin lat]."""
+    return jnp.stack(
+        [jnp.zeros_like(lat), OMEGA_IE_RADPS * jnp.cos(lat), OMEGA_IE_RADPS * jnp.sin(lat)], axis=-1
+    )
+
+
+def omega_en_n(lat, h, v_n):
+    """Transport rate of n over the Earth: [-vN/(R_M+h), vE/(R_N+h), vE tan(lat)/(R_N+h)]."""
+    r_m, r_n = radii(lat)
+    ve, vn = v_n[..., 0], v_n[..., 1]
+    return jnp.stack([-vn / (r_m + h), ve / (r_n + h), ve * jnp.tan(lat) / (r_n + h)], axis=-1)
+
+
+def c_n_e(lat, lon):
+    """DCM from n (ENU) to e (ECEF): columns are the East, North and Up unit vectors in e."""
+    sl, cl = jnp.sin(lat), jnp.cos(lat)
+    so, co = jnp.sin(lon), jnp.cos(lon)
+    zero = jnp.zeros_like(sl)
+    east = jnp.stack([-so, co, zero], axis=-1)
+    north = jnp.stack([-sl * co, -sl * so, cl], axis=-1)
+    up = jnp.stack([cl * co, cl * so, sl], axis=-1)
+    return jnp.stack([east, north, up], axis=-1)
+
+
+def geodetic_to_ecef(lat, lon, h):
+    """ECEF position (m) of a geodetic point."""
+    _, r_n = radii(lat)
+    cl = jnp.cos(lat)
+    return jnp.stack(
+        [(r_n + h) * cl * jnp.cos(lon), (r_n + h) * cl * jnp.sin(lon), (r_n * (1.0 - E2) + h) * jnp.sin(lat)],
+        axis=-1,
+    )
+
+
+def north_east_error_m(lat_hat, lon_hat, lat, lon, h=0.0):
+    """North and East position errors in m, computed minus true (MODEL.md)."""
+    r_m, r_n = radii(lat)
+    dlon = jnp.mod(lon_hat - lon + jnp.pi, 2.0 * jnp.pi) - jnp.pi
+    return (lat_hat - lat) * (r_m + h), dlon * (r_n + h) * jnp.cos(lat)

@@ -1,0 +1,47 @@
+"""Ideal strapdown IMU increments by inverse strapdown (MODEL.md "Truth, IMU and SINS").
+
+w_ib^b = w_nb^b + C_n^b (w_ie^n + w_en^n),   f^b = C_n^b (dv^n/dt + (2 w_ie^n + w_en^n) x v^n - g^n).
+The increments dtheta_k, dv_k are the integrals of w_ib^b and f^b over (t_{k-1}, t_k], by
+two-point Gauss-Legendre quadrature (exact to degree 3; the integrands are smooth within an
+interval as long as the Table 1 boundaries fall on IMU sample times).
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from navbench import attitude, earth
+from navbench.trajectory import Motion
+
+_GL_NODES = np.array([0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0)])
+
+
+def body_rates(motion: Motion, t, g0=earth.G0_MPS2):
+    """Angular rate w_ib^b (rad/s) and specific force f^b (m/s^2) at times t, shapes (N, 3)."""
+    return _body_rates(*motion.state_at(t), motion.height_m, g0)
+
+
+@jax.jit
+def _body_rates(lat, lon, v, a, euler, rate, h, g0):
+    c_bn = attitude.euler_to_dcm(euler[..., 0], euler[..., 1], euler[..., 2])
+    c_nb = jnp.swapaxes(c_bn, -1, -2)
+    w_ie = earth.omega_ie_n(lat)
+    w_en = earth.omega_en_n(lat, h, v)
+    w_nb_b = attitude.euler_rates_to_body_rate(euler[..., 0], euler[..., 1], rate[..., 0], rate[..., 1], rate[..., 2])
+    w_ib_b = w_nb_b + jnp.einsum("...ij,...j->...i", c_nb, w_ie + w_en)
+    f_n = a + jnp.cross(2.0 * w_ie + w_en, v) - earth.gravity_n(lat, h, g0)
+    return w_ib_b, jnp.einsum("...ij,...j->...i", c_nb, f_n)
+
+
+def ideal_increments(motion: Motion, rate_hz: float, duration_s: float, g0=earth.G0_MPS2):
+    """IMU sample times t_k = k / rate_hz (k = 1..N) and the ideal (dtheta, dv), shapes (N, 3)."""
+    dt = 1.0 / rate_hz
+    n = int(round(duration_s * rate_hz))
+    t = np.arange(1, n + 1) * dt
+    nodes = (t[:, None] - dt) + _GL_NODES * dt
+    w, f = body_rates(motion, nodes.ravel(), g0)
+    dtheta = 0.5 * dt * jnp.sum(w.reshape(n, 2, 3), axis=1)
+    dv = 0.5 * dt * jnp.sum(f.reshape(n, 2, 3), axis=1)
+    return t, np.asarray(dtheta), np.asarray(dv)

@@ -1,0 +1,128 @@
+"""Truth trajectory of the paper's section 4: attitude swings over Table 1 accelerations.
+
+Attitude: angle(t) = mean + amplitude sin(2 pi t / period + phase) for pitch, roll and heading.
+Velocity in n (ENU) is the integral of the piecewise-constant East/North accelerations of
+Table 1, starting at rest; the vehicle stays at sea level (h constant, vU = 0). Latitude
+and longitude integrate lat' = vN/(R_M+h), lon' = vE/((R_N+h) cos lat) segment by segment
+with an 8th-order Runge-Kutta solver whose dense output evaluates the truth at any time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from navbench import earth
+from navbench.config import Trajectory
+
+
+KNOT_S = 1.0
+
+
+@dataclass(frozen=True)
+class Truth:
+    """Truth samples: times (s), geodetic position (rad, m), ENU velocity and acceleration
+    (m/s, m/s^2, shape (N, 3)), Euler angles (rad) and their rates (rad/s)."""
+
+    t_s: np.ndarray
+    lat: np.ndarray
+    lon: np.ndarray
+    h: np.ndarray
+    v_n: np.ndarray
+    a_n: np.ndarray
+    euler: np.ndarray  # (N, 3): pitch, roll, heading
+    euler_rate: np.ndarray  # (N, 3)
+
+
+class Motion:
+    """A trajectory config made evaluable at any time in [0, end of the last segment].
+
+    Position comes from the 8th-order solution sampled on a knot grid (every KNOT_S seconds)
+    and cubic Hermite interpolation with the exact derivatives at the knots, so that millions
+    of times evaluate in one jitted pass. Between knots the latitude is a cubic to rounding
+    (velocity is linear there); a segment boundary off the knot grid adds at most
+    |a| KNOT_S^2 / 8 (5 mm for Table 1's largest acceleration).
+    """
+
+    def __init__(self, traj: Trajectory):
+        self.height_m = traj.height_m
+        seg_t = np.array([s.start_s for s in traj.segments] + [traj.segments[-1].end_s])
+        acc = np.array([[s.accel_east_mps2, s.accel_north_mps2, 0.0] for s in traj.segments])
+        v0 = np.vstack([np.zeros(3), np.cumsum(acc * np.diff(seg_t)[:, None], axis=0)])
+        swings = (traj.pitch, traj.roll, traj.heading)
+        self._p = dict(
+            seg_t=seg_t,
+            acc=acc,
+            v0=v0[:-1],
+            amp=np.deg2rad([s.amplitude_deg for s in swings]),
+            omega=np.array([2 * np.pi / s.period_s for s in swings]),
+            mean=np.deg2rad([s.mean_deg for s in swings]),
+            phase=np.deg2rad([s.phase_deg for s in swings]),
+            h=np.float64(self.height_m),
+        )
+        knots = np.arange(0.0, seg_t[-1] + KNOT_S, KNOT_S)
+        latlon = self._integrate_position(np.deg2rad([traj.start_lat_deg, traj.start_lon_deg]), knots)
+        v_knots, _ = _velocity_accel(self._p, jnp.asarray(knots))
+        self._p.update(knots=knots, latlon=latlon, dlatlon=_latlon_rate(latlon, v_knots, self.height_m))
+
+    def _integrate_position(self, latlon0, knots):
+        h, seg_t = self.height_m, self._p["seg_t"]
+
+        p_np = {k: np.asarray(v) for k, v in self._p.items()}
+
+        def rhs(t, y):
+            k = np.searchsorted(p_np["seg_t"][1:-1], t, side="right")
+            v = p_np["v0"][k] + p_np["acc"][k] * (t - p_np["seg_t"][k])
+            return _latlon_rate(y, v, h, np)
+
+        out, y = [latlon0], latlon0
+        for t_a, t_b in zip(seg_t[:-1], np.append(seg_t[1:-1], knots[-1])):
+            inside = knots[(knots > t_a) & (knots <= t_b)]
+            sol = solve_ivp(rhs, (t_a, t_b), y, method="DOP853", rtol=1e-13, atol=1e-15, t_eval=inside, dense_output=True)
+            out.append(sol.y.T)
+            y = sol.sol(t_b)
+        return np.vstack(out)
+
+    def truth(self, t) -> Truth:
+        """The truth at times t (s)."""
+        t = np.asarray(t, dtype=float)
+        lat, lon, v, a, euler, rate = (np.asarray(x) for x in _state_at(self._p, t))
+        return Truth(t, lat, lon, np.full_like(t, self.height_m), v, a, euler, rate)
+
+    def state_at(self, t):
+        """Jitted (lat, lon, v_n, a_n, euler, euler_rate) at times t, as JAX arrays."""
+        return _state_at(self._p, jnp.asarray(t, dtype=jnp.float64))
+
+
+def _latlon_rate(latlon, v_n, h, xp=jnp):
+    """[lat', lon'] of eq. (7)'s kinematics: vN/(R_M+h), vE/((R_N+h) cos lat)."""
+    w2 = 1.0 - earth.E2 * xp.sin(latlon[..., 0]) ** 2
+    r_m, r_n = earth.A_M * (1.0 - earth.E2) / w2**1.5, earth.A_M / xp.sqrt(w2)
+    return xp.stack([v_n[..., 1] / (r_m + h), v_n[..., 0] / ((r_n + h) * xp.cos(latlon[..., 0]))], -1)
+
+
+def _velocity_accel(p, t):
+    k = jnp.searchsorted(p["seg_t"][1:-1], t, side="right", method="compare_all")
+    a = p["acc"][k]
+    return p["v0"][k] + a * (t - p["seg_t"][k])[..., None], a
+
+
+@jax.jit
+def _state_at(p, t):
+    v, a = _velocity_accel(p, t)
+    arg = t[..., None] * p["omega"] + p["phase"]
+    euler = p["mean"] + p["amp"] * jnp.sin(arg)
+    rate = p["amp"] * p["omega"] * jnp.cos(arg)
+    knots = p["knots"]
+    i = jnp.clip(jnp.floor(t / KNOT_S).astype(jnp.int32), 0, len(knots) - 2)
+    dt = jnp.full_like(t, KNOT_S)
+    s = ((t - knots[i]) / KNOT_S)[..., None]
+    h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
+    h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
+    y0, y1, d0, d1 = p["latlon"][i], p["latlon"][i + 1], p["dlatlon"][i], p["dlatlon"][i + 1]
+    latlon = h00 * y0 + h10 * dt[..., None] * d0 + h01 * y1 + h11 * dt[..., None] * d1
+    return latlon[..., 0], latlon[..., 1], v, a, euler, rate
