@@ -1,0 +1,22 @@
+"""Cubature Kalman filter exactly as the paper's section 2.4 (eqs. 14-15).
+
+2n cubature points xi_i = sqrt(n) [1]_i (the columns of sqrt(n) [I, -I]),
+equal weights 1/(2n), drawn from P = S S^T by Cholesky before the time update
+and redrawn from the predicted covariance before the measurement update.
+"""
+from functools import partial
+
+import jax.numpy as jnp
+
+from . import sigma
+
+
+def rule(n):
+    """Third-degree spherical-radial cubature rule (paper eq. 15)."""
+    eye = jnp.eye(n)
+    w = jnp.full(2 * n, 0.5 / n)
+    return sigma.Rule(jnp.sqrt(n) * jnp.concatenate([eye, -eye], axis=1), w, w)
+
+
+predict = partial(sigma.predict, rule)
+update = partial(sigma.update, rule)

@@ -1,0 +1,83 @@
+"""Filter state, its health check, and the innovation of a measurement update.
+
+A state is a NamedTuple pytree, so it jit-compiles and vmaps over a batch of runs.
+Every predict/update goes through `advance`: a result with a non-finite mean or a
+covariance that is not positive definite is refused, the state stays frozen at its
+last good value, `ok` becomes False and `fail_step` records the operation's index.
+"""
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+
+class GaussState(NamedTuple):
+    """Mean `x` (n,), covariance `P` (n, n), health flag and operation counter."""
+    x: jax.Array
+    P: jax.Array
+    ok: jax.Array = jnp.array(True)
+    fail_step: jax.Array = jnp.array(-1, jnp.int32)
+    step: jax.Array = jnp.array(0, jnp.int32)
+
+    def healthy(self):
+        """True when x is finite and P has a finite Cholesky factor (P > 0)."""
+        return jnp.all(jnp.isfinite(self.x)) & jnp.all(jnp.isfinite(jnp.linalg.cholesky(self.P)))
+
+
+class SqrtGaussState(NamedTuple):
+    """Mean `x` and a square root `S` of the covariance, P = S S^T (square-root filters)."""
+    x: jax.Array
+    S: jax.Array
+    ok: jax.Array = jnp.array(True)
+    fail_step: jax.Array = jnp.array(-1, jnp.int32)
+    step: jax.Array = jnp.array(0, jnp.int32)
+
+    @property
+    def P(self):
+        return self.S @ self.S.T
+
+    def healthy(self):
+        """True when x and S are finite and S is non-singular (P > 0)."""
+        return (jnp.all(jnp.isfinite(self.x)) & jnp.all(jnp.isfinite(self.S))
+                & jnp.all(jnp.diagonal(self.S) != 0))
+
+
+class Innovation(NamedTuple):
+    """Innovation `y` = z - z_pred and its covariance `S`; masked rows are y = 0, S = I."""
+    y: jax.Array
+    S: jax.Array
+    mask: jax.Array
+
+
+def nis(innov):
+    """Normalised innovation squared y^T S^-1 y; its dof is `innov.mask.sum()`."""
+    return innov.y @ jnp.linalg.solve(innov.S, innov.y)
+
+
+def advance(old, new, innov=None, apply=True):
+    """Accept `new` if healthy (and `apply`), else keep `old`; count the operation.
+
+    Returns the next state, and with `innov` also the innovation, emptied
+    (all rows masked) when the update was not applied.
+    """
+    good, apply = new.healthy(), jnp.asarray(apply, bool)
+    take = old.ok & good & apply
+    state = jax.tree.map(lambda a, b: jnp.where(take, b, a), old, new)
+    state = state._replace(
+        ok=old.ok & (good | ~apply),
+        fail_step=jnp.where(old.ok & ~good & apply, old.step, old.fail_step),
+        step=old.step + 1)
+    if innov is None:
+        return state
+    m = innov.y.shape[0]
+    return state, Innovation(jnp.where(take, innov.y, 0.0),
+                             jnp.where(take, innov.S, jnp.eye(m)),
+                             innov.mask & take)
+
+
+def failure_message(state):
+    """'ok', or the reason and operation index of the failure (one unbatched state)."""
+    if bool(state.ok):
+        return "ok"
+    return ("covariance not positive definite (or state not finite) "
+            f"at step {int(state.fail_step)}")
