@@ -21,9 +21,13 @@ def radii(lat):
 
 
 def gravity(lat, h, g0=G0_MPS2):
-    """Normal gravity magnitude g(lat, h) in m/s^2 (MODEL.md)."""
+    """Normal gravity magnitude g(lat, h) in m/s^2: the series of Somigliana's formula.
+
+    MODEL.md prints the sin^2 coefficient as 5.27094e-3 (a digit transposition found in
+    several INS codes); the expansion of WGS-84's closed form gives 5.2790414e-3, used here.
+    """
     s2 = jnp.sin(lat) ** 2
-    return g0 * (1.0 + 5.27094e-3 * s2 + 2.32718e-5 * s2**2) - 3.086e-6 * h
+    return g0 * (1.0 + 5.2790414e-3 * s2 + 2.32718e-5 * s2**2) - 3.086e-6 * h
 
 
 def gravity_n(lat, h, g0=G0_MPS2):

@@ -26,7 +26,7 @@ def track_figure(lat_deg, lon_deg):
     ax.set_title("Sailing track of the vehicle (paper Figure 4)")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(loc="lower right")
     return fig
 
 

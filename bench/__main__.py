@@ -1,0 +1,28 @@
+"""`make bench`: every benchmark table, pinned to one CPU core."""
+
+import os
+
+os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+
+from bench import foundation  # noqa: E402
+
+
+def _print_table(title: str, rows: list[dict]) -> None:
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
+    cells = [[fmt(r.get(c, "")) for c in cols] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+    print(f"\n## {title}\n")
+    print("| " + " | ".join(c.ljust(w) for c, w in zip(cols, widths)) + " |")
+    print("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    for row in cells:
+        print("| " + " | ".join(v.ljust(w) for v, w in zip(row, widths)) + " |")
+
+
+def main() -> None:
+    _print_table("Truth, IMU and SINS (one core)", foundation.run())
+
+
+if __name__ == "__main__":
+    main()
