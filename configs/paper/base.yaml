@@ -23,3 +23,45 @@ trajectory:
     - {start_s: 6200.0, end_s: 10800.0, accel_east_mps2: 0.0,   accel_north_mps2: 0.0}
 imu:
   rate_hz: 100.0
+  gyro_bias_deg_per_h: [0.01, 0.01, 0.01]      # item 5: gyro constant drift
+  arw_deg_per_sqrt_h: [0.005, 0.005, 0.005]    # item 6: "random noise 0.005 deg/h", read as ARW (MODEL.md)
+  accel_bias_g0: [1.0e-4, 1.0e-4, 0.0]         # item 7: x and y only in the paper
+  vrw_g0_per_sqrt_hz: [1.0e-5, 1.0e-5, 0.0]    # item 8: "random noise 1e-5 g0", read as VRW (MODEL.md)
+  gyro_scale_factor_ppm: [0.0, 0.0, 0.0]       # not in the paper
+  accel_scale_factor_ppm: [0.0, 0.0, 0.0]
+  gyro_bias_instability_deg_per_h: [0.0, 0.0, 0.0]
+  gyro_bias_instability_tau_s: 3600.0
+  accel_bias_instability_g0: [0.0, 0.0, 0.0]
+  accel_bias_instability_tau_s: 3600.0
+beidou:
+  interval_s: 0.5                # section 4
+  phase_s: 0.0
+  latency_s: 0.0
+  outages_s: []
+  elevation_mask_deg: 10.0
+  pseudorange_noise_m: 5.0       # not in the paper (MODEL.md)
+  pseudorange_rate_noise_mps: 0.05
+  light_time: true
+  clock:                         # eq. (8) as read by MODEL.md
+    bias_m: 30.0                 # item 9
+    drift_mps: 0.01              # item 10 (initial drift)
+    drift_sigma_mps: 0.01        # stationary std of the drift (our choice)
+    drift_tau_s: 1800.0          # item 11
+  satellites:                    # not in the paper: 2 BeiDou GEO + 2 IGSO-like (docs/sensors.md)
+    - {name: C03, geo_lon_deg: 110.5}
+    - {name: C04, geo_lon_deg: 160.0}
+    - {name: IGSO-1, radius_m: 42164172.0, inclination_deg: 55.0, raan_deg: 58.0, arg_lat_deg: 60.0}
+    - {name: IGSO-2, radius_m: 42164172.0, inclination_deg: 55.0, raan_deg: -2.0, arg_lat_deg: 120.0}
+dvl:
+  interval_s: 0.1                # section 4
+  phase_s: 0.0
+  latency_s: 0.0
+  outages_s: []
+  velocity_drift_sigma_mps: 0.05 # item 12
+  velocity_drift_tau_s: 300.0    # item 15
+  drift_angle_sigma_arcmin: 1.0  # item 14
+  drift_angle_tau_s: 900.0       # item 15
+  scale_factor_ppm: 100.0        # item 13: dC = 1e-4
+  speed_noise_mps: 0.01          # not in the paper
+  drift_angle_noise_deg: 0.0     # not in the paper
+  min_speed_mps: 1.0e-6          # drift angle defined as 0 below it
