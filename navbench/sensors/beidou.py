@@ -1,0 +1,217 @@
+"""Beidou satellites, geometric ranges and the receiver's pseudo-range / pseudo-range-rate stream.
+
+Satellites (config `beidou.satellites`) are circular orbits in an inertial frame i that
+coincides with ECEF at t = 0; a GEO is the orbit of radius R_GEO = (mu / omega_ie^2)^(1/3) in
+the equator turning at omega_ie, i.e. fixed in ECEF. ECEF = R3(omega_ie t) i, with
+R3(a) = [[cos a, sin a, 0], [-sin a, cos a, 0], [0, 0, 1]].
+
+Geometric range at reception time t (ECEF receiver position r):
+    rho = | R3(omega_ie tau) r_sat(t - tau) - r |,   tau = rho / c,
+solved by fixed-point iteration (the light time; the rotation is the Sagnac term of the
+Earth turning while the signal travels). Range rate is the exact time derivative of that
+function for a receiver moving at v (forward-mode differentiation), i.e. the line-of-sight
+projection of the relative velocity with the light-time and Earth-rotation terms.
+
+Everything here is JAX and jit-able, so that filters can call the same functions inside their
+measurement models (and differentiate them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from navbench import earth
+from navbench.config import Beidou, ConfigError
+from navbench.sensors import noise
+
+MU_M3PS2 = 3.986004418e14  # CGCS2000 / WGS-84 gravitational constant
+R_GEO_M = (MU_M3PS2 / earth.OMEGA_IE_RADPS**2) ** (1.0 / 3.0)
+LIGHT_TIME_ITERATIONS = 4  # each divides the error by ~c / |v_sat| ~ 1e5: 1e-8 m after 3
+
+
+class Constellation(NamedTuple):
+    """Circular orbits, arrays of shape (S,): radius (m), inclination, RAAN at t = 0, argument
+    of latitude at t = 0 (rad), angular rate (rad/s). A pytree: pass it to jitted functions."""
+
+    radius_m: jax.Array
+    inclination_rad: jax.Array
+    raan_rad: jax.Array
+    arg_lat_rad: jax.Array
+    rate_radps: jax.Array
+
+
+def constellation(cfg: Beidou) -> Constellation:
+    """The satellites of a config, in config order."""
+    rows = []
+    for s in cfg.satellites:
+        if s.geo_lon_deg is not None:
+            rows.append((R_GEO_M, 0.0, np.deg2rad(s.geo_lon_deg), 0.0, earth.OMEGA_IE_RADPS))
+        else:
+            rows.append((s.radius_m, np.deg2rad(s.inclination_deg), np.deg2rad(s.raan_deg),
+                         np.deg2rad(s.arg_lat_deg), np.sqrt(MU_M3PS2 / s.radius_m**3)))
+    return Constellation(*(jnp.asarray(c, dtype=jnp.float64) for c in zip(*rows)))
+
+
+def names(cfg: Beidou) -> list[str]:
+    return [s.name for s in cfg.satellites]
+
+
+def _rot3(a, v):
+    """R3(a) v over the last axis of v (a broadcasts against v[..., 0])."""
+    c, s = jnp.cos(a), jnp.sin(a)
+    return jnp.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1], v[..., 2]], -1)
+
+
+@jax.jit
+def satellite_ecef(const: Constellation, t):
+    """ECEF positions (m) and velocities (m/s) of every satellite at times t: shapes (..., S, 3)."""
+    return _orbit(const, jnp.asarray(t, dtype=jnp.float64)[..., None])
+
+
+def _orbit(const, t):
+    """ECEF position and velocity of satellite j at time t[..., j] (t broadcasts against (S,))."""
+    u = const.arg_lat_rad + const.rate_radps * t
+    cu, su = jnp.cos(u), jnp.sin(u)
+    co, so = jnp.cos(const.raan_rad), jnp.sin(const.raan_rad)
+    ci, si = jnp.cos(const.inclination_rad), jnp.sin(const.inclination_rad)
+    r, n = const.radius_m, const.rate_radps
+    pos_i = r[..., None] * jnp.stack([co * cu - so * su * ci, so * cu + co * su * ci, su * si], -1)
+    vel_i = (r * n)[..., None] * jnp.stack([-co * su - so * cu * ci, -so * su + co * cu * ci, cu * si], -1)
+    w = earth.OMEGA_IE_RADPS
+    pos = _rot3(w * t, pos_i)
+    vel = _rot3(w * t, vel_i) + w * jnp.stack([pos[..., 1], -pos[..., 0], jnp.zeros_like(pos[..., 2])], -1)
+    return pos, vel
+
+
+def _range(const, t, r_rx, light_time=True):
+    """Geometric range (..., S) at reception times t (...,) from receiver ECEF positions (..., 3)."""
+    t = jnp.asarray(t, dtype=jnp.float64)
+    r_rx = r_rx[..., None, :]
+    tau = jnp.zeros(t.shape + const.radius_m.shape)
+    if not light_time:
+        return jnp.linalg.norm(satellite_ecef(const, t)[0] - r_rx, axis=-1)
+    for _ in range(LIGHT_TIME_ITERATIONS):
+        pos = _emission_position(const, t, tau)
+        rho = jnp.linalg.norm(pos - r_rx, axis=-1)
+        tau = rho / earth.C_MPS
+    return jnp.linalg.norm(_emission_position(const, t, tau) - r_rx, axis=-1)
+
+
+def _emission_position(const, t, tau):
+    """Satellite positions at t - tau (tau per satellite, (..., S)), in the ECEF axes of time t."""
+    pos, _ = _orbit(const, t[..., None] - tau)
+    return _rot3(earth.OMEGA_IE_RADPS * tau, pos)
+
+
+@jax.jit
+def geometric_range(const: Constellation, t, r_rx, v_rx):
+    """Range (m) and range rate (m/s), shapes (..., S), of every satellite seen at reception
+    times t (...,) by a receiver at ECEF positions r_rx (..., 3) moving at ECEF velocities
+    v_rx (..., 3); light time and Earth rotation included."""
+    t = jnp.asarray(t, dtype=jnp.float64)
+    f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None])
+    return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
+
+
+@jax.jit
+def geometric_range_instant(const: Constellation, t, r_rx, v_rx):
+    """As geometric_range without the light time (the satellite at t, no Sagnac term)."""
+    t = jnp.asarray(t, dtype=jnp.float64)
+    f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None], light_time=False)
+    return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
+
+
+@jax.jit
+def receiver_ecef(lat, lon, h, v_n):
+    """ECEF position (m) and velocity (m/s) of a receiver at geodetic (lat, lon, h) moving at
+    v_n (ENU, m/s): shapes (..., 3)."""
+    return earth.geodetic_to_ecef(lat, lon, h), jnp.einsum("...ij,...j->...i", earth.c_n_e(lat, lon), v_n)
+
+
+@jax.jit
+def elevation(const: Constellation, t, lat, lon, h):
+    """Elevation (rad, (..., S)) of every satellite at times t above the geodetic horizon."""
+    pos, _ = satellite_ecef(const, t)
+    d = pos - earth.geodetic_to_ecef(lat, lon, h)[..., None, :]
+    up = earth.c_n_e(lat, lon)[..., :, 2]
+    return jnp.arcsin(jnp.einsum("...sk,...k->...s", d, up) / jnp.linalg.norm(d, axis=-1))
+
+
+def elevation_table(cfg: Beidou, motion, duration_s: float, step_s: float | None = None):
+    """Times (the Beidou sample grid over the whole run, outages included, unless step_s is
+    given) and the elevations (deg, (N, S)) along the truth trajectory."""
+    if step_s is None:
+        t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    else:
+        t = np.append(np.arange(0.0, duration_s, step_s), duration_s)
+    lat, lon, *_ = motion.state_at(t)
+    return t, np.rad2deg(np.asarray(elevation(constellation(cfg), t, lat, lon, motion.height_m)))
+
+
+def check_visibility(cfg: Beidou, motion, duration_s: float, source: str = "<config>"):
+    """Raise a one-line ConfigError naming the first satellite (beidou.satellites.<i>) that is
+    below elevation_mask_deg at some sample time of the run (outages included)."""
+    t, el = elevation_table(cfg, motion, duration_s)
+    below = el < cfg.elevation_mask_deg
+    if below.any():
+        i = int(np.argmax(below.any(axis=0)))
+        k = int(np.argmax(below[:, i]))
+        raise ConfigError(
+            f"{source}: beidou.satellites.{i}: satellite {cfg.satellites[i].name!r} is at elevation "
+            f"{el[k, i]:.2f} deg at t = {t[k]:g} s, below elevation_mask_deg ({cfg.elevation_mask_deg:g})"
+        )
+    return t, el
+
+
+@dataclass(frozen=True)
+class BeidouRecord:
+    """One Beidou stream. Measurements at sample times t_s (M,), available at arrival_s (M,);
+    rho_m, rhodot_mps (M, S) in satellite config order. clock_bias_m, clock_drift_mps (M,):
+    the true receiver clock (for analysis; a filter must not read them)."""
+
+    names: tuple[str, ...]
+    t_s: np.ndarray
+    arrival_s: np.ndarray
+    rho_m: np.ndarray
+    rhodot_mps: np.ndarray
+    clock_bias_m: np.ndarray
+    clock_drift_mps: np.ndarray
+
+    def columns(self):
+        cols = ["t_s", "arrival_s"]
+        for i in range(len(self.names)):
+            cols += [f"rho_{i}_m", f"rhodot_{i}_mps"]
+        return tuple(cols)
+
+    def data(self):
+        s = len(self.names)
+        inter = np.empty((len(self.t_s), 2 * s))
+        inter[:, 0::2], inter[:, 1::2] = self.rho_m, self.rhodot_mps
+        return np.column_stack([self.t_s, self.arrival_s, inter])
+
+
+def simulate(cfg: Beidou, motion, duration_s: float, seed: int, run_index: int = 0) -> BeidouRecord:
+    """The Beidou record of one run along the truth trajectory. Random draws happen on the
+    full sample grid before outages are removed, so outages do not change the other samples."""
+    t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    n, s = len(t), len(cfg.satellites)
+    lat, lon, v_n, *_ = motion.state_at(t)
+    r, v = receiver_ecef(lat, lon, jnp.full_like(lat, motion.height_m), v_n)
+    const = constellation(cfg)
+    rng_fn = geometric_range if cfg.light_time else geometric_range_instant
+    rho, rhodot = (np.asarray(x) for x in rng_fn(const, jnp.asarray(t), r, v))
+    c = cfg.clock
+    bias, drift = noise.clock(noise.rng(seed, run_index, noise.BEIDOU, 0), t, c.bias_m, c.drift_mps,
+                              c.drift_sigma_mps, c.drift_tau_s)
+    n_rho = noise.rng(seed, run_index, noise.BEIDOU, 1).standard_normal((n, s)) * cfg.pseudorange_noise_m
+    n_rate = noise.rng(seed, run_index, noise.BEIDOU, 2).standard_normal((n, s)) * cfg.pseudorange_rate_noise_mps
+    rho = rho + bias[:, None] + n_rho
+    rhodot = rhodot + drift[:, None] + n_rate
+    keep = noise.outside_outages(t, cfg.outages_s)
+    return BeidouRecord(tuple(names(cfg)), t[keep], t[keep] + cfg.latency_s, rho[keep], rhodot[keep],
+                        bias[keep], drift[keep])

@@ -1,0 +1,75 @@
+"""Doppler velocity log: speed over ground and drift angle with the paper's errors (eqs. 9-13).
+
+Truth: V_d = |v_horizontal| = hypot(vE, vN) and drift angle Delta = course - heading, with the
+course atan2(vE, vN) clockwise from North like the heading, wrapped to (-180, 180] deg.
+When V_d < min_speed_mps (at rest, e.g. the mooring of Table 1) the course is undefined and
+Delta is defined as 0.
+
+Measured: speed = (1 + dC)(V_d + dVd) + n_v,  drift angle = Delta + dDelta + n_a, with dVd and
+dDelta first-order Gauss-Markov processes (eq. 13; started from their stationary law), dC a
+constant (scale_factor_ppm), n_v, n_a white. The measured speed is signed (noise at rest may
+make it negative). The level-frame components v_forward = speed cos(angle) and
+v_right = speed sin(angle) are eq. (10) resolved along and across the heading.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from navbench.config import Dvl
+from navbench.sensors import noise
+
+COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps")
+
+
+def truth_speed_drift_angle(v_n, heading, min_speed_mps: float = 1e-6):
+    """Speed over ground (m/s) and drift angle (rad, in (-pi, pi]) from ENU velocities (N, 3)
+    and headings (rad); drift angle 0 below min_speed_mps."""
+    v_n, heading = np.asarray(v_n), np.asarray(heading)
+    speed = np.hypot(v_n[..., 0], v_n[..., 1])
+    course = np.arctan2(v_n[..., 0], v_n[..., 1])
+    delta = -np.mod(-(course - heading) + np.pi, 2.0 * np.pi) + np.pi  # (-pi, pi]
+    return speed, np.where(speed < min_speed_mps, 0.0, delta)
+
+
+@dataclass(frozen=True)
+class DvlRecord:
+    """One DVL stream: sample times t_s (M,), arrival_s, measured speed (m/s) and drift angle
+    (rad); velocity_drift_mps, drift_angle_error_rad (M,) and scale_factor: the true errors
+    (for analysis; a filter must not read them)."""
+
+    t_s: np.ndarray
+    arrival_s: np.ndarray
+    speed_mps: np.ndarray
+    drift_angle_rad: np.ndarray
+    velocity_drift_mps: np.ndarray
+    drift_angle_error_rad: np.ndarray
+    scale_factor: float
+
+    columns = COLUMNS
+
+    def data(self):
+        a = self.drift_angle_rad
+        return np.column_stack([self.t_s, self.arrival_s, self.speed_mps, np.rad2deg(a),
+                                self.speed_mps * np.cos(a), self.speed_mps * np.sin(a)])
+
+
+def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0) -> DvlRecord:
+    """The DVL record of one run along the truth trajectory (draws on the full grid, then
+    the outage samples are removed)."""
+    t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    n = len(t)
+    _, _, v_n, _, euler, _ = motion.state_at(t)
+    speed, delta = truth_speed_drift_angle(np.asarray(v_n), np.asarray(euler)[:, 2], cfg.min_speed_mps)
+    dvd = noise.gauss_markov(noise.rng(seed, run_index, noise.DVL, 0), n, cfg.interval_s,
+                             cfg.velocity_drift_sigma_mps, cfg.velocity_drift_tau_s)
+    dda = noise.gauss_markov(noise.rng(seed, run_index, noise.DVL, 1), n, cfg.interval_s,
+                             np.deg2rad(cfg.drift_angle_sigma_arcmin / 60.0), cfg.drift_angle_tau_s)
+    white = noise.rng(seed, run_index, noise.DVL, 2).standard_normal((n, 2))
+    dc = cfg.scale_factor_ppm * 1e-6
+    speed_m = (1.0 + dc) * (speed + dvd) + cfg.speed_noise_mps * white[:, 0]
+    angle_m = delta + dda + np.deg2rad(cfg.drift_angle_noise_deg) * white[:, 1]
+    keep = noise.outside_outages(t, cfg.outages_s)
+    return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
