@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from navbench.config import Experiment
-from navbench.sensors.imu import ideal_increments
+from navbench.sensors import beidou, dvl
+from navbench.sensors.imu import corrupt_increments, ideal_increments
 from navbench.trajectory import Motion, Truth
 
 
@@ -23,6 +24,20 @@ TRUTH_COLUMNS = ("t_s", "lat_deg", "lon_deg", "h_m", "vE_mps", "vN_mps", "vU_mps
 IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps", "dv_z_mps")
 
 
+@dataclass(frozen=True)
+class Streams:
+    """The sensor records of one Monte Carlo run: IMU sample times t (N,), measured and ideal
+    increments (N, 3); the Beidou and DVL records (navbench.sensors.beidou / dvl)."""
+
+    imu_t_s: np.ndarray
+    dtheta_rad: np.ndarray
+    dv_mps: np.ndarray
+    dtheta_ideal_rad: np.ndarray
+    dv_ideal_mps: np.ndarray
+    beidou: beidou.BeidouRecord
+    dvl: dvl.DvlRecord
+
+
 def truth_table(truth: Truth) -> Table:
     euler = np.rad2deg(truth.euler)
     euler[:, 2] = np.mod(euler[:, 2], 360.0)
@@ -30,12 +45,47 @@ def truth_table(truth: Truth) -> Table:
     return Table(TRUTH_COLUMNS, np.column_stack(cols))
 
 
-def simulate(exp: Experiment, truth_rate_hz: float = 10.0) -> dict[str, Table]:
-    """The truth (sampled at truth_rate_hz) and the IMU record of an experiment."""
+def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>"):
+    """The checks that need the trajectory (Beidou elevation mask over the whole run): a
+    one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: ...'."""
+    motion = Motion(exp.trajectory) if motion is None else motion
+    beidou.check_visibility(exp.beidou, motion, exp.duration_s, source)
+
+
+def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0):
+    """The Beidou and DVL records of run `run_index` (no mask check)."""
+    return (beidou.simulate(exp.beidou, motion, exp.duration_s, exp.seed, run_index),
+            dvl.simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index))
+
+
+def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None,
+            source: str = "<config>") -> Streams:
+    """All sensor records of Monte Carlo run `run_index` of an experiment; the random streams
+    come from (exp.seed, run_index) only (navbench.sensors.noise). `ideal` = (t, dtheta, dv)
+    reuses ideal increments computed before (they do not depend on the run)."""
+    motion = Motion(exp.trajectory) if motion is None else motion
+    check(exp, motion, source)
+    if ideal is None:
+        ideal = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
+    t, dtheta, dv = ideal
+    dtheta_m, dv_m = corrupt_increments(exp.imu, t, dtheta, dv, exp.earth.g0_mps2, exp.seed, run_index)
+    bd, dv_rec = aiding_streams(exp, motion, run_index)
+    return Streams(t, dtheta_m, dv_m, dtheta, dv, bd, dv_rec)
+
+
+def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
+             source: str = "<config>") -> dict[str, Table]:
+    """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
+    as "imu_ideal" if asked), and the Beidou and DVL streams of Monte Carlo run `run_index`."""
     motion = Motion(exp.trajectory)
+    s = streams(exp, motion, run_index, source=source)
     t_truth = np.arange(0.0, exp.duration_s + 1e-9, 1.0 / truth_rate_hz)
-    t, dtheta, dv = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
-    return {
+    out = {
         "truth": truth_table(motion.truth(t_truth)),
-        "imu": Table(IMU_COLUMNS, np.column_stack([t, dtheta, dv])),
+        "imu": Table(IMU_COLUMNS, np.column_stack([s.imu_t_s, s.dtheta_rad, s.dv_mps])),
     }
+    if include_ideal_imu:
+        out["imu_ideal"] = Table(IMU_COLUMNS, np.column_stack([s.imu_t_s, s.dtheta_ideal_rad, s.dv_ideal_mps]))
+    out["beidou"] = Table(s.beidou.columns(), s.beidou.data())
+    out["dvl"] = Table(s.dvl.columns, s.dvl.data())
+    return out
