@@ -47,9 +47,10 @@ def truth_table(truth: Truth) -> Table:
 
 def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>"):
     """The checks that need the trajectory (Beidou elevation mask over the whole run): a
-    one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: ...'."""
+    one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: ...'. Returns the
+    times and the satellite elevations (deg, (N, S)) it checked."""
     motion = Motion(exp.trajectory) if motion is None else motion
-    beidou.check_visibility(exp.beidou, motion, exp.duration_s, source)
+    return beidou.check_visibility(exp.beidou, motion, exp.duration_s, source)
 
 
 def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0):
@@ -89,3 +90,11 @@ def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, i
     out["beidou"] = Table(s.beidou.columns(), s.beidou.data())
     out["dvl"] = Table(s.dvl.columns, s.dvl.data())
     return out
+
+
+def monte_carlo_streams(exp: Experiment, run_indices, motion: Motion | None = None) -> list[Streams]:
+    """The sensor records of several Monte Carlo runs (the truth and ideal IMU computed once);
+    run k's records are the same whichever other runs are in the batch."""
+    motion = Motion(exp.trajectory) if motion is None else motion
+    ideal = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
+    return [streams(exp, motion, k, ideal=ideal) for k in run_indices]
