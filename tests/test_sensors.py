@@ -14,8 +14,9 @@ from navbench.sensors.imu import corrupt_increments
 from navbench.trajectory import Motion
 
 SHORT = {
-    "duration_s": 400.0,
-    "trajectory.segments": "[{start_s: 0, end_s: 300}, {start_s: 300, end_s: 400, accel_east_mps2: 0.025, accel_north_mps2: 0.035}]",
+    "duration_s": 1000.0,  # past the 900 s evaluation start of other sections
+    "trajectory.segments": "[{start_s: 0, end_s: 300}, {start_s: 300, end_s: 620, accel_east_mps2: 0.025, accel_north_mps2: 0.035},"
+                           " {start_s: 620, end_s: 1000}]",
 }
 MU = 3.986004418e14
 W = earth.OMEGA_IE_RADPS
@@ -208,8 +209,8 @@ def test_noise_free_rates_match_numerical_derivative_of_range(short):
     rec = beidou.simulate(exp.beidou, motion, exp.duration_s, exp.seed)
     h = exp.beidou.interval_s
     central = (rec.rho_m[2:] - rec.rho_m[:-2]) / (2 * h)
-    # truncation h^2/6 rho''' and the kink of the receiver velocity at 300 s (Table 1) aside:
-    inner = np.abs(rec.t_s[1:-1] - 300.0) > 1.0
+    # truncation h^2/6 rho''' and the kink of the receiver velocity at 300 s and 620 s (Table 1) aside:
+    inner = (np.abs(rec.t_s[1:-1] - 300.0) > 1.0) & (np.abs(rec.t_s[1:-1] - 620.0) > 1.0)
     np.testing.assert_allclose(rec.rhodot_mps[1:-1][inner], central[inner], rtol=0, atol=1e-5)
     assert np.max(np.abs(rec.rhodot_mps[:, 2:])) > 10.0  # the IGSOs move: the check is not vacuous
 
@@ -258,17 +259,17 @@ def test_dvl_errors_follow_the_model(short):
 
 def test_sampling_phase_latency_and_outages(short):
     exp, motion = short
-    exp = load(**SHORT, **{"beidou.phase_s": 0.2, "beidou.latency_s": 0.35, "beidou.outages_s": "[[100, 150], [390, 400]]",
+    exp = load(**SHORT, **{"beidou.phase_s": 0.2, "beidou.latency_s": 0.35, "beidou.outages_s": "[[100, 150], [990, 1000]]",
                            "dvl.outages_s": "[[10, 20]]"})
     rec = beidou.simulate(exp.beidou, motion, exp.duration_s, exp.seed)
     assert rec.t_s[0] == 0.2 and np.allclose(np.diff(rec.t_s[:10]), 0.5)
-    assert not np.any((rec.t_s >= 100) & (rec.t_s <= 150)) and rec.t_s[-1] < 390
+    assert not np.any((rec.t_s >= 100) & (rec.t_s <= 150)) and rec.t_s[-1] < 990
     np.testing.assert_allclose(rec.arrival_s - rec.t_s, 0.35)
     full = beidou.simulate(load(**SHORT, **{"beidou.phase_s": 0.2}).beidou, motion, exp.duration_s, exp.seed)
     keep = noise.outside_outages(full.t_s, exp.beidou.outages_s)
     np.testing.assert_array_equal(rec.rho_m, full.rho_m[keep])  # outages do not reshuffle the noise
     d = dvl.simulate(exp.dvl, motion, exp.duration_s, exp.seed)
-    assert len(d.t_s) == 4001 - 101 and not np.any((d.t_s >= 10) & (d.t_s <= 20))
+    assert len(d.t_s) == 10001 - 101 and not np.any((d.t_s >= 10) & (d.t_s <= 20))
 
 
 # ---------------------------------------------------------------- seeds
