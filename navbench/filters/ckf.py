@@ -1,8 +1,9 @@
 """Cubature Kalman filter exactly as the paper's section 2.4 (eqs. 14-15).
 
-2n cubature points xi_i = sqrt(n) [1]_i (the columns of sqrt(n) [I, -I]),
-equal weights 1/(2n), drawn from P = S S^T by Cholesky before the time update
-and redrawn from the predicted covariance before the measurement update.
+2n cubature points xi_i = sqrt(n) [1]_i (the columns of sqrt(n) [I, -I]), so the
+points are x +/- sqrt(n) S_i, with equal weights 1/(2n), drawn from P = S S^T
+(Cholesky) before the time update and redrawn from the predicted covariance
+before the measurement update.
 """
 from functools import partial
 
@@ -13,9 +14,8 @@ from . import sigma
 
 def rule(n):
     """Third-degree spherical-radial cubature rule (paper eq. 15)."""
-    eye = jnp.eye(n)
     w = jnp.full(2 * n, 0.5 / n)
-    return sigma.Rule(jnp.sqrt(n) * jnp.concatenate([eye, -eye], axis=1), w, w)
+    return sigma.Rule(jnp.sqrt(n), w, w)
 
 
 predict = partial(sigma.predict, rule)

@@ -2,16 +2,10 @@
 from dataclasses import dataclass
 from typing import Callable
 
-import jax.numpy as jnp
-
 from . import ckf, ekf, srckf, ukf
-from .state import GaussState
+from .state import gauss_init, sqrt_init
 
 KINDS = ("ekf", "ckf", "srckf", "ukf")
-
-
-def gauss_init(x, P):
-    return GaussState(jnp.asarray(x, float), jnp.asarray(P, float))
 
 
 @dataclass(frozen=True)
@@ -31,9 +25,9 @@ def make_filter(kind, **params):
     if kind == "ekf":
         return Filter(kind, gauss_init, ekf.predict, ekf.update)
     if kind == "ckf":
-        return Filter(kind, gauss_init, ckf.predict, ckf.update)
+        return Filter(kind, sqrt_init, ckf.predict, ckf.update)
     if kind == "srckf":
-        return Filter(kind, srckf.init, srckf.predict, srckf.update)
+        return Filter(kind, sqrt_init, srckf.predict, srckf.update)
     if kind == "ukf":
-        return Filter(kind, gauss_init, *ukf.make(**params))
+        return Filter(kind, sqrt_init, *ukf.make(**params))
     raise ValueError(f"unknown filter kind {kind!r}; expected one of {KINDS}")

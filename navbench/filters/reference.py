@@ -16,8 +16,8 @@ from .sequence import Track
 UKF_DEFAULTS = dict(alpha=1.0, beta=2.0, kappa=0.0)
 
 
-class _EKF(ExtendedKalmanFilter):
-    """filterpy's EKF with the state prediction x = fx(x) instead of F x."""
+class NonlinearEKF(ExtendedKalmanFilter):
+    """filterpy's EKF predicting x = fx(x) (set fx, and F = df/dx, before predict)."""
 
     def predict_x(self, u=0):
         self.x = self.fx(self.x)
@@ -26,7 +26,7 @@ class _EKF(ExtendedKalmanFilter):
 def _backend(kind, n, m, f, h, params):
     """filterpy object and its predict(fa) / update(z, R, sel, ha) steps."""
     if kind == "ekf":
-        kf = _EKF(n, m)
+        kf = NonlinearEKF(n, m)
         Jf, Jh = jax.jit(jax.jacfwd(f)), jax.jit(jax.jacfwd(h))
 
         def predict(fa):

@@ -1,7 +1,9 @@
 """Sigma-point Kalman filter, generic over a point rule (CKF: paper sec. 2.4; UKF).
 
-A rule gives unit points `xi` (n, N) and mean/covariance weights `wm`, `wc` (N,):
-the points of N(x, S S^T) are x + S xi_i, with S the lower Cholesky factor of P.
+The state carries S, the lower Cholesky factor of P = S S^T (a SqrtGaussState):
+the points of N(x, P) are x, x + c S_i and x - c S_i (i = 1..n; the centre x only
+for rules of 2n + 1 points), with mean weights `wm` and covariance weights `wc`.
+Each new covariance is factored once, when it is made, which is also its check.
 """
 from typing import NamedTuple
 
@@ -13,14 +15,16 @@ from .state import Innovation, advance
 
 
 class Rule(NamedTuple):
-    xi: jax.Array
+    c: float
     wm: jax.Array
     wc: jax.Array
 
 
 def spread(g, x, S, rule, *args):
-    """Points x + S xi_i through g: weighted mean of g, deviations dX (n, N), dY (m, N)."""
-    dX = S @ rule.xi
+    """Points through g: weighted mean of g, deviations dX (n, N) and dY (m, N)."""
+    n = x.shape[0]
+    centre = [jnp.zeros((n, 1))] if rule.wm.shape[0] == 2 * n + 1 else []
+    dX = rule.c * jnp.hstack(centre + [S, -S])
     Y = jax.vmap(lambda p: g(p, *args), in_axes=1, out_axes=1)(x[:, None] + dX)
     y = Y @ rule.wm
     return y, dX, Y - y[:, None]
@@ -33,21 +37,20 @@ def moments(g, x, S, rule, *args):
 
 
 def predict(make_rule, state, f, Q, *args):
-    """Time update: points from P = S S^T through f; x, P = their moments, P + Q."""
-    S = jnp.linalg.cholesky(state.P)
-    x, P, _ = moments(f, state.x, S, make_rule(state.x.shape[0]), *args)
-    return advance(state, state._replace(x=x, P=symmetrize(P + Q)))
+    """Time update: x, P = moments of f over the points, P + Q; S = cholesky(P)."""
+    x, P, _ = moments(f, state.x, state.S, make_rule(state.x.shape[0]), *args)
+    return advance(state, state._replace(x=x, S=jnp.linalg.cholesky(symmetrize(P + Q))))
 
 
 def update(make_rule, state, z, h, R, mask, *args):
-    """Measurement update on points redrawn from the predicted P.
+    """Measurement update on the points of the predicted P = S S^T.
 
     K = P_xz P_zz^-1, x += K (z - z_pred), P -= K P_zz K^T. Returns (state, Innovation).
     """
     z, h, R = masked(z, h, R, mask)
-    S = jnp.linalg.cholesky(state.P)
-    zp, Pzz, Pxz = moments(h, state.x, S, make_rule(state.x.shape[0]), *args)
+    zp, Pzz, Pxz = moments(h, state.x, state.S, make_rule(state.x.shape[0]), *args)
     innov = Innovation(z - zp, Pzz + R, mask)
     K = gain(Pxz, jnp.linalg.cholesky(innov.S))
-    new = state._replace(x=state.x + K @ innov.y, P=symmetrize(state.P - K @ innov.S @ K.T))
+    P = symmetrize(state.P - K @ innov.S @ K.T)
+    new = state._replace(x=state.x + K @ innov.y, S=jnp.linalg.cholesky(P))
     return advance(state, new, innov, jnp.any(mask))

@@ -10,11 +10,7 @@ import jax.numpy as jnp
 from . import ckf
 from .kalman import gain, masked
 from .sigma import spread
-from .state import Innovation, SqrtGaussState, advance
-
-
-def init(x, P):
-    return SqrtGaussState(jnp.asarray(x, float), jnp.linalg.cholesky(jnp.asarray(P, float)))
+from .state import Innovation, advance
 
 
 def tria(A):

@@ -9,15 +9,18 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
+
+from .kalman import symmetrize
 
 
 class GaussState(NamedTuple):
     """Mean `x` (n,), covariance `P` (n, n), health flag and operation counter."""
     x: jax.Array
     P: jax.Array
-    ok: jax.Array = jnp.array(True)
-    fail_step: jax.Array = jnp.array(-1, jnp.int32)
-    step: jax.Array = jnp.array(0, jnp.int32)
+    ok: jax.Array = np.bool_(True)
+    fail_step: jax.Array = np.int32(-1)
+    step: jax.Array = np.int32(0)
 
     def healthy(self):
         """True when x is finite and P has a finite Cholesky factor (P > 0)."""
@@ -25,21 +28,30 @@ class GaussState(NamedTuple):
 
 
 class SqrtGaussState(NamedTuple):
-    """Mean `x` and a square root `S` of the covariance, P = S S^T (square-root filters)."""
+    """Mean `x` and a square root `S` of the covariance, P = S S^T (sigma-point filters)."""
     x: jax.Array
     S: jax.Array
-    ok: jax.Array = jnp.array(True)
-    fail_step: jax.Array = jnp.array(-1, jnp.int32)
-    step: jax.Array = jnp.array(0, jnp.int32)
+    ok: jax.Array = np.bool_(True)
+    fail_step: jax.Array = np.int32(-1)
+    step: jax.Array = np.int32(0)
 
     @property
     def P(self):
-        return self.S @ self.S.T
+        return symmetrize(self.S @ self.S.T)
 
     def healthy(self):
         """True when x and S are finite and S is non-singular (P > 0)."""
         return (jnp.all(jnp.isfinite(self.x)) & jnp.all(jnp.isfinite(self.S))
                 & jnp.all(jnp.diagonal(self.S) != 0))
+
+
+def gauss_init(x, P):
+    return GaussState(jnp.asarray(x, float), jnp.asarray(P, float))
+
+
+def sqrt_init(x, P):
+    """State with S = cholesky(P); P must be positive definite."""
+    return SqrtGaussState(jnp.asarray(x, float), jnp.linalg.cholesky(jnp.asarray(P, float)))
 
 
 class Innovation(NamedTuple):

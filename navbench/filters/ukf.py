@@ -14,10 +14,8 @@ from . import sigma
 def rule(n, alpha=1.0, beta=2.0, kappa=0.0):
     lam = alpha**2 * (n + kappa) - n
     c = n + lam
-    eye = jnp.eye(n)
-    xi = jnp.sqrt(c) * jnp.concatenate([jnp.zeros((n, 1)), eye, -eye], axis=1)
     w = jnp.full(2 * n + 1, 0.5 / c)
-    return sigma.Rule(xi, w.at[0].set(lam / c), w.at[0].set(lam / c + 1 - alpha**2 + beta))
+    return sigma.Rule(jnp.sqrt(c), w.at[0].set(lam / c), w.at[0].set(lam / c + 1 - alpha**2 + beta))
 
 
 def make(alpha=1.0, beta=2.0, kappa=0.0):
