@@ -9,7 +9,7 @@ Every problem is reported as one ConfigError line naming the file and the key pa
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal, Optional
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -202,6 +202,64 @@ class Dvl(Stream):
     min_speed_mps: PositiveFloat = 1e-6  # below it the drift angle is defined as 0
 
 
+class InitialErrors(Section):
+    """The SINS's initial errors, computed minus true (section 4, items 1, 2 and 4)."""
+
+    lat_deg: float = 0.5
+    lon_deg: float = 0.5
+    vE_mps: float = 0.8
+    vN_mps: float = 0.8
+    phi_x_deg: float = 1.0
+    phi_y_deg: float = 1.0
+    phi_z_deg: float = 5.0
+
+
+class InitialSigma(Section):
+    """The filters' initial standard deviations. Navigation states take |initial error| with
+    these floors; the sensor states take these values (the paper's error magnitudes)."""
+
+    position_floor_m: PositiveFloat = 10.0
+    velocity_floor_mps: PositiveFloat = 0.05
+    attitude_floor_deg: PositiveFloat = 0.05
+    accel_bias_g0: PositiveFloat = 1e-4
+    gyro_drift_deg_per_h: PositiveFloat = 0.01
+    clock_bias_m: PositiveFloat = 30.0
+    clock_drift_mps: PositiveFloat = 0.01
+    dvl_velocity_drift_mps: PositiveFloat = 0.05
+    dvl_drift_angle_arcmin: PositiveFloat = 1.0
+    dvl_scale_factor_ppm: PositiveFloat = 100.0
+
+
+class Filter(Section):
+    """The local filters: kind (paper: ckf; its baseline: ekf), UKF parameters, feedback."""
+
+    kind: Literal["ekf", "ckf", "srckf", "ukf"] = "ckf"
+    ukf_alpha: PositiveFloat = 1.0
+    ukf_beta: float = 2.0
+    ukf_kappa: float = 0.0
+    feedback: Literal["closed", "open"] = "closed"
+    initial_sigma: InitialSigma = InitialSigma()
+
+
+class Fusion(Section):
+    """Asynchronous fusion (section 3.2): the SINS solution interval T1, the fusion rule (unset:
+    the paper's rule with two sensors, one filter with one), and optionally a fusion tick
+    coarser than the GCD (the conventional subdivision)."""
+
+    rule: Optional[Literal["paper", "paper_exact", "federated", "centralized"]] = None  # None: paper with two sensors
+    sins_interval_s: PositiveFloat = 0.05
+    tick_s: Optional[PositiveFloat] = None
+    federated_betas: Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)] = [0.5, 0.5]
+
+
+class Metrics(Section):
+    """Scoring (Tables 2 and 3): errors from eval_start_s (the paper's 15 min alignment), and the
+    interval of the stored series."""
+
+    eval_start_s: NonNegFloat = 900.0
+    record_interval_s: PositiveFloat = 1.0
+
+
 class Earth(Section):
     g0_mps2: PositiveFloat = 9.7805
 
@@ -217,6 +275,23 @@ class Experiment(Section):
     imu: Imu = Imu()
     beidou: Beidou = Beidou()
     dvl: Dvl = Dvl()
+    sensors: Annotated[list[Literal["bd", "dvl"]], Field(min_length=1)] = ["bd", "dvl"]
+    initial_errors: InitialErrors = InitialErrors()
+    filter: Filter = Filter()
+    fusion: Fusion = Fusion()
+    metrics: Metrics = Metrics()
+    row: str = ""
+    rows: list[dict[str, Any]] = []
+
+    @model_validator(mode="after")
+    def _fusion_fits_sensors(self):
+        if len(set(self.sensors)) != len(self.sensors):
+            raise _KeyedError("sensors", f"lists a sensor twice: {self.sensors}")
+        if len(self.sensors) < 2 and self.fusion.rule in ("paper", "paper_exact", "federated"):
+            raise _KeyedError("fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}")
+        if self.metrics.eval_start_s >= self.duration_s:
+            raise _KeyedError("metrics.eval_start_s", f"must be before the end of the run ({self.duration_s} s)")
+        return self
 
     @model_validator(mode="after")
     def _segments_cover_run(self):

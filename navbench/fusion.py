@@ -1,0 +1,258 @@
+"""The asynchronous SINS/BD/DVL integration loop (paper section 3.2, Figure 3), one jitted scan.
+
+Every fusion tick: the SINS integrates the IMU increments of the tick (IMU biases compensated
+with their fed-back estimates); each local filter makes its time update with the error model
+(eq. 16) about the SINS solution; a local filter whose sensor has a sample at this tick makes
+its measurement update (eq. 17 for Beidou, eq. 18 for the DVL); the fusion rule combines them:
+
+  paper       (a) BD only: X_f = X_1; (b) DVL only: X_f = X_2; (c) both: P_f^-1 = P_1^-1 + P_2^-1,
+              X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2); (d) none: X_f = X_f(k|k-1), the fusion centre's
+              time update with the same filter. Both local filters then take X_f as their
+              estimate and keep their own covariance (docs/model.md: without this reset, case
+              (b) feeds SINS/DVL's estimate of the position it cannot observe into the SINS).
+  federated   the same information sum every tick, then reset X_i = X_f, P_i = P_f / beta_i, with
+              process noise Q / beta_i in each local filter (Carlson's information sharing).
+  single      one filter (one sensor, or "centralized": both sensors, each sample applied at
+              its own tick), X_f = X_1.
+
+Closed loop (default): X_f's position, velocity, attitude and IMU-bias parts are corrected into
+the SINS and the bias compensation, and removed from every filter's estimate (each local filter
+keeps estimating the remaining error of the one shared SINS). Open loop: the SINS runs free and
+the estimate is the SINS corrected by X_f.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax.scipy.linalg import cho_solve
+
+from navbench import attitude, sins
+from navbench.filters import Filter
+from navbench.filters.state import SqrtGaussState, advance
+from navbench.models import error_state as es
+from navbench.models import measurements as meas
+from navbench.sensors import beidou
+
+
+class TickInputs(NamedTuple):
+    """Per-tick inputs (leading axis: ticks). IMU increments (ticks, M, 3); Beidou flag,
+    sample time and [rho..., rhodot...]; DVL flag, speed (m/s) and drift angle (rad)."""
+
+    dtheta: jax.Array
+    dv: jax.Array
+    bd_flag: jax.Array
+    bd_t: jax.Array
+    bd_z: jax.Array
+    dvl_flag: jax.Array
+    dvl_speed: jax.Array
+    dvl_angle: jax.Array
+
+
+class Setup(NamedTuple):
+    """The static structure of a run (hashable: it selects the compiled program)."""
+
+    filter: Filter
+    sensor_sets: tuple[tuple[str, ...], ...]  # one tuple of sensors ("bd", "dvl") per local filter
+    rule: str  # "single", "paper" or "federated"
+    closed_loop: bool
+    light_time: bool
+    imu_dt: float
+    tick_s: float
+    record_ticks: int
+
+
+class Numbers(NamedTuple):
+    """The numeric parameters of a run (a pytree: changing them does not recompile)."""
+
+    model: es.Params
+    noise: es.NoiseDensities
+    constellation: beidou.Constellation
+    r_bd: jax.Array  # (2S, 2S)
+    dvl_speed_var: jax.Array
+    dvl_angle_var: jax.Array
+    betas: jax.Array  # (filters,)
+    g0: jax.Array
+
+
+class Carry(NamedTuple):
+    nav: sins.NavState
+    bias_a: jax.Array
+    bias_g: jax.Array
+    locals: tuple
+    fused: object
+
+
+class Record(NamedTuple):
+    """What is kept at every record time (the end of each block of record_ticks ticks)."""
+
+    lat: jax.Array
+    lon: jax.Array
+    v: jax.Array
+    q: jax.Array
+    x: jax.Array
+    P: jax.Array
+    bias_a: jax.Array
+    bias_g: jax.Array
+    ok: jax.Array
+    fail_step: jax.Array
+
+
+def with_moments(state, x, P):
+    """A filter state of the same kind holding mean x and covariance P; refused (the state
+    frozen and marked failed, as for any filter operation) if P is not positive definite."""
+    if isinstance(state, SqrtGaussState):
+        return advance(state, state._replace(x=x, S=jnp.linalg.cholesky(P)))
+    return advance(state, state._replace(x=x, P=P))
+
+
+def information_sum(x1, P1, x2, P2):
+    """P_f^-1 = P_1^-1 + P_2^-1, X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2) (section 3.2 (c)), evaluated as
+    X_f = X_1 + P_1 (P_1 + P_2)^-1 (X_2 - X_1), P_f = P_1 - P_1 (P_1 + P_2)^-1 P_1 (one
+    Cholesky factorisation, no explicit inverse of the ill-scaled covariances)."""
+    c = jnp.linalg.cholesky(P1 + P2)
+    gain_t = cho_solve((c, True), P1)  # (P1 + P2)^-1 P1  (= (P1 (P1 + P2)^-1)^T)
+    P = P1 - P1 @ gain_t
+    return x1 + gain_t.T @ (x2 - x1), 0.5 * (P + P.T)
+
+
+def information_sum_exact(x1, P1, x2, P2, x0, P0):
+    """The minimum-variance combination of two updates of one common prior (x0, P0) by
+    independent sensors: P_f^-1 = P_1^-1 + P_2^-1 - P_0^-1, X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2 - P_0^-1 X_0),
+    evaluated as a second update of estimate 1 by sensor 2's information: with
+    J = P_0 (P_0 - P_2)^-1 ... in the numerically safe form below (no explicit inverses)."""
+    # sensor 2's update is x2 = x0 + K2 (.), P2 = (I - K2 H2) P0; its information gain I2 = P2^-1 - P0^-1.
+    # Applying that gain to estimate 1: P_f = (P1^-1 + I2)^-1 = P1 (I + I2 P1)^-1 and
+    # X_f = P_f (P1^-1 x1 + P2^-1 x2 - P0^-1 x0).
+    c0, c1, c2 = (jnp.linalg.cholesky(p) for p in (P0, P1, P2))
+    info = cho_solve((c1, True), jnp.eye(P1.shape[0])) + cho_solve((c2, True), jnp.eye(P2.shape[0])) - cho_solve((c0, True), jnp.eye(P0.shape[0]))
+    vec = cho_solve((c1, True), x1) + cho_solve((c2, True), x2) - cho_solve((c0, True), x0)
+    cf = jnp.linalg.cholesky(0.5 * (info + info.T))
+    P = cho_solve((cf, True), jnp.eye(P1.shape[0]))
+    return cho_solve((cf, True), vec), 0.5 * (P + P.T)
+
+
+def _fuse_all(states):
+    x, P = states[0].x, states[0].P
+    for s in states[1:]:
+        x, P = information_sum(x, P, s.x, s.P)
+    return x, P
+
+
+def _nominal(nav: sins.NavState, f_n):
+    return es.Nominal(nav.lat, nav.lon, nav.h, nav.v, attitude.quat_to_dcm(nav.q), f_n)
+
+
+def _feedback(carry: Carry, delta) -> Carry:
+    """Correct the SINS and the IMU-bias compensation by delta (the fed-back part of X_f)."""
+    nav = carry.nav
+    q_fix = attitude.dcm_to_quat(es.error_dcm(delta[es.ATT]).T)  # C_n'^n
+    nav = nav._replace(
+        lat=nav.lat - delta[0], lon=nav.lon - delta[1],
+        v=nav.v - jnp.array([delta[2], delta[3], 0.0]),
+        q=attitude.quat_normalize(attitude.quat_mul(q_fix, nav.q)))
+    shift = jnp.zeros(es.N).at[es.FED_BACK].set(delta)
+    return carry._replace(
+        nav=nav,
+        bias_a=carry.bias_a + jnp.array([delta[7], delta[8], 0.0]),
+        bias_g=carry.bias_g + delta[es.GYRO],
+        locals=tuple(s._replace(x=s.x - shift) for s in carry.locals),
+        fused=carry.fused._replace(x=carry.fused.x - shift))
+
+
+def make_tick(setup: Setup, num: Numbers):
+    flt, dt = setup.filter, setup.tick_s
+
+    def tick(carry: Carry, inp: TickInputs):
+        # SINS over the tick's IMU samples; mean specific force in n' for eq. (5)
+        def sins_body(s, inc):
+            f_inc = attitude.quat_to_dcm(s.q) @ inc[1]
+            return sins.step(s, inc[0], inc[1], setup.imu_dt, num.g0), f_inc
+
+        dth = inp.dtheta - carry.bias_g * setup.imu_dt
+        dvel = inp.dv - carry.bias_a * setup.imu_dt
+        nav1, f_incs = jax.lax.scan(sins_body, carry.nav, (dth, dvel))
+        f_n = jnp.sum(f_incs, axis=0) / dt
+        nom0, nom1 = _nominal(carry.nav, f_n), _nominal(nav1, f_n)
+
+        def f(x):
+            k1 = es.derivative(x, nom0, num.model)
+            k2 = es.derivative(x + dt * k1, nom1, num.model)
+            return x + 0.5 * dt * (k1 + k2)  # Heun's method across the tick (es.transition)
+
+        def predict(state, beta):
+            return flt.predict(state, f, es.process_noise(state.x, nom1, num.noise, dt) / beta)
+
+        h_bd = lambda x: meas.beidou_predicted(x, nom1, num.constellation, inp.bd_t, setup.light_time)  # noqa: E731
+        z_dvl = meas.dvl_observed(inp.dvl_speed, inp.dvl_angle, jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1]))
+        direction = meas.dvl_observed(1.0, inp.dvl_angle, jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1]))
+        h_dvl = lambda x: meas.dvl_predicted(x, nom1, direction)  # noqa: E731
+        r_dvl = (num.dvl_speed_var + inp.dvl_speed**2 * num.dvl_angle_var) * jnp.eye(2)
+        n_bd = num.r_bd.shape[0]
+
+        def bd_update(s):
+            return flt.update(s, inp.bd_z, h_bd, num.r_bd, jnp.ones(n_bd, bool))[0]
+
+        def dvl_update(s):
+            return flt.update(s, z_dvl, h_dvl, r_dvl, jnp.ones(2, bool))[0]
+
+        if setup.rule in ("paper", "paper_exact"):
+            # section 3.2 (a)-(d): both local filters start from the fusion centre's prediction
+            prior = predict(carry.fused, 1.0)
+            u1 = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, prior)
+            u2 = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: s, prior)
+            case = jnp.where(inp.bd_flag, jnp.where(inp.dvl_flag, 2, 0), jnp.where(inp.dvl_flag, 1, 3))
+            def both(fs):
+                if setup.rule == "paper_exact":
+                    return with_moments(fs, *information_sum_exact(u1.x, u1.P, u2.x, u2.P, prior.x, prior.P))
+                return with_moments(fs, *information_sum(u1.x, u1.P, u2.x, u2.P))
+
+            fused = jax.lax.switch(case, [lambda fs: u1, lambda fs: u2, both, lambda fs: prior], prior)
+            locals_ = []
+        else:
+            locals_ = []
+            for i, (state, sensors) in enumerate(zip(carry.locals, setup.sensor_sets)):
+                state = predict(state, num.betas[i])
+                if "bd" in sensors:
+                    state = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, state)
+                if "dvl" in sensors:
+                    state = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: s, state)
+                locals_.append(state)
+            if setup.rule == "federated":
+                x_f, P_f = _fuse_all(locals_)
+                fused = with_moments(carry.fused, x_f, P_f)
+                locals_ = [with_moments(s, x_f, P_f / num.betas[i]) for i, s in enumerate(locals_)]
+            else:
+                fused = with_moments(carry.fused, locals_[0].x, locals_[0].P)
+        carry = carry._replace(nav=nav1, locals=tuple(locals_), fused=fused)
+        if setup.closed_loop:
+            carry = _feedback(carry, fused.x[es.FED_BACK])
+        return carry, (carry.nav.lat - carry.fused.x[0], carry.nav.lon - carry.fused.x[1])
+
+    return tick
+
+
+def _record(carry: Carry) -> Record:
+    ok = jnp.stack([s.ok for s in carry.locals] + [carry.fused.ok])
+    fail = jnp.stack([s.fail_step for s in carry.locals] + [carry.fused.fail_step])
+    nav, x = carry.nav, carry.fused.x
+    return Record(nav.lat, nav.lon, nav.v, nav.q, x, carry.fused.P, carry.bias_a, carry.bias_g, ok, fail)
+
+
+@jax.jit(static_argnums=0)
+def run(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs):
+    """Run every tick; inputs have a leading axis of blocks * record_ticks ticks.
+    Returns the final carry, the per-tick estimated (lat, lon) and the per-block Records."""
+    tick = make_tick(setup, num)
+    r = setup.record_ticks
+    blocks = jax.tree.map(lambda a: a.reshape((a.shape[0] // r, r) + a.shape[1:]), inputs)
+
+    def block(carry, inp):
+        carry, per_tick = jax.lax.scan(tick, carry, inp)
+        return carry, (per_tick, _record(carry))
+
+    carry, (per_tick, records) = jax.lax.scan(block, carry0, blocks)
+    lat, lon = (a.reshape(-1) for a in per_tick)
+    return carry, (lat, lon), records

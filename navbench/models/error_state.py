@@ -1,0 +1,143 @@
+"""The 17-state nonlinear SINS/BD/DVL error model of the paper's section 3.1 (eqs. 1-13, 16).
+
+State order (MODEL.md), errors "computed minus true":
+    0 dlat, 1 dlon (rad) | 2 dvE, 3 dvN (m/s) | 4-6 phi_x, phi_y, phi_z (rad, eq. 1)
+    7-8 accelerometer biases x, y (m/s^2) | 9-11 gyro drifts x, y, z (rad/s)
+    12 clock bias (m) | 13 clock drift (m/s) | 14 DVL velocity drift dVd (m/s)
+    15 DVL drift-angle error dDelta (rad) | 16 DVL scale factor error dC.
+
+The error dynamics are nonlinear in every term: the attitude error of eq. (2) through C_n^n'
+(eq. 1) and C_w (eq. 3), the velocity error of eq. (5), and the position error and
+delta-omega_in^n taken as exact differences between the computed and the corrected
+navigation state (eq. 7 is their first-order form). delta-g is neglected as in eq. (5).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from navbench import earth
+
+STATE_NAMES = (
+    "dlat_rad", "dlon_rad", "dvE_mps", "dvN_mps", "phi_x_rad", "phi_y_rad", "phi_z_rad",
+    "accel_bias_x_mps2", "accel_bias_y_mps2", "gyro_drift_x_radps", "gyro_drift_y_radps", "gyro_drift_z_radps",
+    "clock_bias_m", "clock_drift_mps", "dvl_velocity_drift_mps", "dvl_drift_angle_rad", "dvl_scale_factor",
+)
+N = len(STATE_NAMES)
+POS, VEL, ATT = slice(0, 2), slice(2, 4), slice(4, 7)
+ACC, GYRO, CLOCK, DVL = slice(7, 9), slice(9, 12), slice(12, 14), slice(14, 17)
+NAV = slice(0, 7)
+FED_BACK = slice(0, 12)  # corrected into the SINS in closed loop: position, velocity, attitude, IMU biases
+
+
+class Nominal(NamedTuple):
+    """The computed SINS solution over one filter step, about which the error model is written:
+    position (rad, m), ENU velocity (m/s), C_b^n' and the mean specific force in n' (m/s^2)."""
+
+    lat: jax.Array
+    lon: jax.Array
+    h: jax.Array
+    v: jax.Array
+    c_bn: jax.Array
+    f_n: jax.Array
+
+
+class Params(NamedTuple):
+    """Correlation times (s) of the Gauss-Markov states (eqs. 8 and 13)."""
+
+    clock_tau_s: float
+    dvl_velocity_tau_s: float
+    dvl_angle_tau_s: float
+
+
+def error_dcm(phi):
+    """C_n^n' of the Euler error angles, n -> n' by phi_z, phi_x, phi_y in turn (eq. 1)."""
+    sx, cx = jnp.sin(phi[0]), jnp.cos(phi[0])
+    sy, cy = jnp.sin(phi[1]), jnp.cos(phi[1])
+    sz, cz = jnp.sin(phi[2]), jnp.cos(phi[2])
+    return jnp.array([
+        [cy * cz - sy * sx * sz, cy * sz + sy * sx * cz, -sy * cx],
+        [-cx * sz, cx * cz, sx],
+        [sy * cz + cy * sx * sz, sy * sz - cy * sx * cz, cy * cx],
+    ])
+
+
+def error_angles(c_nn):
+    """The Euler error angles phi of a C_n^n' (inverse of eq. 1)."""
+    return jnp.array([jnp.arcsin(jnp.clip(c_nn[1, 2], -1.0, 1.0)),
+                      jnp.arctan2(-c_nn[0, 2], c_nn[2, 2]),
+                      jnp.arctan2(-c_nn[1, 0], c_nn[1, 1])])
+
+
+def c_omega_inv(phi):
+    """C_w^-1 of eq. (3), in closed form (det C_w = cos phi_x)."""
+    sx, cx = jnp.sin(phi[0]), jnp.cos(phi[0])
+    sy, cy = jnp.sin(phi[1]), jnp.cos(phi[1])
+    return jnp.array([[cy * cx, 0.0, sy * cx], [sx * sy, cx, -sx * cy], [-sy, 0.0, cy]]) / cx
+
+
+def _rates(lat, h, v):
+    w_ie = earth.omega_ie_n(lat)
+    return w_ie, earth.omega_en_n(lat, h, v)
+
+
+def derivative(x, nom: Nominal, p: Params):
+    """dX/dt = f(X) of eq. (16) without its noise: eqs. (2), (5), (6), (7) exact, (8), (13)."""
+    phi = x[ATT]
+    dv = jnp.array([x[2], x[3], 0.0])
+    lat_t, v_t = nom.lat - x[0], nom.v - dv  # the corrected (true) navigation state
+    w_ie_c, w_en_c = _rates(nom.lat, nom.h, nom.v)
+    w_ie_t, w_en_t = _rates(lat_t, nom.h, v_t)
+    c_nn = error_dcm(phi)
+    c_bn_t = c_nn.T @ nom.c_bn  # C_b^n = C_n'^n C_b^n' (the paper prints C_n^n' C_b^n')
+    # eq. (2): attitude error
+    w_in_c = w_ie_c + w_en_c
+    dw_in = w_in_c - (w_ie_t + w_en_t)
+    phi_dot = c_omega_inv(phi) @ ((jnp.eye(3) - c_nn) @ w_in_c + c_nn @ dw_in - nom.c_bn @ x[GYRO])
+    # eq. (5): velocity error
+    acc_bias = jnp.array([x[7], x[8], 0.0])
+    dv_dot = (nom.f_n - c_nn.T @ nom.f_n + c_bn_t @ acc_bias
+              - jnp.cross(2.0 * (w_ie_c - w_ie_t) + (w_en_c - w_en_t), v_t)
+              - jnp.cross(2.0 * w_ie_c + w_en_c, dv))
+    # eq. (7), exact: lat' = vN / (R_M + h), lon' = vE / ((R_N + h) cos lat)
+    r_m_c, r_n_c = earth.radii(nom.lat)
+    r_m_t, r_n_t = earth.radii(lat_t)
+    dlat_dot = nom.v[1] / (r_m_c + nom.h) - v_t[1] / (r_m_t + nom.h)
+    dlon_dot = nom.v[0] / ((r_n_c + nom.h) * jnp.cos(nom.lat)) - v_t[0] / ((r_n_t + nom.h) * jnp.cos(lat_t))
+    zeros = jnp.zeros(5)  # eq. (6): random constants
+    clock = jnp.array([x[13], -x[13] / p.clock_tau_s])  # eq. (8), MODEL.md reading
+    dvl = jnp.array([-x[14] / p.dvl_velocity_tau_s, -x[15] / p.dvl_angle_tau_s, 0.0])  # eq. (13)
+    return jnp.concatenate([jnp.array([dlat_dot, dlon_dot]), dv_dot[:2], phi_dot, zeros, clock, dvl])
+
+
+def transition(x, nom: Nominal, p: Params, dt):
+    """X_k = f(X_{k-1}) over one filter step dt by Heun's method (second order: the error
+    dynamics' fastest time constant, the Schuler period, is 5,000 s against a 0.05 s step)."""
+    k1 = derivative(x, nom, p)
+    k2 = derivative(x + dt * k1, nom, p)
+    return x + 0.5 * dt * (k1 + k2)
+
+
+class NoiseDensities(NamedTuple):
+    """White-noise power spectral densities of the paper's W vector (eq. 16)."""
+
+    accel_m2ps3: jax.Array  # (3,) per body axis: VRW^2
+    gyro_rad2ps: jax.Array  # (3,) per body axis: ARW^2
+    clock_drift_m2ps3: float
+    dvl_velocity_m2ps3: float
+    dvl_angle_rad2ps: float
+
+
+def process_noise(x, nom: Nominal, q: NoiseDensities, dt):
+    """Q_k = G Q_c G^T dt, with the accelerometer noise entering eq. (5) through C_b^n and the
+    gyro noise entering eq. (2) through C_w^-1 C_b^n' (both at the current estimate)."""
+    c_bn_t = error_dcm(x[ATT]).T @ nom.c_bn
+    g_att = c_omega_inv(x[ATT]) @ nom.c_bn
+    qd = jnp.zeros((N, N))
+    qd = qd.at[VEL, VEL].set((c_bn_t[:2] * q.accel_m2ps3) @ c_bn_t[:2].T)
+    qd = qd.at[ATT, ATT].set((g_att * q.gyro_rad2ps) @ g_att.T)
+    qd = qd.at[13, 13].set(q.clock_drift_m2ps3).at[14, 14].set(q.dvl_velocity_m2ps3).at[15, 15].set(q.dvl_angle_rad2ps)
+    return qd * dt

@@ -1,0 +1,57 @@
+"""Measurement functions of the two local filters (paper section 3.1), in nonlinear form.
+
+SINS/BD (eq. 17): pseudo-ranges and pseudo-range rates of every satellite predicted from the
+corrected position and velocity (computed minus the error states) plus the clock states;
+the paper's hand-linearised coefficients are the first-order form of this.
+SINS/DVL (eqs. 10, 18): the DVL output (1 + dC)(V_d + dVd) at course + phi_z + dDelta,
+resolved into n' with the SINS heading, predicted from the corrected velocity.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+
+from navbench.models.error_state import ATT, Nominal, error_dcm
+from navbench.sensors import beidou
+
+
+def corrected_position(x, nom: Nominal):
+    return nom.lat - x[0], nom.lon - x[1]
+
+
+def corrected_velocity(x, nom: Nominal):
+    return nom.v - jnp.array([x[2], x[3], 0.0])
+
+
+def beidou_predicted(x, nom: Nominal, const: beidou.Constellation, t, light_time: bool = True):
+    """[rho_1..rho_S, rhodot_1..rhodot_S] (m, m/s) at reception time t (eq. 17, nonlinear)."""
+    lat, lon = corrected_position(x, nom)
+    r, v = beidou.receiver_ecef(lat, lon, nom.h, corrected_velocity(x, nom))
+    rng = beidou.geometric_range if light_time else beidou.geometric_range_instant
+    rho, rhodot = rng(const, t, r, v)
+    return jnp.concatenate([rho + x[12], rhodot + x[13]])
+
+
+def dvl_observed(speed_mps, drift_angle_rad, sins_heading_rad):
+    """The DVL velocity resolved into n' with the SINS heading: V'[sin K', cos K'], K' = psi' + Delta'."""
+    k = sins_heading_rad + drift_angle_rad
+    return speed_mps * jnp.array([jnp.sin(k), jnp.cos(k)])
+
+
+def heading_error(x, nom: Nominal):
+    """SINS heading minus true heading implied by the error angles (phi_z to first order)."""
+    c_bn_t = error_dcm(x[ATT]).T @ nom.c_bn
+    d = jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1]) - jnp.arctan2(c_bn_t[0, 1], c_bn_t[1, 1])
+    return jnp.mod(d + jnp.pi, 2.0 * jnp.pi) - jnp.pi
+
+
+def dvl_predicted(x, nom: Nominal, direction):
+    """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
+    (alpha_z) plus dDelta, plus dVd along the measured direction, all scaled by (1 + dC).
+    Taking dVd along the measured direction keeps the model smooth at rest, where the DVL's
+    drift angle is 0."""
+    v = corrected_velocity(x, nom)[:2]
+    a = heading_error(x, nom) + x[15]
+    ca, sa = jnp.cos(a), jnp.sin(a)
+    turned = jnp.array([ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]])
+    return (1.0 + x[16]) * (turned + x[14] * direction)

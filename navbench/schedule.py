@@ -1,0 +1,73 @@
+"""The asynchronous sampling rule of the paper's section 3.2.
+
+The fusion tick is the greatest common divisor of the sensor intervals (and phase offsets),
+computed exactly in rational arithmetic (0.1 s is not exact in binary): MODEL.md reads the
+printed dT = min(T)/GCD(T) as dT = GCD(T1, T2, T3), "the maximal sampling interval which can
+sample all of sensors' measurements". At tick k the cases are (a) BD only, (b) DVL only,
+(c) both, (d) none.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+MAX_DENOMINATOR = 10**6
+MIN_TICK_S = Fraction(1, 10**4)
+CASES = ("a_bd_only", "b_dvl_only", "c_both", "d_none")
+
+
+class ScheduleError(ValueError):
+    """Intervals that admit no usable common tick; the message names the keys."""
+
+
+def exact(value: float, key: str) -> Fraction:
+    """The decimal a float was written as (0.1 -> 1/10); refuses values that are not a ratio of
+    small integers (denominator above 1e6)."""
+    frac = Fraction(value).limit_denominator(MAX_DENOMINATOR)
+    if abs(float(frac) - value) > 1e-12 * max(1.0, abs(value)):
+        raise ScheduleError(f"{key}: {value!r} s is not a ratio of integers with denominator <= {MAX_DENOMINATOR}")
+    return frac
+
+
+def gcd(values: dict[str, float]) -> Fraction:
+    """Exact GCD of positive durations (s), keyed by config key for the error message."""
+    fracs = {k: exact(v, k) for k, v in values.items() if v != 0}
+    den = math.lcm(*(f.denominator for f in fracs.values()))
+    g = Fraction(math.gcd(*(int(f * den) for f in fracs.values())), den)
+    if g < MIN_TICK_S:
+        keys = ", ".join(f"{k}={v:g}" for k, v in values.items() if v != 0)
+        raise ScheduleError(f"{keys}: no common divisor of at least {float(MIN_TICK_S):g} s (GCD is {float(g):.3g} s)")
+    return g
+
+
+def fusion_tick(sins_interval_s: float, imu_interval: Fraction, streams: dict[str, tuple[float, float]],
+                tick_s: float | None = None) -> Fraction:
+    """The fusion tick: GCD of the SINS interval and each stream's (interval, phase), or the
+    given tick_s (the "conventional" coarser subdivision), which must be a multiple of the
+    IMU interval like the GCD."""
+    values = {"fusion.sins_interval_s": sins_interval_s}
+    for name, (interval, phase) in streams.items():
+        values[f"{name}.interval_s"] = interval
+        values[f"{name}.phase_s"] = phase
+    tick = gcd(values) if tick_s is None else exact(tick_s, "fusion.tick_s")
+    if (tick / imu_interval).denominator != 1:
+        keys = "fusion.tick_s" if tick_s is not None else ", ".join(f"{k}={v:g}" for k, v in values.items() if v != 0)
+        raise ScheduleError(f"{keys}: the fusion tick {float(tick):g} s is not a multiple of the IMU interval {float(imu_interval):g} s")
+    return tick
+
+
+def tick_of(times_s: np.ndarray, tick: Fraction) -> np.ndarray:
+    """Index of the first tick at or after each time (ticks at k * tick, k >= 1): a sample is
+    processed at the tick it falls on, or the next one when the tick is coarser."""
+    k = np.ceil(np.asarray(times_s) / float(tick) - 1e-9).astype(np.int64)
+    return np.maximum(k, 1)
+
+
+def case_counts(bd_flag: np.ndarray, dvl_flag: np.ndarray) -> dict[str, int]:
+    """How many ticks fell in each case (a)-(d)."""
+    bd, dv = np.asarray(bd_flag, bool), np.asarray(dvl_flag, bool)
+    return {CASES[0]: int(np.sum(bd & ~dv)), CASES[1]: int(np.sum(~bd & dv)),
+            CASES[2]: int(np.sum(bd & dv)), CASES[3]: int(np.sum(~bd & ~dv))}
