@@ -35,6 +35,30 @@ def validate(cfg: ConfigArg, set_: SetOpt = None):
 
 
 @app.command()
+def run(
+    cfg: ConfigArg,
+    set_: SetOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="Runs folder.")] = Path("runs"),
+):
+    """Run every table row of an experiment and print the paper's table of maximal errors."""
+    from navbench import report, runner
+
+    try:
+        rows = config.load_rows(cfg, set_ or [])
+    except config.ConfigError as exc:
+        _fail(str(exc))
+    results = []
+    for exp in rows:
+        folder = out / exp.name / runner.run_id(exp, 0)
+        try:
+            results.append(runner.execute(exp, 0, folder))
+        except config.ConfigError as exc:
+            _fail(str(exc))
+        typer.echo(f"{exp.row or exp.name}: done in {results[-1]['wall_s']:.1f} s -> {folder}", err=True)
+    typer.echo(report.markdown_table(results))
+
+
+@app.command()
 def simulate(
     cfg: ConfigArg,
     out: Annotated[Path, typer.Option("--out", help="Output folder.")],
@@ -47,7 +71,10 @@ def simulate(
     exp = _load(cfg, set_)
     if truth_rate_hz <= 0:
         _fail(f"--truth-rate-hz: must be > 0, got {truth_rate_hz}")
-    tables = simulation.simulate(exp, truth_rate_hz)
+    try:
+        tables = simulation.simulate(exp, truth_rate_hz, source=str(cfg))
+    except config.ConfigError as exc:
+        _fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     store.atomic_write_bytes(out / "config.yaml", config.dump(exp).encode())
     for name, table in tables.items():

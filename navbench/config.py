@@ -242,11 +242,14 @@ class Filter(Section):
 
 
 class Fusion(Section):
-    """Asynchronous fusion (section 3.2): the SINS solution interval T1, the fusion rule (unset:
-    the paper's rule with two sensors, one filter with one), and optionally a fusion tick
-    coarser than the GCD (the conventional subdivision)."""
+    """Asynchronous fusion (section 3.2): the SINS solution interval T1, the fusion rule, and
+    optionally a fusion tick coarser than the GCD (the conventional subdivision).
 
-    rule: Optional[Literal["paper", "paper_exact", "federated", "centralized"]] = None  # None: paper with two sensors
+    Rules (navbench.fusion): paper (the printed information sum), paper_exact (the same cases,
+    the shared prior counted once; the default with two sensors), federated, centralized.
+    With one sensor the run is a single filter."""
+
+    rule: Optional[Literal["paper", "paper_exact", "federated", "centralized"]] = None  # None: paper_exact with two sensors
     sins_interval_s: PositiveFloat = 0.05
     tick_s: Optional[PositiveFloat] = None
     federated_betas: Annotated[list[PositiveFloat], Field(min_length=2, max_length=2)] = [0.5, 0.5]
@@ -441,6 +444,37 @@ def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
 def load(path: str | Path, overrides: list[str] = ()) -> Experiment:
     """Read, merge, override and validate an experiment config."""
     return validate(load_raw(path, overrides), str(path))
+
+
+def expand_rows(data: dict, source: str = "<config>") -> list[Experiment]:
+    """The table rows of an experiment: each entry of `rows` (a mapping with a `name` and any
+    config keys) deep-merged over the rest of the config; no rows -> the config itself."""
+    base = {k: v for k, v in data.items() if k != "rows"}
+    rows = data.get("rows") or []
+    if not isinstance(rows, list):
+        raise ConfigError(f"{source}: rows: must be a list of mappings")
+    if not rows:
+        return [validate(base, source)]
+    out, names = [], set()
+    for i, row in enumerate(rows):
+        if not isinstance(row, dict) or not isinstance(row.get("name"), str):
+            raise ConfigError(f"{source}: rows.{i}: each row needs a name (a mapping with name: ...)")
+        if row["name"] in names:
+            raise ConfigError(f"{source}: rows.{i}.name: duplicate row name {row['name']!r}")
+        names.add(row["name"])
+        merged = deep_merge(base, {k: v for k, v in row.items() if k != "name"})
+        merged["row"] = row["name"]
+        try:
+            out.append(Experiment.model_validate(merged))
+        except ValidationError as exc:
+            path, msg = _validation_message(exc)
+            raise ConfigError(f"{source}: rows.{i} ({row['name']}): {path}: {msg}") from None
+    return out
+
+
+def load_rows(path: str | Path, overrides: list[str] = ()) -> list[Experiment]:
+    """Read a config and expand its table rows (see expand_rows)."""
+    return expand_rows(load_raw(path, overrides), str(path))
 
 
 def dump(exp: Experiment) -> str:

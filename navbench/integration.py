@@ -92,7 +92,7 @@ def _filter(exp: Experiment):
 
 def _sensor_sets(exp: Experiment):
     """(rule, sensor sets): one local filter per sensor under the paper and federated rules."""
-    rule = exp.fusion.rule or ("paper" if len(exp.sensors) == 2 else "single")
+    rule = exp.fusion.rule or ("paper_exact" if len(exp.sensors) == 2 else "single")
     if rule == "centralized" or len(exp.sensors) == 1:
         return "single", (tuple(exp.sensors),)
     if rule in ("paper", "paper_exact"):

@@ -37,3 +37,19 @@ def save_figure(fig, stem) -> list[str]:
         fig.savefig(p, dpi=120)
     plt.close(fig)
     return paths
+
+
+TABLE_COLUMNS = (("max_north_error_m", "North error (m)"), ("max_east_error_m", "East error (m)"),
+                 ("max_position_error_m", "Position error (m)"), ("rmse_position_m", "RMSE (m)"),
+                 ("final_position_error_m", "Final (m)"))
+
+
+def markdown_table(results: list[dict]) -> str:
+    """Rows of run results (metrics.json contents) as the paper's table of maximal errors."""
+    head = "| Row | " + " | ".join(label for _, label in TABLE_COLUMNS) + " |"
+    lines = [head, "|" + "---|" * (len(TABLE_COLUMNS) + 1)]
+    for r in results:
+        cells = [f"{r['metrics'][k]:.1f}" for k, _ in TABLE_COLUMNS]
+        name = r["row"] + (" (diverged)" if r.get("diverged") else "")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

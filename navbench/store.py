@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import io
+import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -31,3 +33,24 @@ def write_csv(path: Path, columns, data: np.ndarray) -> None:
     buf = io.StringIO()
     np.savetxt(buf, data, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
     atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def write_json(path: Path, obj) -> None:
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=False) + "\n").encode())
+
+
+def write_npz(path: Path, arrays: dict) -> None:
+    """A NumPy .npz archive of named arrays (docs/series.md), written atomically."""
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def read_series(path: Path) -> dict:
+    with np.load(path) as data:
+        return {k: data[k] for k in data.files}
+
+
+def slug(text: str) -> str:
+    """A file-name-safe form of a row name: 'SINS/BD/DVL' -> 'sins-bd-dvl'."""
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "run"

@@ -1,0 +1,81 @@
+"""What a run leaves behind, as plain arrays (no I/O): metrics and the decimated series.
+
+The series (one row per record time, metrics.record_interval_s apart; file format in
+docs/series.md) holds the truth, the estimate, the North/East/position errors with their
+1-sigma bounds from the fused covariance, every error state estimated beside its true value
+where the simulation knows it, and the NEES of the navigation states.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from navbench import attitude, earth, metrics
+from navbench.config import Experiment
+from navbench.integration import RunResult
+from navbench.models import error_state as es
+from navbench.simulation import Streams
+
+DEG = np.pi / 180.0
+
+
+def _heading_deg(q):
+    return np.mod(np.rad2deg(np.asarray(attitude.dcm_to_euler(attitude.quat_to_dcm(q))[2])), 360.0)
+
+
+def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
+    """The true values of the sensor error states at times t (constant parts of the IMU errors;
+    the clock and DVL errors interpolated from their records)."""
+    g0 = exp.earth.g0_mps2
+    ones = np.ones_like(t)
+    acc = np.asarray(exp.imu.accel_bias_g0) * g0
+    gyro = np.asarray(exp.imu.gyro_bias_deg_per_h) * DEG / 3600.0
+    return {
+        "accel_bias_x_mps2": acc[0] * ones, "accel_bias_y_mps2": acc[1] * ones,
+        "gyro_drift_x_radps": gyro[0] * ones, "gyro_drift_y_radps": gyro[1] * ones, "gyro_drift_z_radps": gyro[2] * ones,
+        "clock_bias_m": np.interp(t, s.beidou.t_s, s.beidou.clock_bias_m),
+        "clock_drift_mps": np.interp(t, s.beidou.t_s, s.beidou.clock_drift_mps),
+        "dvl_velocity_drift_mps": np.interp(t, s.dvl.t_s, s.dvl.velocity_drift_mps),
+        "dvl_drift_angle_rad": np.interp(t, s.dvl.t_s, s.dvl.drift_angle_error_rad),
+        "dvl_scale_factor": s.dvl.scale_factor * ones,
+    }
+
+
+def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
+    """The decimated series of a run (see docs/series.md for every key)."""
+    rec, truth, t = r.records, r.truth_records, r.t_record_s
+    x, P = rec["x"], rec["P"]
+    lat, lon = rec["lat"] - x[:, 0], rec["lon"] - x[:, 1]
+    north, east, pos = metrics.position_errors(lat, lon, truth.lat, truth.lon)
+    r_m, r_n = (np.asarray(a) for a in earth.radii(truth.lat))
+    out = {
+        "t_s": t,
+        "truth_lat_deg": np.rad2deg(truth.lat), "truth_lon_deg": np.rad2deg(truth.lon),
+        "truth_vE_mps": truth.v_n[:, 0], "truth_vN_mps": truth.v_n[:, 1],
+        "truth_heading_deg": np.mod(np.rad2deg(truth.euler[:, 2]), 360.0),
+        "est_lat_deg": np.rad2deg(lat), "est_lon_deg": np.rad2deg(lon),
+        "est_vE_mps": rec["v"][:, 0] - x[:, 2], "est_vN_mps": rec["v"][:, 1] - x[:, 3],
+        "est_heading_deg": _heading_deg(rec["q"]),
+        "north_error_m": north, "east_error_m": east, "position_error_m": pos,
+        "north_sigma_m": np.sqrt(P[:, 0, 0]) * r_m, "east_sigma_m": np.sqrt(P[:, 1, 1]) * r_n * np.cos(truth.lat),
+        "nees": metrics.nees(rec, truth),
+    }
+    estimate = x.copy()
+    estimate[:, es.ACC] += rec["bias_a"][:, :2]  # fed-back IMU biases: compensation + residual
+    estimate[:, es.GYRO] += rec["bias_g"]
+    sigma = np.sqrt(np.diagonal(P, axis1=1, axis2=2))
+    truths = true_error_states(exp, s, t)
+    for j, name in enumerate(es.STATE_NAMES):
+        out[f"est_{name}"] = estimate[:, j]
+        out[f"sigma_{name}"] = sigma[:, j]
+        if name in truths:
+            out[f"true_{name}"] = truths[name]
+    return out
+
+
+def run_metrics(exp: Experiment, r: RunResult, ser: dict) -> dict:
+    """The table metrics over every tick from eval_start_s, the case counts, NEES and health."""
+    m = metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, exp.metrics.eval_start_s)
+    window = ser["t_s"] >= exp.metrics.eval_start_s
+    m["mean_nees"] = float(np.mean(ser["nees"][window]))
+    return {"metrics": m, "cases": r.cases, "fusion_tick_s": r.tick_s, "diverged": bool(r.failure), "failure": r.failure}
