@@ -39,7 +39,8 @@ from navbench.sensors import beidou
 
 class TickInputs(NamedTuple):
     """Per-tick inputs (leading axis: ticks). IMU increments (ticks, M, 3); Beidou flag,
-    sample time and [rho..., rhodot...]; DVL flag, speed (m/s) and drift angle (rad)."""
+    sample time and [rho..., rhodot...]; DVL flag, speed (m/s) and drift angle (rad); whether
+    the tick ends a record interval."""
 
     dtheta: jax.Array
     dv: jax.Array
@@ -49,6 +50,7 @@ class TickInputs(NamedTuple):
     dvl_flag: jax.Array
     dvl_speed: jax.Array
     dvl_angle: jax.Array
+    record_flag: jax.Array
 
 
 class Setup(NamedTuple):
@@ -78,11 +80,18 @@ class Numbers(NamedTuple):
 
 
 class Carry(NamedTuple):
+    """The loop state: the SINS (now and at the last filter step), the fed-back IMU bias
+    compensation, the local filters and the fusion centre, and what the lazy time update
+    has accumulated since the last filter step."""
+
     nav: sins.NavState
     bias_a: jax.Array
     bias_g: jax.Array
     locals: tuple
     fused: object
+    nav_start: sins.NavState
+    f_sum: jax.Array
+    pending_s: jax.Array
 
 
 class Record(NamedTuple):
@@ -163,56 +172,68 @@ def _feedback(carry: Carry, delta) -> Carry:
 
 
 def make_tick(setup: Setup, num: Numbers):
-    flt, dt = setup.filter, setup.tick_s
+    """The body of the scan over fusion ticks.
 
-    def tick(carry: Carry, inp: TickInputs):
-        # SINS over the tick's IMU samples; mean specific force in n' for eq. (5)
-        def sins_body(s, inc):
-            f_inc = attitude.quat_to_dcm(s.q) @ inc[1]
-            return sins.step(s, inc[0], inc[1], setup.imu_dt, num.g0), f_inc
+    The filters' time update is lazy: it runs over the time since the last filter step, at
+    the next tick that has a measurement or a record (a tick of case (d) only accumulates).
+    In closed loop the fed-back error states are zero after every step, so case (d)'s
+    X_f(k|k-1) adds nothing to the SINS; predicting once over two ticks instead of twice
+    differs by the Heun integration error of the error dynamics (far below rounding of the
+    states' scales) and halves the cost of the paper's schedule.
+    """
+    flt = setup.filter
 
+    def sins_tick(carry: Carry, inp: TickInputs):
+        """The SINS over the tick's IMU samples (unrolled), summing C_b^n' dv for eq. (5)."""
         dth = inp.dtheta - carry.bias_g * setup.imu_dt
         dvel = inp.dv - carry.bias_a * setup.imu_dt
-        nav1, f_incs = jax.lax.scan(sins_body, carry.nav, (dth, dvel))
-        f_n = jnp.sum(f_incs, axis=0) / dt
-        nom0, nom1 = _nominal(carry.nav, f_n), _nominal(nav1, f_n)
+        nav, f_sum = carry.nav, carry.f_sum
+        for j in range(dth.shape[0]):
+            f_sum = f_sum + attitude.quat_to_dcm(nav.q) @ dvel[j]
+            nav = sins.step(nav, dth[j], dvel[j], setup.imu_dt, num.g0)
+        return carry._replace(nav=nav, f_sum=f_sum, pending_s=carry.pending_s + setup.tick_s)
+
+    def filter_step(carry: Carry, inp: TickInputs) -> Carry:
+        dt = carry.pending_s
+        f_n = carry.f_sum / dt
+        nom0, nom1 = _nominal(carry.nav_start, f_n), _nominal(carry.nav, f_n)
 
         def f(x):
             k1 = es.derivative(x, nom0, num.model)
             k2 = es.derivative(x + dt * k1, nom1, num.model)
-            return x + 0.5 * dt * (k1 + k2)  # Heun's method across the tick (es.transition)
+            return x + 0.5 * dt * (k1 + k2)  # Heun's method across the step (es.transition)
 
         def predict(state, beta):
             return flt.predict(state, f, es.process_noise(state.x, nom1, num.noise, dt) / beta)
 
+        heading = jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1])
         h_bd = lambda x: meas.beidou_predicted(x, nom1, num.constellation, inp.bd_t, setup.light_time)  # noqa: E731
-        z_dvl = meas.dvl_observed(inp.dvl_speed, inp.dvl_angle, jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1]))
-        direction = meas.dvl_observed(1.0, inp.dvl_angle, jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1]))
+        z_dvl = meas.dvl_observed(inp.dvl_speed, inp.dvl_angle, heading)
+        direction = meas.dvl_observed(1.0, inp.dvl_angle, heading)
         h_dvl = lambda x: meas.dvl_predicted(x, nom1, direction)  # noqa: E731
         r_dvl = (num.dvl_speed_var + inp.dvl_speed**2 * num.dvl_angle_var) * jnp.eye(2)
-        n_bd = num.r_bd.shape[0]
 
         def bd_update(s):
-            return flt.update(s, inp.bd_z, h_bd, num.r_bd, jnp.ones(n_bd, bool))[0]
+            return flt.update(s, inp.bd_z, h_bd, num.r_bd, jnp.ones(num.r_bd.shape[0], bool))[0]
 
         def dvl_update(s):
             return flt.update(s, z_dvl, h_dvl, r_dvl, jnp.ones(2, bool))[0]
 
+        locals_ = []
         if setup.rule in ("paper", "paper_exact"):
             # section 3.2 (a)-(d): both local filters start from the fusion centre's prediction
             prior = predict(carry.fused, 1.0)
             u1 = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, prior)
             u2 = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: s, prior)
             case = jnp.where(inp.bd_flag, jnp.where(inp.dvl_flag, 2, 0), jnp.where(inp.dvl_flag, 1, 3))
+
             def both(fs):
                 if setup.rule == "paper_exact":
                     return with_moments(fs, *information_sum_exact(u1.x, u1.P, u2.x, u2.P, prior.x, prior.P))
                 return with_moments(fs, *information_sum(u1.x, u1.P, u2.x, u2.P))
 
             fused = jax.lax.switch(case, [lambda fs: u1, lambda fs: u2, both, lambda fs: prior], prior)
-            locals_ = []
         else:
-            locals_ = []
             for i, (state, sensors) in enumerate(zip(carry.locals, setup.sensor_sets)):
                 state = predict(state, num.betas[i])
                 if "bd" in sensors:
@@ -226,9 +247,14 @@ def make_tick(setup: Setup, num: Numbers):
                 locals_ = [with_moments(s, x_f, P_f / num.betas[i]) for i, s in enumerate(locals_)]
             else:
                 fused = with_moments(carry.fused, locals_[0].x, locals_[0].P)
-        carry = carry._replace(nav=nav1, locals=tuple(locals_), fused=fused)
+        carry = carry._replace(locals=tuple(locals_), fused=fused)
         if setup.closed_loop:
             carry = _feedback(carry, fused.x[es.FED_BACK])
+        return carry._replace(nav_start=carry.nav, f_sum=jnp.zeros(3), pending_s=jnp.zeros(()))
+
+    def tick(carry: Carry, inp: TickInputs):
+        carry = sins_tick(carry, inp)
+        carry = jax.lax.cond(inp.bd_flag | inp.dvl_flag | inp.record_flag, filter_step, lambda c, _: c, carry, inp)
         return carry, (carry.nav.lat - carry.fused.x[0], carry.nav.lon - carry.fused.x[1])
 
     return tick

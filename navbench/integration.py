@@ -61,7 +61,7 @@ def _place(times_s, tick, n_ticks):
     return k, (np.asarray(times_s) >= float(tick) - 1e-9) & (k < n_ticks)
 
 
-def tick_inputs(exp: Experiment, s: Streams, tick: Fraction) -> TickInputs:
+def tick_inputs(exp: Experiment, s: Streams, tick: Fraction, record_ticks: int) -> TickInputs:
     """Per-tick arrays: IMU increments grouped by tick, and each sensor's latest sample that
     arrived by the tick (a sample arriving between ticks waits for the next one)."""
     dt = float(tick)
@@ -81,7 +81,9 @@ def tick_inputs(exp: Experiment, s: Streams, tick: Fraction) -> TickInputs:
         k, keep = _place(s.dvl.arrival_s, tick, n_ticks)
         k = k[keep]
         dvl_flag[k], dvl_speed[k], dvl_angle[k] = True, s.dvl.speed_mps[keep], s.dvl.drift_angle_rad[keep]
-    return TickInputs(dtheta, dv, bd_flag, bd_t, bd_z, dvl_flag, dvl_speed, dvl_angle)
+    record_flag = np.zeros(n_ticks, bool)
+    record_flag[record_ticks - 1 :: record_ticks] = True
+    return TickInputs(dtheta, dv, bd_flag, bd_t, bd_z, dvl_flag, dvl_speed, dvl_angle, record_flag)
 
 
 def _filter(exp: Experiment):
@@ -143,7 +145,7 @@ def initial_carry(exp: Experiment, motion: Motion, flt) -> Carry:
     p0 = jnp.diag(jnp.asarray(initial_sigma(exp, float(t0.lat[0]))) ** 2)
     state = flt.init(jnp.zeros(es.N), p0)
     n_local = len(_sensor_sets(exp)[1])
-    return Carry(nav, jnp.zeros(3), jnp.zeros(3), tuple([state] * n_local), state)
+    return Carry(nav, jnp.zeros(3), jnp.zeros(3), tuple([state] * n_local), state, nav, jnp.zeros(3), jnp.zeros(()))
 
 
 def setup(exp: Experiment, tick: Fraction) -> Setup:
@@ -165,7 +167,7 @@ def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = 
     tick = fusion_tick(exp)
     st = setup(exp, tick)
     s = streams(exp, motion, run_index) if sensor_streams is None else sensor_streams
-    inputs = tick_inputs(exp, s, tick)
+    inputs = tick_inputs(exp, s, tick, st.record_ticks)
     carry0 = initial_carry(exp, motion, st.filter)
     carry, (lat, lon), rec = jax.device_get(run(st, numbers(exp), carry0, jax.tree.map(jnp.asarray, inputs)))
     n_ticks = len(lat)
