@@ -8,11 +8,14 @@ Every problem is reported as one ConfigError line naming the file and the key pa
 
 from __future__ import annotations
 
+from fractions import Fraction
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from navbench import schedule
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 
@@ -267,6 +270,54 @@ class Earth(Section):
     g0_mps2: PositiveFloat = 9.7805
 
 
+class Log(Section):
+    """Per-run logs for playback (navbench.logs, docs/logs.md): log.mcap (Foxglove) and
+    log.rrd (Rerun), with the series decimated to rate_hz (at most the record rate)."""
+
+    mcap: bool = True
+    rerun: bool = True
+    rate_hz: PositiveFloat = 1.0
+
+
+from pydantic import AfterValidator, ValidationInfo  # noqa: E402  (kept beside the Log section)
+
+
+def _log_within_record_rate(log: Log, info: ValidationInfo) -> Log:
+    """log.rate_hz must not exceed the record rate; left at its default it is lowered to it."""
+    metrics = info.data.get("metrics")
+    if metrics is not None and log.rate_hz * metrics.record_interval_s > 1.0 + 1e-9:
+        if "rate_hz" not in log.model_fields_set:
+            return log.model_copy(update={"rate_hz": 1.0 / metrics.record_interval_s})
+        raise _KeyedError("rate_hz", f"must not exceed the record rate 1 / metrics.record_interval_s "
+                                     f"({1.0 / metrics.record_interval_s:g} Hz), got {log.rate_hz}")
+    return log
+
+
+SWEEP_FORBIDDEN = ("name", "row", "rows", "sweep", "monte_carlo")
+
+
+class Sweep(Section):
+    """Sweep points over any key paths: `grid` (cartesian product of its lists) crossed with
+    `zip` (lists of one length, taken together). Each point's values override the row's."""
+
+    grid: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
+    zip: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
+
+    @model_validator(mode="after")
+    def _keys(self):
+        for part in ("grid", "zip"):
+            for key in getattr(self, part):
+                if key.split(".")[0] in SWEEP_FORBIDDEN or not all(key.split(".")):
+                    raise _KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
+        both = set(self.grid) & set(self.zip)
+        if both:
+            raise _KeyedError(f"zip.{sorted(both)[0]}", "is also in grid")
+        lengths = {key: len(v) for key, v in self.zip.items()}
+        if len(set(lengths.values())) > 1:
+            raise _KeyedError("zip", f"lists must have one length, got {lengths}")
+        return self
+
+
 class Experiment(Section):
     """One experiment: what is simulated, for how long, from which seed."""
 
@@ -283,8 +334,37 @@ class Experiment(Section):
     filter: Filter = Filter()
     fusion: Fusion = Fusion()
     metrics: Metrics = Metrics()
+    log: Annotated[Log, AfterValidator(_log_within_record_rate), Field(validate_default=True)] = Log()
     row: str = ""
     rows: list[dict[str, Any]] = []
+    monte_carlo: Annotated[int, Field(ge=1)] = 1  # Monte Carlo runs: run indices 0 .. monte_carlo - 1
+    sweep: Optional[Sweep] = None
+
+    def fusion_tick(self) -> Fraction:
+        """The exact fusion tick: the GCD rule of section 3.2 over the sensors in use
+        (navbench.schedule), or fusion.tick_s."""
+        streams = {name: (getattr(self, name).interval_s, getattr(self, name).phase_s)
+                   for key, name in (("bd", "beidou"), ("dvl", "dvl")) if key in self.sensors}
+        return schedule.fusion_tick(self.fusion.sins_interval_s, schedule.exact(1.0 / self.imu.rate_hz, "imu.rate_hz"),
+                                    streams, self.fusion.tick_s)
+
+    def record_ticks(self) -> int:
+        """Fusion ticks per stored record."""
+        return int(schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / self.fusion_tick())
+
+    @model_validator(mode="after")
+    def _schedule_exists(self):
+        try:
+            tick = self.fusion_tick()
+        except schedule.ScheduleError as exc:
+            raise _KeyedError(exc.key, exc.detail) from None
+        record = schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / tick
+        if record.denominator != 1:
+            raise _KeyedError("metrics.record_interval_s", f"{self.metrics.record_interval_s} s is not a multiple of the fusion tick {float(tick):g} s")
+        n_ticks = Fraction(self.duration_s).limit_denominator(schedule.MAX_DENOMINATOR) / tick
+        if n_ticks.denominator != 1 or n_ticks.numerator % record.numerator != 0:
+            raise _KeyedError("duration_s", f"{self.duration_s} s is not a whole number of record intervals ({self.metrics.record_interval_s} s)")
+        return self
 
     @model_validator(mode="after")
     def _fusion_fits_sensors(self):
@@ -446,15 +526,18 @@ def load(path: str | Path, overrides: list[str] = ()) -> Experiment:
     return validate(load_raw(path, overrides), str(path))
 
 
-def expand_rows(data: dict, source: str = "<config>") -> list[Experiment]:
+def expand_rows(data: dict, source: str = "<config>", point: dict | None = None) -> list[Experiment]:
     """The table rows of an experiment: each entry of `rows` (a mapping with a `name` and any
-    config keys) deep-merged over the rest of the config; no rows -> the config itself."""
+    config keys) deep-merged over the rest of the config; no rows -> the config itself.
+    `point` (key path -> value, a sweep point) is set over each merged row."""
     base = {k: v for k, v in data.items() if k != "rows"}
     rows = data.get("rows") or []
     if not isinstance(rows, list):
         raise ConfigError(f"{source}: rows: must be a list of mappings")
+    if point:
+        source = f"{source}: sweep point {point_label(point)}"
     if not rows:
-        return [validate(base, source)]
+        return [validate(set_keys(base, point, source), source)]
     out, names = [], set()
     for i, row in enumerate(rows):
         if not isinstance(row, dict) or not isinstance(row.get("name"), str):
@@ -462,7 +545,7 @@ def expand_rows(data: dict, source: str = "<config>") -> list[Experiment]:
         if row["name"] in names:
             raise ConfigError(f"{source}: rows.{i}.name: duplicate row name {row['name']!r}")
         names.add(row["name"])
-        merged = deep_merge(base, {k: v for k, v in row.items() if k != "name"})
+        merged = set_keys(deep_merge(base, {k: v for k, v in row.items() if k != "name"}), point, source)
         merged["row"] = row["name"]
         try:
             out.append(Experiment.model_validate(merged))
@@ -475,6 +558,65 @@ def expand_rows(data: dict, source: str = "<config>") -> list[Experiment]:
 def load_rows(path: str | Path, overrides: list[str] = ()) -> list[Experiment]:
     """Read a config and expand its table rows (see expand_rows)."""
     return expand_rows(load_raw(path, overrides), str(path))
+
+
+def set_keys(data: dict, point: dict | None, source: str = "<config>") -> dict:
+    """A copy of a raw mapping with each `key.path: value` of point set (list items by index)."""
+    out = deep_merge(data, {})
+    for path, value in (point or {}).items():
+        keys, node = path.split("."), out
+        for i, key in enumerate(keys):
+            last = i == len(keys) - 1
+            if isinstance(node, list):
+                if not key.isdigit() or int(key) >= len(node):
+                    raise ConfigError(f"{source}: {'.'.join(keys[:i + 1])}: no such list item")
+                key = int(key)
+            elif not isinstance(node, dict):
+                raise ConfigError(f"{source}: {'.'.join(keys[:i])}: is not a section")
+            elif not last:
+                node[key] = node.get(key, {})
+            if last:
+                node[key] = value
+            else:
+                node[key] = _copy(node[key])
+                node = node[key]
+    return out
+
+
+def point_label(point: dict) -> str:
+    """'initial_errors.phi_z_deg=30, filter.kind=ekf' (empty for no point)."""
+    return ", ".join(f"{k}={v}" for k, v in point.items())
+
+
+def sweep_points(sweep: Sweep | None) -> list[dict[str, Any]]:
+    """The points of a sweep, each an ordered mapping key path -> value: every zip position
+    crossed with every grid combination (zip outermost, grid keys in file order). No sweep: [{}]."""
+    import itertools
+
+    if sweep is None:
+        return [{}]
+    zipped = [dict(zip(sweep.zip, values)) for values in zip(*sweep.zip.values())] if sweep.zip else [{}]
+    grid = [dict(zip(sweep.grid, values)) for values in itertools.product(*sweep.grid.values())]
+    return [{**z, **g} for z in zipped for g in grid]
+
+
+def read_sweep(data: dict, source: str = "<config>") -> Sweep | None:
+    """The validated `sweep` section of a raw mapping (None without one)."""
+    if data.get("sweep") is None:
+        return None
+    try:
+        return Sweep.model_validate(data["sweep"])
+    except ValidationError as exc:
+        path, msg = _validation_message(exc)
+        raise ConfigError(f"{source}: sweep.{path}: {msg}") from None
+
+
+def expand(data: dict, source: str = "<config>") -> list[tuple[Experiment, dict]]:
+    """Every (row, sweep point) of an experiment as (Experiment, point), rows outermost; each
+    stands for exp.monte_carlo runs (run indices 0 .. monte_carlo - 1)."""
+    points = sweep_points(read_sweep(data, source))
+    per_point = [expand_rows(data, source, point) for point in points]
+    return [(per_point[p][r], points[p]) for r in range(len(per_point[0])) for p in range(len(points))]
 
 
 def dump(exp: Experiment) -> str:

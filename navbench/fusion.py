@@ -198,13 +198,9 @@ def make_tick(setup: Setup, num: Numbers):
         f_n = carry.f_sum / dt
         nom0, nom1 = _nominal(carry.nav_start, f_n), _nominal(carry.nav, f_n)
 
-        def f(x):
-            k1 = es.derivative(x, nom0, num.model)
-            k2 = es.derivative(x + dt * k1, nom1, num.model)
-            return x + 0.5 * dt * (k1 + k2)  # Heun's method across the step (es.transition)
-
         def predict(state, beta):
-            return flt.predict(state, f, es.process_noise(state.x, nom1, num.noise, dt) / beta)
+            q = es.process_noise(state.x, nom1, num.noise, dt) / beta
+            return flt.predict(state, es.transition, q, nom0, nom1, num.model, dt)
 
         heading = jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1])
         h_bd = lambda x: meas.beidou_predicted(x, nom1, num.constellation, inp.bd_t, setup.light_time)  # noqa: E731

@@ -14,7 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from navbench import attitude, earth, schedule, sins
-from navbench.config import ConfigError, Experiment
+from navbench.config import Experiment
 from navbench.filters import make_filter
 from navbench.fusion import Carry, Numbers, Setup, TickInputs, run
 from navbench.models import error_state as es
@@ -41,18 +41,6 @@ class RunResult:
     cases: dict
     tick_s: float
     failure: str  # "" when every filter stayed healthy
-
-
-def fusion_tick(exp: Experiment) -> Fraction:
-    """The exact fusion tick of an experiment (GCD rule), or a ConfigError naming the keys."""
-    used = {"beidou": exp.beidou, "dvl": exp.dvl}
-    names = {"bd": "beidou", "dvl": "dvl"}
-    stream_set = {names[s]: (used[names[s]].interval_s, used[names[s]].phase_s) for s in exp.sensors}
-    try:
-        return schedule.fusion_tick(exp.fusion.sins_interval_s, schedule.exact(1.0 / exp.imu.rate_hz, "imu.rate_hz"),
-                                    stream_set, exp.fusion.tick_s)
-    except schedule.ScheduleError as exc:
-        raise ConfigError(str(exc)) from None
 
 
 def _place(times_s, tick, n_ticks):
@@ -148,24 +136,18 @@ def initial_carry(exp: Experiment, motion: Motion, flt) -> Carry:
     return Carry(nav, jnp.zeros(3), jnp.zeros(3), tuple([state] * n_local), state, nav, jnp.zeros(3), jnp.zeros(()))
 
 
-def setup(exp: Experiment, tick: Fraction) -> Setup:
+def setup(exp: Experiment) -> Setup:
     rule, sets = _sensor_sets(exp)
-    record = Fraction(exp.metrics.record_interval_s).limit_denominator(schedule.MAX_DENOMINATOR) / tick
-    if record.denominator != 1:
-        raise ConfigError(f"metrics.record_interval_s: {exp.metrics.record_interval_s} s is not a multiple of the fusion tick {float(tick):g} s")
-    n_ticks = exp.duration_s / float(tick)
-    if abs(n_ticks - round(n_ticks)) > 1e-6 or round(n_ticks) % int(record) != 0:
-        raise ConfigError(f"duration_s: {exp.duration_s} s is not a whole number of record intervals ({exp.metrics.record_interval_s} s)")
     return Setup(_filter(exp), sets, rule, exp.filter.feedback == "closed", exp.beidou.light_time,
-                 1.0 / exp.imu.rate_hz, float(tick), int(record))
+                 1.0 / exp.imu.rate_hz, float(exp.fusion_tick()), exp.record_ticks())
 
 
 def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = None,
                    sensor_streams: Streams | None = None) -> RunResult:
     """Simulate the sensors of Monte Carlo run `run_index` (unless given) and run the fusion."""
     motion = Motion(exp.trajectory) if motion is None else motion
-    tick = fusion_tick(exp)
-    st = setup(exp, tick)
+    tick = exp.fusion_tick()
+    st = setup(exp)
     s = streams(exp, motion, run_index) if sensor_streams is None else sensor_streams
     inputs = tick_inputs(exp, s, tick, st.record_ticks)
     carry0 = initial_carry(exp, motion, st.filter)

@@ -20,7 +20,11 @@ CASES = ("a_bd_only", "b_dvl_only", "c_both", "d_none")
 
 
 class ScheduleError(ValueError):
-    """Intervals that admit no usable common tick; the message names the keys."""
+    """Intervals that admit no usable common tick: `key` names the config key(s), `detail` says why."""
+
+    def __init__(self, key: str, detail: str):
+        super().__init__(f"{key}: {detail}")
+        self.key, self.detail = key, detail
 
 
 def exact(value: float, key: str) -> Fraction:
@@ -28,7 +32,7 @@ def exact(value: float, key: str) -> Fraction:
     small integers (denominator above 1e6)."""
     frac = Fraction(value).limit_denominator(MAX_DENOMINATOR)
     if abs(float(frac) - value) > 1e-12 * max(1.0, abs(value)):
-        raise ScheduleError(f"{key}: {value!r} s is not a ratio of integers with denominator <= {MAX_DENOMINATOR}")
+        raise ScheduleError(key, f"{value!r} s is not a ratio of integers with denominator <= {MAX_DENOMINATOR}")
     return frac
 
 
@@ -39,7 +43,7 @@ def gcd(values: dict[str, float]) -> Fraction:
     g = Fraction(math.gcd(*(int(f * den) for f in fracs.values())), den)
     if g < MIN_TICK_S:
         keys = ", ".join(f"{k}={v:g}" for k, v in values.items() if v != 0)
-        raise ScheduleError(f"{keys}: no common divisor of at least {float(MIN_TICK_S):g} s (GCD is {float(g):.3g} s)")
+        raise ScheduleError(keys, f"no common divisor of at least {float(MIN_TICK_S):g} s (GCD is {float(g):.3g} s)")
     return g
 
 
@@ -55,7 +59,7 @@ def fusion_tick(sins_interval_s: float, imu_interval: Fraction, streams: dict[st
     tick = gcd(values) if tick_s is None else exact(tick_s, "fusion.tick_s")
     if (tick / imu_interval).denominator != 1:
         keys = "fusion.tick_s" if tick_s is not None else ", ".join(f"{k}={v:g}" for k, v in values.items() if v != 0)
-        raise ScheduleError(f"{keys}: the fusion tick {float(tick):g} s is not a multiple of the IMU interval {float(imu_interval):g} s")
+        raise ScheduleError(keys, f"the fusion tick {float(tick):g} s is not a multiple of the IMU interval {float(imu_interval):g} s")
     return tick
 
 

@@ -18,8 +18,8 @@ def test_paper_base_loads_with_section4_values():
 
 
 def test_set_overrides_any_key_including_list_items():
-    exp = config.load(PAPER_BASE, ["imu.rate_hz=50", "trajectory.segments.1.accel_east_mps2=0.03", "name=x"])
-    assert exp.imu.rate_hz == 50.0 and exp.trajectory.segments[1].accel_east_mps2 == 0.03 and exp.name == "x"
+    exp = config.load(PAPER_BASE, ["imu.rate_hz=200", "trajectory.segments.1.accel_east_mps2=0.03", "name=x"])
+    assert exp.imu.rate_hz == 200.0 and exp.trajectory.segments[1].accel_east_mps2 == 0.03 and exp.name == "x"
 
 
 def test_extends_merges_over_the_parent(tmp_path):

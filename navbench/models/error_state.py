@@ -113,11 +113,12 @@ def derivative(x, nom: Nominal, p: Params):
     return jnp.concatenate([jnp.array([dlat_dot, dlon_dot]), dv_dot[:2], phi_dot, zeros, clock, dvl])
 
 
-def transition(x, nom: Nominal, p: Params, dt):
-    """X_k = f(X_{k-1}) over one filter step dt by Heun's method (second order: the error
-    dynamics' fastest time constant, the Schuler period, is 5,000 s against a 0.05 s step)."""
-    k1 = derivative(x, nom, p)
-    k2 = derivative(x + dt * k1, nom, p)
+def transition(x, nom0: Nominal, nom1: Nominal, p: Params, dt):
+    """X_k = f(X_{k-1}) over one filter step dt by Heun's method, with the SINS solution at the
+    start (nom0) and the end (nom1) of the step (second order: the error dynamics' fastest
+    time constant, the Schuler period, is 5,000 s against a step of 0.05-0.5 s)."""
+    k1 = derivative(x, nom0, p)
+    k2 = derivative(x + dt * k1, nom1, p)
     return x + 0.5 * dt * (k1 + k2)
 
 
