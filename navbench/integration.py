@@ -162,8 +162,10 @@ def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = 
     if bad:
         i = bad[0]
         who = f"local filter {i + 1} ({'+'.join(st.sensor_sets[i])})" if i < len(carry.locals) else "fusion centre"
-        failure = (f"{who}: covariance not positive definite at filter step {int(states[i].fail_step)} "
-                   f"(the run is marked diverged; estimates froze there)")
+        healthy = np.asarray(rec.ok).all(axis=1)
+        when = t_rec[np.argmin(healthy)] if not healthy.all() else t[-1]
+        failure = (f"{who}: covariance not positive definite at filter operation {int(states[i].fail_step)}, "
+                   f"before t = {when:g} s (the run is marked diverged; the filter froze there)")
     return RunResult(t, np.asarray(lat), np.asarray(lon), truth.lat, truth.lon, t_rec,
                      {k: np.asarray(v) for k, v in rec._asdict().items()}, motion.truth(t_rec),
                      schedule.case_counts(inputs.bd_flag, inputs.dvl_flag), float(tick), failure)
