@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test paper bench clean
+.PHONY: setup test paper sweeps bench clean
 
 setup: $(STAMP)
 
@@ -18,8 +18,33 @@ $(STAMP): pyproject.toml
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# Tables 2 and 3 (10 Monte Carlo runs each; table3's CKF row is table2's SINS/BD/DVL row, run
+# once) and Figures 4-6 under runs/paper/. WORKERS=N sets the worker processes (default: cores).
+# Rerunning skips the complete runs.
+WORKERS ?=
+PAPER := runs/paper
 paper: $(STAMP)
-	$(BIN)/navbench simulate configs/paper/base.yaml --out runs/paper/simulate
+	$(BIN)/navbench run configs/paper/table2.yaml configs/paper/table3.yaml --out $(PAPER) $(if $(WORKERS),--workers $(WORKERS))
+	for t in table2 table3; do \
+	  $(BIN)/navbench table $(PAPER)/$$t --format md > $(PAPER)/$$t.md && \
+	  $(BIN)/navbench table $(PAPER)/$$t --format csv > $(PAPER)/$$t.csv && \
+	  $(BIN)/navbench table $(PAPER)/$$t --format latex > $(PAPER)/$$t.tex && \
+	  $(BIN)/navbench plot $(PAPER)/$$t --out $(PAPER)/$$t/figures || exit 1; \
+	done
+	for ext in png svg; do \
+	  cp $(PAPER)/table2/figures/track.$$ext $(PAPER)/figure4.$$ext && \
+	  cp $(PAPER)/table2/figures/errors.$$ext $(PAPER)/figure5.$$ext && \
+	  cp $(PAPER)/table3/figures/errors.$$ext $(PAPER)/figure6.$$ext || exit 1; \
+	done
+	@echo "Tables: $(PAPER)/table2.md $(PAPER)/table3.md (.csv, .tex); figures: $(PAPER)/figure4-6.png (.svg)"
+
+# The sweeps of configs/sweeps/ (short runs by default): a table and figures each under runs/sweeps/.
+SWEEPS := $(wildcard configs/sweeps/*.yaml)
+sweeps: $(STAMP)
+	$(BIN)/navbench run $(SWEEPS) --out runs/sweeps $(if $(WORKERS),--workers $(WORKERS))
+	for d in runs/sweeps/*/; do \
+	  $(BIN)/navbench table $$d --format md > $${d%/}.md && $(BIN)/navbench plot $$d || exit 1; \
+	done
 
 bench: $(STAMP)
 	$(BIN)/python -m bench

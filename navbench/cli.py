@@ -30,32 +30,91 @@ def _load(path: Path, overrides) -> config.Experiment:
 
 @app.command()
 def validate(cfg: ConfigArg, set_: SetOpt = None):
-    """Print the resolved experiment, or a one-line error (exit code 2)."""
-    typer.echo(config.dump(_load(cfg, set_)), nl=False)
+    """Print the resolved experiment and how many runs it expands to, or a one-line error (exit code 2)."""
+    exp = _load(cfg, set_)
+    try:
+        pairs = config.expand(config.load_raw(cfg, set_ or []), str(cfg))
+    except config.ConfigError as exc:
+        _fail(str(exc))
+    rows = len({e.row for e, _ in pairs})
+    points = len(pairs) // rows
+    seeds = sorted({e.monte_carlo for e, _ in pairs})
+    total = sum(e.monte_carlo for e, _ in pairs)
+    typer.echo(config.dump(exp), nl=False)
+    typer.echo(f"# {total} runs = {rows} row(s) x {points} sweep point(s) x "
+               f"{'/'.join(map(str, seeds))} Monte Carlo run(s)")
 
 
 @app.command()
 def run(
-    cfg: ConfigArg,
+    cfgs: Annotated[list[Path], typer.Argument(help="Experiment YAML file(s); one batch runs them all.")],
     set_: SetOpt = None,
-    out: Annotated[Path, typer.Option("--out", help="Runs folder.")] = Path("runs"),
+    out: Annotated[Path, typer.Option("--out", help="Runs folder: runs go to OUT/<experiment>/<run-id>/.")] = Path("runs"),
+    executor: Annotated[str, typer.Option(help="local: a dask LocalCluster on 127.0.0.1; serial: in this process.")] = "local",
+    workers: Annotated[Optional[int], typer.Option(help="Worker processes of the local cluster (default: the cores).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option(help="Use the dask cluster at tcp://HOST:PORT.")] = None,
+    reuse: Annotated[bool, typer.Option(help="Copy a run done under another experiment with the same config.")] = True,
 ):
-    """Run every table row of an experiment and print the paper's table of maximal errors."""
+    """Run every row x sweep point x Monte Carlo run not yet complete, then print the tables.
+    Exit status: 0 all complete, 1 some run failed, 2 bad config, 130 interrupted."""
     from navbench import report, runner
 
+    if executor not in ("local", "serial"):
+        _fail(f"--executor: must be local or serial, got {executor!r}")
+    if workers is not None and workers < 1:
+        _fail(f"--workers: must be >= 1, got {workers}")
     try:
-        rows = config.load_rows(cfg, set_ or [])
+        pairs = [p for cfg in cfgs for p in config.expand(config.load_raw(cfg, set_ or []), str(cfg))]
+        tasks = runner.plan(pairs, out)
     except config.ConfigError as exc:
         _fail(str(exc))
-    results = []
-    for exp in rows:
-        folder = out / exp.name / runner.run_id(exp, 0)
+    result = runner.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, runner.RichProgress(), reuse)
+    for folder in dict.fromkeys(t.folder.parent for t in tasks):
         try:
-            results.append(runner.execute(exp, 0, folder))
-        except config.ConfigError as exc:
-            _fail(str(exc))
-        typer.echo(f"{exp.row or exp.name}: done in {results[-1]['wall_s']:.1f} s -> {folder}", err=True)
-    typer.echo(report.markdown_table(results))
+            typer.echo(report.experiment_table(folder, "md"))
+        except FileNotFoundError:
+            pass
+    typer.echo(result.summary(), err=True)
+    for label, err in list(result.failed.items())[:20]:
+        typer.echo(f"failed: {label}: {err} (traceback in {out / label / 'error.txt'})", err=True)
+    if len(result.failed) > 20:
+        typer.echo(f"... and {len(result.failed) - 20} more failed runs", err=True)
+    if result.interrupted:
+        raise typer.Exit(130)
+    if result.failed:
+        raise typer.Exit(1)
+
+
+@app.command()
+def table(
+    rundir: Annotated[Path, typer.Argument(help="An experiment's runs folder, e.g. runs/table2.")],
+    fmt: Annotated[str, typer.Option("--format", help="md, csv or latex.")] = "md",
+):
+    """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics)."""
+    from navbench import report
+
+    if fmt not in ("md", "csv", "latex"):
+        _fail(f"--format: must be md, csv or latex, got {fmt!r}")
+    try:
+        typer.echo(report.experiment_table(rundir, fmt), nl=False)
+    except FileNotFoundError as exc:
+        _fail(str(exc))
+
+
+@app.command()
+def plot(
+    rundir: Annotated[Path, typer.Argument(help="An experiment's runs folder, e.g. runs/table2.")],
+    out: Annotated[Optional[Path], typer.Option("--out", help="Figures folder (default RUNDIR/figures).")] = None,
+):
+    """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
+    from navbench import report
+
+    try:
+        paths = report.plot_experiment(rundir, out)
+    except FileNotFoundError as exc:
+        _fail(str(exc))
+    for path in paths:
+        typer.echo(f"wrote {path}")
 
 
 @app.command()

@@ -1,6 +1,7 @@
 # Table 2 of the paper: SINS/BD, SINS/DVL and SINS/BD/DVL, all with the CKF.
 extends: base.yaml
 name: table2
+monte_carlo: 10             # Monte Carlo runs (run indices 0..9); `--set monte_carlo=N` for more
 filter: {kind: ckf}
 rows:
   - name: SINS/BD
