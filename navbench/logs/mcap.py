@@ -1,0 +1,309 @@
+"""A run as MCAP (Foxglove): JSON messages, each topic with its JSON schema, zstd chunks.
+
+Topics (docs/logs.md):
+  /truth/fix, /estimate/fix   foxglove.LocationFix (Foxglove's map panel), series at log.rate_hz
+  /errors/position            navbench.PositionErrors: N/E/position errors and 3-sigma bounds, NEES
+  /error_states               navbench.ErrorStates: every error state, estimate beside truth
+  /beidou/raw, /dvl/raw       the raw measurements, every sample
+Message log_time is the simulation time in ns (a measurement's arrival time; publish_time its
+sample time); messages are written in log_time order. A metadata record "navbench" holds the
+resolved config YAML, the seed and the run index. Non-finite values are written as null.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+from navbench import config
+from navbench.config import Experiment
+from navbench.models.error_state import STATE_NAMES
+from navbench.simulation import Streams
+
+PROFILE = ""  # no ROS profile: plain JSON channels
+METADATA_NAME = "navbench"
+
+_TIME = {
+    "type": "object", "title": "time",
+    "properties": {"sec": {"type": "integer", "minimum": 0},
+                   "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999}},
+    "required": ["sec", "nsec"],
+}
+_NUM = {"type": ["number", "null"]}  # null where the value is not finite
+
+# foxglove.LocationFix as Foxglove publishes it (schemas/jsonschema/LocationFix.json), less
+# its optional metadata field.
+LOCATION_FIX = {
+    "title": "foxglove.LocationFix",
+    "description": "A navigation satellite fix for any Global Navigation Satellite System",
+    "type": "object",
+    "properties": {
+        "timestamp": _TIME,
+        "frame_id": {"type": "string"},
+        "latitude": {"type": "number", "description": "Latitude in degrees"},
+        "longitude": {"type": "number", "description": "Longitude in degrees"},
+        "altitude": {"type": "number", "description": "Altitude in meters"},
+        "position_covariance": {"type": "array", "items": {"type": "number"}, "minItems": 9, "maxItems": 9,
+                                "description": "ENU covariance (m^2), row-major"},
+        "position_covariance_type": {"title": "foxglove.PositionCovarianceType",
+                                     "oneOf": [{"title": "UNKNOWN", "const": 0}, {"title": "APPROXIMATED", "const": 1},
+                                               {"title": "DIAGONAL_KNOWN", "const": 2}, {"title": "KNOWN", "const": 3}]},
+        "heading": {"type": "number", "description": "Heading (yaw angle), in radians, measured clockwise from north"},
+        "velocity": {"title": "foxglove.Vector3", "type": "object",
+                     "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}},
+                     "required": ["x", "y", "z"], "description": "Velocity in local ENU frame in m/s"},
+        "color": {"title": "foxglove.Color", "type": "object",
+                  "properties": {c: {"type": "number"} for c in "rgba"}, "required": list("rgba")},
+    },
+    "required": ["timestamp", "frame_id", "latitude", "longitude", "altitude", "position_covariance",
+                 "position_covariance_type"],
+}
+
+POSITION_ERROR_KEYS = ("north_m", "east_m", "position_m", "north_3sigma_m", "east_3sigma_m", "position_3sigma_m", "nees")
+POSITION_ERRORS = {
+    "title": "navbench.PositionErrors",
+    "description": "Position errors (estimate minus truth) with 3-sigma bounds from the fused covariance; "
+                   "position_3sigma_m = 3 sqrt(sigma_N^2 + sigma_E^2); NEES of the 7 navigation states",
+    "type": "object",
+    "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, **{k: _NUM for k in POSITION_ERROR_KEYS}},
+    "required": ["timestamp", "t_s", *POSITION_ERROR_KEYS],
+    "additionalProperties": False,
+}
+
+_STATE = {
+    "type": "object",
+    "properties": {"estimate": _NUM, "sigma": _NUM, "truth": _NUM},
+    "required": ["estimate", "sigma"],
+    "additionalProperties": False,
+}
+
+
+def error_states_schema(truth_names) -> dict:
+    props = {}
+    for name in STATE_NAMES:
+        state = dict(_STATE)
+        if name in truth_names:
+            state["required"] = ["estimate", "sigma", "truth"]
+        props[name] = state
+    return {
+        "title": "navbench.ErrorStates",
+        "description": "The 17 error states (docs/series.md): fed-back estimate, its 1-sigma, and the true value where known",
+        "type": "object",
+        "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, **props},
+        "required": ["timestamp", "t_s", *STATE_NAMES],
+        "additionalProperties": False,
+    }
+
+
+def beidou_schema(n_sat: int) -> dict:
+    arr = {"type": "array", "items": _NUM, "minItems": n_sat, "maxItems": n_sat}
+    return {
+        "title": "navbench.BeidouMeasurement",
+        "description": "Pseudo-ranges and pseudo-range rates of one epoch, in satellite config order",
+        "type": "object",
+        "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"},
+                       "satellites": {"type": "array", "items": {"type": "string"}, "minItems": n_sat, "maxItems": n_sat},
+                       "rho_m": arr, "rhodot_mps": arr},
+        "required": ["timestamp", "t_s", "arrival_s", "satellites", "rho_m", "rhodot_mps"],
+        "additionalProperties": False,
+    }
+
+
+DVL = {
+    "title": "navbench.DvlMeasurement",
+    "description": "DVL speed over ground and drift angle of one sample",
+    "type": "object",
+    "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"},
+                   "speed_mps": _NUM, "drift_angle_rad": _NUM},
+    "required": ["timestamp", "t_s", "arrival_s", "speed_mps", "drift_angle_rad"],
+    "additionalProperties": False,
+}
+
+
+def _ns(t_s: np.ndarray) -> np.ndarray:
+    return np.round(np.asarray(t_s, dtype=np.float64) * 1e9).astype(np.int64)
+
+
+def _dumps(obj) -> bytes:
+    return json.dumps(obj, separators=(",", ":"), allow_nan=False).encode()
+
+
+def _json_numbers(a) -> list[str]:
+    """The JSON text of each value of a 1-D array: Python's shortest round-trip repr (what
+    json.dumps writes), null where the value is not finite."""
+    a = np.asarray(a, dtype=np.float64)
+    out = [repr(v) for v in a.tolist()]
+    if not np.isfinite(a).all():
+        for i in np.flatnonzero(~np.isfinite(a)).tolist():
+            out[i] = "null"
+    return out
+
+
+def _json_arrays(a) -> list[str]:
+    """The JSON array text of each row of a 2-D array (null where not finite)."""
+    a = np.asarray(a, dtype=np.float64)
+    cols = [_json_numbers(a[:, j]) for j in range(a.shape[1])]
+    return ["[" + ",".join(row) + "]" for row in zip(*cols)]
+
+
+def _render(fields: list[tuple[str, list[str]]], ns: np.ndarray) -> list[bytes]:
+    """Messages {"timestamp": {"sec", "nsec"}, field: value, ...} from columns of JSON texts;
+    a field name with dots ("clock_bias_m.estimate") goes into nested objects. One %-template
+    per topic: json.dumps of every message costs ~10 times as much."""
+    tmpl, path = ['{"timestamp":{"sec":%s,"nsec":%s}'], []
+    for name, _ in fields:
+        parts = name.split(".")
+        common = 0
+        while common < min(len(path), len(parts) - 1) and path[common] == parts[common]:
+            common += 1
+        tmpl.append("}" * (len(path) - common))
+        path = path[:common]
+        for p in parts[common:-1]:
+            tmpl.append(f',"{p}":{{')
+            path.append(p)
+        tmpl.append(f',"{parts[-1]}":%s')
+    tmpl.append("}" * len(path) + "}")
+    tmpl = "".join(tmpl).replace("{,", "{")
+    ns = np.asarray(ns, dtype=np.int64)
+    sec, nsec = (ns // 1_000_000_000).tolist(), (ns % 1_000_000_000).tolist()
+    return [(tmpl % row).encode() for row in zip(sec, nsec, *(col for _, col in fields))]
+
+
+def _const(text: str, n: int) -> list[str]:
+    return [text] * n
+
+
+def _fixes(ser: dict, who: str, height_m: float, color: dict) -> tuple[np.ndarray, list[bytes]]:
+    """LocationFix messages of the truth or the estimate; rows with a non-finite fix are left out."""
+    lat, lon = ser[f"{who}_lat_deg"], ser[f"{who}_lon_deg"]
+    heading = np.deg2rad(ser[f"{who}_heading_deg"])
+    vE, vN = ser[f"{who}_vE_mps"], ser[f"{who}_vN_mps"]
+    if who == "est":
+        var_e, var_n = ser["east_sigma_m"] ** 2, ser["north_sigma_m"] ** 2
+        cov_type = 2  # DIAGONAL_KNOWN
+    else:
+        var_e = var_n = np.zeros_like(lat)
+        cov_type = 0  # UNKNOWN
+    cols = np.column_stack([lat, lon, heading, vE, vN, var_e, var_n])
+    keep = np.isfinite(cols).all(axis=1)
+    ns, cols = _ns(ser["t_s"])[keep], cols[keep]
+    n = len(ns)
+    z = np.zeros(n)
+    cov = _json_arrays(np.column_stack([cols[:, 5], z, z, z, cols[:, 6], z, z, z, z]))
+    fields = [
+        ("frame_id", _const(json.dumps("truth" if who == "truth" else "estimate"), n)),
+        ("latitude", _json_numbers(cols[:, 0])), ("longitude", _json_numbers(cols[:, 1])),
+        ("altitude", _const(repr(float(height_m)), n)),
+        ("position_covariance", cov), ("position_covariance_type", _const(str(cov_type), n)),
+        ("heading", _json_numbers(cols[:, 2])),
+        ("velocity.x", _json_numbers(cols[:, 3])), ("velocity.y", _json_numbers(cols[:, 4])),
+        ("velocity.z", _const("0.0", n)),
+        ("color", _const(json.dumps(color, separators=(",", ":")), n)),
+    ]
+    return ns, _render(fields, ns)
+
+
+def _position_errors(ser: dict) -> list[bytes]:
+    sn, se = ser["north_sigma_m"], ser["east_sigma_m"]
+    cols = {
+        "north_m": ser["north_error_m"], "east_m": ser["east_error_m"], "position_m": ser["position_error_m"],
+        "north_3sigma_m": 3.0 * sn, "east_3sigma_m": 3.0 * se, "position_3sigma_m": 3.0 * np.hypot(sn, se),
+        "nees": ser["nees"],
+    }
+    fields = [("t_s", _json_numbers(ser["t_s"]))] + [(k, _json_numbers(cols[k])) for k in POSITION_ERROR_KEYS]
+    return _render(fields, _ns(ser["t_s"]))
+
+
+def _error_states(ser: dict) -> list[bytes]:
+    fields = [("t_s", _json_numbers(ser["t_s"]))]
+    for name in STATE_NAMES:
+        for field, key in (("estimate", f"est_{name}"), ("sigma", f"sigma_{name}"), ("truth", f"true_{name}")):
+            if key in ser:
+                fields.append((f"{name}.{field}", _json_numbers(ser[key])))
+    return _render(fields, _ns(ser["t_s"]))
+
+
+def _beidou(s: Streams) -> list[bytes]:
+    bd = s.beidou
+    n = len(bd.t_s)
+    fields = [("t_s", _json_numbers(bd.t_s)), ("arrival_s", _json_numbers(bd.arrival_s)),
+              ("satellites", _const(json.dumps(list(bd.names)), n)),
+              ("rho_m", _json_arrays(bd.rho_m)), ("rhodot_mps", _json_arrays(bd.rhodot_mps))]
+    return _render(fields, _ns(bd.t_s))
+
+
+def _dvl(s: Streams) -> list[bytes]:
+    d = s.dvl
+    fields = [("t_s", _json_numbers(d.t_s)), ("arrival_s", _json_numbers(d.arrival_s)),
+              ("speed_mps", _json_numbers(d.speed_mps)), ("drift_angle_rad", _json_numbers(d.drift_angle_rad))]
+    return _render(fields, _ns(d.t_s))
+
+
+def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict, np.ndarray, np.ndarray, list[bytes]]]:
+    """Every topic as (schema, log_time ns, publish_time ns, encoded messages); ser already decimated."""
+    out = {}
+    height = float(exp.trajectory.height_m)
+    for topic, who, color in (("/truth/fix", "truth", {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}),
+                              ("/estimate/fix", "est", {"r": 0.9, "g": 0.2, "b": 0.1, "a": 1.0})):
+        ns, msgs = _fixes(ser, who, height, color)
+        out[topic] = (LOCATION_FIX, ns, ns, msgs)
+    ns = _ns(ser["t_s"])
+    out["/errors/position"] = (POSITION_ERRORS, ns, ns, _position_errors(ser))
+    truth_names = {n for n in STATE_NAMES if f"true_{n}" in ser}
+    out["/error_states"] = (error_states_schema(truth_names), ns, ns, _error_states(ser))
+    if "bd" in exp.sensors and len(streams.beidou.t_s):
+        bd = streams.beidou
+        out["/beidou/raw"] = (beidou_schema(len(bd.names)), _ns(bd.arrival_s), _ns(bd.t_s), _beidou(streams))
+    if "dvl" in exp.sensors and len(streams.dvl.t_s):
+        d = streams.dvl
+        out["/dvl/raw"] = (DVL, _ns(d.arrival_s), _ns(d.t_s), _dvl(streams))
+    return out
+
+
+def metadata(exp: Experiment, run_index: int | None) -> dict[str, str]:
+    """The "navbench" metadata record (MCAP metadata values are strings)."""
+    return {"config_yaml": config.dump(exp), "experiment": exp.name, "row": exp.row, "seed": str(exp.seed),
+            "run_index": "" if run_index is None else str(run_index)}
+
+
+def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: int | None = None) -> Path:
+    """Write the MCAP of one run (ser: the series already decimated to log.rate_hz), atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tops = topics(exp, ser, streams)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            w = Writer(fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+            w.start(profile=PROFILE, library="navbench")
+            chan_ids, times, pubs, chans, datas = [], [], [], [], []
+            for topic, (schema, log_ns, pub_ns, msgs) in tops.items():
+                sid = w.register_schema(name=schema["title"], encoding="jsonschema", data=_dumps(schema))
+                cid = w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+                chan_ids.append(cid)
+                times.append(log_ns)
+                pubs.append(pub_ns)
+                chans.append(np.full(len(msgs), cid, dtype=np.int64))
+                datas.extend(msgs)
+            log_ns, pub_ns, chan = (np.concatenate(a) if a else np.zeros(0, np.int64) for a in (times, pubs, chans))
+            order = np.lexsort((chan, log_ns))  # log_time order, ties by channel
+            seq = {cid: 0 for cid in chan_ids}
+            for i in order.tolist():
+                c = int(chan[i])
+                w.add_message(channel_id=c, log_time=int(log_ns[i]), publish_time=int(pub_ns[i]), data=datas[i],
+                              sequence=seq[c])
+                seq[c] += 1
+            w.add_metadata(METADATA_NAME, metadata(exp, run_index))
+            w.finish()
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
