@@ -70,6 +70,8 @@ def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None =
     out_dir = Path(out_dir)
     store.atomic_write_bytes(out_dir / "config.yaml", run_config(exp).encode())
     store.write_npz(out_dir / "series.npz", ser)
+    from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log), before metrics.json marks completion
+    write_logs(out_dir, exp, ser, s, run_index=run_index)
     store.write_json(out_dir / "metrics.json", out)
     return out
 
