@@ -143,3 +143,31 @@ def simulate(
     fig = report.track_figure(truth.data[:, 1], truth.data[:, 2])
     for path in report.save_figure(fig, out / "track"):
         typer.echo(f"wrote {path}")
+
+
+def rerun_command(rrd: Path, web: bool = False, port: int = 9090) -> list[str]:
+    """The Rerun CLI (shipped with rerun-sdk) command that views a recording; --web serves
+    the web viewer (and its gRPC proxy) on 127.0.0.1 only."""
+    from navbench.logs import rerun_executable
+
+    cmd = [rerun_executable()]
+    if web:
+        cmd += ["--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(port)]
+    return cmd + [str(rrd)]
+
+
+@app.command()
+def view(
+    run_dir: Annotated[Path, typer.Argument(help="Run folder (holding log.rrd) or an .rrd file.")],
+    web: Annotated[bool, typer.Option("--web", help="Serve the web viewer on 127.0.0.1 instead of opening a window.")] = False,
+    port: Annotated[int, typer.Option(help="HTTP port of the web viewer (with --web).")] = 9090,
+):
+    """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer."""
+    import subprocess
+
+    rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
+    if not rrd.is_file():
+        _fail(f"{rrd}: no Rerun recording (was the run made with log.rerun: false?)")
+    if web:
+        typer.echo(f"serving {rrd} at http://127.0.0.1:{port} (Ctrl-C to stop)", err=True)
+    raise typer.Exit(subprocess.call(rerun_command(rrd, web, port)))
