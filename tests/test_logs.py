@@ -1,0 +1,355 @@
+"""Run logs (navbench.logs): log.mcap read back with CRCs against its schemas and the series,
+`rerun rrd verify` / `rerun mcap check` on real logs and on truncated ones, the .rrd read back
+with rerun.chunk.RrdReader, two runs logged in parallel, the log config section, `navbench view`."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from mcap.reader import make_reader
+from rerun.chunk import RrdReader
+from typer.testing import CliRunner
+
+from navbench import cli, config, logs, runner, simulation, store
+from navbench.logs import mcap as nb_mcap
+from navbench.logs import rerun as nb_rerun
+from navbench.models.error_state import STATE_NAMES
+
+ROOT = Path(__file__).resolve().parents[1]
+RERUN = [logs.rerun_executable()]
+SERIES_TOPICS = ("/truth/fix", "/estimate/fix", "/errors/position", "/error_states")
+
+
+def short_exp():
+    """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file)."""
+    return config.load_rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0"])[2]
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    exp = short_exp()
+    folder = tmp_path_factory.mktemp("run") / "sins-bd-dvl_r000"
+    metrics = runner.execute(exp, 0, folder)
+    return {"exp": exp, "dir": folder, "metrics": metrics, "ser": store.read_series(folder / "series.npz"),
+            "streams": simulation.streams(exp, run_index=0)}
+
+
+# --- a JSON Schema subset (what the schemas use), so that a message can fail its schema -----
+
+_TYPES = {"object": dict, "array": list, "string": str, "boolean": bool, "null": type(None)}
+
+
+def schema_errors(value, schema: dict, where: str = "$") -> list[str]:
+    errs = []
+    if "oneOf" in schema:
+        if sum(not schema_errors(value, s, where) for s in schema["oneOf"]) != 1:
+            errs.append(f"{where}: matches not exactly one of oneOf")
+    if "const" in schema and not (value == schema["const"] and type(value) is type(schema["const"])):
+        errs.append(f"{where}: {value!r} != const {schema['const']!r}")
+    if "type" in schema:
+        kinds = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
+
+        def is_kind(k):
+            if k == "number":
+                return isinstance(value, (int, float)) and not isinstance(value, bool)
+            if k == "integer":
+                return isinstance(value, int) and not isinstance(value, bool)
+            return isinstance(value, _TYPES[k])
+
+        if not any(is_kind(k) for k in kinds):
+            return errs + [f"{where}: {value!r} is not of type {kinds}"]
+    if isinstance(value, dict):
+        props = schema.get("properties", {})
+        errs += [f"{where}: missing {k}" for k in schema.get("required", []) if k not in value]
+        if schema.get("additionalProperties") is False:
+            errs += [f"{where}: unexpected {k}" for k in value if k not in props]
+        for k, v in value.items():
+            if k in props:
+                errs += schema_errors(v, props[k], f"{where}.{k}")
+    if isinstance(value, list):
+        if len(value) < schema.get("minItems", 0) or len(value) > schema.get("maxItems", 1 << 60):
+            errs.append(f"{where}: {len(value)} items")
+        for i, v in enumerate(value):
+            errs += schema_errors(v, schema.get("items", {}), f"{where}[{i}]")
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if "minimum" in schema and value < schema["minimum"]:
+            errs.append(f"{where}: {value} < {schema['minimum']}")
+        if "maximum" in schema and value > schema["maximum"]:
+            errs.append(f"{where}: {value} > {schema['maximum']}")
+    return errs
+
+
+def test_schema_checker_rejects_bad_messages():
+    fix = {"timestamp": {"sec": 1, "nsec": 0}, "frame_id": "x", "latitude": 1.0, "longitude": 2.0, "altitude": 0.0,
+           "position_covariance": [0.0] * 9, "position_covariance_type": 2}
+    assert schema_errors(fix, nb_mcap.LOCATION_FIX) == []
+    assert schema_errors({**fix, "position_covariance_type": 7}, nb_mcap.LOCATION_FIX)
+    assert schema_errors({**fix, "position_covariance": [0.0] * 8}, nb_mcap.LOCATION_FIX)
+    assert schema_errors({k: v for k, v in fix.items() if k != "latitude"}, nb_mcap.LOCATION_FIX)
+    assert schema_errors({**fix, "latitude": "1"}, nb_mcap.LOCATION_FIX)
+    assert schema_errors({**fix, "timestamp": {"sec": 1, "nsec": 10**9}}, nb_mcap.LOCATION_FIX)
+
+
+# --- MCAP -------------------------------------------------------------------------------------
+
+
+def read_mcap(path: Path):
+    """Every message of an MCAP (CRCs validated), decoded, per topic; the schemas; the metadata."""
+    msgs, schemas, times = {}, {}, []
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        summary = reader.get_summary()
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            schemas[channel.topic] = json.loads(schema.data)
+            msgs.setdefault(channel.topic, []).append((message.log_time, message.publish_time, json.loads(message.data)))
+            times.append(message.log_time)
+        metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+    return msgs, schemas, metadata, summary, times
+
+
+def test_mcap_reads_back_against_schemas_and_series(run):
+    exp, ser, s = run["exp"], run["ser"], run["streams"]
+    msgs, schemas, metadata, summary, times = read_mcap(run["dir"] / "log.mcap")
+    n = len(ser["t_s"])  # rate 1 Hz = the record rate: every record
+    expected = {**{t: n for t in SERIES_TOPICS}, "/beidou/raw": len(s.beidou.t_s), "/dvl/raw": len(s.dvl.t_s)}
+    assert {t: len(m) for t, m in msgs.items()} == expected
+    assert {c.topic: summary.statistics.channel_message_counts[c.id] for c in summary.channels.values()} == expected
+    assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
+    assert times == sorted(times), "messages are written in log_time order"
+    assert schemas["/truth/fix"]["title"] == schemas["/estimate/fix"]["title"] == "foxglove.LocationFix"
+    for topic, rows in msgs.items():
+        for _, _, m in rows:
+            assert schema_errors(m, schemas[topic]) == [], topic
+
+    col = lambda topic, key: np.array([m[key] for _, _, m in msgs[topic]], dtype=float)  # noqa: E731
+    t_ns = np.round(ser["t_s"] * 1e9).astype(np.int64)
+    for topic, who in (("/truth/fix", "truth"), ("/estimate/fix", "est")):
+        assert [lt for lt, _, _ in msgs[topic]] == t_ns.tolist()
+        np.testing.assert_array_equal(col(topic, "latitude"), ser[f"{who}_lat_deg"])
+        np.testing.assert_array_equal(col(topic, "longitude"), ser[f"{who}_lon_deg"])
+        np.testing.assert_allclose(col(topic, "heading"), np.deg2rad(ser[f"{who}_heading_deg"]), rtol=0, atol=1e-15)
+        stamp = np.array([m["timestamp"]["sec"] * 10**9 + m["timestamp"]["nsec"] for _, _, m in msgs[topic]])
+        np.testing.assert_array_equal(stamp, t_ns)
+    cov = np.array([m["position_covariance"] for _, _, m in msgs["/estimate/fix"]])
+    np.testing.assert_array_equal(cov[:, 0], ser["east_sigma_m"] ** 2)
+    np.testing.assert_array_equal(cov[:, 4], ser["north_sigma_m"] ** 2)
+
+    pe = "/errors/position"
+    np.testing.assert_array_equal(col(pe, "north_m"), ser["north_error_m"])
+    np.testing.assert_array_equal(col(pe, "east_m"), ser["east_error_m"])
+    np.testing.assert_array_equal(col(pe, "position_m"), ser["position_error_m"])
+    np.testing.assert_array_equal(col(pe, "north_3sigma_m"), 3 * ser["north_sigma_m"])
+    np.testing.assert_array_equal(col(pe, "east_3sigma_m"), 3 * ser["east_sigma_m"])
+    np.testing.assert_array_equal(col(pe, "nees"), ser["nees"])
+
+    states = [m for _, _, m in msgs["/error_states"]]
+    for name in STATE_NAMES:
+        np.testing.assert_array_equal([m[name]["estimate"] for m in states], ser[f"est_{name}"])
+        np.testing.assert_array_equal([m[name]["sigma"] for m in states], ser[f"sigma_{name}"])
+        if f"true_{name}" in ser:
+            np.testing.assert_array_equal([m[name]["truth"] for m in states], ser[f"true_{name}"])
+        else:
+            assert all("truth" not in m[name] for m in states)
+    assert sum(f"true_{n}" in ser for n in STATE_NAMES) == 10  # the sensor errors have a truth
+
+    bd = msgs["/beidou/raw"]
+    np.testing.assert_array_equal([m["rho_m"] for _, _, m in bd], s.beidou.rho_m)
+    np.testing.assert_array_equal([m["rhodot_mps"] for _, _, m in bd], s.beidou.rhodot_mps)
+    assert bd[0][2]["satellites"] == list(s.beidou.names)
+    assert [lt for lt, _, _ in bd] == np.round(s.beidou.arrival_s * 1e9).astype(np.int64).tolist()
+    assert [pt for _, pt, _ in bd] == np.round(s.beidou.t_s * 1e9).astype(np.int64).tolist()
+    np.testing.assert_array_equal(col("/dvl/raw", "speed_mps"), s.dvl.speed_mps)
+    np.testing.assert_array_equal(col("/dvl/raw", "drift_angle_rad"), s.dvl.drift_angle_rad)
+
+    meta = metadata["navbench"]
+    assert config.validate(yaml.safe_load(meta["config_yaml"])) == exp
+    assert meta["config_yaml"] == config.dump(exp)
+    assert (meta["seed"], meta["run_index"], meta["row"]) == (str(exp.seed), "0", "SINS/BD/DVL")
+
+
+def _verified(out: str) -> int:
+    m = re.search(r"(\d+) files? verified without error", out)
+    return int(m.group(1)) if m else -1
+
+
+def test_rerun_cli_checks_pass_on_real_logs_and_fail_on_truncated(run, tmp_path):
+    rrd, mc = run["dir"] / "log.rrd", run["dir"] / "log.mcap"
+    res = subprocess.run([*RERUN, "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and _verified(res.stdout + res.stderr) == 1, res.stdout + res.stderr
+    res = subprocess.run([*RERUN, "mcap", "check", str(mc)], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stdout + res.stderr
+    for topic in ("/truth/fix", "/estimate/fix", "/errors/position", "/error_states", "/beidou/raw", "/dvl/raw"):
+        assert re.search(rf"^ok\s+\d+\s+\d+\s+{re.escape(topic)}\s", res.stdout, re.M), res.stdout
+
+    empty = tmp_path / "empty.rrd"
+    empty.write_bytes(b"")
+    res = subprocess.run([*RERUN, "rrd", "verify", str(empty)], capture_output=True, text=True, timeout=60)
+    assert _verified(res.stdout + res.stderr) == 0  # exits 0 on an empty file: the count tells
+
+    cut_rrd, cut_mcap = tmp_path / "cut.rrd", tmp_path / "cut.mcap"
+    cut_rrd.write_bytes(rrd.read_bytes()[: rrd.stat().st_size // 2])
+    cut_mcap.write_bytes(mc.read_bytes()[: mc.stat().st_size // 2])
+    res = subprocess.run([*RERUN, "rrd", "verify", str(cut_rrd)], capture_output=True, text=True, timeout=60)
+    assert res.returncode != 0 and _verified(res.stdout + res.stderr) != 1
+    res = subprocess.run([*RERUN, "mcap", "check", str(cut_mcap)], capture_output=True, text=True, timeout=60)
+    assert res.returncode != 0
+    with open(cut_mcap, "rb") as fh, pytest.raises(Exception):
+        list(make_reader(fh, validate_crcs=True).iter_messages())
+
+
+# --- Rerun ------------------------------------------------------------------------------------
+
+
+def read_rrd(path: Path):
+    """The recording and blueprint entries; per (entity, component) the (times ns, values) of
+    its temporal rows, time-ordered; per entity its static components (the value of the last row)."""
+    reader = RrdReader(path)
+    temporal, static = {}, {}
+    for chunk in reader.stream():
+        rb = chunk.to_record_batch()
+        cols = [c for c in rb.schema.names if c not in ("rerun.controls.RowId", nb_rerun.TIMELINE)]
+        if chunk.is_static:
+            for c in cols:
+                static.setdefault(chunk.entity_path, {})[c] = rb.column(c).to_pylist()[-1]  # the last row
+            continue
+        t = rb.column(nb_rerun.TIMELINE).cast("int64").to_numpy()
+        for c in cols:
+            temporal.setdefault((chunk.entity_path, c), []).append((t, rb.column(c).to_pylist()))
+    merged = {}
+    for key, parts in temporal.items():
+        t = np.concatenate([p[0] for p in parts])
+        v = [x for p in parts for x in p[1]]
+        order = np.argsort(t, kind="stable")
+        merged[key] = (t[order], np.array([v[i] for i in order], dtype=float))
+    return reader.recordings(), reader.blueprints(), merged, static
+
+
+def test_rrd_holds_the_series_the_metrics_were_computed_from(run):
+    exp, ser, m = run["exp"], run["ser"], run["metrics"]["metrics"]
+    recordings, blueprints, data, static = read_rrd(run["dir"] / "log.rrd")
+    assert [r.recording_id for r in recordings] == [nb_rerun.recording_id(exp, 0)]
+    assert len(blueprints) == 1  # the default blueprint
+    t_ns = np.round(ser["t_s"] * 1e9).astype(np.int64)
+
+    t, north = data[("/errors/north", "Scalars:scalars")]
+    np.testing.assert_array_equal(t, t_ns)
+    np.testing.assert_array_equal(north, np.column_stack([ser["north_error_m"], 3 * ser["north_sigma_m"], -3 * ser["north_sigma_m"]]))
+    _, east = data[("/errors/east", "Scalars:scalars")]
+    np.testing.assert_array_equal(east[:, 0], ser["east_error_m"])
+    _, pos = data[("/errors/position", "Scalars:scalars")]
+    np.testing.assert_array_equal(pos[:, 0], ser["position_error_m"])
+    _, nees = data[("/errors/nees", "Scalars:scalars")]
+    for who, key in (("truth", "truth"), ("estimate", "est")):
+        _, ll = data[(f"/map/{who}", "GeoPoints:positions")]
+        ll = ll.reshape(-1, 2)  # one point per row
+        np.testing.assert_array_equal(ll[:, 0], ser[f"{key}_lat_deg"])
+        np.testing.assert_array_equal(ll[:, 1], ser[f"{key}_lon_deg"])
+        track = np.array(static[f"/map/{who}_track"]["GeoLineStrings:line_strings"][0], dtype=float)
+        np.testing.assert_array_equal(track, np.column_stack([ser[f"{key}_lat_deg"], ser[f"{key}_lon_deg"]]))
+    states = nb_rerun.sensor_states(ser)
+    assert len(states) == 10
+    for name in states:
+        _, v = data[(f"/error_states/{name}", "Scalars:scalars")]
+        np.testing.assert_array_equal(v[:, 0], ser[f"est_{name}"])
+        np.testing.assert_array_equal(v[:, 1], ser[f"true_{name}"])
+        np.testing.assert_allclose(v[:, 2] - v[:, 0], 3 * ser[f"sigma_{name}"], rtol=1e-12, atol=0)
+    assert static["/errors/north"]["SeriesLines:names"] == ["north error", "+3 sigma", "-3 sigma"]
+
+    # the run's metrics, recomputed from what the recording holds
+    window = t_ns >= exp.metrics.eval_start_s * 1e9
+    assert np.mean(nees[window, 0]) == pytest.approx(m["mean_nees"], rel=1e-12)
+    assert pos[-1, 0] == pytest.approx(m["final_position_error_m"], rel=1e-12)
+    props = static["/__properties/navbench"]
+    assert props["config_yaml"] == [config.dump(exp)] and props["seed"] == [exp.seed] and props["run_index"] == [0]
+
+
+def test_two_runs_logged_in_parallel_give_two_clean_recordings(run, tmp_path):
+    exp = run["exp"]
+    folders = {k: tmp_path / f"r{k}" for k in (1, 2)}
+    errors = []
+
+    def go(k):
+        try:
+            runner.execute(exp, k, folders[k])
+        except BaseException as exc:  # noqa: BLE001
+            errors.append(exc)
+
+    threads = [threading.Thread(target=go, args=(k,)) for k in folders]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert not errors
+    seen = {}
+    for k, folder in folders.items():
+        ser = store.read_series(folder / "series.npz")
+        recordings, _, data, static = read_rrd(folder / "log.rrd")
+        assert [r.recording_id for r in recordings] == [nb_rerun.recording_id(exp, k)]
+        t, north = data[("/errors/north", "Scalars:scalars")]
+        assert len(t) == len(ser["t_s"])  # no rows of the other run
+        np.testing.assert_array_equal(north[:, 0], ser["north_error_m"])
+        assert static["/__properties/navbench"]["run_index"] == [k]
+        msgs, _, metadata, _, _ = read_mcap(folder / "log.mcap")
+        assert metadata["navbench"]["run_index"] == str(k)
+        np.testing.assert_array_equal([m["north_m"] for _, _, m in msgs["/errors/position"]], ser["north_error_m"])
+        seen[k] = ser["north_error_m"]
+    assert not np.array_equal(seen[1], seen[2])  # two different runs
+
+
+# --- config, decimation, CLI ------------------------------------------------------------------
+
+
+def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
+    exp, ser, s = run["exp"], run["ser"], run["streams"]
+    slow = exp.model_copy(update={"log": config.Log(rate_hz=0.25)})
+    paths = logs.write_logs(tmp_path / "slow", slow, ser, s, run_index=0)
+    assert [p.name for p in paths] == ["log.mcap", "log.rrd"]
+    keep = logs.decimate(ser["t_s"], 0.25)
+    assert np.all(np.diff(ser["t_s"][keep]) == 4.0) and len(keep) == 30
+    msgs, _, _, _, _ = read_mcap(tmp_path / "slow" / "log.mcap")
+    assert len(msgs["/truth/fix"]) == len(keep) and len(msgs["/dvl/raw"]) == len(s.dvl.t_s)  # raw: every sample
+    _, _, data, _ = read_rrd(tmp_path / "slow" / "log.rrd")
+    np.testing.assert_array_equal(data[("/errors/north", "Scalars:scalars")][1][:, 0], ser["north_error_m"][keep])
+
+    only_mcap = exp.model_copy(update={"log": config.Log(rerun=False)})
+    assert [p.name for p in logs.write_logs(tmp_path / "m", only_mcap, ser, s)] == ["log.mcap"]
+    assert not (tmp_path / "m" / "log.rrd").exists()
+    none = exp.model_copy(update={"log": config.Log(mcap=False, rerun=False)})
+    assert logs.write_logs(tmp_path / "none", none, ser, s) == [] and not (tmp_path / "none").exists()
+
+
+def test_log_config_section():
+    base = ROOT / "configs/paper/base.yaml"
+    exp = config.load(base)
+    assert (exp.log.mcap, exp.log.rerun, exp.log.rate_hz) == (True, True, 1.0)
+    with pytest.raises(config.ConfigError, match=r"log\.rate_hz: must not exceed the record rate"):
+        config.load(base, ["log.rate_hz=2"])
+    with pytest.raises(config.ConfigError, match=r"log\.rate_hz: must not exceed"):
+        config.load(base, ["log.rate_hz=1", "metrics.record_interval_s=2"])
+    assert config.load(base, ["metrics.record_interval_s=2"]).log.rate_hz == 0.5  # default follows the record rate
+    with pytest.raises(config.ConfigError, match=r"log\.mcap:"):
+        config.load(base, ["log.mcap=yes please"])
+    with pytest.raises(config.ConfigError, match=r"log\.level: unknown key"):
+        config.load(base, ["log.level=1"])
+
+
+def test_view_command(run, tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(subprocess, "call", lambda cmd: calls.append(cmd) or 0)
+    res = CliRunner().invoke(cli.app, ["view", str(run["dir"]), "--web", "--port", "9123"])
+    assert res.exit_code == 0, res.output
+    cmd = calls[-1]
+    assert cmd[-1] == str(run["dir"] / "log.rrd")
+    assert cmd[cmd.index("--bind") + 1] == "127.0.0.1" and "--serve-web" in cmd and "9123" in cmd
+    res = CliRunner().invoke(cli.app, ["view", str(run["dir"])])
+    assert res.exit_code == 0 and "--serve-web" not in calls[-1] and "--bind" not in calls[-1]
+    res = CliRunner().invoke(cli.app, ["view", str(tmp_path)])
+    assert res.exit_code == 2 and "no Rerun recording" in res.output
