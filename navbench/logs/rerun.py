@@ -71,21 +71,40 @@ def state_columns(ser: dict, name: str) -> np.ndarray:
     return np.column_stack([est, ser[f"true_{name}"], est + 3 * sig, est - 3 * sig])
 
 
-def blueprint(states: list[str]) -> rrb.Blueprint:
+def _plot(origin: str, name: str) -> rrb.TimeSeriesView:
+    """A time series over the whole run (not the viewer's default window around the cursor)."""
+    whole = rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
+    return rrb.TimeSeriesView(origin=origin, name=name, axis_x=rrb.TimeAxis(view_range=whole),
+                              time_ranges=rrb.VisibleTimeRange(TIMELINE, range=whole))
+
+
+def map_zoom(lat_deg: np.ndarray, lon_deg: np.ndarray, pixels: float = 300.0) -> float:
+    """A map zoom level at which the track spans about `pixels` of 256-pixel tiles (the world is
+    256 2^zoom of them around; 300 fits the default panel of the Rerun viewer, which shows
+    larger tiles), since the viewer's default zoom is fixed."""
+    ok = np.isfinite(lat_deg) & np.isfinite(lon_deg)
+    if not ok.any():
+        return 10.0
+    lat, lon = lat_deg[ok], lon_deg[ok]
+    span = max(np.ptp(lat), np.ptp(lon) * np.cos(np.deg2rad(np.mean(lat))), 1e-6)
+    return float(np.clip(np.floor(np.log2(pixels * 360.0 / (256.0 * span))), 1.0, 18.0))
+
+
+def blueprint(states: list[str], zoom: float = 10.0) -> rrb.Blueprint:
     """Map of both tracks beside the position errors with their bounds; the sensor-error
     estimates against truth in tabs below."""
     errors = rrb.Vertical(
-        rrb.TimeSeriesView(origin="/errors/north", name="North error (m) with 3 sigma"),
-        rrb.TimeSeriesView(origin="/errors/east", name="East error (m) with 3 sigma"),
-        rrb.TimeSeriesView(origin="/errors/position", name="Position error (m)"),
+        _plot("/errors/north", "North error (m) with 3 sigma"),
+        _plot("/errors/east", "East error (m) with 3 sigma"),
+        _plot("/errors/position", "Position error (m)"),
     )
-    top = rrb.Horizontal(rrb.MapView(origin="/map", name="Track: truth (green), estimate (red)"), errors,
+    top = rrb.Horizontal(rrb.MapView(origin="/map", name="Track: truth (green), estimate (red)", zoom=zoom), errors,
                          column_shares=[1, 1])
-    tabs = [rrb.TimeSeriesView(origin=f"/error_states/{n}", name=n) for n in states]
-    tabs.append(rrb.TimeSeriesView(origin="/errors/nees", name="NEES"))
+    tabs = [_plot(f"/error_states/{n}", n) for n in states]
+    tabs.append(_plot("/errors/nees", "NEES"))
     return rrb.Blueprint(rrb.Vertical(top, rrb.Tabs(*tabs), row_shares=[3, 2]),
                          rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
-                         rrb.TimePanel(timeline=TIMELINE, state="expanded"))
+                         rrb.TimePanel(timeline=TIMELINE, state="collapsed"))
 
 
 def _series_style(rec: rr.RecordingStream, path: str, names, colors) -> None:
@@ -102,7 +121,7 @@ def write(path: Path, exp: Experiment, ser: dict, run_index: int | None = None) 
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(exp, run_index),
                              make_default=False, make_thread_default=False)
     try:
-        rec.save(tmp, default_blueprint=blueprint(states))
+        rec.save(tmp, default_blueprint=blueprint(states, map_zoom(ser["truth_lat_deg"], ser["truth_lon_deg"])))
         rec.send_recording_name(f"{exp.name} {exp.row} run {run_index}".replace("  ", " ").strip())
         rec.send_property("navbench", rr.AnyValues(
             config_yaml=config.dump(exp), experiment=exp.name, row=exp.row, seed=exp.seed,
@@ -116,8 +135,9 @@ def write(path: Path, exp: Experiment, ser: dict, run_index: int | None = None) 
             rec.log(f"/map/{who}", rr.GeoPoints.from_fields(colors=[color], radii=[rr.Radius.ui_points(6.0)]),
                     static=True)
             track = ll[np.isfinite(ll).all(axis=1)]
+            width = 1.5 if who == "truth" else 4.0  # the truth, drawn last, thin over the wider estimate
             rec.log(f"/map/{who}_track", rr.GeoLineStrings(lat_lon=[track], colors=[color],
-                                                           radii=[rr.Radius.ui_points(2.0)]), static=True)
+                                                           radii=[rr.Radius.ui_points(width)]), static=True)
 
         for name, block in error_columns(ser).items():
             rec.send_columns(f"/errors/{name}", indexes=times, columns=rr.Scalars.columns(scalars=block))
