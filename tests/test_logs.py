@@ -326,6 +326,24 @@ def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
     assert logs.write_logs(tmp_path / "none", none, ser, s) == [] and not (tmp_path / "none").exists()
 
 
+def test_non_finite_values_of_a_diverged_run(run, tmp_path):
+    ser = {k: v.copy() for k, v in run["ser"].items()}
+    ser["est_lat_deg"][5] = np.nan
+    ser["north_error_m"][3] = np.inf
+    ser["sigma_clock_bias_m"][7] = np.nan
+    logs.write_logs(tmp_path, run["exp"], ser, run["streams"], run_index=0)
+    msgs, schemas, _, _, _ = read_mcap(tmp_path / "log.mcap")
+    for topic, rows in msgs.items():
+        for _, _, m in rows:
+            assert schema_errors(m, schemas[topic]) == [], topic
+    n = len(ser["t_s"])
+    assert len(msgs["/estimate/fix"]) == n - 1 and len(msgs["/truth/fix"]) == n  # the row without a fix is left out
+    assert msgs["/errors/position"][3][2]["north_m"] is None
+    assert msgs["/error_states"][7][2]["clock_bias_m"]["sigma"] is None
+    res = subprocess.run([*RERUN, "rrd", "verify", str(tmp_path / "log.rrd")], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and _verified(res.stdout + res.stderr) == 1
+
+
 def test_log_config_section():
     base = ROOT / "configs/paper/base.yaml"
     exp = config.load(base)

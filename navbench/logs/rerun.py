@@ -135,6 +135,8 @@ def write(path: Path, exp: Experiment, ser: dict, run_index: int | None = None) 
             rec.log(f"/map/{who}", rr.GeoPoints.from_fields(colors=[color], radii=[rr.Radius.ui_points(6.0)]),
                     static=True)
             track = ll[np.isfinite(ll).all(axis=1)]
+            if len(track) < 2:
+                continue
             width = 1.5 if who == "truth" else 4.0  # the truth, drawn last, thin over the wider estimate
             rec.log(f"/map/{who}_track", rr.GeoLineStrings(lat_lon=[track], colors=[color],
                                                            radii=[rr.Radius.ui_points(width)]), static=True)
