@@ -24,6 +24,7 @@ test: $(STAMP)
 WORKERS ?=
 PAPER := runs/paper
 paper: $(STAMP)
+	@mkdir -p $(PAPER) && $(BIN)/python -c "import time; print(time.time())" > $(PAPER)/.started
 	$(BIN)/navbench run configs/paper/table2.yaml configs/paper/table3.yaml --out $(PAPER) $(if $(WORKERS),--workers $(WORKERS))
 	for t in table2 table3; do \
 	  $(BIN)/navbench table $(PAPER)/$$t --format md > $(PAPER)/$$t.md && \
@@ -36,6 +37,8 @@ paper: $(STAMP)
 	  cp $(PAPER)/table2/figures/errors.$$ext $(PAPER)/figure5.$$ext && \
 	  cp $(PAPER)/table3/figures/errors.$$ext $(PAPER)/figure6.$$ext || exit 1; \
 	done
+	@$(BIN)/python -c "import json, time; t0 = float(open('$(PAPER)/.started').read()); \
+	  json.dump({'wall_s': round(time.time() - t0, 1), 'date': time.strftime('%Y-%m-%d %H:%M')}, open('$(PAPER)/make_paper.json', 'w'))"
 	@echo "Tables: $(PAPER)/table2.md $(PAPER)/table3.md (.csv, .tex); figures: $(PAPER)/figure4-6.png (.svg)"
 
 # The sweeps of configs/sweeps/ (short runs by default): a table and figures each under runs/sweeps/.

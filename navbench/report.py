@@ -103,7 +103,7 @@ def aggregate(results: list[dict]) -> list[dict]:
     the paper's (north, east, position) where the row name matches and there is no sweep point."""
     groups: dict = {}
     for r in results:
-        groups.setdefault((r["row"], _label(r.get("point") or {})), []).append(r)
+        groups.setdefault((r["row"] or r["experiment"], _label(r.get("point") or {})), []).append(r)
     out = []
     for (row, _), rs in groups.items():
         point = rs[0].get("point") or {}
@@ -161,7 +161,7 @@ def table_notes(groups: list[dict]) -> list[str]:
     start = f"t >= {min(eval_start):g} s" if eval_start else "the evaluation window"
     notes = [f"Maximal errors (m) over {start}, {'/'.join(map(str, runs))} Monte Carlo run(s) per line. North and east: "
              "each run's signed maximum (the value of largest magnitude); 'mean' and 'std' are the mean and sample "
-             "standard deviation of these signed values, 'mean |.|' the mean of their magnitudes, 'worst' the run of "
+             "standard deviation of these signed values, 'mean abs' the mean of their magnitudes, 'worst' the run of "
              "largest magnitude with its sign. Position: each run's maximum of sqrt(north^2 + east^2)."]
     for g in groups:
         cfg = g["config"]
@@ -284,18 +284,26 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
     """North, east and position error against time, one colour per group (label, series of its
     Monte Carlo runs): the median over the runs and the 5-95 % band (a single run: its line)."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True, constrained_layout=True)
+    scale = []  # per group: the 95th percentile of the position error
     for i, (label, runs) in enumerate(groups):
-        colour = f"C{i}"
+        colour, style = f"C{i}", ("-", "--", ":", "-.")[i % 4]
         t = runs[0]["t_s"]
         keep = t >= t_from_s
         for ax, (key, ylabel) in zip(axes, ERROR_KEYS):
             y = np.stack([r[key][: len(t)] for r in runs])[:, keep]
             med = np.median(y, axis=0)
-            ax.plot(t[keep] / 3600.0, med, color=colour, lw=1.2, label=f"{label} (median of {len(runs)})" if len(runs) > 1 else label)
+            ax.plot(t[keep] / 3600.0, med, color=colour, ls=style, lw=1.2,
+                    label=f"{label} (median of {len(runs)})" if len(runs) > 1 else label)
             if len(runs) > 1:
                 lo, hi = np.percentile(y, [5, 95], axis=0)
-                ax.fill_between(t[keep] / 3600.0, lo, hi, color=colour, alpha=0.2, lw=0)
+                ax.fill_between(t[keep] / 3600.0, lo, hi, color=colour, alpha=0.15, lw=0)
             ax.set_ylabel(ylabel)
+        scale.append(float(np.percentile(np.stack([r["position_error_m"][: len(t)] for r in runs])[:, keep], 95)))
+    if len(scale) > 1 and min(scale) > 0 and max(scale) / min(scale) > 20:  # one row would flatten the others
+        for ax in axes[:2]:
+            ax.set_yscale("symlog", linthresh=min(scale))
+        axes[2].set_yscale("log")
+        axes[-1].set_title("(logarithmic: the rows differ by more than 20 times)", fontsize=8)
     for ax, tag in zip(axes, ("(a) north", "(a) east", "(b) position")):
         ax.grid(True, alpha=0.3)
         ax.text(0.005, 0.97, tag, transform=ax.transAxes, va="top", fontsize=9)
@@ -367,7 +375,7 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8) -> list[str]:
     if len(groups) <= max_groups:
         by_group = {}
         for r in results:
-            by_group.setdefault((r["row"], _label(r.get("point") or {})), []).append(r)
+            by_group.setdefault((r["row"] or r["experiment"], _label(r.get("point") or {})), []).append(r)
         keys = ("t_s",) + tuple(k for k, _ in ERROR_KEYS)
         series_groups = [(row + (f" {pt}" if pt else ""), [_series(r["_folder"], keys) for r in rs])
                          for (row, pt), rs in by_group.items()]

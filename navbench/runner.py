@@ -56,11 +56,26 @@ def run_id(exp: Experiment, run_index: int, point: dict | None = None) -> str:
     return "_".join(p for p in parts if p)
 
 
+_IDEAL: dict = {}
+
+
+def ideal_increments(exp: Experiment, motion: Motion):
+    """The error-free IMU increments of the trajectory (the same for every Monte Carlo run; about
+    2.5 s for the paper's run), kept for the next run of this process with the same trajectory."""
+    from navbench.sensors.imu import ideal_increments as compute
+
+    key = json.dumps([exp.trajectory.model_dump(mode="json"), exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2])
+    if key not in _IDEAL:
+        _IDEAL.clear()  # one trajectory at a time (about 60 MB for the paper's run)
+        _IDEAL[key] = compute(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
+    return _IDEAL[key]
+
+
 def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None = None) -> dict:
     """Simulate and fuse one run and write its folder; returns what metrics.json holds."""
     t0 = time.perf_counter()
     motion = Motion(exp.trajectory)
-    s = simulation.streams(exp, motion, run_index)
+    s = simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
     result = run_experiment(exp, run_index, motion, s)
     ser = series.series(exp, result, s)
     out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,

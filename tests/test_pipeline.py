@@ -1,0 +1,284 @@
+"""The experiment pipeline: sweep/row/Monte Carlo expansion, run ids, executors, resume after a
+killed worker and an interrupt, failed runs, and the table formats.
+
+Runs are short (120-600 s of the paper's scenario, scored from t = 0) and share one filter
+structure, so each process compiles the fusion loop once (from a session JAX cache after the first).
+"""
+
+import csv
+import io
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+
+from conftest import PAPER_BASE, write_yaml
+from navbench import config, report, runner
+
+SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
+         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
+
+
+@pytest.fixture(scope="session")
+def env(tmp_path_factory):
+    """Subprocess environment: a JAX compile cache of this test session."""
+    return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}
+
+
+def short_config(path: Path, name: str, **keys) -> Path:
+    return write_yaml(path / f"{name}.yaml", {**SHORT, "name": name, **keys})
+
+
+def navbench(*args, env=None, timeout=300):
+    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
+                          env=env, timeout=timeout)
+
+
+def metrics_of(folder: Path) -> dict:
+    return {p.parent.name: json.loads(p.read_text()) for p in sorted(folder.glob("*/metrics.json"))}
+
+
+# ----------------------------------------------------------------------------- expansion
+
+def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path):
+    raw = {**base_raw, "name": "exp", "monte_carlo": 2,
+           "rows": [{"name": "EKF", "filter": {"kind": "ekf"}}, {"name": "CKF", "filter": {"kind": "ckf"}}],
+           "sweep": {"grid": {"initial_errors.phi_z_deg": [1.0, 5.0, 30.0]},
+                     "zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1, 0.2]}}}
+    pairs = config.expand(raw, "exp.yaml")
+    assert len(pairs) == 2 * 3 * 2
+    assert [e.row for e, _ in pairs] == ["EKF"] * 6 + ["CKF"] * 6
+    for exp, point in pairs:  # every point's values are in the experiment it stands for
+        assert exp.initial_errors.phi_z_deg == point["initial_errors.phi_z_deg"]
+        assert (exp.beidou.interval_s, exp.dvl.interval_s) == (point["beidou.interval_s"], point["dvl.interval_s"])
+        assert exp.filter.kind == exp.row.lower()
+    assert {(p["beidou.interval_s"], p["dvl.interval_s"]) for _, p in pairs} == {(0.5, 0.1), (1.0, 0.2)}  # zipped
+
+    tasks = runner.plan(pairs, tmp_path)
+    ids = [t.folder.name for t in tasks]
+    assert len(tasks) == 24 and len(set(ids)) == 24
+    assert all(t.folder.parent == tmp_path / "exp" for t in tasks)
+    assert ids == [t.folder.name for t in runner.plan(config.expand(raw, "exp.yaml"), tmp_path)]  # stable
+    assert ids[0].startswith("ekf_") and ids[0].endswith("_r000") and ids[1].endswith("_r001")
+    assert "phi-z-deg-1-0" in ids[0]
+    # a run id depends on its row, point and index only, not on the other points of the sweep
+    raw2 = {**raw, "sweep": {"grid": {"initial_errors.phi_z_deg": [30.0]},
+                             "zip": {"beidou.interval_s": [1.0], "dvl.interval_s": [0.2]}}}
+    ids2 = {t.folder.name for t in runner.plan(config.expand(raw2, "exp.yaml"), tmp_path)}
+    assert ids2 < set(ids)
+    # no sweep, no rows: one experiment, <name>_r<k>
+    plain = runner.plan(config.expand({**base_raw, "name": "plain", "monte_carlo": 3}), tmp_path)
+    assert [t.folder.name for t in plain] == ["plain_r000", "plain_r001", "plain_r002"]
+
+
+def test_bad_sweeps_are_one_line_config_errors(base_raw, tmp_path, env):
+    bad = {**base_raw, "name": "x", "sweep": {"zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1]}}}
+    with pytest.raises(config.ConfigError, match=r"x.yaml: sweep.zip: lists must have one length"):
+        config.expand(bad, "x.yaml")
+    with pytest.raises(config.ConfigError, match=r"sweep.grid.monte_carlo: cannot be swept"):
+        config.expand({**base_raw, "sweep": {"grid": {"monte_carlo": [1, 2]}}}, "x.yaml")
+    with pytest.raises(config.ConfigError, match=r"sweep point filter.knd=ekf: filter.knd: unknown key"):
+        config.expand({**base_raw, "sweep": {"grid": {"filter.knd": ["ekf"]}}}, "x.yaml")
+    proc = navbench("run", write_yaml(tmp_path / "bad.yaml", bad), "--out", tmp_path, env=env)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
+    assert "sweep.zip" in proc.stderr
+
+
+def test_validate_prints_the_run_count(tmp_path, env):
+    cfg = short_config(tmp_path, "count", monte_carlo=4, rows=[{"name": "A"}, {"name": "B"}],
+                       sweep={"grid": {"beidou.latency_s": [0.0, 0.5, 1.0]}})
+    proc = navbench("validate", cfg, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1] == "# 24 runs = 2 row(s) x 3 sweep point(s) x 4 Monte Carlo run(s)"
+
+
+# ----------------------------------------------------------------------------- executors
+
+def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
+    cfg = short_config(tmp_path, "same", monte_carlo=3, sweep={"grid": {"beidou.latency_s": [0.0, 0.5]}})
+    serial = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "serial", env=env)
+    assert serial.returncode == 0, serial.stderr
+    cluster = navbench("run", cfg, "--workers", "2", "--out", tmp_path / "cluster", env=env)
+    assert cluster.returncode == 0, cluster.stderr
+    a, b = metrics_of(tmp_path / "serial" / "same"), metrics_of(tmp_path / "cluster" / "same")
+    assert len(a) == 6 and a.keys() == b.keys()
+    for run in a:
+        assert a[run]["metrics"] == b[run]["metrics"], run  # bit for bit
+        assert a[run]["cases"] == b[run]["cases"]
+    # the table is printed at the end: one line per sweep point, 3 runs each
+    lines = [ln for ln in cluster.stdout.splitlines() if ln.startswith("| SINS") or ln.startswith("| same")]
+    assert len(lines) == 2 and all(ln.split("|")[3].strip() == "3" for ln in lines), cluster.stdout
+    again = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "serial", env=env)
+    assert again.returncode == 0 and "6 already complete" in again.stderr and "0 done" in again.stderr
+    # a changed config is not complete: the runs are done again
+    changed = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "serial", "--set", "beidou.pseudorange_noise_m=6",
+                       "--set", "monte_carlo=1", env=env)
+    assert changed.returncode == 0 and "2 done" in changed.stderr, changed.stderr
+    plot = navbench("plot", tmp_path / "cluster" / "same", env=env)
+    assert plot.returncode == 0, plot.stderr
+    for stem in ("track", "errors", "sweep"):
+        for ext in ("png", "svg"):
+            assert (tmp_path / "cluster" / "same" / "figures" / f"{stem}.{ext}").stat().st_size > 5000
+
+
+def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, env):
+    # an elevation mask no satellite clears fails at run time (the mask check needs the trajectory)
+    cfg = short_config(tmp_path, "fails", monte_carlo=2,
+                       rows=[{"name": "good"}, {"name": "masked", "beidou": {"elevation_mask_deg": 80.0}}])
+    proc = navbench("run", cfg, "--executor", "serial", "--out", tmp_path, env=env)
+    assert proc.returncode == 1, proc.stderr
+    for k in range(2):
+        good, bad = tmp_path / "fails" / f"good_r00{k}", tmp_path / "fails" / f"masked_r00{k}"
+        assert (good / "metrics.json").is_file() and not (good / "error.txt").exists()
+        assert not (bad / "metrics.json").exists()
+        text = (bad / "error.txt").read_text()
+        assert "Traceback" in text and "elevation_mask_deg" in text
+        assert f"failed: fails/masked_r00{k}: " in proc.stderr
+    assert "2 done" in proc.stderr and "2 failed" in proc.stderr
+    assert "| good | 2 |" in proc.stdout  # the table of what completed
+
+
+def _children(pid):
+    try:
+        return psutil.Process(pid).children(recursive=True)
+    except psutil.NoSuchProcess:
+        return []
+
+
+def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
+    n = 12
+    cfg = short_config(tmp_path, "resume", duration_s=600.0, monte_carlo=n)
+    out = tmp_path / "runs"
+    folder = out / "resume"
+    log = open(tmp_path / "driver.log", "w")
+    driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--workers", "2", "--out", str(out)],
+                              stdout=log, stderr=subprocess.STDOUT, env=env)
+    started = []
+    try:
+        def wait_for(count, timeout=240):
+            t0 = time.monotonic()
+            while len(list(folder.glob("*/metrics.json"))) < count:
+                assert driver.poll() is None, (tmp_path / "driver.log").read_text()
+                assert time.monotonic() - t0 < timeout, "the batch made no progress"
+                time.sleep(0.05)
+
+        wait_for(2)
+        workers = [p for p in _children(driver.pid) if "spawn_main" in " ".join(p.cmdline())]
+        started += workers
+        assert len(workers) == 2, [p.cmdline() for p in _children(driver.pid)]
+        workers[0].kill()  # SIGKILL one dask worker mid-run: its run is retried on a worker
+        killed_at = len(list(folder.glob("*/metrics.json")))
+        wait_for(killed_at + 2)
+        started += [p for p in _children(driver.pid) if p not in started]
+        driver.send_signal(signal.SIGINT)
+        rc = driver.wait(timeout=120)
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+        for p in started:  # worker processes of this test only
+            if p.is_running():
+                p.kill()
+        log.close()
+    assert rc == 130, (tmp_path / "driver.log").read_text()
+
+    tasks = runner.plan(config.expand(config.load_raw(cfg), str(cfg)), out)
+    complete = [t for t in tasks if runner.is_complete(t)]
+    assert 4 <= len(complete) < n, "interrupted too late to test a resume"
+    assert not [p for p in folder.rglob("*") if p.name.endswith(".tmp")], "a partial file was left behind"
+    before = {}
+    for t in tasks:
+        files = {p.name for p in t.folder.iterdir()} if t.folder.exists() else set()
+        if t in complete:
+            assert json.loads((t.folder / "metrics.json").read_text())["run_index"] == t.run_index
+            assert len(report._series(t.folder, ("t_s",))["t_s"]) == 600
+            st = (t.folder / "metrics.json").stat()
+            before[t.folder.name] = (st.st_ino, st.st_mtime_ns)
+        else:
+            assert "metrics.json" not in files
+            if "series.npz" in files:  # a file is either absent or whole
+                report._series(t.folder, ("t_s",))
+
+    rerun = navbench("run", cfg, "--executor", "serial", "--out", out, env=env)  # resumes on any executor
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{len(complete)} already complete" in rerun.stderr and f"{n - len(complete)} done" in rerun.stderr
+    assert all(runner.is_complete(t) for t in tasks)
+    for name, (ino, mtime) in before.items():  # the complete runs were not done again
+        st = (folder / name / "metrics.json").stat()
+        assert (st.st_ino, st.st_mtime_ns) == (ino, mtime)
+    assert not [p for p in folder.rglob("*") if p.name.endswith(".tmp")]
+
+
+# ----------------------------------------------------------------------------- tables
+
+def _fake_runs(folder: Path, rng) -> dict:
+    """Run folders of Table 2's rows with known metrics; returns row -> (n, 3) north/east/position."""
+    values = {}
+    for row, sensors in (("SINS/BD", ["bd"]), ("SINS/DVL", ["dvl"]), ("SINS/BD/DVL", ["bd", "dvl"])):
+        north = rng.normal(100.0, 40.0, 4)  # signs may differ across runs
+        east = -np.abs(rng.normal(80.0, 10.0, 4))
+        pos = np.hypot(north, east) + rng.uniform(0, 5, 4)
+        values[row] = np.column_stack([north, east, pos])
+        for k in range(4):
+            d = folder / f"{row.lower().replace('/', '-')}_r{k:03d}"
+            d.mkdir(parents=True)
+            ie = {"lat_deg": 0.0, "lon_deg": 0.0} if sensors == ["dvl"] else {"lat_deg": 0.5, "lon_deg": 0.5}
+            (d / "config.yaml").write_text(json.dumps({"sensors": sensors, "initial_errors": ie,
+                                                        "metrics": {"eval_start_s": 900.0}}))
+            m = {"max_north_error_m": north[k], "max_east_error_m": east[k], "max_position_error_m": pos[k],
+                 "rmse_position_m": pos[k] / 2, "final_position_error_m": 1.0, "mean_nees": 17.0}
+            (d / "metrics.json").write_text(json.dumps({"experiment": "table2", "row": row, "run_index": k,
+                                                         "point": {}, "metrics": m, "diverged": k == 3 and row == "SINS/BD"}))
+    return values
+
+
+NUM = r"-?\d+(?:\.\d+)?"
+
+
+def _numbers(cell: str) -> list[float]:
+    return [float(x) for x in re.findall(NUM, cell)]
+
+
+def test_table_formats_parse_back_to_the_same_numbers(tmp_path, env):
+    folder = tmp_path / "table2"
+    values = _fake_runs(folder, np.random.default_rng(7))
+    groups = report.aggregate(report.load_results(folder))
+    csv_text = navbench("table", folder, "--format", "csv", env=env).stdout
+    md = report.format_table(groups, "md")
+    tex = report.format_table(groups, "latex")
+    rows = list(csv.DictReader(io.StringIO(csv_text)))
+    assert [r["row"] for r in sorted(rows, key=lambda r: r["row"])] == sorted(values)
+    for r in rows:
+        v = values[r["row"]]
+        assert int(r["runs"]) == 4
+        for i, name in enumerate(("north", "east")):
+            assert float(r[f"{name}_mean_m"]) == pytest.approx(np.mean(v[:, i]), rel=1e-15)
+            assert float(r[f"{name}_std_m"]) == pytest.approx(np.std(v[:, i], ddof=1), rel=1e-14)
+            assert float(r[f"{name}_mean_abs_m"]) == pytest.approx(np.mean(np.abs(v[:, i])), rel=1e-15)
+            assert float(r[f"{name}_worst_m"]) == v[np.argmax(np.abs(v[:, i])), i]
+            assert float(r[f"paper_{name}_m"]) == report.PAPER[r["row"]][i]
+        assert float(r["position_worst_m"]) == v[:, 2].max()
+        assert float(r["paper_position_m"]) == report.PAPER[r["row"]][2]
+
+    cols = [c for c, _ in report.table_columns(groups)]
+    expect = {r["row"]: [round(float(r[c]), 1) if c != "runs" else int(r[c]) for c in cols] for r in rows}
+    md_lines = [ln for ln in md.splitlines() if ln.startswith("| SINS")]
+    tex_lines = [ln for ln in tex.splitlines() if ln.startswith("SINS") and " & " in ln]
+    assert len(md_lines) == len(tex_lines) == 3
+    for md_line, tex_line in zip(md_lines, tex_lines):
+        md_cells = [c.strip() for c in md_line.strip("|").split("|")]
+        tex_cells = [c.strip() for c in tex_line.removesuffix(r"\\").split("&")]
+        row = md_cells[0].replace(" †", "")
+        assert tex_cells[0] == row
+        md_nums = [x for c in md_cells[1:] for x in _numbers(c)]
+        tex_nums = [x for c in tex_cells[1:] for x in _numbers(c)]
+        assert md_nums == tex_nums == expect[row], row
+    assert "starts from a position fix" in md and "not self-consistent" in md and "Diverged runs" in md
+    assert r"\begin{tabular}" in tex and r"\pm" in tex
