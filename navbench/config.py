@@ -237,6 +237,7 @@ class Filter(Section):
     """The local filters: kind (paper: ckf; its baseline: ekf), UKF parameters, feedback."""
 
     kind: Literal["ekf", "ckf", "srckf", "ukf"] = "ckf"
+    backend: Literal["jax", "filterpy"] = "jax"  # filterpy: the reference oracle, eager and slow
     ukf_alpha: PositiveFloat = 1.0
     ukf_beta: float = 2.0
     ukf_kappa: float = 0.0

@@ -58,7 +58,7 @@ class Setup(NamedTuple):
 
     filter: Filter
     sensor_sets: tuple[tuple[str, ...], ...]  # one tuple of sensors ("bd", "dvl") per local filter
-    rule: str  # "single", "paper" or "federated"
+    rule: str  # "single", "paper", "paper_exact" or "federated"
     closed_loop: bool
     light_time: bool
     imu_dt: float
@@ -129,17 +129,16 @@ def information_sum(x1, P1, x2, P2):
 
 def information_sum_exact(x1, P1, x2, P2, x0, P0):
     """The minimum-variance combination of two updates of one common prior (x0, P0) by
-    independent sensors: P_f^-1 = P_1^-1 + P_2^-1 - P_0^-1, X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2 - P_0^-1 X_0),
-    evaluated as a second update of estimate 1 by sensor 2's information: with
-    J = P_0 (P_0 - P_2)^-1 ... in the numerically safe form below (no explicit inverses)."""
-    # sensor 2's update is x2 = x0 + K2 (.), P2 = (I - K2 H2) P0; its information gain I2 = P2^-1 - P0^-1.
-    # Applying that gain to estimate 1: P_f = (P1^-1 + I2)^-1 = P1 (I + I2 P1)^-1 and
-    # X_f = P_f (P1^-1 x1 + P2^-1 x2 - P0^-1 x0).
-    c0, c1, c2 = (jnp.linalg.cholesky(p) for p in (P0, P1, P2))
-    info = cho_solve((c1, True), jnp.eye(P1.shape[0])) + cho_solve((c2, True), jnp.eye(P2.shape[0])) - cho_solve((c0, True), jnp.eye(P0.shape[0]))
-    vec = cho_solve((c1, True), x1) + cho_solve((c2, True), x2) - cho_solve((c0, True), x0)
+    independent sensors (rule paper_exact): P_f^-1 = P_1^-1 + P_2^-1 - P_0^-1,
+    X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2 - P_0^-1 X_0); the prior is counted once. The
+    information matrices come from Cholesky solves (their scales span 1e-13 to 1e3)."""
+    eye = jnp.eye(x0.shape[0])
+    info, vec = jnp.zeros_like(P0), jnp.zeros_like(x0)
+    for x, P, sign in ((x1, P1, 1.0), (x2, P2, 1.0), (x0, P0, -1.0)):
+        c = jnp.linalg.cholesky(P)
+        info, vec = info + sign * cho_solve((c, True), eye), vec + sign * cho_solve((c, True), x)
     cf = jnp.linalg.cholesky(0.5 * (info + info.T))
-    P = cho_solve((cf, True), jnp.eye(P1.shape[0]))
+    P = cho_solve((cf, True), eye)
     return cho_solve((cf, True), vec), 0.5 * (P + P.T)
 
 
@@ -171,8 +170,9 @@ def _feedback(carry: Carry, delta) -> Carry:
         fused=carry.fused._replace(x=carry.fused.x - shift))
 
 
-def make_tick(setup: Setup, num: Numbers):
-    """The body of the scan over fusion ticks.
+def make_steps(setup: Setup, num: Numbers):
+    """The two steps of a fusion tick: the SINS, and the filter step that follows it at ticks
+    with a measurement or a record.
 
     The filters' time update is lazy: it runs over the time since the last filter step, at
     the next tick that has a measurement or a record (a tick of case (d) only accumulates).
@@ -203,17 +203,17 @@ def make_tick(setup: Setup, num: Numbers):
             return flt.predict(state, es.transition, q, nom0, nom1, num.model, dt)
 
         heading = jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1])
-        h_bd = lambda x: meas.beidou_predicted(x, nom1, num.constellation, inp.bd_t, setup.light_time)  # noqa: E731
+        h_bd = meas.beidou_predicted if setup.light_time else meas.beidou_predicted_instant
         z_dvl = meas.dvl_observed(inp.dvl_speed, inp.dvl_angle, heading)
         direction = meas.dvl_observed(1.0, inp.dvl_angle, heading)
-        h_dvl = lambda x: meas.dvl_predicted(x, nom1, direction)  # noqa: E731
         r_dvl = (num.dvl_speed_var + inp.dvl_speed**2 * num.dvl_angle_var) * jnp.eye(2)
 
         def bd_update(s):
-            return flt.update(s, inp.bd_z, h_bd, num.r_bd, jnp.ones(num.r_bd.shape[0], bool))[0]
+            mask = jnp.ones(num.r_bd.shape[0], bool)
+            return flt.update(s, inp.bd_z, h_bd, num.r_bd, mask, nom1, num.constellation, inp.bd_t)[0]
 
         def dvl_update(s):
-            return flt.update(s, z_dvl, h_dvl, r_dvl, jnp.ones(2, bool))[0]
+            return flt.update(s, z_dvl, meas.dvl_predicted, r_dvl, jnp.ones(2, bool), nom1, direction)[0]
 
         locals_ = []
         if setup.rule in ("paper", "paper_exact"):
@@ -248,12 +248,16 @@ def make_tick(setup: Setup, num: Numbers):
             carry = _feedback(carry, fused.x[es.FED_BACK])
         return carry._replace(nav_start=carry.nav, f_sum=jnp.zeros(3), pending_s=jnp.zeros(()))
 
-    def tick(carry: Carry, inp: TickInputs):
-        carry = sins_tick(carry, inp)
-        carry = jax.lax.cond(inp.bd_flag | inp.dvl_flag | inp.record_flag, filter_step, lambda c, _: c, carry, inp)
-        return carry, (carry.nav.lat - carry.fused.x[0], carry.nav.lon - carry.fused.x[1])
+    return sins_tick, filter_step
 
-    return tick
+
+def _needs_filter(inp: TickInputs):
+    return inp.bd_flag | inp.dvl_flag | inp.record_flag
+
+
+def _estimate(carry: Carry):
+    """The estimated (lat, lon): the SINS corrected by X_f (X_f's position is 0 in closed loop)."""
+    return carry.nav.lat - carry.fused.x[0], carry.nav.lon - carry.fused.x[1]
 
 
 def _record(carry: Carry) -> Record:
@@ -267,7 +271,12 @@ def _record(carry: Carry) -> Record:
 def run(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs):
     """Run every tick; inputs have a leading axis of blocks * record_ticks ticks.
     Returns the final carry, the per-tick estimated (lat, lon) and the per-block Records."""
-    tick = make_tick(setup, num)
+    sins_tick, filter_step = make_steps(setup, num)
+
+    def tick(carry, inp):
+        carry = jax.lax.cond(_needs_filter(inp), filter_step, lambda c, _: c, sins_tick(carry, inp), inp)
+        return carry, _estimate(carry)
+
     r = setup.record_ticks
     blocks = jax.tree.map(lambda a: a.reshape((a.shape[0] // r, r) + a.shape[1:]), inputs)
 
@@ -278,3 +287,23 @@ def run(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs):
     carry, (per_tick, records) = jax.lax.scan(block, carry0, blocks)
     lat, lon = (a.reshape(-1) for a in per_tick)
     return carry, (lat, lon), records
+
+
+def run_reference(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs):
+    """`run` for a filter that works on concrete arrays (the filterpy reference backend): the
+    same steps, the SINS jitted, the filter steps eager (jax.disable_jit), in a Python loop."""
+    sins_tick, filter_step = make_steps(setup, num)
+    sins_jit = jax.jit(sins_tick)
+    carry, lat, lon, records = carry0, [], [], []
+    for k in range(inputs.bd_flag.shape[0]):
+        inp = jax.tree.map(lambda a: a[k], inputs)
+        carry = sins_jit(carry, inp)
+        if bool(_needs_filter(inp)):
+            with jax.disable_jit():
+                carry = filter_step(carry, inp)
+        lat_k, lon_k = _estimate(carry)
+        lat.append(lat_k)
+        lon.append(lon_k)
+        if bool(inp.record_flag):
+            records.append(_record(carry))
+    return carry, (jnp.stack(lat), jnp.stack(lon)), jax.tree.map(lambda *a: jnp.stack(a), *records)

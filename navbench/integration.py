@@ -16,7 +16,8 @@ import numpy as np
 from navbench import attitude, earth, schedule, sins
 from navbench.config import Experiment
 from navbench.filters import make_filter
-from navbench.fusion import Carry, Numbers, Setup, TickInputs, run
+from navbench.filters.reference import reference_filter
+from navbench.fusion import Carry, Numbers, Setup, TickInputs, run, run_reference
 from navbench.models import error_state as es
 from navbench.sensors import beidou
 from navbench.simulation import Streams, streams
@@ -77,7 +78,7 @@ def tick_inputs(exp: Experiment, s: Streams, tick: Fraction, record_ticks: int) 
 def _filter(exp: Experiment):
     f = exp.filter
     params = dict(alpha=f.ukf_alpha, beta=f.ukf_beta, kappa=f.ukf_kappa) if f.kind == "ukf" else {}
-    return make_filter(f.kind, **params)
+    return (reference_filter if f.backend == "filterpy" else make_filter)(f.kind, **params)
 
 
 def _sensor_sets(exp: Experiment):
@@ -151,7 +152,8 @@ def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = 
     s = streams(exp, motion, run_index) if sensor_streams is None else sensor_streams
     inputs = tick_inputs(exp, s, tick, st.record_ticks)
     carry0 = initial_carry(exp, motion, st.filter)
-    carry, (lat, lon), rec = jax.device_get(run(st, numbers(exp), carry0, jax.tree.map(jnp.asarray, inputs)))
+    loop = run_reference if exp.filter.backend == "filterpy" else run
+    carry, (lat, lon), rec = jax.device_get(loop(st, numbers(exp), carry0, jax.tree.map(jnp.asarray, inputs)))
     n_ticks = len(lat)
     t = np.arange(1, n_ticks + 1) * float(tick)
     t_rec = t[st.record_ticks - 1 :: st.record_ticks]

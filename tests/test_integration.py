@@ -140,3 +140,28 @@ def test_bad_navigation_configs_are_refused(override, key, tmp_path):
                            "--set", "duration_s=60", "--set", "metrics.eval_start_s=0"], capture_output=True, text=True)
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and key in proc.stderr and proc.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("kind", ["ckf", "ekf"])
+def test_pipeline_matches_the_filterpy_reference(kind):
+    """The whole SINS/BD/DVL loop with `filter.backend: filterpy` (filterpy's UKF(1, 0, 0) is
+    the paper's CKF; its EKF with the same Jacobians) against the JAX filters, over 1 s (two
+    BD epochs, ten DVL samples, every tick recorded). The SINS starts 110 m off rather than
+    55 km: from a 55 km prior the first BD update's innovation covariance has a condition number
+    near 1e9 and the implementations' different solves (filterpy inverts) differ by centimetres
+    (measured: 3.7 cm for the EKF; for the CKF the second update then amplifies it to 1e-2 sigma)."""
+    over = ["duration_s=1", "metrics.eval_start_s=0", "metrics.record_interval_s=0.05", f"filter.kind={kind}",
+            "initial_errors.lat_deg=0.001", "initial_errors.lon_deg=0.001"]
+    ours = run_experiment(config.load(PAPER_BASE, over))
+    ref = run_experiment(config.load(PAPER_BASE, over + ["filter.backend=filterpy"]))
+    assert not ours.failure and not ref.failure
+    # closed loop: the navigation and IMU-bias states are fed back into the SINS (compared via
+    # the position); the clock and DVL states stay in X_f
+    np.testing.assert_allclose(ours.lat, ref.lat, rtol=0, atol=1e-13)  # 0.6 mm
+    np.testing.assert_allclose(ours.lon, ref.lon, rtol=0, atol=1e-13)
+    sigma = np.sqrt(np.einsum("kii->ki", ours.records["P"]))
+    x_err = np.max(np.abs(ours.records["x"] - ref.records["x"])[:, es.CLOCK.start:] / sigma[:, es.CLOCK.start:])
+    p_err = np.max(np.abs(ours.records["P"] - ref.records["P"]) / (sigma[:, :, None] * sigma[:, None, :]))
+    print(f"{kind}: position to {np.abs(ours.lat - ref.lat).max():.1e} rad, clock/DVL states to {x_err:.1e} sigma, "
+          f"P to {p_err:.1e} (correlation units)")
+    assert x_err < 1e-7 and p_err < 1e-9

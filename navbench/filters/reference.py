@@ -7,7 +7,10 @@ jax.jacfwd Jacobians is our EKF. filterpy's CubatureKalmanFilter is not used: it
 not redraw the points after predict (docs/filters.md). Masked rows are dropped from z,
 R and h; a step with no rows skips the update.
 """
+import functools
+
 import jax
+import jax.numpy as jnp
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter, MerweScaledSigmaPoints, UnscentedKalmanFilter
 
@@ -23,11 +26,13 @@ class NonlinearEKF(ExtendedKalmanFilter):
         self.x = self.fx(self.x)
 
 
-def _backend(kind, n, m, f, h, params):
-    """filterpy object and its predict(fa) / update(z, R, sel, ha) steps."""
+def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
+    """filterpy object and its predict(fa) / update(z, R, sel, ha) steps. The EKF's
+    Jacobians default to jax.jit(jax.jacfwd(f)) and of h (f or h may be None if unused)."""
     if kind == "ekf":
         kf = NonlinearEKF(n, m)
-        Jf, Jh = jax.jit(jax.jacfwd(f)), jax.jit(jax.jacfwd(h))
+        Jf = jac_f or (f and jax.jit(jax.jacfwd(f)))
+        Jh = jac_h or (h and jax.jit(jax.jacfwd(h)))
 
         def predict(fa):
             kf.F = np.asarray(Jf(kf.x, *fa))
@@ -88,3 +93,59 @@ def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), **pa
             fail_step = 2 * k + 1
         xs[k], Ps[k] = kf.x, kf.P
     return Track(xs, Ps, np.bool_(fail_step < 0), np.int32(fail_step))
+
+
+@functools.lru_cache(maxsize=None)
+def _compiled(fn, jacobian: bool):
+    """jit of fn (or of its Jacobian), compiled once per function even when called from code
+    that runs under jax.disable_jit (the eager pipeline backend)."""
+    jitted = jax.jit(jax.jacfwd(fn) if jacobian else fn)
+
+    def call(*args):
+        with jax.disable_jit(False):
+            return np.asarray(jitted(*args))
+    return call
+
+
+def reference_filter(kind, **params):
+    """The filterpy backend as a Filter(init, predict, update) with the JAX filters' contract,
+    for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
+    each step calls filterpy with the same f and h, which stay compiled. f and h must be
+    module-level functions taking their data as extra arguments, so they compile once."""
+    from .factory import Filter, gauss_init
+    from .state import Innovation
+
+    if kind not in ("ekf", "ckf", "srckf", "ukf"):
+        raise ValueError(f"no filterpy reference for filter kind {kind!r}")
+
+    def _result(state, kf, ok):
+        if ok:
+            return state._replace(x=jnp.asarray(kf.x), P=jnp.asarray(kf.P), step=state.step + 1)
+        return state._replace(ok=np.bool_(False), fail_step=np.where(state.ok, state.step, state.fail_step),
+                              step=state.step + 1)
+
+    def predict(state, f, Q, *args):
+        if not bool(state.ok):
+            return state._replace(step=state.step + 1)
+        n = state.x.shape[0]
+        kf, pred, _ = _backend(kind, n, 1, _compiled(f, False), None, params, jac_f=_compiled(f, True))
+        kf.x, kf.P, kf.Q = np.array(state.x), np.array(state.P), np.asarray(Q)
+        return _result(state, kf, _guarded(kf, lambda: pred(args)))
+
+    def update(state, z, h, R, mask, *args):
+        sel, m = np.asarray(mask, bool), int(np.sum(mask))
+        if not bool(state.ok) or m == 0:
+            return state._replace(step=state.step + 1), Innovation(jnp.zeros(len(sel)), jnp.eye(len(sel)), np.zeros(len(sel), bool))
+        n = state.x.shape[0]
+        kf, _, upd = _backend(kind, n, m, None, _compiled(h, False), params, jac_h=_compiled(h, True))
+        kf.x, kf.P = np.array(state.x), np.array(state.P)
+        if kind != "ekf":  # points drawn from the current P (filterpy draws them at the end of predict)
+            kf.sigmas_f = kf.points_fn.sigma_points(kf.x, kf.P)
+        z, R = np.asarray(z, float), np.asarray(R, float)
+        ok = _guarded(kf, lambda: upd(z[sel], R[np.ix_(sel, sel)], sel, args))
+        y, S = np.zeros(len(sel)), np.eye(len(sel))
+        if ok:
+            y[sel], S[np.ix_(sel, sel)] = kf.y, kf.S
+        return _result(state, kf, ok), Innovation(jnp.asarray(y), jnp.asarray(S), sel & ok)
+
+    return Filter(f"{kind}-filterpy", gauss_init, predict, update)

@@ -23,13 +23,22 @@ def corrected_velocity(x, nom: Nominal):
     return nom.v - jnp.array([x[2], x[3], 0.0])
 
 
-def beidou_predicted(x, nom: Nominal, const: beidou.Constellation, t, light_time: bool = True):
-    """[rho_1..rho_S, rhodot_1..rhodot_S] (m, m/s) at reception time t (eq. 17, nonlinear)."""
+def _beidou(x, nom: Nominal, const: beidou.Constellation, t, ranges):
     lat, lon = corrected_position(x, nom)
     r, v = beidou.receiver_ecef(lat, lon, nom.h, corrected_velocity(x, nom))
-    rng = beidou.geometric_range if light_time else beidou.geometric_range_instant
-    rho, rhodot = rng(const, t, r, v)
+    rho, rhodot = ranges(const, t, r, v)
     return jnp.concatenate([rho + x[12], rhodot + x[13]])
+
+
+def beidou_predicted(x, nom: Nominal, const: beidou.Constellation, t):
+    """[rho_1..rho_S, rhodot_1..rhodot_S] (m, m/s) at reception time t (eq. 17, nonlinear),
+    with the light time and the Earth's rotation during it, as the data were made."""
+    return _beidou(x, nom, const, t, beidou.geometric_range)
+
+
+def beidou_predicted_instant(x, nom: Nominal, const: beidou.Constellation, t):
+    """As beidou_predicted for data made without the light time (beidou.light_time: false)."""
+    return _beidou(x, nom, const, t, beidou.geometric_range_instant)
 
 
 def dvl_observed(speed_mps, drift_angle_rad, sins_heading_rad):
