@@ -109,7 +109,8 @@ class Task:
 
 def structure(exp: Experiment) -> tuple:
     """What the jitted loop is compiled for: runs with the same structure share one compile."""
-    return (exp.filter.kind, tuple(exp.sensors), exp.fusion.rule or "", exp.filter.feedback, exp.beidou.light_time,
+    return (exp.filter.kind, getattr(exp.filter, "backend", ""), tuple(exp.sensors), exp.fusion.rule or "",
+            exp.filter.feedback, exp.beidou.light_time,
             len(exp.beidou.satellites), exp.imu.rate_hz, exp.fusion.sins_interval_s, exp.fusion.tick_s or 0.0,
             exp.beidou.interval_s, exp.beidou.phase_s, exp.dvl.interval_s, exp.dvl.phase_s, exp.duration_s,
             exp.metrics.record_interval_s)
@@ -420,6 +421,8 @@ def _run_dask(tasks, finished, state, progress, workers, scheduler, cache_dir) -
                 except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
                     pass
                 progress.update(state["done"], state["failed"], state["running"])
+        state["running"] = 0
+        progress.update(state["done"], state["failed"], 0)
     finally:
         try:
             client.close()
