@@ -383,5 +383,6 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8) -> list[str]:
         title = f"{name}: position errors" + (f" (paper {paper[1]})" if paper else "")
         paths += save_figure(error_figure(series_groups, t_from, title), out_dir / "errors")
     if any(g["point"] for g in groups):
-        paths += save_figure(sweep_figure(groups, f"{name}: sweep"), out_dir / "sweep")
+        xkey = next(k for g in groups for k in g["point"])
+        paths += save_figure(sweep_figure(groups, f"{name}: maximal position error and RMSE against {xkey}"), out_dir / "sweep")
     return paths
