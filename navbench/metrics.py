@@ -39,7 +39,7 @@ def nav_error_state(records: dict, truth) -> np.ndarray:
     x = records["x"]
     c_bn = np.asarray(attitude.quat_to_dcm(records["q"]))
     c_nb_true = np.swapaxes(np.asarray(attitude.euler_to_dcm(truth.euler[:, 0], truth.euler[:, 1], truth.euler[:, 2])), -1, -2)
-    phi = np.stack([np.asarray(es.error_angles(c)) for c in c_bn @ c_nb_true])
+    phi = np.asarray(es.error_angles(c_bn @ c_nb_true))
     dlat = records["lat"] - truth.lat
     dlon = np.mod(records["lon"] - truth.lon + np.pi, 2 * np.pi) - np.pi
     dv = records["v"][:, :2] - truth.v_n[:, :2]

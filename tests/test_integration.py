@@ -23,7 +23,7 @@ TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
 
 def _true_errors(states, truth):
     c_nb = np.swapaxes(np.asarray(attitude.euler_to_dcm(*truth.euler.T)), -1, -2)
-    phi = np.stack([np.asarray(es.error_angles(c)) for c in np.asarray(attitude.quat_to_dcm(states.q)) @ c_nb])
+    phi = np.asarray(es.error_angles(np.asarray(attitude.quat_to_dcm(states.q)) @ c_nb))
     dv = np.asarray(states.v)[:, :2] - truth.v_n[:, :2]
     return np.column_stack([np.asarray(states.lat) - truth.lat, np.asarray(states.lon) - truth.lon, dv, phi])
 

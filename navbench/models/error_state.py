@@ -66,10 +66,10 @@ def error_dcm(phi):
 
 
 def error_angles(c_nn):
-    """The Euler error angles phi of a C_n^n' (inverse of eq. 1)."""
-    return jnp.array([jnp.arcsin(jnp.clip(c_nn[1, 2], -1.0, 1.0)),
-                      jnp.arctan2(-c_nn[0, 2], c_nn[2, 2]),
-                      jnp.arctan2(-c_nn[1, 0], c_nn[1, 1])])
+    """The Euler error angles phi of a C_n^n' (inverse of eq. 1); broadcasts over leading axes."""
+    return jnp.stack([jnp.arcsin(jnp.clip(c_nn[..., 1, 2], -1.0, 1.0)),
+                      jnp.arctan2(-c_nn[..., 0, 2], c_nn[..., 2, 2]),
+                      jnp.arctan2(-c_nn[..., 1, 0], c_nn[..., 1, 1])], -1)
 
 
 def c_omega_inv(phi):
