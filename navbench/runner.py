@@ -20,7 +20,7 @@ from pathlib import Path
 
 import yaml
 
-from navbench import config, series, simulation, store
+from navbench import series, simulation, store
 from navbench.config import ConfigError, Experiment
 from navbench.integration import run_experiment
 from navbench.trajectory import Motion

@@ -1,7 +1,6 @@
 """Sensor models: error processes against theory, noise-free streams against independent
 geometry, seeded streams, and the one-line errors of bad sensor configs."""
 
-import copy
 
 import numpy as np
 import pytest

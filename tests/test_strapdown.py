@@ -12,6 +12,7 @@ def _still(base_raw, duration_s, pitch_deg=2.0, roll_deg=-3.0, heading_deg=30.0)
     """The paper's base config made stationary: no swing, no acceleration."""
     raw = base_raw
     raw["duration_s"] = duration_s
+    raw["metrics"] = {"eval_start_s": 0.0}
     for axis, mean in (("pitch", pitch_deg), ("roll", roll_deg), ("heading", heading_deg)):
         raw["trajectory"][axis] = {"amplitude_deg": 0.0, "period_s": 10.0, "mean_deg": mean}
     raw["trajectory"]["segments"] = [{"start_s": 0.0, "end_s": duration_s}]

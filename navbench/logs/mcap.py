@@ -13,14 +13,12 @@ resolved config YAML, the seed and the run index. Non-finite values are written 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
-from navbench import config
+from navbench import config, store
 from navbench.config import Experiment
 from navbench.models.error_state import STATE_NAMES
 from navbench.simulation import Streams
@@ -276,9 +274,8 @@ def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: i
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tops = topics(exp, ser, streams)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
+    with store.atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
             w = Writer(fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
             w.start(profile=PROFILE, library="navbench")
             chan_ids, times, pubs, chans, datas = [], [], [], [], []
@@ -300,10 +297,4 @@ def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: i
                 seq[c] += 1
             w.add_metadata(METADATA_NAME, metadata(exp, run_index))
             w.finish()
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return path

@@ -15,8 +15,6 @@ processes) do not mix. Whole series go in with `send_columns` on the `sim_time` 
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -115,13 +113,17 @@ def write(path: Path, exp: Experiment, ser: dict, run_index: int | None = None) 
     """Write the .rrd of one run (ser: the series already decimated to log.rate_hz), atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
     states = sensor_states(ser)
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(exp, run_index),
                              make_default=False, make_thread_default=False)
+    with store.atomic_path(path) as tmp:
+        _write(rec, tmp, exp, ser, run_index, states)
+    return path
+
+
+def _write(rec: rr.RecordingStream, tmp: Path, exp: Experiment, ser: dict, run_index, states) -> None:
     try:
-        rec.save(tmp, default_blueprint=blueprint(states, map_zoom(ser["truth_lat_deg"], ser["truth_lon_deg"])))
+        rec.save(str(tmp), default_blueprint=blueprint(states, map_zoom(ser["truth_lat_deg"], ser["truth_lon_deg"])))
         rec.send_recording_name(f"{exp.name} {exp.row} run {run_index}".replace("  ", " ").strip())
         rec.send_property("navbench", rr.AnyValues(
             config_yaml=config.dump(exp), experiment=exp.name, row=exp.row, seed=exp.seed,
@@ -149,12 +151,5 @@ def write(path: Path, exp: Experiment, ser: dict, run_index: int | None = None) 
                              columns=rr.Scalars.columns(scalars=state_columns(ser, name)))
             _series_style(rec, f"/error_states/{name}", *STATE_SERIES)
         rec.flush()
+    finally:
         rec.disconnect()
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        rec.disconnect()
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
