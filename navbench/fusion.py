@@ -204,8 +204,8 @@ def make_steps(setup: Setup, num: Numbers):
 
         heading = jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1])
         h_bd = meas.beidou_predicted if setup.light_time else meas.beidou_predicted_instant
-        z_dvl = meas.dvl_observed(inp.dvl_speed, inp.dvl_angle, heading)
         direction = meas.dvl_observed(1.0, inp.dvl_angle, heading)
+        z_dvl = inp.dvl_speed * direction
         r_dvl = (num.dvl_speed_var + inp.dvl_speed**2 * num.dvl_angle_var) * jnp.eye(2)
 
         def bd_update(s):

@@ -47,7 +47,7 @@ class RunResult:
 def _place(times_s, tick, n_ticks):
     """Tick index (0-based) of each sample processed by the loop, and a keep-mask."""
     k = schedule.tick_of(times_s, tick) - 1
-    return k, (np.asarray(times_s) >= float(tick) - 1e-9) & (k < n_ticks)
+    return k, (k >= 0) & (k < n_ticks)
 
 
 def tick_inputs(exp: Experiment, s: Streams, tick: Fraction, record_ticks: int) -> TickInputs:

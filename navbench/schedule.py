@@ -64,10 +64,10 @@ def fusion_tick(sins_interval_s: float, imu_interval: Fraction, streams: dict[st
 
 
 def tick_of(times_s: np.ndarray, tick: Fraction) -> np.ndarray:
-    """Index of the first tick at or after each time (ticks at k * tick, k >= 1): a sample is
-    processed at the tick it falls on, or the next one when the tick is coarser."""
-    k = np.ceil(np.asarray(times_s) / float(tick) - 1e-9).astype(np.int64)
-    return np.maximum(k, 1)
+    """Index k of the first tick k * tick at or after each time: a sample is processed at the
+    tick it falls on, or the next one when the tick is coarser (k = 0, a sample at t = 0,
+    comes before the loop's first tick)."""
+    return np.ceil(np.asarray(times_s) / float(tick) - 1e-9).astype(np.int64)
 
 
 def case_counts(bd_flag: np.ndarray, dvl_flag: np.ndarray) -> dict[str, int]:
