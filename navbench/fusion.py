@@ -31,7 +31,8 @@ from jax.scipy.linalg import cho_solve
 
 from navbench import attitude, sins
 from navbench.filters import Filter
-from navbench.filters.state import SqrtGaussState, advance
+from navbench.filters.kalman import gain, symmetrize
+from navbench.filters.state import Innovation, SqrtGaussState, advance, no_innovation
 from navbench.models import error_state as es
 from navbench.models import measurements as meas
 from navbench.sensors import beidou
@@ -123,23 +124,25 @@ def information_sum(x1, P1, x2, P2):
     Cholesky factorisation, no explicit inverse of the ill-scaled covariances)."""
     c = jnp.linalg.cholesky(P1 + P2)
     gain_t = cho_solve((c, True), P1)  # (P1 + P2)^-1 P1  (= (P1 (P1 + P2)^-1)^T)
-    P = P1 - P1 @ gain_t
-    return x1 + gain_t.T @ (x2 - x1), 0.5 * (P + P.T)
+    return x1 + gain_t.T @ (x2 - x1), symmetrize(P1 - P1 @ gain_t)
 
 
-def information_sum_exact(x1, P1, x2, P2, x0, P0):
+def information_sum_exact(x1, P1, x0, P0, innov2: Innovation):
     """The minimum-variance combination of two updates of one common prior (x0, P0) by
     independent sensors (rule paper_exact): P_f^-1 = P_1^-1 + P_2^-1 - P_0^-1,
-    X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2 - P_0^-1 X_0); the prior is counted once. The
-    information matrices come from Cholesky solves (their scales span 1e-13 to 1e3)."""
-    eye = jnp.eye(x0.shape[0])
-    info, vec = jnp.zeros_like(P0), jnp.zeros_like(x0)
-    for x, P, sign in ((x1, P1, 1.0), (x2, P2, 1.0), (x0, P0, -1.0)):
-        c = jnp.linalg.cholesky(P)
-        info, vec = info + sign * cho_solve((c, True), eye), vec + sign * cho_solve((c, True), x)
-    cf = jnp.linalg.cholesky(0.5 * (info + info.T))
-    P = cho_solve((cf, True), eye)
-    return cho_solve((cf, True), vec), 0.5 * (P + P.T)
+    X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2 - P_0^-1 X_0); the prior is counted once.
+
+    Update 2 is given by its innovation: X_2 = X_0 + Pxz S^-1 y, P_2 = P_0 - Pxz S^-1 Pxz^T, so
+    (Woodbury) P_2^-1 - P_0^-1 = H^T R'^-1 H with H = Pxz^T P_0^-1 and R' = S - H Pxz, and
+    P_2^-1 X_2 - P_0^-1 X_0 = H^T R'^-1 (y + H X_0). X_f, P_f are therefore update 1 followed
+    by that linear measurement, of innovation y - H (X_1 - X_0): no inverse of the ill-scaled
+    covariances (1e-13 to 1e3), and m x m algebra for update 2's m rows."""
+    y, S, Pxz = innov2.y, innov2.S, innov2.Pxz
+    H = cho_solve((jnp.linalg.cholesky(P0), True), Pxz).T
+    PHt = P1 @ H.T
+    S_f = H @ PHt + symmetrize(S - H @ Pxz)
+    K = gain(PHt, jnp.linalg.cholesky(S_f))
+    return x1 + K @ (y - H @ (x1 - x0)), symmetrize(P1 - K @ S_f @ K.T)
 
 
 def _fuse_all(states):
@@ -203,29 +206,32 @@ def make_steps(setup: Setup, num: Numbers):
             return flt.predict(state, es.transition, q, nom0, nom1, num.model, dt)
 
         heading = jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1])
-        h_bd = meas.beidou_predicted if setup.light_time else meas.beidou_predicted_instant
         direction = meas.dvl_observed(1.0, inp.dvl_angle, heading)
         z_dvl = inp.dvl_speed * direction
         r_dvl = (num.dvl_speed_var + inp.dvl_speed**2 * num.dvl_angle_var) * jnp.eye(2)
 
         def bd_update(s):
             mask = jnp.ones(num.r_bd.shape[0], bool)
-            return flt.update(s, inp.bd_z, h_bd, num.r_bd, mask, nom1, num.constellation, inp.bd_t)[0]
+            if setup.light_time:
+                h, args = meas.beidou_predicted, (meas.sins_light_time(nom1, num.constellation, inp.bd_t),)
+            else:
+                h, args = meas.beidou_predicted_instant, ()
+            return flt.update(s, inp.bd_z, h, num.r_bd, mask, nom1, num.constellation, inp.bd_t, *args)[0]
 
         def dvl_update(s):
-            return flt.update(s, z_dvl, meas.dvl_predicted, r_dvl, jnp.ones(2, bool), nom1, direction)[0]
+            return flt.update(s, z_dvl, meas.dvl_predicted, r_dvl, jnp.ones(2, bool), nom1, direction)
 
         locals_ = []
         if setup.rule in ("paper", "paper_exact"):
             # section 3.2 (a)-(d): both local filters start from the fusion centre's prediction
             prior = predict(carry.fused, 1.0)
             u1 = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, prior)
-            u2 = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: s, prior)
+            u2, innov2 = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: (s, no_innovation(es.N, 2)), prior)
             case = jnp.where(inp.bd_flag, jnp.where(inp.dvl_flag, 2, 0), jnp.where(inp.dvl_flag, 1, 3))
 
             def both(fs):
                 if setup.rule == "paper_exact":
-                    return with_moments(fs, *information_sum_exact(u1.x, u1.P, u2.x, u2.P, prior.x, prior.P))
+                    return with_moments(fs, *information_sum_exact(u1.x, u1.P, prior.x, prior.P, innov2))
                 return with_moments(fs, *information_sum(u1.x, u1.P, u2.x, u2.P))
 
             fused = jax.lax.switch(case, [lambda fs: u1, lambda fs: u2, both, lambda fs: prior], prior)
@@ -235,7 +241,7 @@ def make_steps(setup: Setup, num: Numbers):
                 if "bd" in sensors:
                     state = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, state)
                 if "dvl" in sensors:
-                    state = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: s, state)
+                    state = jax.lax.cond(inp.dvl_flag, lambda s: dvl_update(s)[0], lambda s: s, state)
                 locals_.append(state)
             if setup.rule == "federated":
                 x_f, P_f = _fuse_all(locals_)

@@ -11,7 +11,7 @@ import pytest
 from scipy.stats import chi2
 
 from conftest import PAPER_BASE, ROOT
-from navbench import attitude, config, metrics, sins
+from navbench import attitude, config, fusion, metrics, sins
 from navbench.filters import make_filter
 from navbench.integration import initial_carry, run_experiment
 from navbench.models import error_state as es
@@ -19,6 +19,34 @@ from navbench.sensors.imu import ideal_increments
 from navbench.trajectory import Motion
 
 TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
+
+
+def test_exact_information_sum_is_the_centralized_update():
+    """Rule paper_exact on a linear model: P_f^-1 = P_1^-1 + P_2^-1 - P_0^-1 (evaluated from update
+    2's innovation, without inverses) equals the information form by explicit inverses and the
+    two measurements applied in turn to the prior (exact for linear h), for every filter kind."""
+    rng = np.random.default_rng(7)
+    n = 6
+    a = rng.normal(size=(n, n))
+    x0, P0 = rng.normal(size=n), a @ a.T + 0.5 * np.eye(n)
+    H1, H2 = rng.normal(size=(3, n)), rng.normal(size=(2, n))
+    R1, R2 = np.diag([0.3, 0.5, 0.2]), np.array([[0.4, 0.1], [0.1, 0.3]])
+    z1, z2 = rng.normal(size=3), rng.normal(size=2)
+    h1, h2 = (lambda x: jnp.asarray(H1) @ x), (lambda x: jnp.asarray(H2) @ x)
+    inv = np.linalg.inv
+    for kind in ("ekf", "ckf", "srckf", "ukf"):
+        flt = make_filter(kind)
+        prior = flt.init(x0, P0)
+        u1, _ = flt.update(prior, z1, h1, R1, jnp.ones(3, bool))
+        u2, innov2 = flt.update(prior, z2, h2, R2, jnp.ones(2, bool))
+        x_f, P_f = (np.asarray(v) for v in fusion.information_sum_exact(u1.x, u1.P, prior.x, prior.P, innov2))
+        info = inv(np.asarray(u1.P)) + inv(np.asarray(u2.P)) - inv(P0)
+        vec = inv(np.asarray(u1.P)) @ np.asarray(u1.x) + inv(np.asarray(u2.P)) @ np.asarray(u2.x) - inv(P0) @ x0
+        np.testing.assert_allclose(P_f, inv(info), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(x_f, inv(info) @ vec, rtol=0, atol=1e-12)
+        seq, _ = flt.update(u1, z2, h2, R2, jnp.ones(2, bool))
+        np.testing.assert_allclose(x_f, seq.x, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(P_f, seq.P, rtol=0, atol=1e-12)
 
 
 def _true_errors(states, truth):

@@ -202,6 +202,24 @@ def test_noise_free_pseudoranges_equal_geometric_ranges(short):
     assert 1.0 < np.max(np.abs(rec.rho_m[:, 0] - plain)) < 100.0
 
 
+def test_light_time_refined_from_a_nearby_position_is_exact(short):
+    """The filters' Beidou prediction refines the light times seen from the SINS position once
+    for each sigma point: 100 km away that matches the converged range to 1e-4 m."""
+    exp, motion = short
+    const = beidou.constellation(exp.beidou)
+    t = np.array([0.0, 1234.5, 3600.0])
+    tr = motion.truth(t)
+    r = np.asarray(earth.geodetic_to_ecef(tr.lat, tr.lon, tr.h))
+    v = np.array([[3.0, -2.0, 0.5]] * len(t))
+    offset = np.array([6.0e4, -7.0e4, 3.0e4])  # 99.5 km
+    rho, rate = (np.asarray(a) for a in beidou.geometric_range(const, t, r, v))
+    tau_near = beidou.light_time(const, t, r + offset)
+    rho_r, rate_r = (np.asarray(a) for a in beidou.geometric_range(const, t, r, v, tau_near))
+    assert 0.3 < np.max(np.abs(np.asarray(tau_near) * C - rho))  # the starting light times are off
+    assert np.max(np.abs(rho_r - rho)) < 1e-4 and np.max(np.abs(rate_r - rate)) < 1e-6
+    np.testing.assert_allclose(np.asarray(beidou.light_time(const, t, r)) * C, rho, rtol=0, atol=1e-6)
+
+
 def test_noise_free_rates_match_numerical_derivative_of_range(short):
     exp, motion = short
     exp = _noise_free(exp)

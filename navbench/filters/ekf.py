@@ -21,7 +21,7 @@ def update(state, z, h, R, mask, *args):
     z, h, R = masked(z, h, R, mask)
     H = jax.jacfwd(h)(state.x, *args)
     Pxz = state.P @ H.T
-    innov = Innovation(z - h(state.x, *args), H @ Pxz + R, mask)
+    innov = Innovation(z - h(state.x, *args), H @ Pxz + R, Pxz, mask)
     K = gain(Pxz, jnp.linalg.cholesky(innov.S))
     A = jnp.eye(state.x.shape[0]) - K @ H
     P = symmetrize(A @ state.P @ A.T + K @ R @ K.T)

@@ -113,7 +113,7 @@ def reference_filter(kind, **params):
     each step calls filterpy with the same f and h, which stay compiled. f and h must be
     module-level functions taking their data as extra arguments, so they compile once."""
     from .factory import Filter, gauss_init
-    from .state import Innovation
+    from .state import Innovation, no_innovation
 
     if kind not in ("ekf", "ckf", "srckf", "ukf"):
         raise ValueError(f"no filterpy reference for filter kind {kind!r}")
@@ -134,18 +134,18 @@ def reference_filter(kind, **params):
 
     def update(state, z, h, R, mask, *args):
         sel, m = np.asarray(mask, bool), int(np.sum(mask))
-        if not bool(state.ok) or m == 0:
-            return state._replace(step=state.step + 1), Innovation(jnp.zeros(len(sel)), jnp.eye(len(sel)), np.zeros(len(sel), bool))
         n = state.x.shape[0]
+        if not bool(state.ok) or m == 0:
+            return state._replace(step=state.step + 1), no_innovation(n, len(sel))
         kf, _, upd = _backend(kind, n, m, None, _compiled(h, False), params, jac_h=_compiled(h, True))
         kf.x, kf.P = np.array(state.x), np.array(state.P)
         if kind != "ekf":  # points drawn from the current P (filterpy draws them at the end of predict)
             kf.sigmas_f = kf.points_fn.sigma_points(kf.x, kf.P)
         z, R = np.asarray(z, float), np.asarray(R, float)
         ok = _guarded(kf, lambda: upd(z[sel], R[np.ix_(sel, sel)], sel, args))
-        y, S = np.zeros(len(sel)), np.eye(len(sel))
+        y, S, Pxz = np.zeros(len(sel)), np.eye(len(sel)), np.zeros((n, len(sel)))
         if ok:
-            y[sel], S[np.ix_(sel, sel)] = kf.y, kf.S
-        return _result(state, kf, ok), Innovation(jnp.asarray(y), jnp.asarray(S), sel & ok)
+            y[sel], S[np.ix_(sel, sel)], Pxz[:, sel] = kf.y, kf.S, kf.K @ kf.S  # K = Pxz S^-1
+        return _result(state, kf, ok), Innovation(jnp.asarray(y), jnp.asarray(S), jnp.asarray(Pxz), sel & ok)
 
     return Filter(f"{kind}-filterpy", gauss_init, predict, update)

@@ -49,7 +49,7 @@ def update(make_rule, state, z, h, R, mask, *args):
     """
     z, h, R = masked(z, h, R, mask)
     zp, Pzz, Pxz = moments(h, state.x, state.S, make_rule(state.x.shape[0]), *args)
-    innov = Innovation(z - zp, Pzz + R, mask)
+    innov = Innovation(z - zp, Pzz + R, Pxz, mask)
     K = gain(Pxz, jnp.linalg.cholesky(innov.S))
     P = symmetrize(state.P - K @ innov.S @ K.T)
     new = state._replace(x=state.x + K @ innov.y, S=jnp.linalg.cholesky(P))

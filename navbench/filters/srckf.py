@@ -52,7 +52,8 @@ def update(state, z, h, R, mask, *args):
     zp, X, Z = _weighted(h, state, *args)
     SR = sqrt_psd(R)
     Szz = tria(jnp.hstack([Z, SR]))
-    K = gain(X @ Z.T, Szz)
-    innov = Innovation(z - zp, Szz @ Szz.T, mask)
+    Pxz = X @ Z.T
+    K = gain(Pxz, Szz)
+    innov = Innovation(z - zp, Szz @ Szz.T, Pxz, mask)
     S = tria(jnp.hstack([X - K @ Z, K @ SR]))
     return advance(state, state._replace(x=state.x + K @ innov.y, S=S), innov, jnp.any(mask))

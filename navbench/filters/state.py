@@ -55,10 +55,17 @@ def sqrt_init(x, P):
 
 
 class Innovation(NamedTuple):
-    """Innovation `y` = z - z_pred and its covariance `S`; masked rows are y = 0, S = I."""
+    """Innovation `y` = z - z_pred, its covariance `S` and the state-measurement cross-covariance
+    `Pxz` (n, m) of the update (its gain is K = Pxz S^-1); masked rows are y = 0, S = I, Pxz = 0."""
     y: jax.Array
     S: jax.Array
+    Pxz: jax.Array
     mask: jax.Array
+
+
+def no_innovation(n, m):
+    """The innovation of an update that applied nothing (n states, m measurement rows)."""
+    return Innovation(jnp.zeros(m), jnp.eye(m), jnp.zeros((n, m)), jnp.zeros(m, bool))
 
 
 def nis(innov):
@@ -84,6 +91,7 @@ def advance(old, new, innov=None, apply=True):
     m = innov.y.shape[0]
     return state, Innovation(jnp.where(take, innov.y, 0.0),
                              jnp.where(take, innov.S, jnp.eye(m)),
+                             jnp.where(take, innov.Pxz, 0.0),
                              innov.mask & take)
 
 

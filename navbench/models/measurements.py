@@ -23,22 +23,28 @@ def corrected_velocity(x, nom: Nominal):
     return nom.v - jnp.array([x[2], x[3], 0.0])
 
 
-def _beidou(x, nom: Nominal, const: beidou.Constellation, t, ranges):
+def _beidou(x, nom: Nominal, ranges):
     lat, lon = corrected_position(x, nom)
     r, v = beidou.receiver_ecef(lat, lon, nom.h, corrected_velocity(x, nom))
-    rho, rhodot = ranges(const, t, r, v)
+    rho, rhodot = ranges(r, v)
     return jnp.concatenate([rho + x[12], rhodot + x[13]])
 
 
-def beidou_predicted(x, nom: Nominal, const: beidou.Constellation, t):
+def beidou_predicted(x, nom: Nominal, const: beidou.Constellation, t, light_time_s):
     """[rho_1..rho_S, rhodot_1..rhodot_S] (m, m/s) at reception time t (eq. 17, nonlinear),
-    with the light time and the Earth's rotation during it, as the data were made."""
-    return _beidou(x, nom, const, t, beidou.geometric_range)
+    with the light time and the Earth's rotation during it, as the data were made; the light
+    times light_time_s seen from the SINS position are refined for the corrected position."""
+    return _beidou(x, nom, lambda r, v: beidou.geometric_range(const, t, r, v, light_time_s))
 
 
 def beidou_predicted_instant(x, nom: Nominal, const: beidou.Constellation, t):
     """As beidou_predicted for data made without the light time (beidou.light_time: false)."""
-    return _beidou(x, nom, const, t, beidou.geometric_range_instant)
+    return _beidou(x, nom, lambda r, v: beidou.geometric_range_instant(const, t, r, v))
+
+
+def sins_light_time(nom: Nominal, const: beidou.Constellation, t):
+    """The light times (s, (S,)) of the signals received at time t at the SINS position."""
+    return beidou.light_time(const, t, beidou.receiver_ecef(nom.lat, nom.lon, nom.h, nom.v)[0])
 
 
 def dvl_observed(speed_mps, drift_angle_rad, sins_heading_rad):

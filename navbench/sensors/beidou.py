@@ -31,7 +31,7 @@ from navbench.sensors import noise
 
 MU_M3PS2 = 3.986004418e14  # CGCS2000 / WGS-84 gravitational constant
 R_GEO_M = (MU_M3PS2 / earth.OMEGA_IE_RADPS**2) ** (1.0 / 3.0)
-LIGHT_TIME_ITERATIONS = 4  # each divides the error by ~c / |v_sat| ~ 1e5: 1e-8 m after 3
+LIGHT_TIME_ITERATIONS = 3  # from tau = 0; each divides the error by ~c / |v_rel| > 7e4: 1e-8 m after 3
 
 
 class Constellation(NamedTuple):
@@ -88,17 +88,13 @@ def _orbit(const, t):
     return pos, vel
 
 
-def _range(const, t, r_rx, light_time=True):
-    """Geometric range (..., S) at reception times t (...,) from receiver ECEF positions (..., 3)."""
-    t = jnp.asarray(t, dtype=jnp.float64)
+def _range(const, t, r_rx, tau, iterations):
+    """Geometric range (..., S) at reception times t (...,) from receiver ECEF positions (..., 3):
+    the light-time fixed point iterated `iterations` times from the light times tau (..., S)
+    (tau = 0 and no iteration: the instantaneous range)."""
     r_rx = r_rx[..., None, :]
-    tau = jnp.zeros(t.shape + const.radius_m.shape)
-    if not light_time:
-        return jnp.linalg.norm(satellite_ecef(const, t)[0] - r_rx, axis=-1)
-    for _ in range(LIGHT_TIME_ITERATIONS):
-        pos = _emission_position(const, t, tau)
-        rho = jnp.linalg.norm(pos - r_rx, axis=-1)
-        tau = rho / earth.C_MPS
+    for _ in range(iterations):
+        tau = jnp.linalg.norm(_emission_position(const, t, tau) - r_rx, axis=-1) / earth.C_MPS
     return jnp.linalg.norm(_emission_position(const, t, tau) - r_rx, axis=-1)
 
 
@@ -108,22 +104,40 @@ def _emission_position(const, t, tau):
     return _rot3(earth.OMEGA_IE_RADPS * tau, pos)
 
 
+def _range_and_rate(const, t, r_rx, v_rx, tau, iterations):
+    """_range and its time derivative for a receiver moving at v_rx (forward mode)."""
+    t = jnp.asarray(t, dtype=jnp.float64)
+    f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None], tau, iterations)
+    return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
+
+
 @jax.jit
-def geometric_range(const: Constellation, t, r_rx, v_rx):
+def light_time(const: Constellation, t, r_rx):
+    """Light times (s, (..., S)) of every satellite's signal received at times t (...,) at
+    ECEF positions r_rx (..., 3), converged from 0 (LIGHT_TIME_ITERATIONS)."""
+    t = jnp.asarray(t, dtype=jnp.float64)
+    r = _range(const, t, r_rx, jnp.zeros(t.shape + const.radius_m.shape), LIGHT_TIME_ITERATIONS - 1)
+    return r / earth.C_MPS
+
+
+@jax.jit
+def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
     """Range (m) and range rate (m/s), shapes (..., S), of every satellite seen at reception
     times t (...,) by a receiver at ECEF positions r_rx (..., 3) moving at ECEF velocities
-    v_rx (..., 3); light time and Earth rotation included."""
+    v_rx (..., 3); light time and Earth rotation included. Given the light times light_time_s
+    of a nearby position (within d metres), one iteration refines them for r_rx: the range is
+    then exact to about (d / c)(|v_rel| / c)|v_rel|, 2e-5 m for d = 100 km."""
     t = jnp.asarray(t, dtype=jnp.float64)
-    f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None])
-    return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
+    if light_time_s is None:
+        return _range_and_rate(const, t, r_rx, v_rx, jnp.zeros(t.shape + const.radius_m.shape), LIGHT_TIME_ITERATIONS)
+    return _range_and_rate(const, t, r_rx, v_rx, light_time_s, 1)
 
 
 @jax.jit
 def geometric_range_instant(const: Constellation, t, r_rx, v_rx):
     """As geometric_range without the light time (the satellite at t, no Sagnac term)."""
     t = jnp.asarray(t, dtype=jnp.float64)
-    f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None], light_time=False)
-    return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
+    return _range_and_rate(const, t, r_rx, v_rx, jnp.zeros(t.shape + const.radius_m.shape), 0)
 
 
 @jax.jit
