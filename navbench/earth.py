@@ -17,7 +17,8 @@ C_MPS = 299792458.0  # speed of light
 def radii(lat):
     """Meridian and prime-vertical radii of curvature (R_M, R_N) of the paper's eq. (7)."""
     w2 = 1.0 - E2 * jnp.sin(lat) ** 2
-    return A_M * (1.0 - E2) / w2**1.5, A_M / jnp.sqrt(w2)
+    w = jnp.sqrt(w2)  # w2**1.5 as w2 * w: a power is an exp and a log, 15x the cost of a sqrt
+    return A_M * (1.0 - E2) / (w2 * w), A_M / w
 
 
 def gravity(lat, h, g0=G0_MPS2):

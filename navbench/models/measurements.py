@@ -54,9 +54,11 @@ def dvl_observed(speed_mps, drift_angle_rad, sins_heading_rad):
 
 
 def heading_error(x, nom: Nominal):
-    """SINS heading minus true heading implied by the error angles (phi_z to first order)."""
-    c_bn_t = error_dcm(x[ATT]).T @ nom.c_bn
-    d = jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1]) - jnp.arctan2(c_bn_t[0, 1], c_bn_t[1, 1])
+    """SINS heading minus true heading implied by the error angles (phi_z to first order): the
+    headings of the body's forward (y) axis in n' and, turned by C_n'^n, in n."""
+    forward = nom.c_bn[:, 1]
+    forward_t = error_dcm(x[ATT]).T @ forward
+    d = jnp.arctan2(forward[0], forward[1]) - jnp.arctan2(forward_t[0], forward_t[1])
     return jnp.mod(d + jnp.pi, 2.0 * jnp.pi) - jnp.pi
 
 
