@@ -1,16 +1,56 @@
 """The full 10,800 s paper run (CKF, SINS/BD/DVL, one seed): sensors simulated once, then the
-jitted fusion loop; its first call (JIT compile + run) and the median of later calls."""
+jitted fusion loop; its first call (JIT compile + run) and the median of later calls. Then
+where the time goes: one filter step of each sampling case (a)-(d) and one SINS tick, each
+repeated inside one jitted loop from the state 60 s into the run."""
 
 from __future__ import annotations
 
+import statistics
 from pathlib import Path
 
+import jax
+import jax.numpy as jnp
+
 from bench.timing import first_call_time, median_time
-from navbench import config, simulation
+from navbench import config, fusion, integration, simulation
 from navbench.integration import run_experiment
 from navbench.trajectory import Motion
 
 TABLE2 = Path(__file__).resolve().parents[1] / "configs" / "paper" / "table2.yaml"
+STEP_REPEATS = 2000
+STEP_ROUNDS = 9
+
+
+def _step_costs(exp, motion) -> list[dict]:
+    """Microseconds per filter step of each case, and per SINS tick (the ticks' counts in
+    the paper run weight them into the run's time)."""
+    exp = exp.model_copy(update={"duration_s": 60.0})
+    s = simulation.streams(exp, motion, 0)
+    st, num = integration.setup(exp), integration.numbers(exp)
+    inputs = jax.tree.map(jnp.asarray, integration.tick_inputs(exp, s, exp.fusion_tick(), st.record_ticks))
+    carry, _, _ = fusion.run(st, num, integration.initial_carry(exp, motion, st.filter), inputs)
+    sins_tick, filter_step = fusion.make_steps(st, num)
+    inp = jax.tree.map(lambda a: a[9], inputs)  # a tick two DVL samples after the last one
+    carry = sins_tick(carry, inp)
+
+    def repeated(step):
+        loop = jax.jit(lambda c0: jax.lax.fori_loop(0, STEP_REPEATS, lambda i, c: step(c), c0))
+        loop(carry)
+        return lambda: jax.block_until_ready(loop(carry))
+
+    loops = {}
+    for case, bd, dvl in (("(d) none: time update only", False, False), ("(b) DVL only", False, True),
+                          ("(a) BD only", True, False), ("(c) both", True, True)):
+        i = inp._replace(bd_flag=jnp.bool_(bd), dvl_flag=jnp.bool_(dvl))
+        # the same SINS interval every time: only the filters' state moves on
+        loops[f"filter step, case {case}"] = repeated(lambda c, i=i: filter_step(c, i)._replace(
+            nav=carry.nav, nav_start=carry.nav_start, f_sum=carry.f_sum, pending_s=carry.pending_s))
+    loops["SINS tick (5 IMU samples)"] = repeated(lambda c: sins_tick(c, inp))
+    times = {name: [] for name in loops}
+    for _ in range(STEP_ROUNDS):  # round-robin, so that a slow spell of the machine hits every row
+        for name, loop in loops.items():
+            times[name].append(median_time(loop, repeat=1))
+    return [{"benchmark": name, "us_per_step": statistics.median(t) / STEP_REPEATS * 1e6} for name, t in times.items()]
 
 
 def run() -> list[dict]:
@@ -18,14 +58,14 @@ def run() -> list[dict]:
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
 
-    def fusion():
+    def fusion_run():
         return run_experiment(exp, 0, motion, s)
 
-    first = first_call_time(fusion)
-    median = median_time(fusion, repeat=3)
+    first = first_call_time(fusion_run)
+    median = median_time(fusion_run, repeat=3)
     ticks = round(exp.duration_s / float(exp.fusion_tick()))
     return [{
         "benchmark": "paper run, CKF SINS/BD/DVL, 10,800 s (fusion loop)", "median_s": median,
         "first_call_s": first, "target_s": 10.0,
         "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick",
-    }]
+    }] + _step_costs(exp, motion)
