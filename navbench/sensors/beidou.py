@@ -31,7 +31,7 @@ from navbench.sensors import noise
 
 MU_M3PS2 = 3.986004418e14  # CGCS2000 / WGS-84 gravitational constant
 R_GEO_M = (MU_M3PS2 / earth.OMEGA_IE_RADPS**2) ** (1.0 / 3.0)
-LIGHT_TIME_ITERATIONS = 3  # from tau = 0; each divides the error by ~c / |v_rel| > 7e4: 1e-8 m after 3
+LIGHT_TIME_ITERATIONS = 3  # from tau = 0; each divides the error by c / |v_rel| > 7e4: 2e-8 m after 2, rounding after 3
 
 
 class Constellation(NamedTuple):
