@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
+from navbench import earth
 from navbench.models.error_state import ATT, Nominal, error_dcm
 from navbench.sensors import beidou
 
@@ -44,7 +45,7 @@ def beidou_predicted_instant(x, nom: Nominal, const: beidou.Constellation, t):
 
 def sins_light_time(nom: Nominal, const: beidou.Constellation, t):
     """The light times (s, (S,)) of the signals received at time t at the SINS position."""
-    return beidou.light_time(const, t, beidou.receiver_ecef(nom.lat, nom.lon, nom.h, nom.v)[0])
+    return beidou.light_time(const, t, earth.geodetic_to_ecef(nom.lat, nom.lon, nom.h))
 
 
 def dvl_observed(speed_mps, drift_angle_rad, sins_heading_rad):

@@ -104,9 +104,13 @@ def _emission_position(const, t, tau):
     return _rot3(earth.OMEGA_IE_RADPS * tau, pos)
 
 
+def _no_light_time(const, t):
+    """Light times of 0 for every satellite at times t: the start of the iteration."""
+    return jnp.zeros(t.shape + const.radius_m.shape)
+
+
 def _range_and_rate(const, t, r_rx, v_rx, tau, iterations):
-    """_range and its time derivative for a receiver moving at v_rx (forward mode)."""
-    t = jnp.asarray(t, dtype=jnp.float64)
+    """_range and its time derivative for a receiver moving at v_rx (forward mode); t a float64 array."""
     f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None], tau, iterations)
     return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
 
@@ -116,7 +120,7 @@ def light_time(const: Constellation, t, r_rx):
     """Light times (s, (..., S)) of every satellite's signal received at times t (...,) at
     ECEF positions r_rx (..., 3), converged from 0 (LIGHT_TIME_ITERATIONS)."""
     t = jnp.asarray(t, dtype=jnp.float64)
-    r = _range(const, t, r_rx, jnp.zeros(t.shape + const.radius_m.shape), LIGHT_TIME_ITERATIONS - 1)
+    r = _range(const, t, r_rx, _no_light_time(const, t), LIGHT_TIME_ITERATIONS - 1)
     return r / earth.C_MPS
 
 
@@ -129,7 +133,7 @@ def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
     then exact to about (d / c)(|v_rel| / c)|v_rel|, 2e-5 m for d = 100 km."""
     t = jnp.asarray(t, dtype=jnp.float64)
     if light_time_s is None:
-        return _range_and_rate(const, t, r_rx, v_rx, jnp.zeros(t.shape + const.radius_m.shape), LIGHT_TIME_ITERATIONS)
+        return _range_and_rate(const, t, r_rx, v_rx, _no_light_time(const, t), LIGHT_TIME_ITERATIONS)
     return _range_and_rate(const, t, r_rx, v_rx, light_time_s, 1)
 
 
@@ -137,7 +141,7 @@ def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
 def geometric_range_instant(const: Constellation, t, r_rx, v_rx):
     """As geometric_range without the light time (the satellite at t, no Sagnac term)."""
     t = jnp.asarray(t, dtype=jnp.float64)
-    return _range_and_rate(const, t, r_rx, v_rx, jnp.zeros(t.shape + const.radius_m.shape), 0)
+    return _range_and_rate(const, t, r_rx, v_rx, _no_light_time(const, t), 0)
 
 
 @jax.jit
