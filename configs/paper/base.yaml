@@ -7,7 +7,7 @@ earth:
 trajectory:
   start_lat_deg: 45.7796     # item 1
   start_lon_deg: 126.6705
-  height_m: 0.0              # sea level (MODEL.md)
+  height_m: 0.0              # sea level (docs/model.md)
   pitch:   {amplitude_deg: 5.0, period_s: 8.0,  mean_deg: 0.0}
   roll:    {amplitude_deg: 3.0, period_s: 6.0,  mean_deg: 0.0}
   heading: {amplitude_deg: 8.0, period_s: 10.0, mean_deg: 30.0}
@@ -24,9 +24,9 @@ trajectory:
 imu:
   rate_hz: 100.0
   gyro_bias_deg_per_h: [0.01, 0.01, 0.01]      # item 5: gyro constant drift
-  arw_deg_per_sqrt_h: [0.005, 0.005, 0.005]    # item 6: "random noise 0.005 deg/h", read as ARW (MODEL.md)
+  arw_deg_per_sqrt_h: [0.005, 0.005, 0.005]    # item 6: "random noise 0.005 deg/h", read as ARW (docs/model.md)
   accel_bias_g0: [1.0e-4, 1.0e-4, 0.0]         # item 7: x and y only in the paper
-  vrw_g0_per_sqrt_hz: [1.0e-5, 1.0e-5, 0.0]    # item 8: "random noise 1e-5 g0", read as VRW (MODEL.md)
+  vrw_g0_per_sqrt_hz: [1.0e-5, 1.0e-5, 0.0]    # item 8: "random noise 1e-5 g0", read as VRW (docs/model.md)
   gyro_scale_factor_ppm: [0.0, 0.0, 0.0]       # not in the paper
   accel_scale_factor_ppm: [0.0, 0.0, 0.0]
   gyro_bias_instability_deg_per_h: [0.0, 0.0, 0.0]
@@ -39,10 +39,10 @@ beidou:
   latency_s: 0.0
   outages_s: []
   elevation_mask_deg: 10.0
-  pseudorange_noise_m: 5.0       # not in the paper (MODEL.md)
+  pseudorange_noise_m: 5.0       # not in the paper (docs/model.md)
   pseudorange_rate_noise_mps: 0.05
   light_time: true
-  clock:                         # eq. (8) as read by MODEL.md
+  clock:                         # eq. (8) as read by docs/model.md
     bias_m: 30.0                 # item 9
     drift_mps: 0.01              # item 10 (initial drift)
     drift_sigma_mps: 0.01        # stationary std of the drift (our choice)

@@ -3,12 +3,16 @@ extends: base.yaml
 name: table2
 monte_carlo: 10             # Monte Carlo runs (run indices 0..9); `--set monte_carlo=N` for more
 filter: {kind: ckf}
+paper: {table: Table 2, figure: Figure 5}   # where the paper prints these rows (shown beside ours)
 rows:
   - name: SINS/BD
     sensors: [bd]
+    paper_max_error_m: {north: 275.1, east: -183.4, position: 219.8}
   - name: SINS/DVL
     sensors: [dvl]
-    # SINS/DVL cannot observe position: started from a position fix (MODEL.md), not 0.5 deg off.
+    # SINS/DVL cannot observe position: started from a position fix (docs/model.md), not 0.5 deg off.
     initial_errors: {lat_deg: 0.0, lon_deg: 0.0}
+    paper_max_error_m: {north: -314.5, east: -185.9, position: 202.3}
   - name: SINS/BD/DVL
     sensors: [bd, dvl]
+    paper_max_error_m: {north: -118.6, east: -98.7, position: 109.1}

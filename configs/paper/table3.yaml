@@ -3,8 +3,14 @@ extends: base.yaml
 name: table3
 monte_carlo: 10             # Monte Carlo runs; the CKF row is table2's SINS/BD/DVL row (run once, copied)
 sensors: [bd, dvl]
+paper:
+  table: Table 3
+  figure: Figure 6
+  note: "The CKF row is the configuration of Table 2's SINS/BD/DVL row (so are the paper's figures)."
 rows:
   - name: EKF
     filter: {kind: ekf}
+    paper_max_error_m: {north: -384.4, east: -255.0, position: 284.5}
   - name: CKF
     filter: {kind: ckf}
+    paper_max_error_m: {north: -118.6, east: -98.7, position: 109.1}

@@ -1,4 +1,4 @@
-# Initial azimuth error from 1 to 60 deg, EKF against CKF (MODEL.md: the CKF's edge should
+# Initial azimuth error from 1 to 60 deg, EKF against CKF (docs/model.md: the CKF's edge should
 # grow with the nonlinearity; the paper's 5 deg is only mildly nonlinear).
 # Short by default so that it runs in minutes: 3600 s runs (scored from 900 s), 3 Monte Carlo
 # runs per point: 2 rows x 7 points x 3 = 42 runs, about 3 min on 2 cores.

@@ -1,0 +1,167 @@
+"""A batch: the runs an experiment file describes, apart from the config of each run.
+
+Batch keys (BATCH_KEYS) sit at the top level of an experiment file beside the run's keys:
+`rows` (named table rows, each a mapping of run keys merged over the rest of the file),
+`sweep` (points over any run key path: `grid` crossed with `zip`), `monte_carlo` (runs per row
+and point, run indices 0 .. N - 1) and `paper` (the paper's printed results, shown beside ours).
+A row may carry `paper_max_error_m: {north, east, position}`, its line of the paper's table.
+Expanding a batch gives Jobs: one resolved run config (navbench.config.Experiment) per row and
+sweep point, with its number of Monte Carlo runs.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Annotated, Any, NamedTuple, Optional
+
+from pydantic import Field, ValidationError, model_validator
+
+from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
+from navbench.config.base import _KeyedError
+
+BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
+ROW_KEYS = ("name", "paper_max_error_m")  # a row's own keys; the rest are run keys
+MAX_RUNS = 1_000_000  # runs one batch file may expand to, checked before any run is planned
+
+
+class Sweep(Section):
+    """Sweep points over any key paths: `grid` (cartesian product of its lists) crossed with
+    `zip` (lists of one length, taken together). Each point's values override the row's."""
+
+    grid: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
+    zip: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
+
+    @model_validator(mode="after")
+    def _keys(self):
+        for part in ("grid", "zip"):
+            for key in getattr(self, part):
+                if key.split(".")[0] in ("name", "row") + BATCH_KEYS or not all(key.split(".")):
+                    raise _KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
+        both = set(self.grid) & set(self.zip)
+        if both:
+            raise _KeyedError(f"zip.{sorted(both)[0]}", "is also in grid")
+        lengths = {key: len(v) for key, v in self.zip.items()}
+        if len(set(lengths.values())) > 1:
+            raise _KeyedError("zip", f"lists must have one length, got {lengths}")
+        return self
+
+    def points(self) -> list[dict[str, Any]]:
+        """Every point, an ordered mapping key path -> value: each zip position crossed with
+        every grid combination (zip outermost, grid keys in file order)."""
+        zipped = [dict(zip(self.zip, values)) for values in zip(*self.zip.values())] if self.zip else [{}]
+        grid = [dict(zip(self.grid, values)) for values in itertools.product(*self.grid.values())]
+        return [{**z, **g} for z in zipped for g in grid]
+
+
+class PaperErrors(Section):
+    """One line of the paper's table: its maximal north, east and position errors (m)."""
+
+    north: float
+    east: float
+    position: float
+
+
+class Paper(Section):
+    """Where the paper printed what a batch reproduces: 'Table 2', 'Figure 5', and a note."""
+
+    table: str = ""
+    figure: str = ""
+    note: str = ""
+
+
+class Batch(Section):
+    """The batch keys of an experiment file (rows are checked one by one in expand)."""
+
+    rows: list[Any] = []
+    sweep: Optional[Sweep] = None
+    monte_carlo: Annotated[int, Field(ge=1, le=MAX_RUNS)] = 1
+    paper: Optional[Paper] = None
+
+
+class Job(NamedTuple):
+    """One row at one sweep point: its run config, the point, its Monte Carlo runs and the
+    paper block of the batch's manifest (None without one)."""
+
+    exp: Experiment
+    point: dict
+    runs: int
+    paper: Optional[dict]
+
+
+def point_label(point: dict) -> str:
+    """'initial_errors.phi_z_deg=30, filter.kind=ekf' (empty for no point)."""
+    return ", ".join(f"{k}={v}" for k, v in point.items())
+
+
+def _batch(data: dict, source: str) -> Batch:
+    try:
+        return Batch.model_validate({k: data[k] for k in BATCH_KEYS if k in data})
+    except ValidationError as exc:
+        path, msg = validation_message(exc)
+        raise ConfigError(f"{source}: {path}: {msg}") from None
+
+
+def _rows(batch: Batch, source: str) -> list[tuple[str, dict, Optional[PaperErrors]]]:
+    """(name, run keys, paper line) of every row; one unnamed row without rows."""
+    if not batch.rows:
+        return [("", {}, None)]
+    out, names = [], set()
+    for i, row in enumerate(batch.rows):
+        if not isinstance(row, dict) or not isinstance(row.get("name"), str):
+            raise ConfigError(f"{source}: rows.{i}: each row needs a name (a mapping with name: ...)")
+        if row["name"] in names:
+            raise ConfigError(f"{source}: rows.{i}.name: duplicate row name {row['name']!r}")
+        names.add(row["name"])
+        inner = [k for k in row if k in BATCH_KEYS]
+        if inner:
+            raise ConfigError(f"{source}: rows.{i}.{inner[0]}: a batch key, allowed only at the top level")
+        try:
+            paper = PaperErrors.model_validate(row["paper_max_error_m"]) if "paper_max_error_m" in row else None
+        except ValidationError as exc:
+            path, msg = validation_message(exc)
+            raise ConfigError(f"{source}: rows.{i}.paper_max_error_m.{path}: {msg}") from None
+        out.append((row["name"], {k: v for k, v in row.items() if k not in ROW_KEYS}, paper))
+    return out
+
+
+def expand(data: dict, source: str) -> list[Job]:
+    """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost."""
+    batch = _batch(data, source)
+    base = {k: v for k, v in data.items() if k not in BATCH_KEYS}
+    rows = _rows(batch, source)
+    points = batch.sweep.points() if batch.sweep else [{}]
+    if len(rows) * len(points) * batch.monte_carlo > MAX_RUNS:
+        raise ConfigError(f"{source}: monte_carlo: {len(rows)} row(s) x {len(points)} point(s) x {batch.monte_carlo} "
+                          f"runs exceed the maximum of {MAX_RUNS:,} runs of one batch")
+    paper = None
+    if batch.paper is not None:
+        paper = {**batch.paper.model_dump(), "rows": {n: p.model_dump() for n, _, p in rows if p is not None}}
+    jobs = []
+    for i, (name, keys, _) in enumerate(rows):
+        merged = deep_merge(base, keys)
+        if name:
+            merged["row"] = name
+        for point in points:
+            where = f"{source}: sweep point {point_label(point)}" if point else source
+            run = merged
+            for path, value in point.items():
+                run = set_key(run, path, value, where)
+            try:
+                exp = validate(run, where)
+            except ConfigError as exc:
+                if not name:
+                    raise
+                raise ConfigError(str(exc).replace(f"{where}: ", f"{where}: rows.{i} ({name}): ", 1)) from None
+            jobs.append(Job(exp, point, batch.monte_carlo, paper))
+    return jobs
+
+
+def load(path: str | Path, overrides: list[str] = ()) -> list[Job]:
+    """Read an experiment file (extends, --set overrides) and expand it into Jobs."""
+    return expand(load_raw(path, overrides), str(path))
+
+
+def rows(path: str | Path, overrides: list[str] = ()) -> list[Experiment]:
+    """The run config of each row of an experiment file without a sweep (one without rows)."""
+    return [job.exp for job in load(path, overrides)]

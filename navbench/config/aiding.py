@@ -1,0 +1,123 @@
+"""Config sections of the aiding sensors: sampling streams, Beidou, the DVL (paper sections 2.2, 2.3)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import Field, model_validator
+
+from navbench.config.base import DEG, NonNegFloat, PositiveFloat, Section, Window, _KeyedError
+
+
+class Stream(Section):
+    """Sampling of an aiding sensor: samples at phase_s + k interval_s, arriving latency_s after
+    they are taken; none inside an outage window [start_s, end_s] (closed)."""
+
+    interval_s: PositiveFloat
+    phase_s: NonNegFloat = 0.0
+    latency_s: NonNegFloat = 0.0
+    outages_s: list[Window] = []
+
+    @model_validator(mode="after")
+    def _sampling(self):
+        if self.phase_s >= self.interval_s:
+            raise _KeyedError("phase_s", f"must be smaller than interval_s ({self.interval_s}), got {self.phase_s}")
+        for i, (start, end) in enumerate(self.outages_s):
+            if end <= start:
+                raise _KeyedError(f"outages_s.{i}", f"end ({end}) must be greater than start ({start})")
+        return self
+
+
+class Satellite(Section):
+    """A Beidou satellite: geostationary at geo_lon_deg, or a circular orbit of radius_m,
+    inclination_deg, raan_deg (longitude of the ascending node at t = 0, i.e. in the inertial
+    frame that coincides with ECEF at t = 0) and arg_lat_deg (argument of latitude at t = 0)."""
+
+    name: str
+    geo_lon_deg: float | None = None
+    radius_m: PositiveFloat | None = None
+    inclination_deg: float | None = None
+    raan_deg: float | None = None
+    arg_lat_deg: float | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self):
+        orbit = ("radius_m", "inclination_deg", "raan_deg", "arg_lat_deg")
+        if self.geo_lon_deg is not None:
+            for key in orbit:
+                if getattr(self, key) is not None:
+                    raise _KeyedError(key, "not allowed with geo_lon_deg (a GEO has a fixed orbit)")
+        else:
+            for key in orbit:
+                if getattr(self, key) is None:
+                    raise _KeyedError(key, "required for a circular orbit (or give geo_lon_deg)")
+        return self
+
+
+class Clock(Section):
+    """Receiver clock, docs/model.md's reading of eq. (8): bias' = drift, drift' = -drift/tau + w,
+    w scaled so that the drift's stationary std is drift_sigma_mps (items 9-11)."""
+
+    bias_m: float = 30.0
+    drift_mps: float = 0.01
+    drift_sigma_mps: NonNegFloat = 0.01
+    drift_tau_s: PositiveFloat = 1800.0
+
+
+def _default_satellites():
+    return [
+        Satellite(name="C03", geo_lon_deg=110.5),
+        Satellite(name="C04", geo_lon_deg=160.0),
+        Satellite(name="IGSO-1", radius_m=42164172.0, inclination_deg=55.0, raan_deg=58.0, arg_lat_deg=60.0),
+        Satellite(name="IGSO-2", radius_m=42164172.0, inclination_deg=55.0, raan_deg=-2.0, arg_lat_deg=120.0),
+    ]
+
+
+class Beidou(Stream):
+    """Beidou pseudo-ranges and pseudo-range rates (paper section 2.2; docs/model.md)."""
+
+    interval_s: PositiveFloat = 0.5
+    elevation_mask_deg: Annotated[float, Field(ge=-90.0, lt=90.0)] = 10.0
+    pseudorange_noise_m: NonNegFloat = 5.0
+    pseudorange_rate_noise_mps: NonNegFloat = 0.05
+    light_time: bool = True
+    clock: Clock = Clock()
+    satellites: Annotated[list[Satellite], Field(min_length=1)] = Field(default_factory=_default_satellites)
+
+    @model_validator(mode="after")
+    def _unique_names(self):
+        seen = set()
+        for i, sat in enumerate(self.satellites):
+            if sat.name in seen:
+                raise _KeyedError(f"satellites.{i}.name", f"duplicate satellite name {sat.name!r}")
+            seen.add(sat.name)
+        return self
+
+
+class Dvl(Stream):
+    """Doppler velocity log: speed over ground and drift angle (paper section 2.3, eqs. 9-13)."""
+
+    interval_s: PositiveFloat = 0.1
+    velocity_drift_sigma_mps: NonNegFloat = 0.05  # dVd, item 12
+    velocity_drift_tau_s: PositiveFloat = 300.0  # 1/beta_d, item 15
+    drift_angle_sigma_arcmin: NonNegFloat = 1.0  # dDelta, item 14
+    drift_angle_tau_s: PositiveFloat = 900.0  # 1/beta_Delta, item 15
+    scale_factor_ppm: float = 100.0  # dC = 1e-4, item 13
+    speed_noise_mps: NonNegFloat = 0.01  # not in the paper
+    drift_angle_noise_deg: NonNegFloat = 0.0  # not in the paper
+    min_speed_mps: PositiveFloat = 1e-6  # below it the drift angle is defined as 0
+
+    @property
+    def drift_angle_sigma_rad(self) -> float:
+        return self.drift_angle_sigma_arcmin / 60.0 * DEG
+
+    @property
+    def drift_angle_noise_rad(self) -> float:
+        return self.drift_angle_noise_deg * DEG
+
+    @property
+    def scale_factor(self) -> float:
+        """dC (dimensionless)."""
+        return self.scale_factor_ppm * 1e-6
+
+

@@ -1,0 +1,36 @@
+"""What every config section shares: strict pydantic models and one-line errors."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field
+
+PositiveFloat = Annotated[float, Field(gt=0)]
+NonNegFloat = Annotated[float, Field(ge=0)]
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+NonNegVec3 = Annotated[list[NonNegFloat], Field(min_length=3, max_length=3)]
+Window = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+DEG = 3.141592653589793 / 180.0  # rad per deg, the one conversion factor of the config boundary
+
+
+class ConfigError(ValueError):
+    """A config problem, already phrased as one line: 'FILE: KEY: what is wrong'."""
+
+
+class _KeyedError(ValueError):
+    """A cross-field problem raised by a model validator, with the key path (relative to
+    the model that raised it) that the message should name."""
+
+    def __init__(self, key: str, msg: str):
+        super().__init__(msg)
+        self.key, self.msg = key, msg
+
+
+
+class Section(BaseModel):
+    """Base of every config section: unknown keys and type coercion from strings are refused."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+

@@ -1,0 +1,144 @@
+"""Config files: YAML read into validated run configs, with `extends:` and overrides.
+
+A config file may name another with `extends: other.yaml` (a path relative to it); its keys
+are deep-merged over the other's. `--set a.b=value` overrides (value parsed as YAML, list
+items addressed by index: `trajectory.segments.1.end_s=700`) are applied before validation,
+by the same set_key that sets a sweep point's values (navbench.batch).
+Every problem is reported as one ConfigError line naming the file and the key path.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from navbench.config.base import ConfigError, _KeyedError
+from navbench.config.experiment import Experiment
+
+
+def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict:
+    path = path.resolve()
+    if path in seen:
+        raise ConfigError(f"{path}: extends: cycle through {' -> '.join(str(p) for p in seen)}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}: " if mark else ""
+        raise ConfigError(f"{path}: {where}not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: the top level must be a mapping of keys")
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    if not isinstance(parent, str):
+        raise ConfigError(f"{path}: extends: must be a file name")
+    return deep_merge(_read_yaml(path.parent / parent, seen + (path,)), data)
+
+
+def deep_merge(base: dict, over: dict) -> dict:
+    """`over` merged into a copy of `base`; mappings merge key by key, anything else replaces."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def set_key(data: dict, path: str, value: Any, where: str) -> dict:
+    """A copy of a raw mapping with the key path `a.b.c` set to value (list items by index,
+    missing sections made); problems are ConfigErrors starting with `where`."""
+    keys = path.split(".")
+    out = deep_merge(data, {})
+    node: Any = out
+    for i, key in enumerate(keys):
+        last = i == len(keys) - 1
+        if isinstance(node, list):
+            if not key.isdigit() or int(key) >= len(node):
+                raise ConfigError(f"{where}: {'.'.join(keys[:i + 1])}: no such list item")
+            key = int(key)
+        elif not isinstance(node, dict):
+            raise ConfigError(f"{where}: {'.'.join(keys[:i])}: is not a section")
+        if last:
+            node[key] = value
+        else:
+            node[key] = _copy(node[key] if isinstance(node, list) else node.get(key, {}))
+            node = node[key]
+    return out
+
+
+def apply_override(data: dict, assignment: str) -> dict:
+    """Apply one `a.b.c=value` override (--set) to a raw config mapping (value parsed as YAML)."""
+    if "=" not in assignment:
+        raise ConfigError(f"--set {assignment}: expected KEY=VALUE")
+    path, raw = assignment.split("=", 1)
+    path = path.strip()
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError:
+        raise ConfigError(f"--set {path}: value {raw!r} is not valid YAML") from None
+    return set_key(data, path, value, f"--set {path}")
+
+
+def _copy(node):
+    if isinstance(node, dict):
+        return dict(node)
+    if isinstance(node, list):
+        return list(node)
+    return node
+
+
+def _format_loc(loc: tuple) -> str:
+    return ".".join(str(p) for p in loc if not (isinstance(p, str) and p.startswith("function-")))
+
+
+def validation_message(exc: ValidationError) -> tuple[str, str]:
+    err = exc.errors()[0]
+    loc = _format_loc(err["loc"])
+    ctx_err = (err.get("ctx") or {}).get("error")
+    if isinstance(ctx_err, _KeyedError):
+        return ".".join(p for p in (loc, ctx_err.key) if p), ctx_err.msg
+    msg = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        msg = "unknown key"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif "input" in err and not isinstance(err["input"], (dict, list)):
+        msg = f"{msg} (got {err['input']!r})"
+    return loc or "(top level)", msg
+
+
+def validate(data: dict, source: str) -> Experiment:
+    """Validate a raw mapping into a run config, or raise a one-line ConfigError naming source."""
+    try:
+        return Experiment.model_validate(data)
+    except ValidationError as exc:
+        path, msg = validation_message(exc)
+        raise ConfigError(f"{source}: {path}: {msg}") from None
+
+
+def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
+    """The merged raw mapping of a config file with its overrides applied."""
+    data = _read_yaml(Path(path))
+    for assignment in overrides:
+        data = apply_override(data, assignment)
+    return data
+
+
+def load(path: str | Path, overrides: list[str] = ()) -> Experiment:
+    """Read, merge, override and validate the config of one run (a batch file: navbench.batch)."""
+    return validate(load_raw(path, overrides), str(path))
+
+
+def dump(exp: Experiment) -> str:
+    """The resolved run config as YAML (a run's config.yaml)."""
+    return yaml.safe_dump(exp.model_dump(mode="json"), sort_keys=False)

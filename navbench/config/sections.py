@@ -1,0 +1,213 @@
+"""Config sections of the vehicle, the IMU, the filters and the scoring (paper section 4).
+
+Keys carry their units; the SI-valued properties are the one place they are converted, for
+the simulator and the filters alike.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, NamedTuple, Optional
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from navbench.config.base import DEG, NonNegFloat, NonNegVec3, PositiveFloat, Section, Vec3, _KeyedError
+from navbench.filters.factory import KINDS
+from navbench.fusion_rules import RULES
+
+
+class Swing(Section):
+    """One attitude swing, angle = mean + amplitude sin(2 pi t / period + phase) (section 4)."""
+
+    amplitude_deg: float
+    period_s: PositiveFloat
+    mean_deg: float = 0.0
+    phase_deg: float = 0.0
+
+
+class Segment(Section):
+    """A Table 1 motion state: constant horizontal acceleration in n over [start_s, end_s]."""
+
+    start_s: Annotated[float, Field(ge=0)]
+    end_s: float
+    accel_east_mps2: float = 0.0
+    accel_north_mps2: float = 0.0
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.end_s <= self.start_s:
+            raise _KeyedError("end_s", f"must be greater than start_s ({self.start_s}), got {self.end_s}")
+        return self
+
+
+class Trajectory(Section):
+    """Truth trajectory of the paper's section 4: start point, swings, Table 1 segments."""
+
+    start_lat_deg: Annotated[float, Field(gt=-89.0, lt=89.0)]
+    start_lon_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
+    height_m: float = 0.0
+    pitch: Swing
+    roll: Swing
+    heading: Swing
+    segments: Annotated[list[Segment], Field(min_length=1)]
+
+
+
+class Imu(Section):
+    """Inertial measurement unit: sampling and error model (section 4, items 5-8; docs/model.md).
+
+    Per body axis (x, y, z = right, forward, up). Defaults are the paper's values; the paper
+    gives accelerometer values for x and y only (its model is horizontal), so z is 0.
+    Applied to the increments: dtheta += sf dtheta + (bias + GM) dt + ARW sqrt(dt) N(0, 1),
+    likewise dv with the accelerometer terms (navbench.sensors.imu.corrupt_increments).
+    """
+
+    rate_hz: PositiveFloat = 100.0
+    gyro_bias_deg_per_h: Vec3 = [0.01, 0.01, 0.01]  # constant drift, item 5
+    arw_deg_per_sqrt_h: NonNegVec3 = [0.005, 0.005, 0.005]  # angle random walk, item 6 (docs/model.md reading)
+    accel_bias_g0: Vec3 = [1e-4, 1e-4, 0.0]  # item 7
+    vrw_g0_per_sqrt_hz: NonNegVec3 = [1e-5, 1e-5, 0.0]  # velocity random walk, item 8 (docs/model.md reading)
+    gyro_scale_factor_ppm: Vec3 = [0.0, 0.0, 0.0]
+    accel_scale_factor_ppm: Vec3 = [0.0, 0.0, 0.0]
+    gyro_bias_instability_deg_per_h: NonNegVec3 = [0.0, 0.0, 0.0]  # first-order Gauss-Markov sigma
+    gyro_bias_instability_tau_s: PositiveFloat = 3600.0
+    accel_bias_instability_g0: NonNegVec3 = [0.0, 0.0, 0.0]
+    accel_bias_instability_tau_s: PositiveFloat = 3600.0
+
+    def si(self, g0_mps2: float) -> ImuSI:
+        """The error model in SI units, accelerometer values in units of g0_mps2."""
+        return ImuSI(
+            dt_s=1.0 / self.rate_hz,
+            gyro_bias_radps=np.asarray(self.gyro_bias_deg_per_h) * DEG / 3600.0,
+            accel_bias_mps2=np.asarray(self.accel_bias_g0) * g0_mps2,
+            arw_rad_per_sqrt_s=np.asarray(self.arw_deg_per_sqrt_h) * DEG / 60.0,
+            vrw_mps_per_sqrt_s=np.asarray(self.vrw_g0_per_sqrt_hz) * g0_mps2,
+            gyro_scale_factor=1e-6 * np.asarray(self.gyro_scale_factor_ppm),
+            accel_scale_factor=1e-6 * np.asarray(self.accel_scale_factor_ppm),
+            gyro_instability_radps=np.asarray(self.gyro_bias_instability_deg_per_h) * DEG / 3600.0,
+            gyro_instability_tau_s=self.gyro_bias_instability_tau_s,
+            accel_instability_mps2=np.asarray(self.accel_bias_instability_g0) * g0_mps2,
+            accel_instability_tau_s=self.accel_bias_instability_tau_s)
+
+
+class ImuSI(NamedTuple):
+    """Imu in SI units (per body axis, (3,) arrays): the one conversion, for the simulator and
+    the filters."""
+
+    dt_s: float
+    gyro_bias_radps: np.ndarray
+    accel_bias_mps2: np.ndarray
+    arw_rad_per_sqrt_s: np.ndarray
+    vrw_mps_per_sqrt_s: np.ndarray
+    gyro_scale_factor: np.ndarray
+    accel_scale_factor: np.ndarray
+    gyro_instability_radps: np.ndarray
+    gyro_instability_tau_s: float
+    accel_instability_mps2: np.ndarray
+    accel_instability_tau_s: float
+
+
+class InitialErrors(Section):
+    """The SINS's initial errors, computed minus true (section 4, items 1, 2 and 4)."""
+
+    lat_deg: float = 0.5
+    lon_deg: float = 0.5
+    vE_mps: float = 0.8
+    vN_mps: float = 0.8
+    phi_x_deg: float = 1.0
+    phi_y_deg: float = 1.0
+    phi_z_deg: float = 5.0
+
+    @property
+    def position_rad(self) -> np.ndarray:
+        """The latitude and longitude errors (rad)."""
+        return np.array([self.lat_deg, self.lon_deg]) * DEG
+
+    @property
+    def phi_rad(self) -> np.ndarray:
+        """The attitude errors phi_x, phi_y, phi_z (rad, eq. 1)."""
+        return np.array([self.phi_x_deg, self.phi_y_deg, self.phi_z_deg]) * DEG
+
+
+class InitialSigma(Section):
+    """The filters' initial standard deviations. Navigation states take |initial error| with
+    these floors; the sensor states take these values (the paper's error magnitudes)."""
+
+    position_floor_m: PositiveFloat = 10.0
+    velocity_floor_mps: PositiveFloat = 0.05
+    attitude_floor_deg: PositiveFloat = 0.05
+    accel_bias_g0: PositiveFloat = 1e-4
+    gyro_drift_deg_per_h: PositiveFloat = 0.01
+    clock_bias_m: PositiveFloat = 30.0
+    clock_drift_mps: PositiveFloat = 0.01
+    dvl_velocity_drift_mps: PositiveFloat = 0.05
+    dvl_drift_angle_arcmin: PositiveFloat = 1.0
+    dvl_scale_factor_ppm: PositiveFloat = 100.0
+
+    def accel_bias_mps2(self, g0_mps2: float) -> float:
+        return self.accel_bias_g0 * g0_mps2
+
+    @property
+    def attitude_floor_rad(self) -> float:
+        return self.attitude_floor_deg * DEG
+
+    @property
+    def gyro_drift_radps(self) -> float:
+        return self.gyro_drift_deg_per_h * DEG / 3600.0
+
+    @property
+    def dvl_drift_angle_rad(self) -> float:
+        return self.dvl_drift_angle_arcmin / 60.0 * DEG
+
+    @property
+    def dvl_scale_factor(self) -> float:
+        return self.dvl_scale_factor_ppm * 1e-6
+
+
+class Filter(Section):
+    """The local filters: kind (paper: ckf; its baseline: ekf), UKF parameters, feedback."""
+
+    kind: Literal[KINDS] = "ckf"
+    backend: Literal["jax", "filterpy"] = "jax"  # filterpy: the reference oracle, eager and slow
+    ukf_alpha: PositiveFloat = 1.0
+    ukf_beta: float = 2.0
+    ukf_kappa: float = 0.0
+    feedback: Literal["closed", "open"] = "closed"
+    initial_sigma: InitialSigma = InitialSigma()
+
+
+class Fusion(Section):
+    """Asynchronous fusion (section 3.2): the SINS solution interval T1, the fusion rule, and
+    optionally a fusion tick coarser than the GCD (the conventional subdivision).
+
+    Rules (navbench.fusion): paper (the printed information sum), paper_exact (the same cases,
+    the shared prior counted once; the default with two sensors), federated, centralized.
+    With one sensor the run is a single filter."""
+
+    rule: Optional[Literal[RULES]] = None  # None: paper_exact with two sensors
+    sins_interval_s: PositiveFloat = 0.05
+    tick_s: Optional[PositiveFloat] = None
+    federated_betas: Annotated[list[PositiveFloat], Field(min_length=1)] = [0.5, 0.5]  # one per sensor
+
+
+class Metrics(Section):
+    """Scoring (Tables 2 and 3): errors from eval_start_s (the paper's 15 min alignment), and the
+    interval of the stored series."""
+
+    eval_start_s: NonNegFloat = 900.0
+    record_interval_s: PositiveFloat = 1.0
+
+
+class Earth(Section):
+    g0_mps2: PositiveFloat = 9.7805
+
+
+class Log(Section):
+    """Per-run logs for playback (navbench.logs, docs/logs.md): log.mcap (Foxglove) and
+    log.rrd (Rerun), with the series decimated to rate_hz (at most the record rate)."""
+
+    mcap: bool = True
+    rerun: bool = True
+    rate_hz: PositiveFloat = 1.0
+
+

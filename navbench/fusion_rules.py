@@ -1,0 +1,25 @@
+"""The fusion rules of section 3.2 by name, and the local filters each makes of a row's sensors.
+
+paper        the printed information sum of the two local filters' estimates (cases (a)-(d))
+paper_exact  the same cases, the local filters' shared prior counted once (the default)
+federated    Carlson's federated filter: one local filter per sensor, information shared
+centralized  one filter applying every sensor's samples at its own tick
+"""
+
+from __future__ import annotations
+
+RULES = ("paper", "paper_exact", "federated", "centralized")
+FUSING = ("paper", "paper_exact", "federated")  # rules that combine several local filters
+
+
+def resolve(rule: str | None, sensors) -> tuple[str, tuple[tuple[int, ...], ...]]:
+    """(rule as run, local filters): 'single' for one sensor or `centralized` (one filter of
+    every sensor), else the rule (default paper_exact). Local filters are tuples of indices
+    into `sensors`; the paper rules keep none (both sensors update the fusion centre's prior)."""
+    indices = tuple(range(len(sensors)))
+    if rule == "centralized" or len(indices) == 1:
+        return "single", (indices,)
+    rule = rule or "paper_exact"
+    if rule in ("paper", "paper_exact"):
+        return rule, ()
+    return rule, tuple((i,) for i in indices)
