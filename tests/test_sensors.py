@@ -7,7 +7,7 @@ import pytest
 from scipy import stats
 
 from conftest import PAPER_BASE
-from navbench import config, earth, simulation
+from navbench import config, earth, gnss, simulation
 from navbench.sensors import beidou, dvl, noise
 from navbench.sensors.imu import corrupt_increments
 from navbench.trajectory import Motion
@@ -112,7 +112,7 @@ def test_random_walks_give_arw_and_vrw_sqrt_dt():
     cfg = _imu_cfg(arw_deg_per_sqrt_h=[0.005, 0.01, 0.02], vrw_g0_per_sqrt_hz=[1e-5, 2e-5, 4e-5],
                    gyro_bias_deg_per_h=[0.01, -0.02, 0.03], accel_bias_g0=[1e-4, 0.0, -1e-4])
     zeros = np.zeros((n, 3))
-    dth, dv = corrupt_increments(cfg, t, zeros, zeros, g0, seed=5)
+    dth, dv = corrupt_increments(cfg.si(g0), t, zeros, zeros, seed=5)
     dt = 0.01
     arw = np.array([0.005, 0.01, 0.02]) * np.pi / 180 / 60 * np.sqrt(dt)
     vrw = np.array([1e-5, 2e-5, 4e-5]) * g0 * np.sqrt(dt)
@@ -130,7 +130,7 @@ def test_imu_scale_factor_and_bias_are_deterministic():
     t = np.arange(1, n + 1) / 100.0
     ideal = np.random.default_rng(0).standard_normal((n, 3)) * 1e-3
     cfg = _imu_cfg(gyro_scale_factor_ppm=[100.0, 0.0, -50.0], gyro_bias_deg_per_h=[360.0, 0.0, 0.0])
-    dth, dv = corrupt_increments(cfg, t, ideal, ideal, 9.8, seed=0)
+    dth, dv = corrupt_increments(cfg.si(9.8), t, ideal, ideal, seed=0)
     np.testing.assert_allclose(dth[:, 1:], ideal[:, 1:] * [1.0, 1 - 50e-6], rtol=1e-15)
     # 360 deg/h = pi/1800 rad/s, over dt = 0.01 s
     np.testing.assert_allclose(dth[:, 0], ideal[:, 0] * (1 + 1e-4) + np.pi / 1800 * 0.01, rtol=1e-13)
@@ -196,8 +196,8 @@ def test_noise_free_pseudoranges_equal_geometric_ranges(short):
     lon = np.deg2rad(exp.beidou.satellites[0].geo_lon_deg)
     p = (MU / W**2) ** (1 / 3) * np.array([np.cos(lon), np.sin(lon), 0.0])
     plain = np.linalg.norm(p - r, axis=-1)
-    const = beidou.constellation(exp.beidou)
-    rho_inst, _ = beidou.geometric_range_instant(const, rec.t_s, r, np.zeros_like(r))
+    const = gnss.constellation(exp.beidou)
+    rho_inst, _ = gnss.geometric_range_instant(const, rec.t_s, r, np.zeros_like(r))
     np.testing.assert_allclose(np.asarray(rho_inst)[:, 0], plain, rtol=0, atol=1e-6)
     assert 1.0 < np.max(np.abs(rec.rho_m[:, 0] - plain)) < 100.0
 
@@ -206,18 +206,18 @@ def test_light_time_refined_from_a_nearby_position_is_exact(short):
     """The filters' Beidou prediction refines the light times seen from the SINS position once
     for each sigma point: 100 km away that matches the converged range to 1e-4 m."""
     exp, motion = short
-    const = beidou.constellation(exp.beidou)
+    const = gnss.constellation(exp.beidou)
     t = np.array([0.0, 1234.5, 3600.0])
     tr = motion.truth(t)
     r = np.asarray(earth.geodetic_to_ecef(tr.lat, tr.lon, tr.h))
     v = np.array([[3.0, -2.0, 0.5]] * len(t))
     offset = np.array([6.0e4, -7.0e4, 3.0e4])  # 99.5 km
-    rho, rate = (np.asarray(a) for a in beidou.geometric_range(const, t, r, v))
-    tau_near = beidou.light_time(const, t, r + offset)
-    rho_r, rate_r = (np.asarray(a) for a in beidou.geometric_range(const, t, r, v, tau_near))
+    rho, rate = (np.asarray(a) for a in gnss.geometric_range(const, t, r, v))
+    tau_near = gnss.light_time(const, t, r + offset)
+    rho_r, rate_r = (np.asarray(a) for a in gnss.geometric_range(const, t, r, v, tau_near))
     assert 0.3 < np.max(np.abs(np.asarray(tau_near) * C - rho))  # the starting light times are off
     assert np.max(np.abs(rho_r - rho)) < 1e-4 and np.max(np.abs(rate_r - rate)) < 1e-6
-    np.testing.assert_allclose(np.asarray(beidou.light_time(const, t, r)) * C, rho, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(np.asarray(gnss.light_time(const, t, r)) * C, rho, rtol=0, atol=1e-6)
 
 
 def test_noise_free_rates_match_numerical_derivative_of_range(short):
@@ -234,14 +234,14 @@ def test_noise_free_rates_match_numerical_derivative_of_range(short):
 
 def test_satellite_velocity_is_derivative_of_position(paper):
     exp, _ = paper
-    const = beidou.constellation(exp.beidou)
+    const = gnss.constellation(exp.beidou)
     t = np.linspace(0.0, 10800.0, 50)
     h = 1e-2
-    p1, _ = beidou.satellite_ecef(const, t + h)
-    p0, _ = beidou.satellite_ecef(const, t - h)
-    _, v = beidou.satellite_ecef(const, t)
+    p1, _ = gnss.satellite_ecef(const, t + h)
+    p0, _ = gnss.satellite_ecef(const, t - h)
+    _, v = gnss.satellite_ecef(const, t)
     np.testing.assert_allclose(np.asarray(v), (np.asarray(p1) - np.asarray(p0)) / (2 * h), atol=1e-6)
-    pos, _ = beidou.satellite_ecef(const, t)
+    pos, _ = gnss.satellite_ecef(const, t)
     np.testing.assert_allclose(np.asarray(pos)[:, :2], np.asarray(pos)[:1, :2].repeat(50, 0), atol=1e-6)  # GEOs fixed
 
 
@@ -348,7 +348,7 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     raw = exp.model_dump()
     raw["beidou"]["satellites"].append({"name": "C99", "geo_lon_deg": -30.0})
     with pytest.raises(config.ConfigError) as err:
-        simulation.check(config.validate(raw), motion, source="base.yaml")
+        simulation.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
     msg = str(err.value)
     assert "\n" not in msg and msg.startswith("base.yaml: beidou.satellites.4: ") and "'C99'" in msg and "t = 0 s" in msg
     # an IGSO setting during the run (elevation 51 deg at t = 0, 8.4 deg at the end)
@@ -356,7 +356,7 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     raw["beidou"]["satellites"][3] = {"name": "IGSO-X", "radius_m": 42164172.0, "inclination_deg": 55.0,
                                       "raan_deg": -47.0, "arg_lat_deg": 165.0}
     with pytest.raises(config.ConfigError) as err:
-        simulation.check(config.validate(raw), motion, source="base.yaml")
+        simulation.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
     msg = str(err.value)
     assert msg.startswith("base.yaml: beidou.satellites.3: ") and "below elevation_mask_deg (10)" in msg
     t_bad = float(msg.split("t = ")[1].split(" s")[0])

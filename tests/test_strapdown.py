@@ -16,7 +16,7 @@ def _still(base_raw, duration_s, pitch_deg=2.0, roll_deg=-3.0, heading_deg=30.0)
     for axis, mean in (("pitch", pitch_deg), ("roll", roll_deg), ("heading", heading_deg)):
         raw["trajectory"][axis] = {"amplitude_deg": 0.0, "period_s": 10.0, "mean_deg": mean}
     raw["trajectory"]["segments"] = [{"start_s": 0.0, "end_s": duration_s}]
-    return config.validate(raw)
+    return config.validate(raw, "base.yaml")
 
 
 def test_stationary_imu_senses_earth_rate_and_gravity(base_raw):
@@ -32,7 +32,7 @@ def test_stationary_imu_senses_earth_rate_and_gravity(base_raw):
 
 
 def test_truth_follows_table1_and_swings(base_raw):
-    exp = config.validate(base_raw)
+    exp = config.validate(base_raw, "base.yaml")
     truth = Motion(exp.trajectory).truth(np.array([0.0, 300.0, 620.0, 2.0, 10800.0]))
     np.testing.assert_allclose(truth.v_n[2], [0.025 * 320, 0.035 * 320, 0.0], atol=1e-12)
     np.testing.assert_allclose(truth.v_n[-1], [11.0, 7.6, 0.0], atol=1e-9)
@@ -45,7 +45,7 @@ def test_truth_position_interpolation_matches_ode_solution(base_raw):
     """Hermite interpolation between knots against a direct fine integration of eq. (7)'s kinematics."""
     from scipy.integrate import solve_ivp
 
-    exp = config.validate(base_raw)
+    exp = config.validate(base_raw, "base.yaml")
     motion = Motion(exp.trajectory)
     t = np.linspace(1000.0, 1700.0, 7001)
 
@@ -64,7 +64,7 @@ def test_truth_position_interpolation_matches_ode_solution(base_raw):
 @pytest.mark.slow
 def test_error_free_round_trip_over_the_paper_run(base_raw):
     """Error-free increments through the SINS reproduce the 10,800 s truth (1 m, 1e-3 m/s)."""
-    exp = config.validate(base_raw)
+    exp = config.validate(base_raw, "base.yaml")
     motion = Motion(exp.trajectory)
     t, dtheta, dv = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
     t0 = motion.truth(np.array([0.0]))

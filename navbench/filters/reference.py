@@ -14,7 +14,8 @@ import jax.numpy as jnp
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter, MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from .sequence import Track
+from .factory import KINDS, Filter
+from .state import Innovation, Track, gauss_init, no_innovation
 
 UKF_DEFAULTS = dict(alpha=1.0, beta=2.0, kappa=0.0)
 
@@ -112,10 +113,7 @@ def reference_filter(kind, **params):
     for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
     each step calls filterpy with the same f and h, which stay compiled. f and h must be
     module-level functions taking their data as extra arguments, so they compile once."""
-    from .factory import Filter, gauss_init
-    from .state import Innovation, no_innovation
-
-    if kind not in ("ekf", "ckf", "srckf", "ukf"):
+    if kind not in KINDS:
         raise ValueError(f"no filterpy reference for filter kind {kind!r}")
 
     def _result(state, kf, ok):

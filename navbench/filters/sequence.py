@@ -1,17 +1,8 @@
 """Run a filter over a whole measurement sequence, with the JAX or the filterpy backend."""
-from typing import NamedTuple
-
 import jax
 
 from .factory import make_filter
-
-
-class Track(NamedTuple):
-    """Posterior means (T, n) and covariances (T, n, n) after each step; final health."""
-    x: jax.Array
-    P: jax.Array
-    ok: jax.Array
-    fail_step: jax.Array
+from .state import Track
 
 
 def run_sequence(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(),

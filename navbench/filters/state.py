@@ -95,6 +95,16 @@ def advance(old, new, innov=None, apply=True):
                              innov.mask & take)
 
 
+class Track(NamedTuple):
+    """The result of a filter run over a sequence (sequence.run_sequence, the filterpy
+    reference run_filterpy): posterior means (T, n) and covariances (T, n, n) after each
+    step; final health."""
+    x: jax.Array
+    P: jax.Array
+    ok: jax.Array
+    fail_step: jax.Array
+
+
 def failure_message(state):
     """'ok', or the reason and operation index of the failure (one unbatched state)."""
     if bool(state.ok):

@@ -1,0 +1,191 @@
+"""Module structure: the filterpy oracle stays a test dependency, and no import cycles.
+
+The import graph is read from the source with `ast` (nothing is imported): an edge M -> T for
+every navbench module T that module M imports, absolute or relative, plus the packages above T
+whose __init__ the import runs (not M's own packages: they are initialised before M runs).
+Imports inside functions are lazy edges, kept apart; a cycle through top-level imports only
+must not exist at all.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "navbench"
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _is_package(module: str) -> bool:
+    return MODULES[module].name == "__init__.py"
+
+
+def _known(name: str) -> str | None:
+    """The navbench module `name` names, or the innermost module above it (a name in it)."""
+    while name and name not in MODULES:
+        name = name.rpartition(".")[0]
+    return name or None
+
+
+def _ancestors(module: str):
+    parts = module.split(".")
+    return {".".join(parts[:i]) for i in range(1, len(parts))}
+
+
+def _is_type_checking(test: ast.expr) -> bool:
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+
+
+def _imports(module: str):
+    """(target module names, line, lazy) for every import statement of `module`."""
+    tree = ast.parse(MODULES[module].read_text(), str(MODULES[module]))
+    package = module if _is_package(module) else module.rpartition(".")[0]
+
+    def targets(node):
+        if isinstance(node, ast.Import):
+            return [_known(a.name) for a in node.names]
+        if node.level:
+            base_parts = package.split(".")
+            base = ".".join(base_parts[: len(base_parts) - (node.level - 1)])
+            base = f"{base}.{node.module}" if node.module else base
+        else:
+            base = node.module
+        return [_known(f"{base}.{a.name}") if f"{base}.{a.name}" in MODULES else _known(base) for a in node.names]
+
+    def walk(body, lazy):
+        for node in body:
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                for t in targets(node):
+                    if t is not None:
+                        yield t, node.lineno, lazy
+            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                yield from walk(node.body, True)
+            elif isinstance(node, ast.If) and _is_type_checking(node.test):
+                yield from walk(node.orelse, lazy)  # the body runs for type checkers only
+            else:
+                for field in ("body", "orelse", "finalbody", "handlers", "cases"):
+                    inner = getattr(node, field, None)
+                    if isinstance(inner, list) and inner and isinstance(inner[0], ast.AST):
+                        yield from walk(inner, lazy)
+
+    yield from walk(tree.body, False)
+
+
+def import_graph():
+    """{(M, T): where} for top-level and for lazy (in-function) imports, where = 'file:line'."""
+    top, lazy = {}, {}
+    for m in MODULES:
+        own = _ancestors(m) | {m}
+        for t, line, is_lazy in _imports(m):
+            where = f"{MODULES[m].relative_to(ROOT)}:{line}"
+            for target in ({t} | _ancestors(t)) - own:
+                (lazy if is_lazy else top).setdefault((m, target), where)
+    return top, lazy
+
+
+def cycles(edges):
+    """The strongly connected components of more than one module (Tarjan), each as one cycle
+    through it: a list of (module, next module) edges."""
+    succ = {}
+    for a, b in edges:
+        succ.setdefault(a, []).append(b)
+    index, low, stack, on, comps = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in succ.get(v, []):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                comps.append(comp)
+
+    for v in sorted(succ):
+        if v not in index:
+            visit(v)
+    out = []
+    for comp in comps:  # one cycle through the component: walk inside it until a module repeats
+        start = min(comp)
+        path, seen = [start], {start}
+        while True:
+            nxt = min(w for w in succ[path[-1]] if w in comp)
+            if nxt in seen:
+                path = path[path.index(nxt):] + [nxt]
+                break
+            path.append(nxt)
+            seen.add(nxt)
+        out.append(list(zip(path, path[1:])))
+    return out
+
+
+def test_importing_the_integration_does_not_import_filterpy():
+    for module in ("navbench.integration", "navbench.filters"):
+        code = f"import sys, {module}; assert 'filterpy' not in sys.modules, '{module} imported filterpy'"
+        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+
+
+def test_the_import_graph_is_read_from_the_source():
+    top, lazy = import_graph()
+    assert ("navbench.models.measurements", "navbench.gnss") in top  # from navbench import gnss
+    assert ("navbench.filters.factory", "navbench.filters.ckf") in top  # from . import ckf
+    assert ("navbench.filters.sequence", "navbench.filters.state") in top  # from .state import Track
+    assert ("navbench.integration", "navbench.filters.reference") in lazy  # the oracle, when asked for
+    assert ("navbench.integration", "navbench.filters.reference") not in top
+    for m, t in top:  # importing a module runs the packages above it, other than the importer's own
+        for p in _ancestors(t) - _ancestors(m) - {m}:
+            assert (m, p) in top, (m, t, p)
+
+
+def test_the_filters_model_and_gnss_geometry_do_not_import_the_simulator():
+    top, lazy = import_graph()
+    for m in ("navbench.gnss", "navbench.models.measurements"):
+        assert not [(a, b) for a, b in {**top, **lazy} if a == m and b.startswith("navbench.sensors")], m
+
+
+def test_no_import_cycle_among_top_level_imports():
+    top, _ = import_graph()
+    found = cycles(top)
+    assert not found, "import cycles (top-level imports):\n" + "\n".join(
+        " -> ".join([c[0][0]] + [b for _, b in c]) + "  [" + ", ".join(top[e] for e in c) + "]" for c in found)
+
+
+@pytest.mark.parametrize("edges, expect", [
+    ({("a", "b"), ("b", "c")}, 0),
+    ({("a", "b"), ("b", "a"), ("b", "c")}, 1),
+    ({("a", "b"), ("b", "c"), ("c", "a"), ("d", "e"), ("e", "d")}, 2),
+])
+def test_cycle_finder(edges, expect):
+    found = cycles(edges)
+    assert len(found) == expect
+    for c in found:  # each a closed walk along given edges
+        assert c[0][0] == c[-1][1] and all(e in edges for e in c)
+
+
+def test_no_module_is_longer_than_350_lines():
+    long = {str(p.relative_to(ROOT)): n for p in sorted(PACKAGE.rglob("*.py"))
+            if (n := len(p.read_text().splitlines())) > 350}
+    assert not long, long
