@@ -12,7 +12,7 @@ import jax
 import jax.numpy as jnp
 
 from bench.timing import first_call_time, median_time
-from navbench import config, fusion, integration, simulation
+from navbench import batch, fusion, integration, simulation
 from navbench.integration import run_experiment
 from navbench.trajectory import Motion
 
@@ -26,9 +26,8 @@ def _step_costs(exp, motion) -> list[dict]:
     the paper run weight them into the run's time)."""
     exp = exp.model_copy(update={"duration_s": 60.0})
     s = simulation.streams(exp, motion, 0)
-    st, num = integration.setup(exp), integration.numbers(exp)
-    inputs = jax.tree.map(jnp.asarray, integration.tick_inputs(exp, s, exp.fusion_tick(), st.record_ticks))
-    carry, _, _ = fusion.run(st, num, integration.initial_carry(exp, motion, st.filter), inputs)
+    st, num, carry0, inputs = integration.prepare(exp, motion, s)
+    carry, _, _ = fusion.run(st, num, carry0, inputs)
     sins_tick, filter_step = fusion.make_steps(st, num)
     inp = jax.tree.map(lambda a: a[9], inputs)  # a tick two DVL samples after the last one
     carry = sins_tick(carry, inp)
@@ -41,7 +40,8 @@ def _step_costs(exp, motion) -> list[dict]:
     loops = {}
     for case, bd, dvl in (("(d) none: time update only", False, False), ("(b) DVL only", False, True),
                           ("(a) BD only", True, False), ("(c) both", True, True)):
-        i = inp._replace(bd_flag=jnp.bool_(bd), dvl_flag=jnp.bool_(dvl))
+        flags = {"bd": bd, "dvl": dvl}
+        i = inp._replace(aiding=tuple(t._replace(flag=jnp.bool_(flags[a.key])) for a, t in zip(st.aiding, inp.aiding)))
         # the same SINS interval every time: only the filters' state moves on
         loops[f"filter step, case {case}"] = repeated(lambda c, i=i: filter_step(c, i)._replace(
             nav=carry.nav, nav_start=carry.nav_start, f_sum=carry.f_sum, pending_s=carry.pending_s))
@@ -54,7 +54,7 @@ def _step_costs(exp, motion) -> list[dict]:
 
 
 def run() -> list[dict]:
-    exp = config.load_rows(TABLE2)[2]  # SINS/BD/DVL, CKF
+    exp = batch.rows(TABLE2)[2]  # SINS/BD/DVL, CKF
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
 

@@ -2,8 +2,9 @@
 
 Every fusion tick: the SINS integrates the IMU increments of the tick (IMU biases compensated
 with their fed-back estimates); each local filter makes its time update with the error model
-(eq. 16) about the SINS solution; a local filter whose sensor has a sample at this tick makes
-its measurement update (eq. 17 for Beidou, eq. 18 for the DVL); the fusion rule combines them:
+(eq. 16) about the SINS solution; a local filter whose aiding sensor (navbench.sensors.aiding)
+has a sample at this tick makes its measurement update (eq. 17 for Beidou, eq. 18 for the DVL);
+the fusion rule (navbench.fusion_rules) combines them:
 
   paper       (a) BD only: X_f = X_1; (b) DVL only: X_f = X_2; (c) both: P_f^-1 = P_1^-1 + P_2^-1,
               X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2); (d) none: X_f = X_f(k|k-1), the fusion centre's
@@ -34,23 +35,24 @@ from navbench.filters import Filter
 from navbench.filters.kalman import gain, symmetrize
 from navbench.filters.state import Innovation, SqrtGaussState, advance, no_innovation
 from navbench.models import error_state as es
-from navbench.models import measurements as meas
-from navbench.sensors import beidou
+
+
+class SensorTicks(NamedTuple):
+    """One aiding sensor's samples by tick (leading axis: ticks): whether a sample arrived by
+    the tick, its sample time (s) and its measurement (ticks, m)."""
+
+    flag: jax.Array
+    t: jax.Array
+    z: jax.Array
 
 
 class TickInputs(NamedTuple):
-    """Per-tick inputs (leading axis: ticks). IMU increments (ticks, M, 3); Beidou flag,
-    sample time and [rho..., rhodot...]; DVL flag, speed (m/s) and drift angle (rad); whether
-    the tick ends a record interval."""
+    """Per-tick inputs (leading axis: ticks): IMU increments (ticks, M, 3), each aiding
+    sensor's samples (in Setup.aiding order), whether the tick ends a record interval."""
 
     dtheta: jax.Array
     dv: jax.Array
-    bd_flag: jax.Array
-    bd_t: jax.Array
-    bd_z: jax.Array
-    dvl_flag: jax.Array
-    dvl_speed: jax.Array
-    dvl_angle: jax.Array
+    aiding: tuple
     record_flag: jax.Array
 
 
@@ -58,10 +60,10 @@ class Setup(NamedTuple):
     """The static structure of a run (hashable: it selects the compiled program)."""
 
     filter: Filter
-    sensor_sets: tuple[tuple[str, ...], ...]  # one tuple of sensors ("bd", "dvl") per local filter
-    rule: str  # "single", "paper", "paper_exact" or "federated"
+    aiding: tuple  # the aiding sensors (navbench.sensors.aiding), in the row's order
+    local_filters: tuple[tuple[int, ...], ...]  # indices into aiding of each local filter's sensors
+    rule: str  # "single", "paper", "paper_exact" or "federated" (navbench.fusion_rules)
     closed_loop: bool
-    light_time: bool
     imu_dt: float
     tick_s: float
     record_ticks: int
@@ -72,10 +74,7 @@ class Numbers(NamedTuple):
 
     model: es.Params
     noise: es.NoiseDensities
-    constellation: beidou.Constellation
-    r_bd: jax.Array  # (2S, 2S)
-    dvl_speed_var: jax.Array
-    dvl_angle_var: jax.Array
+    aiding: tuple  # each aiding sensor's params(exp)
     betas: jax.Array  # (filters,)
     g0: jax.Array
 
@@ -160,17 +159,36 @@ def _feedback(carry: Carry, delta) -> Carry:
     """Correct the SINS and the IMU-bias compensation by delta (the fed-back part of X_f)."""
     nav = carry.nav
     q_fix = attitude.dcm_to_quat(es.error_dcm(delta[es.ATT]).T)  # C_n'^n
-    nav = nav._replace(
-        lat=nav.lat - delta[0], lon=nav.lon - delta[1],
-        v=nav.v - jnp.array([delta[2], delta[3], 0.0]),
-        q=attitude.quat_normalize(attitude.quat_mul(q_fix, nav.q)))
+    lat, lon, v = es.corrected(delta, nav.lat, nav.lon, nav.v)
+    nav = nav._replace(lat=lat, lon=lon, v=v, q=attitude.quat_normalize(attitude.quat_mul(q_fix, nav.q)))
     shift = jnp.zeros(es.N).at[es.FED_BACK].set(delta)
     return carry._replace(
         nav=nav,
-        bias_a=carry.bias_a + jnp.array([delta[7], delta[8], 0.0]),
+        bias_a=carry.bias_a + jnp.concatenate([delta[es.ACC], jnp.zeros(1)]),
         bias_g=carry.bias_g + delta[es.GYRO],
         locals=tuple(s._replace(x=s.x - shift) for s in carry.locals),
         fused=carry.fused._replace(x=carry.fused.x - shift))
+
+
+def _fuse_cases(rule: str, prior, inp: TickInputs, update_if_sampled):
+    """Section 3.2's cases over the sensors, every local filter starting from the fusion
+    centre's prediction `prior`: (d) no sample, X_f = prior; (a), (b) one sensor's sample,
+    X_f = its update; (c) several, each further update combined into X_f by the rule
+    (paper: the information sum of the updates; paper_exact: that sum with the shared prior
+    counted once, from each further update's innovation)."""
+    fused, started = prior, jnp.bool_(False)
+    for i, ticks in enumerate(inp.aiding):
+        updated, innov = update_if_sampled(i, prior)
+
+        def combine(f, updated=updated, innov=innov):
+            if rule == "paper_exact":
+                return with_moments(prior, *information_sum_exact(f.x, f.P, prior.x, prior.P, innov))
+            return with_moments(prior, *information_sum(f.x, f.P, updated.x, updated.P))
+
+        branch = jnp.where(ticks.flag, jnp.where(started, 2, 1), 0)
+        fused = jax.lax.switch(branch, [lambda f: f, lambda f, u=updated: u, combine], fused)
+        started = started | ticks.flag
+    return fused
 
 
 def make_steps(setup: Setup, num: Numbers):
@@ -205,48 +223,34 @@ def make_steps(setup: Setup, num: Numbers):
             q = es.process_noise(state.x, nom1, num.noise, dt) / beta
             return flt.predict(state, es.transition, q, nom0, nom1, num.model, dt)
 
-        heading = jnp.arctan2(nom1.c_bn[0, 1], nom1.c_bn[1, 1])
-        direction = meas.dvl_observed(1.0, inp.dvl_angle, heading)
-        z_dvl = inp.dvl_speed * direction
-        r_dvl = (num.dvl_speed_var + inp.dvl_speed**2 * num.dvl_angle_var) * jnp.eye(2)
+        # each sensor's measurement of its latest sample; the update runs only at a new one
+        measured = [sensor.measurement(p, nom1, ticks.t, ticks.z)
+                    for sensor, p, ticks in zip(setup.aiding, num.aiding, inp.aiding)]
 
-        def bd_update(s):
-            mask = jnp.ones(num.r_bd.shape[0], bool)
-            if setup.light_time:
-                h, args = meas.beidou_predicted, (meas.sins_light_time(nom1, num.constellation, inp.bd_t),)
-            else:
-                h, args = meas.beidou_predicted_instant, ()
-            return flt.update(s, inp.bd_z, h, num.r_bd, mask, nom1, num.constellation, inp.bd_t, *args)[0]
+        def update_if_sampled(i, state):
+            """Sensor i's measurement update of state if it has a sample at this tick: (state, Innovation)."""
+            z, h, r, args, late_args = measured[i]
+            m = setup.aiding[i].dim
 
-        def dvl_update(s):
-            return flt.update(s, z_dvl, meas.dvl_predicted, r_dvl, jnp.ones(2, bool), nom1, direction)
+            def apply(s):
+                return flt.update(s, z, h, r, jnp.ones(m, bool), nom1, *args, *(late_args() if late_args else ()))
 
-        locals_ = []
+            return jax.lax.cond(inp.aiding[i].flag, apply, lambda s: (s, no_innovation(es.N, m)), state)
+
         if setup.rule in ("paper", "paper_exact"):
-            # section 3.2 (a)-(d): both local filters start from the fusion centre's prediction
-            prior = predict(carry.fused, 1.0)
-            u1 = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, prior)
-            u2, innov2 = jax.lax.cond(inp.dvl_flag, dvl_update, lambda s: (s, no_innovation(es.N, 2)), prior)
-            case = jnp.where(inp.bd_flag, jnp.where(inp.dvl_flag, 2, 0), jnp.where(inp.dvl_flag, 1, 3))
-
-            def both(fs):
-                if setup.rule == "paper_exact":
-                    return with_moments(fs, *information_sum_exact(u1.x, u1.P, prior.x, prior.P, innov2))
-                return with_moments(fs, *information_sum(u1.x, u1.P, u2.x, u2.P))
-
-            fused = jax.lax.switch(case, [lambda fs: u1, lambda fs: u2, both, lambda fs: prior], prior)
+            fused = _fuse_cases(setup.rule, predict(carry.fused, 1.0), inp, update_if_sampled)
+            locals_ = []
         else:
-            for i, (state, sensors) in enumerate(zip(carry.locals, setup.sensor_sets)):
-                state = predict(state, num.betas[i])
-                if "bd" in sensors:
-                    state = jax.lax.cond(inp.bd_flag, bd_update, lambda s: s, state)
-                if "dvl" in sensors:
-                    state = jax.lax.cond(inp.dvl_flag, lambda s: dvl_update(s)[0], lambda s: s, state)
+            locals_ = []
+            for j, sensors in enumerate(setup.local_filters):
+                state = predict(carry.locals[j], num.betas[j])
+                for i in sensors:
+                    state = update_if_sampled(i, state)[0]
                 locals_.append(state)
             if setup.rule == "federated":
                 x_f, P_f = _fuse_all(locals_)
                 fused = with_moments(carry.fused, x_f, P_f)
-                locals_ = [with_moments(s, x_f, P_f / num.betas[i]) for i, s in enumerate(locals_)]
+                locals_ = [with_moments(s, x_f, P_f / num.betas[j]) for j, s in enumerate(locals_)]
             else:
                 fused = with_moments(carry.fused, locals_[0].x, locals_[0].P)
         carry = carry._replace(locals=tuple(locals_), fused=fused)
@@ -258,12 +262,16 @@ def make_steps(setup: Setup, num: Numbers):
 
 
 def _needs_filter(inp: TickInputs):
-    return inp.bd_flag | inp.dvl_flag | inp.record_flag
+    needs = inp.record_flag
+    for ticks in inp.aiding:
+        needs = needs | ticks.flag
+    return needs
 
 
 def _estimate(carry: Carry):
     """The estimated (lat, lon): the SINS corrected by X_f (X_f's position is 0 in closed loop)."""
-    return carry.nav.lat - carry.fused.x[0], carry.nav.lon - carry.fused.x[1]
+    nav = carry.nav
+    return es.corrected(carry.fused.x, nav.lat, nav.lon, nav.v)[:2]
 
 
 def _record(carry: Carry) -> Record:
@@ -301,7 +309,7 @@ def run_reference(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs)
     sins_tick, filter_step = make_steps(setup, num)
     sins_jit = jax.jit(sins_tick)
     carry, lat, lon, records = carry0, [], [], []
-    for k in range(inputs.bd_flag.shape[0]):
+    for k in range(inputs.record_flag.shape[0]):
         inp = jax.tree.map(lambda a: a[k], inputs)
         carry = sins_jit(carry, inp)
         if bool(_needs_filter(inp)):

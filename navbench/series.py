@@ -16,7 +16,6 @@ from navbench.integration import RunResult
 from navbench.models import error_state as es
 from navbench.simulation import Streams
 
-DEG = np.pi / 180.0
 
 
 def _heading_deg(q):
@@ -26,10 +25,8 @@ def _heading_deg(q):
 def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
     """The true values of the sensor error states at times t (constant parts of the IMU errors;
     the clock and DVL errors interpolated from their records)."""
-    g0 = exp.earth.g0_mps2
     ones = np.ones_like(t)
-    acc = np.asarray(exp.imu.accel_bias_g0) * g0
-    gyro = np.asarray(exp.imu.gyro_bias_deg_per_h) * DEG / 3600.0
+    acc, gyro = exp.imu_si.accel_bias_mps2, exp.imu_si.gyro_bias_radps
     return {
         "accel_bias_x_mps2": acc[0] * ones, "accel_bias_y_mps2": acc[1] * ones,
         "gyro_drift_x_radps": gyro[0] * ones, "gyro_drift_y_radps": gyro[1] * ones, "gyro_drift_z_radps": gyro[2] * ones,
@@ -45,7 +42,7 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
     """The decimated series of a run (see docs/series.md for every key)."""
     rec, truth, t = r.records, r.truth_records, r.t_record_s
     x, P = rec["x"], rec["P"]
-    lat, lon = rec["lat"] - x[:, 0], rec["lon"] - x[:, 1]
+    lat, lon, v = (np.asarray(a) for a in es.corrected(x, rec["lat"], rec["lon"], rec["v"]))
     north, east, pos = metrics.position_errors(lat, lon, truth.lat, truth.lon)
     r_m, r_n = (np.asarray(a) for a in earth.radii(truth.lat))
     out = {
@@ -54,14 +51,15 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         "truth_vE_mps": truth.v_n[:, 0], "truth_vN_mps": truth.v_n[:, 1],
         "truth_heading_deg": np.mod(np.rad2deg(truth.euler[:, 2]), 360.0),
         "est_lat_deg": np.rad2deg(lat), "est_lon_deg": np.rad2deg(lon),
-        "est_vE_mps": rec["v"][:, 0] - x[:, 2], "est_vN_mps": rec["v"][:, 1] - x[:, 3],
+        "est_vE_mps": v[:, 0], "est_vN_mps": v[:, 1],
         "est_heading_deg": _heading_deg(rec["q"]),
         "north_error_m": north, "east_error_m": east, "position_error_m": pos,
-        "north_sigma_m": np.sqrt(P[:, 0, 0]) * r_m, "east_sigma_m": np.sqrt(P[:, 1, 1]) * r_n * np.cos(truth.lat),
+        "north_sigma_m": np.sqrt(P[:, es.DLAT, es.DLAT]) * r_m,
+        "east_sigma_m": np.sqrt(P[:, es.DLON, es.DLON]) * r_n * np.cos(truth.lat),
         "nees": metrics.nees(rec, truth),
     }
     estimate = x.copy()
-    estimate[:, es.ACC] += rec["bias_a"][:, :2]  # fed-back IMU biases: compensation + residual
+    estimate[:, es.ACC] += rec["bias_a"][:, : es.ACC.stop - es.ACC.start]  # fed-back IMU biases: compensation + residual
     estimate[:, es.GYRO] += rec["bias_g"]
     sigma = np.sqrt(np.diagonal(P, axis1=1, axis2=2))
     truths = true_error_states(exp, s, t)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from navbench.config import Experiment
-from navbench.sensors import beidou, dvl
+from navbench.sensors import AIDING, beidou, dvl
 from navbench.sensors.imu import corrupt_increments, ideal_increments
 from navbench.trajectory import Motion, Truth
 
@@ -27,15 +27,22 @@ IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps"
 @dataclass(frozen=True)
 class Streams:
     """The sensor records of one Monte Carlo run: IMU sample times t (N,), measured and ideal
-    increments (N, 3); the Beidou and DVL records (navbench.sensors.beidou / dvl)."""
+    increments (N, 3); the record of every registered aiding sensor by key (navbench.sensors)."""
 
     imu_t_s: np.ndarray
     dtheta_rad: np.ndarray
     dv_mps: np.ndarray
     dtheta_ideal_rad: np.ndarray
     dv_ideal_mps: np.ndarray
-    beidou: beidou.BeidouRecord
-    dvl: dvl.DvlRecord
+    aiding: dict
+
+    @property
+    def beidou(self) -> beidou.BeidouRecord:
+        return self.aiding["bd"]
+
+    @property
+    def dvl(self) -> dvl.DvlRecord:
+        return self.aiding["dvl"]
 
 
 def truth_table(truth: Truth) -> Table:
@@ -53,10 +60,10 @@ def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>
     return beidou.check_visibility(exp.beidou, motion, exp.duration_s, source)
 
 
-def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0):
-    """The Beidou and DVL records of run `run_index` (no mask check)."""
-    return (beidou.simulate(exp.beidou, motion, exp.duration_s, exp.seed, run_index),
-            dvl.simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index))
+def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
+    """The record of every registered aiding sensor in run `run_index` (no mask check): all are
+    simulated, used or not, so that the true sensor errors are known to every row."""
+    return {key: sensor.from_config(exp).simulate(exp, motion, run_index) for key, sensor in AIDING.items()}
 
 
 def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None,
@@ -69,9 +76,8 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
     if ideal is None:
         ideal = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
     t, dtheta, dv = ideal
-    dtheta_m, dv_m = corrupt_increments(exp.imu, t, dtheta, dv, exp.earth.g0_mps2, exp.seed, run_index)
-    bd, dv_rec = aiding_streams(exp, motion, run_index)
-    return Streams(t, dtheta_m, dv_m, dtheta, dv, bd, dv_rec)
+    dtheta_m, dv_m = corrupt_increments(exp.imu_si, t, dtheta, dv, exp.seed, run_index)
+    return Streams(t, dtheta_m, dv_m, dtheta, dv, aiding_streams(exp, motion, run_index))
 
 
 def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,

@@ -11,9 +11,10 @@ import pytest
 from scipy.stats import chi2
 
 from conftest import PAPER_BASE, ROOT
-from navbench import attitude, config, fusion, metrics, sins
+from navbench import attitude, batch, config, fusion, metrics, sins
 from navbench.filters import make_filter
-from navbench.integration import initial_carry, run_experiment
+from navbench.integration import initial_carry, run_experiment, setup
+from navbench.sensors import aiding
 from navbench.models import error_state as es
 from navbench.sensors.imu import ideal_increments
 from navbench.trajectory import Motion
@@ -66,7 +67,7 @@ def test_nonlinear_error_model_tracks_the_real_sins_error():
                                    "initial_errors.phi_x_deg=0", "initial_errors.phi_y_deg=0"])
     motion = Motion(exp.trajectory)
     t, dtheta, dv = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
-    nav0 = initial_carry(exp, motion, make_filter("ckf")).nav
+    nav0 = initial_carry(exp, motion, setup(exp, aiding(exp))).nav
     states = sins.propagate(nav0, dtheta, dv, 1.0 / exp.imu.rate_hz, exp.earth.g0_mps2)
     m = 5  # IMU samples per 0.05 s step
     q_prev = np.vstack([np.asarray(nav0.q)[None], np.asarray(states.q)[:-1]])
@@ -119,7 +120,7 @@ def test_every_sampling_case_is_reached_and_counted(base_raw):
 @pytest.fixture(scope="module")
 def table2_short():
     """Table 2's rows over 1,800 s (scored from 900 s) for three Monte Carlo runs."""
-    rows = config.load_rows(TABLE2, ["duration_s=1800"])
+    rows = batch.rows(TABLE2, ["duration_s=1800"])
     out = {}
     for exp in rows:
         motion = Motion(exp.trajectory)

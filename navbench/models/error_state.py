@@ -1,6 +1,6 @@
 """The 17-state nonlinear SINS/BD/DVL error model of the paper's section 3.1 (eqs. 1-13, 16).
 
-State order (MODEL.md), errors "computed minus true":
+State order (docs/model.md), errors "computed minus true":
     0 dlat, 1 dlon (rad) | 2 dvE, 3 dvN (m/s) | 4-6 phi_x, phi_y, phi_z (rad, eq. 1)
     7-8 accelerometer biases x, y (m/s^2) | 9-11 gyro drifts x, y, z (rad/s)
     12 clock bias (m) | 13 clock drift (m/s) | 14 DVL velocity drift dVd (m/s)
@@ -27,8 +27,10 @@ STATE_NAMES = (
     "clock_bias_m", "clock_drift_mps", "dvl_velocity_drift_mps", "dvl_drift_angle_rad", "dvl_scale_factor",
 )
 N = len(STATE_NAMES)
-POS, VEL, ATT = slice(0, 2), slice(2, 4), slice(4, 7)
-ACC, GYRO, CLOCK, DVL = slice(7, 9), slice(9, 12), slice(12, 14), slice(14, 17)
+DLAT, DLON, DVE, DVN = 0, 1, 2, 3
+CLOCK_BIAS, CLOCK_DRIFT, DVL_VELOCITY, DVL_ANGLE, DVL_SCALE = 12, 13, 14, 15, 16
+POS, VEL, ATT = slice(DLAT, DLON + 1), slice(DVE, DVN + 1), slice(4, 7)
+ACC, GYRO, CLOCK, DVL = slice(7, 9), slice(9, 12), slice(CLOCK_BIAS, CLOCK_DRIFT + 1), slice(DVL_VELOCITY, DVL_SCALE + 1)
 NAV = slice(0, 7)
 FED_BACK = slice(0, 12)  # corrected into the SINS in closed loop: position, velocity, attitude, IMU biases
 
@@ -51,6 +53,19 @@ class Params(NamedTuple):
     clock_tau_s: float
     dvl_velocity_tau_s: float
     dvl_angle_tau_s: float
+
+
+def corrected(x, lat, lon, v):
+    """The navigation state corrected by the error states X, "computed minus true": the
+    estimate is lat - dlat, lon - dlon, v - [dvE, dvN, 0] (the vertical channel is held).
+    Broadcasts over leading axes of x (..., >= 4) and lat, lon (...), v (..., 3)."""
+    dv = jnp.stack([x[..., DVE], x[..., DVN], jnp.zeros_like(x[..., DVE])], -1)
+    return lat - x[..., DLAT], lon - x[..., DLON], v - dv
+
+
+def corrected_attitude(x, c_bn):
+    """C_b^n of the corrected attitude: C_n'^n C_b^n' with C_n^n' of the error angles (eq. 1)."""
+    return error_dcm(x[ATT]).T @ c_bn
 
 
 def error_dcm(phi):
@@ -87,8 +102,8 @@ def _rates(lat, h, v):
 def derivative(x, nom: Nominal, p: Params):
     """dX/dt = f(X) of eq. (16) without its noise: eqs. (2), (5), (6), (7) exact, (8), (13)."""
     phi = x[ATT]
-    dv = jnp.array([x[2], x[3], 0.0])
-    lat_t, v_t = nom.lat - x[0], nom.v - dv  # the corrected (true) navigation state
+    lat_t, _, v_t = corrected(x, nom.lat, nom.lon, nom.v)  # the corrected (true) navigation state
+    dv = jnp.concatenate([x[VEL], jnp.zeros(1)])
     w_ie_c, w_en_c = _rates(nom.lat, nom.h, nom.v)
     w_ie_t, w_en_t = _rates(lat_t, nom.h, v_t)
     c_nn = error_dcm(phi)
@@ -98,7 +113,7 @@ def derivative(x, nom: Nominal, p: Params):
     dw_in = w_in_c - (w_ie_t + w_en_t)
     phi_dot = c_omega_inv(phi) @ ((jnp.eye(3) - c_nn) @ w_in_c + c_nn @ dw_in - nom.c_bn @ x[GYRO])
     # eq. (5): velocity error
-    acc_bias = jnp.array([x[7], x[8], 0.0])
+    acc_bias = jnp.concatenate([x[ACC], jnp.zeros(1)])
     dv_dot = (nom.f_n - c_nn.T @ nom.f_n + c_bn_t @ acc_bias
               - jnp.cross(2.0 * (w_ie_c - w_ie_t) + (w_en_c - w_en_t), v_t)
               - jnp.cross(2.0 * w_ie_c + w_en_c, dv))
@@ -108,8 +123,8 @@ def derivative(x, nom: Nominal, p: Params):
     dlat_dot = nom.v[1] / (r_m_c + nom.h) - v_t[1] / (r_m_t + nom.h)
     dlon_dot = nom.v[0] / ((r_n_c + nom.h) * jnp.cos(nom.lat)) - v_t[0] / ((r_n_t + nom.h) * jnp.cos(lat_t))
     zeros = jnp.zeros(5)  # eq. (6): random constants
-    clock = jnp.array([x[13], -x[13] / p.clock_tau_s])  # eq. (8), MODEL.md reading
-    dvl = jnp.array([-x[14] / p.dvl_velocity_tau_s, -x[15] / p.dvl_angle_tau_s, 0.0])  # eq. (13)
+    clock = jnp.array([x[CLOCK_DRIFT], -x[CLOCK_DRIFT] / p.clock_tau_s])  # eq. (8), docs/model.md reading
+    dvl = jnp.array([-x[DVL_VELOCITY] / p.dvl_velocity_tau_s, -x[DVL_ANGLE] / p.dvl_angle_tau_s, 0.0])  # eq. (13)
     return jnp.concatenate([jnp.array([dlat_dot, dlon_dot]), dv_dot[:2], phi_dot, zeros, clock, dvl])
 
 
@@ -135,10 +150,11 @@ class NoiseDensities(NamedTuple):
 def process_noise(x, nom: Nominal, q: NoiseDensities, dt):
     """Q_k = G Q_c G^T dt, with the accelerometer noise entering eq. (5) through C_b^n and the
     gyro noise entering eq. (2) through C_w^-1 C_b^n' (both at the current estimate)."""
-    c_bn_t = error_dcm(x[ATT]).T @ nom.c_bn
+    c_bn_t = corrected_attitude(x, nom.c_bn)
     g_att = c_omega_inv(x[ATT]) @ nom.c_bn
     qd = jnp.zeros((N, N))
     qd = qd.at[VEL, VEL].set((c_bn_t[:2] * q.accel_m2ps3) @ c_bn_t[:2].T)
     qd = qd.at[ATT, ATT].set((g_att * q.gyro_rad2ps) @ g_att.T)
-    qd = qd.at[13, 13].set(q.clock_drift_m2ps3).at[14, 14].set(q.dvl_velocity_m2ps3).at[15, 15].set(q.dvl_angle_rad2ps)
+    qd = (qd.at[CLOCK_DRIFT, CLOCK_DRIFT].set(q.clock_drift_m2ps3).at[DVL_VELOCITY, DVL_VELOCITY].set(q.dvl_velocity_m2ps3)
+          .at[DVL_ANGLE, DVL_ANGLE].set(q.dvl_angle_rad2ps))
     return qd * dt

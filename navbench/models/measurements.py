@@ -1,4 +1,4 @@
-"""Measurement functions of the two local filters (paper section 3.1), in nonlinear form.
+"""Measurement functions of the aiding sensors (paper section 3.1), in nonlinear form.
 
 SINS/BD (eq. 17): pseudo-ranges and pseudo-range rates of every satellite predicted from the
 corrected position and velocity (computed minus the error states) plus the clock states;
@@ -11,41 +11,33 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from navbench import earth
-from navbench.models.error_state import ATT, Nominal, error_dcm
-from navbench.sensors import beidou
-
-
-def corrected_position(x, nom: Nominal):
-    return nom.lat - x[0], nom.lon - x[1]
-
-
-def corrected_velocity(x, nom: Nominal):
-    return nom.v - jnp.array([x[2], x[3], 0.0])
+from navbench import earth, gnss
+from navbench.models import error_state as es
+from navbench.models.error_state import Nominal
 
 
 def _beidou(x, nom: Nominal, ranges):
-    lat, lon = corrected_position(x, nom)
-    r, v = beidou.receiver_ecef(lat, lon, nom.h, corrected_velocity(x, nom))
+    lat, lon, v_n = es.corrected(x, nom.lat, nom.lon, nom.v)
+    r, v = gnss.receiver_ecef(lat, lon, nom.h, v_n)
     rho, rhodot = ranges(r, v)
-    return jnp.concatenate([rho + x[12], rhodot + x[13]])
+    return jnp.concatenate([rho + x[es.CLOCK_BIAS], rhodot + x[es.CLOCK_DRIFT]])
 
 
-def beidou_predicted(x, nom: Nominal, const: beidou.Constellation, t, light_time_s):
+def beidou_predicted(x, nom: Nominal, const: gnss.Constellation, t, light_time_s):
     """[rho_1..rho_S, rhodot_1..rhodot_S] (m, m/s) at reception time t (eq. 17, nonlinear),
     with the light time and the Earth's rotation during it, as the data were made; the light
     times light_time_s seen from the SINS position are refined for the corrected position."""
-    return _beidou(x, nom, lambda r, v: beidou.geometric_range(const, t, r, v, light_time_s))
+    return _beidou(x, nom, lambda r, v: gnss.geometric_range(const, t, r, v, light_time_s))
 
 
-def beidou_predicted_instant(x, nom: Nominal, const: beidou.Constellation, t):
+def beidou_predicted_instant(x, nom: Nominal, const: gnss.Constellation, t):
     """As beidou_predicted for data made without the light time (beidou.light_time: false)."""
-    return _beidou(x, nom, lambda r, v: beidou.geometric_range_instant(const, t, r, v))
+    return _beidou(x, nom, lambda r, v: gnss.geometric_range_instant(const, t, r, v))
 
 
-def sins_light_time(nom: Nominal, const: beidou.Constellation, t):
+def sins_light_time(nom: Nominal, const: gnss.Constellation, t):
     """The light times (s, (S,)) of the signals received at time t at the SINS position."""
-    return beidou.light_time(const, t, earth.geodetic_to_ecef(nom.lat, nom.lon, nom.h))
+    return gnss.light_time(const, t, earth.geodetic_to_ecef(nom.lat, nom.lon, nom.h))
 
 
 def dvl_observed(speed_mps, drift_angle_rad, sins_heading_rad):
@@ -58,7 +50,7 @@ def heading_error(x, nom: Nominal):
     """SINS heading minus true heading implied by the error angles (phi_z to first order): the
     headings of the body's forward (y) axis in n' and, turned by C_n'^n, in n."""
     forward = nom.c_bn[:, 1]
-    forward_t = error_dcm(x[ATT]).T @ forward
+    forward_t = es.corrected_attitude(x, forward)
     d = jnp.arctan2(forward[0], forward[1]) - jnp.arctan2(forward_t[0], forward_t[1])
     return jnp.mod(d + jnp.pi, 2.0 * jnp.pi) - jnp.pi
 
@@ -68,8 +60,8 @@ def dvl_predicted(x, nom: Nominal, direction):
     (alpha_z) plus dDelta, plus dVd along the measured direction, all scaled by (1 + dC).
     Taking dVd along the measured direction keeps the model smooth at rest, where the DVL's
     drift angle is 0."""
-    v = corrected_velocity(x, nom)[:2]
-    a = heading_error(x, nom) + x[15]
+    v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
+    a = heading_error(x, nom) + x[es.DVL_ANGLE]
     ca, sa = jnp.cos(a), jnp.sin(a)
     turned = jnp.array([ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]])
-    return (1.0 + x[16]) * (turned + x[14] * direction)
+    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * direction)

@@ -1,1 +1,15 @@
-"""Sensor models: ideal signals from the truth, then their error models (paper section 2, 4)."""
+"""Sensor models: ideal signals from the truth, then their error models (paper section 2, 4).
+
+AIDING registers the aiding sensors a row may list in `sensors:` (navbench.sensors.aiding):
+a new sensor is its module, its config section (navbench.config.SENSOR_SECTIONS) and a line here.
+"""
+
+from navbench.sensors.beidou import BeidouAiding
+from navbench.sensors.dvl import DvlAiding
+
+AIDING = {sensor.key: sensor for sensor in (BeidouAiding, DvlAiding)}
+
+
+def aiding(exp) -> tuple:
+    """The aiding sensors of a run, in the order of its `sensors:` list."""
+    return tuple(AIDING[key].from_config(exp) for key in exp.sensors)

@@ -15,11 +15,16 @@ v_right = speed sin(angle) are eq. (10) resolved along and across the heading.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar, NamedTuple
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 
 from navbench.config import Dvl
+from navbench.models import measurements
 from navbench.sensors import noise
+from navbench.sensors.aiding import Measurement, Samples
 
 COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps")
 
@@ -66,10 +71,46 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     dvd = noise.gauss_markov(noise.rng(seed, run_index, noise.DVL, 0), n, cfg.interval_s,
                              cfg.velocity_drift_sigma_mps, cfg.velocity_drift_tau_s)
     dda = noise.gauss_markov(noise.rng(seed, run_index, noise.DVL, 1), n, cfg.interval_s,
-                             np.deg2rad(cfg.drift_angle_sigma_arcmin / 60.0), cfg.drift_angle_tau_s)
+                             cfg.drift_angle_sigma_rad, cfg.drift_angle_tau_s)
     white = noise.rng(seed, run_index, noise.DVL, 2).standard_normal((n, 2))
-    dc = cfg.scale_factor_ppm * 1e-6
+    dc = cfg.scale_factor
     speed_m = (1.0 + dc) * (speed + dvd) + cfg.speed_noise_mps * white[:, 0]
-    angle_m = delta + dda + np.deg2rad(cfg.drift_angle_noise_deg) * white[:, 1]
+    angle_m = delta + dda + cfg.drift_angle_noise_rad * white[:, 1]
     keep = noise.outside_outages(t, cfg.outages_s)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
+
+
+class DvlParams(NamedTuple):
+    """The filters' DVL numbers: the variances of the speed and drift-angle white noise."""
+
+    speed_var: jax.Array
+    angle_var: jax.Array
+
+
+@dataclass(frozen=True)
+class DvlAiding:
+    """The DVL as an aiding sensor (navbench.sensors.aiding): its speed and drift angle as an
+    n' velocity (eqs. 10, 18), resolved with the SINS heading."""
+
+    key: ClassVar[str] = "dvl"
+    dim: ClassVar[int] = 2
+
+    @classmethod
+    def from_config(cls, exp) -> "DvlAiding":
+        return cls()
+
+    def simulate(self, exp, motion, run_index: int) -> DvlRecord:
+        return simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index)
+
+    def samples(self, rec: DvlRecord) -> Samples:
+        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad]))
+
+    def params(self, exp) -> DvlParams:
+        dvl = exp.dvl
+        return DvlParams(jnp.float64(max(dvl.speed_noise_mps, 1e-4) ** 2), jnp.float64(dvl.drift_angle_noise_rad ** 2))
+
+    def measurement(self, p: DvlParams, nom, t, z) -> Measurement:
+        speed, angle = z[0], z[1]
+        direction = measurements.dvl_observed(1.0, angle, jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1]))
+        r = (p.speed_var + speed**2 * p.angle_var) * jnp.eye(2)
+        return Measurement(speed * direction, measurements.dvl_predicted, r, (direction,))

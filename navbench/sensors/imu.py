@@ -1,4 +1,4 @@
-"""Ideal strapdown IMU increments by inverse strapdown (MODEL.md "Truth, IMU and SINS").
+"""Ideal strapdown IMU increments by inverse strapdown (docs/model.md "Truth, IMU and SINS").
 
 w_ib^b = w_nb^b + C_n^b (w_ie^n + w_en^n),   f^b = C_n^b (dv^n/dt + (2 w_ie^n + w_en^n) x v^n - g^n).
 The increments dtheta_k, dv_k are the integrals of w_ib^b and f^b over (t_{k-1}, t_k], by
@@ -47,34 +47,27 @@ def ideal_increments(motion: Motion, rate_hz: float, duration_s: float, g0=earth
     return t, np.asarray(dtheta), np.asarray(dv)
 
 
-def corrupt_increments(cfg, t, dtheta, dv, g0, seed: int, run_index: int = 0):
-    """Measured increments from the ideal ones (config `imu`, MODEL.md units):
+def corrupt_increments(si, t, dtheta, dv, seed: int, run_index: int = 0):
+    """Measured increments from the ideal ones (si: the config's Imu in SI units, ImuSI):
 
         dtheta_m = (1 + sf_g) dtheta + (eps + b_g(t)) dt + ARW sqrt(dt) N(0, 1)
         dv_m     = (1 + sf_a) dv     + (nabla + b_a(t)) dt + VRW sqrt(dt) N(0, 1)
 
     eps, nabla: constant gyro drift and accelerometer bias; b_g, b_a: first-order Gauss-Markov
-    bias instabilities sampled at t; sf: scale factors. ARW in deg/sqrt(h) is
-    ARW pi/180/60 rad/sqrt(s); VRW in g0/sqrt(Hz) is VRW g0 (m/s)/sqrt(s). Returns
-    (dtheta_m, dv_m), shapes (N, 3).
+    bias instabilities sampled at t; sf: scale factors. Returns (dtheta_m, dv_m), shapes (N, 3).
     """
     from navbench.sensors import noise
 
-    dt = 1.0 / cfg.rate_hz
+    dt = si.dt_s
     n = len(t)
-    deg = np.pi / 180.0
-    gyro_bias = np.asarray(cfg.gyro_bias_deg_per_h) * deg / 3600.0
-    accel_bias = np.asarray(cfg.accel_bias_g0) * g0
-    arw = np.asarray(cfg.arw_deg_per_sqrt_h) * deg / 60.0
-    vrw = np.asarray(cfg.vrw_g0_per_sqrt_hz) * g0
     out = []
     for k, (inc, sf, bias, walk, gm_sigma, gm_tau) in enumerate([
-        (dtheta, cfg.gyro_scale_factor_ppm, gyro_bias, arw,
-         np.asarray(cfg.gyro_bias_instability_deg_per_h) * deg / 3600.0, cfg.gyro_bias_instability_tau_s),
-        (dv, cfg.accel_scale_factor_ppm, accel_bias, vrw,
-         np.asarray(cfg.accel_bias_instability_g0) * g0, cfg.accel_bias_instability_tau_s),
+        (dtheta, si.gyro_scale_factor, si.gyro_bias_radps, si.arw_rad_per_sqrt_s, si.gyro_instability_radps,
+         si.gyro_instability_tau_s),
+        (dv, si.accel_scale_factor, si.accel_bias_mps2, si.vrw_mps_per_sqrt_s, si.accel_instability_mps2,
+         si.accel_instability_tau_s),
     ]):
-        m = inc * (1.0 + 1e-6 * np.asarray(sf)) + bias * dt
+        m = inc * (1.0 + sf) + bias * dt
         if np.any(walk > 0):
             m = m + noise.rng(seed, run_index, noise.IMU, k).standard_normal((n, 3)) * (walk * np.sqrt(dt))
         if np.any(gm_sigma > 0):

@@ -69,7 +69,7 @@ def _clock_q(dt: float, sigma: float, tau: float):
 
 def clock(gen: np.random.Generator, t: np.ndarray, bias0: float, drift0: float, sigma: float, tau: float):
     """Receiver clock bias (m) and drift (m/s) at sample times t (t[0] >= 0, then uniform),
-    from (bias0, drift0) at t = 0, by the exact discretisation of MODEL.md's eq. (8):
+    from (bias0, drift0) at t = 0, by the exact discretisation of docs/model.md's eq. (8):
     bias' = drift, drift' = -drift/tau + w, the white noise w scaled so that the drift's
     stationary std is sigma."""
     t = np.asarray(t, dtype=float)
