@@ -1,4 +1,4 @@
-"""Logging cost: one paper run (10,800 s, configs/paper/base.yaml) through runner.execute with
+"""Logging cost: one paper run (10,800 s, configs/paper/base.yaml) through execute.execute with
 log.mcap/log.rerun off and on (default rate 1 Hz), and write_logs alone on that run's series
 and streams. Target: the logs add at most 20 % to a run's wall time. `added` is the ratio of
 the medians less 1; write_logs_share = write_logs alone / run without logs, the steadier
@@ -12,7 +12,8 @@ import time
 from pathlib import Path
 
 from bench.timing import median_time
-from navbench import config, runner, simulation, store
+from navbench import config, simulation, store
+from navbench.execute import execute
 from navbench.logs import write_logs
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
@@ -20,7 +21,7 @@ BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 
 def _wall(exp, folder: Path) -> float:
     t0 = time.perf_counter()
-    runner.execute(exp, 0, folder)
+    execute(exp, 0, folder)
     return time.perf_counter() - t0
 
 
@@ -29,7 +30,7 @@ def run(repeat: int = 3) -> list[dict]:
     off = config.load(BASE, ["log.mcap=false", "log.rerun=false"])
     with tempfile.TemporaryDirectory(prefix="navbench-bench-logs-") as tmp:
         tmp = Path(tmp)
-        runner.execute(off, 0, tmp / "warm")  # JIT compile once (the log section does not change it)
+        execute(off, 0, tmp / "warm")  # JIT compile once (the log section does not change it)
         without, with_logs = [], []
         for i in range(repeat):  # interleaved, so that drifts of the machine hit both alike
             without.append(_wall(off, tmp / f"off{i}"))

@@ -9,7 +9,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from navbench import config, runner
+from navbench import batch, config, executors, runs
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE3 = ROOT / "configs" / "paper" / "table3.yaml"
@@ -25,9 +25,9 @@ def _throughput() -> dict:
     os.sched_setaffinity(0, set(sorted(cores)[:WORKERS]))  # make bench pins one core; the workers get 2
     try:
         with tempfile.TemporaryDirectory() as out:
-            tasks = runner.plan(config.expand(raw, str(TABLE3)), Path(out))
+            tasks = runs.plan(batch.expand(raw, str(TABLE3)), Path(out))
             t0 = time.perf_counter()
-            result = runner.run_batch(tasks, "local", workers=WORKERS, reuse=False)
+            result = executors.run_batch(tasks, "local", workers=WORKERS, reuse=False)
             wall = time.perf_counter() - t0
             per_run = [json.loads((t.folder / "metrics.json").read_text())["wall_s"] for t in result.done]
     finally:

@@ -21,26 +21,43 @@ def _fail(msg: str, code: int = 2):
     raise typer.Exit(code)
 
 
-def _load(path: Path, overrides) -> config.Experiment:
+def _jobs(cfgs: list[Path], overrides) -> list[list]:
+    """The jobs of each file (navbench.batch.load), with the checks that need the trajectory
+    (Beidou elevation mask) done once per distinct (trajectory, beidou, duration), before any
+    run starts. A bad config is a one-line error naming the file, exit status 2."""
+    from navbench import batch, simulation
+
     try:
-        return config.load(path, overrides or [])
+        per_file = [batch.load(cfg, overrides or []) for cfg in cfgs]
+        checked = set()
+        for cfg, jobs in zip(cfgs, per_file):
+            for e in [job.exp for job in jobs]:
+                key = (e.trajectory.model_dump_json(), e.beidou.model_dump_json(), e.duration_s)
+                if key not in checked:
+                    checked.add(key)
+                    simulation.check(e, source=str(cfg))
     except config.ConfigError as exc:
         _fail(str(exc))
+    return per_file
 
 
 @app.command()
 def validate(cfg: ConfigArg, set_: SetOpt = None):
-    """Print the resolved experiment and how many runs it expands to, or a one-line error (exit code 2)."""
-    exp = _load(cfg, set_)
-    try:
-        pairs = config.expand(config.load_raw(cfg, set_ or []), str(cfg))
-    except config.ConfigError as exc:
-        _fail(str(exc))
-    rows = len({e.row for e, _ in pairs})
-    points = len(pairs) // rows
-    seeds = sorted({e.monte_carlo for e, _ in pairs})
-    total = sum(e.monte_carlo for e, _ in pairs)
-    typer.echo(config.dump(exp), nl=False)
+    """Print the resolved run config (of the first run of a batch) and how many runs the file
+    expands to, or a one-line error (exit code 2)."""
+    from navbench import batch
+
+    [jobs] = _jobs([cfg], set_)
+    first = jobs[0]
+    if len(jobs) > 1:
+        where = [f"row {first.exp.row}"] if first.exp.row else []
+        where += [f"sweep point {batch.point_label(first.point)}"] if first.point else []
+        typer.echo(f"# run config of {', '.join(where)} (first of {len(jobs)})")
+    rows = len({job.exp.row for job in jobs})
+    points = len(jobs) // rows
+    seeds = sorted({job.runs for job in jobs})
+    total = sum(job.runs for job in jobs)
+    typer.echo(config.dump(first.exp), nl=False)
     typer.echo(f"# {total} runs = {rows} row(s) x {points} sweep point(s) x "
                f"{'/'.join(map(str, seeds))} Monte Carlo run(s)")
 
@@ -57,21 +74,22 @@ def run(
 ):
     """Run every row x sweep point x Monte Carlo run not yet complete, then print the tables.
     Exit status: 0 all complete, 1 some run failed, 2 bad config, 130 interrupted."""
-    from navbench import report, runner
+    from navbench import executors, runs, tables
+    from navbench.progress import RichProgress
 
     if executor not in ("local", "serial"):
         _fail(f"--executor: must be local or serial, got {executor!r}")
     if workers is not None and workers < 1:
         _fail(f"--workers: must be >= 1, got {workers}")
+    jobs = [job for file_jobs in _jobs(cfgs, set_) for job in file_jobs]
     try:
-        pairs = [p for cfg in cfgs for p in config.expand(config.load_raw(cfg, set_ or []), str(cfg))]
-        tasks = runner.plan(pairs, out)
+        tasks = runs.plan(jobs, out)
     except config.ConfigError as exc:
         _fail(str(exc))
-    result = runner.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, runner.RichProgress(), reuse)
+    result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse)
     for folder in dict.fromkeys(t.folder.parent for t in tasks):
         try:
-            typer.echo(report.experiment_table(folder, "md"))
+            typer.echo(tables.experiment_table(folder, "md"))
         except FileNotFoundError:
             pass
     typer.echo(result.summary(), err=True)
@@ -91,12 +109,12 @@ def table(
     fmt: Annotated[str, typer.Option("--format", help="md, csv or latex.")] = "md",
 ):
     """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics)."""
-    from navbench import report
+    from navbench import tables
 
     if fmt not in ("md", "csv", "latex"):
         _fail(f"--format: must be md, csv or latex, got {fmt!r}")
     try:
-        typer.echo(report.experiment_table(rundir, fmt), nl=False)
+        typer.echo(tables.experiment_table(rundir, fmt), nl=False)
     except FileNotFoundError as exc:
         _fail(str(exc))
 
@@ -107,10 +125,10 @@ def plot(
     out: Annotated[Optional[Path], typer.Option("--out", help="Figures folder (default RUNDIR/figures).")] = None,
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
-    from navbench import report
+    from navbench import figures
 
     try:
-        paths = report.plot_experiment(rundir, out)
+        paths = figures.plot_experiment(rundir, out)
     except FileNotFoundError as exc:
         _fail(str(exc))
     for path in paths:
@@ -124,10 +142,14 @@ def simulate(
     set_: SetOpt = None,
     truth_rate_hz: Annotated[float, typer.Option(help="Truth sampling rate of truth.csv.")] = 10.0,
 ):
-    """Simulate the truth and the sensors; write one CSV per stream and the track figure."""
-    from navbench import report, simulation, store
+    """Simulate the truth and the sensors (of the first run of a batch file); write one CSV per
+    stream and the track figure."""
+    from navbench import batch, figures, simulation, store
 
-    exp = _load(cfg, set_)
+    try:
+        exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
+    except config.ConfigError as exc:
+        _fail(str(exc))
     if truth_rate_hz <= 0:
         _fail(f"--truth-rate-hz: must be > 0, got {truth_rate_hz}")
     try:
@@ -140,8 +162,8 @@ def simulate(
         store.write_csv(out / f"{name}.csv", table.columns, table.data)
         typer.echo(f"wrote {out / f'{name}.csv'} ({len(table.data)} rows)")
     truth = tables["truth"]
-    fig = report.track_figure(truth.data[:, 1], truth.data[:, 2])
-    for path in report.save_figure(fig, out / "track"):
+    fig = figures.track_figure(truth.data[:, 1], truth.data[:, 2])
+    for path in figures.save_figure(fig, out / "track"):
         typer.echo(f"wrote {path}")
 
 

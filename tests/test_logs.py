@@ -17,7 +17,8 @@ from mcap.reader import make_reader
 from rerun.chunk import RrdReader
 from typer.testing import CliRunner
 
-from navbench import cli, config, logs, runner, simulation, store
+from navbench import batch, cli, config, logs, simulation, store
+from navbench.execute import execute
 from navbench.logs import mcap as nb_mcap
 from navbench.logs import rerun as nb_rerun
 from navbench.models.error_state import STATE_NAMES
@@ -29,14 +30,14 @@ SERIES_TOPICS = ("/truth/fix", "/estimate/fix", "/errors/position", "/error_stat
 
 def short_exp():
     """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file)."""
-    return config.load_rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0"])[2]
+    return batch.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0"])[2]
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     exp = short_exp()
     folder = tmp_path_factory.mktemp("run") / "sins-bd-dvl_r000"
-    metrics = runner.execute(exp, 0, folder)
+    metrics = execute(exp, 0, folder)
     return {"exp": exp, "dir": folder, "metrics": metrics, "ser": store.read_series(folder / "series.npz"),
             "streams": simulation.streams(exp, run_index=0)}
 
@@ -170,7 +171,7 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     np.testing.assert_array_equal(col("/dvl/raw", "drift_angle_rad"), s.dvl.drift_angle_rad)
 
     meta = metadata["navbench"]
-    assert config.validate(yaml.safe_load(meta["config_yaml"])) == exp
+    assert config.validate(yaml.safe_load(meta["config_yaml"]), "log.mcap") == exp
     assert meta["config_yaml"] == config.dump(exp)
     assert (meta["seed"], meta["run_index"], meta["row"]) == (str(exp.seed), "0", "SINS/BD/DVL")
 
@@ -278,7 +279,7 @@ def test_two_runs_logged_in_parallel_give_two_clean_recordings(run, tmp_path):
 
     def go(k):
         try:
-            runner.execute(exp, k, folders[k])
+            execute(exp, k, folders[k])
         except BaseException as exc:  # noqa: BLE001
             errors.append(exc)
 

@@ -21,7 +21,7 @@ import psutil
 import pytest
 
 from conftest import PAPER_BASE, write_yaml
-from navbench import config, report, runner
+from navbench import batch, config, results, runs, tables
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
@@ -53,43 +53,71 @@ def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path)
            "rows": [{"name": "EKF", "filter": {"kind": "ekf"}}, {"name": "CKF", "filter": {"kind": "ckf"}}],
            "sweep": {"grid": {"initial_errors.phi_z_deg": [1.0, 5.0, 30.0]},
                      "zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1, 0.2]}}}
-    pairs = config.expand(raw, "exp.yaml")
-    assert len(pairs) == 2 * 3 * 2
-    assert [e.row for e, _ in pairs] == ["EKF"] * 6 + ["CKF"] * 6
-    for exp, point in pairs:  # every point's values are in the experiment it stands for
+    jobs = batch.expand(raw, "exp.yaml")
+    assert len(jobs) == 2 * 3 * 2
+    assert [job.exp.row for job in jobs] == ["EKF"] * 6 + ["CKF"] * 6
+    for exp, point, _, _ in jobs:  # every point's values are in the experiment it stands for
         assert exp.initial_errors.phi_z_deg == point["initial_errors.phi_z_deg"]
         assert (exp.beidou.interval_s, exp.dvl.interval_s) == (point["beidou.interval_s"], point["dvl.interval_s"])
         assert exp.filter.kind == exp.row.lower()
-    assert {(p["beidou.interval_s"], p["dvl.interval_s"]) for _, p in pairs} == {(0.5, 0.1), (1.0, 0.2)}  # zipped
+    assert {(p["beidou.interval_s"], p["dvl.interval_s"]) for _, p, _, _ in jobs} == {(0.5, 0.1), (1.0, 0.2)}  # zipped
 
-    tasks = runner.plan(pairs, tmp_path)
+    tasks = runs.plan(jobs, tmp_path)
     ids = [t.folder.name for t in tasks]
     assert len(tasks) == 24 and len(set(ids)) == 24
     assert all(t.folder.parent == tmp_path / "exp" for t in tasks)
-    assert ids == [t.folder.name for t in runner.plan(config.expand(raw, "exp.yaml"), tmp_path)]  # stable
+    assert ids == [t.folder.name for t in runs.plan(batch.expand(raw, "exp.yaml"), tmp_path)]  # stable
     assert ids[0].startswith("ekf_") and ids[0].endswith("_r000") and ids[1].endswith("_r001")
     assert "phi-z-deg-1-0" in ids[0]
     # a run id depends on its row, point and index only, not on the other points of the sweep
     raw2 = {**raw, "sweep": {"grid": {"initial_errors.phi_z_deg": [30.0]},
                              "zip": {"beidou.interval_s": [1.0], "dvl.interval_s": [0.2]}}}
-    ids2 = {t.folder.name for t in runner.plan(config.expand(raw2, "exp.yaml"), tmp_path)}
+    ids2 = {t.folder.name for t in runs.plan(batch.expand(raw2, "exp.yaml"), tmp_path)}
     assert ids2 < set(ids)
     # no sweep, no rows: one experiment, <name>_r<k>
-    plain = runner.plan(config.expand({**base_raw, "name": "plain", "monte_carlo": 3}), tmp_path)
+    plain = runs.plan(batch.expand({**base_raw, "name": "plain", "monte_carlo": 3}, "plain.yaml"), tmp_path)
     assert [t.folder.name for t in plain] == ["plain_r000", "plain_r001", "plain_r002"]
 
 
 def test_bad_sweeps_are_one_line_config_errors(base_raw, tmp_path, env):
     bad = {**base_raw, "name": "x", "sweep": {"zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1]}}}
     with pytest.raises(config.ConfigError, match=r"x.yaml: sweep.zip: lists must have one length"):
-        config.expand(bad, "x.yaml")
+        batch.expand(bad, "x.yaml")
     with pytest.raises(config.ConfigError, match=r"sweep.grid.monte_carlo: cannot be swept"):
-        config.expand({**base_raw, "sweep": {"grid": {"monte_carlo": [1, 2]}}}, "x.yaml")
+        batch.expand({**base_raw, "sweep": {"grid": {"monte_carlo": [1, 2]}}}, "x.yaml")
     with pytest.raises(config.ConfigError, match=r"sweep point filter.knd=ekf: filter.knd: unknown key"):
-        config.expand({**base_raw, "sweep": {"grid": {"filter.knd": ["ekf"]}}}, "x.yaml")
+        batch.expand({**base_raw, "sweep": {"grid": {"filter.knd": ["ekf"]}}}, "x.yaml")
     proc = navbench("run", write_yaml(tmp_path / "bad.yaml", bad), "--out", tmp_path, env=env)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
     assert "sweep.zip" in proc.stderr
+
+
+def test_batch_keys_in_a_row_and_too_many_runs_are_refused(base_raw, tmp_path, monkeypatch):
+    for key, value in (("monte_carlo", 2), ("sweep", {"grid": {"beidou.latency_s": [0.0, 0.5]}})):
+        raw = {**base_raw, "name": "x", "rows": [{"name": "A", key: value}]}
+        with pytest.raises(config.ConfigError, match=rf"^x.yaml: rows.0.{key}: ") as err:
+            batch.expand(raw, "x.yaml")
+        assert "\n" not in str(err.value)
+    # more than batch.MAX_RUNS runs: refused when the file is read, before any run is planned
+    huge = {**base_raw, "name": "x", "monte_carlo": 2_000_000}
+    assert huge["monte_carlo"] > batch.MAX_RUNS
+    many = {**base_raw, "name": "x", "monte_carlo": batch.MAX_RUNS // 2 + 1, "rows": [{"name": "A"}, {"name": "B"}]}
+    for raw in (huge, many):
+        with pytest.raises(config.ConfigError, match=r"^x.yaml: monte_carlo: ") as err:
+            batch.expand(raw, "x.yaml")
+        assert "\n" not in str(err.value)
+
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    def no_plan(*args, **kwargs):
+        raise AssertionError("planned")
+
+    monkeypatch.setattr(runs, "plan", no_plan)
+    res = CliRunner().invoke(cli.app, ["run", str(write_yaml(tmp_path / "x.yaml", huge)), "--out", str(tmp_path / "runs")])
+    assert res.exit_code == 2 and res.output.count("\n") == 1 and "monte_carlo" in res.output, res.output
+    assert not (tmp_path / "runs").exists()
 
 
 def test_validate_prints_the_run_count(tmp_path, env):
@@ -130,18 +158,21 @@ def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
 
 
 def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, env):
-    # an elevation mask no satellite clears fails at run time (the mask check needs the trajectory)
+    # a run whose series.npz cannot be written (a folder of that name is in the way) raises at run
+    # time; a bad config (e.g. a masked satellite) is refused before any run (tests/test_validation.py)
     cfg = short_config(tmp_path, "fails", monte_carlo=2,
-                       rows=[{"name": "good"}, {"name": "masked", "beidou": {"elevation_mask_deg": 80.0}}])
+                       rows=[{"name": "good"}, {"name": "blocked", "beidou": {"pseudorange_noise_m": 6.0}}])
+    for k in range(2):
+        (tmp_path / "fails" / f"blocked_r00{k}" / "series.npz").mkdir(parents=True)
     proc = navbench("run", cfg, "--executor", "serial", "--out", tmp_path, env=env)
     assert proc.returncode == 1, proc.stderr
     for k in range(2):
-        good, bad = tmp_path / "fails" / f"good_r00{k}", tmp_path / "fails" / f"masked_r00{k}"
+        good, bad = tmp_path / "fails" / f"good_r00{k}", tmp_path / "fails" / f"blocked_r00{k}"
         assert (good / "metrics.json").is_file() and not (good / "error.txt").exists()
         assert not (bad / "metrics.json").exists()
         text = (bad / "error.txt").read_text()
-        assert "Traceback" in text and "elevation_mask_deg" in text
-        assert f"failed: fails/masked_r00{k}: " in proc.stderr
+        assert "Traceback" in text and "series.npz" in text
+        assert f"failed: fails/blocked_r00{k}: " in proc.stderr
     assert "2 done" in proc.stderr and "2 failed" in proc.stderr
     assert "| good | 2 |" in proc.stdout  # the table of what completed
 
@@ -189,8 +220,8 @@ def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
         log.close()
     assert rc == 130, (tmp_path / "driver.log").read_text()
 
-    tasks = runner.plan(config.expand(config.load_raw(cfg), str(cfg)), out)
-    complete = [t for t in tasks if runner.is_complete(t)]
+    tasks = runs.plan(batch.load(cfg), out)
+    complete = [t for t in tasks if runs.is_complete(t)]
     assert 4 <= len(complete) < n, "interrupted too late to test a resume"
     assert not [p for p in folder.rglob("*") if p.name.endswith(".tmp")], "a partial file was left behind"
     before = {}
@@ -198,18 +229,18 @@ def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
         files = {p.name for p in t.folder.iterdir()} if t.folder.exists() else set()
         if t in complete:
             assert json.loads((t.folder / "metrics.json").read_text())["run_index"] == t.run_index
-            assert len(report._series(t.folder, ("t_s",))["t_s"]) == 600
+            assert len(results.read_series(t.folder, ("t_s",))["t_s"]) == 600
             st = (t.folder / "metrics.json").stat()
             before[t.folder.name] = (st.st_ino, st.st_mtime_ns)
         else:
             assert "metrics.json" not in files
             if "series.npz" in files:  # a file is either absent or whole
-                report._series(t.folder, ("t_s",))
+                results.read_series(t.folder, ("t_s",))
 
     rerun = navbench("run", cfg, "--executor", "serial", "--out", out, env=env)  # resumes on any executor
     assert rerun.returncode == 0, rerun.stderr
     assert f"{len(complete)} already complete" in rerun.stderr and f"{n - len(complete)} done" in rerun.stderr
-    assert all(runner.is_complete(t) for t in tasks)
+    assert all(runs.is_complete(t) for t in tasks)
     for name, (ino, mtime) in before.items():  # the complete runs were not done again
         st = (folder / name / "metrics.json").stat()
         assert (st.st_ino, st.st_mtime_ns) == (ino, mtime)
@@ -218,9 +249,17 @@ def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
 
 # ----------------------------------------------------------------------------- tables
 
+# The paper's printed Table 2, as the batch manifest carries it (the paper block of table2.yaml).
+TABLE2_PAPER = {"table": "Table 2", "figure": "Figure 5", "note": None,
+                "rows": {"SINS/BD": {"north": 275.1, "east": -183.4, "position": 219.8},
+                         "SINS/DVL": {"north": -314.5, "east": -185.9, "position": 202.3},
+                         "SINS/BD/DVL": {"north": -118.6, "east": -98.7, "position": 109.1}}}
+
+
 def _fake_runs(folder: Path, rng) -> dict:
-    """Run folders of Table 2's rows with known metrics; returns row -> (n, 3) north/east/position."""
-    values = {}
+    """Run folders of Table 2's rows with known metrics and a manifest with the paper block;
+    returns row -> (n, 3) north/east/position."""
+    values, runs = {}, []
     for row, sensors in (("SINS/BD", ["bd"]), ("SINS/DVL", ["dvl"]), ("SINS/BD/DVL", ["bd", "dvl"])):
         north = rng.normal(100.0, 40.0, 4)  # signs may differ across runs
         east = -np.abs(rng.normal(80.0, 10.0, 4))
@@ -229,6 +268,7 @@ def _fake_runs(folder: Path, rng) -> dict:
         for k in range(4):
             d = folder / f"{row.lower().replace('/', '-')}_r{k:03d}"
             d.mkdir(parents=True)
+            runs.append(d.name)
             ie = {"lat_deg": 0.0, "lon_deg": 0.0} if sensors == ["dvl"] else {"lat_deg": 0.5, "lon_deg": 0.5}
             (d / "config.yaml").write_text(json.dumps({"sensors": sensors, "initial_errors": ie,
                                                         "metrics": {"eval_start_s": 900.0}}))
@@ -236,6 +276,8 @@ def _fake_runs(folder: Path, rng) -> dict:
                  "rmse_position_m": pos[k] / 2, "final_position_error_m": 1.0, "mean_nees": 17.0}
             (d / "metrics.json").write_text(json.dumps({"experiment": "table2", "row": row, "run_index": k,
                                                          "point": {}, "metrics": m, "diverged": k == 3 and row == "SINS/BD"}))
+    (folder / "experiment.json").write_text(json.dumps({"experiment": "table2", "rows": list(values), "points": [{}],
+                                                        "runs": runs, "paper": TABLE2_PAPER}))
     return values
 
 
@@ -249,10 +291,12 @@ def _numbers(cell: str) -> list[float]:
 def test_table_formats_parse_back_to_the_same_numbers(tmp_path, env):
     folder = tmp_path / "table2"
     values = _fake_runs(folder, np.random.default_rng(7))
-    groups = report.aggregate(report.load_results(folder))
+    paper = json.loads((folder / "experiment.json").read_text())["paper"]
+    assert paper == TABLE2_PAPER
+    groups = results.aggregate(results.load_results(folder), paper)
     csv_text = navbench("table", folder, "--format", "csv", env=env).stdout
-    md = report.format_table(groups, "md")
-    tex = report.format_table(groups, "latex")
+    md = tables.format_table(groups, "md", paper=paper)
+    tex = tables.format_table(groups, "latex", paper=paper)
     rows = list(csv.DictReader(io.StringIO(csv_text)))
     assert [r["row"] for r in sorted(rows, key=lambda r: r["row"])] == sorted(values)
     for r in rows:
@@ -263,11 +307,11 @@ def test_table_formats_parse_back_to_the_same_numbers(tmp_path, env):
             assert float(r[f"{name}_std_m"]) == pytest.approx(np.std(v[:, i], ddof=1), rel=1e-14)
             assert float(r[f"{name}_mean_abs_m"]) == pytest.approx(np.mean(np.abs(v[:, i])), rel=1e-15)
             assert float(r[f"{name}_worst_m"]) == v[np.argmax(np.abs(v[:, i])), i]
-            assert float(r[f"paper_{name}_m"]) == report.PAPER[r["row"]][i]
+            assert float(r[f"paper_{name}_m"]) == paper["rows"][r["row"]][name]
         assert float(r["position_worst_m"]) == v[:, 2].max()
-        assert float(r["paper_position_m"]) == report.PAPER[r["row"]][2]
+        assert float(r["paper_position_m"]) == paper["rows"][r["row"]]["position"]
 
-    cols = [c for c, _ in report.table_columns(groups)]
+    cols = [c for c, _ in tables.table_columns(groups)]
     expect = {r["row"]: [round(float(r[c]), 1) if c != "runs" else int(r[c]) for c in cols] for r in rows}
     md_lines = [ln for ln in md.splitlines() if ln.startswith("| SINS")]
     tex_lines = [ln for ln in tex.splitlines() if ln.startswith("SINS") and " & " in ln]

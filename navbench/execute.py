@@ -1,0 +1,121 @@
+"""Executing one run: simulate, fuse, score and write its folder (navbench.runs).
+
+execute() does one run and raises what the run raises; run_task() is what a worker (or the
+serial executor) calls: it clears the folder first and records a failure in error.txt instead
+of raising. Two per-process caches are explicit here: the error-free IMU increments of the
+last trajectory (ideal_increments, an lru_cache of one entry) and JAX's persistent compilation
+cache, configured once per process and directory (configure_jax_cache).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from navbench import series, simulation, store
+from navbench.config import ConfigError, Experiment
+from navbench.integration import run_experiment
+from navbench.runs import Task, config_key, prepare, run_config, run_id
+from navbench.trajectory import Motion
+
+
+@dataclass(frozen=True)
+class IdealInputs:
+    """What the ideal IMU increments depend on, hashable: the trajectory config (as JSON), the
+    IMU rate, the duration and g0. The Motion that computes them is carried along but is not
+    part of the key (it is a function of the trajectory)."""
+
+    trajectory: str
+    rate_hz: float
+    duration_s: float
+    g0_mps2: float
+    motion: Motion = field(compare=False, repr=False)
+
+    @classmethod
+    def of(cls, exp: Experiment, motion: Motion) -> IdealInputs:
+        return cls(json.dumps(exp.trajectory.model_dump(mode="json")), exp.imu.rate_hz, exp.duration_s,
+                   exp.earth.g0_mps2, motion)
+
+
+@functools.lru_cache(maxsize=1)  # one trajectory at a time (about 60 MB for the paper's run)
+def _ideal(inputs: IdealInputs):
+    from navbench.sensors.imu import ideal_increments as compute
+
+    return compute(inputs.motion, inputs.rate_hz, inputs.duration_s, inputs.g0_mps2)
+
+
+def ideal_increments(exp: Experiment, motion: Motion):
+    """The error-free IMU increments of the trajectory (the same for every Monte Carlo run; about
+    2.5 s for the paper's run), kept for the next run of this process with the same trajectory."""
+    return _ideal(IdealInputs.of(exp, motion))
+
+
+def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None = None) -> dict:
+    """Simulate and fuse one run and write its folder; returns what metrics.json holds."""
+    t0 = time.perf_counter()
+    motion = Motion(exp.trajectory)
+    s = simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
+    result = run_experiment(exp, run_index, motion, s)
+    ser = series.series(exp, result, s)
+    out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,
+           "run_id": run_id(exp, run_index, point), "point": point or {}, "config_key": config_key(exp)}
+    out.update(series.run_metrics(exp, result, ser))
+    out["wall_s"] = time.perf_counter() - t0
+    out_dir = Path(out_dir)
+    store.atomic_write_bytes(out_dir / "config.yaml", run_config(exp).encode())
+    store.write_npz(out_dir / "series.npz", ser)
+    from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log), before metrics.json marks completion
+    write_logs(out_dir, exp, ser, s, run_index=run_index)
+    store.write_json(out_dir / "metrics.json", out)
+    return out
+
+
+def default_jax_cache() -> str | None:
+    """NAVBENCH_JAX_CACHE (empty or 'off': none), else ~/.cache/navbench/jax."""
+    value = os.environ.get("NAVBENCH_JAX_CACHE")
+    if value is None:
+        return str(Path.home() / ".cache" / "navbench" / "jax")
+    return None if value.strip().lower() in ("", "off", "0", "none") else value
+
+
+def configure_jax_cache(cache_dir: str | None) -> None:
+    """Turn on JAX's persistent compilation cache (before the first compile), so that a fresh
+    worker loads the loop compiled by another instead of compiling it again. None: no cache."""
+    if cache_dir:
+        _turn_on_jax_cache(str(cache_dir))
+
+
+@functools.cache  # once per process and directory
+def _turn_on_jax_cache(cache_dir: str) -> None:
+    import jax
+
+    Path(cache_dir).mkdir(parents=True, exist_ok=True)
+    jax.config.update("jax_compilation_cache_dir", cache_dir)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+
+def one_line(exc: BaseException) -> str:
+    """A run's error as one line: a ConfigError's message, else 'Type: message'."""
+    text = str(exc) if isinstance(exc, ConfigError) else f"{type(exc).__name__}: {exc}"
+    return (text.strip().splitlines() or [type(exc).__name__])[0]
+
+
+def run_task(task: Task, cache_dir: str | None = "default") -> dict:
+    """Execute one run (on a worker or in-process). A run that raises leaves error.txt (its
+    traceback) in its folder and returns status 'failed'; nothing raises out of here.
+    cache_dir: JAX's compilation cache ('default': default_jax_cache(), None: none)."""
+    configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
+    t0 = time.perf_counter()
+    prepare(task.folder)
+    try:
+        m = execute(task.exp, task.run_index, task.folder, task.point)
+        return {"status": "done", "wall_s": m["wall_s"], "diverged": m["diverged"], "pid": os.getpid()}
+    except Exception as exc:  # noqa: BLE001  (any failure of one run is recorded, the batch goes on)
+        store.atomic_write_bytes(task.folder / "error.txt", traceback.format_exc().encode())
+        return {"status": "failed", "error": one_line(exc), "wall_s": time.perf_counter() - t0, "pid": os.getpid()}
