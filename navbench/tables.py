@@ -1,0 +1,196 @@
+"""The layout of the paper's Tables 2 and 3 as markdown, CSV or LaTeX (booktabs).
+
+One line per row (and sweep point): the maximal north, east and position errors over the
+Monte Carlo runs, with the paper's printed values beside where the manifest carries them.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+
+from navbench import results
+
+SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
+
+
+def table_columns(groups: list[dict]) -> list[tuple[str, str]]:
+    """(csv name, label) of every numeric column of the table, in order."""
+    cols = [("runs", "Runs")]
+    with_paper = any(g["paper"] for g in groups)
+    for name, _ in SIGNED:
+        cols += [(f"{name}_mean_m", f"{name.title()} mean"), (f"{name}_std_m", f"{name.title()} std"),
+                 (f"{name}_mean_abs_m", f"{name.title()} mean |.|"), (f"{name}_worst_m", f"{name.title()} worst")]
+        if with_paper:
+            cols.append((f"paper_{name}_m", f"{name.title()} paper"))
+    cols += [("position_mean_m", "Position mean"), ("position_std_m", "Position std"), ("position_worst_m", "Position worst")]
+    if with_paper:
+        cols.append(("paper_position_m", "Position paper"))
+    cols += [("rmse_mean_m", "RMSE mean")]
+    return cols
+
+
+def table_values(g: dict) -> dict:
+    """The numbers of one table line by csv column name (None where there is none)."""
+    paper = g["paper"] or {}
+    v = {"runs": g["runs"]}
+    for name, key in SIGNED:
+        st = g[key]
+        v.update({f"{name}_mean_m": st["mean"], f"{name}_std_m": st["std"], f"{name}_mean_abs_m": st["mean_abs"],
+                  f"{name}_worst_m": st["worst"], f"paper_{name}_m": paper.get(name)})
+    st = g["max_position_error_m"]
+    v.update({"position_mean_m": st["mean"], "position_std_m": st["std"], "position_worst_m": st["worst"],
+              "paper_position_m": paper.get("position"), "rmse_mean_m": g["rmse_position_m"]["mean"]})
+    return v
+
+
+def _definitions(groups: list[dict]) -> str:
+    runs = sorted({g["runs"] for g in groups})
+    eval_start = {g["config"].get("metrics", {}).get("eval_start_s") for g in groups} - {None}
+    start = f"t >= {min(eval_start):g} s" if eval_start else "the evaluation window"
+    return (f"Maximal errors (m) over {start}, {'/'.join(map(str, runs))} Monte Carlo run(s) per line. North and east: "
+            "each run's signed maximum (the value of largest magnitude); 'mean' and 'std' are the mean and sample "
+            "standard deviation of these signed values, 'mean abs' the mean of their magnitudes, 'worst' the run of "
+            "largest magnitude with its sign. Position: each run's maximum of sqrt(north^2 + east^2).")
+
+
+def _position_fix_note(groups: list[dict]) -> list[str]:
+    for g in groups:
+        cfg = g["config"]
+        ie = cfg.get("initial_errors", {})
+        if cfg.get("sensors") == ["dvl"] and ie.get("lat_deg") == 0 and ie.get("lon_deg") == 0:
+            return [f"{g['row']} starts from a position fix (initial lat/lon errors 0, docs/model.md): the DVL cannot "
+                    "observe position, so from the paper's 0.5 deg (about 55 km) initial error it could never "
+                    "come down to the paper's 202 m."]
+    return []
+
+
+def _consistency_note(groups: list[dict]) -> list[str]:
+    shown = {g["row"]: g["paper"] for g in groups if g["paper"]}
+    bad = [f"{row} ({p['position']} < |{p['north']}|)" for row, p in shown.items() if p["position"] < abs(p["north"])]
+    if not bad:
+        return []
+    return ["The paper's tables are not self-consistent: position = sqrt(north^2 + east^2) >= |north|, yet its "
+            "position error is below its north error in " + ", ".join(bad)
+            + ". Its figures are shown for comparison, not as targets."]
+
+
+def table_notes(groups: list[dict], paper: dict | None = None) -> list[str]:
+    """What a reader of the table needs to know (docs/model.md, section Metrics); the paper block's
+    note where paper values are shown."""
+    if not groups:
+        return []
+    notes = [_definitions(groups), *_position_fix_note(groups), *_consistency_note(groups)]
+    if (paper or {}).get("note") and any(g["paper"] for g in groups):
+        notes.append(paper["note"])
+    div = [f"{g['row']}{' ' + results.label(g['point']) if g['point'] else ''}: {g['diverged']} of {g['runs']}"
+           for g in groups if g["diverged"]]
+    if div:
+        notes.append("Diverged runs (a filter's covariance lost positive definiteness; its estimate froze), "
+                     "included in the statistics: " + "; ".join(div) + ".")
+    return notes
+
+
+def table_title(groups: list[dict], paper: dict | None = None) -> str:
+    """'<experiment>: maximal errors (m)', with ', the layout of the paper's Table N' from the paper block."""
+    if not groups:
+        return ""
+    table = (paper or {}).get("table")
+    return f"{groups[0]['experiment']}: maximal errors (m)" + (f", the layout of the paper's {table}" if table else "")
+
+
+def _fmt(x, digits=1) -> str:
+    return "" if x is None else (str(x) if isinstance(x, int) else f"{x:.{digits}f}")
+
+
+def _point_keys(groups: list[dict]) -> list[str]:
+    return list(dict.fromkeys(k for g in groups for k in g["point"]))
+
+
+def _heads(groups: list[dict]) -> list[str]:
+    paper = any(g["paper"] for g in groups)
+    heads = ["Row", *(k.split(".")[-1] for k in _point_keys(groups)), "Runs"]
+    for name, _ in SIGNED:
+        heads += [f"{name.title()} mean ± std", f"{name.title()} mean abs", f"{name.title()} worst"]
+        heads += [f"{name.title()} paper"] if paper else []
+    return heads + ["Position mean ± std", "Position worst"] + (["Position paper"] if paper else []) + ["RMSE mean"]
+
+
+def _cells(groups: list[dict], pm: str, dagger: bool) -> list[list[str]]:
+    """The text cells of every line, one decimal; pm joins mean and std."""
+    paper, keys, lines = any(g["paper"] for g in groups), _point_keys(groups), []
+    for g in groups:
+        v = table_values(g)
+        cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
+                 str(g["runs"])]
+        for name, _ in SIGNED:
+            cells += [f"{_fmt(v[f'{name}_mean_m'])} {pm} {_fmt(v[f'{name}_std_m'])}", _fmt(v[f"{name}_mean_abs_m"]),
+                      _fmt(v[f"{name}_worst_m"])]
+            cells += [_fmt(v[f"paper_{name}_m"])] if paper else []
+        cells += [f"{_fmt(v['position_mean_m'])} {pm} {_fmt(v['position_std_m'])}", _fmt(v["position_worst_m"])]
+        cells += [_fmt(v["paper_position_m"])] if paper else []
+        lines.append(cells + [_fmt(v["rmse_mean_m"])])
+    return lines
+
+
+def to_csv(groups: list[dict]) -> str:
+    """CSV: one column per number at full precision (repr), no notes."""
+    keys, cols = _point_keys(groups), table_columns(groups)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["row", *keys, *(c for c, _ in cols), "diverged"])
+    for g in groups:
+        v = table_values(g)
+        w.writerow([g["row"], *(g["point"].get(k, "") for k in keys),
+                    *("" if v[c] is None else repr(v[c]) for c, _ in cols), g["diverged"]])
+    return buf.getvalue()
+
+
+def to_md(groups: list[dict], title: str = "", notes: list[str] = ()) -> str:
+    """Markdown: a bold title, the table (diverged lines marked †), the notes as a list."""
+    heads = _heads(groups)
+    out = [f"**{title}**", ""] if title else []
+    out += ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    out += ["| " + " | ".join(c) + " |" for c in _cells(groups, "±", dagger=True)]
+    notes = list(notes) + (["† some runs diverged (see above)."] if any(g["diverged"] for g in groups) else [])
+    out += [""] + [f"- {n}" for n in notes]
+    return "\n".join(out) + "\n"
+
+
+def _tex(text: str) -> str:
+    return text.replace("_", r"\_").replace("%", r"\%").replace("&", r"\&")
+
+
+def _tex_cell(cell: str) -> str:
+    return f"${cell}$" if cell and cell[0] in "-0123456789" else _tex(cell)
+
+
+def to_latex(groups: list[dict], title: str = "", notes: list[str] = ()) -> str:
+    """LaTeX: a booktabs table, the title as caption, the notes in footnote size under it."""
+    heads = _heads(groups)
+    out = [r"\begin{table}[ht]", r"\centering"] + ([rf"\caption{{{_tex(title)}}}"] if title else [])
+    out += [r"\begin{tabular}{l" + "r" * (len(heads) - 1) + "}", r"\toprule",
+            " & ".join(_tex(h.replace("±", "$\\pm$")) for h in heads) + r" \\", r"\midrule"]
+    out += [" & ".join([_tex(c[0])] + [_tex_cell(x) for x in c[1:]]) + r" \\" for c in _cells(groups, r"\pm", dagger=False)]
+    out += [r"\bottomrule", r"\end{tabular}"]
+    if notes:
+        out += [r"\par\smallskip\footnotesize"] + [_tex(n).replace("^2", r"\textsuperscript{2}") + r"\par" for n in notes]
+    out.append(r"\end{table}")
+    return "\n".join(out) + "\n"
+
+
+def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: dict | None = None) -> str:
+    """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex'; paper: the manifest's block."""
+    if fmt == "csv":
+        return to_csv(groups)
+    if fmt == "md":
+        return to_md(groups, title, table_notes(groups, paper))
+    if fmt == "latex":
+        return to_latex(groups, title, table_notes(groups, paper))
+    raise ValueError(f"unknown table format {fmt!r} (md, csv or latex)")
+
+
+def experiment_table(rundir, fmt: str = "md") -> str:
+    """The table of an experiment folder (runs/<experiment>), titled after the paper's table."""
+    exp = results.load_experiment(rundir)
+    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper)
