@@ -1,4 +1,4 @@
-"""Attitude in the MODEL.md conventions: n = ENU, b = Right-Forward-Up.
+"""Attitude in the docs/model.md conventions: n = ENU, b = Right-Forward-Up.
 
 Euler angles (pitch theta, roll gamma, heading psi clockwise from North) define
 C_b^n = Rz(-psi) Rx(theta) Ry(gamma). Quaternions are scalar-first [w, x, y, z] and

@@ -1,4 +1,4 @@
-"""WGS-84 Earth model in the MODEL.md conventions (n = East-North-Up).
+"""WGS-84 Earth model in the docs/model.md conventions (n = East-North-Up).
 
 Functions take and return JAX or NumPy arrays (angles in rad, lengths in m, rates in rad/s)
 and broadcast over leading dimensions.
@@ -24,7 +24,7 @@ def radii(lat):
 def gravity(lat, h, g0=G0_MPS2):
     """Normal gravity magnitude g(lat, h) in m/s^2: the series of Somigliana's formula.
 
-    MODEL.md prints the sin^2 coefficient as 5.27094e-3 (a digit transposition found in
+    The project's design brief printed the sin^2 coefficient as 5.27094e-3 (a digit transposition found in
     several INS codes); the expansion of WGS-84's closed form gives 5.2790414e-3, used here.
     """
     s2 = jnp.sin(lat) ** 2
@@ -73,7 +73,7 @@ def geodetic_to_ecef(lat, lon, h):
 
 
 def north_east_error_m(lat_hat, lon_hat, lat, lon, h=0.0):
-    """North and East position errors in m, computed minus true (MODEL.md)."""
+    """North and East position errors in m, computed minus true (docs/model.md)."""
     r_m, r_n = radii(lat)
     dlon = jnp.mod(lon_hat - lon + jnp.pi, 2.0 * jnp.pi) - jnp.pi
     return (lat_hat - lat) * (r_m + h), dlon * (r_n + h) * jnp.cos(lat)

@@ -1,7 +1,7 @@
 """The asynchronous sampling rule of the paper's section 3.2.
 
 The fusion tick is the greatest common divisor of the sensor intervals (and phase offsets),
-computed exactly in rational arithmetic (0.1 s is not exact in binary): MODEL.md reads the
+computed exactly in rational arithmetic (0.1 s is not exact in binary): docs/model.md reads the
 printed dT = min(T)/GCD(T) as dT = GCD(T1, T2, T3), "the maximal sampling interval which can
 sample all of sensors' measurements". At tick k the cases are (a) BD only, (b) DVL only,
 (c) both, (d) none.

@@ -1,4 +1,4 @@
-"""Strapdown inertial navigation in ENU with the vertical channel held (MODEL.md).
+"""Strapdown inertial navigation in ENU with the vertical channel held (docs/model.md).
 
 One step consumes an IMU increment pair (dtheta_k, dv_k) over T = t_k - t_{k-1}:
   attitude  q_b^n <- q(-w_in^n T) ⊗ q_b^n ⊗ q(phi),  phi = dtheta_k + dtheta_{k-1} x dtheta_k / 12   (coning)
