@@ -237,11 +237,10 @@ def make_steps(setup: Setup, num: Numbers):
 
             return jax.lax.cond(inp.aiding[i].flag, apply, lambda s: (s, no_innovation(es.N, m)), state)
 
+        locals_ = []  # the paper rules keep no local filter state between ticks
         if setup.rule in ("paper", "paper_exact"):
             fused = _fuse_cases(setup.rule, predict(carry.fused, 1.0), inp, update_if_sampled)
-            locals_ = []
         else:
-            locals_ = []
             for j, sensors in enumerate(setup.local_filters):
                 state = predict(carry.locals[j], num.betas[j])
                 for i in sensors:
