@@ -46,6 +46,13 @@ class Sweep(Section):
             raise _KeyedError("zip", f"lists must have one length, got {lengths}")
         return self
 
+    def size(self) -> int:
+        """The number of points, without making them (checked against MAX_RUNS first)."""
+        n = len(next(iter(self.zip.values()))) if self.zip else 1
+        for values in self.grid.values():
+            n *= len(values)
+        return n
+
     def points(self) -> list[dict[str, Any]]:
         """Every point, an ordered mapping key path -> value: each zip position crossed with
         every grid combination (zip outermost, grid keys in file order)."""
@@ -130,10 +137,12 @@ def expand(data: dict, source: str) -> list[Job]:
     batch = _batch(data, source)
     base = {k: v for k, v in data.items() if k not in BATCH_KEYS}
     rows = _rows(batch, source)
-    points = batch.sweep.points() if batch.sweep else [{}]
-    if len(rows) * len(points) * batch.monte_carlo > MAX_RUNS:
-        raise ConfigError(f"{source}: monte_carlo: {len(rows)} row(s) x {len(points)} point(s) x {batch.monte_carlo} "
+    n_points = batch.sweep.size() if batch.sweep else 1
+    if len(rows) * n_points * batch.monte_carlo > MAX_RUNS:
+        key = "sweep" if n_points > 1 else "monte_carlo"
+        raise ConfigError(f"{source}: {key}: {len(rows)} row(s) x {n_points} point(s) x {batch.monte_carlo} "
                           f"runs exceed the maximum of {MAX_RUNS:,} runs of one batch")
+    points = batch.sweep.points() if batch.sweep else [{}]
     paper = None
     if batch.paper is not None:
         paper = {**batch.paper.model_dump(), "rows": {n: p.model_dump() for n, _, p in rows if p is not None}}

@@ -1,8 +1,8 @@
 """Executing one run: simulate, fuse, score and write its folder (navbench.runs).
 
-execute() does one run and raises what the run raises; run_task() is what a worker (or the
-serial executor) calls: it clears the folder first and records a failure in error.txt instead
-of raising. Two per-process caches are explicit here: the error-free IMU increments of the
+compute() does one run in memory and execute() writes it; both raise what the run raises; run_task() is what a worker (or the
+serial executor) calls: it returns the run's files (or its failure) to the driver, which alone
+writes the store (navbench.executors). Two per-process caches are explicit here: the error-free IMU increments of the
 last trajectory (ideal_increments, an lru_cache of one entry) and JAX's persistent compilation
 cache, configured once per process and directory (configure_jax_cache).
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import tempfile
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -20,7 +21,7 @@ from pathlib import Path
 from navbench import series, simulation, store
 from navbench.config import ConfigError, Experiment
 from navbench.integration import run_experiment
-from navbench.runs import Task, config_key, prepare, run_config, run_id
+from navbench.runs import Task, config_key, run_config, run_id
 from navbench.trajectory import Motion
 
 
@@ -55,8 +56,9 @@ def ideal_increments(exp: Experiment, motion: Motion):
     return _ideal(IdealInputs.of(exp, motion))
 
 
-def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None = None) -> dict:
-    """Simulate and fuse one run and write its folder; returns what metrics.json holds."""
+def compute(exp: Experiment, run_index: int, point: dict | None = None) -> tuple[dict, dict[str, bytes]]:
+    """Simulate and fuse one run: (what metrics.json holds, {file name: bytes} of its other files).
+    Nothing is written to the store: the driver writes the files (navbench.store.write_run)."""
     t0 = time.perf_counter()
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
@@ -65,14 +67,21 @@ def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None =
     out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,
            "run_id": run_id(exp, run_index, point), "point": point or {}, "config_key": config_key(exp)}
     out.update(series.run_metrics(exp, result, ser))
+    files = {"config.yaml": run_config(exp).encode(), "series.npz": store.npz_bytes(ser)}
+    from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log), written by their writers then read back
+
+    with tempfile.TemporaryDirectory(prefix="navbench-logs-") as tmp:
+        for path in write_logs(tmp, exp, ser, s, run_index=run_index):
+            files[Path(path).name] = Path(path).read_bytes()
     out["wall_s"] = time.perf_counter() - t0
-    out_dir = Path(out_dir)
-    store.atomic_write_bytes(out_dir / "config.yaml", run_config(exp).encode())
-    store.write_npz(out_dir / "series.npz", ser)
-    from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log), before metrics.json marks completion
-    write_logs(out_dir, exp, ser, s, run_index=run_index)
-    store.write_json(out_dir / "metrics.json", out)
-    return out
+    return out, files
+
+
+def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None = None) -> dict:
+    """compute() one run and write its folder (replacing whatever is there); returns metrics.json."""
+    marker, files = compute(exp, run_index, point)
+    store.write_run(Path(out_dir), files, marker, is_complete=lambda folder: False)
+    return json.loads((Path(out_dir) / store.MARKER).read_text())
 
 
 def default_jax_cache() -> str | None:
@@ -107,15 +116,17 @@ def one_line(exc: BaseException) -> str:
 
 
 def run_task(task: Task, cache_dir: str | None = "default") -> dict:
-    """Execute one run (on a worker or in-process). A run that raises leaves error.txt (its
-    traceback) in its folder and returns status 'failed'; nothing raises out of here.
+    """Execute one run (on a worker or in-process) and return its files' bytes for the driver
+    to write: {"status": "done", "marker", "files", ...} or, for a run that raised,
+    {"status": "failed", "error" (one line), "traceback"}. Nothing raises out of here and
+    nothing is written to the store, so a retried or recomputed task cannot touch a complete run.
     cache_dir: JAX's compilation cache ('default': default_jax_cache(), None: none)."""
     configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
     t0 = time.perf_counter()
-    prepare(task.folder)
     try:
-        m = execute(task.exp, task.run_index, task.folder, task.point)
-        return {"status": "done", "wall_s": m["wall_s"], "diverged": m["diverged"], "pid": os.getpid()}
+        marker, files = compute(task.exp, task.run_index, task.point)
+        return {"status": "done", "wall_s": marker["wall_s"], "diverged": marker["diverged"], "pid": os.getpid(),
+                "marker": marker, "files": files}
     except Exception as exc:  # noqa: BLE001  (any failure of one run is recorded, the batch goes on)
-        store.atomic_write_bytes(task.folder / "error.txt", traceback.format_exc().encode())
-        return {"status": "failed", "error": one_line(exc), "wall_s": time.perf_counter() - t0, "pid": os.getpid()}
+        return {"status": "failed", "error": one_line(exc), "traceback": traceback.format_exc(),
+                "wall_s": time.perf_counter() - t0, "pid": os.getpid()}

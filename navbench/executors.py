@@ -1,9 +1,12 @@
 """Executing a batch of planned runs (navbench.runs.plan): run_batch skips the complete runs,
 reuses identical runs done under another experiment name, and executes the rest
 in-process (serial) or on dask.distributed (an embedded LocalCluster on 127.0.0.1, or an
-existing scheduler), each through navbench.execute.run_task. A run that raises leaves error.txt
-(the traceback) in its folder; the batch goes on. Progress is reported to a NoProgress-like
-object (the CLI passes a rich progress bar, navbench.progress).
+existing scheduler), each through navbench.execute.run_task. The driver owns the store: a task
+returns its run's files, and the driver writes them under the batch's folder as results arrive
+(store.write_run: claimed atomically, a complete run never replaced). A run that raises, or
+whose folder cannot be written, leaves error.txt where it can and the batch goes on. A lost or
+unreachable scheduler, or no live workers for no_worker_timeout_s, stops the batch (BatchStopped).
+Progress is reported to a NoProgress-like object (the CLI passes a rich progress bar).
 """
 
 from __future__ import annotations
@@ -14,7 +17,15 @@ from dataclasses import dataclass, field
 
 from navbench import store
 from navbench.execute import run_task
-from navbench.runs import Task, completed_index, config_key, copy_run, is_complete, remove_partial, structure, write_manifests
+from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, structure, write_manifests
+
+
+class BatchStopped(RuntimeError):
+    """The batch cannot go on (scheduler lost, no live workers); the message is one line."""
+
+
+class SchedulerUnreachable(BatchStopped):
+    """--scheduler names no scheduler that answers (or is malformed)."""
 
 
 class NoProgress:
@@ -34,7 +45,9 @@ class BatchResult:
     reused: list[Task] = field(default_factory=list)  # copied from an identical run
     done: list[Task] = field(default_factory=list)  # run (or copied) by this batch
     failed: dict = field(default_factory=dict)  # label -> one-line error
+    damaged: dict = field(default_factory=dict)  # label -> what failed verification (redone)
     interrupted: bool = False
+    stopped: str = ""  # why the batch stopped early (BatchStopped), else ""
 
     @property
     def not_run(self) -> list[Task]:
@@ -46,8 +59,12 @@ class BatchResult:
         if self.reused:
             parts.append(f"{len(self.reused)} reused from identical runs")
         parts.append(f"{len(self.failed)} failed")
-        if self.interrupted:
-            parts.append(f"interrupted with {len(self.not_run)} not run")
+        if self.damaged:
+            parts.append(f"{len(self.damaged)} damaged and redone")
+        if self.interrupted or self.stopped:
+            on_disk = sum(is_complete(t) for t in self.tasks)
+            parts.append(f"{'interrupted' if self.interrupted else 'stopped'}: {on_disk} of {len(self.tasks)} "
+                         f"complete on disk, {len(self.tasks) - on_disk} left")
         return ", ".join(parts)
 
 
@@ -56,24 +73,40 @@ def default_workers() -> int:
 
 
 def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = None, scheduler: str | None = None,
-              progress: NoProgress | None = None, reuse: bool = True, cache_dir: str | None = "default") -> BatchResult:
-    """Run every task not yet complete. executor: 'local' (an embedded dask LocalCluster on
-    127.0.0.1 with `workers` single-threaded worker processes), 'dask' (the cluster at
-    `scheduler`, tcp://HOST:PORT) or 'serial' (in this process). Tasks are ordered by compile
-    structure so that a worker runs runs of one structure back to back. A KeyboardInterrupt
-    stops the batch (result.interrupted); complete runs stay complete, the rest are not marked."""
+              progress: NoProgress | None = None, reuse: bool = True, cache_dir: str | None = "default",
+              no_worker_timeout_s: float = 60.0, connect_timeout_s: float = 10.0) -> BatchResult:
+    """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged).
+    executor: 'local' (an embedded dask LocalCluster on 127.0.0.1 with `workers` single-threaded
+    worker processes), 'dask' (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this
+    process). Tasks are ordered by compile structure so that a worker runs runs of one structure
+    back to back. A KeyboardInterrupt stops the batch (result.interrupted); BatchStopped
+    (result.stopped): the scheduler is lost, or no worker lived for no_worker_timeout_s;
+    SchedulerUnreachable is raised before anything runs. store.StoreError: the manifests cannot be written."""
     progress = progress or NoProgress()
     result = BatchResult(list(tasks))
-    write_manifests(tasks)
+    # an unreachable --scheduler is refused before anything is written
+    connection = _connect(scheduler, workers, connect_timeout_s) if executor == "dask" else None
+    try:
+        write_manifests(tasks)
+    except BaseException:
+        _close(connection)
+        raise
+    for parent in dict.fromkeys(t.folder.parent for t in tasks):
+        store.remove_stale(parent)
     todo = []
     for t in tasks:
-        (result.skipped if is_complete(t) else todo).append(t)
+        if is_complete(t, checksums=True):
+            result.skipped.append(t)
+            continue
+        problem = store.verify_run(t.folder, checksums=True) if (t.folder / store.MARKER).exists() else None
+        if problem:
+            result.damaged[t.label] = problem
+        todo.append(t)
     index = completed_index({t.folder.parent.parent for t in tasks}) if reuse else {}
     primaries, aliases = [], {}
     for t in todo:
         key = (config_key(t.exp), t.run_index)
-        if key in index:
-            copy_run(index[key], t)
+        if key in index and _copied(index[key], t):
             result.reused.append(t)
         elif key in aliases:
             aliases[key].append(t)
@@ -84,24 +117,53 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     n_alias = sum(len(v) for v in aliases.values())
     state = {"done": 0, "failed": 0, "running": 0}
 
+    def fail(t: Task, error: str, text: str) -> None:
+        result.failed[t.label] = error
+        state["failed"] += 1
+        try:
+            store.write_error(t.folder, text)
+        except store.StoreError:
+            pass  # already in the message of a write failure, or the run's own error
+        progress.message(f"[red]failed[/] {t.label}: {error}")
+
     def finished(task: Task, status: dict) -> None:
         followers = aliases.get((config_key(task.exp), task.run_index), [])
+        if status["status"] == "done":
+            try:
+                store.write_run(task.folder, status["files"], status["marker"],
+                                lambda folder: folder_complete(folder, task.exp, checksums=True))
+            except store.StoreError as exc:
+                status = {"status": "failed", "error": str(exc), "traceback": f"{exc}\n"}
         if status["status"] == "done":
             result.done.append(task)
             state["done"] += 1
             for alias in followers:
-                copy_run(task.folder, alias)
-                result.done.append(alias)
-                state["done"] += 1
+                try:
+                    copied = copy_run(task.folder, alias)
+                except store.StoreError as exc:
+                    fail(alias, str(exc), f"{exc}\n")
+                    continue
+                if copied:
+                    result.done.append(alias)
+                    state["done"] += 1
+                else:
+                    fail(alias, f"{task.label} did not verify for copying", "")
         else:
             for t in [task] + followers:
-                result.failed[t.label] = status["error"] if t is task else f"same config as {task.label}: {status['error']}"
-                state["failed"] += 1
-            progress.message(f"[red]failed[/] {task.label}: {status['error']}")
+                error = status["error"] if t is task else f"same config as {task.label}: {status['error']}"
+                fail(t, error, status.get("traceback") or f"{error}\n")
         progress.update(state["done"], state["failed"], state["running"])
 
-    note = (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} reused, "
-            f"{len(primaries) + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else ""))
+    if primaries:
+        note = (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
+                f"runs, {len(primaries) + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else ""))
+    else:
+        note = f"nothing to do: {len(tasks)} runs complete" + (
+            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
+    if primaries and executor == "local":
+        connection = _connect(None, workers, connect_timeout_s)
+    elif not primaries:
+        _close(connection)
     progress.start(len(primaries) + n_alias, note)
     try:
         if not primaries:
@@ -109,16 +171,22 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         elif executor == "serial":
             _run_serial(primaries, finished, state, progress, cache_dir)
         else:
-            _run_dask(primaries, finished, state, progress, workers, scheduler if executor == "dask" else None, cache_dir)
+            _run_dask(primaries, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s)
     except KeyboardInterrupt:
         result.interrupted = True
+    except BatchStopped as exc:
+        result.stopped = str(exc)
     finally:
         progress.stop()
-        complete = {t.folder for t in result.done}
-        for t in todo:
-            if t.folder not in complete and t.folder.exists():
-                remove_partial(t.folder)
     return result
+
+
+def _copied(src, task: Task) -> bool:
+    """copy_run, with a store that cannot be written reported as not copied (the run is done)."""
+    try:
+        return copy_run(src, task)
+    except store.StoreError:
+        return False
 
 
 def _run_serial(tasks, finished, state, progress, cache_dir) -> None:
@@ -130,19 +198,34 @@ def _run_serial(tasks, finished, state, progress, cache_dir) -> None:
         finished(t, status)
 
 
-def _run_dask(tasks, finished, state, progress, workers, scheduler, cache_dir) -> None:
+def _connect(scheduler: str | None, workers: int | None, connect_timeout_s: float):
     import logging
-    import uuid
 
     from distributed import Client, LocalCluster
 
-    cluster = None
-    if scheduler:
-        client = Client(scheduler, timeout="30s")
-    else:
+    if not scheduler:
         cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
-        client = Client(cluster)
+        return cluster, Client(cluster)
+    for name in ["distributed", "tornado", *logging.root.manager.loggerDict]:  # a lost scheduler is reported
+        if name.split(".")[0] in ("distributed", "tornado"):               # in one line, not by dask's logs
+            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    try:
+        return None, Client(scheduler, timeout=f"{connect_timeout_s}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerUnreachable(f"--scheduler {scheduler}: no dask scheduler answered within "
+                                   f"{connect_timeout_s:g} s ({type(exc).__name__})") from None
+
+
+def _lost(client) -> bool:
+    return client.status not in ("running", "newly-created")
+
+
+def _run_dask(tasks, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s=60.0) -> None:
+    import uuid
+
+    cluster, client = connection
+    where = scheduler or "the local cluster"
     try:
         batch = uuid.uuid4().hex[:8]
         futures = {}
@@ -151,20 +234,22 @@ def _run_dask(tasks, finished, state, progress, workers, scheduler, cache_dir) -
                                 priority=len(tasks) - i, pure=False)
             futures[fut] = t
         keys = {f.key for f in futures}
-        pending = set(futures)
-        last_poll = 0.0
-        while pending:
+        last_poll, workers_seen = 0.0, time.monotonic()
+        while futures:
             time.sleep(0.2)
-            for fut in [f for f in pending if f.done()]:
-                pending.discard(fut)
-                task = futures[fut]
+            for fut in [f for f in futures if f.done()]:
+                if fut.status != "finished" and _lost(client):
+                    break  # cancelled because the scheduler went away: not a failure of the run
+                task = futures.pop(fut)
                 if fut.status == "finished":
                     status = fut.result()
                 else:  # the worker died (KilledWorker after the scheduler's retries) or was cancelled
                     exc = fut.exception()
                     status = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-                    store.atomic_write_bytes(task.folder / "error.txt", f"{status['error']}\n".encode())
+                fut.release()  # the driver holds the run now; dask may forget it
                 finished(task, status)
+            if _lost(client):
+                raise BatchStopped(f"lost the dask scheduler at {where}: {len(futures)} run(s) left not done")
             if time.monotonic() - last_poll > 1.0:
                 last_poll = time.monotonic()
                 try:
@@ -172,13 +257,28 @@ def _run_dask(tasks, finished, state, progress, workers, scheduler, cache_dir) -
                     state["running"] = sum(min(len([k for k in ks if k in keys]), nthreads.get(w, 1))
                                            for w, ks in client.processing().items())
                 except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
-                    pass
+                    nthreads = {"?": 1}
+                if nthreads:
+                    workers_seen = last_poll
+                elif last_poll - workers_seen > no_worker_timeout_s:
+                    raise BatchStopped(f"no live dask worker at {where} for {no_worker_timeout_s:g} s: "
+                                       f"{len(futures)} run(s) left not done")
                 progress.update(state["done"], state["failed"], state["running"])
         state["running"] = 0
         progress.update(state["done"], state["failed"], 0)
     finally:
-        try:
-            client.close()
-        finally:
-            if cluster is not None:
-                cluster.close()
+        _close(connection)
+
+
+def _close(connection) -> None:
+    """Close a (cluster, client) pair of _connect; None: nothing to close."""
+    if connection is None:
+        return
+    cluster, client = connection
+    try:
+        client.close(timeout=5)
+    except Exception:  # noqa: BLE001  (closing a client of a lost scheduler may fail; nothing is left to save)
+        pass
+    finally:
+        if cluster is not None:
+            cluster.close(timeout=10)

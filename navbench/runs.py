@@ -3,8 +3,9 @@
 runs/<experiment>/<run-id>/ holds config.yaml (the resolved run), series.npz, the logs and
 metrics.json, each written atomically; metrics.json is written last and marks the run complete.
 plan() turns a batch's Jobs (navbench.batch) into Tasks, one per run and folder; this module
-also says whether a run is complete, clears a folder before a run writes it, finds complete
-runs to reuse, copies one, and writes the batch manifests (runs/<experiment>/experiment.json).
+also says whether a run is complete (verified against metrics.json's sizes and checksums),
+finds complete runs to reuse, copies one, and writes the batch manifests
+(runs/<experiment>/experiment.json).
 Executing runs: navbench.execute (one run), navbench.executors (a batch).
 """
 
@@ -33,13 +34,43 @@ def config_key(exp: Experiment) -> str:
 
 
 def point_slug(point: dict | None) -> str:
-    """A stable folder-name form of a sweep point: 'phi-z-deg-30' + a hash of its keys and values
-    (so two points never share a name); '' for no point."""
+    """A stable folder-name form of a sweep point: its full key paths and values,
+    'initial-errors-phi-z-deg-30-0' (so beidou.interval_s and dvl.interval_s stay apart), plus a
+    hash of its keys and values (so two points never share a name); '' for no point."""
     if not point:
         return ""
-    readable = store.slug("-".join(f"{k.split('.')[-1]}-{v}" for k, v in point.items()))[:48].strip("-")
+    readable = store.slug("-".join(f"{k}-{v}" for k, v in point.items()))[:96].strip("-")
     digest = hashlib.sha256(json.dumps(point, sort_keys=True, default=str).encode()).hexdigest()[:6]
     return f"{readable}-{digest}"
+
+
+def parse_overrides(overrides) -> dict[str, str]:
+    """--set KEY=VALUE strings as key -> value (the last of a key wins), without the batch's
+    monte_carlo (run k is the same whatever the number of runs)."""
+    out = {}
+    for o in overrides or ():
+        key, _, value = str(o).partition("=")
+        out[key.strip()] = value.strip()
+    out.pop("monte_carlo", None)
+    return out
+
+
+def variant(overrides) -> str:
+    """The readable name of a set of --set overrides plus a hash of them,
+    'filter-kind-ekf-3f2a1c'; '' without overrides (that change runs)."""
+    parsed = parse_overrides(overrides)
+    if not parsed:
+        return ""
+    readable = store.slug("-".join(f"{k}-{v}" for k, v in sorted(parsed.items())))[:64].strip("-")
+    digest = hashlib.sha256(json.dumps(parsed, sort_keys=True).encode()).hexdigest()[:6]
+    return f"{readable}-{digest}"
+
+
+def experiment_folder(out_root: Path, name: str, overrides=()) -> Path:
+    """runs/<experiment>, or runs/<experiment>+<variant> for a run with --set overrides: two
+    variants of one file never share (and so never replace) a result."""
+    v = variant(overrides)
+    return Path(out_root) / (store.slug(name) + (f"+{v}" if v else ""))
 
 
 def run_id(exp: Experiment, run_index: int, point: dict | None = None) -> str:
@@ -57,6 +88,7 @@ class Task:
     point: dict
     folder: Path
     paper: dict | None = None  # the batch's paper block (navbench.batch), for the manifest
+    overrides: tuple = ()  # the --set KEY=VALUE strings of the batch (part of the folder name)
 
     @property
     def label(self) -> str:
@@ -72,46 +104,45 @@ def structure(exp: Experiment) -> tuple:
             exp.metrics.record_interval_s)
 
 
-def plan(jobs: list[Job], out_root: Path) -> list[Task]:
+def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
     """Every run of the jobs (navbench.batch.expand) under out_root, in order:
-    runs/<experiment>/<run-id>/ with run indices 0 .. job.runs - 1."""
+    runs/<experiment>[+<variant>]/<run-id>/ with run indices 0 .. job.runs - 1; the variant
+    names the --set overrides the jobs were loaded with (variant())."""
     tasks, folders = [], set()
+    kept = tuple(f"{k}={v}" for k, v in parse_overrides(overrides).items())
     for exp, point, runs, paper in jobs:
         for k in range(runs):
-            folder = Path(out_root) / store.slug(exp.name) / run_id(exp, k, point)
+            folder = experiment_folder(out_root, exp.name, overrides) / run_id(exp, k, point)
             if folder in folders:
                 raise ConfigError(f"{exp.name}: two runs would share the folder {folder} (two experiments or rows of one name?)")
             folders.add(folder)
-            tasks.append(Task(exp, k, dict(point), folder, paper))
+            tasks.append(Task(exp, k, dict(point), folder, paper, kept))
     return tasks
 
 
-def is_complete(task: Task) -> bool:
-    """metrics.json present and config.yaml equal to the run's resolved config."""
+def folder_complete(folder: Path, exp: Experiment, checksums: bool = False) -> bool:
+    """metrics.json present and verified (store.verify_run: sizes, checksums if asked) and
+    config.yaml equal to exp's resolved config."""
     try:
-        return (task.folder / "metrics.json").is_file() and (task.folder / "config.yaml").read_text() == run_config(task.exp)
-    except OSError:
+        return ((Path(folder) / store.MARKER).is_file() and store.verify_run(folder, checksums) is None
+                and (Path(folder) / "config.yaml").read_text(encoding="utf-8") == run_config(exp))
+    except (OSError, UnicodeDecodeError):
         return False
 
 
-def remove_partial(folder: Path) -> None:
-    """Temporary files left by a write that never finished (a killed process)."""
-    for tmp in Path(folder).glob(".*.tmp"):
-        tmp.unlink(missing_ok=True)
-
-
-def prepare(folder: Path) -> None:
-    """Before a run writes its folder: no completion marker, no old error, no partial files."""
-    for name in ("metrics.json", "error.txt"):
-        (Path(folder) / name).unlink(missing_ok=True)
-    remove_partial(folder)
+def is_complete(task: Task, checksums: bool = False) -> bool:
+    """The task's folder is a complete, verified run of its config (folder_complete)."""
+    return folder_complete(task.folder, task.exp, checksums)
 
 
 def completed_index(roots) -> dict[tuple[str, int], Path]:
-    """(config_key, run_index) -> folder of every complete run under the given runs roots."""
+    """(config_key, run_index) -> folder of every complete (size-verified) run under the given
+    runs roots, not itself a copy."""
     index = {}
     for root in roots:
-        for path in sorted(Path(root).glob("*/*/metrics.json")):
+        for path in sorted(Path(root).glob(f"*/*/{store.MARKER}")):
+            if store.verify_run(path.parent) is not None:
+                continue
             try:
                 m = json.loads(path.read_text())
             except (OSError, ValueError):
@@ -121,17 +152,19 @@ def completed_index(roots) -> dict[tuple[str, int], Path]:
     return index
 
 
-def copy_run(src: Path, task: Task) -> None:
-    """Complete task's folder from an identical run in src (same config but for the names)."""
-    prepare(task.folder)
-    for f in sorted(Path(src).iterdir()):
-        if f.is_file() and not f.name.startswith(".") and f.name not in ("metrics.json", "config.yaml", "error.txt"):
-            store.atomic_write_bytes(task.folder / f.name, f.read_bytes())
-    store.atomic_write_bytes(task.folder / "config.yaml", run_config(task.exp).encode())
-    m = json.loads((Path(src) / "metrics.json").read_text())
+def copy_run(src: Path, task: Task) -> bool:
+    """Complete task's folder from an identical run in src (same config but for the names),
+    checksum-verified first; False (nothing written) when src does not verify."""
+    if store.verify_run(src, checksums=True) is not None:
+        return False
+    m = json.loads((Path(src) / store.MARKER).read_text())
+    files = {name: (Path(src) / name).read_bytes() for name in m["files"] if name != "config.yaml"}
+    files["config.yaml"] = run_config(task.exp).encode()
+    m.pop("files")
     m.update(experiment=task.exp.name, row=task.exp.row, run_id=task.folder.name, point=task.point,
              reused_from=os.path.relpath(src, task.folder.parent.parent))
-    store.write_json(task.folder / "metrics.json", m)
+    store.write_run(task.folder, files, m, lambda folder: folder_complete(folder, task.exp, checksums=True))
+    return True
 
 
 def write_manifests(tasks: list[Task]) -> None:
@@ -140,7 +173,7 @@ def write_manifests(tasks: list[Task]) -> None:
     by_dir: dict = {}
     for t in tasks:
         d = by_dir.setdefault(t.folder.parent, {"experiment": t.exp.name, "rows": [], "points": [], "runs": [],
-                                                "paper": t.paper})
+                                                "paper": t.paper, "overrides": list(t.overrides)})
         if t.exp.row not in d["rows"]:
             d["rows"].append(t.exp.row)
         if t.point not in d["points"]:

@@ -1,12 +1,18 @@
-"""Files of a run folder, each written atomically (temporary name in the same folder, then rename)."""
+"""Files of a run folder: each written atomically (temporary name in the same folder, then
+rename); a whole run claimed atomically (written into a hidden sibling folder, renamed into
+place); a complete run's metrics.json lists the size and BLAKE2b checksum of every file, which
+verify_run checks (docs/pipeline.md, completion and verification).
+"""
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import io
 import json
 import os
 import re
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -37,27 +43,173 @@ def atomic_path(path: Path):
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write data to path atomically (see atomic_path)."""
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
+    """Write data to path atomically (see atomic_path); an OSError is a StoreError naming the path."""
+    try:
+        with atomic_path(path) as tmp:
+            tmp.write_bytes(data)
+    except StoreError:
+        raise
+    except OSError as exc:
+        _raise_store_error(exc, path)
 
 
 def write_csv(path: Path, columns, data: np.ndarray) -> None:
-    """A CSV with a header row of unit-named columns, full float64 precision."""
-    buf = io.StringIO()
-    np.savetxt(buf, data, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
-    atomic_write_bytes(path, buf.getvalue().encode())
+    """A CSV with a header row of unit-named columns; each float as its shortest repr that
+    reads back to the same float64 (0.1, not 0.10000000000000001)."""
+    rows = np.asarray(data, dtype=float).tolist()
+    text = "\n".join([",".join(columns), *(",".join(map(repr, r)) for r in rows)]) + "\n"
+    atomic_write_bytes(path, text.encode())
 
 
 def write_json(path: Path, obj) -> None:
     atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=False) + "\n").encode())
 
 
-def write_npz(path: Path, arrays: dict) -> None:
-    """A NumPy .npz archive of named arrays (docs/series.md), written atomically."""
+def npz_bytes(arrays: dict) -> bytes:
+    """A compressed NumPy .npz archive of named arrays (docs/series.md)."""
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue()
+
+
+MARKER = "metrics.json"  # written last: the run's completion marker, listing every other file
+ERROR = "error.txt"
+PENDING = ".metrics.json.pending"  # the marker's name until its run folder is in place
+REQUIRED = ("experiment", "run_index", "metrics", "files")  # keys every complete run's marker has
+
+
+class DamagedRun(ValueError):
+    """A run folder whose metrics.json is unreadable or does not match its files; one line."""
+
+
+class StoreError(OSError):
+    """A run folder that cannot be written (permission, disk full); the message names the path."""
+
+
+def checksum(data: bytes) -> str:
+    return hashlib.blake2b(data, digest_size=16).hexdigest()
+
+
+def file_entries(files: dict[str, bytes]) -> dict:
+    """{name: {size_bytes, blake2b}} of a run's files (metrics.json's "files")."""
+    return {name: {"size_bytes": len(data), "blake2b": checksum(data)} for name, data in sorted(files.items())}
+
+
+def verify_run(folder: Path, checksums: bool = False, unlisted_ok: bool = False) -> str | None:
+    """None when the folder holds no metrics.json (incomplete) or a verified one; else what is
+    wrong, one line. Sizes are always checked, the BLAKE2b checksums when `checksums`.
+    unlisted_ok: a run's marker without "files" (made before checksums) passes (table, plot)."""
+    folder = Path(folder)
+    marker = folder / MARKER
+    try:
+        text = marker.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError) as exc:
+        return f"{marker}: unreadable ({getattr(exc, 'strerror', None) or exc})"
+    try:
+        m = json.loads(text)
+    except ValueError:
+        return f"{marker}: {'empty' if not text.strip() else 'truncated or not JSON'}"
+    if unlisted_ok and isinstance(m, dict) and "files" not in m and all(k in m for k in REQUIRED if k != "files"):
+        return None
+    if not isinstance(m, dict) or any(k not in m for k in REQUIRED) or not isinstance(m["files"], dict):
+        missing = [k for k in REQUIRED if not isinstance(m, dict) or k not in m]
+        return f"{marker}: not a navbench run's metrics.json (missing {', '.join(missing) or 'files'})"
+    for name, entry in m["files"].items():
+        path = folder / name
+        try:
+            size = path.stat().st_size
+        except OSError:
+            return f"{path}: missing (listed in metrics.json)"
+        if not isinstance(entry, dict) or size != entry.get("size_bytes"):
+            return f"{path}: {size} bytes, metrics.json says {entry.get('size_bytes') if isinstance(entry, dict) else entry}"
+        if checksums and checksum(path.read_bytes()) != entry.get("blake2b"):
+            return f"{path}: BLAKE2b checksum differs from metrics.json (damaged)"
+    return None
+
+
+def check_run(folder: Path, checksums: bool = False) -> None:
+    """Raise DamagedRun naming the file when verify_run finds the folder damaged (a marker
+    without a file list passes: see verify_run)."""
+    problem = verify_run(folder, checksums, unlisted_ok=True)
+    if problem:
+        raise DamagedRun(problem)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale(parent: Path) -> None:
+    """The hidden sibling run folders (.<run-id>.<pid>-<hex>.tmp) in an experiment folder that
+    were left by a process no longer running (a killed driver)."""
+    for tmp in Path(parent).glob(".*.tmp"):
+        pid = tmp.name[1:-4].rsplit(".", 1)[-1].split("-")[0]
+        if tmp.is_dir() and not (pid.isdigit() and _alive(int(pid))):
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _raise_store_error(exc: OSError, path) -> None:
+    err = StoreError(f"cannot write {getattr(exc, 'filename', None) or path}: {exc.strerror or exc}")
+    err.errno = exc.errno
+    raise err from None
+
+
+def write_run(folder: Path, files: dict[str, bytes], marker: dict, is_complete) -> bool:
+    """Write a run's files, then its marker (+ "files": each file's size and BLAKE2b), into a
+    hidden sibling folder, rename it into place and then the marker to metrics.json: claimed
+    atomically, never complete before every file is whole. An incomplete or damaged folder there is replaced; a complete one (is_complete(folder),
+    e.g. written meanwhile by another driver) is kept and False returned. OSError: StoreError."""
+    folder = Path(folder)
+    tmp = folder.parent / f".{folder.name}.{os.getpid()}-{os.urandom(4).hex()}.tmp"
+    try:
+        tmp.mkdir(parents=True)
+        for name, data in files.items():
+            (tmp / name).write_bytes(data)
+        m = dict(marker, files=file_entries(files))
+        pending = tmp / PENDING  # not named metrics.json until the folder is in place (globs see hidden folders)
+        pending.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
+        for path in tmp.iterdir():
+            with open(path, "rb") as fh:
+                os.fsync(fh.fileno())
+        if folder.exists():
+            if is_complete(folder):
+                shutil.rmtree(tmp)
+                return False
+            aside = folder.parent / f".{folder.name}.{os.getpid()}-old{os.urandom(4).hex()}.tmp"
+            os.rename(folder, aside)
+            shutil.rmtree(aside, ignore_errors=True)
+        try:
+            os.rename(tmp, folder)
+            os.rename(folder / PENDING, folder / MARKER)
+        except OSError:  # another driver claimed the folder between our check and our renames
+            shutil.rmtree(tmp, ignore_errors=True)
+            if folder.exists() and is_complete(folder):
+                return False
+            raise
+        return True
+    except BaseException as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, OSError) and not isinstance(exc, StoreError):
+            _raise_store_error(exc, folder)
+        raise
+
+
+def write_error(folder: Path, text: str) -> None:
+    """error.txt of a failed run (a folder without metrics.json: incomplete)."""
+    try:
+        if (Path(folder) / MARKER).exists():
+            return  # a complete run stays complete
+        atomic_write_bytes(Path(folder) / ERROR, text.encode())
+    except OSError as exc:
+        _raise_store_error(exc, Path(folder) / ERROR)
 
 
 def read_series(path: Path) -> dict:

@@ -369,6 +369,7 @@ def test_view_command(run, tmp_path, monkeypatch):
     assert cmd[-1] == str(run["dir"] / "log.rrd")
     assert cmd[cmd.index("--bind") + 1] == "127.0.0.1" and "--serve-web" in cmd and "9123" in cmd
     res = CliRunner().invoke(cli.app, ["view", str(run["dir"])])
-    assert res.exit_code == 0 and "--serve-web" not in calls[-1] and "--bind" not in calls[-1]
+    # the native viewer's server binds 127.0.0.1 too (it listened on every interface before)
+    assert res.exit_code == 0 and "--serve-web" not in calls[-1] and calls[-1][calls[-1].index("--bind") + 1] == "127.0.0.1"
     res = CliRunner().invoke(cli.app, ["view", str(tmp_path)])
     assert res.exit_code == 2 and "no Rerun recording" in res.output

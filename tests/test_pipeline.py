@@ -157,21 +157,32 @@ def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
             assert (tmp_path / "cluster" / "same" / "figures" / f"{stem}.{ext}").stat().st_size > 5000
 
 
-def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, env):
-    # a run whose series.npz cannot be written (a folder of that name is in the way) raises at run
-    # time; a bad config (e.g. a masked satellite) is refused before any run (tests/test_validation.py)
+def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, monkeypatch):
+    # a run that raises at run time: the fusion of row 'blocked' is made to raise (a bad config,
+    # e.g. a masked satellite, is refused before any run: tests/test_validation.py; a run that
+    # cannot be written: tests/test_faults.py)
+    from typer.testing import CliRunner
+
+    from navbench import cli, execute
+
     cfg = short_config(tmp_path, "fails", monte_carlo=2,
                        rows=[{"name": "good"}, {"name": "blocked", "beidou": {"pseudorange_noise_m": 6.0}}])
-    for k in range(2):
-        (tmp_path / "fails" / f"blocked_r00{k}" / "series.npz").mkdir(parents=True)
-    proc = navbench("run", cfg, "--executor", "serial", "--out", tmp_path, env=env)
-    assert proc.returncode == 1, proc.stderr
+    real = execute.run_experiment
+
+    def fusion(exp, *args, **kwargs):
+        if exp.row == "blocked":
+            raise FloatingPointError("the fusion of row blocked failed")
+        return real(exp, *args, **kwargs)
+
+    monkeypatch.setattr(execute, "run_experiment", fusion)
+    proc = CliRunner().invoke(cli.app, ["run", str(cfg), "--executor", "serial", "--out", str(tmp_path)])
+    assert proc.exit_code == 1, proc.stderr
     for k in range(2):
         good, bad = tmp_path / "fails" / f"good_r00{k}", tmp_path / "fails" / f"blocked_r00{k}"
         assert (good / "metrics.json").is_file() and not (good / "error.txt").exists()
         assert not (bad / "metrics.json").exists()
         text = (bad / "error.txt").read_text()
-        assert "Traceback" in text and "series.npz" in text
+        assert "Traceback" in text and "the fusion of row blocked failed" in text
         assert f"failed: fails/blocked_r00{k}: " in proc.stderr
     assert "2 done" in proc.stderr and "2 failed" in proc.stderr
     assert "| good | 2 |" in proc.stdout  # the table of what completed

@@ -16,7 +16,11 @@ DEG = 3.141592653589793 / 180.0  # rad per deg, the one conversion factor of the
 
 
 class ConfigError(ValueError):
-    """A config problem, already phrased as one line: 'FILE: KEY: what is wrong'."""
+    """A config problem, phrased as one line: 'FILE: KEY: what is wrong' (any line breaks in
+    the message, e.g. from a quoted value, are folded into spaces)."""
+
+    def __init__(self, msg: str):
+        super().__init__(" ".join(str(msg).split()))
 
 
 class _KeyedError(ValueError):
@@ -30,7 +34,8 @@ class _KeyedError(ValueError):
 
 
 class Section(BaseModel):
-    """Base of every config section: unknown keys and type coercion from strings are refused."""
+    """Base of every config section: unknown keys, type coercion from strings and non-finite
+    numbers (inf, nan) in any float field are refused."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 

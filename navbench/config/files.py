@@ -19,18 +19,71 @@ from navbench.config.base import ConfigError, _KeyedError
 from navbench.config.experiment import Experiment
 
 
+MAX_DEPTH = 32  # nesting of mappings and lists a config may have (the paper's needs 5)
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys (the last would silently win) and aliases
+    (`*name`: a few lines could expand to gigabytes); a config is plain data."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.MarkedYAMLError(problem=f"aliases (*{event.anchor}) are not allowed in a config",
+                                       problem_mark=event.start_mark)
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise yaml.MarkedYAMLError(problem=f"nested deeper than {MAX_DEPTH} levels",
+                                           problem_mark=self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, (str, int, float, bool)) and key in seen:
+                raise yaml.MarkedYAMLError(problem=f"duplicate key {key!r}", problem_mark=key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def parse_yaml(text: str, where: str):
+    """YAML text parsed by _StrictLoader; a problem is one ConfigError line starting with where."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line = f"line {mark.line + 1}: " if mark else ""
+        raise ConfigError(f"{where}: {line}not valid YAML ({getattr(exc, 'problem', None) or exc})") from None
+    except RecursionError:
+        raise ConfigError(f"{where}: nested too deeply") from None
+
+
+def _read_text(path: Path, named_by: str = "") -> str:
+    """A config file's text (UTF-8); problems name the file (and the file whose extends: named it)."""
+    by = f"{named_by}: extends: " if named_by else ""
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"{by}{path}: file not found") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{by}{path}: is a folder, not a config file") from None
+    except OSError as exc:
+        raise ConfigError(f"{by}{path}: cannot read ({exc.strerror or exc})") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+
+
 def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     path = path.resolve()
     if path in seen:
         raise ConfigError(f"{path}: extends: cycle through {' -> '.join(str(p) for p in seen)}")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}: " if mark else ""
-        raise ConfigError(f"{path}: {where}not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    data = parse_yaml(_read_text(path, str(seen[-1]) if seen else ""), str(path))
     if data is None:
         data = {}
     if not isinstance(data, dict):
@@ -38,7 +91,7 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     parent = data.pop("extends", None)
     if parent is None:
         return data
-    if not isinstance(parent, str):
+    if not isinstance(parent, str) or not parent.strip():
         raise ConfigError(f"{path}: extends: must be a file name")
     return deep_merge(_read_yaml(path.parent / parent, seen + (path,)), data)
 
@@ -82,10 +135,7 @@ def apply_override(data: dict, assignment: str) -> dict:
         raise ConfigError(f"--set {assignment}: expected KEY=VALUE")
     path, raw = assignment.split("=", 1)
     path = path.strip()
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError:
-        raise ConfigError(f"--set {path}: value {raw!r} is not valid YAML") from None
+    value = parse_yaml(raw, f"--set {path}")
     return set_key(data, path, value, f"--set {path}")
 
 

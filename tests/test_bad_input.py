@@ -1,0 +1,338 @@
+"""Every class of bad input (issue 13): one line on stderr naming the file and key (or the
+option), exit status 2, no traceback, nothing written. One parametrized test per class, each
+with several cases; the commands run in-process (typer's CliRunner) so that a case costs
+milliseconds, and the unexpected-exception check is the runner's: an exception other than
+SystemExit is a traceback the user would have seen.
+"""
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from conftest import PAPER_BASE
+from navbench import cli
+
+SHORT = {"extends": str(PAPER_BASE), "name": "bad", "duration_s": 120.0,
+         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
+
+
+def invoke(args, cwd: Path):
+    """Run the CLI in cwd; returns the result after the common assertions of every case:
+    exit 2, no traceback (only SystemExit escaped), exactly one stderr line."""
+    old = os.getcwd()
+    os.chdir(cwd)
+    try:
+        res = CliRunner().invoke(cli.app, [str(a) for a in args])
+    finally:
+        os.chdir(old)
+    assert res.exit_code == 2, (res.exit_code, res.stdout, res.stderr, res.exception)
+    assert isinstance(res.exception, SystemExit), repr(res.exception)
+    assert "Traceback" not in res.stderr and "Traceback" not in res.stdout
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), res.stderr
+    return res
+
+
+def snapshot(root: Path) -> set:
+    return {p.relative_to(root) for p in root.rglob("*")}
+
+
+def check(tmp_path: Path, args, names: list[str]):
+    """invoke + every name in the stderr line + nothing written under tmp_path."""
+    before = snapshot(tmp_path)
+    res = invoke(args, tmp_path)
+    for name in names:
+        assert name in res.stderr, (name, res.stderr)
+    assert snapshot(tmp_path) == before, snapshot(tmp_path) - before
+    return res
+
+
+def write(path: Path, data, raw: bytes | None = None) -> Path:
+    path.write_bytes(raw if raw is not None else yaml.safe_dump(data, sort_keys=False).encode())
+    return path
+
+
+def short_text(extra: str = "") -> str:
+    return f"extends: {PAPER_BASE}\nname: bad\nduration_s: 120.0\nmetrics: {{eval_start_s: 0.0, record_interval_s: 1.0}}\n{extra}"
+
+
+COMMANDS = [["validate"], ["run", "--executor", "serial", "--out", "runs"]]
+
+
+# ---------------------------------------------------------------- files that are not UTF-8 text
+
+@pytest.mark.parametrize("command", COMMANDS, ids=["validate", "run"])
+@pytest.mark.parametrize("raw", [
+    short_text("row: caf\xe9\n").encode("latin-1"),  # Latin-1
+    short_text().encode("utf-16"),  # UTF-16 with a BOM
+    short_text().encode("utf-16-le"),
+    bytes(range(256)) * 4,  # binary
+    b"\x89PNG\r\n\x1a\n" + os.urandom(64),
+], ids=["latin1", "utf16", "utf16le", "binary", "png"])
+def test_files_that_are_not_utf8(tmp_path, command, raw):
+    cfg = write(tmp_path / "enc.yaml", None, raw)
+    check(tmp_path, [command[0], cfg, *command[1:]], [str(cfg.name)])
+
+
+def test_utf8_with_nul_is_refused_in_one_line(tmp_path):
+    cfg = write(tmp_path / "nul.yaml", None, short_text("row: a\x00b\n").encode())
+    check(tmp_path, ["validate", cfg], ["nul.yaml"])
+
+
+# ---------------------------------------------------------------- very deep nesting
+
+@pytest.mark.parametrize("text", [
+    "a: " + "[" * 5000 + "]" * 5000,
+    "a: " + "{b: " * 3000 + "1" + "}" * 3000,
+    "".join("  " * i + f"k{i}:\n" for i in range(200)) + "  " * 200 + "1\n",
+    "a: " + "[" * 40 + "]" * 40,
+], ids=["flow-lists", "flow-maps", "block-maps", "just-too-deep"])
+def test_very_deep_nesting(tmp_path, text):
+    cfg = write(tmp_path / "deep.yaml", None, text.encode())
+    check(tmp_path, ["validate", cfg], ["deep.yaml", "nested"])
+
+
+# ---------------------------------------------------------------- inf, nan and absurd magnitudes
+
+@pytest.mark.parametrize("key,value", [
+    ("duration_s", ".inf"), ("duration_s", "1.0e+308"), ("duration_s", "1.0e+12"),
+    ("imu.rate_hz", ".inf"), ("imu.rate_hz", "1.0e+308"),
+    ("beidou.interval_s", "1.0e+308"), ("beidou.interval_s", "1.0e-300"), ("dvl.interval_s", ".inf"),
+    ("fusion.tick_s", "1.0e-308"), ("fusion.sins_interval_s", "1.0e-300"),
+    ("metrics.record_interval_s", "1.0e+308"), ("log.rate_hz", ".inf"), ("beidou.latency_s", "1.0e+308"),
+])
+def test_infinite_or_absurd_rates_intervals_durations(tmp_path, key, value):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    check(tmp_path, ["validate", cfg, "--set", f"{key}={value}"], ["c.yaml", key.split(".")[0]])
+
+
+@pytest.mark.parametrize("key", [
+    "initial_errors.phi_z_deg", "initial_errors.lat_deg", "initial_errors.vel_e_mps", "initial_errors.height_m",
+    "beidou.pseudorange_noise_m", "trajectory.start_lat_deg", "earth.g0_mps2",
+])
+@pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
+def test_non_finite_values_in_any_float_field(tmp_path, key, value):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    res = invoke(["validate", cfg, "--set", f"{key}={value}"], tmp_path)
+    assert "c.yaml" in res.stderr and (key in res.stderr or "unknown key" in res.stderr), res.stderr
+    assert "unknown key" not in res.stderr or key.split(".")[-1] in res.stderr
+
+
+def test_non_finite_values_written_in_the_file(tmp_path):
+    for text in ("initial_errors: {phi_z_deg: .nan}\n", "imu: {gyro_bias_deg_per_h: [.inf, 0.0, 0.0]}\n"):
+        cfg = write(tmp_path / "f.yaml", None, short_text(text).encode())
+        check(tmp_path, ["validate", cfg], ["f.yaml", "finite"])
+
+
+# ---------------------------------------------------------------- duplicate keys, aliases
+
+@pytest.mark.parametrize("extra,key", [
+    ("duration_s: 130.0\n", "duration_s"),
+    ("beidou: {interval_s: 0.5, interval_s: 1.0}\n", "interval_s"),
+    ("rows:\n- {name: A, name: B}\n", "name"),
+    ("sweep: {grid: {beidou.latency_s: [0.0]}, grid: {dvl.interval_s: [0.1]}}\n", "grid"),
+])
+def test_duplicate_keys(tmp_path, extra, key):
+    cfg = write(tmp_path / "dup.yaml", None, short_text(extra).encode())
+    check(tmp_path, ["validate", cfg], ["dup.yaml", "duplicate key", key])
+
+
+@pytest.mark.parametrize("extra", [
+    "a: &a [1, 2]\nb: *a\n",
+    "x: &x {interval_s: 0.5}\nbeidou: *x\n",
+    "".join(f"l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 9 if i else ['1'] * 9)}]\n" for i in range(9))
+    + "sweep: {grid: {beidou.latency_s: *l8}}\n",  # the billion laughs, inside a sweep value
+])
+def test_yaml_aliases_are_refused(tmp_path, extra):
+    cfg = write(tmp_path / "alias.yaml", None, short_text(extra).encode())
+    check(tmp_path, ["validate", cfg], ["alias.yaml", "alias"])
+
+
+# ---------------------------------------------------------------- absurd batch sizes
+
+@pytest.mark.parametrize("extra,key", [
+    ("monte_carlo: 1000000000\n", "monte_carlo"),
+    ("monte_carlo: 1000001\n", "monte_carlo"),
+    ("sweep: {grid: {beidou.latency_s: [" + ", ".join(["0.0"] * 1000) + "], dvl.latency_s: ["
+     + ", ".join(["0.0"] * 1001) + "]}}\n", "sweep"),
+    ("monte_carlo: 1000\nsweep: {zip: {beidou.latency_s: [" + ", ".join(["0.0"] * 1001) + "]}}\n", "sweep"),
+])
+def test_absurd_monte_carlo_and_sweep_sizes(tmp_path, extra, key):
+    cfg = write(tmp_path / "big.yaml", None, short_text(extra).encode())
+    for command in COMMANDS:
+        check(tmp_path, [command[0], cfg, *command[1:]], ["big.yaml", key])
+
+
+# ---------------------------------------------------------------- a folder where a file is expected
+
+@pytest.mark.parametrize("where", ["config", "extends", "extends-missing", "extends-empty"])
+def test_folder_or_missing_file_where_a_file_is_expected(tmp_path, where):
+    (tmp_path / "adir").mkdir()
+    if where == "config":
+        cfg, names = tmp_path / "adir", ["adir", "folder"]
+    elif where == "extends":
+        cfg, names = write(tmp_path / "child.yaml", {"extends": "adir", "name": "x"}), ["child.yaml", "adir"]
+    elif where == "extends-missing":
+        cfg, names = write(tmp_path / "child.yaml", {"extends": "gone.yaml", "name": "x"}), ["child.yaml", "gone.yaml"]
+    else:
+        cfg, names = write(tmp_path / "child.yaml", {"extends": "", "name": "x"}), ["child.yaml", "extends"]
+    for command in COMMANDS:
+        check(tmp_path, [command[0], cfg, *command[1:]], names)
+
+
+# ---------------------------------------------------------------- bad command-line options
+
+@pytest.mark.parametrize("option,value,name", [
+    ("--no-worker-timeout-s", "nan", "--no-worker-timeout-s"),
+    ("--no-worker-timeout-s", "inf", "--no-worker-timeout-s"),
+    ("--no-worker-timeout-s", "-1", "--no-worker-timeout-s"),
+    ("--scheduler", "not a url", "--scheduler"),
+    ("--scheduler", "tcp://127.0.0.1", "--scheduler"),
+    ("--scheduler", "http://127.0.0.1:8786", "--scheduler"),
+    ("--scheduler", "tcp://127.0.0.1:1", "--scheduler"),  # well formed, nobody listening
+    ("--executor", "threads", "--executor"),
+    ("--workers", "0", "--workers"),
+    ("--out", "afile", "afile"),  # an existing file, refused before any simulation
+])
+def test_bad_run_options(tmp_path, option, value, name):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    (tmp_path / "afile").write_text("not a folder\n")
+    args = ["run", cfg, option, value] + ([] if option == "--out" else ["--out", "runs"])
+    check(tmp_path, args, [name])
+
+
+# ---------------------------------------------------------------- damaged run folders
+
+def _fake_run(folder: Path, marker: dict | None = None) -> None:
+    from navbench import store
+
+    data = {"series.npz": b"x" * 100, "config.yaml": b"name: e\n"}
+    store.write_run(folder, data, marker or {"experiment": "e", "row": "", "run_index": 0, "metrics": {}},
+                    lambda f: False)
+
+
+@pytest.mark.parametrize("damage", ["empty", "truncated", "foreign-json", "list", "binary", "missing-file",
+                                    "short-file", "manifest-empty", "manifest-truncated", "manifest-foreign"])
+@pytest.mark.parametrize("command", ["table", "plot"])
+def test_damaged_run_folders_are_reported_by_name(tmp_path, damage, command):
+    exp = tmp_path / "e"
+    _fake_run(exp / "r000")
+    (exp / "experiment.json").write_text(json.dumps({"experiment": "e", "runs": ["r000"]}))
+    marker, manifest = exp / "r000" / "metrics.json", exp / "experiment.json"
+    text = marker.read_text()
+    if damage == "empty":
+        marker.write_text("")
+    elif damage == "truncated":
+        marker.write_text(text[: len(text) // 2])
+    elif damage == "foreign-json":
+        marker.write_text(json.dumps({"name": "something else"}))
+    elif damage == "list":
+        marker.write_text("[1, 2, 3]")
+    elif damage == "binary":
+        marker.write_bytes(b"\xff\xfe\x00garbage")
+    elif damage == "missing-file":
+        (exp / "r000" / "series.npz").unlink()
+    elif damage == "short-file":
+        (exp / "r000" / "series.npz").write_bytes(b"x" * 10)
+    elif damage == "manifest-empty":
+        manifest.write_text("")
+    elif damage == "manifest-truncated":
+        manifest.write_text('{"experiment": "e", "ru')
+    else:
+        manifest.write_text(json.dumps({"experiment": "e", "runs": "r000"}))
+    name = "experiment.json" if damage.startswith("manifest") else ("series.npz" if "file" in damage else "metrics.json")
+    check(tmp_path, [command, exp], [name])
+    assert not (exp / "figures").exists()
+
+
+@pytest.mark.parametrize("setup", ["empty-folder", "no-such-folder", "only-incomplete", "a-file"])
+def test_plot_and_table_with_nothing_to_show_write_nothing(tmp_path, setup):
+    exp = tmp_path / "e"
+    if setup == "empty-folder":
+        exp.mkdir()
+    elif setup == "only-incomplete":
+        (exp / "r000").mkdir(parents=True)
+        (exp / "r000" / "config.yaml").write_text("name: e\n")
+    elif setup == "a-file":
+        exp.write_text("x\n")
+    for command in (["plot", exp], ["plot", exp, "--out", tmp_path / "figs"], ["table", exp]):
+        check(tmp_path, command, ["e"])
+    assert not (tmp_path / "figs").exists() and not (exp / "figures").exists()
+
+
+# ---------------------------------------------------------------- keys that cannot apply, latency, seed
+
+@pytest.mark.parametrize("extra,key", [
+    ("rows:\n- {name: A, rows: [{name: B}]}\n", "rows.0.rows"),
+    ("rows:\n- {name: A, sweep: {grid: {beidou.latency_s: [0.0]}}}\n", "rows.0.sweep"),
+    ("rows:\n- {name: A, monte_carlo: 3}\n", "rows.0.monte_carlo"),
+    ("rows:\n- {name: A, extends: other.yaml}\n", "extends"),
+    ("paper_max_error_m: {north: 1.0, east: 1.0, position: 1.0}\n", "paper_max_error_m"),
+    ("sweep: {grid: {monte_carlo: [1, 2]}}\n", "monte_carlo"),
+])
+def test_keys_that_cannot_apply_are_refused(tmp_path, extra, key):
+    cfg = write(tmp_path / "k.yaml", None, short_text(extra).encode())
+    check(tmp_path, ["validate", cfg], ["k.yaml", key])
+
+
+@pytest.mark.parametrize("key,value,name", [
+    ("beidou.latency_s", "120.0", "beidou.latency_s"),
+    ("beidou.latency_s", "500.0", "beidou.latency_s"),
+    ("dvl.latency_s", "1.0e+6", "dvl.latency_s"),
+    ("seed", "9223372036854775808", "seed"),  # 2**63: Rerun's metadata drops it
+    ("seed", "100000000000000000000000", "seed"),
+    ("seed", "-1", "seed"),
+])
+def test_latency_beyond_the_run_and_seed_bounds(tmp_path, key, value, name):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    check(tmp_path, ["validate", cfg, "--set", f"{key}={value}"], ["c.yaml", name])
+
+
+def test_the_largest_seed_is_accepted(tmp_path):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    res = CliRunner().invoke(cli.app, ["validate", str(cfg), "--set", f"seed={2**63 - 1}"])
+    assert res.exit_code == 0, res.stderr
+
+
+# ---------------------------------------------------------------- one line, naming the file
+
+@pytest.mark.parametrize("text,names", [
+    ("name: 'two\n\n  lines'\nduration_s: .nan\n", ["m.yaml", "duration_s"]),
+    ("name: x\nduration_s: 'a\nb'\n", ["m.yaml", "duration_s"]),
+    ("name: [unclosed\n", ["m.yaml", "line"]),
+    ("name: x\n\tduration_s: 1\n", ["m.yaml"]),
+    ("- a list\n- at the top\n", ["m.yaml", "mapping"]),
+], ids=["quoted-newlines", "multi-line-value", "yaml-error", "tab", "top-level-list"])
+def test_messages_are_one_line_and_name_the_file(tmp_path, text, names):
+    cfg = write(tmp_path / "m.yaml", None, (f"extends: {PAPER_BASE}\n" + text).encode()
+                if not text.startswith("-") else text.encode())
+    for command in COMMANDS:
+        res = check(tmp_path, [command[0], cfg, *command[1:]], names)
+        assert "<config>" not in res.stderr
+
+
+def test_a_masked_satellite_names_the_file(tmp_path):
+    cfg = write(tmp_path / "mask.yaml", {**SHORT, "beidou": {"elevation_mask_deg": 89.0}})
+    for command in COMMANDS:
+        res = check(tmp_path, [command[0], cfg, *command[1:]], ["mask.yaml"])
+        assert "<config>" not in res.stderr
+
+
+def test_a_marker_without_a_file_list_is_shown_but_not_verified(tmp_path):
+    """A run made before metrics.json listed its files: table accepts it, verify reports it
+    (exit 1) and `navbench run` redoes it (runs.is_complete is False)."""
+    from navbench import store
+
+    exp = tmp_path / "e"
+    _fake_run(exp / "r000")
+    marker = exp / "r000" / "metrics.json"
+    m = json.loads(marker.read_text())
+    del m["files"]
+    marker.write_text(json.dumps(m))
+    assert store.verify_run(exp / "r000", unlisted_ok=True) is None
+    res = CliRunner().invoke(cli.app, ["verify", str(exp)])
+    assert res.exit_code == 1 and "missing files" in res.stderr, res.stderr
