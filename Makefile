@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test paper sweeps bench clean
+.PHONY: setup test paper paper-timing sweeps bench clean
 
 setup: $(STAMP)
 
@@ -37,9 +37,17 @@ paper: $(STAMP)
 	  cp $(PAPER)/table2/figures/errors.$$ext $(PAPER)/figure5.$$ext && \
 	  cp $(PAPER)/table3/figures/errors.$$ext $(PAPER)/figure6.$$ext || exit 1; \
 	done
-	@$(BIN)/python -c "import json, time; t0 = float(open('$(PAPER)/.started').read()); \
-	  json.dump({'wall_s': round(time.time() - t0, 1), 'date': time.strftime('%Y-%m-%d %H:%M')}, open('$(PAPER)/make_paper.json', 'w'))"
+	@$(MAKE) --no-print-directory paper-timing PAPER=$(PAPER)
 	@echo "Tables: $(PAPER)/table2.md $(PAPER)/table3.md (.csv, .tex); figures: $(PAPER)/figure4-6.png (.svg)"
+
+# The wall time of `make paper` into PAPER/make_paper.json, only when this make did a run
+# (a metrics.json newer than PAPER/.started): a rerun that found every run complete keeps the
+# timing of the one that did the work.
+paper-timing:
+	@if find $(PAPER) -name metrics.json -newer $(PAPER)/.started | grep -q .; then \
+	  $(PYTHON) -c "import json, time; t0 = float(open('$(PAPER)/.started').read()); \
+	  json.dump({'wall_s': round(time.time() - t0, 1), 'date': time.strftime('%Y-%m-%d %H:%M')}, open('$(PAPER)/make_paper.json', 'w'))"; \
+	else echo "$(PAPER)/make_paper.json kept: every run was complete, nothing was timed"; fi
 
 # The sweeps of configs/sweeps/ (short runs by default): a table and figures each under runs/sweeps/.
 SWEEPS := $(wildcard configs/sweeps/*.yaml)

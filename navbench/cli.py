@@ -7,18 +7,20 @@ from typing import Annotated, Optional
 
 import typer
 
-from navbench import config
+from navbench import cli_data, config
+from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _fail, _version
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
-                  help="Reproduce and extend SINS/Beidou/DVL integrated navigation experiments.")
+app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
+                  context_settings={"help_option_names": ["-h", "--help"]})
 
-ConfigArg = Annotated[Path, typer.Argument(help="Experiment YAML file.")]
-SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="Override a key: a.b.c=value (repeatable).")]
+@app.callback()
+def main(version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                               help="Print the version and exit.")] = False):
+    """Reproduce and extend SINS/Beidou/DVL integrated navigation experiments (Gao, Zhang and
+    Wang, Sensors 2014). Runs go to runs/<experiment>/ (make paper: runs/paper/<experiment>/).
 
-
-def _fail(msg: str, code: int = 2):
-    typer.echo(f"error: {msg}", err=True)
-    raise typer.Exit(code)
+    Example: navbench run configs/paper/table2.yaml --set duration_s=1200 --set monte_carlo=2
+    """
 
 
 def _jobs(cfgs: list[Path], overrides) -> list[list]:
@@ -41,7 +43,7 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
     return per_file
 
 
-@app.command()
+@app.command(epilog="Example: navbench validate configs/sweeps/azimuth.yaml --set monte_carlo=5")
 def validate(cfg: ConfigArg, set_: SetOpt = None):
     """Print the resolved run config (of the first run of a batch) and how many runs the file
     expands to, or a one-line error (exit code 2)."""
@@ -58,138 +60,232 @@ def validate(cfg: ConfigArg, set_: SetOpt = None):
     seeds = sorted({job.runs for job in jobs})
     total = sum(job.runs for job in jobs)
     typer.echo(config.dump(first.exp), nl=False)
+    from navbench import fusion_rules
+
+    rule, _ = fusion_rules.resolve(first.exp.fusion.rule, first.exp.sensors)
+    typer.echo(f"# resolved: fusion.rule: {first.exp.fusion.rule or 'paper_exact'}"
+               + (f" (runs as one filter: {rule})" if rule == "single" else "")
+               + f"; fusion.tick_s: {float(first.exp.fusion_tick()):g}"
+               + (" (the GCD tick of section 3.2)" if first.exp.fusion.tick_s is None else ""))
     typer.echo(f"# {total} runs = {rows} row(s) x {points} sweep point(s) x "
                f"{'/'.join(map(str, seeds))} Monte Carlo run(s)")
 
 
-@app.command()
+@app.command(epilog="Example: navbench run configs/paper/table2.yaml --set duration_s=1200 --set monte_carlo=2 "
+                     "(runs go to runs/table2+duration-s-1200-<hash>/)")
 def run(
-    cfgs: Annotated[list[Path], typer.Argument(help="Experiment YAML file(s); one batch runs them all.")],
+    cfgs: Annotated[list[Path], typer.Argument(metavar="CONFIG", help="Experiment YAML file(s); one batch runs them all.")],
     set_: SetOpt = None,
-    out: Annotated[Path, typer.Option("--out", help="Runs folder: runs go to OUT/<experiment>/<run-id>/.")] = Path("runs"),
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Runs folder: runs go to OUT/<experiment>[+<overrides>]/<run-id>/.")] = Path("runs"),
     executor: Annotated[str, typer.Option(help="local: a dask LocalCluster on 127.0.0.1; serial: in this process.")] = "local",
     workers: Annotated[Optional[int], typer.Option(help="Worker processes of the local cluster (default: the cores).")] = None,
     scheduler: Annotated[Optional[str], typer.Option(help="Use the dask cluster at tcp://HOST:PORT.")] = None,
     reuse: Annotated[bool, typer.Option(help="Copy a run done under another experiment with the same config.")] = True,
+    no_worker_timeout_s: Annotated[float, typer.Option(help="Stop when no dask worker lives for this long (s).")] = 60.0,
 ):
     """Run every row x sweep point x Monte Carlo run not yet complete, then print the tables.
-    Exit status: 0 all complete, 1 some run failed, 2 bad config, 130 interrupted."""
-    from navbench import executors, runs, tables
+    Exit status: 0 all complete, 1 some run failed, 2 bad input (config, option, scheduler),
+    3 batch stopped (scheduler lost, no workers, store not writable), 130 SIGINT, 143 SIGTERM."""
+    import math
+    import re
+    import signal
+
+    from navbench import executors, runs, store, tables
     from navbench.progress import RichProgress
 
     if executor not in ("local", "serial"):
         _fail(f"--executor: must be local or serial, got {executor!r}")
     if workers is not None and workers < 1:
         _fail(f"--workers: must be >= 1, got {workers}")
+    if not math.isfinite(no_worker_timeout_s) or no_worker_timeout_s <= 0:
+        _fail(f"--no-worker-timeout-s: must be a finite number > 0, got {no_worker_timeout_s}")
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
+                                                  scheduler):
+        _fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
+    if out.exists() and not out.is_dir():
+        _fail(f"--out {out}: exists and is not a folder")
     jobs = [job for file_jobs in _jobs(cfgs, set_) for job in file_jobs]
     try:
-        tasks = runs.plan(jobs, out)
+        tasks = runs.plan(jobs, out, set_ or [])
     except config.ConfigError as exc:
         _fail(str(exc))
-    result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse)
-    for folder in dict.fromkeys(t.folder.parent for t in tasks):
-        try:
-            typer.echo(tables.experiment_table(folder, "md"))
-        except FileNotFoundError:
-            pass
-    typer.echo(result.summary(), err=True)
+    terminated = []
+
+    def on_sigterm(signum, frame):  # handled like Ctrl-C: finish nothing partial, report what is on disk
+        terminated.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_sigterm)
+    try:
+        result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse,
+                                     no_worker_timeout_s=no_worker_timeout_s)
+    except executors.SchedulerUnreachable as exc:
+        _fail(str(exc))
+    except store.StoreError as exc:
+        _fail(str(exc), 3)
+    except KeyboardInterrupt:  # between batch steps: nothing is half written
+        _fail("interrupted before the batch started; nothing was run", 143 if terminated else 130)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    if not (result.interrupted or result.stopped):
+        for folder in dict.fromkeys(t.folder.parent for t in tasks):
+            try:
+                typer.echo(tables.experiment_table(folder, "md"))
+            except (FileNotFoundError, ValueError):
+                pass
+    for label, problem in list(result.damaged.items())[:20]:
+        typer.echo(f"damaged: {label}: {problem} (redone)", err=True)
     for label, err in list(result.failed.items())[:20]:
         typer.echo(f"failed: {label}: {err} (traceback in {out / label / 'error.txt'})", err=True)
     if len(result.failed) > 20:
         typer.echo(f"... and {len(result.failed) - 20} more failed runs", err=True)
+    if result.stopped:
+        _fail(f"{result.stopped}; {result.summary()}", 3)
+    typer.echo(result.summary(), err=True)
     if result.interrupted:
-        raise typer.Exit(130)
+        raise typer.Exit(143 if terminated else 130)
     if result.failed:
         raise typer.Exit(1)
 
 
-@app.command()
+def _check_rundir(rundir: Path) -> None:
+    """A one-line error (exit 2) for a runs folder that is missing, holds a damaged
+    experiment.json or a damaged run (store.verify_run, sizes only)."""
+    import json
+
+    from navbench import store
+
+    if not rundir.is_dir():
+        _fail(f"{rundir}: not a folder")
+    manifest = rundir / "experiment.json"
+    if manifest.exists():
+        try:
+            m = json.loads(manifest.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            _fail(f"{manifest}: empty, truncated or not JSON")
+        if not (isinstance(m, dict) and isinstance(m.get("runs"), list) and all(isinstance(r, str) for r in m["runs"])):
+            _fail(f"{manifest}: not a navbench experiment.json (no list of runs)")
+        folders = [rundir / r for r in m["runs"]]
+    else:
+        folders = sorted(p.parent for p in rundir.glob(f"*/{store.MARKER}"))
+    damaged = [p for p in (store.verify_run(f, unlisted_ok=True) for f in folders) if p]
+    if damaged:
+        more = f" (and {len(damaged) - 1} more damaged runs)" if len(damaged) > 1 else ""
+        _fail(f"{damaged[0]}{more}; `navbench run` redoes damaged runs")
+
+
+@app.command(epilog="Example: navbench table runs/paper/table2 --format latex --columns all")
 def table(
-    rundir: Annotated[Path, typer.Argument(help="An experiment's runs folder, e.g. runs/table2.")],
-    fmt: Annotated[str, typer.Option("--format", help="md, csv or latex.")] = "md",
+    rundir: RundirArg,
+    fmt: Annotated[str, typer.Option("--format", metavar="md|csv|latex", help="md, csv or latex.")] = "md",
+    columns: Annotated[str, typer.Option(metavar="short|all", help="LaTeX: 'short' (default, fits a page) "
+                                         "leaves out mean abs and RMSE; 'all' keeps them.")] = "short",
 ):
     """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics)."""
     from navbench import tables
 
     if fmt not in ("md", "csv", "latex"):
         _fail(f"--format: must be md, csv or latex, got {fmt!r}")
+    if columns not in ("short", "all"):
+        _fail(f"--columns: must be short or all, got {columns!r}")
+    _check_rundir(rundir)
     try:
-        typer.echo(tables.experiment_table(rundir, fmt), nl=False)
-    except FileNotFoundError as exc:
+        typer.echo(tables.experiment_table(rundir, fmt, columns), nl=False)
+    except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
 
 
-@app.command()
+@app.command(epilog="Example: navbench plot runs/paper/table3; navbench plot runs/a --compare runs/b --out cmp")
 def plot(
-    rundir: Annotated[Path, typer.Argument(help="An experiment's runs folder, e.g. runs/table2.")],
-    out: Annotated[Optional[Path], typer.Option("--out", help="Figures folder (default RUNDIR/figures).")] = None,
+    rundir: RundirArg,
+    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Figures folder (default RUNDIR/figures).")] = None,
+    compare_with: Annotated[Optional[Path], typer.Option("--compare", metavar="RUNDIR_B",
+                                                         help="Overlay the errors of RUNDIR_B on RUNDIR's (compare.png/svg).")] = None,
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
-    from navbench import figures
+    from navbench import figures, results
 
+    _check_rundir(rundir)
+    if out is not None and out.exists() and not out.is_dir():
+        _fail(f"--out {out}: exists and is not a folder")
     try:
-        paths = figures.plot_experiment(rundir, out)
-    except FileNotFoundError as exc:
+        results.load_experiment(rundir)  # nothing to plot: fail before any folder is made
+        if compare_with is not None:
+            _check_rundir(compare_with)
+            results.load_experiment(compare_with)
+        paths = figures.plot_experiment(rundir, out) if compare_with is None else figures.plot_compare(rundir, compare_with, out)
+    except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
     for path in paths:
         typer.echo(f"wrote {path}")
 
 
-@app.command()
-def simulate(
-    cfg: ConfigArg,
-    out: Annotated[Path, typer.Option("--out", help="Output folder.")],
-    set_: SetOpt = None,
-    truth_rate_hz: Annotated[float, typer.Option(help="Truth sampling rate of truth.csv.")] = 10.0,
-):
-    """Simulate the truth and the sensors (of the first run of a batch file); write one CSV per
-    stream and the track figure."""
-    from navbench import batch, figures, simulation, store
-
-    try:
-        exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
-    except config.ConfigError as exc:
-        _fail(str(exc))
-    if truth_rate_hz <= 0:
-        _fail(f"--truth-rate-hz: must be > 0, got {truth_rate_hz}")
-    try:
-        tables = simulation.simulate(exp, truth_rate_hz, source=str(cfg))
-    except config.ConfigError as exc:
-        _fail(str(exc))
-    out.mkdir(parents=True, exist_ok=True)
-    store.atomic_write_bytes(out / "config.yaml", config.dump(exp).encode())
-    for name, table in tables.items():
-        store.write_csv(out / f"{name}.csv", table.columns, table.data)
-        typer.echo(f"wrote {out / f'{name}.csv'} ({len(table.data)} rows)")
-    truth = tables["truth"]
-    fig = figures.track_figure(truth.data[:, 1], truth.data[:, 2])
-    for path in figures.save_figure(fig, out / "track"):
-        typer.echo(f"wrote {path}")
+app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim --set duration_s=1200 "
+                    "--run-index 3")(cli_data.simulate)
+app.command("ls", epilog="Example: navbench ls runs/paper")(cli_data.ls)
+app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/table3::CKF")(cli_data.compare)
 
 
 def rerun_command(rrd: Path, web: bool = False, port: int = 9090) -> list[str]:
-    """The Rerun CLI (shipped with rerun-sdk) command that views a recording; --web serves
-    the web viewer (and its gRPC proxy) on 127.0.0.1 only."""
+    """The Rerun CLI (shipped with rerun-sdk) command that views a recording; both the native
+    viewer's server and --web's web viewer (and its gRPC proxy) bind 127.0.0.1 only."""
     from navbench.logs import rerun_executable
 
-    cmd = [rerun_executable()]
+    cmd = [rerun_executable(), "--bind", "127.0.0.1"]
     if web:
-        cmd += ["--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(port)]
+        cmd += ["--serve-web", "--web-viewer-port", str(port)]
     return cmd + [str(rrd)]
 
 
-@app.command()
+@app.command(epilog="Example: navbench view runs/paper/table3/ekf_r000 --web")
 def view(
     run_dir: Annotated[Path, typer.Argument(help="Run folder (holding log.rrd) or an .rrd file.")],
     web: Annotated[bool, typer.Option("--web", help="Serve the web viewer on 127.0.0.1 instead of opening a window.")] = False,
     port: Annotated[int, typer.Option(help="HTTP port of the web viewer (with --web).")] = 9090,
 ):
-    """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer."""
+    """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer; SIGTERM and Ctrl-C stop it."""
+    import signal
     import subprocess
 
     rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
     if not rrd.is_file():
         _fail(f"{rrd}: no Rerun recording (was the run made with log.rerun: false?)")
+    if not 0 < port < 65536:
+        _fail(f"--port: must be 1-65535, got {port}")
     if web:
         typer.echo(f"serving {rrd} at http://127.0.0.1:{port} (Ctrl-C to stop)", err=True)
-    raise typer.Exit(subprocess.call(rerun_command(rrd, web, port)))
+    terminated = []
+
+    def stop(signum, frame):
+        terminated.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        code = subprocess.call(rerun_command(rrd, web, port))  # on KeyboardInterrupt call() kills the viewer
+    except KeyboardInterrupt:
+        code = 143 if terminated else 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    raise typer.Exit(code)
+
+
+@app.command()
+def verify(
+    rundirs: Annotated[list[Path], typer.Argument(help="Experiment runs folders (or run folders) to check.")],
+):
+    """Check every run's files against the sizes and BLAKE2b checksums in its metrics.json.
+    Prints one line per damaged run; exit status 1 if any is damaged, 2 for a bad argument."""
+    from navbench import store
+
+    folders = []
+    for d in rundirs:
+        if not d.is_dir():
+            _fail(f"{d}: not a folder")
+        folders += [d] if (d / store.MARKER).exists() else sorted(p.parent for p in d.glob(f"*/{store.MARKER}"))
+    damaged = [p for p in (store.verify_run(f, checksums=True) for f in folders) if p]
+    for problem in damaged:
+        typer.echo(f"damaged: {problem}", err=True)
+    typer.echo(f"{len(folders)} run(s) checked, {len(damaged)} damaged", err=True)
+    if damaged:
+        raise typer.Exit(1)

@@ -50,10 +50,49 @@ ERROR_KEYS = (("north_error_m", "North error (m)"), ("east_error_m", "East error
               ("position_error_m", "Position error (m)"))
 
 
+def _plain_ticks(ax) -> None:
+    """Tick labels as plain numbers (1, 10, -100) on a log or symlog axis, not -10^0."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+
+
+def _band(ax, t_h, y, colour, style, label):
+    """Median line and (for several runs) the 5-95 % band; the band, and a line of more than
+    2000 points, rasterised in the SVG (as vectors they are megabytes; the text and axes stay
+    vectors)."""
+    ax.plot(t_h, np.median(y, axis=0), color=colour, ls=style, lw=1.2, label=label, rasterized=len(t_h) > 2000)
+    if len(y) > 1:
+        lo, hi = np.percentile(y, [5, 95], axis=0)
+        ax.fill_between(t_h, lo, hi, color=colour, alpha=0.15, lw=0, rasterized=True)
+
+
+def _difference_panel(ax, groups, t_from_s) -> None:
+    """Position error of the second group minus the first's, run by run (the same run indices:
+    the same random streams), over the whole run: where two filters differ, in the transient
+    before t_from_s too (a dotted line marks where scoring starts)."""
+    (la, ra), (lb, rb) = groups
+    t = ra[0]["t_s"]
+    y = np.stack([b["position_error_m"][: len(t)] - a["position_error_m"][: len(t)] for a, b in zip(ra, rb)])
+    _band(ax, t / 3600.0, y, "C3", "-", f"{lb} - {la} (median of {len(y)} paired runs)")
+    ax.axvline(t_from_s / 3600.0, color="k", ls=":", lw=0.8)
+    scored = np.abs(y[:, t >= t_from_s])
+    lin = max(float(np.percentile(scored, 99)) if scored.size else 0.0, 0.01)
+    if np.abs(y).max() > 20 * lin:  # the first minutes dwarf the scored window: linear near 0, logarithmic beyond
+        ax.set_yscale("symlog", linthresh=lin)
+        _plain_ticks(ax)
+    ax.set_ylabel("Position error\ndifference (m)")
+    ax.legend(loc="upper right", fontsize=8)
+
+
 def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, title: str = ""):
-    """North, east and position error against time, one colour per group (label, series of its
-    Monte Carlo runs): the median over the runs and the 5-95 % band (a single run: its line)."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8.5), sharex=True, constrained_layout=True)
+    """North, east and position error against time from t_from_s, one colour per group (label,
+    series of its Monte Carlo runs): the median over the runs and the 5-95 % band (a single
+    run: its line); panels (a), (b), (c). Two groups with the same number of runs get panel
+    (d), their run-by-run position-error difference over the whole run (Figure 6: CKF - EKF)."""
+    two = len(groups) == 2 and len(groups[0][1]) == len(groups[1][1])
+    fig, axes = plt.subplots(4 if two else 3, 1, figsize=(8, 10.5 if two else 8.5), sharex=True, constrained_layout=True)
     scale = []  # per group: the 95th percentile of the position error
     for i, (label, runs) in enumerate(groups):
         colour, style = f"C{i}", ("-", "--", ":", "-.")[i % 4]
@@ -61,25 +100,26 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
         keep = t >= t_from_s
         for ax, (key, ylabel) in zip(axes, ERROR_KEYS):
             y = np.stack([r[key][: len(t)] for r in runs])[:, keep]
-            med = np.median(y, axis=0)
-            ax.plot(t[keep] / 3600.0, med, color=colour, ls=style, lw=1.2,
-                    label=f"{label} (median of {len(runs)})" if len(runs) > 1 else label)
-            if len(runs) > 1:
-                lo, hi = np.percentile(y, [5, 95], axis=0)
-                ax.fill_between(t[keep] / 3600.0, lo, hi, color=colour, alpha=0.15, lw=0)
+            _band(ax, t[keep] / 3600.0, y, colour, style, f"{label} (median of {len(runs)})" if len(runs) > 1 else label)
             ax.set_ylabel(ylabel)
         scale.append(float(np.percentile(np.stack([r["position_error_m"][: len(t)] for r in runs])[:, keep], 95)))
     if len(scale) > 1 and min(scale) > 0 and max(scale) / min(scale) > 20:  # one row would flatten the others
         for ax in axes[:2]:
             ax.set_yscale("symlog", linthresh=min(scale))
+            _plain_ticks(ax)
         axes[2].set_yscale("log")
-        axes[-1].set_title("(logarithmic: the rows differ by more than 20 times)", fontsize=8)
-    for ax, tag in zip(axes, ("(a) north", "(a) east", "(b) position")):
+        _plain_ticks(axes[2])
+        axes[0].set_title(f"(rows differ by more than 20 times: linear within ±{min(scale):.3g} m, "
+                          "logarithmic beyond; position logarithmic)", fontsize=8)
+    if two:
+        _difference_panel(axes[3], groups, t_from_s)
+    for ax, tag in zip(axes, ("(a) north", "(b) east", "(c) position", "(d) difference")):
         ax.grid(True, alpha=0.3)
         ax.text(0.005, 0.97, tag, transform=ax.transAxes, va="top", fontsize=9)
         ax.axhline(0.0, color="k", lw=0.5)
     axes[0].legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel(f"Time (h), from t = {t_from_s:g} s; shaded: 5-95 % of the Monte Carlo runs")
+    axes[-1].set_xlabel(f"Time (h), from t = {t_from_s:g} s{' ((d): the whole run)' if two else ''}; "
+                        "shaded: 5-95 % of the Monte Carlo runs")
     if title:
         fig.suptitle(title)
     return fig
@@ -105,7 +145,7 @@ def sweep_figure(groups: list[dict], title: str = ""):
         x = x + (0 if numeric else 0.08 * (i - (len(lines) - 1) / 2))
         for ax, key in zip(axes, ("max_position_error_m", "rmse_position_m")):
             mean = np.array([g[key]["mean"] for g in gs])
-            std = np.array([g[key]["std"] for g in gs])
+            std = np.array([g[key]["std"] or 0.0 for g in gs])  # None: one run
             worst = np.array([g[key]["worst"] for g in gs])
             ax.errorbar(x, mean, yerr=std, color=f"C{i}", marker="o", ms=4, capsize=3, lw=1.2,
                         ls="-" if numeric else "none", label=f"{label}: mean ± std")
@@ -140,9 +180,7 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8) -> list[str]:
     fig = track_figure(first["truth_lat_deg"], first["truth_lon_deg"])
     paths += save_figure(fig, out_dir / "track")
     if len(groups) <= max_groups:
-        keys = ("t_s",) + tuple(k for k, _ in ERROR_KEYS)
-        series_groups = [(row + (f" {pt}" if pt else ""), [results.read_series(r["_folder"], keys) for r in rs])
-                         for (row, pt), rs in results.group_runs(exp.results).items()]
+        series_groups = _series_groups(exp)
         t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in groups)
         title = f"{exp.name}: position errors" + (f" (paper {figure})" if figure else "")
         paths += save_figure(error_figure(series_groups, t_from, title), out_dir / "errors")
@@ -151,3 +189,22 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8) -> list[str]:
         paths += save_figure(sweep_figure(groups, f"{exp.name}: maximal position error and RMSE against {xkey}"),
                              out_dir / "sweep")
     return paths
+
+
+def _series_groups(exp, prefix: str = "") -> list[tuple[str, list[dict]]]:
+    """(label, series of its runs) per table line of a loaded experiment (results.Experiment)."""
+    keys = ("t_s",) + tuple(k for k, _ in ERROR_KEYS)
+    return [(prefix + row + (f" {pt}" if pt else ""), [results.read_series(r["_folder"], keys) for r in rs])
+            for (row, pt), rs in results.group_runs(exp.results).items()]
+
+
+def plot_compare(rundir_a, rundir_b, out_dir=None) -> list[str]:
+    """compare.png/svg in out_dir (default rundir_a/figures): the errors of both experiments'
+    lines overlaid (labelled A: and B:), with the difference panel when each has one line."""
+    a, b = results.load_experiment(rundir_a), results.load_experiment(rundir_b)
+    out_dir = Path(out_dir) if out_dir else Path(rundir_a) / "figures"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in a.groups + b.groups)
+    groups = _series_groups(a, "A: ") + _series_groups(b, "B: ")
+    title = f"A = {Path(rundir_a).name} against B = {Path(rundir_b).name}"
+    return save_figure(error_figure(groups, t_from, title), out_dir / "compare")

@@ -41,6 +41,9 @@ def load_results(rundir, manifest: dict | None = None) -> list[dict]:
         folders = sorted(p.parent for p in rundir.glob("*/metrics.json"))
     out = []
     for folder in folders:
+        from navbench.store import check_run  # a damaged run (sizes against metrics.json) raises DamagedRun, naming it
+
+        check_run(folder)
         try:
             m = json.loads((folder / "metrics.json").read_text())
         except (OSError, ValueError):
@@ -71,7 +74,7 @@ def group_runs(results: list[dict]) -> dict:
 
 def _stats(values) -> dict:
     v = np.asarray(values, dtype=float)
-    return {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else 0.0,
+    return {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else None,
             "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
 
 
@@ -87,10 +90,27 @@ def _paper_values(paper: dict | None, row: str) -> dict | None:
     return {k: float(values[k]) for k in PAPER_KEYS} if values else None
 
 
+PAPER_DURATION_S, PAPER_EVAL_START_S = 10800.0, 900.0  # the paper's runs: 3 h, scored after the 15 min alignment
+
+
+def paper_mismatch(config: dict) -> str:
+    """Why a run's numbers cannot stand beside the paper's ('' when its duration and scoring
+    window are the paper's; a key the config does not carry is not held against it)."""
+    why = []
+    duration, start = config.get("duration_s"), config.get("metrics", {}).get("eval_start_s")
+    if duration is not None and float(duration) != PAPER_DURATION_S:
+        why.append(f"duration_s = {float(duration):g} s, not {PAPER_DURATION_S:g} s")
+    if start is not None and float(start) != PAPER_EVAL_START_S:
+        why.append(f"metrics.eval_start_s = {float(start):g} s, not {PAPER_EVAL_START_S:g} s")
+    return " and ".join(why)
+
+
 def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
     """One group per (row, sweep point) in order of first appearance: the number of runs, how
-    many diverged, and per metric mean, sample std, mean magnitude and worst run (sign kept);
-    "paper": the paper block's north/east/position of the row, for a line without a sweep point."""
+    many diverged, and per metric mean, sample std (None for one run), mean magnitude and worst
+    run (sign kept); "paper": the paper block's north/east/position of the row, for a line
+    without a sweep point whose duration and scoring window are the paper's ("paper_left_out"
+    says why they are not shown otherwise)."""
     out = []
     for (row, _), rs in group_runs(results).items():
         point = rs[0].get("point") or {}
@@ -99,7 +119,9 @@ def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
              "run_indices": sorted(r["run_index"] for r in rs)}
         for key in METRIC_KEYS:
             g[key] = _stats([r["metrics"][key] for r in rs])
-        g["paper"] = None if point else _paper_values(paper, row)
+        printed = None if point else _paper_values(paper, row)
+        g["paper_left_out"] = paper_mismatch(g["config"]) if printed else ""
+        g["paper"] = None if g["paper_left_out"] else printed
         out.append(g)
     return out
 
@@ -112,14 +134,57 @@ class Experiment:
     results: list[dict]
     groups: list[dict]
     paper: dict | None
+    overrides: tuple = ()  # the --set KEY=VALUE of the batch (navbench.runs.variant)
+
+
+def find_experiments(root) -> list[Path]:
+    """The experiment folders (holding experiment.json) under root, root itself included, sorted."""
+    root = Path(root)
+    return sorted({p.parent for p in root.rglob("experiment.json")})
+
+
+def _not_an_experiment(rundir: Path) -> str:
+    if not rundir.exists():
+        return f"{rundir}: no such folder"
+    inside = [str(p.relative_to(rundir)) for p in find_experiments(rundir) if p != rundir]
+    if inside:
+        return (f"{rundir}: a folder of experiments, not one: {', '.join(inside)} "
+                f"(navbench table {rundir / inside[0]}; navbench ls {rundir})")
+    return f"{rundir}: no complete runs (no */metrics.json)"
 
 
 def load_experiment(rundir) -> Experiment:
-    """Read and aggregate runs/<experiment>; FileNotFoundError when no run is complete."""
+    """Read and aggregate runs/<experiment>; FileNotFoundError (a one-line message saying that
+    the folder does not exist, or listing the experiments inside a parent folder) when no run
+    is complete."""
+    rundir = Path(rundir)
     manifest = read_manifest(rundir)
-    results = load_results(rundir, manifest)
+    results = load_results(rundir, manifest) if rundir.is_dir() else []
     if not results:
-        raise FileNotFoundError(f"{rundir}: no complete runs (no */metrics.json)")
+        raise FileNotFoundError(_not_an_experiment(rundir))
     paper = paper_block(manifest)
     groups = aggregate(results, paper)
-    return Experiment(groups[0]["experiment"], results, groups, paper)
+    overrides = tuple((manifest or {}).get("overrides") or ())
+    for g in groups:
+        g["overrides"] = overrides
+    return Experiment(groups[0]["experiment"], results, groups, paper, overrides)
+
+
+def folder_bytes(folder) -> int:
+    """Disk use of a folder (the sizes of the files under it)."""
+    return sum(f.stat().st_size for f in Path(folder).rglob("*") if f.is_file())
+
+
+def experiment_status(rundir) -> dict:
+    """What `navbench ls` shows of one experiment folder: its rows, sweep points, the runs of
+    its latest batch done / failed (error.txt, no metrics.json) / missing, its --set overrides
+    and its disk use in bytes."""
+    rundir = Path(rundir)
+    manifest = read_manifest(rundir) or {}
+    runs = manifest.get("runs", [])
+    done = sum((rundir / r / "metrics.json").is_file() for r in runs)
+    failed = sum((rundir / r / "error.txt").is_file() and not (rundir / r / "metrics.json").is_file() for r in runs)
+    return {"experiment": manifest.get("experiment", rundir.name), "rows": [r or "" for r in manifest.get("rows", [])],
+            "points": len(manifest.get("points", [])), "runs": len(runs), "done": done, "failed": failed,
+            "missing": len(runs) - done - failed, "overrides": manifest.get("overrides") or [],
+            "bytes": folder_bytes(rundir)}

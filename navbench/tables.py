@@ -83,11 +83,23 @@ def table_notes(groups: list[dict], paper: dict | None = None) -> list[str]:
     notes = [_definitions(groups), *_position_fix_note(groups), *_consistency_note(groups)]
     if (paper or {}).get("note") and any(g["paper"] for g in groups):
         notes.append(paper["note"])
+    left_out = dict.fromkeys(g["paper_left_out"] for g in groups if g.get("paper_left_out"))
+    if left_out:
+        notes.append("The paper's figures are left out: its runs last 10800 s and are scored from t = 900 s; "
+                     "these have " + "; ".join(left_out) + ".")
+    overrides = dict.fromkeys(o for g in groups for o in g.get("overrides") or ())
+    if overrides:
+        notes.append("Overrides of every line (--set): " + ", ".join(overrides) + ".")
     div = [f"{g['row']}{' ' + results.label(g['point']) if g['point'] else ''}: {g['diverged']} of {g['runs']}"
            for g in groups if g["diverged"]]
     if div:
-        notes.append("Diverged runs (a filter's covariance lost positive definiteness; its estimate froze), "
-                     "included in the statistics: " + "; ".join(div) + ".")
+        notes.append("Diverged runs (a filter's covariance lost positive definiteness, or the error or NEES passed "
+                     "the metrics.divergence_* bounds; metrics.json says why and when), included in the statistics: "
+                     + "; ".join(div) + ".")
+    drawn = dict.fromkeys(d for g in groups for d in g["config"].get("monte_carlo_draws") or ())
+    if drawn:
+        notes.append("Drawn per Monte Carlo run from N(0, configured value^2) (monte_carlo_draws, docs/sensors.md): "
+                     + ", ".join(drawn) + "; the filters' initial sigma is the configured value.")
     return notes
 
 
@@ -99,8 +111,13 @@ def table_title(groups: list[dict], paper: dict | None = None) -> str:
     return f"{groups[0]['experiment']}: maximal errors (m)" + (f", the layout of the paper's {table}" if table else "")
 
 
-def _fmt(x, digits=1) -> str:
-    return "" if x is None else (str(x) if isinstance(x, int) else f"{x:.{digits}f}")
+def _fmt(x, digits=1, none="") -> str:
+    return none if x is None else (str(x) if isinstance(x, int) else f"{x:.{digits}f}")
+
+
+def _pm(mean, std, pm: str) -> str:
+    """'mean ± std'; a single run has no spread: 'mean ± -'."""
+    return f"{_fmt(mean)} {pm} {_fmt(std, none='-')}"
 
 
 def _point_keys(groups: list[dict]) -> list[str]:
@@ -109,7 +126,7 @@ def _point_keys(groups: list[dict]) -> list[str]:
 
 def _heads(groups: list[dict]) -> list[str]:
     paper = any(g["paper"] for g in groups)
-    heads = ["Row", *(k.split(".")[-1] for k in _point_keys(groups)), "Runs"]
+    heads = ["Row", *_point_keys(groups), "Runs"]  # full key paths: beidou.interval_s, dvl.interval_s
     for name, _ in SIGNED:
         heads += [f"{name.title()} mean ± std", f"{name.title()} mean abs", f"{name.title()} worst"]
         heads += [f"{name.title()} paper"] if paper else []
@@ -124,25 +141,28 @@ def _cells(groups: list[dict], pm: str, dagger: bool) -> list[list[str]]:
         cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
                  str(g["runs"])]
         for name, _ in SIGNED:
-            cells += [f"{_fmt(v[f'{name}_mean_m'])} {pm} {_fmt(v[f'{name}_std_m'])}", _fmt(v[f"{name}_mean_abs_m"]),
+            cells += [_pm(v[f"{name}_mean_m"], v[f"{name}_std_m"], pm), _fmt(v[f"{name}_mean_abs_m"]),
                       _fmt(v[f"{name}_worst_m"])]
             cells += [_fmt(v[f"paper_{name}_m"])] if paper else []
-        cells += [f"{_fmt(v['position_mean_m'])} {pm} {_fmt(v['position_std_m'])}", _fmt(v["position_worst_m"])]
+        cells += [_pm(v["position_mean_m"], v["position_std_m"], pm), _fmt(v["position_worst_m"])]
         cells += [_fmt(v["paper_position_m"])] if paper else []
         lines.append(cells + [_fmt(v["rmse_mean_m"])])
     return lines
 
 
 def to_csv(groups: list[dict]) -> str:
-    """CSV: one column per number at full precision (repr), no notes."""
+    """CSV: one column per number at full precision (repr; empty where there is none, e.g. the
+    std of one run), the --set overrides as a last column where there are any, no notes."""
     keys, cols = _point_keys(groups), table_columns(groups)
+    over = any(g.get("overrides") for g in groups)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["row", *keys, *(c for c, _ in cols), "diverged"])
+    w.writerow(["row", *keys, *(c for c, _ in cols), "diverged"] + (["overrides"] if over else []))
     for g in groups:
         v = table_values(g)
         w.writerow([g["row"], *(g["point"].get(k, "") for k in keys),
-                    *("" if v[c] is None else repr(v[c]) for c, _ in cols), g["diverged"]])
+                    *("" if v[c] is None else repr(v[c]) for c, _ in cols), g["diverged"]]
+                   + ([" ".join(g.get("overrides") or ())] if over else []))
     return buf.getvalue()
 
 
@@ -165,32 +185,42 @@ def _tex_cell(cell: str) -> str:
     return f"${cell}$" if cell and cell[0] in "-0123456789" else _tex(cell)
 
 
-def to_latex(groups: list[dict], title: str = "", notes: list[str] = ()) -> str:
-    """LaTeX: a booktabs table, the title as caption, the notes in footnote size under it."""
-    heads = _heads(groups)
-    out = [r"\begin{table}[ht]", r"\centering"] + ([rf"\caption{{{_tex(title)}}}"] if title else [])
-    out += [r"\begin{tabular}{l" + "r" * (len(heads) - 1) + "}", r"\toprule",
+LATEX_SHORT = ("mean abs", "RMSE")  # heads left out of the default (page-wide) LaTeX table
+
+
+def to_latex(groups: list[dict], title: str = "", notes: list[str] = (), columns: str = "all") -> str:
+    """LaTeX: a booktabs table in small type scaled to at most the text width, the title as
+    caption, the notes in footnote size under it. columns="short" leaves out the 'mean abs'
+    and 'RMSE' columns (what `navbench table --format latex` prints unless --columns all)."""
+    heads, lines = _heads(groups), _cells(groups, r"\pm", dagger=False)
+    keep = [i for i, h in enumerate(heads) if columns == "all" or not any(w in h for w in LATEX_SHORT)]
+    heads, lines = [heads[i] for i in keep], [[c[i] for i in keep] for c in lines]
+    out = [r"\begin{table}[ht]", r"\centering", r"\small"] + ([rf"\caption{{{_tex(title)}}}"] if title else [])
+    out += [r"\setlength{\tabcolsep}{3pt}", r"\resizebox{\ifdim\width>\linewidth\linewidth\else\width\fi}{!}{%",
+            r"\begin{tabular}{l" + "r" * (len(heads) - 1) + "}", r"\toprule",
             " & ".join(_tex(h.replace("±", "$\\pm$")) for h in heads) + r" \\", r"\midrule"]
-    out += [" & ".join([_tex(c[0])] + [_tex_cell(x) for x in c[1:]]) + r" \\" for c in _cells(groups, r"\pm", dagger=False)]
-    out += [r"\bottomrule", r"\end{tabular}"]
+    out += [" & ".join([_tex(c[0])] + [_tex_cell(x) for x in c[1:]]) + r" \\" for c in lines]
+    out += [r"\bottomrule", r"\end{tabular}}"]
     if notes:
         out += [r"\par\smallskip\footnotesize"] + [_tex(n).replace("^2", r"\textsuperscript{2}") + r"\par" for n in notes]
     out.append(r"\end{table}")
     return "\n".join(out) + "\n"
 
 
-def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: dict | None = None) -> str:
-    """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex'; paper: the manifest's block."""
+def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: dict | None = None,
+                 columns: str = "all") -> str:
+    """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex' (columns: 'all' or
+    'short', to_latex); paper: the manifest's block."""
     if fmt == "csv":
         return to_csv(groups)
     if fmt == "md":
         return to_md(groups, title, table_notes(groups, paper))
     if fmt == "latex":
-        return to_latex(groups, title, table_notes(groups, paper))
+        return to_latex(groups, title, table_notes(groups, paper), columns)
     raise ValueError(f"unknown table format {fmt!r} (md, csv or latex)")
 
 
-def experiment_table(rundir, fmt: str = "md") -> str:
+def experiment_table(rundir, fmt: str = "md", columns: str = "all") -> str:
     """The table of an experiment folder (runs/<experiment>), titled after the paper's table."""
     exp = results.load_experiment(rundir)
-    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper)
+    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, columns)

@@ -1,4 +1,4 @@
-"""Frames and Earth model against independent references (MODEL.md conventions)."""
+"""Frames and Earth model against independent references (docs/model.md conventions)."""
 
 import numpy as np
 import pytest

@@ -1,0 +1,94 @@
+"""The commands that make or browse data files, registered by navbench.cli: `simulate` (a
+run's streams as CSV), `ls` (what a runs folder holds) and `compare` (two experiments or rows)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from navbench import config
+from navbench.cli_args import ConfigArg, SetOpt, _fail
+
+
+def simulate(
+    cfg: ConfigArg,
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Output folder.")],
+    set_: SetOpt = None,
+    truth_rate_hz: Annotated[float, typer.Option(metavar="HZ", help="Truth sampling rate of truth.csv.")] = 10.0,
+    run_index: Annotated[int, typer.Option(metavar="K", help="The Monte Carlo run (its random streams) to simulate.")] = 0,
+):
+    """Simulate the truth and the sensors (of the first run of a batch file); write one CSV per
+    stream (unit-named columns, shortest round-trip floats; beidou.csv with each satellite's ECEF
+    position and velocity at transmit time) and the track figure."""
+    from navbench import batch, figures, simulation, store
+
+    try:
+        exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
+    except config.ConfigError as exc:
+        _fail(str(exc))
+    if truth_rate_hz <= 0:
+        _fail(f"--truth-rate-hz: must be > 0, got {truth_rate_hz}")
+    if run_index < 0:
+        _fail(f"--run-index: must be >= 0, got {run_index}")
+    try:
+        tables = simulation.simulate(exp, truth_rate_hz, run_index=run_index, source=str(cfg))
+    except config.ConfigError as exc:
+        _fail(str(exc))
+    out.mkdir(parents=True, exist_ok=True)
+    store.atomic_write_bytes(out / "config.yaml", config.dump(exp).encode())
+    for name, table in tables.items():
+        store.write_csv(out / f"{name}.csv", table.columns, table.data)
+        typer.echo(f"wrote {out / f'{name}.csv'} ({len(table.data)} rows)")
+    truth = tables["truth"]
+    fig = figures.track_figure(truth.data[:, 1], truth.data[:, 2])
+    for path in figures.save_figure(fig, out / "track"):
+        typer.echo(f"wrote {path}")
+
+
+def _size(n: int) -> str:
+    for unit in ("B", "kB", "MB", "GB"):
+        if n < 1000 or unit == "GB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
+        n /= 1000
+
+
+def ls(runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs folder.")] = Path("runs")):
+    """List the experiments under RUNS: rows, sweep points, runs done / failed / missing of the
+    latest batch, --set overrides and disk use."""
+    from navbench import results
+
+    if not runs_dir.is_dir():
+        _fail(f"{runs_dir}: no such folder")
+    found = results.find_experiments(runs_dir)
+    if not found:
+        _fail(f"{runs_dir}: no experiments (no */experiment.json; navbench run CONFIG --out {runs_dir})")
+    typer.echo("| Experiment | Rows | Points | Runs | Done | Failed | Missing | Disk | Overrides |")
+    typer.echo("|---|---|---|---|---|---|---|---|---|")
+    total = 0
+    for folder in found:
+        st = results.experiment_status(folder)
+        total += st["bytes"]
+        typer.echo(f"| {folder.relative_to(runs_dir) if folder != runs_dir else folder} | "
+                   f"{', '.join(st['rows']) or '-'} | {st['points']} | {st['runs']} | {st['done']} | {st['failed']} | "
+                   f"{st['missing']} | {_size(st['bytes'])} | {' '.join(st['overrides']) or '-'} |")
+    typer.echo(f"\n{len(found)} experiment(s), {_size(results.folder_bytes(runs_dir))} in {runs_dir}")
+
+
+def compare(
+    a: Annotated[str, typer.Argument(metavar="RUNDIR_A", help="An experiment folder, or DIR::ROW for one row (or line).")],
+    b: Annotated[str, typer.Argument(metavar="RUNDIR_B", help="The same for the other side.")],
+    fmt: Annotated[str, typer.Option("--format", metavar="md|csv", help="md or csv (full precision).")] = "md",
+):
+    """Metric differences B - A per table line (rows and sweep points both sides have, or the
+    one line of each side), with the Monte Carlo spread of each side and of the difference."""
+    from navbench import compare as cmp
+
+    if fmt not in ("md", "csv"):
+        _fail(f"--format: must be md or csv, got {fmt!r}")
+    try:
+        rows = cmp.differences(cmp.select(a), cmp.select(b))
+    except FileNotFoundError as exc:
+        _fail(str(exc))
+    typer.echo(cmp.format_differences(rows, a, b, fmt), nl=False)
