@@ -53,6 +53,24 @@ def _step_costs(exp, motion) -> list[dict]:
     return [{"benchmark": name, "us_per_step": statistics.median(t) / STEP_REPEATS * 1e6} for name, t in times.items()]
 
 
+def latency_rows(exp, motion, latency_s: float = 1.0, repeat: int = 3) -> list[dict]:
+    """The paper run with Beidou latency `latency_s`: fusion.latency ignore (the plain loop,
+    the sample applied on arrival) against compensate (re-filtering from the sample tick on
+    every arrival, navbench.delayed); the issue's budget is 2x."""
+    exp = exp.model_copy(update={"beidou": exp.beidou.model_copy(update={"latency_s": latency_s})})
+    s = simulation.streams(exp, motion, 0)
+    rows, medians = [], {}
+    for mode in ("ignore", "compensate"):
+        e = exp.model_copy(update={"fusion": exp.fusion.model_copy(update={"latency": mode})})
+        run_once = lambda e=e: run_experiment(e, 0, motion, s)  # noqa: E731
+        first = first_call_time(run_once)
+        medians[mode] = median_time(run_once, repeat=repeat)
+        rows.append({"benchmark": f"paper run, Beidou latency {latency_s:g} s, fusion.latency {mode}",
+                     "median_s": medians[mode], "first_call_s": first})
+    rows[-1]["note"] = f"{medians['compensate'] / medians['ignore']:.2f}x ignore (budget 2x)"
+    return rows
+
+
 def run() -> list[dict]:
     exp = batch.rows(TABLE2)[2]  # SINS/BD/DVL, CKF
     motion = Motion(exp.trajectory)
@@ -68,4 +86,4 @@ def run() -> list[dict]:
         "benchmark": "paper run, CKF SINS/BD/DVL, 10,800 s (fusion loop)", "median_s": median,
         "first_call_s": first, "target_s": 10.0,
         "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick",
-    }] + _step_costs(exp, motion)
+    }] + latency_rows(exp, motion) + _step_costs(exp, motion)

@@ -33,17 +33,19 @@ from jax.scipy.linalg import cho_solve
 from navbench import attitude, sins
 from navbench.filters import Filter
 from navbench.filters.kalman import gain, symmetrize
-from navbench.filters.state import Innovation, SqrtGaussState, advance, no_innovation
+from navbench.filters.state import Innovation, SqrtGaussState, advance, nis, no_innovation
 from navbench.models import error_state as es
 
 
 class SensorTicks(NamedTuple):
     """One aiding sensor's samples by tick (leading axis: ticks): whether a sample arrived by
-    the tick, its sample time (s) and its measurement (ticks, m)."""
+    the tick, its sample time (s) and its measurement (ticks, m). With latency compensation
+    (navbench.delayed) a sample sits at its sample tick and `arrive` is the tick it arrives at."""
 
     flag: jax.Array
     t: jax.Array
     z: jax.Array
+    arrive: jax.Array | None = None
 
 
 class TickInputs(NamedTuple):
@@ -54,6 +56,7 @@ class TickInputs(NamedTuple):
     dv: jax.Array
     aiding: tuple
     record_flag: jax.Array
+    rewind: jax.Array | None = None  # compensation: ticks back to the earliest sample arriving now
 
 
 class Setup(NamedTuple):
@@ -92,6 +95,7 @@ class Carry(NamedTuple):
     nav_start: sins.NavState
     f_sum: jax.Array
     pending_s: jax.Array
+    nis: jax.Array | None = None  # (sensors, 2): each aiding sensor's sum of NIS and count of updates
 
 
 class Record(NamedTuple):
@@ -107,6 +111,7 @@ class Record(NamedTuple):
     bias_g: jax.Array
     ok: jax.Array
     fail_step: jax.Array
+    nis: jax.Array | None = None  # Carry.nis so far (cumulative)
 
 
 def with_moments(state, x, P):
@@ -227,6 +232,8 @@ def make_steps(setup: Setup, num: Numbers):
         measured = [sensor.measurement(p, nom1, ticks.t, ticks.z)
                     for sensor, p, ticks in zip(setup.aiding, num.aiding, inp.aiding)]
 
+        nis_of = {}  # sensor index -> [NIS, 1] of its update at this step, [0, 0] without one
+
         def update_if_sampled(i, state):
             """Sensor i's measurement update of state if it has a sample at this tick: (state, Innovation)."""
             z, h, r, args, late_args = measured[i]
@@ -235,7 +242,10 @@ def make_steps(setup: Setup, num: Numbers):
             def apply(s):
                 return flt.update(s, z, h, r, jnp.ones(m, bool), nom1, *args, *(late_args() if late_args else ()))
 
-            return jax.lax.cond(inp.aiding[i].flag, apply, lambda s: (s, no_innovation(es.N, m)), state)
+            out = jax.lax.cond(inp.aiding[i].flag, apply, lambda s: (s, no_innovation(es.N, m)), state)
+            applied = inp.aiding[i].flag & out[1].mask.any()  # a refused update leaves its rows masked
+            nis_of[i] = jnp.stack([jnp.where(applied, nis(out[1]), 0.0), applied.astype(jnp.float64)])
+            return out
 
         locals_ = []  # the paper rules keep no local filter state between ticks
         if setup.rule in ("paper", "paper_exact"):
@@ -253,6 +263,8 @@ def make_steps(setup: Setup, num: Numbers):
             else:
                 fused = with_moments(carry.fused, locals_[0].x, locals_[0].P)
         carry = carry._replace(locals=tuple(locals_), fused=fused)
+        if carry.nis is not None:
+            carry = carry._replace(nis=carry.nis + jnp.stack([nis_of[i] for i in range(len(setup.aiding))]))
         if setup.closed_loop:
             carry = _feedback(carry, fused.x[es.FED_BACK])
         return carry._replace(nav_start=carry.nav, f_sum=jnp.zeros(3), pending_s=jnp.zeros(()))
@@ -267,35 +279,45 @@ def _needs_filter(inp: TickInputs):
     return needs
 
 
-def _estimate(carry: Carry):
+def estimate(carry: Carry):
     """The estimated (lat, lon): the SINS corrected by X_f (X_f's position is 0 in closed loop)."""
     nav = carry.nav
     return es.corrected(carry.fused.x, nav.lat, nav.lon, nav.v)[:2]
 
 
-def _record(carry: Carry) -> Record:
+def record(carry: Carry) -> Record:
     ok = jnp.stack([s.ok for s in carry.locals] + [carry.fused.ok])
     fail = jnp.stack([s.fail_step for s in carry.locals] + [carry.fused.fail_step])
     nav, x = carry.nav, carry.fused.x
-    return Record(nav.lat, nav.lon, nav.v, nav.q, x, carry.fused.P, carry.bias_a, carry.bias_g, ok, fail)
+    return Record(nav.lat, nav.lon, nav.v, nav.q, x, carry.fused.P, carry.bias_a, carry.bias_g, ok, fail, carry.nis)
+
+
+def make_tick(setup: Setup, num: Numbers):
+    """One fusion tick, carry -> carry: the SINS, then the filter step if the tick needs one."""
+    sins_tick, filter_step = make_steps(setup, num)
+
+    def tick(carry: Carry, inp: TickInputs) -> Carry:
+        return jax.lax.cond(_needs_filter(inp), filter_step, lambda c, _: c, sins_tick(carry, inp), inp)
+
+    return tick
 
 
 @jax.jit(static_argnums=0)
 def run(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs):
     """Run every tick; inputs have a leading axis of blocks * record_ticks ticks.
     Returns the final carry, the per-tick estimated (lat, lon) and the per-block Records."""
-    sins_tick, filter_step = make_steps(setup, num)
+    step = make_tick(setup, num)
 
     def tick(carry, inp):
-        carry = jax.lax.cond(_needs_filter(inp), filter_step, lambda c, _: c, sins_tick(carry, inp), inp)
-        return carry, _estimate(carry)
+        carry = step(carry, inp)
+        return carry, estimate(carry)
 
     r = setup.record_ticks
     blocks = jax.tree.map(lambda a: a.reshape((a.shape[0] // r, r) + a.shape[1:]), inputs)
 
     def block(carry, inp):
         carry, per_tick = jax.lax.scan(tick, carry, inp)
-        return carry, (per_tick, _record(carry))
+        return carry, (per_tick, record(carry))
 
     carry, (per_tick, records) = jax.lax.scan(block, carry0, blocks)
     lat, lon = (a.reshape(-1) for a in per_tick)
@@ -314,9 +336,9 @@ def run_reference(setup: Setup, num: Numbers, carry0: Carry, inputs: TickInputs)
         if bool(_needs_filter(inp)):
             with jax.disable_jit():
                 carry = filter_step(carry, inp)
-        lat_k, lon_k = _estimate(carry)
+        lat_k, lon_k = estimate(carry)
         lat.append(lat_k)
         lon.append(lon_k)
         if bool(inp.record_flag):
-            records.append(_record(carry))
+            records.append(record(carry))
     return carry, (jnp.stack(lat), jnp.stack(lon)), jax.tree.map(lambda *a: jnp.stack(a), *records)

@@ -14,11 +14,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import attitude, earth, fusion_rules, schedule, sensors, sins
+from navbench import attitude, delayed, earth, fusion_rules, schedule, sensors, sins
 from navbench.config import Experiment
 from navbench.filters import make_filter
 from navbench.fusion import Carry, Numbers, SensorTicks, Setup, TickInputs, run, run_reference
 from navbench.models import error_state as es
+from navbench.sensors import draws
 from navbench.sensors.aiding import Samples
 from navbench.simulation import Streams, streams
 from navbench.trajectory import Motion
@@ -49,14 +50,28 @@ def _place(times_s, tick, n_ticks):
     return k, (k >= 0) & (k < n_ticks)
 
 
-def sensor_ticks(samples: Samples, tick: Fraction, n_ticks: int) -> SensorTicks:
+def sensor_ticks(samples: Samples, tick: Fraction, n_ticks: int, on_time: bool = False) -> SensorTicks:
     """A sensor's latest sample that arrived by each tick (a sample arriving between ticks
-    waits for the next one)."""
+    waits for the next one); on_time (latency compensation): each sample at its sample tick,
+    with the tick it arrives at (a sample arriving after the run is never applied)."""
     flag, t, z = np.zeros(n_ticks, bool), np.zeros(n_ticks), np.zeros((n_ticks, samples.z.shape[1]))
-    k, keep = _place(samples.arrival_s, tick, n_ticks)
+    k, keep = _place(samples.t_s if on_time else samples.arrival_s, tick, n_ticks)
     k = k[keep]
     flag[k], t[k], z[k] = True, samples.t_s[keep], samples.z[keep]
-    return SensorTicks(flag, t, z)
+    if not on_time:
+        return SensorTicks(flag, t, z)
+    arrive = np.full(n_ticks, n_ticks, np.int64)
+    arrive[k] = np.maximum(_place(samples.arrival_s, tick, n_ticks)[0][keep], k)
+    return SensorTicks(flag, t, z, arrive)
+
+
+def rewinds(ticks: tuple[SensorTicks, ...], n_ticks: int) -> np.ndarray:
+    """Per tick: how many ticks back the earliest sample arriving at it was taken (0: none)."""
+    rewind = np.zeros(n_ticks, np.int64)
+    for s in ticks:
+        k = np.flatnonzero(s.flag & (s.arrive < n_ticks))
+        np.maximum.at(rewind, s.arrive[k], s.arrive[k] - k)
+    return rewind
 
 
 def tick_inputs(exp: Experiment, s: Streams, aiding: tuple, tick: Fraction, record_ticks: int) -> TickInputs:
@@ -66,10 +81,14 @@ def tick_inputs(exp: Experiment, s: Streams, aiding: tuple, tick: Fraction, reco
     m = int(tick * Fraction(exp.imu.rate_hz).limit_denominator(schedule.MAX_DENOMINATOR))
     dtheta = s.dtheta_rad[: n_ticks * m].reshape(n_ticks, m, 3)
     dv = s.dv_mps[: n_ticks * m].reshape(n_ticks, m, 3)
-    ticks = tuple(sensor_ticks(sensor.samples(s.aiding[sensor.key]), tick, n_ticks) for sensor in aiding)
+    on_time = exp.fusion.latency == "compensate"
+    ticks = tuple(sensor_ticks(sensor.samples(s.aiding[sensor.key]), tick, n_ticks, on_time) for sensor in aiding)
     record_flag = np.zeros(n_ticks, bool)
     record_flag[record_ticks - 1 :: record_ticks] = True
-    return TickInputs(dtheta, dv, ticks, record_flag)
+    rewind = rewinds(ticks, n_ticks) if on_time else None
+    if rewind is None or not rewind.any():  # nothing late: the plain loop, as with fusion.latency ignore
+        return TickInputs(dtheta, dv, tuple(SensorTicks(*t[:3]) for t in ticks), record_flag)
+    return TickInputs(dtheta, dv, ticks, record_flag, rewind)
 
 
 def _filter(exp: Experiment):
@@ -110,10 +129,12 @@ def initial_sigma(exp: Experiment, lat0: float) -> np.ndarray:
                        s.dvl_scale_factor])
 
 
-def initial_carry(exp: Experiment, motion: Motion, st: Setup) -> Carry:
-    """The SINS started from the truth at t = 0 plus the row's initial errors, zero-mean filters."""
+def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0) -> Carry:
+    """The SINS started from the truth at t = 0 plus the run's initial errors (drawn if
+    monte_carlo_draws says so, navbench.sensors.draws), zero-mean filters whose initial sigma
+    is the configured one."""
     t0 = motion.truth(np.array([0.0]))
-    e = exp.initial_errors
+    e = draws.apply(exp, run_index).initial_errors
     c_bn = np.asarray(es.error_dcm(jnp.asarray(e.phi_rad))) @ np.asarray(attitude.euler_to_dcm(*t0.euler[0]))
     dlat, dlon = e.position_rad
     nav = sins.initial_state(t0.lat[0] + dlat, t0.lon[0] + dlon, t0.h[0],
@@ -122,7 +143,8 @@ def initial_carry(exp: Experiment, motion: Motion, st: Setup) -> Carry:
     p0 = jnp.diag(jnp.asarray(initial_sigma(exp, float(t0.lat[0]))) ** 2)
     state = st.filter.init(jnp.zeros(es.N), p0)
     locals_ = tuple([state] * len(st.local_filters))
-    return Carry(nav, jnp.zeros(3), jnp.zeros(3), locals_, state, nav, jnp.zeros(3), jnp.zeros(()))
+    return Carry(nav, jnp.zeros(3), jnp.zeros(3), locals_, state, nav, jnp.zeros(3), jnp.zeros(()),
+                 jnp.zeros((len(st.aiding), 2)))
 
 
 def setup(exp: Experiment, aiding: tuple) -> Setup:
@@ -158,7 +180,7 @@ def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = 
         s = dataclasses.replace(s, aiding={**s.aiding, **missing})
     st = setup(exp, aiding)
     inputs = tick_inputs(exp, s, aiding, exp.fusion_tick(), st.record_ticks)
-    return st, numbers(exp, aiding), initial_carry(exp, motion, st), jax.tree.map(jnp.asarray, inputs)
+    return st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index), jax.tree.map(jnp.asarray, inputs)
 
 
 def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = None,
@@ -168,7 +190,11 @@ def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = 
     motion = Motion(exp.trajectory) if motion is None else motion
     s = streams(exp, motion, run_index) if sensor_streams is None else sensor_streams
     st, num, carry0, inputs = prepare(exp, motion, s, aiding, run_index)
-    loop = run_reference if exp.filter.backend == "filterpy" else run
+    if inputs.rewind is not None:  # compensated latency (the config refuses it with filterpy)
+        depth = int(inputs.rewind.max())
+        loop = lambda *a: delayed.run(st, depth, *a[1:])  # noqa: E731
+    else:
+        loop = run_reference if exp.filter.backend == "filterpy" else run
     carry, (lat, lon), rec = jax.device_get(loop(st, num, carry0, inputs))
     tick = st.tick_s
     t = np.arange(1, len(lat) + 1) * tick

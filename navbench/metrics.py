@@ -1,8 +1,9 @@
-"""Error metrics of the paper's Tables 2 and 3, plus RMSE, final error and NEES."""
+"""Error metrics of the paper's Tables 2 and 3, plus RMSE, final error, NEES/NIS bands and divergence."""
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.stats import chi2
 
 from navbench import attitude, earth
 from navbench.models import error_state as es
@@ -51,3 +52,65 @@ def nees(records: dict, truth) -> np.ndarray:
     e = nav_error_state(records, truth)
     p = records["P"][:, es.NAV, es.NAV]
     return np.einsum("ki,ki->k", e, np.linalg.solve(p, e[..., None])[..., 0])
+
+
+def nees_all(records: dict, truth, true_sensor_states: np.ndarray, estimated_sensor_states: np.ndarray) -> np.ndarray:
+    """NEES of all 17 states at every record: the 7 navigation errors of nav_error_state and
+    the sensor states' estimate minus truth (records, 10), against the full fused P."""
+    e = np.column_stack([nav_error_state(records, truth), estimated_sensor_states - true_sensor_states])
+    return _normalised_square(e, records["P"])
+
+
+def _normalised_square(e, p):
+    """e^T P^-1 e per record, solved on the correlation matrix (P's scales span 1e-13 to 1e3)."""
+    d = np.sqrt(np.diagonal(p, axis1=1, axis2=2))
+    es_, c = e / d, p / (d[:, :, None] * d[:, None, :])
+    return np.einsum("ki,ki->k", es_, np.linalg.solve(c, es_[..., None])[..., 0])
+
+
+def effective_samples(x: np.ndarray) -> float:
+    """The number of independent samples a correlated series x is worth, N / (1 + 2 sum rho_k),
+    the autocorrelations summed up to the first that is not positive (Geyer's initial sequence)."""
+    x = np.asarray(x, dtype=float) - np.mean(x)
+    n, var = len(x), float(np.dot(x, x))
+    if n < 3 or var == 0.0:
+        return float(n)
+    f = np.fft.rfft(x, 2 * n)
+    rho = np.fft.irfft(f * np.conj(f))[:n] / var
+    stop = int(np.argmax(rho[1:] <= 0.0)) + 1 if np.any(rho[1:] <= 0.0) else n
+    return float(min(n, n / (1.0 + 2.0 * np.sum(rho[1:stop]))))
+
+
+def chi2_band(dim: int, samples: float, level: float = 0.95) -> list[float]:
+    """The two-sided `level` band of the mean of `samples` independent chi-square(dim) values:
+    chi2.ppf((1 -+ level) / 2, dim N) / N (Bar-Shalom's time-average NEES/NIS test)."""
+    n = max(samples, 1.0)
+    return [float(chi2.ppf((1.0 - level) / 2.0, dim * n) / n), float(chi2.ppf((1.0 + level) / 2.0, dim * n) / n)]
+
+
+def divergence(t_s, position_error_m, nees_7, start_s: float, max_error_m: float, max_nees: float,
+               window_s: float) -> tuple[float | None, str]:
+    """The first time from start_s at which the position error exceeds max_error_m, or the NEES
+    of the navigation states stays above max_nees for window_s (records t_s), with the reason;
+    (None, "") when neither happens."""
+    t, err, nees_ = (np.asarray(a, dtype=float) for a in (t_s, position_error_m, nees_7))
+    w = t >= start_s - 1e-9
+    t, err, nees_ = t[w], err[w], nees_[w]
+    found = []
+    if np.any(err > max_error_m):
+        k = int(np.argmax(err > max_error_m))
+        found.append((t[k], f"position error {err[k]:.4g} m above divergence_error_m ({max_error_m:g}) at t = {t[k]:g} s"))
+    high = ~(nees_ <= max_nees)  # NaN counts as high
+    start = None
+    for k in range(len(t)):
+        if not high[k]:
+            start = None
+            continue
+        start = t[k] if start is None else start
+        if t[k] - start >= window_s - 1e-9:
+            found.append((start, f"NEES of the navigation states above divergence_nees ({max_nees:g}) for "
+                                 f"{window_s:g} s from t = {start:g} s"))
+            break
+    if not found:
+        return None, ""
+    return min(found, key=lambda f: f[0])

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench import attitude, earth, metrics
+from navbench import attitude, earth, metrics, sensors
 from navbench.config import Experiment
 from navbench.integration import RunResult
 from navbench.models import error_state as es
@@ -23,10 +23,10 @@ def _heading_deg(q):
 
 
 def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The true values of the sensor error states at times t (constant parts of the IMU errors;
-    the clock and DVL errors interpolated from their records)."""
+    """The true values of the sensor error states at times t (constant parts of the IMU errors
+    the run was simulated with; the clock and DVL errors interpolated from their records)."""
     ones = np.ones_like(t)
-    acc, gyro = exp.imu_si.accel_bias_mps2, exp.imu_si.gyro_bias_radps
+    acc, gyro = s.imu_si.accel_bias_mps2, s.imu_si.gyro_bias_radps
     return {
         "accel_bias_x_mps2": acc[0] * ones, "accel_bias_y_mps2": acc[1] * ones,
         "gyro_drift_x_radps": gyro[0] * ones, "gyro_drift_y_radps": gyro[1] * ones, "gyro_drift_z_radps": gyro[2] * ones,
@@ -68,12 +68,50 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         out[f"sigma_{name}"] = sigma[:, j]
         if name in truths:
             out[f"true_{name}"] = truths[name]
+    sensor_names = es.STATE_NAMES[es.NAV.stop:]
+    out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
+                                      estimate[:, es.NAV.stop:])
+    return out
+
+
+def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
+    """mean_nis_<sensor> of each aiding sensor's updates from start_s (the records' cumulative
+    sums), with the 95 % chi-square band of that many independent updates of its dim rows, and
+    the count (nis_updates_<sensor>)."""
+    out = {}
+    cum = r.records.get("nis")
+    if cum is None or cum.ndim != 3:
+        return out
+    before = r.t_record_s < start_s - 1e-9
+    base = cum[np.flatnonzero(before)[-1]] if before.any() else np.zeros(cum.shape[1:])
+    total = cum[-1] - base
+    for j, sensor in enumerate(sensors.aiding(exp)[: cum.shape[1]]):
+        n = int(round(total[j, 1]))
+        out[f"mean_nis_{sensor.key}"] = float(total[j, 0] / n) if n else None
+        out[f"mean_nis_{sensor.key}_band"] = metrics.chi2_band(sensor.dim, n) if n else None
+        out[f"nis_updates_{sensor.key}"] = n
     return out
 
 
 def run_metrics(exp: Experiment, r: RunResult, ser: dict) -> dict:
-    """The table metrics over every tick from eval_start_s, the case counts, NEES and health."""
-    m = metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, exp.metrics.eval_start_s)
-    window = ser["t_s"] >= exp.metrics.eval_start_s
-    m["mean_nees"] = float(np.mean(ser["nees"][window]))
-    return {"metrics": m, "cases": r.cases, "fusion_tick_s": r.tick_s, "diverged": bool(r.failure), "failure": r.failure}
+    """The table metrics over every tick from eval_start_s, the case counts, the mean NEES of
+    the 7 navigation and all 17 states with their 95 % chi-square bands (for the series'
+    effective number of independent records, metrics.effective_samples), and health: diverged
+    when a filter failed or by metrics.divergence, with the time and the reason."""
+    cfg = exp.metrics
+    m = metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, cfg.eval_start_s)
+    window = ser["t_s"] >= cfg.eval_start_s
+    for key, dim in (("nees", 7), ("nees_17", 17)):
+        values = ser[key][window]
+        name = "mean_nees_7" if dim == 7 else "mean_nees_17"
+        m[name] = float(np.mean(values))
+        m[f"{name}_band"] = metrics.chi2_band(dim, metrics.effective_samples(values))
+    m["mean_nees"] = m["mean_nees_7"]
+    m.update(mean_nis(exp, r, cfg.eval_start_s))
+    m["nees_in_band"] = bool(m["mean_nees_7_band"][0] <= m["mean_nees_7"] <= m["mean_nees_7_band"][1])
+    when, reason = metrics.divergence(ser["t_s"], ser["position_error_m"], ser["nees"], cfg.eval_start_s,
+                                      cfg.divergence_error_m, cfg.divergence_nees, cfg.divergence_window_s)
+    failure = r.failure or reason
+    diverged_at = when if not r.failure else None
+    return {"metrics": m, "cases": r.cases, "fusion_tick_s": r.tick_s, "diverged": bool(failure),
+            "failure": failure, "diverged_at_s": diverged_at}

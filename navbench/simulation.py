@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from navbench.config import Experiment
-from navbench.sensors import AIDING, beidou, dvl
+from navbench.config import Experiment, ImuSI
+from navbench import earth, gnss
+from navbench.sensors import AIDING, beidou, draws, dvl
 from navbench.sensors.imu import corrupt_increments, ideal_increments
 from navbench.trajectory import Motion, Truth
 
@@ -27,7 +28,8 @@ IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps"
 @dataclass(frozen=True)
 class Streams:
     """The sensor records of one Monte Carlo run: IMU sample times t (N,), measured and ideal
-    increments (N, 3); the record of every registered aiding sensor by key (navbench.sensors)."""
+    increments (N, 3); the record of every registered aiding sensor by key (navbench.sensors);
+    the IMU error model the increments were simulated with (the run's draws applied)."""
 
     imu_t_s: np.ndarray
     dtheta_rad: np.ndarray
@@ -35,6 +37,7 @@ class Streams:
     dtheta_ideal_rad: np.ndarray
     dv_ideal_mps: np.ndarray
     aiding: dict
+    imu_si: ImuSI
 
     @property
     def beidou(self) -> beidou.BeidouRecord:
@@ -68,22 +71,26 @@ def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
 
 def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None,
             source: str = "<config>") -> Streams:
-    """All sensor records of Monte Carlo run `run_index` of an experiment; the random streams
-    come from (exp.seed, run_index) only (navbench.sensors.noise). `ideal` = (t, dtheta, dv)
-    reuses ideal increments computed before (they do not depend on the run)."""
+    """All sensor records of Monte Carlo run `run_index` of an experiment, with the run's
+    draws (navbench.sensors.draws); the random streams come from (exp.seed, run_index) only
+    (navbench.sensors.noise). `ideal` = (t, dtheta, dv) reuses ideal increments computed before
+    (they do not depend on the run)."""
     motion = Motion(exp.trajectory) if motion is None else motion
     check(exp, motion, source)
     if ideal is None:
         ideal = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
     t, dtheta, dv = ideal
-    dtheta_m, dv_m = corrupt_increments(exp.imu_si, t, dtheta, dv, exp.seed, run_index)
-    return Streams(t, dtheta_m, dv_m, dtheta, dv, aiding_streams(exp, motion, run_index))
+    drawn = draws.apply(exp, run_index)
+    dtheta_m, dv_m = corrupt_increments(drawn.imu_si, t, dtheta, dv, exp.seed, run_index)
+    return Streams(t, dtheta_m, dv_m, dtheta, dv, aiding_streams(drawn, motion, run_index), drawn.imu_si)
 
 
 def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
              source: str = "<config>") -> dict[str, Table]:
     """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
-    as "imu_ideal" if asked), and the Beidou and DVL streams of Monte Carlo run `run_index`."""
+    as "imu_ideal" if asked), and the Beidou and DVL streams of Monte Carlo run `run_index`;
+    the Beidou table also carries each satellite's ECEF state at transmit time
+    (satellite_columns), so that its pseudo-ranges can be used without navbench."""
     motion = Motion(exp.trajectory)
     s = streams(exp, motion, run_index, source=source)
     t_truth = np.arange(0.0, exp.duration_s + 1e-9, 1.0 / truth_rate_hz)
@@ -93,9 +100,28 @@ def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, i
     }
     if include_ideal_imu:
         out["imu_ideal"] = Table(IMU_COLUMNS, np.column_stack([s.imu_t_s, s.dtheta_ideal_rad, s.dv_ideal_mps]))
-    out["beidou"] = Table(s.beidou.columns(), s.beidou.data())
+    sat_cols, sat = satellite_columns(exp, motion, s.beidou.t_s)
+    out["beidou"] = Table(s.beidou.columns() + sat_cols, np.column_stack([s.beidou.data(), sat]))
     out["dvl"] = Table(s.dvl.columns, s.dvl.data())
     return out
+
+
+def satellite_columns(exp: Experiment, motion: Motion, t_s) -> tuple[tuple[str, ...], np.ndarray]:
+    """Each satellite's ECEF position (m) and velocity (m/s) at the transmit time t - tau of
+    the signal received at t_s (tau: the light time, 0 with beidou.light_time: false), in the
+    ECEF axes of the reception time (Earth rotation during the flight applied, eq. 17): the
+    noise-free pseudo-range is |sat - receiver| + the clock bias."""
+    const = gnss.constellation(exp.beidou)
+    t = np.asarray(t_s, dtype=float)
+    lat, lon, v_n, *_ = motion.state_at(t)
+    r_rx, _ = gnss.receiver_ecef(lat, lon, np.full_like(lat, motion.height_m), v_n)
+    tau = gnss.light_time(const, t, r_rx) if exp.beidou.light_time else np.zeros((len(t), len(exp.beidou.satellites)))
+    pos, vel = gnss._orbit(const, t[:, None] - tau)
+    rotate = earth.OMEGA_IE_RADPS * tau
+    pos, vel = (np.asarray(gnss._rot3(rotate, v)) for v in (pos, vel))
+    cols = tuple(f"sat_{i}_{c}" for i in range(len(exp.beidou.satellites))
+                 for c in ("x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"))
+    return cols, np.concatenate([pos, vel], axis=-1).reshape(len(t), -1)
 
 
 def monte_carlo_streams(exp: Experiment, run_indices, motion: Motion | None = None) -> list[Streams]:

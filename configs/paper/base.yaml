@@ -41,6 +41,9 @@ beidou:
   elevation_mask_deg: 10.0
   pseudorange_noise_m: 5.0       # not in the paper (docs/model.md)
   pseudorange_rate_noise_mps: 0.05
+  pseudorange_gm_sigma_m: 0.0    # correlated pseudo-range error (Gauss-Markov), off in the paper base
+  pseudorange_gm_tau_s: 600.0
+  ephemeris_error_sigma_m: 0.0   # satellite position error per ECEF axis, off
   light_time: true
   clock:                         # eq. (8) as read by docs/model.md
     bias_m: 30.0                 # item 9
@@ -65,3 +68,4 @@ dvl:
   speed_noise_mps: 0.01          # not in the paper
   drift_angle_noise_deg: 0.0     # not in the paper
   min_speed_mps: 1.0e-6          # drift angle defined as 0 below it
+  across_track_sigma_floor_mps: 0.003  # least across-track std of the filters' R (docs/sensors.md)

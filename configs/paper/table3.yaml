@@ -7,6 +7,8 @@ paper:
   table: Table 3
   figure: Figure 6
   note: "The CKF row is the configuration of Table 2's SINS/BD/DVL row (so are the paper's figures)."
+# what a run does not know, drawn per run from the configured 1-sigma values (navbench.sensors.draws)
+monte_carlo_draws: [imu_biases, initial_errors]
 rows:
   - name: EKF
     filter: {kind: ekf}

@@ -80,6 +80,12 @@ class Beidou(Stream):
     elevation_mask_deg: Annotated[float, Field(ge=-90.0, lt=90.0)] = 10.0
     pseudorange_noise_m: NonNegFloat = 5.0
     pseudorange_rate_noise_mps: NonNegFloat = 0.05
+    # per-satellite first-order Gauss-Markov pseudo-range error (ionosphere, troposphere,
+    # multipath residuals): stationary std and correlation time; 0 = off (the paper's base)
+    pseudorange_gm_sigma_m: NonNegFloat = 0.0
+    pseudorange_gm_tau_s: PositiveFloat = 600.0
+    # per-satellite constant satellite position (ephemeris) error, N(0, sigma^2) per ECEF axis; 0 = off
+    ephemeris_error_sigma_m: NonNegFloat = 0.0
     light_time: bool = True
     clock: Clock = Clock()
     satellites: Annotated[list[Satellite], Field(min_length=1)] = Field(default_factory=_default_satellites)
@@ -106,6 +112,9 @@ class Dvl(Stream):
     speed_noise_mps: NonNegFloat = 0.01  # not in the paper
     drift_angle_noise_deg: NonNegFloat = 0.0  # not in the paper
     min_speed_mps: PositiveFloat = 1e-6  # below it the drift angle is defined as 0
+    # the least across-track white-noise std the filters' R assumes: the simulated one, speed x
+    # drift_angle_noise, is 0 with the paper's values; the floor stands for the model's own errors
+    across_track_sigma_floor_mps: PositiveFloat = 0.003
 
     @property
     def drift_angle_sigma_rad(self) -> float:
@@ -121,3 +130,11 @@ class Dvl(Stream):
         return self.scale_factor_ppm * 1e-6
 
 
+
+
+class BeidouFix(Stream):
+    """A Beidou position fix (an RDSS-like active fix, loosely coupled): latitude and longitude
+    with white North and East errors of noise_m (1-sigma each)."""
+
+    interval_s: PositiveFloat = 1.0
+    noise_m: NonNegFloat = 10.0

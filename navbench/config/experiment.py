@@ -11,13 +11,19 @@ from typing import Annotated, Literal
 from pydantic import AfterValidator, Field, ValidationInfo, model_validator
 
 from navbench import fusion_rules, schedule
-from navbench.config.aiding import Beidou, Dvl, Stream
+from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
 from navbench.config.base import PositiveFloat, Section, _KeyedError
 from navbench.config.sections import (Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
                                       Trajectory)
 
+MAX_SEED = 2**63 - 1  # Rerun's metadata holds a signed 64-bit integer (a larger seed is dropped with a warning)
+MAX_SAMPLES = 10**9  # IMU samples (duration_s x imu.rate_hz) and sensor samples a run may have
+
 # The aiding sensors a run may list in `sensors`, each with its config section.
-SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl"}
+SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl", "bdfix": "bdfix"}
+
+# What a Monte Carlo run may draw instead of taking the configured value (navbench.sensors.draws).
+DRAWS = ("imu_biases", "dvl_scale_factor", "clock_bias", "initial_errors")
 
 
 def _log_within_record_rate(log: Log, info: ValidationInfo) -> Log:
@@ -36,14 +42,16 @@ class Experiment(Section):
 
     name: str
     duration_s: PositiveFloat
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     earth: Earth = Earth()
     trajectory: Trajectory
     imu: Imu = Imu()
     beidou: Beidou = Beidou()
     dvl: Dvl = Dvl()
+    bdfix: BeidouFix = BeidouFix()
     sensors: Annotated[list[Literal[tuple(SENSOR_SECTIONS)]], Field(min_length=1)] = ["bd", "dvl"]
     initial_errors: InitialErrors = InitialErrors()
+    monte_carlo_draws: list[Literal[DRAWS]] = []  # drawn per run, N(0, configured value^2)
     filter: Filter = Filter()
     fusion: Fusion = Fusion()
     metrics: Metrics = Metrics()
@@ -71,6 +79,27 @@ class Experiment(Section):
         return int(schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / self.fusion_tick())
 
     @model_validator(mode="after")
+    def _bounded_size(self):
+        """A finite but absurd rate, interval or duration (1e308, 1e-300) is refused before the
+        schedule is made or anything allocates (runs before _schedule_exists)."""
+        least = 1.0 / schedule.MAX_DENOMINATOR
+        intervals = {"imu.rate_hz": 1.0 / self.imu.rate_hz, "fusion.sins_interval_s": self.fusion.sins_interval_s,
+                     **({"fusion.tick_s": self.fusion.tick_s} if self.fusion.tick_s else {}), "metrics.record_interval_s": self.metrics.record_interval_s,
+                     **{f"{SENSOR_SECTIONS[k]}.interval_s": self.stream(k).interval_s for k in self.sensors}}
+        for key, value in intervals.items():
+            if value < least:
+                raise _KeyedError(key, f"gives an interval of {value:g} s, below the schedule's {least:g} s")
+            if value > self.duration_s:
+                raise _KeyedError(key, f"gives an interval of {value:g} s, longer than duration_s ({self.duration_s} s)")
+        if self.duration_s / min(intervals.values()) > MAX_SAMPLES:
+            raise _KeyedError("duration_s", f"{self.duration_s} s at an interval of {min(intervals.values()):g} s "
+                                            f"exceeds {MAX_SAMPLES:.0e} samples")
+        if getattr(self.fusion, "latency_buffer_s", 0.0) / self.fusion.sins_interval_s > MAX_SAMPLES:
+            raise _KeyedError("fusion.latency_buffer_s", f"keeps more than {MAX_SAMPLES:.0e} states, "
+                                                         f"got {self.fusion.latency_buffer_s} s")
+        return self
+
+    @model_validator(mode="after")
     def _schedule_exists(self):
         try:
             tick = self.fusion_tick()
@@ -88,6 +117,8 @@ class Experiment(Section):
     def _fusion_fits_sensors(self):
         if len(set(self.sensors)) != len(self.sensors):
             raise _KeyedError("sensors", f"lists a sensor twice: {self.sensors}")
+        if len(set(self.monte_carlo_draws)) != len(self.monte_carlo_draws):
+            raise _KeyedError("monte_carlo_draws", f"lists a draw twice: {self.monte_carlo_draws}")
         if len(self.sensors) < 2 and self.fusion.rule in fusion_rules.FUSING:
             raise _KeyedError("fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}")
         if self.fusion.rule == "federated" and len(self.fusion.federated_betas) != len(self.sensors):
@@ -95,6 +126,22 @@ class Experiment(Section):
                                                         f"got {self.fusion.federated_betas}")
         if self.metrics.eval_start_s >= self.duration_s:
             raise _KeyedError("metrics.eval_start_s", f"must be before the end of the run ({self.duration_s} s)")
+        return self
+
+    @model_validator(mode="after")
+    def _latency_compensable(self):
+        """A latency must be shorter than the run, and compensated only within the loop's buffer
+        and by the jitted backend."""
+        for key in self.sensors:
+            name, latency = SENSOR_SECTIONS[key], self.stream(key).latency_s
+            if latency >= self.duration_s:
+                raise _KeyedError(f"{name}.latency_s", f"must be shorter than the run (duration_s {self.duration_s} s), got {latency}")
+            if self.fusion.latency == "compensate" and latency > self.fusion.latency_buffer_s:
+                raise _KeyedError(f"{name}.latency_s", f"{latency} s exceeds fusion.latency_buffer_s "
+                                                      f"({self.fusion.latency_buffer_s} s), the longest latency compensated")
+            if self.fusion.latency == "compensate" and latency > 0 and self.filter.backend == "filterpy":
+                raise _KeyedError("fusion.latency", f"compensate (for {name}.latency_s = {latency}) runs in the jitted "
+                                                    "loop only: use filter.backend jax or fusion.latency ignore")
         return self
 
     @model_validator(mode="after")

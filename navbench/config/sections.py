@@ -12,7 +12,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from navbench.config.base import DEG, NonNegFloat, NonNegVec3, PositiveFloat, Section, Vec3, _KeyedError
-from navbench.filters.factory import KINDS
+from navbench.filters.factory import KINDS, ZERO_ERROR_KINDS
 from navbench.fusion_rules import RULES
 
 
@@ -167,7 +167,7 @@ class InitialSigma(Section):
 class Filter(Section):
     """The local filters: kind (paper: ckf; its baseline: ekf), UKF parameters, feedback."""
 
-    kind: Literal[KINDS] = "ckf"
+    kind: Literal[KINDS + ZERO_ERROR_KINDS] = "ckf"  # ekf_linear: the traditional EKF (docs/filters.md)
     backend: Literal["jax", "filterpy"] = "jax"  # filterpy: the reference oracle, eager and slow
     ukf_alpha: PositiveFloat = 1.0
     ukf_beta: float = 2.0
@@ -188,14 +188,23 @@ class Fusion(Section):
     sins_interval_s: PositiveFloat = 0.05
     tick_s: Optional[PositiveFloat] = None
     federated_betas: Annotated[list[PositiveFloat], Field(min_length=1)] = [0.5, 0.5]  # one per sensor
+    # a late sample (latency_s > 0): compensate applies it at its sample time (navbench.delayed),
+    # ignore at its arrival tick as if taken then; the loop keeps at most latency_buffer_s of states
+    latency: Literal["compensate", "ignore"] = "compensate"
+    latency_buffer_s: PositiveFloat = 10.0
 
 
 class Metrics(Section):
-    """Scoring (Tables 2 and 3): errors from eval_start_s (the paper's 15 min alignment), and the
-    interval of the stored series."""
+    """Scoring (Tables 2 and 3): errors from eval_start_s (the paper's 15 min alignment), the
+    interval of the stored series, and when a run counts as diverged."""
 
     eval_start_s: NonNegFloat = 900.0
     record_interval_s: PositiveFloat = 1.0
+    # divergence (navbench.metrics.divergence), from eval_start_s: an error above divergence_error_m,
+    # or the navigation NEES above divergence_nees for divergence_window_s
+    divergence_error_m: PositiveFloat = 10000.0
+    divergence_nees: PositiveFloat = 1000.0
+    divergence_window_s: NonNegFloat = 60.0
 
 
 class Earth(Section):

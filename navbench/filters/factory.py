@@ -2,10 +2,11 @@
 from dataclasses import dataclass
 from typing import Callable
 
-from . import ckf, ekf, srckf, ukf
+from . import ckf, ekf, ekf_linear, srckf, ukf
 from .state import gauss_init, sqrt_init
 
-KINDS = ("ekf", "ckf", "srckf", "ukf")
+KINDS = ("ekf", "ckf", "srckf", "ukf")  # for any model f, h
+ZERO_ERROR_KINDS = ("ekf_linear",)  # for error-state models, linearised at zero error
 
 
 @dataclass(frozen=True)
@@ -19,15 +20,17 @@ class Filter:
 
 
 def make_filter(kind, **params):
-    """Filter of `kind` in KINDS; the UKF takes alpha, beta, kappa (defaults 1, 2, 0)."""
+    """Filter of `kind` in KINDS or ZERO_ERROR_KINDS; the UKF takes alpha, beta, kappa (defaults 1, 2, 0)."""
     if kind != "ukf" and params:
         raise TypeError(f"filter {kind!r} takes no parameters, got {sorted(params)}")
     if kind == "ekf":
         return Filter(kind, gauss_init, ekf.predict, ekf.update)
+    if kind == "ekf_linear":
+        return Filter(kind, gauss_init, ekf_linear.predict, ekf_linear.update)
     if kind == "ckf":
         return Filter(kind, sqrt_init, ckf.predict, ckf.update)
     if kind == "srckf":
         return Filter(kind, sqrt_init, srckf.predict, srckf.update)
     if kind == "ukf":
         return Filter(kind, sqrt_init, *ukf.make(**params))
-    raise ValueError(f"unknown filter kind {kind!r}; expected one of {KINDS}")
+    raise ValueError(f"unknown filter kind {kind!r}; expected one of {KINDS + ZERO_ERROR_KINDS}")

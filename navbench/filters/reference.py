@@ -3,7 +3,7 @@
 UnscentedKalmanFilter with MerweScaledSigmaPoints(n, alpha=1, beta=0, kappa=0) is the
 paper's CKF (centre weight 0, equal weights 1/2n, points x +/- sqrt(n) S_i, redrawn
 after predict); with other alpha, beta, kappa it is our UKF; ExtendedKalmanFilter with
-jax.jacfwd Jacobians is our EKF. filterpy's CubatureKalmanFilter is not used: it does
+jax.jacfwd Jacobians is our EKF (at zero error: ekf_linear). filterpy's CubatureKalmanFilter is not used: it does
 not redraw the points after predict (docs/filters.md). Masked rows are dropped from z,
 R and h; a step with no rows skips the update.
 """
@@ -14,7 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter, MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from .factory import KINDS, Filter
+from .factory import KINDS, ZERO_ERROR_KINDS, Filter
 from .state import Innovation, Track, gauss_init, no_innovation
 
 UKF_DEFAULTS = dict(alpha=1.0, beta=2.0, kappa=0.0)
@@ -43,6 +43,22 @@ def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
         def update(z, R, sel, ha):
             kf.update(z, lambda x: np.asarray(Jh(x, *ha))[sel],
                       lambda x: np.asarray(h(x, *ha))[sel], R=R)
+        return kf, predict, update
+    if kind == "ekf_linear":  # linearised at zero error: F, H and f(0), h(0) only
+        kf = NonlinearEKF(n, m)
+        Jf = jac_f or (f and jax.jit(jax.jacfwd(f)))
+        Jh = jac_h or (h and jax.jit(jax.jacfwd(h)))
+
+        def predict(fa):
+            zero = np.zeros(n)
+            kf.F = np.asarray(Jf(zero, *fa))
+            kf.fx = lambda x: np.asarray(f(zero, *fa)) + kf.F @ x
+            kf.predict()
+
+        def update(z, R, sel, ha):
+            zero = np.zeros(n)
+            H = np.asarray(Jh(zero, *ha))[sel]
+            kf.update(z, lambda x: H, lambda x: np.asarray(h(zero, *ha))[sel] + H @ x, R=R)
         return kf, predict, update
     if kind in ("ckf", "srckf"):
         params = dict(alpha=1.0, beta=0.0, kappa=0.0)
@@ -113,7 +129,7 @@ def reference_filter(kind, **params):
     for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
     each step calls filterpy with the same f and h, which stay compiled. f and h must be
     module-level functions taking their data as extra arguments, so they compile once."""
-    if kind not in KINDS:
+    if kind not in KINDS + ZERO_ERROR_KINDS:
         raise ValueError(f"no filterpy reference for filter kind {kind!r}")
 
     def _result(state, kf, ok):
@@ -137,7 +153,7 @@ def reference_filter(kind, **params):
             return state._replace(step=state.step + 1), no_innovation(n, len(sel))
         kf, _, upd = _backend(kind, n, m, None, _compiled(h, False), params, jac_h=_compiled(h, True))
         kf.x, kf.P = np.array(state.x), np.array(state.P)
-        if kind != "ekf":  # points drawn from the current P (filterpy draws them at the end of predict)
+        if kind not in ("ekf", "ekf_linear"):  # points drawn from the current P (filterpy draws them at the end of predict)
             kf.sigmas_f = kf.points_fn.sigma_points(kf.x, kf.P)
         z, R = np.asarray(z, float), np.asarray(R, float)
         ok = _guarded(kf, lambda: upd(z[sel], R[np.ix_(sel, sel)], sel, args))

@@ -4,10 +4,11 @@ AIDING registers the aiding sensors a row may list in `sensors:` (navbench.senso
 a new sensor is its module, its config section (navbench.config.SENSOR_SECTIONS) and a line here.
 """
 
+from navbench.sensors.bdfix import BeidouFixAiding
 from navbench.sensors.beidou import BeidouAiding
 from navbench.sensors.dvl import DvlAiding
 
-AIDING = {sensor.key: sensor for sensor in (BeidouAiding, DvlAiding)}
+AIDING = {sensor.key: sensor for sensor in (BeidouAiding, DvlAiding, BeidouFixAiding)}
 
 
 def aiding(exp) -> tuple:

@@ -3,7 +3,11 @@
 The geometry (orbits, ECEF, light time, Sagnac, elevation) is navbench.gnss, the same pure
 JAX functions the filters' measurement models call: pseudo-ranges are the geometric ranges
 (with the light time unless `beidou.light_time: false`) plus the receiver clock bias and white
-noise, pseudo-range rates the range rates plus the clock drift and white noise.
+noise, pseudo-range rates the range rates plus the clock drift and white noise. Optional, off
+by default: a per-satellite first-order Gauss-Markov pseudo-range error (pseudorange_gm_sigma_m,
+pseudorange_gm_tau_s: ionosphere, troposphere, multipath residuals; its rate is not added to
+the pseudo-range rates) and a constant satellite position (ephemeris) error per satellite
+(ephemeris_error_sigma_m per ECEF axis), seen as its projection on the line of sight.
 """
 
 from __future__ import annotations
@@ -16,7 +20,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from navbench.config import Beidou, ConfigError
-from navbench.gnss import Constellation, constellation, elevation, geometric_range, geometric_range_instant, receiver_ecef
+from navbench.gnss import (Constellation, constellation, elevation, geometric_range, geometric_range_instant,
+                           receiver_ecef, satellite_ecef)
 from navbench.models import measurements
 from navbench.sensors import noise
 from navbench.sensors.aiding import Measurement, Samples
@@ -94,11 +99,27 @@ def simulate(cfg: Beidou, motion, duration_s: float, seed: int, run_index: int =
                               c.drift_sigma_mps, c.drift_tau_s)
     n_rho = noise.rng(seed, run_index, noise.BEIDOU, 1).standard_normal((n, s)) * cfg.pseudorange_noise_m
     n_rate = noise.rng(seed, run_index, noise.BEIDOU, 2).standard_normal((n, s)) * cfg.pseudorange_rate_noise_mps
-    rho = rho + bias[:, None] + n_rho
+    rho = rho + bias[:, None] + n_rho + correlated_errors(cfg, seed, run_index, t, r)
     rhodot = rhodot + drift[:, None] + n_rate
     keep = noise.outside_outages(t, cfg.outages_s)
     return BeidouRecord(tuple(names(cfg)), t[keep], t[keep] + cfg.latency_s, rho[keep], rhodot[keep],
                         bias[keep], drift[keep])
+
+
+def correlated_errors(cfg: Beidou, seed: int, run_index: int, t, r_rx) -> np.ndarray:
+    """The pseudo-range errors beyond white noise (N, S): per-satellite Gauss-Markov processes
+    (stream component 3) and the line-of-sight projection of a constant satellite position
+    error per satellite (component 4), each 0 when its sigma is 0."""
+    n, s = len(t), len(cfg.satellites)
+    out = np.zeros((n, s))
+    if cfg.pseudorange_gm_sigma_m > 0.0:
+        out += noise.gauss_markov(noise.rng(seed, run_index, noise.BEIDOU, 3), n, cfg.interval_s,
+                                  np.full(s, cfg.pseudorange_gm_sigma_m), cfg.pseudorange_gm_tau_s)
+    if cfg.ephemeris_error_sigma_m > 0.0:
+        d_sat = noise.rng(seed, run_index, noise.BEIDOU, 4).standard_normal((s, 3)) * cfg.ephemeris_error_sigma_m
+        los = np.asarray(satellite_ecef(constellation(cfg), jnp.asarray(t))[0]) - np.asarray(r_rx)[:, None, :]
+        out += np.einsum("nsk,sk->ns", los / np.linalg.norm(los, axis=-1, keepdims=True), d_sat)
+    return out
 
 
 class BeidouParams(NamedTuple):
@@ -133,7 +154,9 @@ class BeidouAiding:
 
     def params(self, exp) -> BeidouParams:
         bd, n = exp.beidou, self.n_satellites
-        r = np.diag([max(bd.pseudorange_noise_m, 1e-3) ** 2] * n + [max(bd.pseudorange_rate_noise_mps, 1e-4) ** 2] * n)
+        # the errors beyond white noise are not states: R takes their variance as if white
+        rho_var = bd.pseudorange_noise_m**2 + bd.pseudorange_gm_sigma_m**2 + bd.ephemeris_error_sigma_m**2
+        r = np.diag([max(rho_var, 1e-6)] * n + [max(bd.pseudorange_rate_noise_mps, 1e-4) ** 2] * n)
         return BeidouParams(constellation(bd), jnp.asarray(r))
 
     def measurement(self, p: BeidouParams, nom, t, z) -> Measurement:

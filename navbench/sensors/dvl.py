@@ -26,6 +26,7 @@ from navbench.models import measurements
 from navbench.sensors import noise
 from navbench.sensors.aiding import Measurement, Samples
 
+VELOCITY_SIGMA_FLOOR_MPS = 1e-4  # the least speed-noise std R assumes
 COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps")
 
 
@@ -81,10 +82,12 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
 
 
 class DvlParams(NamedTuple):
-    """The filters' DVL numbers: the variances of the speed and drift-angle white noise."""
+    """The filters' DVL numbers: the variances of the speed and drift-angle white noise, and the
+    least across-track variance (dvl.across_track_sigma_floor_mps^2)."""
 
     speed_var: jax.Array
     angle_var: jax.Array
+    across_floor_var: jax.Array
 
 
 @dataclass(frozen=True)
@@ -107,10 +110,15 @@ class DvlAiding:
 
     def params(self, exp) -> DvlParams:
         dvl = exp.dvl
-        return DvlParams(jnp.float64(max(dvl.speed_noise_mps, 1e-4) ** 2), jnp.float64(dvl.drift_angle_noise_rad ** 2))
+        return DvlParams(jnp.float64(max(dvl.speed_noise_mps, VELOCITY_SIGMA_FLOOR_MPS) ** 2),
+                         jnp.float64(dvl.drift_angle_noise_rad ** 2), jnp.float64(dvl.across_track_sigma_floor_mps ** 2))
 
     def measurement(self, p: DvlParams, nom, t, z) -> Measurement:
+        """R as simulated: the speed noise along the measured direction d, speed x the drift-angle
+        noise across it, R = s_v^2 d d^T + max(V^2 s_a^2, floor^2) d_perp d_perp^T."""
         speed, angle = z[0], z[1]
         direction = measurements.dvl_observed(1.0, angle, jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1]))
-        r = (p.speed_var + speed**2 * p.angle_var) * jnp.eye(2)
+        across = jnp.array([direction[1], -direction[0]])
+        across_var = jnp.maximum(speed**2 * p.angle_var, p.across_floor_var)
+        r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
         return Measurement(speed * direction, measurements.dvl_predicted, r, (direction,))

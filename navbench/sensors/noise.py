@@ -20,8 +20,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-# Sensor ids of the spawn key (fixed: changing them changes every stored stream).
-IMU, BEIDOU, DVL = 0, 1, 2
+# Sensor ids of the spawn key (fixed: changing them changes every stored stream). DRAWS: the
+# per-run draws of what a run does not know (navbench.sensors.draws); BDFIX: the Beidou fix.
+IMU, BEIDOU, DVL, DRAWS, BDFIX = 0, 1, 2, 3, 4
 
 
 def rng(seed: int, run_index: int, sensor: int, component: int = 0) -> np.random.Generator:

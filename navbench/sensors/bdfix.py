@@ -1,0 +1,95 @@
+"""A Beidou position fix (RDSS-like active positioning), loosely coupled: latitude and longitude.
+
+Measured: lat = lat_true + n_N / (R_M + h), lon = lon_true + n_E / ((R_N + h) cos lat_true), with n_N, n_E
+white N(0, noise_m^2) (stream navbench.sensors.noise.BDFIX). In the filter the fix is the
+North/East offset (m) of the fix from the SINS position, predicted from the error states as
+-(dlat R_M, dlon R_N cos lat) (the estimate is SINS minus X, eq. 17's position part).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from navbench import earth
+from navbench.models import error_state as es
+from navbench.sensors import noise
+from navbench.sensors.aiding import Measurement, Samples
+
+COLUMNS = ("t_s", "arrival_s", "lat_deg", "lon_deg")
+
+
+@dataclass(frozen=True)
+class FixRecord:
+    """One fix stream: sample times t_s (M,), arrival_s, the measured lat, lon (rad), and the
+    true North/East errors of the fixes (m; for analysis, a filter must not read them)."""
+
+    t_s: np.ndarray
+    arrival_s: np.ndarray
+    lat_rad: np.ndarray
+    lon_rad: np.ndarray
+    north_error_m: np.ndarray
+    east_error_m: np.ndarray
+
+    columns = COLUMNS
+
+    def data(self):
+        return np.column_stack([self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad)])
+
+
+def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> FixRecord:
+    """The fixes of one run along the truth trajectory (draws on the full grid, then the outage
+    samples are removed)."""
+    t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    lat, lon, *_ = motion.state_at(t)
+    lat, lon = np.asarray(lat), np.asarray(lon)
+    r_m, r_n = (np.asarray(r) + motion.height_m for r in earth.radii(lat))
+    err = noise.rng(seed, run_index, noise.BDFIX, 0).standard_normal((len(t), 2)) * cfg.noise_m
+    keep = noise.outside_outages(t, cfg.outages_s)
+    lat_m = lat + err[:, 0] / r_m
+    lon_m = lon + err[:, 1] / (r_n * np.cos(lat))
+    return FixRecord(t[keep], t[keep] + cfg.latency_s, lat_m[keep], lon_m[keep], err[keep, 0], err[keep, 1])
+
+
+def fix_predicted(x, nom, scale):
+    """The predicted North/East offset (m) of the true position from the SINS position."""
+    lat, lon, _ = es.corrected(x, nom.lat, nom.lon, nom.v)
+    return jnp.array([(lat - nom.lat) * scale[0], (lon - nom.lon) * scale[1]])
+
+
+class FixParams(NamedTuple):
+    """The filters' fix numbers: R (2, 2)."""
+
+    r: jax.Array
+
+
+@dataclass(frozen=True)
+class BeidouFixAiding:
+    """The Beidou position fix as an aiding sensor (navbench.sensors.aiding)."""
+
+    key: ClassVar[str] = "bdfix"
+    dim: ClassVar[int] = 2
+
+    @classmethod
+    def from_config(cls, exp) -> "BeidouFixAiding":
+        return cls()
+
+    def simulate(self, exp, motion, run_index: int) -> FixRecord:
+        return simulate(exp.bdfix, motion, exp.duration_s, exp.seed, run_index)
+
+    def samples(self, rec: FixRecord) -> Samples:
+        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.lat_rad, rec.lon_rad]))
+
+    def params(self, exp) -> FixParams:
+        return FixParams(jnp.eye(2) * max(exp.bdfix.noise_m, 1e-3) ** 2)
+
+    def measurement(self, p: FixParams, nom, t, z) -> Measurement:
+        r_m, r_n = earth.radii(nom.lat)
+        scale = jnp.array([r_m + nom.h, (r_n + nom.h) * jnp.cos(nom.lat)])
+        dlon = jnp.mod(z[1] - nom.lon + jnp.pi, 2.0 * jnp.pi) - jnp.pi
+        offset = jnp.array([(z[0] - nom.lat) * scale[0], dlon * scale[1]])
+        return Measurement(offset, fix_predicted, p.r, (scale,))

@@ -1,0 +1,59 @@
+"""Monte Carlo over what a run does not know: per-run draws of the configured errors.
+
+`monte_carlo_draws` lists which configured values are read as 1-sigma values and replaced, in
+run k, by a draw from N(0, value^2), independently per component:
+
+    imu_biases         imu.gyro_bias_deg_per_h and imu.accel_bias_g0 (per axis)
+    dvl_scale_factor   dvl.scale_factor_ppm
+    clock_bias         beidou.clock.bias_m (the receiver clock bias at t = 0)
+    initial_errors     every key of initial_errors (lat, lon, vE, vN, phi_x, phi_y, phi_z)
+
+Each has its own stream (navbench.sensors.noise.DRAWS, component = its index in
+config.experiment.DRAWS), from (seed, run index) only: run k's draws are the same whatever
+the batch size and executor, and choosing one draw does not change another. The filters'
+initial sigma stays the configured value (navbench.integration.initial_sigma), which is then
+the true 1-sigma of the error the run starts from.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from navbench.config import Experiment
+from navbench.config.experiment import DRAWS
+from navbench.sensors import noise
+
+INITIAL_ERROR_KEYS = ("lat_deg", "lon_deg", "vE_mps", "vN_mps", "phi_x_deg", "phi_y_deg", "phi_z_deg")
+
+
+def _draw(exp: Experiment, run_index: int, what: str, sigma) -> np.ndarray:
+    gen = noise.rng(exp.seed, run_index, noise.DRAWS, DRAWS.index(what))
+    sigma = np.asarray(sigma, dtype=float)
+    return gen.standard_normal(sigma.shape) * sigma
+
+
+def _floats(a) -> list[float]:
+    return [float(v) for v in np.atleast_1d(a)]
+
+
+def apply(exp: Experiment, run_index: int) -> Experiment:
+    """The run's config with its drawn values in place of the configured ones (exp itself
+    when nothing is drawn)."""
+    if not exp.monte_carlo_draws:
+        return exp
+    update = {}
+    if "imu_biases" in exp.monte_carlo_draws:
+        biases = _draw(exp, run_index, "imu_biases", exp.imu.gyro_bias_deg_per_h + exp.imu.accel_bias_g0)
+        update["imu"] = exp.imu.model_copy(update={"gyro_bias_deg_per_h": _floats(biases[:3]),
+                                                   "accel_bias_g0": _floats(biases[3:])})
+    if "dvl_scale_factor" in exp.monte_carlo_draws:
+        ppm = float(_draw(exp, run_index, "dvl_scale_factor", exp.dvl.scale_factor_ppm))
+        update["dvl"] = exp.dvl.model_copy(update={"scale_factor_ppm": ppm})
+    if "clock_bias" in exp.monte_carlo_draws:
+        bias = float(_draw(exp, run_index, "clock_bias", exp.beidou.clock.bias_m))
+        update["beidou"] = exp.beidou.model_copy(update={"clock": exp.beidou.clock.model_copy(update={"bias_m": bias})})
+    if "initial_errors" in exp.monte_carlo_draws:
+        e = exp.initial_errors
+        values = _draw(exp, run_index, "initial_errors", [getattr(e, k) for k in INITIAL_ERROR_KEYS])
+        update["initial_errors"] = e.model_copy(update=dict(zip(INITIAL_ERROR_KEYS, _floats(values))))
+    return exp.model_copy(update=update)

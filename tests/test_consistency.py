@@ -1,0 +1,121 @@
+"""Filter consistency and divergence: the NEES band (chi-square, for the effective number of
+independent samples of a correlated series) holds a consistent linear filter and rejects a
+mistuned one; the DVL's R is the simulated along/across-track noise; runs whose error or NEES
+passes the configured bounds are flagged diverged with the time and the reason."""
+
+import numpy as np
+import pytest
+
+from conftest import PAPER_BASE
+from navbench import config, metrics, series, simulation
+from navbench.integration import run_experiment
+from navbench.models import error_state as es
+from navbench.sensors import dvl
+from navbench.trajectory import Motion
+
+
+def _linear_run(r_filter: float, n: int = 4000, seed: int = 0):
+    """A constant-velocity target (position, velocity) with white acceleration, position
+    measured with variance 1: the Kalman filter with the true Q and R = r_filter. Returns the
+    NEES of the 2 states at every step."""
+    rng = np.random.default_rng(seed)
+    dt, q = 1.0, 0.01
+    F = np.array([[1.0, dt], [0.0, 1.0]])
+    Q = q * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
+    H = np.array([[1.0, 0.0]])
+    chol_q = np.linalg.cholesky(Q)
+    x, xh, P = np.zeros(2), np.zeros(2), np.eye(2)
+    x = rng.standard_normal(2)  # the truth starts from N(0, P0)
+    out = np.empty(n)
+    for k in range(n):
+        x = F @ x + chol_q @ rng.standard_normal(2)
+        z = H @ x + rng.standard_normal(1)
+        xh, P = F @ xh, F @ P @ F.T + Q
+        S = H @ P @ H.T + r_filter
+        K = P @ H.T / S
+        xh, P = xh + K @ (z - H @ xh), (np.eye(2) - K @ H) @ P
+        e = xh - x
+        out[k] = e @ np.linalg.solve(P, e)
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_consistent_linear_filter_stays_in_its_band(seed):
+    nees = _linear_run(1.0, seed=seed)[100:]
+    lo, hi = metrics.chi2_band(2, metrics.effective_samples(nees))
+    assert lo < 2.0 < hi
+    assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
+
+
+@pytest.mark.parametrize("r_filter", [0.04, 25.0])
+def test_a_mistuned_r_leaves_the_band(r_filter):
+    nees = _linear_run(r_filter)[100:]
+    lo, hi = metrics.chi2_band(2, metrics.effective_samples(nees))
+    assert not lo <= nees.mean() <= hi, (r_filter, nees.mean(), lo, hi)
+
+
+def test_effective_samples_of_white_and_correlated_series():
+    rng = np.random.default_rng(3)
+    white = rng.standard_normal(20_000)
+    assert 0.9 * 20_000 < metrics.effective_samples(white) <= 20_000
+    # AR(1), phi = 0.9: N (1 - phi) / (1 + phi) = N / 19
+    ar = np.empty(20_000)
+    ar[0] = 0.0
+    for k in range(1, len(ar)):
+        ar[k] = 0.9 * ar[k - 1] + white[k]
+    assert 0.7 < metrics.effective_samples(ar) / (20_000 / 19.0) < 1.3
+
+
+def test_dvl_r_is_the_simulated_along_and_across_track_noise():
+    exp = config.load(PAPER_BASE, ["dvl.speed_noise_mps=0.02", "dvl.drift_angle_noise_deg=0.5"])
+    sensor = dvl.DvlAiding()
+    p = sensor.params(exp)
+    heading = np.deg2rad(30.0)
+    c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
+    nom = es.Nominal(0.8, 2.2, 0.0, np.zeros(3), c_bn, np.zeros(3))
+    for speed, angle in ((5.0, np.deg2rad(3.0)), (0.0, 0.0)):
+        meas = sensor.measurement(p, nom, 0.0, np.array([speed, angle]))
+        k = np.arctan2(c_bn[0, 1], c_bn[1, 1]) + angle
+        along, across = np.array([np.sin(k), np.cos(k)]), np.array([np.cos(k), -np.sin(k)])
+        r = np.asarray(meas.R)
+        assert along @ r @ along == pytest.approx(0.02**2, rel=1e-12)
+        expected = max((speed * np.deg2rad(0.5)) ** 2, exp.dvl.across_track_sigma_floor_mps**2)
+        assert across @ r @ across == pytest.approx(expected, rel=1e-12)
+        assert along @ r @ across == pytest.approx(0.0, abs=1e-15)
+
+
+# ---------------------------------------------------------------- divergence
+
+def test_divergence_by_error_or_sustained_nees_with_time_and_reason():
+    t = np.arange(0.0, 200.0, 1.0)
+    err, nees = np.ones_like(t), np.full_like(t, 7.0)
+    assert metrics.divergence(t, err, nees, 50.0, 1e4, 1e3, 30.0) == (None, "")
+    big = err.copy()
+    big[120:] = 2e4
+    big[10] = 1e6  # before the scoring window: not counted
+    when, reason = metrics.divergence(t, big, nees, 50.0, 1e4, 1e3, 30.0)
+    assert when == 120.0 and "divergence_error_m" in reason and "t = 120" in reason
+    spike = nees.copy()
+    spike[80:100] = 1e5  # 20 s above the bound: shorter than the window
+    assert metrics.divergence(t, err, spike, 50.0, 1e4, 1e3, 30.0) == (None, "")
+    spike[140:180] = np.nan  # NaN counts as above the bound
+    when, reason = metrics.divergence(t, err, spike, 50.0, 1e4, 1e3, 30.0)
+    assert when == 140.0 and "divergence_nees" in reason
+    both = big.copy()
+    when, _ = metrics.divergence(t, both, spike, 50.0, 1e4, 1e3, 30.0)
+    assert when == 120.0  # the earlier of the two
+
+
+def test_thirty_degrees_latitude_and_179_heading_is_diverged_with_a_reason():
+    exp = config.load(PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=120", "initial_errors.lat_deg=30",
+                                   "initial_errors.phi_z_deg=179"])
+    motion = Motion(exp.trajectory)
+    s = simulation.streams(exp, motion, 0)
+    r = run_experiment(exp, 0, motion, s)
+    out = series.run_metrics(exp, r, series.series(exp, r, s))
+    print(out["failure"], out["metrics"]["max_position_error_m"])
+    assert out["diverged"] is True
+    assert out["failure"] and (out["diverged_at_s"] is not None or "covariance" in out["failure"])
+    good = config.load(PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=120", "metrics.divergence_nees=1000000000.0"])
+    r = run_experiment(good, 0, motion, s)
+    assert series.run_metrics(good, r, series.series(good, r, s))["diverged"] is False

@@ -1,0 +1,101 @@
+"""Monte Carlo over what a run does not know (monte_carlo_draws): per-run draws from the
+configured 1-sigma values, independent of the batch, one stream per kind of draw, and wider
+spreads of the maximal errors than noise alone gives."""
+
+import numpy as np
+import pytest
+
+from conftest import PAPER_BASE
+from navbench import config, metrics, simulation
+from navbench.integration import initial_sigma, run_experiment
+from navbench.sensors import draws
+from navbench.trajectory import Motion
+
+SHORT = ["duration_s=120", "metrics.eval_start_s=60", "trajectory.segments=[{start_s: 0, end_s: 120, accel_east_mps2: 0.02}]"]
+ALL = "monte_carlo_draws=[imu_biases, dvl_scale_factor, clock_bias, initial_errors]"
+
+
+def load(*over):
+    return config.load(PAPER_BASE, SHORT + list(over))
+
+
+def test_nothing_drawn_by_default_leaves_the_config():
+    exp = load()
+    assert draws.apply(exp, 5) is exp
+
+
+def test_draws_follow_the_configured_one_sigma_values():
+    # 2000 runs: each drawn value's sample std within 5 standard errors (1/sqrt(2n)) of its
+    # configured value, mean within 5 sigma/sqrt(n) of 0
+    exp = load(ALL)
+    n = 2000
+    runs = [draws.apply(exp, k) for k in range(n)]
+    cases = {
+        "phi_z_deg": ([r.initial_errors.phi_z_deg for r in runs], exp.initial_errors.phi_z_deg),
+        "lat_deg": ([r.initial_errors.lat_deg for r in runs], exp.initial_errors.lat_deg),
+        "gyro_x": ([r.imu.gyro_bias_deg_per_h[0] for r in runs], exp.imu.gyro_bias_deg_per_h[0]),
+        "accel_y": ([r.imu.accel_bias_g0[1] for r in runs], exp.imu.accel_bias_g0[1]),
+        "dvl_sf": ([r.dvl.scale_factor_ppm for r in runs], exp.dvl.scale_factor_ppm),
+        "clock": ([r.beidou.clock.bias_m for r in runs], exp.beidou.clock.bias_m),
+    }
+    for name, (values, sigma) in cases.items():
+        values = np.asarray(values)
+        assert abs(values.std() / sigma - 1.0) < 5.0 / np.sqrt(2 * n), name
+        assert abs(values.mean()) < 5.0 * sigma / np.sqrt(n), name
+    assert all(r.imu.accel_bias_g0[2] == 0.0 for r in runs)  # a configured 0 stays 0
+
+
+def test_each_kind_of_draw_has_its_own_stream():
+    one, both = load("monte_carlo_draws=[initial_errors]"), load("monte_carlo_draws=[dvl_scale_factor, initial_errors]")
+    for k in range(5):
+        assert draws.apply(one, k).initial_errors == draws.apply(both, k).initial_errors
+        assert draws.apply(one, k).dvl == one.dvl
+
+
+def test_the_filters_initial_sigma_is_the_configured_one():
+    exp = load(ALL)
+    np.testing.assert_array_equal(initial_sigma(exp, 0.8), initial_sigma(load(), 0.8))
+
+
+def test_run_k_draws_do_not_depend_on_the_batch_size():
+    exp = load(ALL)
+    motion = Motion(exp.trajectory)
+    big = simulation.monte_carlo_streams(exp, range(4), motion)
+    alone = simulation.monte_carlo_streams(exp, [3], motion)[0]
+    assert big[3].imu_si.gyro_bias_radps.tolist() == alone.imu_si.gyro_bias_radps.tolist()
+    np.testing.assert_array_equal(big[3].dtheta_rad, alone.dtheta_rad)
+    np.testing.assert_array_equal(big[3].dvl.speed_mps, alone.dvl.speed_mps)
+    np.testing.assert_array_equal(big[3].beidou.clock_bias_m, alone.beidou.clock_bias_m)
+    assert big[3].dvl.scale_factor != big[2].dvl.scale_factor
+    assert big[3].imu_si.gyro_bias_radps.tolist() != big[2].imu_si.gyro_bias_radps.tolist()
+    assert draws.apply(exp, 3) == draws.apply(load(ALL, "name=other-batch"), 3).model_copy(update={"name": exp.name})
+
+
+@pytest.fixture(scope="module")
+def spreads():
+    """Std of the maximal position error of SINS/DVL (started from a position fix) over 5 runs,
+    without and with the draws of the paper tables (IMU biases, initial errors)."""
+    out = {}
+    for label, over in (("noise only", []), ("draws", ["monte_carlo_draws=[imu_biases, initial_errors]"])):
+        exp = load("sensors=[dvl]", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0", *over)
+        motion = Motion(exp.trajectory)
+        maxima = []
+        for k in range(5):
+            r = run_experiment(exp, k, motion)
+            assert not r.failure
+            maxima.append(metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, 60.0)["max_position_error_m"])
+        out[label] = float(np.std(maxima, ddof=1))
+    return out
+
+
+def test_the_spread_of_maximal_errors_with_draws_exceeds_the_spread_without(spreads):
+    print("std of the maximal position error over 5 runs (m):", spreads)
+    assert spreads["draws"] > 2.0 * spreads["noise only"]
+
+
+@pytest.mark.parametrize("value, words", [("[imu_bias]", "monte_carlo_draws.0"), ("[clock_bias, clock_bias]", "twice")])
+def test_bad_draws_are_one_line_errors_naming_the_key(value, words):
+    with pytest.raises(config.ConfigError) as err:
+        load(f"monte_carlo_draws={value}")
+    text = str(err.value)
+    assert "monte_carlo_draws" in text and words in text and "\n" not in text
