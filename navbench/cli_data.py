@@ -28,8 +28,8 @@ def simulate(
         exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
     except config.ConfigError as exc:
         _fail(str(exc))
-    if truth_rate_hz <= 0:
-        _fail(f"--truth-rate-hz: must be > 0, got {truth_rate_hz}")
+    if not 0 < truth_rate_hz < float("inf"):  # refuses NaN too
+        _fail(f"--truth-rate-hz: must be a finite number > 0, got {truth_rate_hz}")
     if run_index < 0:
         _fail(f"--run-index: must be >= 0, got {run_index}")
     try:

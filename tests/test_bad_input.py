@@ -205,6 +205,12 @@ def test_bad_run_options(tmp_path, option, value, name):
     check(tmp_path, args, [name])
 
 
+@pytest.mark.parametrize("value", ["nan", "inf", "0", "-1"])
+def test_bad_simulate_options(tmp_path, value):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    check(tmp_path, ["simulate", cfg, "--out", "sim", "--truth-rate-hz", value], ["--truth-rate-hz"])
+
+
 # ---------------------------------------------------------------- damaged run folders
 
 def _fake_run(folder: Path, marker: dict | None = None) -> None:
