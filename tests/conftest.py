@@ -1,10 +1,17 @@
 import copy
+import signal
 from pathlib import Path
 
 import pytest
 import yaml
 
 import navbench  # noqa: F401  (turns on JAX float64)
+
+# A suite started as an asynchronous command of a non-interactive shell (`make test &`, nohup)
+# inherits SIGINT ignored, and so would every driver the interrupt tests start; a handler here
+# is reset to the default in each child at exec, so that their SIGINT arrives.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_BASE = ROOT / "configs" / "paper" / "base.yaml"
