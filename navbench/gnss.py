@@ -93,6 +93,14 @@ def _range(const, t, r_rx, tau, iterations):
     return jnp.linalg.norm(_emission_position(const, t, tau) - r_rx, axis=-1)
 
 
+def emission_state(const, t, tau):
+    """Satellite positions (m) and velocities (m/s) at t - tau, in the ECEF axes of time t
+    (the Earth's rotation during the light time tau applied): shapes (..., S, 3)."""
+    pos, vel = _orbit(const, jnp.asarray(t, dtype=jnp.float64)[..., None] - tau)
+    turn = earth.OMEGA_IE_RADPS * tau
+    return _rot3(turn, pos), _rot3(turn, vel)
+
+
 def _emission_position(const, t, tau):
     """Satellite positions at t - tau (tau per satellite, (..., S)), in the ECEF axes of time t."""
     pos, _ = _orbit(const, t[..., None] - tau)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from navbench.config import Experiment, ImuSI
-from navbench import earth, gnss
+from navbench import gnss
 from navbench.sensors import AIDING, beidou, draws, dvl
 from navbench.sensors.imu import corrupt_increments, ideal_increments
 from navbench.trajectory import Motion, Truth
@@ -116,9 +116,7 @@ def satellite_columns(exp: Experiment, motion: Motion, t_s) -> tuple[tuple[str, 
     lat, lon, v_n, *_ = motion.state_at(t)
     r_rx, _ = gnss.receiver_ecef(lat, lon, np.full_like(lat, motion.height_m), v_n)
     tau = gnss.light_time(const, t, r_rx) if exp.beidou.light_time else np.zeros((len(t), len(exp.beidou.satellites)))
-    pos, vel = gnss._orbit(const, t[:, None] - tau)
-    rotate = earth.OMEGA_IE_RADPS * tau
-    pos, vel = (np.asarray(gnss._rot3(rotate, v)) for v in (pos, vel))
+    pos, vel = (np.asarray(v) for v in gnss.emission_state(const, t, tau))
     cols = tuple(f"sat_{i}_{c}" for i in range(len(exp.beidou.satellites))
                  for c in ("x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"))
     return cols, np.concatenate([pos, vel], axis=-1).reshape(len(t), -1)
