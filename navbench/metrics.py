@@ -89,13 +89,15 @@ def chi2_band(dim: int, samples: float, level: float = 0.95) -> list[float]:
 
 
 def divergence(t_s, position_error_m, nees_7, start_s: float, max_error_m: float, max_nees: float,
-               window_s: float) -> tuple[float | None, str]:
-    """The first time from start_s at which the position error exceeds max_error_m, or the NEES
-    of the navigation states stays above max_nees for window_s (records t_s), with the reason;
-    (None, "") when neither happens."""
+               window_s: float, nees_start_s: float = 0.0) -> tuple[float | None, str]:
+    """The first time from start_s at which the position error exceeds max_error_m, or (from
+    max(start_s, nees_start_s): after the convergence transient) the NEES of the navigation
+    states stays above max_nees for window_s (records t_s), with the reason; (None, "") when
+    neither happens."""
     t, err, nees_ = (np.asarray(a, dtype=float) for a in (t_s, position_error_m, nees_7))
     w = t >= start_s - 1e-9
     t, err, nees_ = t[w], err[w], nees_[w]
+    nees_ = np.where(t >= nees_start_s - 1e-9, nees_, 0.0)  # before nees_start_s: not counted
     found = []
     if np.any(err > max_error_m):
         k = int(np.argmax(err > max_error_m))

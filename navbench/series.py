@@ -110,7 +110,8 @@ def run_metrics(exp: Experiment, r: RunResult, ser: dict) -> dict:
     m.update(mean_nis(exp, r, cfg.eval_start_s))
     m["nees_in_band"] = bool(m["mean_nees_7_band"][0] <= m["mean_nees_7"] <= m["mean_nees_7_band"][1])
     when, reason = metrics.divergence(ser["t_s"], ser["position_error_m"], ser["nees"], cfg.eval_start_s,
-                                      cfg.divergence_error_m, cfg.divergence_nees, cfg.divergence_window_s)
+                                      cfg.divergence_error_m, cfg.divergence_nees, cfg.divergence_window_s,
+                                      cfg.divergence_nees_from_s)
     failure = r.failure or reason
     diverged_at = when if not r.failure else None
     return {"metrics": m, "cases": r.cases, "fusion_tick_s": r.tick_s, "diverged": bool(failure),

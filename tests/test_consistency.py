@@ -104,6 +104,12 @@ def test_divergence_by_error_or_sustained_nees_with_time_and_reason():
     both = big.copy()
     when, _ = metrics.divergence(t, both, spike, 50.0, 1e4, 1e3, 30.0)
     assert when == 120.0  # the earlier of the two
+    transient = nees.copy()
+    transient[:100] = 1e5  # a converging filter: NEES far above the bound until t = 100 s
+    assert metrics.divergence(t, err, transient, 50.0, 1e4, 1e3, 30.0)[0] == 50.0
+    assert metrics.divergence(t, err, transient, 50.0, 1e4, 1e3, 30.0, nees_start_s=100.0) == (None, "")
+    assert metrics.divergence(t, err, spike, 50.0, 1e4, 1e3, 30.0, nees_start_s=100.0)[0] == 140.0
+    assert metrics.divergence(t, big, transient, 50.0, 1e4, 1e3, 30.0, nees_start_s=150.0)[0] == 120.0  # errors count from start_s
 
 
 def test_thirty_degrees_latitude_and_179_heading_is_diverged_with_a_reason():

@@ -201,10 +201,13 @@ class Metrics(Section):
     eval_start_s: NonNegFloat = 900.0
     record_interval_s: PositiveFloat = 1.0
     # divergence (navbench.metrics.divergence), from eval_start_s: an error above divergence_error_m,
-    # or the navigation NEES above divergence_nees for divergence_window_s
+    # or the navigation NEES above divergence_nees for divergence_window_s, the NEES counted only
+    # from divergence_nees_from_s (a filter converging from the paper's 55 km initial error has a
+    # NEES in the thousands for minutes: inconsistent, not diverged)
     divergence_error_m: PositiveFloat = 10000.0
     divergence_nees: PositiveFloat = 1000.0
     divergence_window_s: NonNegFloat = 60.0
+    divergence_nees_from_s: NonNegFloat = 900.0
 
 
 class Earth(Section):
