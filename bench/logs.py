@@ -1,8 +1,14 @@
-"""Logging cost: one paper run (10,800 s, configs/paper/base.yaml) through execute.execute with
-log.mcap/log.rerun off and on (default rate 1 Hz), and write_logs alone on that run's series
-and streams. Target: the logs add at most 20 % to a run's wall time. `added` is the ratio of
-the medians less 1; write_logs_share = write_logs alone / run without logs, the steadier
-figure on a busy machine."""
+"""Logging cost and size of one paper run (10,800 s, configs/paper/base.yaml, run index 0).
+
+run(): where a run's time goes, medians of `repeat` after a warm-up run: the fusion (the
+sensor streams and the jitted loop), the series and metrics, series.npz, and write_logs
+(log.mcap + log.rrd at the default log section); the logs' share of the whole; the files'
+sizes. Target: logs at most 5 % of a run, at most 3 MB.
+writers(): the MCAP of that run written by navbench.logs.mcap (the mcap package's Writer) and
+by the Foxglove SDK (`foxglove-sdk`, not a dependency: pip install it to measure), the same
+JSON messages with the same zstd level and chunk size, and the SDK with its protobuf
+foxglove.LocationFix for the two tracks. `python -m bench.logs` prints both tables.
+"""
 
 from __future__ import annotations
 
@@ -12,39 +18,121 @@ import time
 from pathlib import Path
 
 from bench.timing import median_time
-from navbench import config, simulation, store
-from navbench.execute import execute
-from navbench.logs import write_logs
+from navbench import config, execute, series, store
+from navbench.integration import run_experiments
+from navbench.logs import decimated, mcap, raw_decimated, write_logs
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 
 
-def _wall(exp, folder: Path) -> float:
+def _timed(fn):
     t0 = time.perf_counter()
-    execute(exp, 0, folder)
-    return time.perf_counter() - t0
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def _phases(exp, tmp: Path) -> tuple[dict, dict]:
+    (motion, s), t_sim = _timed(lambda: execute.simulate(exp, 0))
+    result, t_fuse = _timed(lambda: run_experiments([(exp, 0, motion, s)])[0])
+    ser, t_ser = _timed(lambda: series.series(exp, result, s))
+    _, t_met = _timed(lambda: series.run_metrics(exp, result, ser))
+    kept = series.stored(ser)
+    npz, t_npz = _timed(lambda: store.npz_bytes(kept))
+    paths, t_logs = _timed(lambda: write_logs(tmp, exp, kept, s, run_index=0))
+    sizes = {"series.npz": len(npz), **{p.name: p.stat().st_size for p in paths}}
+    return {"fusion_s": t_sim + t_fuse, "series_s": t_ser + t_met, "npz_s": t_npz, "logs_s": t_logs}, sizes
 
 
 def run(repeat: int = 3) -> list[dict]:
-    on = config.load(BASE)
-    off = config.load(BASE, ["log.mcap=false", "log.rerun=false"])
+    exp = config.load(BASE)
     with tempfile.TemporaryDirectory(prefix="navbench-bench-logs-") as tmp:
-        tmp = Path(tmp)
-        execute(off, 0, tmp / "warm")  # JIT compile once (the log section does not change it)
-        without, with_logs = [], []
-        for i in range(repeat):  # interleaved, so that drifts of the machine hit both alike
-            without.append(_wall(off, tmp / f"off{i}"))
-            with_logs.append(_wall(on, tmp / f"on{i}"))
-        folder = tmp / "on0"
-        sizes = {p.name: p.stat().st_size for p in sorted(folder.glob("log.*"))}
-        ser = store.read_series(folder / "series.npz")
-        streams = simulation.streams(on, run_index=0)
-        logs_only = median_time(lambda: write_logs(tmp / "only", on, ser, streams, run_index=0), repeat=repeat)
-    t_off, t_on = statistics.median(without), statistics.median(with_logs)
+        _phases(exp, Path(tmp) / "warm")  # JIT compile, the ideal IMU increments
+        runs = [_phases(exp, Path(tmp) / f"r{i}") for i in range(repeat)]
+    med = {k: statistics.median(r[0][k] for r in runs) for k in runs[0][0]}
+    total = sum(med.values())
+    sizes = runs[-1][1]
+    logs_bytes = sizes.get("log.mcap", 0) + sizes.get("log.rrd", 0)
     return [{
-        "benchmark": "paper run (10,800 s) with log.mcap + log.rrd at 1 Hz vs without",
-        "without_s": t_off, "with_s": t_on, "added": t_on / t_off - 1.0, "write_logs_s": logs_only,
-        "write_logs_share": logs_only / t_off, "target_added": 0.20,
-        "note": f"mcap {sizes.get('log.mcap', 0) / 1e6:.1f} MB, rrd {sizes.get('log.rrd', 0) / 1e6:.1f} MB; "
-                f"medians of {repeat}",
+        "benchmark": "paper run (10,800 s), default log section", **med, "logs_share": med["logs_s"] / total,
+        "target_share": 0.05, "logs_MB": logs_bytes / 1e6, "target_MB": 3.0,
+        "note": ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sizes.items()) + f"; medians of {repeat}",
     }]
+
+
+def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -> None:
+    """The same topics through the Foxglove SDK's MCAP writer (zstd level 3, 1 MiB chunks, no
+    message indexes, as mcap.write). typed_fixes: the tracks as the SDK's protobuf LocationFix.
+    The SDK takes no publish time (it writes the log time) and numbers its own sequences."""
+    import json
+
+    import foxglove
+    from foxglove import channels, messages
+    from foxglove.mcap import MCAPCompression, MCAPWriteOptions
+
+    ctx = foxglove.Context()
+    opts = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=3, chunk_size=mcap.CHUNK_BYTES,
+                            emit_message_indexes=False, compression_threads=0)
+    with foxglove.open_mcap(path, allow_overwrite=True, context=ctx, writer_options=opts) as writer:
+        logs = []
+        for topic, (schema, log_ns, _, msgs) in tops.items():
+            if typed_fixes and schema is mcap.LOCATION_FIX:
+                ch = channels.LocationFixChannel(topic, context=ctx)
+                msgs = [_location_fix(json.loads(m), messages) for m in msgs]
+            else:
+                ch = foxglove.Channel(topic, schema=foxglove.Schema(name=schema["title"], encoding="jsonschema",
+                                                                    data=mcap._dumps(schema)),
+                                      message_encoding="json", context=ctx)
+            logs += [(int(t), i, ch, m) for i, (t, m) in enumerate(zip(log_ns.tolist(), msgs))]
+        logs.sort(key=lambda x: (x[0], id(x[2]), x[1]))
+        for t, _, ch, m in logs:
+            ch.log(m, log_time=t)
+        writer.write_metadata(mcap.METADATA_NAME, mcap.metadata(exp, run_index))
+
+
+_COV_TYPES = [lambda ms, n=n: getattr(ms.LocationFixPositionCovarianceType, n)
+              for n in ("Unknown", "Approximated", "DiagonalKnown", "Known")]
+
+
+def _location_fix(m: dict, messages):
+    v = m.get("velocity", {})
+    return messages.LocationFix(
+        timestamp=messages.Timestamp(m["timestamp"]["sec"], m["timestamp"]["nsec"]), frame_id=m["frame_id"],
+        latitude=m["latitude"], longitude=m["longitude"], altitude=m["altitude"],
+        position_covariance=[float(c) for c in m["position_covariance"]],
+        position_covariance_type=_COV_TYPES[m["position_covariance_type"]](messages),
+        heading=m.get("heading"), velocity=messages.Vector3(x=v.get("x", 0.0), y=v.get("y", 0.0), z=v.get("z", 0.0)))
+
+
+def writers(repeat: int = 3) -> list[dict]:
+    exp = config.load(BASE)
+    motion, s = execute.simulate(exp, 0)
+    kept = series.stored(series.series(exp, run_experiments([(exp, 0, motion, s)])[0], s))
+    small, raw = decimated(kept, exp.log.rate_hz), raw_decimated(s, exp.log.raw_rate_hz)
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="navbench-bench-mcap-") as tmp:
+        tmp = Path(tmp)
+        render = median_time(lambda: mcap.topics(exp, small, raw), repeat=repeat)
+        tops = mcap.topics(exp, small, raw)
+        cases = {"navbench.logs.mcap (mcap Writer)": lambda p: mcap.write(p, exp, small, raw, 0)}
+        try:
+            import foxglove  # noqa: F401
+
+            cases["foxglove-sdk, same JSON messages"] = lambda p: _sdk_write(p, exp, tops, 0, False)
+            cases["foxglove-sdk, protobuf LocationFix"] = lambda p: _sdk_write(p, exp, tops, 0, True)
+        except ImportError:
+            rows.append({"writer": "foxglove-sdk", "note": "not installed (pip install foxglove-sdk)"})
+        for name, fn in cases.items():
+            path = tmp / f"{len(rows)}.mcap"
+            t = median_time(lambda: fn(path), repeat=repeat)
+            sdk = name.startswith("foxglove")
+            rows.append({"writer": name, "write_s": t + (render if sdk else 0.0), "render_s": render,
+                         "size_MB": path.stat().st_size / 1e6,
+                         "note": f"median of {repeat}" + ("; render_s included in write_s" if sdk else "")})
+    return rows
+
+
+if __name__ == "__main__":
+    from bench.__main__ import _print_table
+
+    _print_table("Run logs (one core)", run())
+    _print_table("MCAP writers (one core)", writers())

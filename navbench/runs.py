@@ -154,11 +154,12 @@ def completed_index(roots) -> dict[tuple[str, int], Path]:
 
 def copy_run(src: Path, task: Task) -> bool:
     """Complete task's folder from an identical run in src (same config but for the names),
-    checksum-verified first; False (nothing written) when src does not verify."""
+    checksum-verified first; False (nothing written) when src does not verify. The files but
+    config.yaml (and the marker) are hard links to src's (store.link_or_copy): no extra disk."""
     if store.verify_run(src, checksums=True) is not None:
         return False
     m = json.loads((Path(src) / store.MARKER).read_text())
-    files = {name: (Path(src) / name).read_bytes() for name in m["files"] if name != "config.yaml"}
+    files = {name: Path(src) / name for name in m["files"] if name != "config.yaml"}
     files["config.yaml"] = run_config(task.exp).encode()
     m.pop("files")
     m.update(experiment=task.exp.name, row=task.exp.row, run_id=task.folder.name, point=task.point,

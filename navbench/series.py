@@ -16,6 +16,16 @@ from navbench.integration import RunResult
 from navbench.models import error_state as es
 from navbench.simulation import Streams
 
+# stored as float64 (docs/series.md): the record times and the absolute latitudes and longitudes,
+# which float32 would round by up to 0.3 m (a 126.7 deg longitude's spacing is 7.6e-6 deg)
+FLOAT64_KEYS = frozenset({"t_s", "truth_lat_deg", "truth_lon_deg", "est_lat_deg", "est_lon_deg"})
+
+
+def stored(ser: dict) -> dict[str, np.ndarray]:
+    """The series as series.npz holds it: FLOAT64_KEYS as float64, every other array as float32
+    (errors, sigmas, velocities, headings, error states: float32's relative rounding of 2^-24
+    is far below a millimetre or its unit's equivalent; measured maxima in docs/series.md)."""
+    return {k: np.asarray(v, dtype=np.float64 if k in FLOAT64_KEYS else np.float32) for k, v in ser.items()}
 
 
 def _heading_deg(q):

@@ -162,18 +162,32 @@ def _raise_store_error(exc: OSError, path) -> None:
     raise err from None
 
 
-def write_run(folder: Path, files: dict[str, bytes], marker: dict, is_complete) -> bool:
+def link_or_copy(src: Path, dst: Path) -> None:
+    """dst as a hard link to src (no extra disk), or a copy where the file system refuses the
+    link (another file system, too many links)."""
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copyfile(src, dst)
+
+
+def write_run(folder: Path, files: dict[str, bytes | Path], marker: dict, is_complete) -> bool:
     """Write a run's files, then its marker (+ "files": each file's size and BLAKE2b), into a
     hidden sibling folder, rename it into place and then the marker to metrics.json: claimed
-    atomically, never complete before every file is whole. An incomplete or damaged folder there is replaced; a complete one (is_complete(folder),
+    atomically, never complete before every file is whole. A file given as a Path is hard-linked
+    (link_or_copy) and listed as what the link holds. An incomplete or damaged folder there is replaced; a complete one (is_complete(folder),
     e.g. written meanwhile by another driver) is kept and False returned. OSError: StoreError."""
     folder = Path(folder)
     tmp = folder.parent / f".{folder.name}.{os.getpid()}-{os.urandom(4).hex()}.tmp"
     try:
         tmp.mkdir(parents=True)
         for name, data in files.items():
-            (tmp / name).write_bytes(data)
-        m = dict(marker, files=file_entries(files))
+            if isinstance(data, Path):
+                link_or_copy(data, tmp / name)
+            else:
+                (tmp / name).write_bytes(data)
+        m = dict(marker, files=file_entries({name: (tmp / name).read_bytes() if isinstance(data, Path) else data
+                                             for name, data in files.items()}))
         pending = tmp / PENDING  # not named metrics.json until the folder is in place (globs see hidden folders)
         pending.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
         for path in tmp.iterdir():

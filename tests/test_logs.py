@@ -29,8 +29,10 @@ SERIES_TOPICS = ("/truth/fix", "/estimate/fix", "/errors/position", "/error_stat
 
 
 def short_exp():
-    """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file)."""
-    return batch.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0"])[2]
+    """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file), logged
+    at the record rate (so that the metrics can be recomputed from the logs); raw at the default."""
+    return batch.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0",
+                                                           "log.rate_hz=1"])[2]
 
 
 @pytest.fixture(scope="module")
@@ -38,8 +40,21 @@ def run(tmp_path_factory):
     exp = short_exp()
     folder = tmp_path_factory.mktemp("run") / "sins-bd-dvl_r000"
     metrics = execute(exp, 0, folder)
+    streams = simulation.streams(exp, run_index=0)
     return {"exp": exp, "dir": folder, "metrics": metrics, "ser": store.read_series(folder / "series.npz"),
-            "streams": simulation.streams(exp, run_index=0)}
+            "streams": streams, "raw": logs.raw_decimated(streams, exp.log.raw_rate_hz)}
+
+
+def assert_printed(actual, expected, fmt: str = nb_mcap.NUM):
+    """The numbers read back are the values as the MCAP writer prints them (fmt), and within
+    the rounding docs/logs.md states for that format."""
+    expected = np.asarray(expected, dtype=np.float64)
+    actual = np.asarray(actual, dtype=np.float64)
+    np.testing.assert_array_equal(actual, [float(fmt % v) for v in expected.ravel()] if expected.ndim < 2
+                                  else np.vectorize(lambda v: float(fmt % v))(expected))
+    bound = {nb_mcap.NUM: dict(rtol=0.5 * 10.0 ** (1 - nb_mcap.DIGITS), atol=0),
+             nb_mcap.LAT_LON: dict(rtol=0, atol=5e-10), nb_mcap.RANGE: dict(rtol=0, atol=5e-4)}[fmt]
+    np.testing.assert_allclose(actual, expected, **bound)
 
 
 # --- a JSON Schema subset (what the schemas use), so that a message can fail its schema -----
@@ -117,13 +132,15 @@ def read_mcap(path: Path):
 
 
 def test_mcap_reads_back_against_schemas_and_series(run):
-    exp, ser, s = run["exp"], run["ser"], run["streams"]
+    exp, ser, s = run["exp"], run["ser"], run["raw"]
     msgs, schemas, metadata, summary, times = read_mcap(run["dir"] / "log.mcap")
     n = len(ser["t_s"])  # rate 1 Hz = the record rate: every record
     expected = {**{t: n for t in SERIES_TOPICS}, "/beidou/raw": len(s.beidou.t_s), "/dvl/raw": len(s.dvl.t_s)}
+    assert len(s.dvl.t_s) == 121 < len(run["streams"].dvl.t_s)  # raw at log.raw_rate_hz (1 Hz, 0-120 s), not 10 Hz
     assert {t: len(m) for t, m in msgs.items()} == expected
     assert {c.topic: summary.statistics.channel_message_counts[c.id] for c in summary.channels.values()} == expected
     assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
+    assert all(not ci.message_index_offsets for ci in summary.chunk_indexes)  # no MessageIndex records
     assert times == sorted(times), "messages are written in log_time order"
     assert schemas["/truth/fix"]["title"] == schemas["/estimate/fix"]["title"] == "foxglove.LocationFix"
     for topic, rows in msgs.items():
@@ -134,41 +151,43 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     t_ns = np.round(ser["t_s"] * 1e9).astype(np.int64)
     for topic, who in (("/truth/fix", "truth"), ("/estimate/fix", "est")):
         assert [lt for lt, _, _ in msgs[topic]] == t_ns.tolist()
-        np.testing.assert_array_equal(col(topic, "latitude"), ser[f"{who}_lat_deg"])
-        np.testing.assert_array_equal(col(topic, "longitude"), ser[f"{who}_lon_deg"])
-        np.testing.assert_allclose(col(topic, "heading"), np.deg2rad(ser[f"{who}_heading_deg"]), rtol=0, atol=1e-15)
+        assert_printed(col(topic, "latitude"), ser[f"{who}_lat_deg"], nb_mcap.LAT_LON)
+        assert_printed(col(topic, "longitude"), ser[f"{who}_lon_deg"], nb_mcap.LAT_LON)
+        assert_printed(col(topic, "heading"), np.deg2rad(ser[f"{who}_heading_deg"].astype(np.float64)))
         stamp = np.array([m["timestamp"]["sec"] * 10**9 + m["timestamp"]["nsec"] for _, _, m in msgs[topic]])
         np.testing.assert_array_equal(stamp, t_ns)
     cov = np.array([m["position_covariance"] for _, _, m in msgs["/estimate/fix"]])
-    np.testing.assert_array_equal(cov[:, 0], ser["east_sigma_m"] ** 2)
-    np.testing.assert_array_equal(cov[:, 4], ser["north_sigma_m"] ** 2)
+    assert_printed(cov[:, 0], ser["east_sigma_m"] ** 2)
+    assert_printed(cov[:, 4], ser["north_sigma_m"] ** 2)
 
     pe = "/errors/position"
-    np.testing.assert_array_equal(col(pe, "north_m"), ser["north_error_m"])
-    np.testing.assert_array_equal(col(pe, "east_m"), ser["east_error_m"])
-    np.testing.assert_array_equal(col(pe, "position_m"), ser["position_error_m"])
-    np.testing.assert_array_equal(col(pe, "north_3sigma_m"), 3 * ser["north_sigma_m"])
-    np.testing.assert_array_equal(col(pe, "east_3sigma_m"), 3 * ser["east_sigma_m"])
-    np.testing.assert_array_equal(col(pe, "nees"), ser["nees"])
+    assert_printed(col(pe, "north_m"), ser["north_error_m"])
+    assert_printed(col(pe, "east_m"), ser["east_error_m"])
+    assert_printed(col(pe, "position_m"), ser["position_error_m"])
+    assert_printed(col(pe, "north_3sigma_m"), 3 * ser["north_sigma_m"])
+    assert_printed(col(pe, "east_3sigma_m"), 3 * ser["east_sigma_m"])
+    assert_printed(col(pe, "nees"), ser["nees"])
+    np.testing.assert_array_equal(col(pe, "t_s"), ser["t_s"])
 
     states = [m for _, _, m in msgs["/error_states"]]
     for name in STATE_NAMES:
-        np.testing.assert_array_equal([m[name]["estimate"] for m in states], ser[f"est_{name}"])
-        np.testing.assert_array_equal([m[name]["sigma"] for m in states], ser[f"sigma_{name}"])
+        assert_printed([m[name]["estimate"] for m in states], ser[f"est_{name}"])
+        assert_printed([m[name]["sigma"] for m in states], ser[f"sigma_{name}"])
         if f"true_{name}" in ser:
-            np.testing.assert_array_equal([m[name]["truth"] for m in states], ser[f"true_{name}"])
+            assert_printed([m[name]["truth"] for m in states], ser[f"true_{name}"])
         else:
             assert all("truth" not in m[name] for m in states)
     assert sum(f"true_{n}" in ser for n in STATE_NAMES) == 10  # the sensor errors have a truth
 
     bd = msgs["/beidou/raw"]
-    np.testing.assert_array_equal([m["rho_m"] for _, _, m in bd], s.beidou.rho_m)
-    np.testing.assert_array_equal([m["rhodot_mps"] for _, _, m in bd], s.beidou.rhodot_mps)
+    assert_printed([m["rho_m"] for _, _, m in bd], s.beidou.rho_m, nb_mcap.RANGE)
+    assert_printed([m["rhodot_mps"] for _, _, m in bd], s.beidou.rhodot_mps)
     assert bd[0][2]["satellites"] == list(s.beidou.names)
     assert [lt for lt, _, _ in bd] == np.round(s.beidou.arrival_s * 1e9).astype(np.int64).tolist()
     assert [pt for _, pt, _ in bd] == np.round(s.beidou.t_s * 1e9).astype(np.int64).tolist()
-    np.testing.assert_array_equal(col("/dvl/raw", "speed_mps"), s.dvl.speed_mps)
-    np.testing.assert_array_equal(col("/dvl/raw", "drift_angle_rad"), s.dvl.drift_angle_rad)
+    assert_printed(col("/dvl/raw", "speed_mps"), s.dvl.speed_mps)
+    assert_printed(col("/dvl/raw", "drift_angle_rad"), s.dvl.drift_angle_rad)
+    np.testing.assert_array_equal(col("/dvl/raw", "t_s"), s.dvl.t_s)
 
     meta = metadata["navbench"]
     assert config.validate(yaml.safe_load(meta["config_yaml"]), "log.mcap") == exp
@@ -261,19 +280,19 @@ def test_rrd_holds_the_series_the_metrics_were_computed_from(run):
         _, v = data[(f"/error_states/{name}", "Scalars:scalars")]
         np.testing.assert_array_equal(v[:, 0], ser[f"est_{name}"])
         np.testing.assert_array_equal(v[:, 1], ser[f"true_{name}"])
-        np.testing.assert_allclose(v[:, 2] - v[:, 0], 3 * ser[f"sigma_{name}"], rtol=1e-12, atol=0)
+        np.testing.assert_array_equal(v[:, 2], ser[f"est_{name}"] + 3 * ser[f"sigma_{name}"])  # float32, as stored
     assert static["/errors/north"]["SeriesLines:names"] == ["north error", "+3 sigma", "-3 sigma"]
 
     # the run's metrics, recomputed from what the recording holds
     window = t_ns >= exp.metrics.eval_start_s * 1e9
-    assert np.mean(nees[window, 0]) == pytest.approx(m["mean_nees"], rel=1e-12)
-    assert pos[-1, 0] == pytest.approx(m["final_position_error_m"], rel=1e-12)
+    assert np.mean(nees[window, 0]) == pytest.approx(m["mean_nees"], rel=1e-6)  # the float32 of series.npz
+    assert pos[-1, 0] == pytest.approx(m["final_position_error_m"], rel=1e-6)
     props = static["/__properties/navbench"]
     assert props["config_yaml"] == [config.dump(exp)] and props["seed"] == [exp.seed] and props["run_index"] == [0]
 
 
 def test_two_runs_logged_in_parallel_give_two_clean_recordings(run, tmp_path):
-    exp = run["exp"]
+    exp = run["exp"].model_copy(update={"log": run["exp"].log.model_copy(update={"runs": "all"})})
     folders = {k: tmp_path / f"r{k}" for k in (1, 2)}
     errors = []
 
@@ -300,7 +319,7 @@ def test_two_runs_logged_in_parallel_give_two_clean_recordings(run, tmp_path):
         assert static["/__properties/navbench"]["run_index"] == [k]
         msgs, _, metadata, _, _ = read_mcap(folder / "log.mcap")
         assert metadata["navbench"]["run_index"] == str(k)
-        np.testing.assert_array_equal([m["north_m"] for _, _, m in msgs["/errors/position"]], ser["north_error_m"])
+        assert_printed([m["north_m"] for _, _, m in msgs["/errors/position"]], ser["north_error_m"])
         seen[k] = ser["north_error_m"]
     assert not np.array_equal(seen[1], seen[2])  # two different runs
 
@@ -316,7 +335,8 @@ def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
     keep = logs.decimate(ser["t_s"], 0.25)
     assert np.all(np.diff(ser["t_s"][keep]) == 4.0) and len(keep) == 30
     msgs, _, _, _, _ = read_mcap(tmp_path / "slow" / "log.mcap")
-    assert len(msgs["/truth/fix"]) == len(keep) and len(msgs["/dvl/raw"]) == len(s.dvl.t_s)  # raw: every sample
+    assert len(msgs["/truth/fix"]) == len(keep)
+    assert len(msgs["/dvl/raw"]) == len(logs.decimate(s.dvl.t_s, 1.0)) == 121  # raw: log.raw_rate_hz, 1 Hz
     _, _, data, _ = read_rrd(tmp_path / "slow" / "log.rrd")
     np.testing.assert_array_equal(data[("/errors/north", "Scalars:scalars")][1][:, 0], ser["north_error_m"][keep])
 
@@ -325,6 +345,20 @@ def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
     assert not (tmp_path / "m" / "log.rrd").exists()
     none = exp.model_copy(update={"log": config.Log(mcap=False, rerun=False)})
     assert logs.write_logs(tmp_path / "none", none, ser, s) == [] and not (tmp_path / "none").exists()
+
+    every = exp.model_copy(update={"log": config.Log(raw_rate_hz=None, rerun=False)})
+    logs.write_logs(tmp_path / "every", every, ser, s, run_index=0)
+    msgs, _, _, _, _ = read_mcap(tmp_path / "every" / "log.mcap")
+    assert len(msgs["/dvl/raw"]) == len(s.dvl.t_s) == 1201 and len(msgs["/beidou/raw"]) == len(s.beidou.t_s)
+
+
+@pytest.mark.parametrize("runs, logged", [("first", [0]), ("all", [0, 1, 2]), ("none", [])])
+def test_log_runs_says_which_monte_carlo_runs_are_logged(run, tmp_path, runs, logged):
+    exp = run["exp"].model_copy(update={"log": config.Log(runs=runs)})
+    for k in range(3):
+        paths = logs.write_logs(tmp_path / f"r{k}", exp, run["ser"], run["streams"], run_index=k)
+        assert [p.name for p in paths] == (["log.mcap", "log.rrd"] if k in logged else [])
+        assert sorted(p.name for p in (tmp_path / f"r{k}").glob("*")) == [p.name for p in paths]
 
 
 def test_non_finite_values_of_a_diverged_run(run, tmp_path):
@@ -348,12 +382,21 @@ def test_non_finite_values_of_a_diverged_run(run, tmp_path):
 def test_log_config_section():
     base = ROOT / "configs/paper/base.yaml"
     exp = config.load(base)
-    assert (exp.log.mcap, exp.log.rerun, exp.log.rate_hz) == (True, True, 1.0)
+    assert (exp.log.mcap, exp.log.rerun, exp.log.rate_hz, exp.log.raw_rate_hz, exp.log.runs) == (True, True, 0.2, 1.0,
+                                                                                                 "first")
     with pytest.raises(config.ConfigError, match=r"log\.rate_hz: must not exceed the record rate"):
         config.load(base, ["log.rate_hz=2"])
     with pytest.raises(config.ConfigError, match=r"log\.rate_hz: must not exceed"):
         config.load(base, ["log.rate_hz=1", "metrics.record_interval_s=2"])
-    assert config.load(base, ["metrics.record_interval_s=2"]).log.rate_hz == 0.5  # default follows the record rate
+    assert config.load(base, ["metrics.record_interval_s=2"]).log.rate_hz == 0.2
+    assert config.load(base, ["metrics.record_interval_s=10"]).log.rate_hz == 0.1  # the default follows the record rate
+    assert config.load(base, ["log.raw_rate_hz=null"]).log.raw_rate_hz is None  # every raw sample
+    with pytest.raises(config.ConfigError, match=r"log\.runs: Input should be 'first', 'all' or 'none'"):
+        config.load(base, ["log.runs=some"])
+    for bad in ("0", "-1", ".inf", "1.0e+308"):  # absurd rates: refused, not overflowing the decimation
+        with pytest.raises(config.ConfigError, match=r"log\.raw_rate_hz:"):
+            config.load(base, [f"log.raw_rate_hz={bad}"])
+    assert config.load(base, ["log.raw_rate_hz=1.0e+6"]).log.raw_rate_hz == 1e6
     with pytest.raises(config.ConfigError, match=r"log\.mcap:"):
         config.load(base, ["log.mcap=yes please"])
     with pytest.raises(config.ConfigError, match=r"log\.level: unknown key"):

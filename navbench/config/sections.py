@@ -216,10 +216,14 @@ class Earth(Section):
 
 class Log(Section):
     """Per-run logs for playback (navbench.logs, docs/logs.md): log.mcap (Foxglove) and
-    log.rrd (Rerun), with the series decimated to rate_hz (at most the record rate)."""
+    log.rrd (Rerun), with the series decimated to rate_hz (at most the record rate) and the
+    raw Beidou and DVL samples in the MCAP to raw_rate_hz (None: every sample); runs: which
+    Monte Carlo runs get them (first: run index 0 of each row and sweep point)."""
 
     mcap: bool = True
     rerun: bool = True
-    rate_hz: PositiveFloat = 1.0
+    rate_hz: PositiveFloat = 0.2
+    raw_rate_hz: Optional[Annotated[PositiveFloat, Field(le=1e6)]] = 1.0  # 1e6: the schedule's 1e-6 s, every sample
+    runs: Literal["first", "all", "none"] = "first"
 
 

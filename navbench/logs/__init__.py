@@ -1,11 +1,13 @@
 """Per-run logs for playback: log.mcap (Foxglove) and log.rrd (Rerun); docs/logs.md.
 
-The series are decimated to log.rate_hz (at most the record rate); the raw Beidou and DVL
-measurements go into the MCAP at their own rates.
+The series are decimated to log.rate_hz (at most the record rate), the raw Beidou and DVL
+measurements in the MCAP to log.raw_rate_hz (None: every sample); log.runs says which Monte
+Carlo runs are logged at all (first: run index 0).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -48,18 +50,41 @@ def decimated(ser: dict, rate_hz: float) -> dict:
     return {k: np.asarray(v)[keep] for k, v in ser.items()}
 
 
+def _record_rows(record, keep: np.ndarray):
+    """A sensor record (a frozen dataclass with sample times t_s) with the samples `keep` only."""
+    m = len(record.t_s)
+    return dataclasses.replace(record, **{
+        f.name: np.asarray(v)[keep] for f in dataclasses.fields(record)
+        if isinstance(v := getattr(record, f.name), np.ndarray) and v.ndim and len(v) == m})
+
+
+def raw_decimated(streams: Streams, rate_hz: float | None) -> Streams:
+    """The streams with every aiding record decimated to rate_hz by sample time (None: as is)."""
+    if rate_hz is None:
+        return streams
+    return dataclasses.replace(streams, aiding={k: _record_rows(r, decimate(r.t_s, rate_hz))
+                                                for k, r in streams.aiding.items()})
+
+
+def logged(exp: Experiment, run_index: int | None) -> bool:
+    """Whether a run gets logs at all: log.runs 'all', or 'first' and run index 0 (or a run
+    logged outside a batch, run_index None); never for 'none'."""
+    runs = exp.log.runs
+    return runs == "all" or (runs == "first" and run_index in (0, None))
+
+
 def write_logs(out_dir, exp: Experiment, ser: dict, streams: Streams, run_index: int | None = None) -> list[Path]:
     """Write the logs that exp.log asks for into out_dir; returns their paths."""
     out_dir = Path(out_dir)
     cfg = exp.log
-    if not (cfg.mcap or cfg.rerun):
+    if not (cfg.mcap or cfg.rerun) or not logged(exp, run_index):
         return []
     small = decimated(ser, cfg.rate_hz)
     paths = []
     if cfg.mcap:
         from navbench.logs import mcap
 
-        paths.append(mcap.write(out_dir / MCAP_NAME, exp, small, streams, run_index))
+        paths.append(mcap.write(out_dir / MCAP_NAME, exp, small, raw_decimated(streams, cfg.raw_rate_hz), run_index))
     if cfg.rerun:
         from navbench.logs import rerun
 

@@ -1,10 +1,14 @@
 """A run as MCAP (Foxglove): JSON messages, each topic with its JSON schema, zstd chunks.
 
+Numbers are written with the precision they carry (docs/logs.md, Size and cost): DIGITS
+significant digits, latitude/longitude to 1e-9 deg (0.1 mm), pseudo-ranges to 1 mm, times to
+1 ns. The chunks are indexed (chunk indexes, statistics) but carry no message index records.
+
 Topics (docs/logs.md):
   /truth/fix, /estimate/fix   foxglove.LocationFix (Foxglove's map panel), series at log.rate_hz
   /errors/position            navbench.PositionErrors: N/E/position errors and 3-sigma bounds, NEES
   /error_states               navbench.ErrorStates: every error state, estimate beside truth
-  /beidou/raw, /dvl/raw       the raw measurements, every sample
+  /beidou/raw, /dvl/raw       the raw measurements (already decimated to log.raw_rate_hz)
 Message log_time is the simulation time in ns (a measurement's arrival time; publish_time its
 sample time); messages are written in log_time order. A metadata record "navbench" holds the
 resolved config YAML, the seed and the run index. Non-finite values are written as null.
@@ -16,7 +20,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType, IndexType, Writer
 
 from navbench import config, store
 from navbench.config import Experiment
@@ -25,6 +29,11 @@ from navbench.simulation import Streams
 
 PROFILE = ""  # no ROS profile: plain JSON channels
 METADATA_NAME = "navbench"
+DIGITS = 6  # significant digits of a number: relative rounding error at most 5e-6
+NUM, LAT_LON, RANGE, TIME = f"%.{DIGITS}g", "%.9f", "%.3f", "%.13g"  # 1e-9 deg = 0.1 mm, 1 mm, 1 ns to 10^4 s
+
+CHUNK_BYTES = 1 << 20  # uncompressed bytes per chunk (larger ones measured no smaller)
+INDEXES = IndexType.CHUNK | IndexType.METADATA | IndexType.ATTACHMENT  # no MessageIndex records (16 B a message)
 
 _TIME = {
     "type": "object", "title": "time",
@@ -131,21 +140,21 @@ def _dumps(obj) -> bytes:
     return json.dumps(obj, separators=(",", ":"), allow_nan=False).encode()
 
 
-def _json_numbers(a) -> list[str]:
-    """The JSON text of each value of a 1-D array: Python's shortest round-trip repr (what
-    json.dumps writes), null where the value is not finite."""
+def _json_numbers(a, fmt: str = NUM) -> list[str]:
+    """The JSON text of each value of a 1-D array, printed with fmt (%-style), null where the
+    value is not finite."""
     a = np.asarray(a, dtype=np.float64)
-    out = [repr(v) for v in a.tolist()]
+    out = [fmt % v for v in a.tolist()]
     if not np.isfinite(a).all():
         for i in np.flatnonzero(~np.isfinite(a)).tolist():
             out[i] = "null"
     return out
 
 
-def _json_arrays(a) -> list[str]:
+def _json_arrays(a, fmt: str = NUM) -> list[str]:
     """The JSON array text of each row of a 2-D array (null where not finite)."""
     a = np.asarray(a, dtype=np.float64)
-    cols = [_json_numbers(a[:, j]) for j in range(a.shape[1])]
+    cols = [_json_numbers(a[:, j], fmt) for j in range(a.shape[1])]
     return ["[" + ",".join(row) + "]" for row in zip(*cols)]
 
 
@@ -179,7 +188,7 @@ def _const(text: str, n: int) -> list[str]:
 def _fixes(ser: dict, who: str, height_m: float, color: dict) -> tuple[np.ndarray, list[bytes]]:
     """LocationFix messages of the truth or the estimate; rows with a non-finite fix are left out."""
     lat, lon = ser[f"{who}_lat_deg"], ser[f"{who}_lon_deg"]
-    heading = np.deg2rad(ser[f"{who}_heading_deg"])
+    heading = np.deg2rad(np.asarray(ser[f"{who}_heading_deg"], dtype=np.float64))
     vE, vN = ser[f"{who}_vE_mps"], ser[f"{who}_vN_mps"]
     if who == "est":
         var_e, var_n = ser["east_sigma_m"] ** 2, ser["north_sigma_m"] ** 2
@@ -195,7 +204,7 @@ def _fixes(ser: dict, who: str, height_m: float, color: dict) -> tuple[np.ndarra
     cov = _json_arrays(np.column_stack([cols[:, 5], z, z, z, cols[:, 6], z, z, z, z]))
     fields = [
         ("frame_id", _const(json.dumps("truth" if who == "truth" else "estimate"), n)),
-        ("latitude", _json_numbers(cols[:, 0])), ("longitude", _json_numbers(cols[:, 1])),
+        ("latitude", _json_numbers(cols[:, 0], LAT_LON)), ("longitude", _json_numbers(cols[:, 1], LAT_LON)),
         ("altitude", _const(repr(float(height_m)), n)),
         ("position_covariance", cov), ("position_covariance_type", _const(str(cov_type), n)),
         ("heading", _json_numbers(cols[:, 2])),
@@ -213,12 +222,12 @@ def _position_errors(ser: dict) -> list[bytes]:
         "north_3sigma_m": 3.0 * sn, "east_3sigma_m": 3.0 * se, "position_3sigma_m": 3.0 * np.hypot(sn, se),
         "nees": ser["nees"],
     }
-    fields = [("t_s", _json_numbers(ser["t_s"]))] + [(k, _json_numbers(cols[k])) for k in POSITION_ERROR_KEYS]
+    fields = [("t_s", _json_numbers(ser["t_s"], TIME))] + [(k, _json_numbers(cols[k])) for k in POSITION_ERROR_KEYS]
     return _render(fields, _ns(ser["t_s"]))
 
 
 def _error_states(ser: dict) -> list[bytes]:
-    fields = [("t_s", _json_numbers(ser["t_s"]))]
+    fields = [("t_s", _json_numbers(ser["t_s"], TIME))]
     for name in STATE_NAMES:
         for field, key in (("estimate", f"est_{name}"), ("sigma", f"sigma_{name}"), ("truth", f"true_{name}")):
             if key in ser:
@@ -229,15 +238,15 @@ def _error_states(ser: dict) -> list[bytes]:
 def _beidou(s: Streams) -> list[bytes]:
     bd = s.beidou
     n = len(bd.t_s)
-    fields = [("t_s", _json_numbers(bd.t_s)), ("arrival_s", _json_numbers(bd.arrival_s)),
+    fields = [("t_s", _json_numbers(bd.t_s, TIME)), ("arrival_s", _json_numbers(bd.arrival_s, TIME)),
               ("satellites", _const(json.dumps(list(bd.names)), n)),
-              ("rho_m", _json_arrays(bd.rho_m)), ("rhodot_mps", _json_arrays(bd.rhodot_mps))]
+              ("rho_m", _json_arrays(bd.rho_m, RANGE)), ("rhodot_mps", _json_arrays(bd.rhodot_mps))]
     return _render(fields, _ns(bd.t_s))
 
 
 def _dvl(s: Streams) -> list[bytes]:
     d = s.dvl
-    fields = [("t_s", _json_numbers(d.t_s)), ("arrival_s", _json_numbers(d.arrival_s)),
+    fields = [("t_s", _json_numbers(d.t_s, TIME)), ("arrival_s", _json_numbers(d.arrival_s, TIME)),
               ("speed_mps", _json_numbers(d.speed_mps)), ("drift_angle_rad", _json_numbers(d.drift_angle_rad))]
     return _render(fields, _ns(d.t_s))
 
@@ -276,7 +285,8 @@ def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: i
     tops = topics(exp, ser, streams)
     with store.atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            w = Writer(fh, compression=CompressionType.ZSTD, enable_data_crcs=True)
+            w = Writer(fh, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD, index_types=INDEXES,
+                       enable_data_crcs=True)
             w.start(profile=PROFILE, library="navbench")
             chan_ids, times, pubs, chans, datas = [], [], [], [], []
             for topic, (schema, log_ns, pub_ns, msgs) in tops.items():
