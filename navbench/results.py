@@ -8,11 +8,14 @@ the paper's table and figure names, a note and the printed maximal errors by row
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from navbench import results_table
 
 METRIC_KEYS = ("max_north_error_m", "max_east_error_m", "max_position_error_m", "rmse_position_m",
                "final_position_error_m")
@@ -30,11 +33,36 @@ def paper_block(manifest: dict | None) -> dict | None:
     return (manifest or {}).get("paper") or None
 
 
+def from_table(rundir, manifest: dict) -> list[dict] | None:
+    """The complete runs as load_results gives them, from results.parquet; None unless the table
+    is consistent with experiment.json and the folders (results_table.read_table)."""
+    rows = results_table.read_table(rundir, manifest)
+    if rows is None:
+        return None
+    out, lookup = [], results_table.point_lookup(manifest.get("points") or [{}])
+    for row in rows:
+        if row.get("status") != "done":
+            continue
+        try:
+            r = results_table.as_result(row, lookup)
+        except (KeyError, TypeError):  # a table without the columns of a run: not ours to trust
+            return None
+        if r is None:
+            return None
+        r["_folder"] = os.path.join(rundir, row["run_id"])
+        out.append(r)
+    return out
+
+
 def load_results(rundir, manifest: dict | None = None) -> list[dict]:
     """metrics.json of the complete runs of an experiment folder, each with '_folder'. With
-    experiment.json (written by each batch) only that batch's runs, in its order."""
+    experiment.json (written by each batch) only that batch's runs, in its order, read from
+    results.parquet where it is consistent (from_table), else from the run folders."""
     rundir = Path(rundir)
     manifest = manifest if manifest is not None else read_manifest(rundir)
+    tabled = from_table(rundir, manifest) if manifest is not None else None
+    if tabled is not None:
+        return tabled
     if manifest is not None:
         folders = [rundir / r for r in manifest["runs"]]
     else:
@@ -105,13 +133,37 @@ def paper_mismatch(config: dict) -> str:
     return " and ".join(why)
 
 
+NEES_KEYS = ("mean_nees_7", "mean_nees_17")  # flagged in the table notes when outside their band
+
+
+def consistency_keys(results: list[dict]) -> list[str]:
+    """mean_nees_7, mean_nees_17 and each sensor's mean_nis_<sensor> that some run has, in that order."""
+    seen = dict.fromkeys(k for r in results for k in r["metrics"])
+    nis = [k for k in seen if k.startswith("mean_nis_") and not k.endswith("_band")]
+    return [k for k in NEES_KEYS if k in seen] + nis
+
+
+def _consistency(rs: list[dict], keys: list[str]) -> dict:
+    """Per key: the mean over the runs that have it and its band, the mean of their 95 %
+    chi-square bands [lo, hi] (each for its run's length), and how many runs lie outside their own."""
+    out = {}
+    for key in keys:
+        have = [(r["metrics"][key], r["metrics"][f"{key}_band"]) for r in rs
+                if r["metrics"].get(key) is not None and r["metrics"].get(f"{key}_band")]
+        if have:
+            bands = np.array([b for _, b in have], dtype=float)
+            out[key] = {"mean": float(np.mean([v for v, _ in have])), "band": [float(x) for x in bands.mean(axis=0)],
+                        "outside": sum(not lo <= v <= hi for v, (lo, hi) in have), "runs": len(have)}
+    return out
+
+
 def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
     """One group per (row, sweep point) in order of first appearance: the number of runs, how
     many diverged, and per metric mean, sample std (None for one run), mean magnitude and worst
     run (sign kept); "paper": the paper block's north/east/position of the row, for a line
     without a sweep point whose duration and scoring window are the paper's ("paper_left_out"
-    says why they are not shown otherwise)."""
-    out = []
+    says why they are not shown otherwise); "consistency": the NEES and NIS means (_consistency)."""
+    out, keys = [], consistency_keys(results)
     for (row, _), rs in group_runs(results).items():
         point = rs[0].get("point") or {}
         g = {"experiment": rs[0]["experiment"], "row": row, "point": point, "runs": len(rs),
@@ -119,6 +171,7 @@ def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
              "run_indices": sorted(r["run_index"] for r in rs)}
         for key in METRIC_KEYS:
             g[key] = _stats([r["metrics"][key] for r in rs])
+        g["consistency"] = _consistency(rs, keys)
         printed = None if point else _paper_values(paper, row)
         g["paper_left_out"] = paper_mismatch(g["config"]) if printed else ""
         g["paper"] = None if g["paper_left_out"] else printed
@@ -171,8 +224,10 @@ def load_experiment(rundir) -> Experiment:
 
 
 def folder_bytes(folder) -> int:
-    """Disk use of a folder (the sizes of the files under it)."""
-    return sum(f.stat().st_size for f in Path(folder).rglob("*") if f.is_file())
+    """Disk use of a folder: the sizes of the files under it, a file hard-linked twice (a reused
+    run's, navbench.runs.copy_run) counted once."""
+    stats = {(st.st_dev, st.st_ino): st.st_size for st in (f.stat() for f in Path(folder).rglob("*") if f.is_file())}
+    return sum(stats.values())
 
 
 def experiment_status(rundir) -> dict:

@@ -8,14 +8,26 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 
 from navbench import results
 
 SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
 
 
-def table_columns(groups: list[dict]) -> list[tuple[str, str]]:
-    """(csv name, label) of every numeric column of the table, in order."""
+def consistency_keys(groups: list[dict]) -> list[str]:
+    """The NEES / NIS keys of the groups (results.consistency_keys): the --consistency columns."""
+    return list(dict.fromkeys(k for g in groups for k in g.get("consistency") or {}))
+
+
+def _consistency_label(key: str) -> str:
+    """mean_nees_17 -> 'NEES 17', mean_nis_bd -> 'NIS bd'."""
+    return key.removeprefix("mean_").replace("_", " ", 1).replace("nees", "NEES").replace("nis", "NIS", 1)
+
+
+def table_columns(groups: list[dict], consistency: bool = False) -> list[tuple[str, str]]:
+    """(csv name, label) of every numeric column of the table, in order; consistency: per NEES /
+    NIS key its mean over the runs, the mean band and the runs outside their band."""
     cols = [("runs", "Runs")]
     with_paper = any(g["paper"] for g in groups)
     for name, _ in SIGNED:
@@ -27,6 +39,10 @@ def table_columns(groups: list[dict]) -> list[tuple[str, str]]:
     if with_paper:
         cols.append(("paper_position_m", "Position paper"))
     cols += [("rmse_mean_m", "RMSE mean")]
+    for key in consistency_keys(groups) if consistency else ():
+        label = _consistency_label(key)
+        cols += [(key, f"{label} mean"), (f"{key}_band_lo", f"{label} band lo"), (f"{key}_band_hi", f"{label} band hi"),
+                 (f"{key}_outside_band_runs", f"{label} runs outside band")]
     return cols
 
 
@@ -41,13 +57,19 @@ def table_values(g: dict) -> dict:
     st = g["max_position_error_m"]
     v.update({"position_mean_m": st["mean"], "position_std_m": st["std"], "position_worst_m": st["worst"],
               "paper_position_m": paper.get("position"), "rmse_mean_m": g["rmse_position_m"]["mean"]})
+    for key, c in (g.get("consistency") or {}).items():
+        v.update({key: c["mean"], f"{key}_band_lo": c["band"][0], f"{key}_band_hi": c["band"][1],
+                  f"{key}_outside_band_runs": c["outside"]})
     return v
 
 
-def _definitions(groups: list[dict]) -> str:
-    runs = sorted({g["runs"] for g in groups})
+def _window(groups: list[dict]) -> str:
     eval_start = {g["config"].get("metrics", {}).get("eval_start_s") for g in groups} - {None}
-    start = f"t >= {min(eval_start):g} s" if eval_start else "the evaluation window"
+    return f"t >= {min(eval_start):g} s" if eval_start else "the evaluation window"
+
+
+def _definitions(groups: list[dict]) -> str:
+    runs, start = sorted({g["runs"] for g in groups}), _window(groups)
     return (f"Maximal errors (m) over {start}, {'/'.join(map(str, runs))} Monte Carlo run(s) per line. North and east: "
             "each run's signed maximum (the value of largest magnitude); 'mean' and 'std' are the mean and sample "
             "standard deviation of these signed values, 'mean abs' the mean of their magnitudes, 'worst' the run of "
@@ -75,12 +97,48 @@ def _consistency_note(groups: list[dict]) -> list[str]:
             + ". Its figures are shown for comparison, not as targets."]
 
 
-def table_notes(groups: list[dict], paper: dict | None = None) -> list[str]:
+def _sig(x: float, digits: int = 3) -> str:
+    """x to `digits` significant digits without an exponent: 361.09 -> '361', 1.00107 -> '1.00'."""
+    if x is None or not math.isfinite(x) or x == 0:
+        return _fmt(x, 0)
+    return f"{x:.{max(0, digits - 1 - math.floor(math.log10(abs(x))))}f}"
+
+
+def _line_label(g: dict) -> str:
+    return g["row"] + (" " + results.label(g["point"]) if g["point"] else "")
+
+
+def _nees_flags(groups: list[dict]) -> list[str]:
+    """The lines whose runs' mean NEES (7 or 17 states) lies outside its 95 % band: 'k of n runs'."""
+    flags = []
+    for g in groups:
+        for key in results.NEES_KEYS:
+            c = (g.get("consistency") or {}).get(key)
+            if c and c["outside"]:
+                flags.append(f"{_line_label(g)}: {c['outside']} of {c['runs']} runs: {key} outside its 95 % band "
+                             f"[{_sig(c['band'][0])}, {_sig(c['band'][1])}] (mean {_sig(c['mean'])})")
+    if not flags:
+        return []
+    return [f"NEES outside its chi-square band after the transient (each run's mean over {_window(groups)} against "
+            "the 95 % band for its length; the band shown is the mean of the line's bands): " + "; ".join(flags) + "."]
+
+
+def _consistency_definition(groups: list[dict]) -> list[str]:
+    labels = " / ".join(_consistency_label(k) for k in consistency_keys(groups))
+    return [f"{labels}: the mean over the line's runs of each run's mean NEES of the 7 navigation states and of all 17 "
+            f"states over {_window(groups)}, and of the NIS of each sensor's updates; [lo, hi]: the mean of the runs' "
+            "95 % chi-square bands for their lengths (docs/series.md). A consistent filter gives 7, 17 and each "
+            "sensor's measurement dimension."] if labels else []
+
+
+def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool = False) -> list[str]:
     """What a reader of the table needs to know (docs/model.md, section Metrics); the paper block's
-    note where paper values are shown."""
+    note where paper values are shown; the lines whose runs' NEES leaves its band (always);
+    consistency: what the NEES / NIS columns hold."""
     if not groups:
         return []
     notes = [_definitions(groups), *_position_fix_note(groups), *_consistency_note(groups)]
+    notes += _consistency_definition(groups) if consistency else []
     if (paper or {}).get("note") and any(g["paper"] for g in groups):
         notes.append(paper["note"])
     left_out = dict.fromkeys(g["paper_left_out"] for g in groups if g.get("paper_left_out"))
@@ -90,12 +148,12 @@ def table_notes(groups: list[dict], paper: dict | None = None) -> list[str]:
     overrides = dict.fromkeys(o for g in groups for o in g.get("overrides") or ())
     if overrides:
         notes.append("Overrides of every line (--set): " + ", ".join(overrides) + ".")
-    div = [f"{g['row']}{' ' + results.label(g['point']) if g['point'] else ''}: {g['diverged']} of {g['runs']}"
-           for g in groups if g["diverged"]]
+    div = [f"{_line_label(g)}: {g['diverged']} of {g['runs']}" for g in groups if g["diverged"]]
     if div:
         notes.append("Diverged runs (a filter's covariance lost positive definiteness, or the error or NEES passed "
                      "the metrics.divergence_* bounds; metrics.json says why and when), included in the statistics: "
                      + "; ".join(div) + ".")
+    notes += _nees_flags(groups)
     drawn = dict.fromkeys(d for g in groups for d in g["config"].get("monte_carlo_draws") or ())
     if drawn:
         notes.append("Drawn per Monte Carlo run from N(0, configured value^2) (monte_carlo_draws, docs/sensors.md): "
@@ -124,17 +182,19 @@ def _point_keys(groups: list[dict]) -> list[str]:
     return list(dict.fromkeys(k for g in groups for k in g["point"]))
 
 
-def _heads(groups: list[dict]) -> list[str]:
+def _heads(groups: list[dict], consistency: bool = False) -> list[str]:
     paper = any(g["paper"] for g in groups)
     heads = ["Row", *_point_keys(groups), "Runs"]  # full key paths: beidou.interval_s, dvl.interval_s
     for name, _ in SIGNED:
         heads += [f"{name.title()} mean ± std", f"{name.title()} mean abs", f"{name.title()} worst"]
         heads += [f"{name.title()} paper"] if paper else []
-    return heads + ["Position mean ± std", "Position worst"] + (["Position paper"] if paper else []) + ["RMSE mean"]
+    heads += ["Position mean ± std", "Position worst"] + (["Position paper"] if paper else []) + ["RMSE mean"]
+    return heads + [f"{_consistency_label(k)} [95 % band]" for k in (consistency_keys(groups) if consistency else ())]
 
 
-def _cells(groups: list[dict], pm: str, dagger: bool) -> list[list[str]]:
-    """The text cells of every line, one decimal; pm joins mean and std."""
+def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False) -> list[list[str]]:
+    """The text cells of every line, one decimal; pm joins mean and std; consistency: each NEES /
+    NIS mean with its band to 3 significant digits, 'mean [lo, hi]'."""
     paper, keys, lines = any(g["paper"] for g in groups), _point_keys(groups), []
     for g in groups:
         v = table_values(g)
@@ -146,32 +206,38 @@ def _cells(groups: list[dict], pm: str, dagger: bool) -> list[list[str]]:
             cells += [_fmt(v[f"paper_{name}_m"])] if paper else []
         cells += [_pm(v["position_mean_m"], v["position_std_m"], pm), _fmt(v["position_worst_m"])]
         cells += [_fmt(v["paper_position_m"])] if paper else []
-        lines.append(cells + [_fmt(v["rmse_mean_m"])])
+        cells.append(_fmt(v["rmse_mean_m"]))
+        for key in consistency_keys(groups) if consistency else ():
+            c = (g.get("consistency") or {}).get(key)
+            cells.append(f"{_sig(c['mean'])} [{_sig(c['band'][0])}, {_sig(c['band'][1])}]" if c else "")
+        lines.append(cells)
     return lines
 
 
-def to_csv(groups: list[dict]) -> str:
+def to_csv(groups: list[dict], consistency: bool = False) -> str:
     """CSV: one column per number at full precision (repr; empty where there is none, e.g. the
-    std of one run), the --set overrides as a last column where there are any, no notes."""
-    keys, cols = _point_keys(groups), table_columns(groups)
+    std of one run), the --set overrides as a last column where there are any, no notes;
+    consistency: the NEES / NIS columns with the runs outside their band (table_columns)."""
+    keys, cols = _point_keys(groups), table_columns(groups, consistency)
     over = any(g.get("overrides") for g in groups)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["row", *keys, *(c for c, _ in cols), "diverged"] + (["overrides"] if over else []))
     for g in groups:
         v = table_values(g)
+        v = {c: v.get(c) for c, _ in cols}
         w.writerow([g["row"], *(g["point"].get(k, "") for k in keys),
                     *("" if v[c] is None else repr(v[c]) for c, _ in cols), g["diverged"]]
                    + ([" ".join(g.get("overrides") or ())] if over else []))
     return buf.getvalue()
 
 
-def to_md(groups: list[dict], title: str = "", notes: list[str] = ()) -> str:
+def to_md(groups: list[dict], title: str = "", notes: list[str] = (), consistency: bool = False) -> str:
     """Markdown: a bold title, the table (diverged lines marked †), the notes as a list."""
-    heads = _heads(groups)
+    heads = _heads(groups, consistency)
     out = [f"**{title}**", ""] if title else []
     out += ["| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
-    out += ["| " + " | ".join(c) + " |" for c in _cells(groups, "±", dagger=True)]
+    out += ["| " + " | ".join(c) + " |" for c in _cells(groups, "±", dagger=True, consistency=consistency)]
     notes = list(notes) + (["† some runs diverged (see above)."] if any(g["diverged"] for g in groups) else [])
     out += [""] + [f"- {n}" for n in notes]
     return "\n".join(out) + "\n"
@@ -188,11 +254,12 @@ def _tex_cell(cell: str) -> str:
 LATEX_SHORT = ("mean abs", "RMSE")  # heads left out of the default (page-wide) LaTeX table
 
 
-def to_latex(groups: list[dict], title: str = "", notes: list[str] = (), columns: str = "all") -> str:
+def to_latex(groups: list[dict], title: str = "", notes: list[str] = (), columns: str = "all",
+             consistency: bool = False) -> str:
     """LaTeX: a booktabs table in small type scaled to at most the text width, the title as
     caption, the notes in footnote size under it. columns="short" leaves out the 'mean abs'
     and 'RMSE' columns (what `navbench table --format latex` prints unless --columns all)."""
-    heads, lines = _heads(groups), _cells(groups, r"\pm", dagger=False)
+    heads, lines = _heads(groups, consistency), _cells(groups, r"\pm", dagger=False, consistency=consistency)
     keep = [i for i, h in enumerate(heads) if columns == "all" or not any(w in h for w in LATEX_SHORT)]
     heads, lines = [heads[i] for i in keep], [[c[i] for i in keep] for c in lines]
     out = [r"\begin{table}[ht]", r"\centering", r"\small"] + ([rf"\caption{{{_tex(title)}}}"] if title else [])
@@ -208,19 +275,20 @@ def to_latex(groups: list[dict], title: str = "", notes: list[str] = (), columns
 
 
 def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: dict | None = None,
-                 columns: str = "all") -> str:
+                 columns: str = "all", consistency: bool = False) -> str:
     """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex' (columns: 'all' or
-    'short', to_latex); paper: the manifest's block."""
+    'short', to_latex); paper: the manifest's block; consistency: add the NEES / NIS columns."""
     if fmt == "csv":
-        return to_csv(groups)
+        return to_csv(groups, consistency)
+    notes = table_notes(groups, paper, consistency)
     if fmt == "md":
-        return to_md(groups, title, table_notes(groups, paper))
+        return to_md(groups, title, notes, consistency)
     if fmt == "latex":
-        return to_latex(groups, title, table_notes(groups, paper), columns)
+        return to_latex(groups, title, notes, columns, consistency)
     raise ValueError(f"unknown table format {fmt!r} (md, csv or latex)")
 
 
-def experiment_table(rundir, fmt: str = "md", columns: str = "all") -> str:
+def experiment_table(rundir, fmt: str = "md", columns: str = "all", consistency: bool = False) -> str:
     """The table of an experiment folder (runs/<experiment>), titled after the paper's table."""
     exp = results.load_experiment(rundir)
-    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, columns)
+    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, columns, consistency)

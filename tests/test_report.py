@@ -18,8 +18,9 @@ TABLE3_PAPER = {"table": "Table 3", "figure": "Figure 6", "note": NOTE,
 PAPER_COLUMNS = ["paper_north_m", "paper_east_m", "paper_position_m"]
 
 
-def fake_experiment(folder: Path, paper, points=({},), runs_per_line=2, series=False) -> Path:
-    """Run folders of Table 3's rows (EKF, CKF) and a manifest; paper=False leaves the key out."""
+def fake_experiment(folder: Path, paper, points=({},), runs_per_line=2, series=False, extra=None) -> Path:
+    """Run folders of Table 3's rows (EKF, CKF) and a manifest; paper=False leaves the key out;
+    extra(row, run index): more metrics of a run."""
     rng, runs = np.random.default_rng(1), []
     for row in ("EKF", "CKF"):
         for j, point in enumerate(points):
@@ -30,6 +31,7 @@ def fake_experiment(folder: Path, paper, points=({},), runs_per_line=2, series=F
                 (d / "config.yaml").write_text(json.dumps({"sensors": ["bd", "dvl"], "metrics": {"eval_start_s": 900.0}}))
                 m = {"max_north_error_m": rng.normal(0, 3), "max_east_error_m": rng.normal(0, 3),
                      "max_position_error_m": rng.uniform(1, 5), "rmse_position_m": 1.0, "final_position_error_m": 1.0}
+                m.update(extra(row, k) if extra else {})
                 (d / "metrics.json").write_text(json.dumps({"experiment": "table3", "row": row, "run_index": k,
                                                              "point": point, "metrics": m, "diverged": False}))
                 if series:
@@ -114,3 +116,50 @@ def test_error_figure_title_from_the_manifest(tmp_path, monkeypatch, paper, titl
                                                                                        labels=[g[0] for g in groups]))
     assert figures.plot_experiment(folder, tmp_path / "fig") == [str(tmp_path / "fig" / s) for s in ("track", "errors")]
     assert seen == {"title": title, "t_from": 900.0, "labels": ["EKF", "CKF"]}
+
+
+def nees_metrics(row: str, k: int) -> dict:
+    """CKF consistent; EKF's run 1 with its 17-state NEES far above the band (and no DVL NIS)."""
+    out = {"mean_nees_7": 7.1, "mean_nees_7_band": [5.5, 8.7], "mean_nees_17": 17.2 + k, "mean_nees_17_band": [14.5, 19.5],
+           "mean_nis_bd": 8.0, "mean_nis_bd_band": [7.9, 8.1], "nis_updates_bd": 100}
+    if row == "EKF" and k == 1:
+        out["mean_nees_17"] = 361.0
+    if row == "CKF":
+        out.update(mean_nis_dvl=2.0, mean_nis_dvl_band=[1.98, 2.02], nis_updates_dvl=500)
+    return out
+
+
+def test_nees_outside_its_band_is_flagged_by_line_in_every_format(tmp_path):
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    folder = fake_experiment(tmp_path / "table3", False, extra=nees_metrics)
+    flag = "EKF: 1 of 2 runs: mean_nees_17 outside its 95 % band [14.5, 19.5] (mean 189)"
+    md, tex = tables.experiment_table(folder, "md"), tables.experiment_table(folder, "latex")
+    assert flag in md and flag.replace("_", r"\_").replace("%", r"\%") in tex
+    assert "CKF: " not in md.split("NEES outside")[1] and "mean_nees_7 outside" not in md  # consistent: not flagged
+    assert "NEES 17" not in md.splitlines()[2]  # the columns only with --consistency
+    res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
+    assert res.exit_code == 0, res.output
+    head = next(ln for ln in res.output.splitlines() if ln.startswith("| Row |"))
+    assert head.endswith("| NEES 7 [95 % band] | NEES 17 [95 % band] | NIS bd [95 % band] | NIS dvl [95 % band] |")
+    ekf = next(ln for ln in res.output.splitlines() if ln.startswith("| EKF |"))
+    ckf = next(ln for ln in res.output.splitlines() if ln.startswith("| CKF |"))
+    assert ekf.endswith("| 7.10 [5.50, 8.70] | 189 [14.5, 19.5] | 8.00 [7.90, 8.10] |  |"), ekf
+    assert ckf.endswith("| 7.10 [5.50, 8.70] | 17.7 [14.5, 19.5] | 8.00 [7.90, 8.10] | 2.00 [1.98, 2.02] |"), ckf
+    assert flag in res.output and "a consistent filter gives 7, 17" in res.output.lower()
+    rows = list(csv.DictReader(io.StringIO(CliRunner().invoke(cli.app, ["table", str(folder), "--format", "csv",
+                                                                        "--consistency"]).output)))
+    by_row = {r["row"]: r for r in rows}
+    assert by_row["EKF"]["mean_nees_17_outside_band_runs"] == "1" and by_row["CKF"]["mean_nees_17_outside_band_runs"] == "0"
+    assert float(by_row["EKF"]["mean_nees_17"]) == (17.2 + 361.0) / 2 and by_row["EKF"]["mean_nis_dvl"] == ""
+    assert [float(by_row["CKF"][f"mean_nis_dvl_band_{e}"]) for e in ("lo", "hi")] == [1.98, 2.02]
+    assert "mean_nees_7" not in csv_rows(folder)[0]  # the plain CSV keeps its columns
+
+
+def test_a_consistent_experiment_gets_no_flag(tmp_path):
+    folder = fake_experiment(tmp_path / "table3", False, extra=lambda row, k: {**nees_metrics("CKF", k)})
+    for fmt in ("md", "latex"):
+        assert "NEES outside" not in tables.experiment_table(folder, fmt)
+    assert all(g["consistency"]["mean_nees_17"]["outside"] == 0 for g in results.load_experiment(folder).groups)
