@@ -84,6 +84,6 @@ def run() -> list[dict]:
     ticks = round(exp.duration_s / float(exp.fusion_tick()))
     return [{
         "benchmark": "paper run, CKF SINS/BD/DVL, 10,800 s (fusion loop)", "median_s": median,
-        "first_call_s": first, "target_s": 10.0,
-        "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick",
+        "first_call_s": first, "target_s": 5.0,
+        "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick (issue #14: at most 5 s, goal 2 s)",
     }] + latency_rows(exp, motion) + _step_costs(exp, motion)

@@ -17,7 +17,7 @@ N_RUNS = 8
 WORKERS = 2
 
 
-def _throughput() -> dict:
+def _throughput(size: int) -> dict:
     raw = config.load_raw(TABLE3, [f"monte_carlo={N_RUNS}"])
     raw["rows"] = [r for r in raw["rows"] if r["name"] == "CKF"]
     affinity = os.sched_getaffinity(0)
@@ -27,7 +27,7 @@ def _throughput() -> dict:
         with tempfile.TemporaryDirectory() as out:
             tasks = runs.plan(batch.expand(raw, str(TABLE3)), Path(out))
             t0 = time.perf_counter()
-            result = executors.run_batch(tasks, "local", workers=WORKERS, reuse=False)
+            result = executors.run_batch(tasks, "local", workers=WORKERS, reuse=False, batch=size)
             wall = time.perf_counter() - t0
             per_run = [json.loads((t.folder / "metrics.json").read_text())["wall_s"] for t in result.done]
     finally:
@@ -36,8 +36,8 @@ def _throughput() -> dict:
     return {
         "benchmark": f"Monte Carlo throughput: {N_RUNS} paper runs (10,800 s, SINS/BD/DVL CKF), LocalCluster {WORKERS} workers",
         "runs_per_min": N_RUNS / wall * 60.0, "wall_s": wall, "median_run_s": sorted(per_run)[len(per_run) // 2],
-        "cores": min(WORKERS, len(cores)),
-        "note": "cluster start, JIT (from the persistent cache when warm) and writes included",
+        "cores": min(WORKERS, len(cores)), "batch": size,
+        "note": "cluster start, JIT (from the persistent cache when warm) and writes included (issue #14: >= 30 runs/min)",
     }
 
 
@@ -52,4 +52,4 @@ def _make_paper() -> dict:
 
 
 def run() -> list[dict]:
-    return [_throughput(), _make_paper()]
+    return [_throughput(executors.DEFAULT_BATCH), _throughput(executors.FAST_BATCH), _make_paper()]

@@ -82,6 +82,8 @@ def run(
     scheduler: Annotated[Optional[str], typer.Option(help="Use the dask cluster at tcp://HOST:PORT.")] = None,
     reuse: Annotated[bool, typer.Option(help="Copy a run done under another experiment with the same config.")] = True,
     no_worker_timeout_s: Annotated[float, typer.Option(help="Stop when no dask worker lives for this long (s).")] = 60.0,
+    batch: Annotated[Optional[int], typer.Option(help="Runs of one compile structure fused per vmapped call "
+                                                 "(default 1: one at a time; 4 is about a quarter faster per run for large Monte Carlo batches, to rounding, docs/performance.md).")] = None,
 ):
     """Run every row x sweep point x Monte Carlo run not yet complete, then print the tables.
     Exit status: 0 all complete, 1 some run failed, 2 bad input (config, option, scheduler),
@@ -97,6 +99,8 @@ def run(
         _fail(f"--executor: must be local or serial, got {executor!r}")
     if workers is not None and workers < 1:
         _fail(f"--workers: must be >= 1, got {workers}")
+    if batch is not None and not 1 <= batch <= 100_000:
+        _fail(f"--batch: must be an integer from 1 to 100000, got {batch}")
     if not math.isfinite(no_worker_timeout_s) or no_worker_timeout_s <= 0:
         _fail(f"--no-worker-timeout-s: must be a finite number > 0, got {no_worker_timeout_s}")
     if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
@@ -118,7 +122,7 @@ def run(
     previous = signal.signal(signal.SIGTERM, on_sigterm)
     try:
         result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse,
-                                     no_worker_timeout_s=no_worker_timeout_s)
+                                     no_worker_timeout_s=no_worker_timeout_s, batch=batch)
     except executors.SchedulerUnreachable as exc:
         _fail(str(exc))
     except store.StoreError as exc:
@@ -165,7 +169,10 @@ def _check_rundir(rundir: Path) -> None:
             _fail(f"{manifest}: empty, truncated or not JSON")
         if not (isinstance(m, dict) and isinstance(m.get("runs"), list) and all(isinstance(r, str) for r in m["runs"])):
             _fail(f"{manifest}: not a navbench experiment.json (no list of runs)")
-        folders = [rundir / r for r in m["runs"]]
+        from navbench import results_table
+
+        # a results.parquet consistent with the manifest has checked every run's sizes (its stamps)
+        folders = [] if results_table.read_table(rundir, m) is not None else [rundir / r for r in m["runs"]]
     else:
         folders = sorted(p.parent for p in rundir.glob(f"*/{store.MARKER}"))
     damaged = [p for p in (store.verify_run(f, unlisted_ok=True) for f in folders) if p]
@@ -180,8 +187,11 @@ def table(
     fmt: Annotated[str, typer.Option("--format", metavar="md|csv|latex", help="md, csv or latex.")] = "md",
     columns: Annotated[str, typer.Option(metavar="short|all", help="LaTeX: 'short' (default, fits a page) "
                                          "leaves out mean abs and RMSE; 'all' keeps them.")] = "short",
+    consistency: Annotated[bool, typer.Option("--consistency", help="Add the mean NEES of the 7 and 17 states and "
+                                              "the mean NIS of each sensor, with their 95 % chi-square bands.")] = False,
 ):
-    """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics)."""
+    """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics); the
+    notes flag the lines whose runs' NEES leaves its 95 % band."""
     from navbench import tables
 
     if fmt not in ("md", "csv", "latex"):
@@ -190,7 +200,7 @@ def table(
         _fail(f"--columns: must be short or all, got {columns!r}")
     _check_rundir(rundir)
     try:
-        typer.echo(tables.experiment_table(rundir, fmt, columns), nl=False)
+        typer.echo(tables.experiment_table(rundir, fmt, columns, consistency), nl=False)
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
 
@@ -249,7 +259,7 @@ def view(
 
     rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
     if not rrd.is_file():
-        _fail(f"{rrd}: no Rerun recording (was the run made with log.rerun: false?)")
+        _fail(f"{rrd}: no Rerun recording (only run 0 of each row and point is logged unless log.runs: all; or the run had log.rerun: false)")
     if not 0 < port < 65536:
         _fail(f"--port: must be 1-65535, got {port}")
     if web:

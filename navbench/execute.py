@@ -20,7 +20,7 @@ from pathlib import Path
 
 from navbench import series, simulation, store
 from navbench.config import ConfigError, Experiment
-from navbench.integration import run_experiment
+from navbench.integration import run_experiment, run_experiments
 from navbench.runs import Task, config_key, run_config, run_id
 from navbench.trajectory import Motion
 
@@ -56,22 +56,32 @@ def ideal_increments(exp: Experiment, motion: Motion):
     return _ideal(IdealInputs.of(exp, motion))
 
 
-def compute(exp: Experiment, run_index: int, point: dict | None = None) -> tuple[dict, dict[str, bytes]]:
-    """Simulate and fuse one run: (what metrics.json holds, {file name: bytes} of its other files).
-    Nothing is written to the store: the driver writes the files (navbench.store.write_run)."""
-    t0 = time.perf_counter()
+def simulate(exp: Experiment, run_index: int) -> tuple[Motion, simulation.Streams]:
+    """The trajectory and the sensor streams of one run (the ideal IMU increments cached)."""
     motion = Motion(exp.trajectory)
-    s = simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
-    result = run_experiment(exp, run_index, motion, s)
+    return motion, simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
+
+
+def compute(exp: Experiment, run_index: int, point: dict | None = None, fused=None) -> tuple[dict, dict[str, bytes]]:
+    """Simulate and fuse one run: (what metrics.json holds, {file name: bytes} of its other files).
+    Nothing is written to the store: the driver writes the files (navbench.store.write_run).
+    fused: (streams, RunResult, seconds spent on them) of a run simulated and fused in a batch."""
+    t0 = time.perf_counter()
+    if fused is None:
+        motion, s = simulate(exp, run_index)
+        fused = (s, run_experiment(exp, run_index, motion, s), 0.0)
+    s, result, t_fused = fused
+    t0 -= t_fused
     ser = series.series(exp, result, s)
     out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,
            "run_id": run_id(exp, run_index, point), "point": point or {}, "config_key": config_key(exp)}
     out.update(series.run_metrics(exp, result, ser))
-    files = {"config.yaml": run_config(exp).encode(), "series.npz": store.npz_bytes(ser)}
-    from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log), written by their writers then read back
+    kept = series.stored(ser)  # float32 where the rounding is far below a millimetre (docs/series.md)
+    files = {"config.yaml": run_config(exp).encode(), "series.npz": store.npz_bytes(kept)}
+    from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log, log.runs), written then read back
 
     with tempfile.TemporaryDirectory(prefix="navbench-logs-") as tmp:
-        for path in write_logs(tmp, exp, ser, s, run_index=run_index):
+        for path in write_logs(tmp, exp, kept, s, run_index=run_index):
             files[Path(path).name] = Path(path).read_bytes()
     out["wall_s"] = time.perf_counter() - t0
     return out, files
@@ -121,12 +131,42 @@ def run_task(task: Task, cache_dir: str | None = "default") -> dict:
     {"status": "failed", "error" (one line), "traceback"}. Nothing raises out of here and
     nothing is written to the store, so a retried or recomputed task cannot touch a complete run.
     cache_dir: JAX's compilation cache ('default': default_jax_cache(), None: none)."""
-    configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
-    t0 = time.perf_counter()
+    return run_tasks([task], cache_dir)[0]
+
+
+def _status(task: Task, t0: float, fused=None) -> dict:
+    """compute() one run as run_task's status; a run that raises is failed alone."""
     try:
-        marker, files = compute(task.exp, task.run_index, task.point)
+        marker, files = compute(task.exp, task.run_index, task.point, fused)
         return {"status": "done", "wall_s": marker["wall_s"], "diverged": marker["diverged"], "pid": os.getpid(),
                 "marker": marker, "files": files}
     except Exception as exc:  # noqa: BLE001  (any failure of one run is recorded, the batch goes on)
         return {"status": "failed", "error": one_line(exc), "traceback": traceback.format_exc(),
                 "wall_s": time.perf_counter() - t0, "pid": os.getpid()}
+
+
+def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict]:
+    """run_task of several runs, their fusion as one vmapped batch (navbench.batched): each
+    run simulated alone (a run whose simulation raises is failed alone), the rest fused
+    together (if the batch raises, each run is redone alone, so that its neighbours still
+    complete), then each run's series, metrics and logs. One status per task, in order."""
+    configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
+    if len(tasks) == 1:
+        return [_status(tasks[0], time.perf_counter())]
+    sims, statuses = {}, {}
+    for i, t in enumerate(tasks):
+        t0 = time.perf_counter()
+        try:
+            sims[i] = (*simulate(t.exp, t.run_index), time.perf_counter() - t0)
+        except Exception:  # noqa: BLE001  (recorded by _status, which raises it again)
+            statuses[i] = _status(t, t0)
+    t0 = time.perf_counter()
+    try:
+        results = run_experiments([(tasks[i].exp, tasks[i].run_index, m, s) for i, (m, s, _) in sims.items()])
+    except Exception:  # noqa: BLE001  (the batch failed: each run alone records its own outcome)
+        results = None
+    share = (time.perf_counter() - t0) / max(len(sims), 1)
+    for j, (i, (_, s, t_sim)) in enumerate(sims.items()):
+        fused = None if results is None else (s, results[j], t_sim + share)
+        statuses[i] = _status(tasks[i], time.perf_counter(), fused)
+    return [statuses[i] for i in range(len(tasks))]

@@ -15,8 +15,8 @@ import os
 import time
 from dataclasses import dataclass, field
 
-from navbench import store
-from navbench.execute import run_task
+from navbench import results_table, store
+from navbench.execute import run_tasks
 from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, structure, write_manifests
 
 
@@ -68,18 +68,28 @@ class BatchResult:
         return ", ".join(parts)
 
 
+# runs per vmapped call. 1 by default, by measurement (docs/performance.md): a batch of 4 saves
+# about a quarter of a paper run's time once compiled, but its runs differ from the same runs
+# alone by rounding (up to 6e-9 m on the metrics, 2e-5 m in the first seconds) and with their
+# position in the chunk, which a resumed batch forms anew; and each batch size compiles afresh
+# (20-50 s). --batch 4 for large Monte Carlo batches.
+DEFAULT_BATCH = 1
+FAST_BATCH = 4  # the best per-run time of the fused loop measured (docs/performance.md)
+
+
 def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = None, scheduler: str | None = None,
               progress: NoProgress | None = None, reuse: bool = True, cache_dir: str | None = "default",
-              no_worker_timeout_s: float = 60.0, connect_timeout_s: float = 10.0) -> BatchResult:
+              no_worker_timeout_s: float = 60.0, connect_timeout_s: float = 10.0, batch: int | None = None) -> BatchResult:
     """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged).
     executor: 'local' (an embedded dask LocalCluster on 127.0.0.1 with `workers` single-threaded
     worker processes), 'dask' (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this
     process). Tasks are ordered by compile structure so that a worker runs runs of one structure
-    back to back. A KeyboardInterrupt stops the batch (result.interrupted); BatchStopped
+    back to back, and runs of one structure are fused `batch` at a time (chunks(); default
+    DEFAULT_BATCH) by one vmapped call, each run still written on its own. A KeyboardInterrupt stops the batch (result.interrupted); BatchStopped
     (result.stopped): the scheduler is lost, or no worker lived for no_worker_timeout_s;
     SchedulerUnreachable is raised before anything runs. store.StoreError: the manifests cannot be written."""
     progress = progress or NoProgress()
@@ -116,6 +126,7 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     primaries.sort(key=lambda t: structure(t.exp))
     n_alias = sum(len(v) for v in aliases.values())
     state = {"done": 0, "failed": 0, "running": 0}
+    table = results_table.Writer(tasks)  # runs/<experiment>/results.parquet and .csv, kept as runs finish
 
     def fail(t: Task, error: str, text: str) -> None:
         result.failed[t.label] = error
@@ -153,6 +164,7 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
                 error = status["error"] if t is task else f"same config as {task.label}: {status['error']}"
                 fail(t, error, status.get("traceback") or f"{error}\n")
         progress.update(state["done"], state["failed"], state["running"])
+        table.record([task] + followers, result.failed)
 
     if primaries:
         note = (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
@@ -169,15 +181,17 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         if not primaries:
             pass
         elif executor == "serial":
-            _run_serial(primaries, finished, state, progress, cache_dir)
+            _run_serial(chunks(primaries, batch), finished, state, progress, cache_dir)
         else:
-            _run_dask(primaries, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s)
+            _run_dask(chunks(primaries, batch), finished, state, progress, connection, scheduler, cache_dir,
+                      no_worker_timeout_s)
     except KeyboardInterrupt:
         result.interrupted = True
     except BatchStopped as exc:
         result.stopped = str(exc)
     finally:
         progress.stop()
+        table.close(result.failed)  # every run of the batch, re-read from its folder
     return result
 
 
@@ -189,13 +203,28 @@ def _copied(src, task: Task) -> bool:
         return False
 
 
-def _run_serial(tasks, finished, state, progress, cache_dir) -> None:
+def chunks(tasks: list[Task], batch: int | None = None) -> list[list[Task]]:
+    """The tasks (ordered by structure) in consecutive chunks of at most `batch` runs of one
+    compile structure (runs.structure), each fused by one vmapped call (navbench.batched).
+    It depends on the tasks and `batch` only, so a run's numbers are the same on every executor."""
+    batch = DEFAULT_BATCH if batch is None else batch
+    out: list[list[Task]] = []
     for t in tasks:
-        state["running"] = 1
-        progress.update(state["done"], state["failed"], 1)
-        status = run_task(t, cache_dir)
+        if out and len(out[-1]) < batch and structure(out[-1][0].exp) == structure(t.exp):
+            out[-1].append(t)
+        else:
+            out.append([t])
+    return out
+
+
+def _run_serial(chunked, finished, state, progress, cache_dir) -> None:
+    for chunk in chunked:
+        state["running"] = len(chunk)
+        progress.update(state["done"], state["failed"], len(chunk))
+        statuses = run_tasks(chunk, cache_dir)
         state["running"] = 0
-        finished(t, status)
+        for t, status in zip(chunk, statuses):
+            finished(t, status)
 
 
 def _connect(scheduler: str | None, workers: int | None, connect_timeout_s: float):
@@ -221,7 +250,7 @@ def _lost(client) -> bool:
     return client.status not in ("running", "newly-created")
 
 
-def _run_dask(tasks, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s=60.0) -> None:
+def _run_dask(chunked, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s=60.0) -> None:
     import uuid
 
     cluster, client = connection
@@ -229,32 +258,33 @@ def _run_dask(tasks, finished, state, progress, connection, scheduler, cache_dir
     try:
         batch = uuid.uuid4().hex[:8]
         futures = {}
-        for i, t in enumerate(tasks):
-            fut = client.submit(run_task, t, cache_dir, key=f"navbench-{batch}-{i:05d}-{t.folder.name}",
-                                priority=len(tasks) - i, pure=False)
-            futures[fut] = t
-        keys = {f.key for f in futures}
+        for i, chunk in enumerate(chunked):
+            fut = client.submit(run_tasks, chunk, cache_dir, key=f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}",
+                                priority=len(chunked) - i, pure=False)
+            futures[fut] = chunk
+        keys = {f.key: len(c) for f, c in futures.items()}  # a chunk's key -> its runs
         last_poll, workers_seen = 0.0, time.monotonic()
         while futures:
             time.sleep(0.2)
             for fut in [f for f in futures if f.done()]:
                 if fut.status != "finished" and _lost(client):
                     break  # cancelled because the scheduler went away: not a failure of the run
-                task = futures.pop(fut)
+                chunk = futures.pop(fut)
                 if fut.status == "finished":
-                    status = fut.result()
+                    statuses = fut.result()
                 else:  # the worker died (KilledWorker after the scheduler's retries) or was cancelled
                     exc = fut.exception()
-                    status = {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-                fut.release()  # the driver holds the run now; dask may forget it
-                finished(task, status)
+                    statuses = [{"status": "failed", "error": f"{type(exc).__name__}: {exc}"}] * len(chunk)
+                fut.release()  # the driver holds the runs now; dask may forget them
+                for task, status in zip(chunk, statuses):
+                    finished(task, status)
             if _lost(client):
-                raise BatchStopped(f"lost the dask scheduler at {where}: {len(futures)} run(s) left not done")
+                raise BatchStopped(f"lost the dask scheduler at {where}: {sum(map(len, futures.values()))} run(s) left not done")
             if time.monotonic() - last_poll > 1.0:
                 last_poll = time.monotonic()
                 try:
                     nthreads = client.nthreads()
-                    state["running"] = sum(min(len([k for k in ks if k in keys]), nthreads.get(w, 1))
+                    state["running"] = sum(sum(sorted((keys[k] for k in ks if k in keys), reverse=True)[:nthreads.get(w, 1)])
                                            for w, ks in client.processing().items())
                 except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
                     nthreads = {"?": 1}
@@ -262,7 +292,7 @@ def _run_dask(tasks, finished, state, progress, connection, scheduler, cache_dir
                     workers_seen = last_poll
                 elif last_poll - workers_seen > no_worker_timeout_s:
                     raise BatchStopped(f"no live dask worker at {where} for {no_worker_timeout_s:g} s: "
-                                       f"{len(futures)} run(s) left not done")
+                                       f"{sum(map(len, futures.values()))} run(s) left not done")
                 progress.update(state["done"], state["failed"], state["running"])
         state["running"] = 0
         progress.update(state["done"], state["failed"], 0)

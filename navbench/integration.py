@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import attitude, delayed, earth, fusion_rules, schedule, sensors, sins
+from navbench import attitude, batched, delayed, earth, fusion_rules, schedule, sensors, sins
 from navbench.config import Experiment
 from navbench.filters import make_filter
 from navbench.fusion import Carry, Numbers, SensorTicks, Setup, TickInputs, run, run_reference
@@ -23,7 +23,6 @@ from navbench.sensors import draws
 from navbench.sensors.aiding import Samples
 from navbench.simulation import Streams, streams
 from navbench.trajectory import Motion
-
 
 
 @dataclass(frozen=True)
@@ -183,19 +182,23 @@ def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = 
     return st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index), jax.tree.map(jnp.asarray, inputs)
 
 
-def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = None,
-                   sensor_streams: Streams | None = None, aiding: tuple | None = None) -> RunResult:
-    """Simulate the sensors of Monte Carlo run `run_index` (unless given) and run the fusion
-    with the row's aiding sensors (see prepare)."""
-    motion = Motion(exp.trajectory) if motion is None else motion
-    s = streams(exp, motion, run_index) if sensor_streams is None else sensor_streams
-    st, num, carry0, inputs = prepare(exp, motion, s, aiding, run_index)
-    if inputs.rewind is not None:  # compensated latency (the config refuses it with filterpy)
-        depth = int(inputs.rewind.max())
-        loop = lambda *a: delayed.run(st, depth, *a[1:])  # noqa: E731
-    else:
-        loop = run_reference if exp.filter.backend == "filterpy" else run
-    carry, (lat, lon), rec = jax.device_get(loop(st, num, carry0, inputs))
+def _depth(inputs: TickInputs) -> int | None:
+    """The ring depth of latency compensation (navbench.delayed), None for the plain loop."""
+    return None if inputs.rewind is None else int(np.asarray(inputs.rewind).max())
+
+
+def _fuse_one(exp: Experiment, prep):
+    st, num, carry0, inputs = prep
+    depth = _depth(inputs)
+    if depth is not None:  # compensated latency (the config refuses it with filterpy)
+        return jax.device_get(delayed.run(st, depth, num, carry0, inputs))
+    loop = run_reference if exp.filter.backend == "filterpy" else run
+    return jax.device_get(loop(st, num, carry0, inputs))
+
+
+def _result(motion: Motion, prep, out) -> RunResult:
+    st, _, _, inputs = prep
+    carry, (lat, lon), rec = out
     tick = st.tick_s
     t = np.arange(1, len(lat) + 1) * tick
     t_rec = t[st.record_ticks - 1 :: st.record_ticks]
@@ -206,3 +209,28 @@ def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = 
     return RunResult(t, np.asarray(lat), np.asarray(lon), truth.lat, truth.lon, t_rec,
                      {k: np.asarray(v) for k, v in rec._asdict().items()}, motion.truth(t_rec),
                      cases, tick, _failure(st, carry, rec, t, t_rec))
+
+
+def run_experiments(runs: list[tuple], aiding: tuple | None = None) -> list[RunResult]:
+    """Fuse several runs, each (exp, run_index, motion, streams): runs of one compile structure
+    and shapes as one vmapped batch (navbench.batched), a single run or a filterpy run by the
+    one-run loop. Raises what any run's preparation or the batch raises."""
+    preps = [prepare(exp, motion, s, aiding, k) for exp, k, motion, s in runs]
+    outs = [None] * len(runs)
+    for group in batched.groups(preps, [exp.filter.backend != "filterpy" for exp, *_ in runs]):
+        if len(group) == 1:
+            outs[group[0]] = _fuse_one(runs[group[0]][0], preps[group[0]])
+            continue
+        depths = [_depth(preps[i][3]) for i in group]
+        for i, out in zip(group, batched.run([preps[i] for i in group], None if depths[0] is None else max(depths))):
+            outs[i] = out
+    return [_result(motion, prep, out) for (_, _, motion, _), prep, out in zip(runs, preps, outs)]
+
+
+def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = None,
+                   sensor_streams: Streams | None = None, aiding: tuple | None = None) -> RunResult:
+    """Simulate the sensors of Monte Carlo run `run_index` (unless given) and run the fusion
+    with the row's aiding sensors (see prepare): run_experiments of one run."""
+    motion = Motion(exp.trajectory) if motion is None else motion
+    s = streams(exp, motion, run_index) if sensor_streams is None else sensor_streams
+    return run_experiments([(exp, run_index, motion, s)], aiding)[0]
