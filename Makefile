@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test paper paper-timing sweeps bench clean
+.PHONY: setup test paper paper-timing sweeps hypotheses bench clean
 
 setup: $(STAMP)
 
@@ -54,6 +54,17 @@ SWEEPS := $(wildcard configs/sweeps/*.yaml)
 sweeps: $(STAMP)
 	$(BIN)/navbench run $(SWEEPS) --out runs/sweeps $(if $(WORKERS),--workers $(WORKERS))
 	for d in runs/sweeps/*/; do \
+	  $(BIN)/navbench table $$d --format md > $${d%/}.md && $(BIN)/navbench plot $$d || exit 1; \
+	done
+
+# The experiments of configs/paper/hypotheses/ that explain the paper's magnitudes (README,
+# "What it takes to get the paper's numbers"): full 10,800 s runs, 3 Monte Carlo runs per point,
+# no playback logs; a table (.md) and figures each under runs/hypotheses/. Rerunning skips the
+# complete runs.
+HYPOTHESES := $(wildcard configs/paper/hypotheses/*.yaml)
+hypotheses: $(STAMP)
+	$(BIN)/navbench run $(HYPOTHESES) --out runs/hypotheses $(if $(WORKERS),--workers $(WORKERS))
+	for d in runs/hypotheses/*/; do \
 	  $(BIN)/navbench table $$d --format md > $${d%/}.md && $(BIN)/navbench plot $$d || exit 1; \
 	done
 
