@@ -1,11 +1,14 @@
 import copy
+import os
 import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
-import navbench  # noqa: F401  (turns on JAX float64)
+import navbench as _navbench_package  # noqa: F401  (importing navbench turns on JAX float64)
 
 # A suite started as an asynchronous command of a non-interactive shell (`make test &`, nohup)
 # inherits SIGINT ignored, and so would every driver the interrupt tests start; a handler here
@@ -26,3 +29,15 @@ def base_raw():
 def write_yaml(path: Path, data) -> Path:
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
+
+
+def navbench(*args, env=None, timeout=300, cwd=None):
+    """The CLI in a subprocess (python -m navbench ARGS), its output captured."""
+    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
+                          env=env, timeout=timeout, cwd=cwd)
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory):
+    """Subprocess environment: one JAX compile cache for a test module's drivers and workers."""
+    return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}

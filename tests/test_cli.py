@@ -7,30 +7,19 @@ import io
 import json
 import os
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE, ROOT, write_yaml
+from conftest import PAPER_BASE, ROOT, navbench, write_yaml
 from navbench import batch, earth, figures, results, runs
 from navbench.progress import counts_text, eta_text
 
 SHORT = {"extends": str(PAPER_BASE), "name": "short", "duration_s": 120.0, "sensors": ["bd", "dvl"],
          "filter": {"kind": "ckf"}, "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "monte_carlo": 2}
 NOISE_A, NOISE_B = "beidou.pseudorange_noise_m=4", "beidou.pseudorange_noise_m=6"
-
-
-def navbench(*args, env=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
-                          env=env, timeout=timeout)
-
-
-@pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}
 
 
 @pytest.fixture(scope="module")

@@ -21,28 +21,17 @@ import psutil
 import pytest
 import yaml
 
-from conftest import PAPER_BASE
+from conftest import PAPER_BASE, navbench
 from navbench import batch, runs, store
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
 
 
-@pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    """Subprocess environment: one JAX compile cache for this module's drivers and workers."""
-    return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}
-
-
 def config(path: Path, name: str, n: int, **keys) -> Path:
     path = path / f"{name}.yaml"
     path.write_text(yaml.safe_dump({**SHORT, "name": name, "monte_carlo": n, **keys}, sort_keys=False))
     return path
-
-
-def navbench(*args, env, timeout=300, cwd=None):
-    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
-                          env=env, timeout=timeout, cwd=cwd)
 
 
 class Procs:

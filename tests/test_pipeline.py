@@ -8,7 +8,6 @@ structure, so each process compiles the fusion loop once (from a session JAX cac
 import csv
 import io
 import json
-import os
 import re
 import signal
 import subprocess
@@ -20,26 +19,15 @@ import numpy as np
 import psutil
 import pytest
 
-from conftest import PAPER_BASE, write_yaml
+from conftest import PAPER_BASE, navbench, write_yaml
 from navbench import batch, config, results, runs, tables
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
 
 
-@pytest.fixture(scope="session")
-def env(tmp_path_factory):
-    """Subprocess environment: a JAX compile cache of this test session."""
-    return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}
-
-
 def short_config(path: Path, name: str, **keys) -> Path:
     return write_yaml(path / f"{name}.yaml", {**SHORT, "name": name, **keys})
-
-
-def navbench(*args, env=None, timeout=300):
-    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
-                          env=env, timeout=timeout)
 
 
 def metrics_of(folder: Path) -> dict:

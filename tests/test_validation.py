@@ -2,18 +2,11 @@
 trajectory) is checked by `navbench validate` and by `navbench run` while the batch is planned,
 one line on stderr naming the file and the satellite, exit code 2."""
 
-import subprocess
-import sys
 
-from conftest import PAPER_BASE, write_yaml
+from conftest import PAPER_BASE, navbench, write_yaml
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "metrics": {"eval_start_s": 0.0}}
 MASKED = "beidou.elevation_mask_deg=80"  # the paper's GEOs and IGSOs are all lower
-
-
-def navbench(*args):
-    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
-                          timeout=300)
 
 
 def _one_masked_line(proc, cfg):
