@@ -1,7 +1,7 @@
 """Executing one run: simulate, fuse, score and write its folder (navbench.runs).
 
-compute() does one run in memory and execute() writes it; both raise what the run raises; run_task() is what a worker (or the
-serial executor) calls: it returns the run's files (or its failure) to the driver, which alone
+compute() does one run in memory and execute() writes it; both raise what the run raises; run_tasks() is what a worker (or the
+serial executor) calls for a chunk of runs: it returns each run's files (or its failure) to the driver, which alone
 writes the store (navbench.executors). Two per-process caches are explicit here: the error-free IMU increments of the
 last trajectory (ideal_increments, an lru_cache of one entry) and JAX's persistent compilation
 cache, configured once per process and directory (configure_jax_cache).
@@ -125,17 +125,9 @@ def one_line(exc: BaseException) -> str:
     return (text.strip().splitlines() or [type(exc).__name__])[0]
 
 
-def run_task(task: Task, cache_dir: str | None = "default") -> dict:
-    """Execute one run (on a worker or in-process) and return its files' bytes for the driver
-    to write: {"status": "done", "marker", "files", ...} or, for a run that raised,
-    {"status": "failed", "error" (one line), "traceback"}. Nothing raises out of here and
-    nothing is written to the store, so a retried or recomputed task cannot touch a complete run.
-    cache_dir: JAX's compilation cache ('default': default_jax_cache(), None: none)."""
-    return run_tasks([task], cache_dir)[0]
-
-
 def _status(task: Task, t0: float, fused=None) -> dict:
-    """compute() one run as run_task's status; a run that raises is failed alone."""
+    """compute() one run as its status for the driver: {"status": "done", "marker", "files", ...}
+    or, for a run that raised, {"status": "failed", "error" (one line), "traceback"}."""
     try:
         marker, files = compute(task.exp, task.run_index, task.point, fused)
         return {"status": "done", "wall_s": marker["wall_s"], "diverged": marker["diverged"], "pid": os.getpid(),
@@ -146,10 +138,13 @@ def _status(task: Task, t0: float, fused=None) -> dict:
 
 
 def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict]:
-    """run_task of several runs, their fusion as one vmapped batch (navbench.batched): each
-    run simulated alone (a run whose simulation raises is failed alone), the rest fused
-    together (if the batch raises, each run is redone alone, so that its neighbours still
-    complete), then each run's series, metrics and logs. One status per task, in order."""
+    """Execute runs (on a worker or in-process), their fusion as one vmapped batch
+    (navbench.batched): each run simulated alone (a run whose simulation raises is failed
+    alone), the rest fused together (if the batch raises, each run is redone alone, so that its
+    neighbours still complete), then each run's series, metrics and logs. One status per task
+    (_status), in order. Nothing raises out of here and nothing is written to the store, so a
+    retried or recomputed task cannot touch a complete run. cache_dir: JAX's compilation cache
+    ('default': default_jax_cache(), None: none)."""
     configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
     if len(tasks) == 1:
         return [_status(tasks[0], time.perf_counter())]

@@ -1,7 +1,7 @@
 """Executing a batch of planned runs (navbench.runs.plan): run_batch skips the complete runs,
 reuses identical runs done under another experiment name, and executes the rest
 in-process (serial) or on dask.distributed (an embedded LocalCluster on 127.0.0.1, or an
-existing scheduler), each through navbench.execute.run_task. The driver owns the store: a task
+existing scheduler), in chunks through navbench.execute.run_tasks. The driver owns the store: a task
 returns its run's files, and the driver writes them under the batch's folder as results arrive
 (store.write_run: claimed atomically, a complete run never replaced). A run that raises, or
 whose folder cannot be written, leaves error.txt where it can and the batch goes on. A lost or
