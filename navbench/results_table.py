@@ -17,7 +17,6 @@ import csv
 import io
 import json
 import os
-import shutil
 import time
 from pathlib import Path
 
@@ -129,31 +128,9 @@ def _csv_cell(value) -> str:
     return repr(value) if isinstance(value, float) else str(value)
 
 
-def _replace_from(rundir: Path, files: dict[str, bytes]) -> None:
-    """Write each file into a hidden sibling folder .results.<pid>-<hex>.tmp, fsync it and rename
-    it onto rundir/<name>: readers see the old file or the whole new one, and what a killed driver
-    leaves is removed by the next batch (store.remove_stale). OSError: StoreError naming the file."""
-    tmp = rundir / f".results.{os.getpid()}-{os.urandom(4).hex()}.tmp"
-    name = ""
-    try:
-        tmp.mkdir(parents=True)
-        for name, data in files.items():
-            with open(tmp / name, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp / name, rundir / name)
-    except OSError as exc:
-        err = store.StoreError(f"cannot write {rundir / name}: {exc.strerror or exc}")
-        err.errno = exc.errno
-        raise err from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-
-
 def write_table(rundir, rows: list[dict], point_keys=()) -> None:
-    """results.parquet and results.csv of the rows (run_row), each replaced whole (_replace_from;
-    an OSError is a StoreError naming the file)."""
+    """results.parquet and results.csv of the rows (run_row), each replaced whole
+    (store.atomic_write_bytes: an OSError is a StoreError naming the file)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -166,7 +143,8 @@ def write_table(rundir, rows: list[dict], point_keys=()) -> None:
     writer.writerow(cols)
     for values in zip(*(table.column(c).to_pylist() for c in cols)):
         writer.writerow([_csv_cell(v) for v in values])
-    _replace_from(Path(rundir), {TABLE: sink.getvalue().to_pybytes(), CSV: text.getvalue().encode()})
+    store.atomic_write_bytes(Path(rundir) / TABLE, sink.getvalue().to_pybytes())
+    store.atomic_write_bytes(Path(rundir) / CSV, text.getvalue().encode())
 
 
 def _point_keys(tasks) -> list[str]:

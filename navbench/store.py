@@ -13,32 +13,33 @@ import json
 import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 
-_UMASK = os.umask(0)
-os.umask(_UMASK)
+def temp_sibling(path: Path, tag: str = "") -> Path:
+    """A hidden name beside `path`, .<name>.<pid>-<tag><hex>.tmp: unique to this process, and
+    removable by remove_stale once the process is gone."""
+    return path.parent / f".{path.name}.{os.getpid()}-{tag}{os.urandom(4).hex()}.tmp"
 
 
 @contextlib.contextmanager
 def atomic_path(path: Path):
-    """A temporary path beside `path` for the block to write; fsynced and renamed onto `path`
-    when the block ends, removed if it raises: readers see the old file or the whole new one."""
+    """A temporary path beside `path` (temp_sibling) for the block to write; fsynced and renamed
+    onto `path` when the block ends, removed if it raises: readers see the old file or the whole
+    new one, and what a killed process leaves is removed by the next batch (remove_stale)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; a run's files are as readable as any
-    os.close(fd)
+    tmp = temp_sibling(path)
+    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # mode 0666 less the umask
     try:
-        yield Path(tmp)
+        yield tmp
         with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
 
 
@@ -148,12 +149,16 @@ def _alive(pid: int) -> bool:
 
 
 def remove_stale(parent: Path) -> None:
-    """The hidden sibling run folders (.<run-id>.<pid>-<hex>.tmp) in an experiment folder that
-    were left by a process no longer running (a killed driver)."""
+    """The hidden temporaries (temp_sibling: run folders, files, results tables) in an experiment
+    folder that were left by a process no longer running (a killed driver)."""
     for tmp in Path(parent).glob(".*.tmp"):
         pid = tmp.name[1:-4].rsplit(".", 1)[-1].split("-")[0]
-        if tmp.is_dir() and not (pid.isdigit() and _alive(int(pid))):
+        if pid.isdigit() and _alive(int(pid)):
+            continue
+        if tmp.is_dir():
             shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            tmp.unlink(missing_ok=True)
 
 
 def _raise_store_error(exc: OSError, path) -> None:
@@ -178,7 +183,7 @@ def write_run(folder: Path, files: dict[str, bytes | Path], marker: dict, is_com
     (link_or_copy) and listed as what the link holds. An incomplete or damaged folder there is replaced; a complete one (is_complete(folder),
     e.g. written meanwhile by another driver) is kept and False returned. OSError: StoreError."""
     folder = Path(folder)
-    tmp = folder.parent / f".{folder.name}.{os.getpid()}-{os.urandom(4).hex()}.tmp"
+    tmp = temp_sibling(folder)
     try:
         tmp.mkdir(parents=True)
         for name, data in files.items():
@@ -197,7 +202,7 @@ def write_run(folder: Path, files: dict[str, bytes | Path], marker: dict, is_com
             if is_complete(folder):
                 shutil.rmtree(tmp)
                 return False
-            aside = folder.parent / f".{folder.name}.{os.getpid()}-old{os.urandom(4).hex()}.tmp"
+            aside = temp_sibling(folder, "old")
             os.rename(folder, aside)
             shutil.rmtree(aside, ignore_errors=True)
         try:

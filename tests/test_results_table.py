@@ -115,13 +115,12 @@ def test_results_table_follows_the_runs_resume_failures_and_reuse(tmp_path, monk
     assert bad[KEY] == 30.0 and bad["run_index"] == 1 and bad["seed"] == failing.exp.seed
 
     # resume: the table holds every run, not only the one this batch did; what a killed driver
-    # left of a table write (its hidden folder) is removed
+    # left of a table write (its hidden temporary file) is removed
     monkeypatch.setattr(execute, "compute", real)
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
-    stale = rundir / f".results.{dead.pid}-0badc0de.tmp"
-    stale.mkdir()
-    (stale / results_table.TABLE).write_bytes(b"half a table")
+    stale = rundir / f".{results_table.TABLE}.{dead.pid}-0badc0de.tmp"
+    stale.write_bytes(b"half a table")
     res = run(cfg, out)
     assert not stale.exists() and not list(rundir.glob(".*.tmp"))
     assert res.exit_code == 0 and "1 done, 3 already complete" in res.stderr, res.stderr
