@@ -37,7 +37,8 @@ def navbench(*args, env=None, timeout=300, cwd=None):
                           env=env, timeout=timeout, cwd=cwd)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def env(tmp_path_factory):
-    """Subprocess environment: one JAX compile cache for a test module's drivers and workers."""
+    """Subprocess environment: one JAX compile cache for every test's drivers and workers (a loop
+    compiled by one test is loaded by the next, as on a user's machine)."""
     return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}

@@ -3,6 +3,7 @@
 there), a driver in its own folder with a relative --out. Every run folder must be complete
 under the driver's --out (and the results table beside them), and nothing of a run may be left
 anywhere under the workers' folder: the workers return each run's bytes and the driver writes them.
+Then the scheduler is killed in the middle of another batch (issue 13's fault test).
 
 Every socket listens on 127.0.0.1; every process is started in its own session and killed, by
 its process group, at the end.
@@ -56,6 +57,41 @@ def _kill(started: list) -> None:
         p.wait(timeout=30)
 
 
+def _command(cfg: str, *args) -> list[str]:
+    return [sys.executable, "-m", "navbench", "run", cfg, *args, "--out", "runs"]
+
+
+DRIVER_ENV = {**os.environ, "NAVBENCH_JAX_CACHE": "off"}
+
+
+def _driver(driver_dir: Path, cfg: str, *args) -> subprocess.CompletedProcess:
+    return subprocess.run(_command(cfg, *args), cwd=driver_dir, env=DRIVER_ENV, capture_output=True, text=True,
+                          timeout=240)
+
+
+def _scheduler_lost(driver_dir: Path, address: str, sched, started: list) -> None:
+    """The scheduler killed mid-batch: one line, exit 3, the complete runs stay untouched, and a
+    serial rerun does exactly the rest."""
+    (driver_dir / "lost.yaml").write_text(yaml.safe_dump({**SHORT, "name": "lost", "monte_carlo": 5, "seed": 7}))
+    tasks = runs.plan(batch.load(driver_dir / "lost.yaml"), driver_dir / "runs")
+    driver = subprocess.Popen(_command("lost.yaml", "--scheduler", address), cwd=driver_dir, env=DRIVER_ENV,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    started.append(driver)
+    _wait(lambda: any(runs.is_complete(t) for t in tasks), driver, 180, "the batch")
+    sched.kill()
+    _, err = driver.communicate(timeout=180)
+    lines = [line for line in err.splitlines() if "error: " in line]
+    assert driver.returncode == 3 and len(lines) == 1 and "Traceback" not in err, err
+    assert "lost the dask scheduler" in lines[0] and "complete on disk" in lines[0], err
+    before = {t.folder.name: (t.folder / "metrics.json").stat().st_ino for t in tasks if runs.is_complete(t)}
+    assert 1 <= len(before) < len(tasks), before
+    rerun = _driver(driver_dir, "lost.yaml", "--executor", "serial")
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{len(tasks) - len(before)} done, {len(before)} already complete" in rerun.stderr, rerun.stderr
+    assert all(runs.is_complete(t, checksums=True) for t in tasks)
+    assert {k: (driver_dir / "runs" / "lost" / k / "metrics.json").stat().st_ino for k in before} == before
+
+
 def test_a_standalone_cluster_returns_every_run_to_the_driver(tmp_path):
     driver_dir, worker_dir, sched_dir = (tmp_path / d for d in ("driver", "workers", "scheduler"))
     for d in (driver_dir, worker_dir / "tmp", sched_dir):
@@ -76,9 +112,7 @@ def test_a_standalone_cluster_returns_every_run_to_the_driver(tmp_path):
             _start(_dask("worker", "--scheduler-file", str(sfile), "--nworkers", "1", "--nthreads", "1",
                          "--host", "127.0.0.1", "--no-dashboard"), worker_env, worker_dir, sched_dir / f"worker{i}.log",
                    started)
-        proc = subprocess.run([sys.executable, "-m", "navbench", "run", "cluster.yaml", "--scheduler", address,
-                               "--out", "runs"], cwd=driver_dir, capture_output=True, text=True, timeout=240,
-                              env={**os.environ, "NAVBENCH_JAX_CACHE": "off"})
+        proc = _driver(driver_dir, "cluster.yaml", "--scheduler", address)
         logs = "\n".join(f"{p.name}:\n{p.read_text()[-2000:]}" for p in sorted(sched_dir.glob("*.log")))
         assert proc.returncode == 0, proc.stderr + logs
         assert f"{N} done" in proc.stderr, proc.stderr
@@ -103,5 +137,9 @@ def test_a_standalone_cluster_returns_every_run_to_the_driver(tmp_path):
         assert top <= {"tmp", "jax-cache", ".cache", ".config", ".local", "dask-scratch-space"}, everything
         assert {Path(p).parts[1] for p in everything if p.startswith("tmp/")} <= {"dask-scratch-space"}, everything
         assert any(p.startswith("jax-cache/") for p in everything), everything  # the workers did compile there
+
+        again = _driver(driver_dir, "cluster.yaml", "--scheduler", address)
+        assert again.returncode == 0 and f"0 done, {N} already complete" in again.stderr, again.stderr
+        _scheduler_lost(driver_dir, address, sched, started)
     finally:
         _kill(started)

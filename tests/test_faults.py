@@ -1,7 +1,7 @@
 """Fault tests of the pipeline (issue 13): worker kills after completion and during a run, driver
-kill -9, SIGTERM, two drivers on one store, damaged files in complete runs, a standalone
-scheduler with workers in another folder (and the scheduler lost), no live workers, an
-unreachable scheduler, a run folder that cannot be written. Each asserts that no complete run
+kill -9 (one run at a time and in chunks), SIGTERM, two drivers on one store, damaged files in
+complete runs, no live workers, an unreachable scheduler, a run folder that cannot be written
+(the scheduler lost mid-batch: tests/test_cluster.py, on its standalone cluster). Each asserts that no complete run
 is lost, the exit code and the one-line message, and that a rerun completes exactly the rest.
 
 Runs are 120 s of the paper's scenario (about 3 s each once compiled), 4-6 per batch; every
@@ -166,11 +166,16 @@ def test_worker_killed_after_completion_and_during_a_run(tmp_path, env, procs):
 # ------------------------------------------------------------------------------------ the driver
 
 @pytest.mark.slow
-def test_driver_kill_9_then_rerun_completes_the_rest(tmp_path, env, procs):
+@pytest.mark.parametrize("batch", [1, 4])
+def test_driver_kill_9_then_rerun_completes_the_rest(tmp_path, env, procs, batch):
+    """kill -9 of the driver, one run at a time and in chunks of 4 (killed between the runs of a
+    written chunk): every run is complete or absent, a rerun does the rest and removes what the
+    killed driver left."""
     n, out = 5, tmp_path / "runs"
     cfg = config(tmp_path, "dk", n)
     tasks = tasks_of(cfg, out)
-    driver = procs.start([sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--out", out], env)
+    driver = procs.start([sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--batch", str(batch),
+                          "--out", out], env)
     wait_for(lambda: len(complete(tasks)) >= 2, driver)
     driver.kill()
     driver.wait(timeout=30)
@@ -276,43 +281,6 @@ def _scheduler(procs, tmp_path, env):
 
 
 @pytest.mark.slow
-def test_standalone_scheduler_with_workers_in_another_folder(tmp_path, env, procs):
-    n, out = 4, tmp_path / "runs"
-    cfg = config(tmp_path, "sa", n)
-    sched, address, sfile = _scheduler(procs, tmp_path, env)
-    assert address.startswith("tcp://127.0.0.1:")
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    procs.start([sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(sfile), "--nworkers", "2",
-                 "--nthreads", "1", "--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"], env, cwd=elsewhere,
-                log=tmp_path / "workers.log")
-    proc = navbench("run", cfg, "--scheduler", address, "--out", out, env=env)
-    assert proc.returncode == 0, proc.stderr
-    assert f"{n} done" in proc.stderr and "| Runs |" in proc.stdout
-    tasks = tasks_of(cfg, out)
-    assert len(complete(tasks)) == n
-    assert not [p for p in elsewhere.rglob("*") if "metrics.json" in p.name or p.suffix in (".npz", ".mcap", ".rrd")]
-    rerun = navbench("run", cfg, "--scheduler", address, "--out", out, env=env)
-    assert rerun.returncode == 0 and f"0 done, {n} already complete" in rerun.stderr, rerun.stderr
-
-    # the scheduler lost mid-batch: one line, exit 3, the complete runs stay, a rerun does the rest
-    cfg2 = config(tmp_path, "lost", 5, seed=7)  # another seed: not reused from the runs above
-    tasks2 = tasks_of(cfg2, out)
-    driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg2), "--scheduler", address, "--out", str(out)],
-                              env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    procs.procs.append(driver)
-    wait_for(lambda: len(complete(tasks2)) >= 1, driver)
-    sched.kill()
-    _, err = driver.communicate(timeout=180)
-    assert driver.returncode == 3, err
-    line = one_line(err, "error: ")
-    assert "lost the dask scheduler" in line and "complete on disk" in line, err
-    before = inodes(tasks2)
-    assert len(before) >= 1
-    no_partial(out)
-    rerun_does_the_rest(cfg2, out, env, before, 5)
-
-
 def test_no_live_worker_stops_the_batch(tmp_path, env, procs):
     _, address, _ = _scheduler(procs, tmp_path, env)
     cfg, out = config(tmp_path, "nw", 2), tmp_path / "runs"
