@@ -6,8 +6,9 @@ as <key>_lo and <key>_hi), the case counts (cases.<case>), the health keys, wall
 size, mtime and inode of metrics.json with every listed file's size (the stamps read_table checks).
 
 The driver updates both files as runs complete (Writer: at most every interval_s and once at
-the end, each written whole into a hidden sibling folder then renamed into place), always rebuilt from the run
-folders of the batch's tasks, so a missing or damaged table is remade by the next batch.
+the end, each written whole under a hidden temporary name then renamed into place,
+store.atomic_write_bytes), always rebuilt from the run folders of the batch's tasks, so a
+missing or damaged table is remade by the next batch.
 Readers use it only while it is consistent with experiment.json and the folders (read_table).
 """
 
