@@ -4,25 +4,26 @@
 #include "xla/ffi/api/ffi.h"
 namespace ffi = xla::ffi;
 
-static const double A_M = 6378137.0, FL = 1.0 / 298.257223563, E2 = FL * (2.0 - FL), WIE = 7.2921151467e-5;
+// The Earth model constants come from navbench.earth (par[5..7]), not copied here.
+struct Earth { double a_m, e2, wie; };
 
 struct Nom { double lat, lon, h, v[3], c[3][3], f[3]; };
 
-static void rates(double sl, double cl, double h, double ve, double vn, double wie[3], double wen[3], double &rm, double &rn) {
-  double w2 = 1.0 - E2 * sl * sl, w = std::sqrt(w2);
-  rm = A_M * (1.0 - E2) / (w2 * w); rn = A_M / w;
-  wie[0] = 0.0; wie[1] = WIE * cl; wie[2] = WIE * sl;
+static void rates(const Earth &e, double sl, double cl, double h, double ve, double vn, double wie[3], double wen[3], double &rm, double &rn) {
+  double w2 = 1.0 - e.e2 * sl * sl, w = std::sqrt(w2);
+  rm = e.a_m * (1.0 - e.e2) / (w2 * w); rn = e.a_m / w;
+  wie[0] = 0.0; wie[1] = e.wie * cl; wie[2] = e.wie * sl;
   wen[0] = -vn / (rm + h); wen[1] = ve / (rn + h); wen[2] = ve * (sl / cl) / (rn + h);
 }
 
-static void derivative(const double *x, const Nom &n, const double *p, double *d) {
+static void derivative(const Earth &e, const double *x, const Nom &n, const double *p, double *d) {
   double sx = std::sin(x[4]), cx = std::cos(x[4]), sy = std::sin(x[5]), cy = std::cos(x[5]);
   double sz = std::sin(x[6]), cz = std::cos(x[6]);
   double lat_t = n.lat - x[0], st = std::sin(lat_t), ct = std::cos(lat_t);
   double vt[3] = {n.v[0] - x[2], n.v[1] - x[3], n.v[2]};
   double wie_c[3], wen_c[3], rmc, rnc, wie_t[3], wen_t[3], rmt, rnt;
-  rates(std::sin(n.lat), std::cos(n.lat), n.h, n.v[0], n.v[1], wie_c, wen_c, rmc, rnc);
-  rates(st, ct, n.h, vt[0], vt[1], wie_t, wen_t, rmt, rnt);
+  rates(e, std::sin(n.lat), std::cos(n.lat), n.h, n.v[0], n.v[1], wie_c, wen_c, rmc, rnc);
+  rates(e, st, ct, n.h, vt[0], vt[1], wie_t, wen_t, rmt, rnt);
   double C[3][3] = {{cy * cz - sy * sx * sz, cy * sz + sy * sx * cz, -sy * cx},
                     {-cx * sz, cx * cz, sx},
                     {sy * cz + cy * sx * sz, sy * sz - cy * sx * cz, cy * cx}};
@@ -67,14 +68,15 @@ static ffi::Error Spread(ffi::Buffer<ffi::F64> x, ffi::Buffer<ffi::F64> S, ffi::
   const double *xs = x.typed_data(), *Ss = S.typed_data(), *p = par.typed_data();
   Nom n0 = unpack(nom0.typed_data()), n1 = unpack(nom1.typed_data());
   double c = p[4], dt = p[3];
+  const Earth e{p[5], p[6], p[7]};
   double *y = Y->typed_data();  // (17, 34) row-major
   for (int j = 0; j < 2 * N; j++) {
     double pt[N], k1[N], k2[N], mid[N];
     int col = j % N; double sgn = j < N ? 1.0 : -1.0;
     for (int i = 0; i < N; i++) pt[i] = xs[i] + c * (sgn * Ss[i * N + col]);
-    derivative(pt, n0, p, k1);
+    derivative(e, pt, n0, p, k1);
     for (int i = 0; i < N; i++) mid[i] = pt[i] + dt * k1[i];
-    derivative(mid, n1, p, k2);
+    derivative(e, mid, n1, p, k2);
     for (int i = 0; i < N; i++) y[i * 2 * N + j] = pt[i] + 0.5 * dt * (k1[i] + k2[i]);
   }
   return ffi::Error::Success();

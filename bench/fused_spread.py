@@ -22,7 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from bench.timing import median_time
-from navbench import batch, fusion, integration, simulation
+from navbench import batch, earth, fusion, integration, simulation
 from navbench.filters import sigma
 from navbench.models import error_state as es
 from navbench.trajectory import Motion
@@ -50,7 +50,8 @@ def _fused(jax_spread):
             return jax_spread(g, x, S, rule, *args)
         nom0, nom1, p, dt = args
         par = jnp.stack([jnp.asarray(v, jnp.float64)
-                         for v in (p.clock_tau_s, p.dvl_velocity_tau_s, p.dvl_angle_tau_s, dt, rule.c)])
+                         for v in (p.clock_tau_s, p.dvl_velocity_tau_s, p.dvl_angle_tau_s, dt, rule.c,
+                                   earth.A_M, earth.E2, earth.OMEGA_IE_RADPS)])
         Y = jax.ffi.ffi_call("fused_spread", jax.ShapeDtypeStruct((x.shape[0], 2 * x.shape[0]), jnp.float64))(
             x, S, _nominal(nom0), _nominal(nom1), par)
         y = Y @ rule.wm
