@@ -50,12 +50,18 @@ paper-timing:
 	else echo "$(PAPER)/make_paper.json kept: every run was complete, nothing was timed"; fi
 
 # The sweeps of configs/sweeps/ (short runs by default): a table and figures each under runs/sweeps/.
-SWEEPS := $(wildcard configs/sweeps/*.yaml)
-sweeps: $(STAMP)
-	$(BIN)/navbench run $(SWEEPS) --out runs/sweeps $(if $(WORKERS),--workers $(WORKERS))
-	for d in runs/sweeps/*/; do \
+# $(call run_and_report,CONFIGS,OUT): run the configs into OUT, then a table (.md) and figures
+# for each experiment folder under OUT.
+define run_and_report
+	$(BIN)/navbench run $(1) --out $(2) $(if $(WORKERS),--workers $(WORKERS))
+	for d in $(2)/*/; do \
 	  $(BIN)/navbench table $$d --format md > $${d%/}.md && $(BIN)/navbench plot $$d || exit 1; \
 	done
+endef
+
+SWEEPS := $(wildcard configs/sweeps/*.yaml)
+sweeps: $(STAMP)
+	$(call run_and_report,$(SWEEPS),runs/sweeps)
 
 # The experiments of configs/paper/hypotheses/ that explain the paper's magnitudes (README,
 # "What it takes to get the paper's numbers"): full 10,800 s runs, 3 Monte Carlo runs per point,
@@ -63,10 +69,7 @@ sweeps: $(STAMP)
 # complete runs.
 HYPOTHESES := $(wildcard configs/paper/hypotheses/*.yaml)
 hypotheses: $(STAMP)
-	$(BIN)/navbench run $(HYPOTHESES) --out runs/hypotheses $(if $(WORKERS),--workers $(WORKERS))
-	for d in runs/hypotheses/*/; do \
-	  $(BIN)/navbench table $$d --format md > $${d%/}.md && $(BIN)/navbench plot $$d || exit 1; \
-	done
+	$(call run_and_report,$(HYPOTHESES),runs/hypotheses)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
