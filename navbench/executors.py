@@ -250,6 +250,22 @@ def _lost(client) -> bool:
     return client.status not in ("running", "newly-created")
 
 
+def _statuses(fut, n_runs: int, where: str, left: int) -> list[dict]:
+    """The statuses of a done chunk's runs: its result, or its error for each run when the worker
+    died (KilledWorker after the scheduler's retries). Fetching them talks to the scheduler, so a
+    scheduler lost since the future was done (CommClosedError, an OSError, or the future cancelled
+    under it) stops the batch: BatchStopped, one line."""
+    from concurrent.futures import CancelledError
+
+    try:
+        if fut.status == "finished":
+            return fut.result()
+        exc = fut.exception()
+    except (OSError, CancelledError) as lost:
+        raise BatchStopped(f"lost the dask scheduler at {where} ({type(lost).__name__}): {left} run(s) left not done") from None
+    return [{"status": "failed", "error": f"{type(exc).__name__}: {exc}"}] * n_runs
+
+
 def _run_dask(chunked, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s=60.0) -> None:
     import uuid
 
@@ -269,12 +285,8 @@ def _run_dask(chunked, finished, state, progress, connection, scheduler, cache_d
             for fut in [f for f in futures if f.done()]:
                 if fut.status != "finished" and _lost(client):
                     break  # cancelled because the scheduler went away: not a failure of the run
+                statuses = _statuses(fut, len(futures[fut]), where, sum(map(len, futures.values())))
                 chunk = futures.pop(fut)
-                if fut.status == "finished":
-                    statuses = fut.result()
-                else:  # the worker died (KilledWorker after the scheduler's retries) or was cancelled
-                    exc = fut.exception()
-                    statuses = [{"status": "failed", "error": f"{type(exc).__name__}: {exc}"}] * len(chunk)
                 fut.release()  # the driver holds the runs now; dask may forget them
                 for task, status in zip(chunk, statuses):
                     finished(task, status)

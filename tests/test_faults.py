@@ -1,8 +1,9 @@
 """Fault tests of the pipeline (issue 13): worker kills after completion and during a run, driver
 kill -9 (one run at a time and in chunks), SIGTERM, two drivers on one store, damaged files in
-complete runs, no live workers, an unreachable scheduler, a run folder that cannot be written
-(the scheduler lost mid-batch: tests/test_cluster.py, on its standalone cluster). Each asserts that no complete run
-is lost, the exit code and the one-line message, and that a rerun completes exactly the rest.
+complete runs, no live workers, an unreachable scheduler, every way dask shows a lost scheduler
+(a fake client), a run folder that cannot be written (the scheduler killed mid-batch:
+tests/test_cluster.py, on its standalone cluster). Each asserts that no complete run is lost, the
+exit code and the one-line message, and that a rerun completes exactly the rest.
 
 Runs are 120 s of the paper's scenario (about 3 s each once compiled), 4-6 per batch; every
 cluster listens on 127.0.0.1 only, every subprocess is bounded in time and killed at the end.
@@ -290,6 +291,79 @@ def test_no_live_worker_stops_the_batch(tmp_path, env, procs):
     line = one_line(proc.stderr, "error: ")
     assert "no live dask worker" in line and "3 s" in line and "2 run(s) left" in line, proc.stderr
     assert time.monotonic() - t0 < 60
+
+
+class _Future:
+    """A dask future as _run_dask sees it: done, with a status, a result and an exception."""
+
+    def __init__(self, key, chunk, status, fetch):
+        self.key, self.chunk, self.status, self._fetch = key, chunk, status, fetch
+
+    def done(self):
+        return True
+
+    def result(self):
+        return self._fetch()
+
+    def exception(self):
+        return self._fetch()
+
+    def release(self):
+        pass
+
+
+class _Client:
+    """A client whose scheduler is lost, one of the ways dask shows it, after the first chunk."""
+
+    def __init__(self, loss):
+        self.loss, self.status, self.submitted = loss, "running", 0
+
+    def submit(self, fn, chunk, cache_dir, key, priority, pure):
+        self.submitted += 1
+        if self.submitted == 1:
+            return _Future(key, chunk, "finished", lambda: [{"status": "ok-marker"}] * len(chunk))
+        if self.loss == "gather":  # done on the scheduler, then lost while the driver fetches the result
+            from distributed.comm.core import CommClosedError
+
+            def fetch():
+                raise CommClosedError("in <TCP (closed) ConnectionPool.gather>: ConnectionResetError")
+            return _Future(key, chunk, "finished", fetch)
+        if self.loss == "cancelled":  # cancelled by the lost scheduler before the client says it is lost
+            from distributed.client import FutureCancelledError
+
+            def fetch():
+                raise FutureCancelledError(key, "scheduler-connection-lost")
+            return _Future(key, chunk, "cancelled", fetch)
+        self.status = "closed"  # the client already knows
+        return _Future(key, chunk, "cancelled", lambda: None)
+
+    def nthreads(self):
+        return {"w": 1}
+
+    def processing(self):
+        return {"w": []}
+
+    def close(self, timeout):
+        pass
+
+
+@pytest.mark.parametrize("loss", ["gather", "cancelled", "closed"])
+def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, loss):
+    """However dask reports the scheduler's loss (an OSError fetching a result that was done, a
+    future cancelled under a client still running, a closed client), the batch stops with
+    BatchStopped and its one line; the chunk finished before it is kept."""
+    from navbench import executors
+
+    tasks = runs.plan(batch.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
+    got = []
+    with pytest.raises(executors.BatchStopped) as stopped:
+        executors._run_dask(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s["status"])),
+                            {"done": 0, "failed": 0, "running": 0}, executors.NoProgress(), (None, _Client(loss)),
+                            "tcp://127.0.0.1:1", None)
+    message = str(stopped.value)
+    assert "\n" not in message and message.startswith("lost the dask scheduler at tcp://127.0.0.1:1"), message
+    assert message.endswith(" 2 run(s) left not done"), message
+    assert got == [(0, "ok-marker")]
 
 
 def test_unreachable_scheduler_is_one_line(tmp_path, env):
