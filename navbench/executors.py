@@ -250,19 +250,27 @@ def _lost(client) -> bool:
     return client.status not in ("running", "newly-created")
 
 
-def _statuses(fut, n_runs: int, where: str, left: int) -> list[dict]:
-    """The statuses of a done chunk's runs: its result, or its error for each run when the worker
-    died (KilledWorker after the scheduler's retries). Fetching them talks to the scheduler, so a
-    scheduler lost since the future was done (CommClosedError, an OSError, or the future cancelled
-    under it) stops the batch: BatchStopped, one line."""
+def _scheduler_errors() -> tuple:
+    """What the dask client raises when its scheduler is gone: a closed comm (CommClosedError, an
+    OSError), a future cancelled under it, or a client already closed (ClosedClientError)."""
     from concurrent.futures import CancelledError
 
-    try:
-        if fut.status == "finished":
-            return fut.result()
-        exc = fut.exception()
-    except (OSError, CancelledError) as lost:
-        raise BatchStopped(f"lost the dask scheduler at {where} ({type(lost).__name__}): {left} run(s) left not done") from None
+    from distributed.client import ClosedClientError
+
+    return OSError, CancelledError, ClosedClientError
+
+
+def _scheduler_lost(where: str, left: int, exc: BaseException | None = None) -> BatchStopped:
+    why = f" ({type(exc).__name__})" if exc is not None else ""
+    return BatchStopped(f"lost the dask scheduler at {where}{why}: {left} run(s) left not done")
+
+
+def _statuses(fut, n_runs: int) -> list[dict]:
+    """The statuses of a done chunk's runs: its result, or its error for each run when the worker
+    died (KilledWorker after the scheduler's retries). Fetching either talks to the scheduler."""
+    if fut.status == "finished":
+        return fut.result()
+    exc = fut.exception()
     return [{"status": "failed", "error": f"{type(exc).__name__}: {exc}"}] * n_runs
 
 
@@ -274,9 +282,13 @@ def _run_dask(chunked, finished, state, progress, connection, scheduler, cache_d
     try:
         batch = uuid.uuid4().hex[:8]
         futures = {}
+        lost = _scheduler_errors()  # any of them, at submission or fetching a result, stops the batch in one line
         for i, chunk in enumerate(chunked):
-            fut = client.submit(run_tasks, chunk, cache_dir, key=f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}",
-                                priority=len(chunked) - i, pure=False)
+            try:
+                fut = client.submit(run_tasks, chunk, cache_dir, key=f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}",
+                                    priority=len(chunked) - i, pure=False)
+            except lost as exc:
+                raise _scheduler_lost(where, sum(map(len, chunked)), exc) from None
             futures[fut] = chunk
         keys = {f.key: len(c) for f, c in futures.items()}  # a chunk's key -> its runs
         last_poll, workers_seen = 0.0, time.monotonic()
@@ -285,13 +297,16 @@ def _run_dask(chunked, finished, state, progress, connection, scheduler, cache_d
             for fut in [f for f in futures if f.done()]:
                 if fut.status != "finished" and _lost(client):
                     break  # cancelled because the scheduler went away: not a failure of the run
-                statuses = _statuses(fut, len(futures[fut]), where, sum(map(len, futures.values())))
+                try:
+                    statuses = _statuses(fut, len(futures[fut]))
+                except lost as exc:
+                    raise _scheduler_lost(where, sum(map(len, futures.values())), exc) from None
                 chunk = futures.pop(fut)
                 fut.release()  # the driver holds the runs now; dask may forget them
                 for task, status in zip(chunk, statuses):
                     finished(task, status)
             if _lost(client):
-                raise BatchStopped(f"lost the dask scheduler at {where}: {sum(map(len, futures.values()))} run(s) left not done")
+                raise _scheduler_lost(where, sum(map(len, futures.values())))
             if time.monotonic() - last_poll > 1.0:
                 last_poll = time.monotonic()
                 try:

@@ -319,6 +319,11 @@ class _Client:
         self.loss, self.status, self.submitted = loss, "running", 0
 
     def submit(self, fn, chunk, cache_dir, key, priority, pure):
+        if self.loss == "before-submission":  # lost while the driver verified the complete runs
+            from distributed.client import ClosedClientError
+
+            self.status = "closed"
+            raise ClosedClientError("Client is closed. Can't send update-graph message.")
         self.submitted += 1
         if self.submitted == 1:
             return _Future(key, chunk, "finished", lambda: [{"status": "ok-marker"}] * len(chunk))
@@ -347,11 +352,12 @@ class _Client:
         pass
 
 
-@pytest.mark.parametrize("loss", ["gather", "cancelled", "closed"])
+@pytest.mark.parametrize("loss", ["before-submission", "gather", "cancelled", "closed"])
 def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, loss):
-    """However dask reports the scheduler's loss (an OSError fetching a result that was done, a
-    future cancelled under a client still running, a closed client), the batch stops with
-    BatchStopped and its one line; the chunk finished before it is kept."""
+    """However dask reports the scheduler's loss (a client closed before the runs are submitted,
+    an OSError fetching a result that was done, a future cancelled under a client still running, a
+    closed client), the batch stops with BatchStopped and its one line; a chunk finished before it
+    is kept."""
     from navbench import executors
 
     tasks = runs.plan(batch.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
@@ -362,8 +368,9 @@ def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, 
                             "tcp://127.0.0.1:1", None)
     message = str(stopped.value)
     assert "\n" not in message and message.startswith("lost the dask scheduler at tcp://127.0.0.1:1"), message
-    assert message.endswith(" 2 run(s) left not done"), message
-    assert got == [(0, "ok-marker")]
+    first = [] if loss == "before-submission" else [(0, "ok-marker")]
+    assert message.endswith(f" {3 - len(first)} run(s) left not done"), message
+    assert got == first
 
 
 def test_unreachable_scheduler_is_one_line(tmp_path, env):
