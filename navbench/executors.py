@@ -227,18 +227,24 @@ def _run_serial(chunked, finished, state, progress, cache_dir) -> None:
             finished(t, status)
 
 
+QUIET_LOGGERS = ("distributed", "distributed.client", "distributed.gc", "tornado", "tornado.application")  # dask's defaults
+
+
 def _connect(scheduler: str | None, workers: int | None, connect_timeout_s: float):
     import logging
 
     from distributed import Client, LocalCluster
 
-    if not scheduler:
-        cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
-        return cluster, Client(cluster)
-    for name in ["distributed", "tornado", *logging.root.manager.loggerDict]:  # a lost scheduler is reported
-        if name.split(".")[0] in ("distributed", "tornado"):               # in one line, not by dask's logs
+    # faults (a lost scheduler, an interrupt, a killed worker) are reported in one line, not by dask's logs:
+    # silenced here, and in the local cluster's worker processes, which read DASK_LOGGING when they start
+    for name in ["distributed", "tornado", *logging.root.manager.loggerDict]:
+        if name.split(".")[0] in ("distributed", "tornado"):
             logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+    if not scheduler:
+        os.environ.setdefault("DASK_LOGGING", repr(dict.fromkeys(QUIET_LOGGERS, "critical")))
+        cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
+        return cluster, Client(cluster)
     try:
         return None, Client(scheduler, timeout=f"{connect_timeout_s}s")
     except (OSError, TimeoutError, ValueError) as exc:

@@ -373,6 +373,34 @@ def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, 
     assert got == first
 
 
+def _log_errors() -> int:
+    """On a worker: log an error as dask would (a failed heartbeat, a tornado callback); the least
+    level its loggers let through."""
+    import logging
+
+    for name in ("distributed.worker", "distributed.nanny", "tornado.application"):
+        logging.getLogger(name).error("navbench-test: dask log line from %s", name)
+    return min(logging.getLogger(n).getEffectiveLevel() for n in ("distributed.worker", "tornado.application"))
+
+
+def test_the_local_clusters_workers_write_no_dask_log_lines(monkeypatch, capfd):
+    """The class behind dask tracebacks in a run's stderr (heartbeats failing as the local cluster
+    closes on an interrupt): the worker processes' dask and tornado loggers let nothing through,
+    seen at the file descriptor the workers inherit."""
+    import logging
+
+    from navbench import executors
+
+    monkeypatch.delenv("DASK_LOGGING", raising=False)
+    connection = executors._connect(None, 1, 10.0)
+    try:
+        levels = connection[1].run(_log_errors)
+    finally:
+        executors._close(connection)
+    assert levels and all(level > logging.ERROR for level in levels.values()), levels
+    assert "navbench-test" not in capfd.readouterr().err
+
+
 def test_unreachable_scheduler_is_one_line(tmp_path, env):
     import socket
 
