@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from navbench.config import Experiment, ImuSI
+from navbench.config import ConfigError, Experiment, ImuSI
 from navbench import gnss
 from navbench.sensors import AIDING, beidou, draws, dvl
 from navbench.sensors.imu import corrupt_increments, ideal_increments
-from navbench.trajectory import Motion, Truth
+from navbench.trajectory import Motion, PolarTrack, Truth
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,11 @@ def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>
     """The checks that need the trajectory (Beidou elevation mask over the whole run): a
     one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: ...'. Returns the
     times and the satellite elevations (deg, (N, S)) it checked."""
-    motion = Motion(exp.trajectory) if motion is None else motion
+    if motion is None:
+        try:
+            motion = Motion(exp.trajectory)
+        except PolarTrack as exc:
+            raise ConfigError(f"{source}: trajectory.segments: {exc}") from None
     return beidou.check_visibility(exp.beidou, motion, exp.duration_s, source)
 
 

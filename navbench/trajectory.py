@@ -21,6 +21,11 @@ from navbench.config import Trajectory
 
 
 KNOT_S = 1.0
+MAX_ABS_LAT_DEG = 89.0  # the truth's latitude stays inside +-89 deg, as the start's must (config.Trajectory)
+
+
+class PolarTrack(ValueError):
+    """The trajectory's track reaches MAX_ABS_LAT_DEG of latitude."""
 
 
 @dataclass(frozen=True)
@@ -79,10 +84,18 @@ class Motion:
             v = p_np["v0"][k] + p_np["acc"][k] * (t - p_np["seg_t"][k])
             return _latlon_rate(y, v, h, np)
 
+        def polar(t, y):
+            return np.deg2rad(MAX_ABS_LAT_DEG) - abs(y[0])
+
+        polar.terminal = True
         out, y = [latlon0], latlon0
         for t_a, t_b in zip(seg_t[:-1], np.append(seg_t[1:-1], knots[-1])):
             inside = knots[(knots > t_a) & (knots <= t_b)]
-            sol = solve_ivp(rhs, (t_a, t_b), y, method="DOP853", rtol=1e-13, atol=1e-15, t_eval=inside, dense_output=True)
+            sol = solve_ivp(rhs, (t_a, t_b), y, method="DOP853", rtol=1e-13, atol=1e-15, t_eval=inside, dense_output=True,
+                            events=polar)
+            if sol.status == 1:
+                raise PolarTrack(f"the track reaches latitude {MAX_ABS_LAT_DEG:g} deg at t = {sol.t_events[0][0]:.6g} s "
+                                 "(the navigation frame is singular at the poles)")
             out.append(sol.y.T)
             y = sol.sol(t_b)
         return np.vstack(out)

@@ -110,6 +110,34 @@ def test_infinite_or_absurd_rates_intervals_durations(tmp_path, key, value):
     check(tmp_path, ["validate", cfg, "--set", f"{key}={value}"], ["c.yaml", key.split(".")[0]])
 
 
+@pytest.mark.parametrize("sets,key", [
+    # finite magnitudes that once ran into a hang, a traceback or a silent nonsense (a leaf-by-leaf
+    # fuzz of the resolved paper config): none is a marine surface vehicle's (docs/config.md)
+    (["trajectory.segments.0.accel_north_mps2=-1.0e+300"], "trajectory.segments.0.accel_north_mps2"),
+    (["trajectory.segments.0.accel_east_mps2=11.0"], "trajectory.segments.0.accel_east_mps2"),
+    (["trajectory.segments.0.accel_east_mps2=3.0"], "trajectory.segments.0"),  # 360 m/s by 120 s
+    (["trajectory.segments.8.end_s=1.0e+300"], "trajectory.segments.8.end_s"),
+    (["trajectory.pitch.amplitude_deg=60.0", "trajectory.pitch.mean_deg=30.0"], "trajectory.pitch"),
+    (["trajectory.heading.mean_deg=1.0e+300"], "trajectory.heading.mean_deg"),
+    (["trajectory.roll.amplitude_deg=-1.0e+300"], "trajectory.roll.amplitude_deg"),
+    (["trajectory.heading.period_s=1.0e-300"], "trajectory.heading.period_s"),
+    (["trajectory.start_lat_deg=80.0", "duration_s=6000.0", "beidou.elevation_mask_deg=-90.0",  # to the pole
+      "trajectory.segments=[{start_s: 0, end_s: 3000, accel_north_mps2: 0.0999}, {start_s: 3000, end_s: 6000}]"],
+     "trajectory.segments: the track reaches latitude 89 deg"),
+    (["beidou.satellites.2.radius_m=1.0e+300"], "beidou.satellites.2.radius_m"),
+    (["beidou.satellites.3.radius_m=1.0e-300"], "beidou.satellites.3.radius_m"),
+    (["beidou.satellites.2.inclination_deg=-1.0"], "beidou.satellites.2.inclination_deg"),
+    (["beidou.satellites.0.geo_lon_deg=-1.0e+300"], "beidou.satellites.0.geo_lon_deg"),
+    (["earth.g0_mps2=1.0e-300"], "earth.g0_mps2"),
+    (["initial_errors.lat_deg=1.0e+300"], "initial_errors.lat_deg"),
+    (["initial_errors.phi_x_deg=-1.0e+300"], "initial_errors.phi_x_deg"),
+    (["initial_errors.vN_mps=1.0e+300"], "initial_errors.vN_mps"),
+], ids=lambda v: v if isinstance(v, str) else None)
+def test_physically_impossible_magnitudes(tmp_path, sets, key):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    check(tmp_path, ["validate", cfg, *[a for kv in sets for a in ("--set", kv)]], ["c.yaml", key])
+
+
 @pytest.mark.parametrize("key", [
     "initial_errors.phi_z_deg", "initial_errors.lat_deg", "initial_errors.vel_e_mps", "initial_errors.height_m",
     "beidou.pseudorange_noise_m", "trajectory.start_lat_deg", "earth.g0_mps2",

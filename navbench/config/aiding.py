@@ -6,7 +6,8 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from navbench.config.base import DEG, NonNegFloat, PositiveFloat, Section, Window, _KeyedError
+from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Window, _KeyedError
+from navbench.earth import A_M
 
 
 class Stream(Section):
@@ -34,11 +35,11 @@ class Satellite(Section):
     frame that coincides with ECEF at t = 0) and arg_lat_deg (argument of latitude at t = 0)."""
 
     name: str
-    geo_lon_deg: float | None = None
-    radius_m: PositiveFloat | None = None
-    inclination_deg: float | None = None
-    raan_deg: float | None = None
-    arg_lat_deg: float | None = None
+    geo_lon_deg: Angle | None = None
+    radius_m: Annotated[float, Field(gt=A_M, le=1.0e9)] | None = None  # above the Earth, below 1e9 m
+    inclination_deg: Annotated[float, Field(ge=0.0, le=180.0)] | None = None
+    raan_deg: Angle | None = None
+    arg_lat_deg: Angle | None = None
 
     @model_validator(mode="after")
     def _one_kind(self):

@@ -14,6 +14,13 @@ Window = Annotated[list[float], Field(min_length=2, max_length=2)]
 
 DEG = 3.141592653589793 / 180.0  # rad per deg, the one conversion factor of the config boundary
 
+# What a marine surface vehicle can be (docs/pipeline.md, "Physical bounds"): beyond these a config
+# is refused in one line rather than run into a numerical failure of the truth or the filters.
+MAX_ACCEL_MPS2 = 10.0  # about 1 g, per axis of a Table 1 segment
+MAX_SPEED_MPS = 300.0  # horizontal speed of the truth (the paper's ship: 17.7 m/s at most)
+MAX_TRAJECTORY_S = 1.0e6  # the last segment's end: the truth is integrated on a 1 s grid to it
+Angle = Annotated[float, Field(ge=-360.0, le=360.0)]  # a mean, phase, longitude or orbital angle (deg)
+
 
 class ConfigError(ValueError):
     """A config problem, phrased as one line: 'FILE: KEY: what is wrong' (any line breaks in

@@ -145,6 +145,15 @@ class Experiment(Section):
         return self
 
     @model_validator(mode="after")
+    def _swings_sampled(self):
+        for axis in ("pitch", "roll", "heading"):
+            period = getattr(self.trajectory, axis).period_s
+            if period < 2.0 / self.imu.rate_hz:
+                raise _KeyedError(f"trajectory.{axis}.period_s", f"must be at least two IMU intervals (2 / imu.rate_hz = "
+                                                                 f"{2.0 / self.imu.rate_hz:g} s), got {period}")
+        return self
+
+    @model_validator(mode="after")
     def _segments_cover_run(self):
         segs = self.trajectory.segments
         if segs[0].start_s != 0.0:

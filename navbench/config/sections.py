@@ -11,7 +11,8 @@ from typing import Annotated, Literal, NamedTuple, Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from navbench.config.base import DEG, NonNegFloat, NonNegVec3, PositiveFloat, Section, Vec3, _KeyedError
+from navbench.config.base import (DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
+                                  PositiveFloat, Section, Vec3, _KeyedError)
 from navbench.filters.factory import KINDS, ZERO_ERROR_KINDS
 from navbench.fusion_rules import RULES
 
@@ -19,19 +20,19 @@ from navbench.fusion_rules import RULES
 class Swing(Section):
     """One attitude swing, angle = mean + amplitude sin(2 pi t / period + phase) (section 4)."""
 
-    amplitude_deg: float
+    amplitude_deg: Annotated[float, Field(ge=-180.0, le=180.0)]
     period_s: PositiveFloat
-    mean_deg: float = 0.0
-    phase_deg: float = 0.0
+    mean_deg: Angle = 0.0
+    phase_deg: Angle = 0.0
 
 
 class Segment(Section):
     """A Table 1 motion state: constant horizontal acceleration in n over [start_s, end_s]."""
 
     start_s: Annotated[float, Field(ge=0)]
-    end_s: float
-    accel_east_mps2: float = 0.0
-    accel_north_mps2: float = 0.0
+    end_s: Annotated[float, Field(le=MAX_TRAJECTORY_S)]
+    accel_east_mps2: Annotated[float, Field(ge=-MAX_ACCEL_MPS2, le=MAX_ACCEL_MPS2)] = 0.0
+    accel_north_mps2: Annotated[float, Field(ge=-MAX_ACCEL_MPS2, le=MAX_ACCEL_MPS2)] = 0.0
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -50,6 +51,20 @@ class Trajectory(Section):
     roll: Swing
     heading: Swing
     segments: Annotated[list[Segment], Field(min_length=1)]
+
+    @model_validator(mode="after")
+    def _a_surface_vehicle(self):
+        if abs(self.pitch.mean_deg) + abs(self.pitch.amplitude_deg) >= 90.0:
+            raise _KeyedError("pitch.amplitude_deg", "|mean_deg| + |amplitude_deg| must be below 90 deg (the Euler angles "
+                                                     f"are singular at +-90 deg of pitch), got {self.pitch.mean_deg} and "
+                                                     f"{self.pitch.amplitude_deg}")
+        v = np.zeros(2)
+        for i, s in enumerate(self.segments):  # the speed is largest at a segment's end (velocity is linear in it)
+            v = v + (s.end_s - s.start_s) * np.array([s.accel_east_mps2, s.accel_north_mps2])
+            if np.hypot(*v) > MAX_SPEED_MPS:
+                raise _KeyedError(f"segments.{i}", f"the speed reaches {np.hypot(*v):.4g} m/s at end_s ({s.end_s} s), "
+                                                   f"above {MAX_SPEED_MPS:g} m/s (a surface vehicle)")
+        return self
 
 
 
@@ -110,13 +125,13 @@ class ImuSI(NamedTuple):
 class InitialErrors(Section):
     """The SINS's initial errors, computed minus true (section 4, items 1, 2 and 4)."""
 
-    lat_deg: float = 0.5
-    lon_deg: float = 0.5
-    vE_mps: float = 0.8
-    vN_mps: float = 0.8
-    phi_x_deg: float = 1.0
-    phi_y_deg: float = 1.0
-    phi_z_deg: float = 5.0
+    lat_deg: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.5
+    lon_deg: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.5
+    vE_mps: Annotated[float, Field(ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS)] = 0.8
+    vN_mps: Annotated[float, Field(ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS)] = 0.8
+    phi_x_deg: Annotated[float, Field(ge=-180.0, le=180.0)] = 1.0
+    phi_y_deg: Annotated[float, Field(ge=-180.0, le=180.0)] = 1.0
+    phi_z_deg: Annotated[float, Field(ge=-180.0, le=180.0)] = 5.0
 
     @property
     def position_rad(self) -> np.ndarray:
@@ -211,7 +226,7 @@ class Metrics(Section):
 
 
 class Earth(Section):
-    g0_mps2: PositiveFloat = 9.7805
+    g0_mps2: Annotated[float, Field(ge=9.7, le=9.9)] = 9.7805  # the Earth's normal gravity is 9.780-9.832
 
 
 class Log(Section):
