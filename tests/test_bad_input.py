@@ -5,6 +5,7 @@ milliseconds, and the unexpected-exception check is the runner's: an exception o
 SystemExit is a traceback the user would have seen.
 """
 
+import copy
 import json
 import os
 from pathlib import Path
@@ -130,12 +131,60 @@ def test_infinite_or_absurd_rates_intervals_durations(tmp_path, key, value):
     (["beidou.satellites.0.geo_lon_deg=-1.0e+300"], "beidou.satellites.0.geo_lon_deg"),
     (["earth.g0_mps2=1.0e-300"], "earth.g0_mps2"),
     (["initial_errors.lat_deg=1.0e+300"], "initial_errors.lat_deg"),
+    (["initial_errors.lat_deg=50.0"], "initial_errors.lat_deg: puts the SINS's start at latitude 95.7796"),
     (["initial_errors.phi_x_deg=-1.0e+300"], "initial_errors.phi_x_deg"),
     (["initial_errors.vN_mps=1.0e+300"], "initial_errors.vN_mps"),
 ], ids=lambda v: v if isinstance(v, str) else None)
 def test_physically_impossible_magnitudes(tmp_path, sets, key):
     cfg = write(tmp_path / "c.yaml", SHORT)
     check(tmp_path, ["validate", cfg, *[a for kv in sets for a in ("--set", kv)]], ["c.yaml", key])
+
+
+def _numeric_leaves(node, path=()):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _numeric_leaves(v, (*path, k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _numeric_leaves(v, (*path, i))
+    elif isinstance(node, (int, float)) and not isinstance(node, bool):
+        yield path
+
+
+def test_no_numeric_key_of_the_paper_config_at_1e300_crashes_or_hangs(tmp_path):
+    """The class behind the cases above, over the whole config: every numeric leaf of the resolved
+    paper config set to +1e300 and to -1e300 in turn is accepted or refused in one line, never a
+    traceback or a hang (10 s per case)."""
+    import signal
+
+    resolved = yaml.safe_load(CliRunner().invoke(cli.app, ["validate", str(PAPER_BASE.parent / "table2.yaml")]).stdout)
+    leaves = list(_numeric_leaves(resolved))
+    assert len(leaves) > 100, len(leaves)
+
+    def hang(*_):
+        raise TimeoutError("validate did not finish in 10 s")
+
+    old = signal.signal(signal.SIGALRM, hang)
+    try:
+        for path in leaves:
+            for value in (1e300, -1e300):
+                cfg = copy.deepcopy(resolved)
+                node = cfg
+                for k in path[:-1]:
+                    node = node[k]
+                node[path[-1]] = value
+                f = write(tmp_path / "leaf.yaml", cfg)
+                signal.alarm(10)
+                res = CliRunner().invoke(cli.app, ["validate", str(f)])
+                signal.alarm(0)
+                where = (".".join(map(str, path)), value)
+                assert res.exit_code in (0, 2) and (res.exception is None or isinstance(res.exception, SystemExit)), \
+                    (where, repr(res.exception))
+                assert res.exit_code == 0 or (res.stderr.count("\n") == 1 and res.stderr.startswith("error: ")), \
+                    (where, res.stderr)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
 
 
 @pytest.mark.parametrize("key", [

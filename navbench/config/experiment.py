@@ -145,6 +145,14 @@ class Experiment(Section):
         return self
 
     @model_validator(mode="after")
+    def _sins_starts_off_the_poles(self):
+        lat = self.trajectory.start_lat_deg + self.initial_errors.lat_deg
+        if abs(lat) >= 89.0:
+            raise _KeyedError("initial_errors.lat_deg", f"puts the SINS's start at latitude {lat:g} deg (trajectory."
+                                                        "start_lat_deg + lat_deg must be inside +-89 deg)")
+        return self
+
+    @model_validator(mode="after")
     def _swings_sampled(self):
         for axis in ("pitch", "roll", "heading"):
             period = getattr(self.trajectory, axis).period_s

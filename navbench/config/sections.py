@@ -125,8 +125,8 @@ class ImuSI(NamedTuple):
 class InitialErrors(Section):
     """The SINS's initial errors, computed minus true (section 4, items 1, 2 and 4)."""
 
-    lat_deg: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.5
-    lon_deg: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.5
+    lat_deg: Annotated[float, Field(ge=-90.0, le=90.0)] = 0.5  # the SINS's start stays inside +-89 deg (Experiment)
+    lon_deg: Annotated[float, Field(ge=-180.0, le=180.0)] = 0.5
     vE_mps: Annotated[float, Field(ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS)] = 0.8
     vN_mps: Annotated[float, Field(ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS)] = 0.8
     phi_x_deg: Annotated[float, Field(ge=-180.0, le=180.0)] = 1.0
