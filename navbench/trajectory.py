@@ -18,12 +18,10 @@ from scipy.integrate import solve_ivp
 
 from navbench import earth
 from navbench.config import Trajectory
+from navbench.config.base import MAX_ABS_LAT_DEG
 
 
 KNOT_S = 1.0
-MAX_ABS_LAT_DEG = 89.0  # the truth's latitude stays inside +-89 deg, as the start's must (config.Trajectory)
-
-
 class PolarTrack(ValueError):
     """The trajectory's track reaches MAX_ABS_LAT_DEG of latitude."""
 

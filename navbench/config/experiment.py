@@ -12,7 +12,7 @@ from pydantic import AfterValidator, Field, ValidationInfo, model_validator
 
 from navbench import fusion_rules, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
-from navbench.config.base import PositiveFloat, Section, _KeyedError
+from navbench.config.base import MAX_ABS_LAT_DEG, PositiveFloat, Section, _KeyedError
 from navbench.config.sections import (Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
                                       Trajectory)
 
@@ -147,9 +147,9 @@ class Experiment(Section):
     @model_validator(mode="after")
     def _sins_starts_off_the_poles(self):
         lat = self.trajectory.start_lat_deg + self.initial_errors.lat_deg
-        if abs(lat) >= 89.0:
+        if abs(lat) >= MAX_ABS_LAT_DEG:
             raise _KeyedError("initial_errors.lat_deg", f"puts the SINS's start at latitude {lat:g} deg (trajectory."
-                                                        "start_lat_deg + lat_deg must be inside +-89 deg)")
+                                                        f"start_lat_deg + lat_deg must be inside +-{MAX_ABS_LAT_DEG:g} deg)")
         return self
 
     @model_validator(mode="after")

@@ -11,7 +11,7 @@ from typing import Annotated, Literal, NamedTuple, Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from navbench.config.base import (DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
+from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, _KeyedError)
 from navbench.filters.factory import KINDS, ZERO_ERROR_KINDS
 from navbench.fusion_rules import RULES
@@ -44,7 +44,7 @@ class Segment(Section):
 class Trajectory(Section):
     """Truth trajectory of the paper's section 4: start point, swings, Table 1 segments."""
 
-    start_lat_deg: Annotated[float, Field(gt=-89.0, lt=89.0)]
+    start_lat_deg: Annotated[float, Field(gt=-MAX_ABS_LAT_DEG, lt=MAX_ABS_LAT_DEG)]
     start_lon_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
     height_m: float = 0.0
     pitch: Swing
@@ -125,7 +125,7 @@ class ImuSI(NamedTuple):
 class InitialErrors(Section):
     """The SINS's initial errors, computed minus true (section 4, items 1, 2 and 4)."""
 
-    lat_deg: Annotated[float, Field(ge=-90.0, le=90.0)] = 0.5  # the SINS's start stays inside +-89 deg (Experiment)
+    lat_deg: Annotated[float, Field(ge=-90.0, le=90.0)] = 0.5  # the SINS's start: inside MAX_ABS_LAT_DEG (Experiment)
     lon_deg: Annotated[float, Field(ge=-180.0, le=180.0)] = 0.5
     vE_mps: Annotated[float, Field(ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS)] = 0.8
     vN_mps: Annotated[float, Field(ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS)] = 0.8
