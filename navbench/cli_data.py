@@ -92,3 +92,43 @@ def compare(
     except FileNotFoundError as exc:
         _fail(str(exc))
     typer.echo(cmp.format_differences(rows, a, b, fmt), nl=False)
+
+
+def golden(
+    rundirs: Annotated[list[Path], typer.Argument(metavar="RUNDIR", help="Experiment runs folders, e.g. runs/paper/table2.")],
+    against: Annotated[Path, typer.Option("--against", metavar="FILE", help="The golden file (JSON).")],
+    write: Annotated[bool, typer.Option("--write", help="Write the runs' scored metrics to FILE instead of comparing.")] = False,
+    tolerance_m: Annotated[float, typer.Option(metavar="M", help="Largest difference of a length (m) and relative "
+                                               "difference of a NEES/NIS still within (docs/performance.md).")] = 1e-6,
+):
+    """How far the complete runs of RUNDIRs are from their golden numbers (the numbers policy):
+    the largest difference of a scored length and of a mean NEES/NIS, and the runs missing. Exit
+    status 1 when outside the tolerance or a golden run is missing, 2 for bad input."""
+    from navbench import golden as gold
+    from navbench import results, store
+
+    if not tolerance_m >= 0:
+        _fail(f"--tolerance-m: must be a number >= 0, got {tolerance_m}")
+    if against.is_dir():
+        _fail(f"--against {against}: is a folder, not a golden file")
+    current = {}
+    for rundir in rundirs:
+        if not rundir.is_dir():
+            _fail(f"{rundir}: not a folder")
+        found = results.load_results(rundir)
+        if not found:
+            _fail(f"{rundir}: no complete runs (no */metrics.json)")
+        current.update({gold.run_key(m): gold.scored(m["metrics"]) for m in found})
+    if write:
+        about = f"navbench golden --write of {', '.join(map(str, rundirs))}"
+        store.atomic_write_bytes(against, gold.dumps(current, about).encode())
+        typer.echo(f"wrote {against} ({len(current)} runs)")
+        return
+    try:
+        want = gold.loads(against.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        _fail(f"--against {against}: {exc}")
+    d = gold.distance(current, want)
+    typer.echo(d.summary(tolerance_m))
+    if not d.within(tolerance_m):
+        raise typer.Exit(1)

@@ -1,0 +1,85 @@
+"""Golden numbers (the numbers policy, docs/performance.md#the-numbers-policy): short runs of every
+filter kind, fusion rule, sensor set and latency mode, two Monte Carlo runs each, scored against
+tests/golden/short.json. They are scored from inside the convergence transient, so the policy's
+transient tolerance applies (1e-4 m; NEES and NIS to 1e-4 relative).
+
+A deliberate change of the science updates the file in the same commit, with the reason in the
+message: `NAVBENCH_UPDATE_GOLDEN=1 .venv/bin/python -m pytest tests/test_golden.py` rewrites it.
+"""
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from conftest import PAPER_BASE
+from navbench import config, golden, series
+from navbench.integration import run_experiment
+from navbench.simulation import streams
+from navbench.trajectory import Motion
+
+GOLDEN = Path(__file__).parent / "golden" / "short.json"
+UPDATE = os.environ.get("NAVBENCH_UPDATE_GOLDEN") == "1"
+SHORT = ["duration_s=60", "metrics.eval_start_s=0", "monte_carlo_draws=[imu_biases, initial_errors]"]
+CASES = {  # id: overrides (each compiles its own loop, about 15-30 s here, shared with test_batch's)
+    **{k: [f"filter.kind={k}"] for k in ("ckf", "ekf", "srckf", "ukf", "ekf_linear")},
+    **{r: [f"fusion.rule={r}"] for r in ("paper", "federated", "centralized")},
+    "bd": ["sensors=[bd]"], "dvl": ["sensors=[dvl]"], "bdfix": ["sensors=[bdfix]"], "bdfix-dvl": ["sensors=[bdfix, dvl]"],
+    "latency-compensate": ["beidou.latency_s=0.2", "fusion.latency=compensate"],
+    "latency-ignore": ["beidou.latency_s=0.2", "fusion.latency=ignore"],
+}
+RUNS = (0, 1)
+
+
+def _scored(case: str) -> dict[str, dict]:
+    exp = config.load(PAPER_BASE, SHORT + CASES[case])
+    motion = Motion(exp.trajectory)
+    out = {}
+    for k in RUNS:
+        s = streams(exp, motion, k)
+        r = run_experiment(exp, k, motion, s)
+        assert r.failure == "" or case == "paper", r.failure  # the printed rule's collapse is part of its numbers
+        out[f"{case}/r{k}"] = golden.scored(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"])
+    return out
+
+
+def _write(runs: dict[str, dict]) -> None:
+    kept = golden.loads(GOLDEN.read_text()) if GOLDEN.exists() else {}
+    kept = {k: v for k, v in kept.items() if k.split("/")[0] in CASES}
+    GOLDEN.parent.mkdir(exist_ok=True)
+    GOLDEN.write_text(golden.dumps({**kept, **runs}, "short runs of tests/test_golden.py (60 s of the paper "
+                                   "scenario from a 55 km initial error, scored from 0 s), run indices 0 and 1"))
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, marks=[] if c in ("ckf", "bd") else [pytest.mark.slow]) for c in CASES])
+def test_short_runs_keep_their_golden_numbers(case):
+    runs = _scored(case)
+    if UPDATE:
+        _write(runs)
+    want = {k: v for k, v in golden.loads(GOLDEN.read_text()).items() if k.split("/")[0] == case}
+    assert set(want) == set(runs), f"{GOLDEN} lacks {case}: NAVBENCH_UPDATE_GOLDEN=1 adds it"
+    d = golden.distance(runs, want)
+    assert d.within(golden.TRANSIENT_TOLERANCE_M), d.summary(golden.TRANSIENT_TOLERANCE_M)
+    assert all(len(v) >= 7 for v in want.values())  # the five lengths and the two mean NEES at least
+
+
+def test_the_golden_file_covers_every_case_and_nothing_else():
+    keys = golden.loads(GOLDEN.read_text())
+    assert {k.split("/")[0] for k in keys} == set(CASES)
+    assert {k.split("/")[1] for k in keys} == {f"r{k}" for k in RUNS}
+
+
+def test_distance_finds_a_moved_metric_a_missing_run_and_a_nan():
+    base = {"a/r0": {"max_position_error_m": 2.0, "mean_nees_7": 7.0}, "a/r1": {"max_position_error_m": 3.0}}
+    assert golden.distance(base, base).within(0.0)
+    moved = json.loads(json.dumps(base))
+    moved["a/r0"]["max_position_error_m"] += 2e-6
+    d = golden.distance(moved, base)
+    assert d.within(1e-5) and not d.within(1e-6) and d.length_at == "a/r0 max_position_error_m"
+    moved["a/r0"]["mean_nees_7"] *= 1 + 1e-3
+    assert not golden.distance(moved, base).within(1e-5)
+    assert golden.distance({"a/r0": base["a/r0"]}, base).missing == ("a/r1",)
+    nan = {"a/r0": {"max_position_error_m": float("nan"), "mean_nees_7": 7.0}, "a/r1": base["a/r1"]}
+    assert not golden.distance(nan, base).within(1.0)
+    assert golden.distance(nan, nan).within(0.0)  # a diverged golden run stays diverged
