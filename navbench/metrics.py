@@ -33,10 +33,11 @@ def table_metrics(t_s, lat, lon, truth_lat, truth_lon, eval_start_s: float) -> d
     }
 
 
-def nav_error_state(records: dict, truth) -> np.ndarray:
-    """True error of the estimate (records, 7): d lat, d lon, dvE, dvN, phi, where the estimate
-    is the SINS corrected by the fused error state X_f (X_f's navigation part is zero in
-    closed loop), and phi is read from C_n^n' = C_b^n' C_n^b (eq. 1)."""
+def nav_estimation_error(records: dict, truth) -> np.ndarray:
+    """Estimation error x_hat - x of the 7 navigation error states at every record (records, 7):
+    d lat, d lon, dvE, dvN, phi, the fused estimate X_f (its navigation part is zero in closed
+    loop) minus the true error of the SINS (SINS minus truth, phi read from C_n^n' = C_b^n' C_n^b,
+    eq. 1). The one sign convention of every NEES (docs/model.md, "Consistency")."""
     x = records["x"]
     c_bn = np.asarray(attitude.quat_to_dcm(records["q"]))
     c_nb_true = np.swapaxes(np.asarray(attitude.euler_to_dcm(truth.euler[:, 0], truth.euler[:, 1], truth.euler[:, 2])), -1, -2)
@@ -44,20 +45,21 @@ def nav_error_state(records: dict, truth) -> np.ndarray:
     dlat = records["lat"] - truth.lat
     dlon = np.mod(records["lon"] - truth.lon + np.pi, 2 * np.pi) - np.pi
     dv = records["v"][:, :2] - truth.v_n[:, :2]
-    return np.column_stack([dlat, dlon, dv, phi]) - x[:, es.NAV]
+    return x[:, es.NAV] - np.column_stack([dlat, dlon, dv, phi])
 
 
 def nees(records: dict, truth) -> np.ndarray:
     """Normalised estimation error squared of the 7 navigation states at every record."""
-    e = nav_error_state(records, truth)
+    e = nav_estimation_error(records, truth)
     p = records["P"][:, es.NAV, es.NAV]
     return np.einsum("ki,ki->k", e, np.linalg.solve(p, e[..., None])[..., 0])
 
 
 def nees_all(records: dict, truth, true_sensor_states: np.ndarray, estimated_sensor_states: np.ndarray) -> np.ndarray:
-    """NEES of all 17 states at every record: the 7 navigation errors of nav_error_state and
-    the sensor states' estimate minus truth (records, 10), against the full fused P."""
-    e = np.column_stack([nav_error_state(records, truth), estimated_sensor_states - true_sensor_states])
+    """NEES of all 17 states at every record against the full fused P: the estimation error
+    x_hat - x of the navigation states (nav_estimation_error) and of the 10 sensor states
+    (estimate minus truth, records x 10), one sign convention for all 17."""
+    e = np.column_stack([nav_estimation_error(records, truth), estimated_sensor_states - true_sensor_states])
     return _normalised_square(e, records["P"])
 
 

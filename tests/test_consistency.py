@@ -125,3 +125,53 @@ def test_thirty_degrees_latitude_and_179_heading_is_diverged_with_a_reason():
     good = config.load(PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=120", "metrics.divergence_nees=1000000000.0"])
     r = run_experiment(good, 0, motion, s)
     assert series.run_metrics(good, r, series.series(good, r, s))["diverged"] is False
+
+
+def _records_with_estimation_error(e: np.ndarray, p: np.ndarray, seed: int = 0):
+    """Records and truth whose 17-state estimation error x_hat - x is e (records x 17): a SINS off
+    the truth by random position and velocity errors (its attitude on the truth's), the fused
+    estimate x_hat = (SINS - truth) + e for the navigation states and truth + e for the sensors."""
+    from types import SimpleNamespace
+
+    from navbench import attitude
+
+    rng = np.random.default_rng(seed)
+    n = len(e)
+    heading = rng.uniform(0, 2 * np.pi, n)
+    truth = SimpleNamespace(lat=np.full(n, 0.8), lon=np.full(n, 2.2), v_n=rng.normal(0, 5, (n, 3)),
+                            euler=np.column_stack([np.zeros(n), np.zeros(n), heading]))
+    d_sins = np.column_stack([rng.normal(0, 1e-5, (n, 2)), rng.normal(0, 0.5, (n, 2))])  # SINS - truth
+    x = np.zeros((n, 17))
+    x[:, :4] = d_sins + e[:, :4]
+    x[:, es.ATT] = e[:, es.ATT]  # the SINS's attitude error is zero
+    records = {"x": x, "P": np.broadcast_to(p, (n, 17, 17)), "lat": truth.lat + d_sins[:, 0],
+               "lon": truth.lon + d_sins[:, 1], "v": truth.v_n + np.column_stack([d_sins[:, 2:], np.zeros(n)]),
+               "q": np.asarray(attitude.euler_to_quat(truth.euler[:, 0], truth.euler[:, 1], heading))}
+    true_sensor = rng.normal(0, 1, (n, 10)) * np.sqrt(np.diag(p)[7:])
+    return records, truth, true_sensor, true_sensor + e[:, 7:]
+
+
+def test_the_17_state_nees_takes_one_sign_convention_for_all_states():
+    """Estimation errors drawn from N(0, P), P with strong navigation-sensor correlations (tilt and
+    accelerometer bias, velocity and DVL drift): the 17-state NEES is chi-square(17) on average
+    with the errors of every state taken as x_hat - x; with the navigation errors' sign flipped
+    (the convention mixed: cross-covariances counted with the wrong sign) it is far outside."""
+    n, rng = 4000, np.random.default_rng(1)
+    sigma = np.array([1e-5, 1e-5, 0.1, 0.1, 1e-4, 1e-4, 1e-3, 1e-4, 1e-4, 5e-8, 5e-8, 5e-8, 30.0, 0.01, 0.05, 3e-4, 1e-4])
+    corr = np.eye(17)
+    for i, j, c in ((4, 8, -0.95), (5, 7, 0.95), (2, 14, 0.9), (0, 12, 0.8), (6, 11, 0.7)):
+        corr[i, j] = corr[j, i] = c
+    p = corr * np.outer(sigma, sigma)
+    e = rng.standard_normal((n, 17)) @ np.linalg.cholesky(p).T
+    records, truth, true_sensor, est_sensor = _records_with_estimation_error(e, p)
+    np.testing.assert_allclose(metrics.nav_estimation_error(records, truth), e[:, :7], atol=1e-9 * sigma[:7].max())
+    nees_17 = metrics.nees_all(records, truth, true_sensor, est_sensor)
+    lo, hi = metrics.chi2_band(17, n)
+    assert lo <= nees_17.mean() <= hi, (nees_17.mean(), lo, hi)
+    flip = np.diag([-1.0] * 7 + [1.0] * 10)  # the mixed convention: e -> D e, i.e. P's cross terms of the wrong sign
+    mixed = metrics.nees_all(records, truth, true_sensor, true_sensor - e[:, 7:])  # sensor errors flipped instead
+    assert mixed.mean() > 2 * hi, mixed.mean()
+    flipped = {**records, "P": np.broadcast_to(flip @ p @ flip, (n, 17, 17))}
+    assert metrics.nees_all(flipped, truth, true_sensor, est_sensor).mean() > 2 * hi
+    lo_7, hi_7 = metrics.chi2_band(7, n)
+    assert lo_7 <= metrics.nees(records, truth).mean() <= hi_7  # the 7-state NEES does not depend on the sign
