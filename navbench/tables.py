@@ -11,6 +11,7 @@ import io
 import math
 
 from navbench import results
+from navbench.config.experiment import DRAWS
 
 SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
 
@@ -156,8 +157,10 @@ def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool
     notes += _nees_flags(groups)
     drawn = dict.fromkeys(d for g in groups for d in g["config"].get("monte_carlo_draws") or ())
     if drawn:
+        fixed = [d for d in DRAWS if d not in drawn]
         notes.append("Drawn per Monte Carlo run from N(0, configured value^2) (monte_carlo_draws, docs/sensors.md): "
-                     + ", ".join(drawn) + "; the filters' initial sigma is the configured value.")
+                     + ", ".join(drawn) + (f"; at their configured value in every run: {', '.join(fixed)}" if fixed else "")
+                     + "; the filters' initial sigma is the configured value.")
     return notes
 
 

@@ -12,7 +12,7 @@ from navbench.sensors import draws
 from navbench.trajectory import Motion
 
 SHORT = ["duration_s=120", "metrics.eval_start_s=60", "trajectory.segments=[{start_s: 0, end_s: 120, accel_east_mps2: 0.02}]"]
-ALL = "monte_carlo_draws=[imu_biases, dvl_scale_factor, clock_bias, initial_errors]"
+ALL = "monte_carlo_draws=[imu_biases, dvl_scale_factor, clock_bias, initial_errors, clock_drift]"
 
 
 def load(*over):
@@ -37,6 +37,7 @@ def test_draws_follow_the_configured_one_sigma_values():
         "accel_y": ([r.imu.accel_bias_g0[1] for r in runs], exp.imu.accel_bias_g0[1]),
         "dvl_sf": ([r.dvl.scale_factor_ppm for r in runs], exp.dvl.scale_factor_ppm),
         "clock": ([r.beidou.clock.bias_m for r in runs], exp.beidou.clock.bias_m),
+        "clock_drift": ([r.beidou.clock.drift_mps for r in runs], exp.beidou.clock.drift_mps),
     }
     for name, (values, sigma) in cases.items():
         values = np.asarray(values)
@@ -99,3 +100,22 @@ def test_bad_draws_are_one_line_errors_naming_the_key(value, words):
         load(f"monte_carlo_draws={value}")
     text = str(err.value)
     assert "monte_carlo_draws" in text and words in text and "\n" not in text
+
+
+def test_every_state_with_an_initial_sigma_is_drawn_by_one_kind_or_random_in_every_run():
+    from navbench.config.experiment import DRAWS
+    from navbench.models import error_state as es
+
+    covered = [s for kind in DRAWS for s in draws.DRAWN_STATES[kind]] + list(draws.ALWAYS_RANDOM_STATES)
+    assert sorted(covered) == sorted(es.STATE_NAMES) and len(covered) == len(set(covered))
+    assert set(draws.DRAWN_STATES) == set(DRAWS)
+
+
+def test_the_paper_tables_draw_every_kind():
+    from conftest import ROOT
+    from navbench import batch
+    from navbench.config.experiment import DRAWS
+
+    for name in ("table2", "table3"):
+        for job in batch.load(ROOT / "configs" / "paper" / f"{name}.yaml"):
+            assert sorted(job.exp.monte_carlo_draws) == sorted(DRAWS), (name, job.exp.row)

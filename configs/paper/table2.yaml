@@ -5,7 +5,7 @@ monte_carlo: 10             # Monte Carlo runs (run indices 0..9); `--set monte_
 filter: {kind: ckf}
 paper: {table: Table 2, figure: Figure 5}   # where the paper prints these rows (shown beside ours)
 # what a run does not know, drawn per run from the configured 1-sigma values (navbench.sensors.draws)
-monte_carlo_draws: [imu_biases, initial_errors]
+monte_carlo_draws: [imu_biases, initial_errors, clock_bias, clock_drift, dvl_scale_factor]
 rows:
   - name: SINS/BD
     sensors: [bd]

@@ -8,7 +8,7 @@ paper:
   figure: Figure 6
   note: "The CKF row is the configuration of Table 2's SINS/BD/DVL row (so are the paper's figures)."
 # what a run does not know, drawn per run from the configured 1-sigma values (navbench.sensors.draws)
-monte_carlo_draws: [imu_biases, initial_errors]
+monte_carlo_draws: [imu_biases, initial_errors, clock_bias, clock_drift, dvl_scale_factor]
 rows:
   - name: EKF
     filter: {kind: ekf}

@@ -23,7 +23,8 @@ MAX_SAMPLES = 10**9  # IMU samples (duration_s x imu.rate_hz) and sensor samples
 SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl", "bdfix": "bdfix"}
 
 # What a Monte Carlo run may draw instead of taking the configured value (navbench.sensors.draws).
-DRAWS = ("imu_biases", "dvl_scale_factor", "clock_bias", "initial_errors")
+# A new kind is appended: its index is its random stream (navbench.sensors.draws), the others keep theirs.
+DRAWS = ("imu_biases", "dvl_scale_factor", "clock_bias", "initial_errors", "clock_drift")
 
 
 def _log_within_record_rate(log: Log, info: ValidationInfo) -> Log:

@@ -6,6 +6,7 @@ run k, by a draw from N(0, value^2), independently per component:
     imu_biases         imu.gyro_bias_deg_per_h and imu.accel_bias_g0 (per axis)
     dvl_scale_factor   dvl.scale_factor_ppm
     clock_bias         beidou.clock.bias_m (the receiver clock bias at t = 0)
+    clock_drift        beidou.clock.drift_mps (the receiver clock drift at t = 0)
     initial_errors     every key of initial_errors (lat, lon, vE, vN, phi_x, phi_y, phi_z)
 
 Each has its own stream (navbench.sensors.noise.DRAWS, component = its index in
@@ -22,6 +23,17 @@ import numpy as np
 from navbench.config import Experiment
 from navbench.config.experiment import DRAWS
 from navbench.sensors import noise
+
+# The error states of navbench.models.error_state that each kind of draw starts off their
+# estimate in run k; the DVL's Gauss-Markov errors (velocity drift, drift angle) start from their
+# stationary law in every run (navbench.sensors.dvl), drawn or not.
+DRAWN_STATES = {
+    "initial_errors": ("dlat_rad", "dlon_rad", "dvE_mps", "dvN_mps", "phi_x_rad", "phi_y_rad", "phi_z_rad"),
+    "imu_biases": ("accel_bias_x_mps2", "accel_bias_y_mps2", "gyro_drift_x_radps", "gyro_drift_y_radps",
+                   "gyro_drift_z_radps"),
+    "clock_bias": ("clock_bias_m",), "clock_drift": ("clock_drift_mps",), "dvl_scale_factor": ("dvl_scale_factor",),
+}
+ALWAYS_RANDOM_STATES = ("dvl_velocity_drift_mps", "dvl_drift_angle_rad")
 
 INITIAL_ERROR_KEYS = ("lat_deg", "lon_deg", "vE_mps", "vN_mps", "phi_x_deg", "phi_y_deg", "phi_z_deg")
 
@@ -49,9 +61,10 @@ def apply(exp: Experiment, run_index: int) -> Experiment:
     if "dvl_scale_factor" in exp.monte_carlo_draws:
         ppm = float(_draw(exp, run_index, "dvl_scale_factor", exp.dvl.scale_factor_ppm))
         update["dvl"] = exp.dvl.model_copy(update={"scale_factor_ppm": ppm})
-    if "clock_bias" in exp.monte_carlo_draws:
-        bias = float(_draw(exp, run_index, "clock_bias", exp.beidou.clock.bias_m))
-        update["beidou"] = exp.beidou.model_copy(update={"clock": exp.beidou.clock.model_copy(update={"bias_m": bias})})
+    clock = {key: float(_draw(exp, run_index, what, getattr(exp.beidou.clock, key)))
+             for what, key in (("clock_bias", "bias_m"), ("clock_drift", "drift_mps")) if what in exp.monte_carlo_draws}
+    if clock:
+        update["beidou"] = exp.beidou.model_copy(update={"clock": exp.beidou.clock.model_copy(update=clock)})
     if "initial_errors" in exp.monte_carlo_draws:
         e = exp.initial_errors
         values = _draw(exp, run_index, "initial_errors", [getattr(e, k) for k in INITIAL_ERROR_KEYS])
