@@ -82,7 +82,9 @@ def compare(
     fmt: Annotated[str, typer.Option("--format", metavar="md|csv", help="md or csv (full precision).")] = "md",
 ):
     """Metric differences B - A per table line (rows and sweep points both sides have, or the
-    one line of each side), with the Monte Carlo spread of each side and of the difference."""
+    one line of each side): each side's Monte Carlo mean and spread, and over the runs paired by
+    run index the mean difference with its 95 % interval, B's win rate, the paired t-test's and
+    Wilcoxon's p-values and a verdict (or that N is too small to tell)."""
     from navbench import compare as cmp
 
     if fmt not in ("md", "csv"):

@@ -1,7 +1,12 @@
 """Two experiments, rows or sweep points side by side (`navbench compare A B`): per table line
-and metric the means of A and B, their Monte Carlo spread, the difference B - A with its
-standard error, and where both ran the same Monte Carlo run indices (the same random streams,
-docs/sensors.md) the spread of the run-by-run differences.
+and metric the means of A and B and their Monte Carlo spread, and the paired comparison of
+the runs both sides ran (paired by Monte Carlo run index: with one seed, the same random
+streams, docs/sensors.md): N pairs, the mean difference B - A with its 95 % Student-t
+interval, how often B is better, the p-values of the paired t-test and the Wilcoxon
+signed-rank test, and a verdict that says when N is too small to tell.
+
+Every metric is an error: smaller is better. The signed ones (max north and east, the paper's
+maximal errors) are paired by magnitude, |B| - |A|.
 
 A side is an experiment folder, optionally narrowed to the lines of one row or one line:
 'runs/paper/table3::EKF', 'runs/sweeps/sweep-azimuth::CKF initial_errors.phi_z_deg=30.0'.
@@ -14,13 +19,15 @@ import io
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from navbench import results
 
-METRICS = (("max_north_error_m", "max north (m)"), ("max_east_error_m", "max east (m)"),
-           ("max_position_error_m", "max position (m)"), ("rmse_position_m", "position RMSE (m)"),
-           ("final_position_error_m", "final position (m)"))
+METRICS = (("max_north_error_m", "max north (m)", True), ("max_east_error_m", "max east (m)", True),
+           ("max_position_error_m", "max position (m)", False), ("rmse_position_m", "position RMSE (m)", False),
+           ("final_position_error_m", "final position (m)", False))  # (key, name, signed)
 SEP = "::"
+LEVEL = 0.95
 
 
 def _line(key) -> str:
@@ -54,26 +61,79 @@ def pairs(a: dict, b: dict) -> list[tuple]:
     return [(_line(k), a[k], b[k]) for k in common]
 
 
+def match(ra: list[dict], rb: list[dict]) -> tuple[list[tuple[dict, dict]], list[int], list[int]]:
+    """The runs of A and B paired by Monte Carlo run index: ([(run of A, run of B)] in index
+    order, the indices only A ran, the indices only B ran)."""
+    ia, ib = {r["run_index"]: r for r in ra}, {r["run_index"]: r for r in rb}
+    return ([(ia[k], ib[k]) for k in sorted(ia.keys() & ib.keys())], sorted(ia.keys() - ib.keys()),
+            sorted(ib.keys() - ia.keys()))
+
+
+def verdict(n: int, lo: float | None, hi: float | None, p_wilcoxon: float | None) -> str:
+    """'B better' / 'A better' where the interval of B - A (an error: negative is B better)
+    excludes 0 and the Wilcoxon test agrees (p < 1 - LEVEL: the t interval alone would decide
+    three pairs of one sign, whose exact Wilcoxon p is 0.25 at best), else why it cannot tell."""
+    if n < 2:
+        return "too few pairs (N < 2)"
+    if lo <= 0 <= hi:
+        return f"cannot tell (N = {n}: CI spans 0)"
+    if p_wilcoxon >= 1 - LEVEL:
+        return f"cannot tell (N = {n}: Wilcoxon p = {p_wilcoxon:.2g})"
+    return "B better" if hi < 0 else "A better"
+
+
+def paired(d) -> dict:
+    """The paired comparison of the differences d = |B| - |A| of an error metric: pairs, mean
+    (None for none), its Student-t interval at LEVEL and std (None below two pairs), b_wins
+    (pairs with d < 0), ties (d = 0), win_rate (ties counted half), the two-sided p-values of
+    the paired t-test (None where the differences do not vary) and of the Wilcoxon signed-rank
+    test (scipy's 'auto': exact up to 50 pairs, zero differences dropped; None when all are
+    zero), and the verdict."""
+    d = np.asarray(d, dtype=float)
+    n = len(d)
+    out = {"pairs": n, "paired_diff": float(d.mean()) if n else None, "ci_lo": None, "ci_hi": None,
+           "paired_std": None, "b_wins": int(np.sum(d < 0)), "ties": int(np.sum(d == 0)),
+           "win_rate": float((np.sum(d < 0) + 0.5 * np.sum(d == 0)) / n) if n else None,
+           "p_t": None, "p_wilcoxon": float(stats.wilcoxon(d).pvalue) if np.any(d != 0) else None}
+    if n >= 2:
+        s = float(np.std(d, ddof=1))
+        out["paired_std"] = s
+        if s > 0:
+            t = stats.ttest_1samp(d, 0.0)
+            ci = t.confidence_interval(LEVEL)
+            out.update(ci_lo=float(ci.low), ci_hi=float(ci.high), p_t=float(t.pvalue))
+        else:  # every pair differs by the same amount: the interval is that one value
+            out.update(ci_lo=out["paired_diff"], ci_hi=out["paired_diff"])
+    out["verdict"] = verdict(n, out["ci_lo"], out["ci_hi"], out["p_wilcoxon"])
+    return out
+
+
 def _std(v) -> float | None:
     return float(np.std(v, ddof=1)) if len(v) > 1 else None
 
 
 def differences(a: dict, b: dict) -> list[dict]:
-    """One record per line and metric: a/b mean and std, diff = mean B - mean A, its standard
-    error sqrt(sA^2/nA + sB^2/nB), and paired_std, the std of the run-by-run differences
-    (None unless both sides ran the same run indices)."""
+    """One record per line and metric: a/b mean and std over all their runs, diff = mean B -
+    mean A and its standard error sqrt(sA^2/nA + sB^2/nB), the paired comparison (paired) of the
+    runs both ran (match; a signed metric by magnitude), only_a / only_b, the run indices left
+    out, non_finite, the pairs left out of this metric for a NaN or infinite value, and seeds_a / seeds_b, the seeds of the paired runs (the same draws only when equal)."""
     out = []
     for label, ra, rb in pairs(a, b):
-        paired = sorted(r["run_index"] for r in ra) == sorted(r["run_index"] for r in rb)
-        for key, name in METRICS:
-            va = np.array([r["metrics"][key] for r in sorted(ra, key=lambda r: r["run_index"])], dtype=float)
-            vb = np.array([r["metrics"][key] for r in sorted(rb, key=lambda r: r["run_index"])], dtype=float)
+        matched, only_a, only_b = match(ra, rb)
+        seeds = [sorted({str(r.get("seed")) for r in side}) for side in zip(*matched)] or [[], []]
+        for key, name, signed in METRICS:
+            va = np.array([r["metrics"][key] for r in ra], dtype=float)
+            vb = np.array([r["metrics"][key] for r in rb], dtype=float)
+            d = np.array([abs(y["metrics"][key]) - abs(x["metrics"][key]) for x, y in matched], dtype=float)
+            finite = np.isfinite(d)  # a NaN error (a filter that blew up) has no size to compare
             sa, sb = _std(va), _std(vb)
-            out.append({"line": label, "metric": key, "name": name, "runs_a": len(va), "runs_b": len(vb),
-                        "a_mean": float(va.mean()), "a_std": sa, "b_mean": float(vb.mean()), "b_std": sb,
-                        "diff": float(vb.mean() - va.mean()),
+            out.append({"line": label, "metric": key, "name": name, "signed": signed, "runs_a": len(va),
+                        "runs_b": len(vb), "a_mean": float(va.mean()), "a_std": sa, "b_mean": float(vb.mean()),
+                        "b_std": sb, "diff": float(vb.mean() - va.mean()),
                         "diff_se": None if sa is None or sb is None else float(np.sqrt(sa**2 / len(va) + sb**2 / len(vb))),
-                        "paired_std": _std(vb - va) if paired else None})
+                        **paired(d[finite]), "only_a": only_a, "only_b": only_b,
+                        "non_finite": [x["run_index"] for (x, _), ok in zip(matched, finite) if not ok],
+                        "seeds_a": seeds[0], "seeds_b": seeds[1]})
     return out
 
 
@@ -81,23 +141,64 @@ def _f(x, digits=2) -> str:
     return "-" if x is None else f"{x:.{digits}f}"
 
 
+def _p(x) -> str:
+    return "-" if x is None else f"{x:.2g}"
+
+
+CSV_KEYS = ("line", "metric", "signed", "runs_a", "runs_b", "a_mean", "a_std", "b_mean", "b_std", "diff", "diff_se",
+            "pairs", "paired_diff", "ci_lo", "ci_hi", "paired_std", "b_wins", "ties", "win_rate", "p_t", "p_wilcoxon",
+            "verdict", "only_a", "only_b", "non_finite", "seeds_a", "seeds_b")
+
+
+def _csv_cell(x) -> str:
+    if x is None:
+        return ""
+    if isinstance(x, list):
+        return " ".join(map(str, x))
+    return repr(x) if isinstance(x, float) else str(x)
+
+
+def _notes(rows: list[dict]) -> list[str]:
+    """Per line: the runs left out of the pairs (of every metric, or of one for a non-finite
+    value), and seeds that differ between the pairs' sides."""
+    notes = [f"- {r['line']}, {r['name']}: run indices {', '.join(map(str, r['non_finite']))} non-finite on a side: "
+             "left out of its pairs." for r in rows if r["non_finite"]]
+    for r in {r["line"]: r for r in rows}.values():
+        left = [f"{', '.join(map(str, r[k]))} only in {side}" for k, side in (("only_a", "A"), ("only_b", "B")) if r[k]]
+        if left:
+            notes.append(f"- {r['line']}: run indices {'; '.join(left)}: left out of the pairs.")
+        if r["seeds_a"] != r["seeds_b"]:
+            notes.append(f"- {r['line']}: A ran seed {', '.join(r['seeds_a'])}, B seed {', '.join(r['seeds_b'])}: "
+                         "the pairs share run indices, not random draws.")
+    return notes
+
+
 def format_differences(rows: list[dict], a: str, b: str, fmt: str = "md") -> str:
-    """The differences as markdown (2 decimals, '-' where a spread needs two runs) or CSV (repr)."""
+    """The differences as markdown (2 decimals, p-values to 2 digits, '-' where a value needs
+    more runs) or CSV (every key, floats as repr, lists of run indices space-separated)."""
     if fmt == "csv":
         buf = io.StringIO()
-        keys = ["line", "metric", "runs_a", "runs_b", "a_mean", "a_std", "b_mean", "b_std", "diff", "diff_se", "paired_std"]
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(keys)
+        w.writerow(CSV_KEYS)
         for r in rows:
-            w.writerow(["" if r[k] is None else (repr(r[k]) if isinstance(r[k], float) else r[k]) for k in keys])
+            w.writerow([_csv_cell(r[k]) for k in CSV_KEYS])
         return buf.getvalue()
+    pct = int(round(100 * LEVEL))
     out = [f"**B - A: B = {b}, A = {a}**", "",
-           "| Line | Metric | A mean ± std | B mean ± std | B - A | ± s.e. | paired std | Runs A/B |", "|" + "---|" * 8]
+           f"| Line | Metric | A mean ± std | B mean ± std | Pairs | B - A [{pct} % CI] | B better in | p (t) | "
+           "p (Wilcoxon) | Verdict |", "|" + "---|" * 10]
     for r in rows:
-        out.append(f"| {r['line']} | {r['name']} | {_f(r['a_mean'])} ± {_f(r['a_std'])} | {_f(r['b_mean'])} ± "
-                   f"{_f(r['b_std'])} | {_f(r['diff'])} | {_f(r['diff_se'])} | {_f(r['paired_std'])} | "
-                   f"{r['runs_a']}/{r['runs_b']} |")
-    out += ["", "- Means and sample standard deviations over the Monte Carlo runs; s.e. = sqrt(sA^2/nA + sB^2/nB); "
-            "paired std: of the run-by-run differences B - A where both sides ran the same run indices (the same "
-            "random streams), '-' otherwise."]
-    return "\n".join(out) + "\n"
+        ci = "" if r["ci_lo"] is None else f" [{_f(r['ci_lo'])}, {_f(r['ci_hi'])}]"
+        win = "-" if r["win_rate"] is None else f"{100 * r['win_rate']:.0f} %"
+        out.append(f"| {r['line']} | {r['name']}{' †' if r['signed'] else ''} | {_f(r['a_mean'])} ± {_f(r['a_std'])} | "
+                   f"{_f(r['b_mean'])} ± {_f(r['b_std'])} | {r['pairs']} | {_f(r['paired_diff'])}{ci} | {win} | "
+                   f"{_p(r['p_t'])} | {_p(r['p_wilcoxon'])} | {r['verdict']} |")
+    out += ["", "- Means and sample standard deviations over each side's Monte Carlo runs. Pairs: the runs both "
+            "sides ran, by run index (with one seed, the same random streams); B - A: the mean of the paired "
+            f"differences with its {pct} % Student-t interval; B better in: the share of pairs where B's error is "
+            "smaller (ties count half); p: two-sided, paired t-test and Wilcoxon signed-rank test (exact up to "
+            "50 pairs). Verdict: B or A better where the interval excludes 0 and Wilcoxon's p is below "
+            f"{1 - LEVEL:.2g} (which takes at least 6 pairs).",
+            "- † signed (the paper's maximal error, sign kept in the means): paired by magnitude, |B| - |A|.",
+            "- The CSV (--format csv) adds the difference of the means B - A with its unpaired standard error."]
+    return "\n".join(out + _notes(rows)) + "\n"
