@@ -4,7 +4,7 @@ run's streams as CSV), `ls` (what a runs folder holds) and `compare` (two experi
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Optional
 
 import typer
 
@@ -80,18 +80,23 @@ def compare(
     a: Annotated[str, typer.Argument(metavar="RUNDIR_A", help="An experiment folder, or DIR::ROW for one row (or line).")],
     b: Annotated[str, typer.Argument(metavar="RUNDIR_B", help="The same for the other side.")],
     fmt: Annotated[str, typer.Option("--format", metavar="md|csv", help="md or csv (full precision).")] = "md",
+    strata: Annotated[Optional[str], typer.Option(
+        metavar="KEY=E1,E2", help="Split each line by |KEY| of each run's drawn config at these edges, "
+                                  "e.g. initial_errors.phi_z_deg=10,30.")] = None,
 ):
     """Metric differences B - A per table line (rows and sweep points both sides have, or the
     one line of each side): each side's Monte Carlo mean and spread, and over the runs paired by
     run index the mean difference with its 95 % interval, B's win rate, the paired t-test's and
-    Wilcoxon's p-values and a verdict (or that N is too small to tell)."""
+    Wilcoxon's p-values and a verdict (or that N is too small to tell); --strata: per stratum."""
     from navbench import compare as cmp
 
     if fmt not in ("md", "csv"):
         _fail(f"--format: must be md or csv, got {fmt!r}")
     try:
-        rows = cmp.differences(cmp.select(a), cmp.select(b))
-    except FileNotFoundError as exc:
+        split = cmp.parse_strata(strata) if strata else None
+        lines = [cmp.select(a), cmp.select(b)]
+        rows = cmp.differences(*(cmp.stratify(side, *split) for side in lines) if split else lines)
+    except (FileNotFoundError, ValueError) as exc:  # config.ConfigError is a ValueError
         _fail(str(exc))
     typer.echo(cmp.format_differences(rows, a, b, fmt), nl=False)
 

@@ -10,6 +10,9 @@ maximal errors) are paired by magnitude, |B| - |A|.
 
 A side is an experiment folder, optionally narrowed to the lines of one row or one line:
 'runs/paper/table3::EKF', 'runs/sweeps/sweep-azimuth::CKF initial_errors.phi_z_deg=30.0'.
+With strata (`--strata initial_errors.phi_z_deg=10,30`) each line is split by the magnitude of
+a key of each run's config as the run drew it (navbench.sensors.draws), each stratum compared
+on its own.
 """
 
 from __future__ import annotations
@@ -69,6 +72,56 @@ def match(ra: list[dict], rb: list[dict]) -> tuple[list[tuple[dict, dict]], list
             sorted(ib.keys() - ia.keys()))
 
 
+def parse_strata(spec: str) -> tuple[str, list[float]]:
+    """'KEY=E1,E2,...' -> (KEY, edges): increasing finite edges > 0 of |KEY|; ValueError (one
+    line) otherwise."""
+    key, _, text = spec.partition("=")
+    try:
+        edges = [float(e) for e in text.split(",")]
+    except ValueError:
+        edges = []
+    if not key or not edges or not all(0 < e < float("inf") for e in edges) or edges != sorted(set(edges)):
+        raise ValueError(f"--strata: expected KEY=E1,E2,... (a config key path, increasing edges > 0), got {spec!r}")
+    return key, edges
+
+
+def stratum(value: float, key: str, edges: list[float]) -> tuple[int, str]:
+    """(index, label) of the stratum of |value| between the edges: 'abs(KEY) < 10',
+    '10 <= abs(KEY) < 30', 'abs(KEY) >= 30' (no '|': the label goes into a markdown cell)."""
+    i = int(np.searchsorted(edges, abs(value), side="right"))
+    name = f"abs({key})"
+    if i == 0:
+        return i, f"{name} < {edges[0]:g}"
+    return i, (f"{name} >= {edges[-1]:g}" if i == len(edges) else f"{edges[i - 1]:g} <= {name} < {edges[i]:g}")
+
+
+def drawn_value(run: dict, key: str) -> float:
+    """KEY (a path such as initial_errors.phi_z_deg) of a run's config.yaml as its Monte Carlo
+    draws made it (navbench.sensors.draws.apply); ValueError (one line) for a key that is not a
+    number of the config or a config that cannot be read."""
+    from navbench import config
+    from navbench.sensors import draws
+
+    path = Path(run["_folder"]) / "config.yaml"
+    try:
+        node = draws.apply(config.load(path), run["run_index"])
+    except config.ConfigError as exc:
+        raise ValueError(f"--strata: {exc}") from None
+    for part in key.split("."):
+        node = getattr(node, part, None)
+    if isinstance(node, bool) or not isinstance(node, (int, float)):
+        raise ValueError(f"--strata: {key}: not a number of the run config ({path})")
+    return float(node)
+
+
+def stratify(lines: dict, key: str, edges: list[float]) -> dict:
+    """The lines with each run's 'stratum' (stratum of its drawn_value) set."""
+    for runs in lines.values():
+        for r in runs:
+            r["stratum"] = stratum(drawn_value(r, key), key, edges)
+    return lines
+
+
 def verdict(n: int, lo: float | None, hi: float | None, p_wilcoxon: float | None) -> str:
     """'B better' / 'A better' where the interval of B - A (an error: negative is B better)
     excludes 0 and the Wilcoxon test agrees (p < 1 - LEVEL: the t interval alone would decide
@@ -108,17 +161,31 @@ def paired(d) -> dict:
     return out
 
 
-def _std(v) -> float | None:
-    return float(np.std(v, ddof=1)) if len(v) > 1 else None
+def _mean(v) -> tuple[float | None, float | None]:
+    """The mean (None for no runs: a stratum one side lacks) and sample std (None below two)."""
+    return (float(v.mean()) if len(v) else None), (float(np.std(v, ddof=1)) if len(v) > 1 else None)
+
+
+def _strata(lines: list[tuple]) -> list[tuple]:
+    """(label, runs of A, runs of B) per line and stratum (the runs' 'stratum', stratify), in
+    order; the lines as they are where no run has one."""
+    out = []
+    for label, ra, rb in lines:
+        for key in sorted({r.get("stratum") for r in ra + rb}, key=lambda k: k or (0, "")):
+            out.append((f"{label} {key[1]}" if key else label, [r for r in ra if r.get("stratum") == key],
+                        [r for r in rb if r.get("stratum") == key]))
+    return out
 
 
 def differences(a: dict, b: dict) -> list[dict]:
-    """One record per line and metric: a/b mean and std over all their runs, diff = mean B -
-    mean A and its standard error sqrt(sA^2/nA + sB^2/nB), the paired comparison (paired) of the
-    runs both ran (match; a signed metric by magnitude), only_a / only_b, the run indices left
-    out, non_finite, the pairs left out of this metric for a NaN or infinite value, and seeds_a / seeds_b, the seeds of the paired runs (the same draws only when equal)."""
+    """One record per line (and stratum, _strata) and metric: a/b mean and std over all their
+    runs (None for none), diff = mean B - mean A and its standard error sqrt(sA^2/nA + sB^2/nB),
+    the paired comparison (paired) of the runs both ran (match; a signed metric by magnitude),
+    only_a / only_b, the run indices left out, non_finite, the pairs left out of this metric for
+    a NaN or infinite value, and seeds_a / seeds_b, the seeds of the paired runs (the same draws
+    only when equal)."""
     out = []
-    for label, ra, rb in pairs(a, b):
+    for label, ra, rb in _strata(pairs(a, b)):
         matched, only_a, only_b = match(ra, rb)
         seeds = [sorted({str(r.get("seed")) for r in side}) for side in zip(*matched)] or [[], []]
         for key, name, signed in METRICS:
@@ -126,10 +193,10 @@ def differences(a: dict, b: dict) -> list[dict]:
             vb = np.array([r["metrics"][key] for r in rb], dtype=float)
             d = np.array([abs(y["metrics"][key]) - abs(x["metrics"][key]) for x, y in matched], dtype=float)
             finite = np.isfinite(d)  # a NaN error (a filter that blew up) has no size to compare
-            sa, sb = _std(va), _std(vb)
+            (ma, sa), (mb, sb) = _mean(va), _mean(vb)
             out.append({"line": label, "metric": key, "name": name, "signed": signed, "runs_a": len(va),
-                        "runs_b": len(vb), "a_mean": float(va.mean()), "a_std": sa, "b_mean": float(vb.mean()),
-                        "b_std": sb, "diff": float(vb.mean() - va.mean()),
+                        "runs_b": len(vb), "a_mean": ma, "a_std": sa, "b_mean": mb, "b_std": sb,
+                        "diff": None if ma is None or mb is None else mb - ma,
                         "diff_se": None if sa is None or sb is None else float(np.sqrt(sa**2 / len(va) + sb**2 / len(vb))),
                         **paired(d[finite]), "only_a": only_a, "only_b": only_b,
                         "non_finite": [x["run_index"] for (x, _), ok in zip(matched, finite) if not ok],

@@ -11,22 +11,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import navbench
-from navbench import compare, results
+from conftest import ROOT, navbench
+from navbench import batch, compare, config, results
+from navbench.sensors import draws
 
 KEYS = results.METRIC_KEYS
 
 
-def fake_side(folder: Path, values: dict, seed=2014, row="CKF") -> str:
+def fake_side(folder: Path, values: dict, seed=2014, row="CKF", config_yaml=None) -> str:
     """An experiment folder with one run per run index: values maps run index -> max position
-    error (m), or -> a dict of metrics (the other metrics of the run: 1.0)."""
+    error (m), or -> a dict of metrics (the other metrics of the run: 1.0); config_yaml: each
+    run's config.yaml (default: a stub)."""
     names = []
     for k, v in values.items():
         d = folder / f"{row.lower()}_r{k:03d}"
         d.mkdir(parents=True)
         names.append(d.name)
         m = dict.fromkeys(KEYS, 1.0) | (v if isinstance(v, dict) else {"max_position_error_m": float(v)})
-        (d / "config.yaml").write_text(json.dumps({"metrics": {"eval_start_s": 60.0}}))
+        (d / "config.yaml").write_text(config_yaml or json.dumps({"metrics": {"eval_start_s": 60.0}}))
         (d / "metrics.json").write_text(json.dumps({"experiment": folder.name, "row": row, "run_index": k, "seed": seed,
                                                      "point": {}, "metrics": m, "diverged": False, "files": {}}))
     (folder / "experiment.json").write_text(json.dumps({"experiment": folder.name, "rows": [row], "points": [{}],
@@ -147,3 +149,34 @@ def test_the_command_prints_md_and_csv(tmp_path):
     out = navbench("compare", fa, fb, "--format", "csv")
     rows = {r["metric"]: r for r in csv.DictReader(io.StringIO(out.stdout))}
     assert rows["max_position_error_m"]["verdict"] == "B better" and float(rows["max_position_error_m"]["ci_hi"]) < 0
+    bad = navbench("compare", fa, fb, "--strata", "initial_errors.phi_z_deg=10")  # the runs' stub configs
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+    assert bad.stderr.startswith("error: --strata: ") and "ckf_r000/config.yaml: name: " in bad.stderr
+
+
+def test_strata_split_each_line_by_the_drawn_magnitude_of_a_key(tmp_path):
+    """Table 3's EKF config (azimuth error drawn from N(0, 30 deg^2)): B is 5 m better only where
+    the run drew |phi_z0| >= 30 deg; each stratum holds the runs that drew it."""
+    exp = batch.load(ROOT / "configs" / "paper" / "table3.yaml", ["initial_errors.phi_z_deg=30"])[0].exp
+    phi = {k: draws.apply(exp, k).initial_errors.phi_z_deg for k in range(30)}
+    rng = np.random.default_rng(5)
+    a = {k: 50.0 + rng.normal(0, 3) for k in range(30)}
+    b = {k: a[k] + (-5.0 if abs(phi[k]) >= 30 else 0.0) + rng.normal(0, 1) for k in range(30)}
+    yaml_text = config.dump(exp)
+    sides = [compare.select(fake_side(tmp_path / n, v, config_yaml=yaml_text)) for n, v in (("a", a), ("b", b))]
+    key, edges = compare.parse_strata("initial_errors.phi_z_deg=10,30")
+    rows = [r for r in compare.differences(*(compare.stratify(s, key, edges) for s in sides))
+            if r["metric"] == "max_position_error_m"]
+    name = "abs(initial_errors.phi_z_deg)"
+    assert [r["line"] for r in rows] == [f"CKF {name} < 10", f"CKF 10 <= {name} < 30", f"CKF {name} >= 30"]
+    mags = np.abs(list(phi.values()))
+    assert [r["pairs"] for r in rows] == [np.sum(mags < 10), np.sum((mags >= 10) & (mags < 30)), np.sum(mags >= 30)]
+    assert rows[2]["verdict"] == "B better" and rows[2]["ci_lo"] < -5.0 < rows[2]["ci_hi"]
+    assert all(r["verdict"].startswith("cannot tell") for r in rows[:2])
+
+
+@pytest.mark.parametrize("spec", ["initial_errors.phi_z_deg", "initial_errors.phi_z_deg=30,10", "=10", "x=0",
+                                  "x=1,nan", "x=a"])
+def test_bad_strata_are_one_line(spec):
+    with pytest.raises(ValueError, match="--strata: expected KEY=E1,E2"):
+        compare.parse_strata(spec)

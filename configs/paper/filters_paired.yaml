@@ -2,8 +2,8 @@
 # runs a point instead of 3, every row on the same draws (run k: the same seed and run index),
 # at 5 and 30 deg of initial azimuth error, drawn per run (Table 3's setting) and fixed (not
 # drawn: every initial error at its configured value, only the IMU biases and the noise drawn).
-# The drawn points are read stratified by the run's drawn |phi_z0| (navbench.sensors.draws:
-# draws.apply(exp, k).initial_errors.phi_z_deg, the same for every row): at 30 deg and seed 2014,
+# The drawn points are read stratified by the run's drawn |phi_z0| (navbench compare ...
+# --strata initial_errors.phi_z_deg=10,30; the same draw for every row): at 30 deg and seed 2014,
 # |phi_z0| < 10 deg in runs 0 2 6 7 10 28, 10-30 deg in 8 9 12 18 19 23 24 25 26, >= 30 deg in
 # the other 15 (run 1: 49.2 deg); the fixed 30 deg point is "at 30 deg" exactly.
 # 6 rows x 4 points x 30 runs = 720 runs; not in `make hypotheses`. Compare two rows of one point with
