@@ -188,7 +188,8 @@ def table(
     columns: Annotated[str, typer.Option(metavar="short|all", help="LaTeX: 'short' (default, fits a page) "
                                          "leaves out mean abs and RMSE; 'all' keeps them.")] = "short",
     consistency: Annotated[bool, typer.Option("--consistency", help="Add the mean NEES of the 7 and 17 states and "
-                                              "the mean NIS of each sensor, with their 95 % chi-square bands.")] = False,
+                                              "the mean NIS of each sensor, with their 95 % chi-square bands; md: "
+                                              "and the ensemble NEES / NIS and normalised errors across the runs.")] = False,
 ):
     """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics); the
     notes flag the lines whose runs' NEES leaves its 95 % band."""
@@ -201,6 +202,10 @@ def table(
     _check_rundir(rundir)
     try:
         typer.echo(tables.experiment_table(rundir, fmt, columns, consistency), nl=False)
+        if consistency and fmt == "md":
+            from navbench import ensemble_tables, results
+
+            typer.echo("\n" + ensemble_tables.ensemble_md(results.load_experiment(rundir)), nl=False)
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
 
@@ -211,6 +216,8 @@ def plot(
     out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Figures folder (default RUNDIR/figures).")] = None,
     compare_with: Annotated[Optional[Path], typer.Option("--compare", metavar="RUNDIR_B",
                                                          help="Overlay the errors of RUNDIR_B on RUNDIR's (compare.png/svg).")] = None,
+    consistency: Annotated[bool, typer.Option("--consistency", help="Also consistency.png/svg: the ensemble NEES and "
+                                              "NIS of each line against time with their 95 % bands.")] = False,
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
     from navbench import figures, results
@@ -223,7 +230,8 @@ def plot(
         if compare_with is not None:
             _check_rundir(compare_with)
             results.load_experiment(compare_with)
-        paths = figures.plot_experiment(rundir, out) if compare_with is None else figures.plot_compare(rundir, compare_with, out)
+        paths = (figures.plot_experiment(rundir, out, consistency=consistency) if compare_with is None
+                 else figures.plot_compare(rundir, compare_with, out))
     except (FileNotFoundError, ValueError) as exc:
         _fail(str(exc))
     for path in paths:

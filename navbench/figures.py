@@ -166,10 +166,38 @@ def sweep_figure(groups: list[dict], title: str = ""):
 
 
 
-def plot_experiment(rundir, out_dir=None, max_groups: int = 8) -> list[str]:
+def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = ""):
+    """The ensemble NEES of 7 and 17 states and the ensemble NIS of each sensor against time, one
+    colour per table line (label, results.ensemble_consistency, record times in h), each with its
+    95 % band for the line's runs (dashed; the NIS band follows the updates pooled in each interval)."""
+    stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
+    fig, axes = plt.subplots(len(stats), 1, figsize=(8, 2.4 * len(stats) + 0.8), sharex=True, constrained_layout=True,
+                             squeeze=False)
+    for ax, key in zip(axes[:, 0], stats):
+        for i, (label, c, t_h) in enumerate(lines):
+            e = c.get(key)
+            if e is None:
+                continue
+            ax.plot(t_h, e.value, color=f"C{i}", lw=0.8, label=f"{label} ({e.runs} runs)", rasterized=len(t_h) > 2000)
+            ax.plot(t_h, e.lo, color=f"C{i}", lw=0.8, ls="--")
+            ax.plot(t_h, e.hi, color=f"C{i}", lw=0.8, ls="--")
+            ax.axhline(e.dim, color="k", lw=0.5)
+        ax.set_yscale("log")
+        _plain_ticks(ax)
+        ax.set_ylabel(key.replace("nees_", "NEES ").replace("nis_", "NIS "))
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(loc="upper right", fontsize=8)
+    axes[-1, 0].set_xlabel("Time (h); dashed: the 95 % chi-square band of the ensemble mean, thin black: the dimension")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool = False) -> list[str]:
     """The figures of an experiment folder into out_dir (default rundir/figures): track.png/svg
     (Figure 4), errors.png/svg (errors over time per row; Figures 5 and 6) when it has at most
-    max_groups rows x points, sweep.png/svg for a sweep. Returns the written paths."""
+    max_groups rows x points, sweep.png/svg for a sweep; consistency: consistency.png/svg (the
+    ensemble NEES and NIS, consistency_figure). Returns the written paths."""
     rundir = Path(rundir)
     out_dir = Path(out_dir) if out_dir else rundir / "figures"
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -184,6 +212,15 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8) -> list[str]:
         t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in groups)
         title = f"{exp.name}: position errors" + (f" (paper {figure})" if figure else "")
         paths += save_figure(error_figure(series_groups, t_from, title), out_dir / "errors")
+    if consistency and len(groups) <= max_groups:
+        lines = []
+        for (row, pt), rs in results.group_runs(exp.results).items():
+            c = results.ensemble_consistency(rs, 0.0)
+            if c is not None:
+                t_h = results.read_series(rs[0]["_folder"], ("t_s",))["t_s"][: len(c["nees_7"].value)] / 3600.0
+                lines.append((row + (f" {pt}" if pt else ""), c, t_h))
+        if lines:
+            paths += save_figure(consistency_figure(lines, f"{exp.name}: ensemble NEES and NIS"), out_dir / "consistency")
     if any(g["point"] for g in groups):
         xkey = next(k for g in groups for k in g["point"])
         paths += save_figure(sweep_figure(groups, f"{exp.name}: maximal position error and RMSE against {xkey}"),

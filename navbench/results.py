@@ -87,6 +87,47 @@ def read_series(folder, keys) -> dict:
         return {k: data[k] for k in keys}
 
 
+def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
+    """The consistency of one table line across its runs (navbench.consistency), from their
+    series.npz: "nees_7", "nees_17" and "nis_<sensor>" as consistency.Ensemble (scored over
+    t >= start_s), and "normalised": each state's mean normalised squared error (the sensor states
+    whose truth the series holds, and the north and east position). None when a run has no
+    series.npz or its series lack the NEES."""
+    from navbench import consistency
+
+    names = None
+    for r in rs:  # the keys every run's series has (None: a run without series.npz)
+        path = Path(r["_folder"]) / "series.npz"
+        if not path.is_file():
+            return None
+        with np.load(path) as data:
+            names = set(data.files) if names is None else names & set(data.files)
+    if not {"t_s", "nees", "nees_17"} <= names:
+        return None
+    names = sorted(names)
+    sensors = [k.removeprefix("nis_updates_") for k in names if k.startswith("nis_updates_")]
+    states = [k.removeprefix("true_") for k in names if k.startswith("true_")]
+    keys = ["t_s", "nees", "nees_17", "north_error_m", "north_sigma_m", "east_error_m", "east_sigma_m",
+            *(f"nis_{s}" for s in sensors), *(f"nis_updates_{s}" for s in sensors),
+            *(f"{p}_{s}" for s in states for p in ("est", "true", "sigma"))]
+    ser = [read_series(r["_folder"], keys) for r in rs]
+    n = min(len(x["t_s"]) for x in ser)
+    stack = {k: np.stack([x[k][:n] for x in ser]).astype(float) for k in keys}
+    scored = stack["t_s"][0] >= start_s - 1e-9
+    out = {"nees_7": consistency.ensemble_nees(stack["nees"], 7, scored),
+           "nees_17": consistency.ensemble_nees(stack["nees_17"], 17, scored)}
+    for s in sensors:
+        dims = {r["metrics"].get(f"nis_dim_{s}") for r in rs} - {None}
+        if len(dims) == 1:
+            out[f"nis_{s}"] = consistency.ensemble_nis(stack[f"nis_{s}"], stack[f"nis_updates_{s}"], dims.pop(), scored)
+    norm = {f"{axis}_position": consistency.normalised_squared_errors(stack[f"{axis}_error_m"], stack[f"{axis}_sigma_m"],
+                                                                      scored) for axis in ("north", "east")}
+    norm.update({s: consistency.normalised_squared_errors(stack[f"est_{s}"] - stack[f"true_{s}"], stack[f"sigma_{s}"],
+                                                          scored) for s in states})
+    out["normalised"] = norm
+    return out
+
+
 def label(point: dict) -> str:
     """A sweep point as 'key=value, ...' (empty for no point)."""
     return ", ".join(f"{k}={v}" for k, v in point.items())

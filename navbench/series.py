@@ -78,6 +78,11 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         out[f"sigma_{name}"] = sigma[:, j]
         if name in truths:
             out[f"true_{name}"] = truths[name]
+    cum = rec.get("nis")
+    if cum is not None and cum.ndim == 3:  # each record interval's NIS sum and update count (navbench.consistency)
+        per = np.diff(cum, axis=0, prepend=np.zeros((1,) + cum.shape[1:]))
+        for j, sensor in enumerate(sensors.aiding(exp)[: cum.shape[1]]):
+            out[f"nis_{sensor.key}"], out[f"nis_updates_{sensor.key}"] = per[:, j, 0], per[:, j, 1]
     sensor_names = es.STATE_NAMES[es.NAV.stop:]
     out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
                                       estimate[:, es.NAV.stop:])
@@ -99,6 +104,7 @@ def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
         n = int(round(total[j, 1]))
         out[f"mean_nis_{sensor.key}"] = float(total[j, 0] / n) if n else None
         out[f"mean_nis_{sensor.key}_band"] = metrics.chi2_band(sensor.dim, n) if n else None
+        out[f"nis_dim_{sensor.key}"] = sensor.dim
         out[f"nis_updates_{sensor.key}"] = n
     return out
 

@@ -175,3 +175,38 @@ def test_the_17_state_nees_takes_one_sign_convention_for_all_states():
     assert metrics.nees_all(flipped, truth, true_sensor, est_sensor).mean() > 2 * hi
     lo_7, hi_7 = metrics.chi2_band(7, n)
     assert lo_7 <= metrics.nees(records, truth).mean() <= hi_7  # the 7-state NEES does not depend on the sign
+
+
+def test_the_ensemble_nees_of_a_linear_gaussian_model_is_in_its_band_and_leaves_it_when_the_filter_is_optimistic():
+    """30 Monte Carlo runs of the linear model: the ensemble NEES (Bar-Shalom 5.4.2) inside its band
+    for 30 runs at about 95 % of the times, ANEES about 1; with R a quarter of the truth the filter is
+    optimistic: ANEES well above 1 and the ensemble outside its band at most times (flagged)."""
+    from navbench import consistency
+
+    n = 400
+    scored = np.arange(n) >= 50
+    good = consistency.ensemble_nees(np.stack([_linear_run(1.0, n=n, seed=s) for s in range(30)]), 2, scored)
+    lo, hi = metrics.chi2_band(2, 30)
+    assert np.allclose(good.lo, lo) and np.allclose(good.hi, hi) and good.runs == 30
+    assert good.inside_share > 0.9 and not good.flagged and abs(good.average - 1.0) < 0.1, (good.inside_share, good.average)
+    bad = consistency.ensemble_nees(np.stack([_linear_run(0.25, n=n, seed=s) for s in range(30)]), 2, scored)
+    assert bad.flagged and bad.inside_share < 0.5 and bad.average > 1.5, (bad.inside_share, bad.average)
+
+
+def test_the_ensemble_nis_pools_every_update_of_a_record_interval():
+    """NIS values drawn from chi-square(3), a varying number of updates per interval and run: the
+    pooled NIS is the sum over the runs' updates over their count, in its band at about 95 % of the
+    intervals; scaled by 2 (R too small) outside at most of them; intervals without updates are NaN."""
+    from navbench import consistency
+
+    rng = np.random.default_rng(4)
+    updates = rng.integers(0, 4, (10, 2000)).astype(float)
+    updates[:, 5] = 0
+    sums = np.array([[rng.chisquare(3, int(c)).sum() for c in row] for row in updates])
+    scored = np.ones(2000, bool)
+    e = consistency.ensemble_nis(sums, updates, 3, scored)
+    assert np.isnan(e.value[5]) and np.isnan(e.lo[5])
+    np.testing.assert_allclose(e.value[0], sums[:, 0].sum() / updates[:, 0].sum())
+    assert 0.92 < e.inside_share < 0.98 and abs(e.average - 1.0) < 0.02 and not e.flagged
+    doubled = consistency.ensemble_nis(2 * sums, updates, 3, scored)
+    assert doubled.flagged and doubled.inside_share < 0.2 and abs(doubled.average - 2.0) < 0.05

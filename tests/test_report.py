@@ -163,3 +163,67 @@ def test_a_consistent_experiment_gets_no_flag(tmp_path):
     for fmt in ("md", "latex"):
         assert "NEES outside" not in tables.experiment_table(folder, fmt)
     assert all(g["consistency"]["mean_nees_17"]["outside"] == 0 for g in results.load_experiment(folder).groups)
+
+
+def _ensemble_experiment(folder: Path, inflate: dict) -> Path:
+    """Table 3's rows with 20 runs each whose series hold chi-square NEES (7, 17) and Beidou NIS
+    (dim 8) draws, each row's statistic multiplied by inflate[row] (1: consistent)."""
+    rng, runs = np.random.default_rng(2), []
+    t = np.arange(1.0, 1201.0)
+    for row in ("EKF", "CKF"):
+        for k in range(20):
+            d = folder / f"{row.lower()}_r{k:03d}"
+            d.mkdir(parents=True)
+            runs.append(d.name)
+            (d / "config.yaml").write_text(json.dumps({"sensors": ["bd"], "metrics": {"eval_start_s": 100.0}}))
+            m = {"max_north_error_m": 1.0, "max_east_error_m": 1.0, "max_position_error_m": 1.0, "rmse_position_m": 1.0,
+                 "final_position_error_m": 1.0, "nis_dim_bd": 8}
+            (d / "metrics.json").write_text(json.dumps({"experiment": "table3", "row": row, "run_index": k, "point": {},
+                                                         "metrics": m, "diverged": False}))
+            updates = rng.integers(1, 3, len(t)).astype(float)
+            np.savez(d / "series.npz", t_s=t, nees=inflate[row] * rng.chisquare(7, len(t)),
+                     nees_17=rng.chisquare(17, len(t)), nis_bd=inflate[row] * np.array([rng.chisquare(8, int(u)).sum() for u in updates]),
+                     nis_updates_bd=updates, north_error_m=rng.normal(0, 2, len(t)), north_sigma_m=np.full(len(t), 2.0),
+                     east_error_m=rng.normal(0, 1, len(t)), east_sigma_m=np.full(len(t), 2.0),
+                     est_clock_bias_m=rng.normal(0, 3, len(t)), true_clock_bias_m=np.zeros(len(t)), sigma_clock_bias_m=np.full(len(t), 3.0),
+                     position_error_m=np.ones(len(t)), truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6)
+    (folder / "experiment.json").write_text(json.dumps({"experiment": "table3", "rows": ["EKF", "CKF"], "points": [{}],
+                                                        "runs": runs}))
+    return folder
+
+
+def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_bands(tmp_path):
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    folder = _ensemble_experiment(tmp_path / "table3", {"EKF": 1.6, "CKF": 1.0})
+    res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
+    assert res.exit_code == 0, res.output
+    ensemble = res.output.split("**Ensemble consistency")[1]
+    ekf = next(ln for ln in ensemble.splitlines() if ln.startswith("| EKF |"))
+    ckf = next(ln for ln in ensemble.splitlines() if ln.startswith("| CKF |"))
+    cells = {row: [c.strip() for c in ln.strip("|").split("|")] for row, ln in (("EKF", ekf), ("CKF", ckf))}
+    assert cells["CKF"][1] == "20" and not any("!" in c for c in cells["CKF"]), ckf  # consistent: about 1, in band
+    assert cells["EKF"][2].startswith("1.6") and cells["EKF"][2].endswith("!") and cells["EKF"][4].endswith("!"), ekf
+    assert not cells["EKF"][3].endswith("!")  # its 17-state NEES is consistent
+    assert "Outside their band: EKF nees_7; EKF nis_bd." in ensemble
+    norm = ensemble.split("Normalised squared errors")[1]
+    north = next(ln for ln in norm.splitlines() if ln.startswith("| north_position |"))
+    clock = next(ln for ln in norm.splitlines() if ln.startswith("| clock_bias_m |"))
+    assert all(abs(float(v) - 1.0) < 0.1 for v in north.strip("|").split("|")[1:]), north  # sigma 2 m, error 2 m
+    assert all(abs(float(v) - 1.0) < 0.1 for v in clock.strip("|").split("|")[1:]), clock
+    res = CliRunner().invoke(cli.app, ["plot", str(folder), "--consistency", "--out", str(tmp_path / "figs")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "figs" / "consistency.png").stat().st_size > 10_000
+
+
+def test_table_consistency_names_the_lines_without_series(tmp_path):
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    folder = fake_experiment(tmp_path / "table3", False, extra=nees_metrics)
+    res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
+    assert res.exit_code == 0, res.output
+    assert "Left out (a run without the NEES series of series.npz): EKF, CKF." in res.output
