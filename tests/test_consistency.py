@@ -84,6 +84,29 @@ def test_dvl_r_is_the_simulated_along_and_across_track_noise():
         assert along @ r @ across == pytest.approx(0.0, abs=1e-15)
 
 
+def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest():
+    """A moored ship (DVL reads 0) whose SINS has a 2 m/s velocity error: linearised at the SINS
+    velocity (dvl.heading_linearisation: estimate) the predicted DVL velocity moves with the
+    heading error, as if the zero reading said something about heading; at the measured velocity
+    (measurement) it does not. Under way the two agree to first order in the errors."""
+    import jax
+
+    heading = np.deg2rad(30.0)
+    c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
+    p = dvl.DvlAiding().params(config.load(PAPER_BASE))
+    for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), np.array([0.0, 0.0]), 1.9, 2.1),
+                              (np.array([6.0, 9.0, 0.0]), np.array([np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading]), 0.0, 0.0)):
+        nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
+        jac = {}
+        for measured in (False, True):
+            m = dvl.DvlAiding(measured).measurement(p, nom, 0.0, z)
+            jac[measured] = np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(np.zeros(17)))[:, es.ATT.stop - 1]
+        if lo:  # at rest: |dh/dphi_z| is the SINS speed with the estimate, 0 with the measurement
+            assert lo < np.linalg.norm(jac[False]) < hi and np.linalg.norm(jac[True]) < 1e-12
+        else:  # under way the measured velocity is the SINS's up to its errors: the Jacobians agree to them
+            np.testing.assert_allclose(jac[True], jac[False], atol=0.02)  # the 0.01 m/s velocity error
+
+
 # ---------------------------------------------------------------- divergence
 
 def test_divergence_by_error_or_sustained_nees_with_time_and_reason():

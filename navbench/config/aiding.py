@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
@@ -116,6 +116,10 @@ class Dvl(Stream):
     # the least across-track white-noise std the filters' R assumes: the simulated one, speed x
     # drift_angle_noise, is 0 with the paper's values; the floor stands for the model's own errors
     across_track_sigma_floor_mps: PositiveFloat = 0.003
+    # the velocity the filters turn by the heading error in the DVL model (docs/model.md,
+    # "SINS/DVL consistency"): estimate, the corrected SINS velocity (eq. 10 as printed), or
+    # measurement, the DVL's own velocity, which carries no heading information at rest
+    heading_linearisation: Literal["estimate", "measurement"] = "estimate"
 
     @property
     def drift_angle_sigma_rad(self) -> float:

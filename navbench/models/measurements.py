@@ -55,13 +55,27 @@ def heading_error(x, nom: Nominal):
     return jnp.mod(d + jnp.pi, 2.0 * jnp.pi) - jnp.pi
 
 
+def _turn(a, v):
+    """v (East, North) turned by the angle a, clockwise: R(a) v."""
+    ca, sa = jnp.cos(a), jnp.sin(a)
+    return jnp.array([ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]])
+
+
 def dvl_predicted(x, nom: Nominal, direction):
     """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
     (alpha_z) plus dDelta, plus dVd along the measured direction, all scaled by (1 + dC).
     Taking dVd along the measured direction keeps the model smooth at rest, where the DVL's
     drift angle is 0."""
     v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
-    a = heading_error(x, nom) + x[es.DVL_ANGLE]
-    ca, sa = jnp.cos(a), jnp.sin(a)
-    turned = jnp.array([ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]])
+    turned = _turn(heading_error(x, nom) + x[es.DVL_ANGLE], v)
+    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * direction)
+
+
+def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
+    """dvl_predicted with the heading error turning the DVL's measured n' velocity instead of the
+    corrected one: v + (R(a) - I) z. Equal to first order (z is the velocity up to the errors), but
+    its heading Jacobian is the measured velocity's, zero at rest: a SINS velocity error does not
+    make a moored ship's zero DVL reading look like heading information (docs/model.md)."""
+    v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
+    turned = v + _turn(heading_error(x, nom) + x[es.DVL_ANGLE], measured) - measured
     return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * direction)

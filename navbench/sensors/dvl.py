@@ -97,10 +97,11 @@ class DvlAiding:
 
     key: ClassVar[str] = "dvl"
     dim: ClassVar[int] = 2
+    measured_heading: bool = False  # dvl.heading_linearisation: measurement
 
     @classmethod
     def from_config(cls, exp) -> "DvlAiding":
-        return cls()
+        return cls(exp.dvl.heading_linearisation == "measurement")
 
     def simulate(self, exp, motion, run_index: int) -> DvlRecord:
         return simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index)
@@ -121,4 +122,7 @@ class DvlAiding:
         across = jnp.array([direction[1], -direction[0]])
         across_var = jnp.maximum(speed**2 * p.angle_var, p.across_floor_var)
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
-        return Measurement(speed * direction, measurements.dvl_predicted, r, (direction,))
+        z = speed * direction
+        if self.measured_heading:
+            return Measurement(z, measurements.dvl_predicted_measured_heading, r, (direction, z))
+        return Measurement(z, measurements.dvl_predicted, r, (direction,))
