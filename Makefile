@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup test paper paper-timing sweeps hypotheses bench clean
+.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses bench clean
 
 setup: $(STAMP)
 
@@ -15,7 +15,20 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-test: $(STAMP)
+# The reference TypeScript MCAP reader (@mcap/core's McapIndexedReader, the Foxglove app's) that
+# tests/test_logs.py opens the logs with, from tests/mcap_js/package-lock.json, where node and npm
+# are on PATH and it is not yet installed; the test skips without it. An install that fails
+# (offline) is a one-line note, not a failed make.
+MCAP_JS := tests/mcap_js
+mcap-js:
+	@if ! command -v node >/dev/null || ! command -v npm >/dev/null; then \
+	  echo "note: no node/npm on PATH: the indexed MCAP reader's test is skipped"; \
+	elif [ ! $(MCAP_JS)/node_modules/.package-lock.json -nt $(MCAP_JS)/package-lock.json ] && \
+	  ! npm ci --prefix $(MCAP_JS) --prefer-offline --no-audit --no-fund --loglevel=error --fetch-retries=1 >/dev/null 2>&1; then \
+	  echo "note: npm ci --prefix $(MCAP_JS) failed (offline?): the indexed MCAP reader's test is skipped"; \
+	fi
+
+test: $(STAMP) mcap-js
 	$(BIN)/python -m pytest -q
 
 # Tables 2 and 3 (10 Monte Carlo runs each; table3's CKF row is table2's SINS/BD/DVL row, run
@@ -75,4 +88,4 @@ bench: $(STAMP)
 	$(BIN)/python -m bench
 
 clean:
-	rm -rf $(VENV) runs/*/ .pytest_cache
+	rm -rf $(VENV) runs/*/ .pytest_cache $(MCAP_JS)/node_modules

@@ -7,12 +7,19 @@ sizes. Target: logs at most 5 % of a run, at most 3 MB.
 writers(): the MCAP of that run written by navbench.logs.mcap (the mcap package's Writer) and
 by the Foxglove SDK (`foxglove-sdk`, not a dependency: pip install it to measure), the same
 JSON messages with the same zstd level and chunk size, and the SDK with its protobuf
-foxglove.LocationFix for the two tracks. `python -m bench.logs` prints both tables.
+foxglove.LocationFix for the two tracks.
+index_cost(): that run's log.mcap with and without MessageIndex records (issue 23): bytes, and
+the messages the Python mcap reader and @mcap/core's McapIndexedReader (the Foxglove app's,
+tests/mcap_js, where node and its packages are installed) read from each.
+`python -m bench.logs` prints the three tables.
 """
 
 from __future__ import annotations
 
+import json
+import shutil
 import statistics
+import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -22,7 +29,9 @@ from navbench import config, execute, series, store
 from navbench.integration import run_experiments
 from navbench.logs import decimated, mcap, raw_decimated, write_logs
 
-BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
+ROOT = Path(__file__).resolve().parents[1]
+BASE = ROOT / "configs" / "paper" / "base.yaml"
+INDEXED_READER = ROOT / "tests" / "mcap_js" / "read_indexed.mjs"
 
 
 def _timed(fn):
@@ -60,7 +69,7 @@ def run(repeat: int = 3) -> list[dict]:
 
 
 def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -> None:
-    """The same topics through the Foxglove SDK's MCAP writer (zstd level 3, 1 MiB chunks, no
+    """The same topics through the Foxglove SDK's MCAP writer (zstd level 3, 1 MiB chunks,
     message indexes, as mcap.write). typed_fixes: the tracks as the SDK's protobuf LocationFix.
     The SDK takes no publish time (it writes the log time) and numbers its own sequences."""
     import json
@@ -71,7 +80,7 @@ def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -
 
     ctx = foxglove.Context()
     opts = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=3, chunk_size=mcap.CHUNK_BYTES,
-                            emit_message_indexes=False, compression_threads=0)
+                            emit_message_indexes=True, compression_threads=0)
     with foxglove.open_mcap(path, allow_overwrite=True, context=ctx, writer_options=opts) as writer:
         logs = []
         for topic, (schema, log_ns, _, msgs) in tops.items():
@@ -103,11 +112,16 @@ def _location_fix(m: dict, messages):
         heading=m.get("heading"), velocity=messages.Vector3(x=v.get("x", 0.0), y=v.get("y", 0.0), z=v.get("z", 0.0)))
 
 
-def writers(repeat: int = 3) -> list[dict]:
+def _logged_run():
+    """The paper run's config, its series at log.rate_hz and its streams at log.raw_rate_hz."""
     exp = config.load(BASE)
     motion, s = execute.simulate(exp, 0)
     kept = series.stored(series.series(exp, run_experiments([(exp, 0, motion, s)])[0], s))
-    small, raw = decimated(kept, exp.log.rate_hz), raw_decimated(s, exp.log.raw_rate_hz)
+    return exp, decimated(kept, exp.log.rate_hz), raw_decimated(s, exp.log.raw_rate_hz)
+
+
+def writers(repeat: int = 3) -> list[dict]:
+    exp, small, raw = _logged_run()
     rows = []
     with tempfile.TemporaryDirectory(prefix="navbench-bench-mcap-") as tmp:
         tmp = Path(tmp)
@@ -131,8 +145,41 @@ def writers(repeat: int = 3) -> list[dict]:
     return rows
 
 
+def _indexed_reader_messages(path: Path) -> str | int:
+    """The messages McapIndexedReader reads from path, its error message, or why it did not run."""
+    node = shutil.which("node")
+    if node is None or not (INDEXED_READER.parent / "node_modules").is_dir():
+        return "not run: node or tests/mcap_js/node_modules absent (make mcap-js)"
+    res = subprocess.run([node, str(INDEXED_READER), str(path)], capture_output=True, text=True, timeout=120)
+    return json.loads(res.stdout)["total"] if res.returncode == 0 else res.stderr.strip().rpartition(": ")[2]
+
+
+def index_cost() -> list[dict]:
+    from mcap.reader import make_reader
+    from mcap.writer import IndexType
+
+    exp, small, raw = _logged_run()
+    rows, default = [], mcap.INDEXES
+    with tempfile.TemporaryDirectory(prefix="navbench-bench-mcap-") as tmp:
+        for name, index_types in (("no message indexes", default & ~IndexType.MESSAGE),
+                                  ("message indexes (mcap.INDEXES)", default | IndexType.MESSAGE)):
+            path = Path(tmp) / "log.mcap"
+            try:
+                mcap.INDEXES = index_types
+                mcap.write(path, exp, small, raw, 0)
+            finally:
+                mcap.INDEXES = default
+            with open(path, "rb") as fh:
+                n_py = sum(1 for _ in make_reader(fh, validate_crcs=True).iter_messages())
+            rows.append({"log.mcap": name, "bytes": path.stat().st_size, "python_reader": n_py,
+                         "indexed_reader": _indexed_reader_messages(path)})
+    rows[1]["note"] = f"+{rows[1]['bytes'] - rows[0]['bytes']} B (x{rows[1]['bytes'] / rows[0]['bytes']:.3f})"
+    return rows
+
+
 if __name__ == "__main__":
     from bench.__main__ import _print_table
 
     _print_table("Run logs (one core)", run())
     _print_table("MCAP writers (one core)", writers())
+    _print_table("MCAP message indexes", index_cost())

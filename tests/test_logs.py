@@ -1,4 +1,5 @@
 """Run logs (navbench.logs): log.mcap read back with CRCs against its schemas and the series,
+by the Foxglove app's indexed TypeScript reader as well (where node is installed),
 `rerun rrd verify` / `rerun mcap check` on real logs and on truncated ones, the .rrd read back
 with rerun.chunk.RrdReader, two runs logged in parallel, the log config section, `navbench view`."""
 
@@ -6,6 +7,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 import threading
 from pathlib import Path
@@ -26,6 +28,9 @@ from navbench.models.error_state import STATE_NAMES
 ROOT = Path(__file__).resolve().parents[1]
 RERUN = [logs.rerun_executable()]
 SERIES_TOPICS = ("/truth/fix", "/estimate/fix", "/errors/position", "/error_states")
+NODE = shutil.which("node")
+MCAP_JS = ROOT / "tests" / "mcap_js"  # make mcap-js (part of make test) installs its packages where node is
+JS_PACKAGES = ("@mcap/core", "@mcap/nodejs", "@mcap/support")
 
 
 def short_exp():
@@ -140,7 +145,7 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     assert {t: len(m) for t, m in msgs.items()} == expected
     assert {c.topic: summary.statistics.channel_message_counts[c.id] for c in summary.channels.values()} == expected
     assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
-    assert all(not ci.message_index_offsets for ci in summary.chunk_indexes)  # no MessageIndex records
+    assert all(ci.message_index_offsets for ci in summary.chunk_indexes)  # MessageIndex records (Foxglove needs them)
     assert times == sorted(times), "messages are written in log_time order"
     assert schemas["/truth/fix"]["title"] == schemas["/estimate/fix"]["title"] == "foxglove.LocationFix"
     for topic, rows in msgs.items():
@@ -193,6 +198,21 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     assert config.validate(yaml.safe_load(meta["config_yaml"]), "log.mcap") == exp
     assert meta["config_yaml"] == config.dump(exp)
     assert (meta["seed"], meta["run_index"], meta["row"]) == (str(exp.seed), "0", "SINS/BD/DVL")
+
+
+@pytest.mark.skipif(NODE is None or not all((MCAP_JS / "node_modules" / p).is_dir() for p in JS_PACKAGES),
+                    reason="node or tests/mcap_js/node_modules absent (make mcap-js installs them where node is)")
+def test_the_foxglove_apps_indexed_reader_reads_every_message(run):
+    """@mcap/core's McapIndexedReader (the Foxglove app's reader; it refused files without
+    message indexes) reads, CRCs validated, the messages the Python reader reads, topic by topic."""
+    res = subprocess.run([NODE, MCAP_JS / "read_indexed.mjs", run["dir"] / "log.mcap"], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    got = json.loads(res.stdout)
+    msgs, _, metadata, summary, _ = read_mcap(run["dir"] / "log.mcap")
+    assert got["topics"] == {t: len(m) for t, m in msgs.items()} and len(got["topics"]) == 6
+    assert got["total"] == summary.statistics.message_count == sum(map(len, msgs.values()))
+    assert got["metadata"] == list(metadata) == ["navbench"]
 
 
 def _verified(out: str) -> int:

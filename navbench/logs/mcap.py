@@ -2,7 +2,8 @@
 
 Numbers are written with the precision they carry (docs/logs.md, Size and cost): DIGITS
 significant digits, latitude/longitude to 1e-9 deg (0.1 mm), pseudo-ranges to 1 mm, times to
-1 ns. The chunks are indexed (chunk indexes, statistics) but carry no message index records.
+1 ns. Every index is written (message indexes, chunk indexes, statistics): the indexed reader of
+@mcap/core, which the Foxglove app uses, refuses chunks without message indexes.
 
 Topics (docs/logs.md):
   /truth/fix, /estimate/fix   foxglove.LocationFix (Foxglove's map panel), series at log.rate_hz
@@ -33,7 +34,7 @@ DIGITS = 6  # significant digits of a number: relative rounding error at most 5e
 NUM, LAT_LON, RANGE, TIME = f"%.{DIGITS}g", "%.9f", "%.3f", "%.13g"  # 1e-9 deg = 0.1 mm, 1 mm, 1 ns to 10^4 s
 
 CHUNK_BYTES = 1 << 20  # uncompressed bytes per chunk (larger ones measured no smaller)
-INDEXES = IndexType.CHUNK | IndexType.METADATA | IndexType.ATTACHMENT  # no MessageIndex records (16 B a message)
+INDEXES = IndexType.ALL  # MessageIndex records too (16 B a message): @mcap/core's McapIndexedReader needs them
 
 _TIME = {
     "type": "object", "title": "time",
