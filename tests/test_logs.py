@@ -191,7 +191,7 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     assert [lt for lt, _, _ in bd] == np.round(s.beidou.arrival_s * 1e9).astype(np.int64).tolist()
     assert [pt for _, pt, _ in bd] == np.round(s.beidou.t_s * 1e9).astype(np.int64).tolist()
     assert_printed(col("/dvl/raw", "speed_mps"), s.dvl.speed_mps)
-    assert_printed(col("/dvl/raw", "drift_angle_rad"), s.dvl.drift_angle_rad)
+    assert_printed(col("/dvl/raw", "drift_angle_deg"), np.rad2deg(s.dvl.drift_angle_rad))  # dvl.csv's name and unit
     np.testing.assert_array_equal(col("/dvl/raw", "t_s"), s.dvl.t_s)
 
     meta = metadata["navbench"]

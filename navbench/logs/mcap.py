@@ -124,11 +124,11 @@ def beidou_schema(n_sat: int) -> dict:
 
 DVL = {
     "title": "navbench.DvlMeasurement",
-    "description": "DVL speed over ground and drift angle of one sample",
+    "description": "DVL speed over ground (m/s) and drift angle (deg, as in dvl.csv) of one sample",
     "type": "object",
     "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"},
-                   "speed_mps": _NUM, "drift_angle_rad": _NUM},
-    "required": ["timestamp", "t_s", "arrival_s", "speed_mps", "drift_angle_rad"],
+                   "speed_mps": _NUM, "drift_angle_deg": _NUM},
+    "required": ["timestamp", "t_s", "arrival_s", "speed_mps", "drift_angle_deg"],
     "additionalProperties": False,
 }
 
@@ -248,7 +248,8 @@ def _beidou(s: Streams) -> list[bytes]:
 def _dvl(s: Streams) -> list[bytes]:
     d = s.dvl
     fields = [("t_s", _json_numbers(d.t_s, TIME)), ("arrival_s", _json_numbers(d.arrival_s, TIME)),
-              ("speed_mps", _json_numbers(d.speed_mps)), ("drift_angle_rad", _json_numbers(d.drift_angle_rad))]
+              ("speed_mps", _json_numbers(d.speed_mps)),
+              ("drift_angle_deg", _json_numbers(np.rad2deg(d.drift_angle_rad)))]  # as dvl.csv
     return _render(fields, _ns(d.t_s))
 
 
