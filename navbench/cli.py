@@ -282,17 +282,21 @@ def view(
 
 @app.command()
 def verify(
-    rundirs: Annotated[list[Path], typer.Argument(help="Experiment runs folders (or run folders) to check.")],
+    rundirs: Annotated[list[Path], typer.Argument(help="Runs folders, experiment folders or run folders to check.")],
 ):
-    """Check every run's files against the sizes and BLAKE2b checksums in its metrics.json.
-    Prints one line per damaged run; exit status 1 if any is damaged, 2 for a bad argument."""
+    """Check every run's files (the runs at any depth below each folder) against the sizes and
+    BLAKE2b checksums in its metrics.json. Prints one line per damaged run; exit status 1 if any
+    is damaged, 2 for a bad argument or a folder without any run."""
     from navbench import store
 
     folders = []
     for d in rundirs:
         if not d.is_dir():
             _fail(f"{d}: not a folder")
-        folders += [d] if (d / store.MARKER).exists() else sorted(p.parent for p in d.glob(f"*/{store.MARKER}"))
+        found = store.find_runs(d)
+        if not found:
+            _fail(f"{d}: no runs to verify (no {store.MARKER} in it or in any folder below it)")
+        folders += found
     damaged = [p for p in (store.verify_run(f, checksums=True) for f in folders) if p]
     for problem in damaged:
         typer.echo(f"damaged: {problem}", err=True)

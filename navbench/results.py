@@ -157,6 +157,29 @@ def _consistency(rs: list[dict], keys: list[str]) -> dict:
     return out
 
 
+def planned_lines(manifest: dict) -> list[dict]:
+    """The table lines of the manifest's batch, in its order: {row, point, planned}, planned the
+    number of its run ids (navbench.runs.line_id); lines without one are left out."""
+    from navbench.runs import line_id
+
+    ids, out = manifest.get("runs") or [], []
+    for row in manifest.get("rows") or [None]:
+        for point in manifest.get("points") or [{}]:
+            prefix = line_id(row, manifest["experiment"], point) + "_r"
+            planned = sum(r.startswith(prefix) and r[len(prefix):].isdigit() for r in ids)
+            if planned:
+                out.append({"row": row or manifest["experiment"], "point": point, "planned": planned})
+    return out
+
+
+def incomplete_lines(manifest: dict | None, groups: list[dict]) -> list[dict]:
+    """The manifest's lines with fewer complete runs than planned: {row, point, done, planned}
+    (done 0: a line the groups lack); [] without a manifest."""
+    done = {(g["row"], label(g["point"])): g["runs"] for g in groups}
+    lines = planned_lines(manifest) if manifest else []
+    return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], label(ln["point"])), 0)) < ln["planned"]]
+
+
 def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
     """One group per (row, sweep point) in order of first appearance: the number of runs, how
     many diverged, and per metric mean, sample std (None for one run), mean magnitude and worst
@@ -188,6 +211,7 @@ class Experiment:
     groups: list[dict]
     paper: dict | None
     overrides: tuple = ()  # the --set KEY=VALUE of the batch (navbench.runs.variant)
+    incomplete: tuple = ()  # the batch's lines with runs not done (incomplete_lines)
 
 
 def find_experiments(root) -> list[Path]:
@@ -196,31 +220,33 @@ def find_experiments(root) -> list[Path]:
     return sorted({p.parent for p in root.rglob("experiment.json")})
 
 
-def _not_an_experiment(rundir: Path) -> str:
+def _not_an_experiment(rundir: Path, manifest: dict | None) -> str:
     if not rundir.exists():
         return f"{rundir}: no such folder"
     inside = [str(p.relative_to(rundir)) for p in find_experiments(rundir) if p != rundir]
     if inside:
         return (f"{rundir}: a folder of experiments, not one: {', '.join(inside)} "
                 f"(navbench table {rundir / inside[0]}; navbench ls {rundir})")
-    return f"{rundir}: no complete runs (no */metrics.json)"
+    planned = len((manifest or {}).get("runs") or [])
+    return f"{rundir}: no complete runs ({f'0 of {planned} done' if planned else 'no */metrics.json'})"
 
 
 def load_experiment(rundir) -> Experiment:
-    """Read and aggregate runs/<experiment>; FileNotFoundError (a one-line message saying that
-    the folder does not exist, or listing the experiments inside a parent folder) when no run
-    is complete."""
+    """Read and aggregate runs/<experiment>, with the lines of its batch that have runs not
+    done; FileNotFoundError (a one-line message saying that the folder does not exist, listing
+    the experiments inside a parent folder, or how many runs are done) when no run is complete."""
     rundir = Path(rundir)
     manifest = read_manifest(rundir)
     results = load_results(rundir, manifest) if rundir.is_dir() else []
     if not results:
-        raise FileNotFoundError(_not_an_experiment(rundir))
+        raise FileNotFoundError(_not_an_experiment(rundir, manifest))
     paper = paper_block(manifest)
     groups = aggregate(results, paper)
     overrides = tuple((manifest or {}).get("overrides") or ())
     for g in groups:
         g["overrides"] = overrides
-    return Experiment(groups[0]["experiment"], results, groups, paper, overrides)
+    return Experiment(groups[0]["experiment"], results, groups, paper, overrides,
+                      tuple(incomplete_lines(manifest, groups)))
 
 
 def folder_bytes(folder) -> int:

@@ -73,10 +73,15 @@ def experiment_folder(out_root: Path, name: str, overrides=()) -> Path:
     return Path(out_root) / (store.slug(name) + (f"+{v}" if v else ""))
 
 
+def line_id(row: str | None, name: str, point: dict | None = None) -> str:
+    """'<row slug>[_<point slug>]' (the row's name, else the experiment's): the run ids of one
+    table line less their '_r<run index>'."""
+    return "_".join(p for p in (store.slug(row or name), point_slug(point)) if p)
+
+
 def run_id(exp: Experiment, run_index: int, point: dict | None = None) -> str:
     """'<row slug>[_<point slug>]_r<run index>': the same for the same row, point and index."""
-    parts = [store.slug(exp.row or exp.name), point_slug(point), f"r{run_index:03d}"]
-    return "_".join(p for p in parts if p)
+    return "_".join(p for p in (line_id(exp.row, exp.name, point), f"r{run_index:03d}") if p)
 
 
 @dataclass(frozen=True)

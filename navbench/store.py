@@ -130,6 +130,13 @@ def verify_run(folder: Path, checksums: bool = False, unlisted_ok: bool = False)
     return None
 
 
+def find_runs(root: Path) -> list[Path]:
+    """The run folders (holding metrics.json) at root or at any depth below it, sorted: a runs
+    root, an experiment folder or one run."""
+    root = Path(root)
+    return [root] if (root / MARKER).is_file() else sorted(p.parent for p in root.rglob(MARKER))
+
+
 def check_run(folder: Path, checksums: bool = False) -> None:
     """Raise DamagedRun naming the file when verify_run finds the folder damaged (a marker
     without a file list passes: see verify_run)."""

@@ -131,13 +131,23 @@ def _consistency_definition(groups: list[dict]) -> list[str]:
             "sensor's measurement dimension."] if labels else []
 
 
-def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool = False) -> list[str]:
-    """What a reader of the table needs to know (docs/model.md, section Metrics); the paper block's
-    note where paper values are shown; the lines whose runs' NEES leaves its band (always);
-    consistency: what the NEES / NIS columns hold."""
+def _incomplete_note(incomplete) -> list[str]:
+    if not incomplete:
+        return []
+    return ["Lines with runs not done (navbench ls; navbench run does them): " + "; ".join(
+        f"{_line_label(ln)}: {ln['done']} of {ln['planned']} done" + ("" if ln["done"] else " (not in the table)")
+        for ln in incomplete) + "."]
+
+
+def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool = False,
+                incomplete=()) -> list[str]:
+    """What a reader of the table needs to know (docs/model.md, section Metrics); the lines of
+    the batch with runs not done (incomplete: results.incomplete_lines), those without any
+    named; the paper block's note where paper values are shown; the lines whose runs' NEES
+    leaves its band (always); consistency: what the NEES / NIS columns hold."""
     if not groups:
         return []
-    notes = [_definitions(groups), *_position_fix_note(groups), *_consistency_note(groups)]
+    notes = [_definitions(groups), *_incomplete_note(incomplete), *_position_fix_note(groups), *_consistency_note(groups)]
     notes += _consistency_definition(groups) if consistency else []
     if (paper or {}).get("note") and any(g["paper"] for g in groups):
         notes.append(paper["note"])
@@ -275,12 +285,13 @@ def to_latex(groups: list[dict], title: str = "", notes: list[str] = (), columns
 
 
 def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: dict | None = None,
-                 columns: str = "all", consistency: bool = False) -> str:
+                 columns: str = "all", consistency: bool = False, incomplete=()) -> str:
     """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex' (columns: 'all' or
-    'short', to_latex); paper: the manifest's block; consistency: add the NEES / NIS columns."""
+    'short', to_latex); paper: the manifest's block; consistency: add the NEES / NIS columns;
+    incomplete: the lines with runs not done (a note)."""
     if fmt == "csv":
         return to_csv(groups, consistency)
-    notes = table_notes(groups, paper, consistency)
+    notes = table_notes(groups, paper, consistency, incomplete)
     if fmt == "md":
         return to_md(groups, title, notes, consistency)
     if fmt == "latex":
@@ -291,4 +302,5 @@ def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: di
 def experiment_table(rundir, fmt: str = "md", columns: str = "all", consistency: bool = False) -> str:
     """The table of an experiment folder (runs/<experiment>), titled after the paper's table."""
     exp = results.load_experiment(rundir)
-    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, columns, consistency)
+    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, columns, consistency,
+                        exp.incomplete)

@@ -101,6 +101,38 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
     assert navbench("ls", tmp_path / "nope", env=env).returncode == 2
 
 
+def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_root(two_variants, env, tmp_path):
+    """Nothing silently missing (issue 23, item 4): the table names each line of the batch with
+    runs not done, one without any ("0 of 2 done") included; verify on the runs root checks
+    every run below it, and refuses in one line a folder with none."""
+    import shutil
+
+    root, _, _ = two_variants
+    a = shutil.copytree(folder_of(root, NOISE_A), tmp_path / "a")
+    (a / "short_r001" / "metrics.json").unlink()  # one run of the line failed
+    (a / "short_r001" / "error.txt").write_text("boom\n")
+    manifest = json.loads((a / "experiment.json").read_text())  # a second row whose two runs failed
+    manifest.update(rows=[None, "SINS/DVL"], runs=manifest["runs"] + ["sins-dvl_r000", "sins-dvl_r001"])
+    (a / "experiment.json").write_text(json.dumps(manifest))
+    for k in (0, 1):
+        (a / f"sins-dvl_r00{k}").mkdir()
+        (a / f"sins-dvl_r00{k}" / "error.txt").write_text("boom\n")
+    for fmt in ("md", "latex"):
+        proc = navbench("table", a, "--format", fmt, env=env)
+        assert proc.returncode == 0, proc.stderr
+        assert "short: 1 of 2 done; SINS/DVL: 0 of 2 done (not in the table)." in proc.stdout, proc.stdout
+    assert [r["row"] for r in csv_table(a, env)] == ["short"]
+    (a / "short_r000" / "metrics.json").unlink()
+    none = navbench("table", a, env=env)
+    assert none.returncode == 2 and none.stderr.strip().endswith("no complete runs (0 of 4 done)"), none.stderr
+
+    checked = navbench("verify", root, env=env)
+    assert checked.returncode == 0 and checked.stderr.strip() == "4 run(s) checked, 0 damaged", checked.stderr
+    (tmp_path / "empty" / "sub").mkdir(parents=True)
+    empty = navbench("verify", tmp_path / "empty", env=env)
+    assert empty.returncode == 2 and "no runs to verify" in empty.stderr and len(empty.stderr.splitlines()) == 1
+
+
 # 3 ------------------------------------------------------------------ compare
 
 def test_compare_numbers_are_the_difference_of_the_two_tables(two_variants, env, tmp_path):
