@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from navbench import results
+from navbench.tables import fixed
 
 METRICS = (("max_north_error_m", "max north (m)"), ("max_east_error_m", "max east (m)"),
            ("max_position_error_m", "max position (m)"), ("rmse_position_m", "position RMSE (m)"),
@@ -68,21 +69,20 @@ def differences(a: dict, b: dict) -> list[dict]:
         for key, name in METRICS:
             va = np.array([r["metrics"][key] for r in sorted(ra, key=lambda r: r["run_index"])], dtype=float)
             vb = np.array([r["metrics"][key] for r in sorted(rb, key=lambda r: r["run_index"])], dtype=float)
-            sa, sb = _std(va), _std(vb)
-            out.append({"line": label, "metric": key, "name": name, "runs_a": len(va), "runs_b": len(vb),
-                        "a_mean": float(va.mean()), "a_std": sa, "b_mean": float(vb.mean()), "b_std": sb,
-                        "diff": float(vb.mean() - va.mean()),
-                        "diff_se": None if sa is None or sb is None else float(np.sqrt(sa**2 / len(va) + sb**2 / len(vb))),
-                        "paired_std": _std(vb - va) if paired else None})
+            with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN
+                sa, sb = _std(va), _std(vb)
+                out.append({"line": label, "metric": key, "name": name, "runs_a": len(va), "runs_b": len(vb),
+                            "a_mean": float(va.mean()), "a_std": sa, "b_mean": float(vb.mean()), "b_std": sb,
+                            "diff": float(vb.mean() - va.mean()),
+                            "diff_se": None if sa is None or sb is None else
+                            float(np.sqrt(np.float64(sa) ** 2 / len(va) + np.float64(sb) ** 2 / len(vb))),
+                            "paired_std": _std(vb - va) if paired else None})
     return out
 
 
-def _f(x, digits=2) -> str:
-    return "-" if x is None else f"{x:.{digits}f}"
-
-
 def format_differences(rows: list[dict], a: str, b: str, fmt: str = "md") -> str:
-    """The differences as markdown (2 decimals, '-' where a spread needs two runs) or CSV (repr)."""
+    """The differences as markdown (2 decimals, '-' where a spread needs two runs, '> 1e6' beyond
+    +-1e6: tables.fixed) or CSV (repr)."""
     if fmt == "csv":
         buf = io.StringIO()
         keys = ["line", "metric", "runs_a", "runs_b", "a_mean", "a_std", "b_mean", "b_std", "diff", "diff_se", "paired_std"]
@@ -94,9 +94,9 @@ def format_differences(rows: list[dict], a: str, b: str, fmt: str = "md") -> str
     out = [f"**B - A: B = {b}, A = {a}**", "",
            "| Line | Metric | A mean ± std | B mean ± std | B - A | ± s.e. | paired std | Runs A/B |", "|" + "---|" * 8]
     for r in rows:
-        out.append(f"| {r['line']} | {r['name']} | {_f(r['a_mean'])} ± {_f(r['a_std'])} | {_f(r['b_mean'])} ± "
-                   f"{_f(r['b_std'])} | {_f(r['diff'])} | {_f(r['diff_se'])} | {_f(r['paired_std'])} | "
-                   f"{r['runs_a']}/{r['runs_b']} |")
+        f = {k: fixed(r[k], 2, "-") for k in ("a_mean", "a_std", "b_mean", "b_std", "diff", "diff_se", "paired_std")}
+        out.append(f"| {r['line']} | {r['name']} | {f['a_mean']} ± {f['a_std']} | {f['b_mean']} ± {f['b_std']} | "
+                   f"{f['diff']} | {f['diff_se']} | {f['paired_std']} | {r['runs_a']}/{r['runs_b']} |")
     out += ["", "- Means and sample standard deviations over the Monte Carlo runs; s.e. = sqrt(sA^2/nA + sB^2/nB); "
             "paired std: of the run-by-run differences B - A where both sides ran the same run indices (the same "
             "random streams), '-' otherwise."]

@@ -18,6 +18,8 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from navbench import series, simulation, store
 from navbench.config import ConfigError, Experiment
 from navbench.integration import run_experiment, run_experiments
@@ -72,15 +74,17 @@ def compute(exp: Experiment, run_index: int, point: dict | None = None, fused=No
         fused = (s, run_experiment(exp, run_index, motion, s), 0.0)
     s, result, t_fused = fused
     t0 -= t_fused
-    ser = series.series(exp, result, s)
     out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,
            "run_id": run_id(exp, run_index, point), "point": point or {}, "config_key": config_key(exp)}
-    out.update(series.run_metrics(exp, result, ser))
-    kept = series.stored(ser)  # float32 where the rounding is far below a millimetre (docs/series.md)
-    files = {"config.yaml": run_config(exp).encode(), "series.npz": store.npz_bytes(kept)}
     from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log, log.runs), written then read back
 
-    with tempfile.TemporaryDirectory(prefix="navbench-logs-") as tmp:
+    # a diverged run's overflows and NaNs are its numbers (it is marked diverged; float32 gives
+    # inf, the logs null): numpy's warnings about them would only clutter stderr
+    with np.errstate(over="ignore", invalid="ignore"), tempfile.TemporaryDirectory(prefix="navbench-logs-") as tmp:
+        ser = series.series(exp, result, s)
+        out.update(series.run_metrics(exp, result, ser))
+        kept = series.stored(ser)  # float32 where the rounding is far below a millimetre (docs/series.md)
+        files = {"config.yaml": run_config(exp).encode(), "series.npz": store.npz_bytes(kept)}
         for path in write_logs(tmp, exp, kept, s, run_index=run_index):
             files[Path(path).name] = Path(path).read_bytes()
     out["wall_s"] = time.perf_counter() - t0

@@ -102,8 +102,9 @@ def group_runs(results: list[dict]) -> dict:
 
 def _stats(values) -> dict:
     v = np.asarray(values, dtype=float)
-    return {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else None,
-            "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN, no warning
+        return {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else None,
+                "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
 
 
 def _config(rs: list[dict]) -> dict:
@@ -152,7 +153,9 @@ def _consistency(rs: list[dict], keys: list[str]) -> dict:
                 if r["metrics"].get(key) is not None and r["metrics"].get(f"{key}_band")]
         if have:
             bands = np.array([b for _, b in have], dtype=float)
-            out[key] = {"mean": float(np.mean([v for v, _ in have])), "band": [float(x) for x in bands.mean(axis=0)],
+            with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's NEES of 1e300: inf, no warning
+                mean = float(np.mean([v for v, _ in have]))
+            out[key] = {"mean": mean, "band": [float(x) for x in bands.mean(axis=0)],
                         "outside": sum(not lo <= v <= hi for v, (lo, hi) in have), "runs": len(have)}
     return out
 

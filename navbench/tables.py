@@ -13,6 +13,7 @@ import math
 from navbench import results
 
 SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
+LARGE, LARGE_TEXT = 1e6, "1e6"  # a figure beyond +-LARGE is printed '> 1e6' / '< -1e6' in tables and notes (fixed)
 
 
 def consistency_keys(groups: list[dict]) -> list[str]:
@@ -98,9 +99,10 @@ def _consistency_note(groups: list[dict]) -> list[str]:
 
 
 def _sig(x: float, digits: int = 3) -> str:
-    """x to `digits` significant digits without an exponent: 361.09 -> '361', 1.00107 -> '1.00'."""
-    if x is None or not math.isfinite(x) or x == 0:
-        return _fmt(x, 0)
+    """x to `digits` significant digits without an exponent: 361.09 -> '361', 1.00107 -> '1.00';
+    beyond +-LARGE as fixed() prints it."""
+    if x is None or not math.isfinite(x) or x == 0 or abs(x) > LARGE:
+        return fixed(x, 0)
     return f"{x:.{max(0, digits - 1 - math.floor(math.log10(abs(x))))}f}"
 
 
@@ -179,13 +181,21 @@ def table_title(groups: list[dict], paper: dict | None = None) -> str:
     return f"{groups[0]['experiment']}: maximal errors (m)" + (f", the layout of the paper's {table}" if table else "")
 
 
-def _fmt(x, digits=1, none="") -> str:
-    return none if x is None else (str(x) if isinstance(x, int) else f"{x:.{digits}f}")
+def fixed(x, digits: int = 1, none: str = "") -> str:
+    """A figure of a table or note with `digits` decimals: `none` for None, an int as is, and
+    beyond +-LARGE (a diverged run's, up to 300 digits, or an infinity) '> 1e6' or '< -1e6'."""
+    if x is None:
+        return none
+    if isinstance(x, int):
+        return str(x)
+    if abs(x) > LARGE:
+        return f"> {LARGE_TEXT}" if x > 0 else f"< -{LARGE_TEXT}"
+    return f"{x:.{digits}f}"
 
 
 def _pm(mean, std, pm: str) -> str:
     """'mean ± std'; a single run has no spread: 'mean ± -'."""
-    return f"{_fmt(mean)} {pm} {_fmt(std, none='-')}"
+    return f"{fixed(mean)} {pm} {fixed(std, none='-')}"
 
 
 def _point_keys(groups: list[dict]) -> list[str]:
@@ -211,12 +221,12 @@ def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False)
         cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
                  str(g["runs"])]
         for name, _ in SIGNED:
-            cells += [_pm(v[f"{name}_mean_m"], v[f"{name}_std_m"], pm), _fmt(v[f"{name}_mean_abs_m"]),
-                      _fmt(v[f"{name}_worst_m"])]
-            cells += [_fmt(v[f"paper_{name}_m"])] if paper else []
-        cells += [_pm(v["position_mean_m"], v["position_std_m"], pm), _fmt(v["position_worst_m"])]
-        cells += [_fmt(v["paper_position_m"])] if paper else []
-        cells.append(_fmt(v["rmse_mean_m"]))
+            cells += [_pm(v[f"{name}_mean_m"], v[f"{name}_std_m"], pm), fixed(v[f"{name}_mean_abs_m"]),
+                      fixed(v[f"{name}_worst_m"])]
+            cells += [fixed(v[f"paper_{name}_m"])] if paper else []
+        cells += [_pm(v["position_mean_m"], v["position_std_m"], pm), fixed(v["position_worst_m"])]
+        cells += [fixed(v["paper_position_m"])] if paper else []
+        cells.append(fixed(v["rmse_mean_m"]))
         for key in consistency_keys(groups) if consistency else ():
             c = (g.get("consistency") or {}).get(key)
             cells.append(f"{_sig(c['mean'])} [{_sig(c['band'][0])}, {_sig(c['band'][1])}]" if c else "")
@@ -254,11 +264,13 @@ def to_md(groups: list[dict], title: str = "", notes: list[str] = (), consistenc
 
 
 def _tex(text: str) -> str:
-    return text.replace("_", r"\_").replace("%", r"\%").replace("&", r"\&")
+    return (text.replace("_", r"\_").replace("%", r"\%").replace("&", r"\&")
+            .replace("<", r"\textless{}").replace(">", r"\textgreater{}"))
 
 
 def _tex_cell(cell: str) -> str:
-    return f"${cell}$" if cell and cell[0] in "-0123456789" else _tex(cell)
+    """A number cell in math mode ('-1.5 \\pm 0.2', '> 1e6'), text escaped."""
+    return f"${cell}$" if cell and cell[0] in "-0123456789<>" else _tex(cell)
 
 
 LATEX_SHORT = ("mean abs", "RMSE")  # heads left out of the default (page-wide) LaTeX table

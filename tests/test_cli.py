@@ -6,6 +6,8 @@ import csv
 import io
 import json
 import os
+import re
+import shutil
 import subprocess
 import time
 from pathlib import Path
@@ -230,6 +232,35 @@ def test_validate_prints_the_resolved_defaults(env):
     resolved = next(ln for ln in proc.stdout.splitlines() if ln.startswith("# resolved:"))
     tick = float(batch.load(ROOT / "configs" / "paper" / "table3.yaml")[0].exp.fusion_tick())
     assert "fusion.rule: paper_exact" in resolved and f"fusion.tick_s: {tick:g} (the GCD tick" in resolved
+
+
+def test_a_diverged_run_reads_cleanly_no_warning_and_large_figures_as_bounds(tmp_path, env):
+    """Diverged runs read cleanly (issue 23, item 8): fusion.rule paper collapses its covariance
+    (configs/sweeps/fusion_rule.yaml, here before t = 500 s) and its NEES overflows: no numpy
+    warning on stderr from the run, table or compare, and no figure of more than 7 digits; a
+    figure beyond +-1e6 (here the run's errors and NEES set to 1e300 and inf) as '> 1e6'."""
+    cfg = write_yaml(tmp_path / "div.yaml", {**SHORT, "name": "div", "duration_s": 600.0, "monte_carlo": 1,
+                                             "fusion": {"rule": "paper"}})
+    folder = tmp_path / "runs" / "div"
+    ran = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "runs", env=env)
+    assert ran.returncode == 0 and json.loads((folder / "div_r000" / "metrics.json").read_text())["diverged"]
+    big = shutil.copytree(folder, tmp_path / "big")
+    marker = big / "div_r000" / "metrics.json"
+    m = json.loads(marker.read_text())
+    m["metrics"].update(max_north_error_m=-3e300, max_position_error_m=float("inf"), mean_nees_17=1e300)
+    marker.write_text(json.dumps(m))
+    procs = {"run": ran, "table": navbench("table", folder, "--consistency", env=env),
+             "big": navbench("table", big, "--consistency", env=env),
+             "big latex": navbench("table", big, "--format", "latex", env=env),
+             "compare": navbench("compare", big, folder, env=env)}
+    for name, proc in procs.items():
+        assert proc.returncode == 0 and "Warning" not in proc.stderr, (name, proc.stderr)
+        assert not re.search(r"\d{8}", proc.stdout), (name, proc.stdout)
+    div = next(ln for ln in procs["big"].stdout.splitlines() if ln.startswith("| div"))
+    assert "| < -1e6 ± - | > 1e6 | < -1e6 |" in div and "| > 1e6 ± - | > 1e6 |" in div, div
+    assert "mean_nees_17 outside its 95 % band" in procs["big"].stdout and "(mean > 1e6)" in procs["big"].stdout
+    assert "$< -1e6 \\pm -$" in procs["big latex"].stdout
+    assert "| div | max north (m) | < -1e6 ± - |" in procs["compare"].stdout and "| > 1e6 ± - |" in procs["compare"].stdout
 
 
 # 5 ------------------------------------------------------------------ progress
