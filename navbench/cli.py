@@ -280,7 +280,7 @@ def view(
     raise typer.Exit(code)
 
 
-@app.command()
+@app.command(epilog="Example: navbench verify runs (every run below runs/)")
 def verify(
     rundirs: Annotated[list[Path], typer.Argument(help="Runs folders, experiment folders or run folders to check.")],
 ):

@@ -361,7 +361,7 @@ def test_simulate_csv_floats_round_trip_and_satellites_give_the_pseudo_range(tmp
 # 8 ------------------------------------------------------------------ docs and help
 
 def test_every_command_help_has_an_example_and_plain_metavars(env):
-    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "compare"):
+    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "compare", "verify"):
         proc = navbench(cmd, "-h", env=env)
         assert proc.returncode == 0 and "Example: navbench" in proc.stdout, cmd
         assert "<list[str]>" not in proc.stdout and "{cfg}" not in proc.stdout, cmd
