@@ -25,6 +25,7 @@ import numpy as np
 from scipy import stats
 
 from navbench import results
+from navbench.tables import fixed
 
 METRICS = (("max_north_error_m", "max north (m)", True), ("max_east_error_m", "max east (m)", True),
            ("max_position_error_m", "max position (m)", False), ("rmse_position_m", "position RMSE (m)", False),
@@ -193,11 +194,13 @@ def differences(a: dict, b: dict) -> list[dict]:
             vb = np.array([r["metrics"][key] for r in rb], dtype=float)
             d = np.array([abs(y["metrics"][key]) - abs(x["metrics"][key]) for x, y in matched], dtype=float)
             finite = np.isfinite(d)  # a NaN error (a filter that blew up) has no size to compare
-            (ma, sa), (mb, sb) = _mean(va), _mean(vb)
+            with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN
+                (ma, sa), (mb, sb) = _mean(va), _mean(vb)
             out.append({"line": label, "metric": key, "name": name, "signed": signed, "runs_a": len(va),
                         "runs_b": len(vb), "a_mean": ma, "a_std": sa, "b_mean": mb, "b_std": sb,
                         "diff": None if ma is None or mb is None else mb - ma,
-                        "diff_se": None if sa is None or sb is None else float(np.sqrt(sa**2 / len(va) + sb**2 / len(vb))),
+                        "diff_se": None if sa is None or sb is None else
+                        float(np.sqrt(np.float64(sa) ** 2 / len(va) + np.float64(sb) ** 2 / len(vb))),
                         **paired(d[finite]), "only_a": only_a, "only_b": only_b,
                         "non_finite": [x["run_index"] for (x, _), ok in zip(matched, finite) if not ok],
                         "seeds_a": seeds[0], "seeds_b": seeds[1]})
@@ -205,7 +208,8 @@ def differences(a: dict, b: dict) -> list[dict]:
 
 
 def _f(x, digits=2) -> str:
-    return "-" if x is None else f"{x:.{digits}f}"
+    """x to `digits` decimals, '-' for none, '> 1e6' beyond +-1e6 (tables.fixed)."""
+    return fixed(x, digits, "-")
 
 
 def _p(x) -> str:

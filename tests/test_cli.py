@@ -6,6 +6,8 @@ import csv
 import io
 import json
 import os
+import re
+import shutil
 import subprocess
 import time
 from pathlib import Path
@@ -99,6 +101,38 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
     missing = navbench("table", tmp_path / "nope", env=env)
     assert missing.returncode == 2 and str(tmp_path / "nope") in missing.stderr and "Traceback" not in missing.stderr
     assert navbench("ls", tmp_path / "nope", env=env).returncode == 2
+
+
+def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_root(two_variants, env, tmp_path):
+    """Nothing silently missing (issue 23, item 4): the table names each line of the batch with
+    runs not done, one without any ("0 of 2 done") included; verify on the runs root checks
+    every run below it, and refuses in one line a folder with none."""
+    import shutil
+
+    root, _, _ = two_variants
+    a = shutil.copytree(folder_of(root, NOISE_A), tmp_path / "a")
+    (a / "short_r001" / "metrics.json").unlink()  # one run of the line failed
+    (a / "short_r001" / "error.txt").write_text("boom\n")
+    manifest = json.loads((a / "experiment.json").read_text())  # a second row whose two runs failed
+    manifest.update(rows=[None, "SINS/DVL"], runs=manifest["runs"] + ["sins-dvl_r000", "sins-dvl_r001"])
+    (a / "experiment.json").write_text(json.dumps(manifest))
+    for k in (0, 1):
+        (a / f"sins-dvl_r00{k}").mkdir()
+        (a / f"sins-dvl_r00{k}" / "error.txt").write_text("boom\n")
+    for fmt in ("md", "latex"):
+        proc = navbench("table", a, "--format", fmt, env=env)
+        assert proc.returncode == 0, proc.stderr
+        assert "short: 1 of 2 done; SINS/DVL: 0 of 2 done (not in the table)." in proc.stdout, proc.stdout
+    assert [r["row"] for r in csv_table(a, env)] == ["short"]
+    (a / "short_r000" / "metrics.json").unlink()
+    none = navbench("table", a, env=env)
+    assert none.returncode == 2 and none.stderr.strip().endswith("no complete runs (0 of 4 done)"), none.stderr
+
+    checked = navbench("verify", root, env=env)
+    assert checked.returncode == 0 and checked.stderr.strip() == "4 run(s) checked, 0 damaged", checked.stderr
+    (tmp_path / "empty" / "sub").mkdir(parents=True)
+    empty = navbench("verify", tmp_path / "empty", env=env)
+    assert empty.returncode == 2 and "no runs to verify" in empty.stderr and len(empty.stderr.splitlines()) == 1
 
 
 # 3 ------------------------------------------------------------------ compare
@@ -200,6 +234,35 @@ def test_validate_prints_the_resolved_defaults(env):
     assert "fusion.rule: paper_exact" in resolved and f"fusion.tick_s: {tick:g} (the GCD tick" in resolved
 
 
+def test_a_diverged_run_reads_cleanly_no_warning_and_large_figures_as_bounds(tmp_path, env):
+    """Diverged runs read cleanly (issue 23, item 8): fusion.rule paper collapses its covariance
+    (configs/sweeps/fusion_rule.yaml, here before t = 500 s) and its NEES overflows: no numpy
+    warning on stderr from the run, table or compare, and no figure of more than 7 digits; a
+    figure beyond +-1e6 (here the run's errors and NEES set to 1e300 and inf) as '> 1e6'."""
+    cfg = write_yaml(tmp_path / "div.yaml", {**SHORT, "name": "div", "duration_s": 600.0, "monte_carlo": 1,
+                                             "fusion": {"rule": "paper"}})
+    folder = tmp_path / "runs" / "div"
+    ran = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "runs", env=env)
+    assert ran.returncode == 0 and json.loads((folder / "div_r000" / "metrics.json").read_text())["diverged"]
+    big = shutil.copytree(folder, tmp_path / "big")
+    marker = big / "div_r000" / "metrics.json"
+    m = json.loads(marker.read_text())
+    m["metrics"].update(max_north_error_m=-3e300, max_position_error_m=float("inf"), mean_nees_17=1e300)
+    marker.write_text(json.dumps(m))
+    procs = {"run": ran, "table": navbench("table", folder, "--consistency", env=env),
+             "big": navbench("table", big, "--consistency", env=env),
+             "big latex": navbench("table", big, "--format", "latex", env=env),
+             "compare": navbench("compare", big, folder, env=env)}
+    for name, proc in procs.items():
+        assert proc.returncode == 0 and "Warning" not in proc.stderr, (name, proc.stderr)
+        assert not re.search(r"\d{8}", proc.stdout), (name, proc.stdout)
+    div = next(ln for ln in procs["big"].stdout.splitlines() if ln.startswith("| div"))
+    assert "| < -1e6 ± - | > 1e6 | < -1e6 |" in div and "| > 1e6 ± - | > 1e6 |" in div, div
+    assert "mean_nees_17 outside its 95 % band" in procs["big"].stdout and "(mean > 1e6)" in procs["big"].stdout
+    assert "$< -1e6 \\pm -$" in procs["big latex"].stdout
+    assert "| div | max north (m) | < -1e6 ± - |" in procs["compare"].stdout and "| > 1e6 ± - |" in procs["compare"].stdout
+
+
 # 5 ------------------------------------------------------------------ progress
 
 def test_a_complete_rerun_says_nothing_to_do(two_variants, env):
@@ -298,7 +361,7 @@ def test_simulate_csv_floats_round_trip_and_satellites_give_the_pseudo_range(tmp
 # 8 ------------------------------------------------------------------ docs and help
 
 def test_every_command_help_has_an_example_and_plain_metavars(env):
-    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "compare"):
+    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "compare", "verify"):
         proc = navbench(cmd, "-h", env=env)
         assert proc.returncode == 0 and "Example: navbench" in proc.stdout, cmd
         assert "<list[str]>" not in proc.stdout and "{cfg}" not in proc.stdout, cmd
