@@ -6,6 +6,7 @@ scored records inside the 95 % band for N runs), and each state's normalised squ
 from __future__ import annotations
 
 from navbench import consistency, results
+from navbench.tables import fixed
 
 
 def _line_label(g: dict) -> str:
@@ -15,7 +16,7 @@ def _line_label(g: dict) -> str:
 def _cell(e: consistency.Ensemble | None) -> str:
     if e is None:
         return ""
-    return f"{e.average:.2f} ({100 * e.inside_share:.0f} %){' !' if e.flagged else ''}"
+    return f"{fixed(e.average, 2)} ({fixed(100 * e.inside_share, 0)} %){' !' if e.flagged else ''}"
 
 
 def ensemble_md(exp: results.Experiment) -> str:
@@ -56,5 +57,5 @@ def ensemble_md(exp: results.Experiment) -> str:
             "is right; below 1: pessimistic, above: optimistic)**", "",
             "| State | " + " | ".join(_line_label(g) for g, _, _ in lines) + " |", "|" + "---|" * (len(lines) + 1)]
     for s in states:
-        out.append(f"| {s} | " + " | ".join(f"{c['normalised'].get(s, float('nan')):.2f}" for _, c, _ in lines) + " |")
+        out.append(f"| {s} | " + " | ".join(fixed(c["normalised"].get(s, float("nan")), 2) for _, c, _ in lines) + " |")
     return "\n".join(out) + "\n"
