@@ -32,8 +32,9 @@ test: $(STAMP) mcap-js
 	$(BIN)/python -m pytest -q
 
 # Tables 2 and 3 (10 Monte Carlo runs each; table3's CKF row is table2's SINS/BD/DVL row, run
-# once) and Figures 4-6 under runs/paper/. WORKERS=N sets the worker processes (default: cores).
-# Rerunning skips the complete runs.
+# once) and Figures 4-6 under runs/paper/, then how far they are from the golden numbers
+# (tests/golden/paper.json, docs/performance.md; exit 1 beyond 1e-6 m). WORKERS=N sets the worker
+# processes (default: cores). Rerunning skips the complete runs.
 WORKERS ?=
 PAPER := runs/paper
 paper: $(STAMP)
@@ -43,7 +44,8 @@ paper: $(STAMP)
 	  $(BIN)/navbench table $(PAPER)/$$t --format md > $(PAPER)/$$t.md && \
 	  $(BIN)/navbench table $(PAPER)/$$t --format csv > $(PAPER)/$$t.csv && \
 	  $(BIN)/navbench table $(PAPER)/$$t --format latex > $(PAPER)/$$t.tex && \
-	  $(BIN)/navbench plot $(PAPER)/$$t --out $(PAPER)/$$t/figures || exit 1; \
+	  $(BIN)/navbench table $(PAPER)/$$t --format md --consistency > $(PAPER)/$$t-consistency.md && \
+	  $(BIN)/navbench plot $(PAPER)/$$t --out $(PAPER)/$$t/figures --consistency || exit 1; \
 	done
 	for ext in png svg; do \
 	  cp $(PAPER)/table2/figures/track.$$ext $(PAPER)/figure4.$$ext && \
@@ -51,7 +53,8 @@ paper: $(STAMP)
 	  cp $(PAPER)/table3/figures/errors.$$ext $(PAPER)/figure6.$$ext || exit 1; \
 	done
 	@$(MAKE) --no-print-directory paper-timing PAPER=$(PAPER)
-	@echo "Tables: $(PAPER)/table2.md $(PAPER)/table3.md (.csv, .tex); figures: $(PAPER)/figure4-6.png (.svg)"
+	@echo "Tables: $(PAPER)/table2.md $(PAPER)/table3.md (.csv, .tex; -consistency.md: NEES and NIS); figures: $(PAPER)/figure4-6.png (.svg)"
+	$(BIN)/navbench golden $(PAPER)/table2 $(PAPER)/table3 --against tests/golden/paper.json
 
 # The wall time of `make paper` into PAPER/make_paper.json, only when this make did a run
 # (a metrics.json newer than PAPER/.started): a rerun that found every run complete keeps the

@@ -117,9 +117,9 @@ class Dvl(Stream):
     # drift_angle_noise, is 0 with the paper's values; the floor stands for the model's own errors
     across_track_sigma_floor_mps: PositiveFloat = 0.003
     # the velocity the filters turn by the heading error in the DVL model (docs/model.md,
-    # "SINS/DVL consistency"): estimate, the corrected SINS velocity (eq. 10 as printed), or
-    # measurement, the DVL's own velocity, which carries no heading information at rest
-    heading_linearisation: Literal["estimate", "measurement"] = "estimate"
+    # "SINS/DVL consistency"): measurement, the DVL's own velocity, which carries no heading
+    # information at rest, or estimate, the corrected SINS velocity (eq. 10 as printed)
+    heading_linearisation: Literal["measurement", "estimate"] = "measurement"
 
     @property
     def drift_angle_sigma_rad(self) -> float:
