@@ -18,6 +18,7 @@ from typing import Annotated, Any, NamedTuple, Optional
 from pydantic import Field, ValidationError, model_validator
 
 from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
+from navbench.config.files import parse_override
 from navbench.config.base import _KeyedError
 
 BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
@@ -87,13 +88,14 @@ class Batch(Section):
 
 
 class Job(NamedTuple):
-    """One row at one sweep point: its run config, the point, its Monte Carlo runs and the
-    paper block of the batch's manifest (None without one)."""
+    """One row at one sweep point: its run config, the point, its Monte Carlo runs, the
+    paper block of the batch's manifest (None without one) and the file it comes from."""
 
     exp: Experiment
     point: dict
     runs: int
     paper: Optional[dict]
+    source: str = ""
 
 
 def point_label(point: dict) -> str:
@@ -132,8 +134,59 @@ def _rows(batch: Batch, source: str) -> list[tuple[str, dict, Optional[PaperErro
     return out
 
 
-def expand(data: dict, source: str) -> list[Job]:
-    """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost."""
+def _sets(keys: Any, path: str) -> bool:
+    """Whether a raw mapping (a row's keys) sets the key path, itself, a section above it
+    (`filter: {...}`, `trajectory.segments: [...]` for `trajectory.segments.1.end_s`) or a key
+    under it."""
+    node = keys
+    for part in path.split("."):
+        if isinstance(node, list):
+            if not part.isdigit():
+                return True
+            part = int(part)
+            if part >= len(node):
+                return True
+        elif not isinstance(node, dict):
+            return True
+        elif part not in node:
+            return False
+        node = node[part]
+    return True
+
+
+def _overlap(a: str, b: str) -> bool:
+    """Whether two key paths are one, or one is a section above the other."""
+    return a == b or a.startswith(b + ".") or b.startswith(a + ".")
+
+
+def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple) -> ConfigError:
+    """The refusal of --set overrides that make two (row, point)s of a file one run: which
+    rows or points, the --set and what to do instead."""
+    (i, name_a, keys_a, point_a), (j, name_b, keys_b, point_b) = a, b
+    if name_a != name_b:
+        path, _, assignment = next((s for s in sets if _sets(keys_a, s[0]) or _sets(keys_b, s[0])), sets[0])
+        row = i if _sets(keys_a, path) else j
+        return ConfigError(f"{source}: --set {assignment} would make rows {name_a!r} and {name_b!r} one run "
+                           f"({path} is set by the rows, and --set wins over a row): set one row's key instead "
+                           f"(--set rows.{row}.{path}=...)")
+    path, _, assignment = next((s for s in sets if any(_overlap(k, s[0]) for k in point_a)), sets[0])
+    row = f" of row {name_a!r}" if name_a else ""
+    return ConfigError(f"{source}: --set {assignment} would make sweep points {point_label(point_a)} and "
+                       f"{point_label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
+                       f"change the sweep in the file, or drop it with --set sweep=null")
+
+
+def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
+    """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost.
+    Precedence: the file, then a row's keys, then a sweep point's values, then the --set
+    overrides (on batch keys they change the batch itself). --set overrides that make two
+    (row, point)s one run are refused: the rows' names and points would label one config."""
+    sets = [(*parse_override(o), o) for o in overrides]
+    for path, value, _ in sets:
+        if path.split(".")[0] in BATCH_KEYS:
+            data = set_key(data, path, value, f"{source}: --set {path}")
+    sets = [s for s in sets if s[0].split(".")[0] not in BATCH_KEYS]
+    set_keys = [path for path, _, _ in sets]
     batch = _batch(data, source)
     base = {k: v for k, v in data.items() if k not in BATCH_KEYS}
     rows = _rows(batch, source)
@@ -146,29 +199,34 @@ def expand(data: dict, source: str) -> list[Job]:
     paper = None
     if batch.paper is not None:
         paper = {**batch.paper.model_dump(), "rows": {n: p.model_dump() for n, _, p in rows if p is not None}}
-    jobs = []
+    jobs, seen = [], {}
     for i, (name, keys, _) in enumerate(rows):
         merged = deep_merge(base, keys)
-        if name:
-            merged["row"] = name
         for point in points:
             where = f"{source}: sweep point {point_label(point)}" if point else source
             run = merged
             for path, value in point.items():
                 run = set_key(run, path, value, where)
+            before = run
             try:
-                exp = validate(run, where)
+                for path, value, _ in sets:
+                    run = set_key(run, path, value, f"{where}: --set {path}")
+                exp = validate({**run, "row": name} if name else run, where, set_keys)
             except ConfigError as exc:
                 if not name:
                     raise
                 raise ConfigError(str(exc).replace(f"{where}: ", f"{where}: rows.{i} ({name}): ", 1)) from None
-            jobs.append(Job(exp, point, batch.monte_carlo, paper))
+            if sets:
+                same = seen.setdefault(exp.model_dump_json(exclude={"name", "row"}), (i, name, keys, point, before))
+                if same[-1] != before:
+                    raise _same_run(source, sets, same[:-1], (i, name, keys, point))
+            jobs.append(Job(exp, point, batch.monte_carlo, paper, source))
     return jobs
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> list[Job]:
-    """Read an experiment file (extends, --set overrides) and expand it into Jobs."""
-    return expand(load_raw(path, overrides), str(path))
+    """Read an experiment file (extends) and expand it into Jobs with the --set overrides."""
+    return expand(load_raw(path), str(path), overrides)
 
 
 def rows(path: str | Path, overrides: list[str] = ()) -> list[Experiment]:

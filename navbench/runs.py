@@ -113,14 +113,16 @@ def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
     """Every run of the jobs (navbench.batch.expand) under out_root, in order:
     runs/<experiment>[+<variant>]/<run-id>/ with run indices 0 .. job.runs - 1; the variant
     names the --set overrides the jobs were loaded with (variant())."""
-    tasks, folders = [], set()
+    tasks, folders = [], {}
     kept = tuple(f"{k}={v}" for k, v in parse_overrides(overrides).items())
-    for exp, point, runs, paper in jobs:
+    for exp, point, runs, paper, source in jobs:
+        where = f"{source or exp.name}" + (f" (row {exp.row!r})" if exp.row else "")
         for k in range(runs):
             folder = experiment_folder(out_root, exp.name, overrides) / run_id(exp, k, point)
             if folder in folders:
-                raise ConfigError(f"{exp.name}: two runs would share the folder {folder} (two experiments or rows of one name?)")
-            folders.add(folder)
+                raise ConfigError(f"{folders[folder]} and {where}: two runs would share the folder {folder} "
+                                  f"(experiment {exp.name!r}: two experiments, or rows of one name?)")
+            folders[folder] = where
             tasks.append(Task(exp, k, dict(point), folder, paper, kept))
     return tasks
 

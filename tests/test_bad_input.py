@@ -62,6 +62,7 @@ def short_text(extra: str = "") -> str:
 
 
 COMMANDS = [["validate"], ["run", "--executor", "serial", "--out", "runs"]]
+SET_COMMANDS = COMMANDS + [["simulate", "--out", "sim"]]  # every command that takes --set
 
 
 # ---------------------------------------------------------------- files that are not UTF-8 text
@@ -419,3 +420,33 @@ def test_a_marker_without_a_file_list_is_shown_but_not_verified(tmp_path):
     assert store.verify_run(exp / "r000", unlisted_ok=True) is None
     res = CliRunner().invoke(cli.app, ["verify", str(exp)])
     assert res.exit_code == 1 and "missing files" in res.stderr, res.stderr
+
+
+# ---------------------------------------------------------------- malformed --set, on every command that takes it
+
+@pytest.mark.parametrize("command", SET_COMMANDS, ids=["validate", "run", "simulate"])
+@pytest.mark.parametrize("assignment,names", [
+    ("=5", ["--set =5", "empty key"]),
+    (" =5", ["--set =5", "empty key"]),  # the message folds the blank
+    ("seed", ["--set seed", "KEY=VALUE"]),
+    ("a..b=1", ["--set a..b=1", "empty segment"]),
+    ("filter.=1", ["--set filter.=1", "empty segment"]),
+    (".seed=1", ["--set .seed=1", "empty segment"]),
+    ("filter.kindd=ekf", ["c.yaml", "--set filter.kindd", "unknown key"]),
+    ("filter.kind=bogus", ["c.yaml", "--set filter.kind", "bogus"]),
+    ("filter={kindd: ekf}", ["c.yaml", "--set filter: filter.kindd", "unknown key"]),
+    ("trajectory.segments.20.end_s=1", ["c.yaml", "--set trajectory.segments.20.end_s", "no such list item"]),
+])
+def test_malformed_or_wrong_set_names_set(tmp_path, command, assignment, names):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    res = check(tmp_path, [command[0], cfg, "--set", assignment, *command[1:]], names)
+    assert "(top level)" not in res.stderr
+
+
+# ---------------------------------------------------------------- every refusal names its file
+
+def test_two_rows_or_files_of_one_folder_name_their_files(tmp_path):
+    rows = write(tmp_path / "rows.yaml", None, short_text("rows:\n- {name: SINS/BD}\n- {name: sins bd}\n").encode())
+    check(tmp_path, ["run", rows, "--executor", "serial", "--out", "runs"], ["rows.yaml", "'SINS/BD'", "'sins bd'"])
+    a, b = write(tmp_path / "a.yaml", SHORT), write(tmp_path / "b.yaml", {**SHORT, "seed": 5})
+    check(tmp_path, ["run", a, b, "--executor", "serial", "--out", "runs"], ["a.yaml", "b.yaml"])

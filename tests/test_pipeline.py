@@ -44,11 +44,11 @@ def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path)
     jobs = batch.expand(raw, "exp.yaml")
     assert len(jobs) == 2 * 3 * 2
     assert [job.exp.row for job in jobs] == ["EKF"] * 6 + ["CKF"] * 6
-    for exp, point, _, _ in jobs:  # every point's values are in the experiment it stands for
+    for exp, point, *_ in jobs:  # every point's values are in the experiment it stands for
         assert exp.initial_errors.phi_z_deg == point["initial_errors.phi_z_deg"]
         assert (exp.beidou.interval_s, exp.dvl.interval_s) == (point["beidou.interval_s"], point["dvl.interval_s"])
         assert exp.filter.kind == exp.row.lower()
-    assert {(p["beidou.interval_s"], p["dvl.interval_s"]) for _, p, _, _ in jobs} == {(0.5, 0.1), (1.0, 0.2)}  # zipped
+    assert {(p["beidou.interval_s"], p["dvl.interval_s"]) for _, p, *_ in jobs} == {(0.5, 0.1), (1.0, 0.2)}  # zipped
 
     tasks = runs.plan(jobs, tmp_path)
     ids = [t.folder.name for t in tasks]

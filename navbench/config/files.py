@@ -129,13 +129,23 @@ def set_key(data: dict, path: str, value: Any, where: str) -> dict:
     return out
 
 
+def parse_override(assignment: str) -> tuple[str, Any]:
+    """One --set `a.b.c=value` as (key path, value parsed as YAML); a malformed one (no '=',
+    an empty key or key segment) is a ConfigError naming --set."""
+    path, eq, raw = assignment.partition("=")
+    path = path.strip()
+    if not eq:
+        raise ConfigError(f"--set {assignment}: expected KEY=VALUE")
+    if not path:
+        raise ConfigError(f"--set {assignment}: empty key (expected KEY=VALUE)")
+    if not all(part.strip() for part in path.split(".")):
+        raise ConfigError(f"--set {assignment}: empty segment in the key path {path!r} (expected a.b.c=VALUE)")
+    return path, parse_yaml(raw, f"--set {path}")
+
+
 def apply_override(data: dict, assignment: str) -> dict:
     """Apply one `a.b.c=value` override (--set) to a raw config mapping (value parsed as YAML)."""
-    if "=" not in assignment:
-        raise ConfigError(f"--set {assignment}: expected KEY=VALUE")
-    path, raw = assignment.split("=", 1)
-    path = path.strip()
-    value = parse_yaml(raw, f"--set {path}")
+    path, value = parse_override(assignment)
     return set_key(data, path, value, f"--set {path}")
 
 
@@ -167,13 +177,16 @@ def validation_message(exc: ValidationError) -> tuple[str, str]:
     return loc or "(top level)", msg
 
 
-def validate(data: dict, source: str) -> Experiment:
-    """Validate a raw mapping into a run config, or raise a one-line ConfigError naming source."""
+def validate(data: dict, source: str, set_keys=()) -> Experiment:
+    """Validate a raw mapping into a run config, or raise a one-line ConfigError naming source,
+    and `--set KEY` where the key at fault is (under) one of set_keys, the --set key paths."""
     try:
         return Experiment.model_validate(data)
     except ValidationError as exc:
         path, msg = validation_message(exc)
-        raise ConfigError(f"{source}: {path}: {msg}") from None
+        key = next((k for k in set_keys if path == k or path.startswith(k + ".")), None)
+        where = path if key is None else f"--set {key}" + (f": {path}" if path != key else "")
+        raise ConfigError(f"{source}: {where}: {msg}") from None
 
 
 def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
@@ -186,7 +199,7 @@ def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
 
 def load(path: str | Path, overrides: list[str] = ()) -> Experiment:
     """Read, merge, override and validate the config of one run (a batch file: navbench.batch)."""
-    return validate(load_raw(path, overrides), str(path))
+    return validate(load_raw(path, overrides), str(path), [parse_override(o)[0] for o in overrides])
 
 
 def dump(exp: Experiment) -> str:
