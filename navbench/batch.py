@@ -224,6 +224,13 @@ def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
     return jobs
 
 
+def unused(jobs: list[Job]) -> dict[str, str]:
+    """The keys set in a file that no run of it uses (Experiment.unused), with why (the first
+    run's reason)."""
+    each = [job.exp.unused() for job in jobs]
+    return {key: why for key, why in each[0].items() if all(key in u for u in each)}
+
+
 def load(path: str | Path, overrides: list[str] = ()) -> list[Job]:
     """Read an experiment file (extends) and expand it into Jobs with the --set overrides."""
     return expand(load_raw(path), str(path), overrides)

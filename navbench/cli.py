@@ -67,6 +67,9 @@ def validate(cfg: ConfigArg, set_: SetOpt = None):
                + (f" (runs as one filter: {rule})" if rule == "single" else "")
                + f"; fusion.tick_s: {float(first.exp.fusion_tick()):g}"
                + (" (the GCD tick of section 3.2)" if first.exp.fusion.tick_s is None else ""))
+    unused = batch.unused(jobs)
+    if unused:
+        typer.echo(f"# unused (validated, but no run uses them): {'; '.join(f'{k} ({why})' for k, why in unused.items())}")
     typer.echo(f"# {total} runs = {rows} row(s) x {points} sweep point(s) x "
                f"{'/'.join(map(str, seeds))} Monte Carlo run(s)")
 

@@ -443,6 +443,34 @@ def test_malformed_or_wrong_set_names_set(tmp_path, command, assignment, names):
     assert "(top level)" not in res.stderr
 
 
+# ---------------------------------------------------------------- keys the run does not use are validated all the same
+
+@pytest.mark.parametrize("extra,key", [
+    ("fusion: {federated_betas: [1.0]}\n", "fusion.federated_betas"),  # two sensors under paper_exact
+    ("sensors: [bd]\nfusion: {federated_betas: [0.5, 0.5]}\n", "fusion.federated_betas"),  # one filter
+    ("sensors: [dvl]\nbeidou: {latency_s: 500.0}\n", "beidou.latency_s"),  # beyond the run, Beidou unused
+    ("sensors: [bd]\ndvl: {latency_s: 50.0}\n", "dvl.latency_s"),  # beyond the latency buffer, the DVL unused
+    ("bdfix: {interval_s: 1.0e-300}\n", "bdfix.interval_s"),  # the fix unused
+])
+def test_keys_the_run_does_not_use_are_validated_all_the_same(tmp_path, extra, key):
+    cfg = write(tmp_path / "u.yaml", None, short_text(extra).encode())
+    for command in COMMANDS:
+        check(tmp_path, [command[0], cfg, *command[1:]], ["u.yaml", key])
+
+
+def test_validate_says_which_configured_keys_no_run_uses(tmp_path):
+    extra = "sensors: [bd]\nfilter: {ukf_alpha: 0.5}\nfusion: {federated_betas: [1.0], latency_buffer_s: 5.0}\n"
+    cfg = write(tmp_path / "u.yaml", None, short_text(extra).encode())
+    res = CliRunner().invoke(cli.app, ["validate", str(cfg)])
+    assert res.exit_code == 0, res.stderr
+    [line] = [ln for ln in res.stdout.splitlines() if ln.startswith("# unused")]
+    for key in ("dvl (sensors is ['bd'])", "filter.ukf_alpha (filter.kind is ckf)",
+                "fusion.federated_betas (fusion.rule runs as single)", "fusion.latency_buffer_s"):
+        assert key in line, (key, line)
+    res = CliRunner().invoke(cli.app, ["validate", str(PAPER_BASE)])
+    assert res.exit_code == 0 and "# unused" not in res.stdout  # the paper's config uses every key it sets
+
+
 # ---------------------------------------------------------------- every refusal names its file
 
 def test_two_rows_or_files_of_one_folder_name_their_files(tmp_path):

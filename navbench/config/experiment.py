@@ -79,6 +79,25 @@ class Experiment(Section):
         """Fusion ticks per stored record."""
         return int(schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / self.fusion_tick())
 
+    def unused(self) -> dict[str, str]:
+        """The keys set in the config (not defaults) that this run does not use, each with the
+        setting that leaves it out: a sensor's section, the UKF's parameters, the federated
+        shares, the latency handling. They are validated all the same."""
+        rule, _ = fusion_rules.resolve(self.fusion.rule, self.sensors)
+        out = {name: f"sensors is {self.sensors}" for key, name in SENSOR_SECTIONS.items()
+               if key not in self.sensors and name in self.model_fields_set}
+        if self.filter.kind != "ukf":
+            out |= {f"filter.{k}": f"filter.kind is {self.filter.kind}" for k in ("ukf_alpha", "ukf_beta", "ukf_kappa")
+                    if k in self.filter.model_fields_set}
+        if rule != "federated" and "federated_betas" in self.fusion.model_fields_set:
+            out["fusion.federated_betas"] = f"fusion.rule runs as {rule}"
+        if not any(self.stream(key).latency_s > 0 for key in self.sensors):
+            out |= {f"fusion.{k}": "no sensor in use has a latency_s" for k in ("latency", "latency_buffer_s")
+                    if k in self.fusion.model_fields_set}
+        elif self.fusion.latency == "ignore" and "latency_buffer_s" in self.fusion.model_fields_set:
+            out["fusion.latency_buffer_s"] = "fusion.latency is ignore"
+        return out
+
     @model_validator(mode="after")
     def _bounded_size(self):
         """A finite but absurd rate, interval or duration (1e308, 1e-300) is refused before the
@@ -86,7 +105,7 @@ class Experiment(Section):
         least = 1.0 / schedule.MAX_DENOMINATOR
         intervals = {"imu.rate_hz": 1.0 / self.imu.rate_hz, "fusion.sins_interval_s": self.fusion.sins_interval_s,
                      **({"fusion.tick_s": self.fusion.tick_s} if self.fusion.tick_s else {}), "metrics.record_interval_s": self.metrics.record_interval_s,
-                     **{f"{SENSOR_SECTIONS[k]}.interval_s": self.stream(k).interval_s for k in self.sensors}}
+                     **{f"{name}.interval_s": getattr(self, name).interval_s for name in SENSOR_SECTIONS.values()}}
         for key, value in intervals.items():
             if value < least:
                 raise _KeyedError(key, f"gives an interval of {value:g} s, below the schedule's {least:g} s")
@@ -122,7 +141,8 @@ class Experiment(Section):
             raise _KeyedError("monte_carlo_draws", f"lists a draw twice: {self.monte_carlo_draws}")
         if len(self.sensors) < 2 and self.fusion.rule in fusion_rules.FUSING:
             raise _KeyedError("fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}")
-        if self.fusion.rule == "federated" and len(self.fusion.federated_betas) != len(self.sensors):
+        configured = "federated_betas" in self.fusion.model_fields_set  # checked whatever the rule (wrong if unused too)
+        if (configured or self.fusion.rule == "federated") and len(self.fusion.federated_betas) != len(self.sensors):
             raise _KeyedError("fusion.federated_betas", f"needs one share per sensor ({len(self.sensors)}), "
                                                         f"got {self.fusion.federated_betas}")
         if self.metrics.eval_start_s >= self.duration_s:
@@ -132,9 +152,9 @@ class Experiment(Section):
     @model_validator(mode="after")
     def _latency_compensable(self):
         """A latency must be shorter than the run, and compensated only within the loop's buffer
-        and by the jitted backend."""
-        for key in self.sensors:
-            name, latency = SENSOR_SECTIONS[key], self.stream(key).latency_s
+        and by the jitted backend (every sensor's, in use or not)."""
+        for name in SENSOR_SECTIONS.values():
+            latency = getattr(self, name).latency_s
             if latency >= self.duration_s:
                 raise _KeyedError(f"{name}.latency_s", f"must be shorter than the run (duration_s {self.duration_s} s), got {latency}")
             if self.fusion.latency == "compensate" and latency > self.fusion.latency_buffer_s:
