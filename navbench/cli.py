@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import cli_data, config
-from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _fail, _version
+from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _check_out, _fail, _version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]})
@@ -109,8 +109,7 @@ def run(
     if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
                                                   scheduler):
         _fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
-    if out.exists() and not out.is_dir():
-        _fail(f"--out {out}: exists and is not a folder")
+    _check_out(out)
     jobs = [job for file_jobs in _jobs(cfgs, set_) for job in file_jobs]
     try:
         tasks = runs.plan(jobs, out, set_ or [])
@@ -226,8 +225,7 @@ def plot(
     from navbench import figures, results
 
     _check_rundir(rundir)
-    if out is not None and out.exists() and not out.is_dir():
-        _fail(f"--out {out}: exists and is not a folder")
+    _check_out(out if out is not None else rundir / "figures")
     try:
         results.load_experiment(rundir)  # nothing to plot: fail before any folder is made
         if compare_with is not None:

@@ -1,5 +1,6 @@
 """What the navbench commands share: the argument types with their plain metavars (CONFIG,
-KEY=VALUE, RUNDIR), the one-line error exit and the --version callback."""
+KEY=VALUE, RUNDIR), the one-line error exit, the check of an --out folder and the --version
+callback."""
 
 from __future__ import annotations
 
@@ -26,3 +27,12 @@ def _fail(msg: str, code: int = 2):
     typer.echo(f"error: {msg}", err=True)
     raise typer.Exit(code)
 
+
+def _check_out(out: Path) -> None:
+    """A one-line error (exit 2) for an --out that cannot be a folder: an existing file, or a
+    path under one (checked before anything is computed or written)."""
+    if out.exists() and not out.is_dir():
+        _fail(f"--out {out}: exists and is not a folder")
+    above = next((p for p in out.parents if p.exists()), None)
+    if above is not None and not above.is_dir():
+        _fail(f"--out {out}: {above} is a file, not a folder")

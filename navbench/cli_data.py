@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import config
-from navbench.cli_args import ConfigArg, SetOpt, _fail
+from navbench.cli_args import ConfigArg, SetOpt, _check_out, _fail
 
 
 def simulate(
@@ -24,6 +24,7 @@ def simulate(
     position and velocity at transmit time) and the track figure."""
     from navbench import batch, figures, simulation, store
 
+    _check_out(out)
     try:
         exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
     except config.ConfigError as exc:

@@ -443,6 +443,58 @@ def test_malformed_or_wrong_set_names_set(tmp_path, command, assignment, names):
     assert "(top level)" not in res.stderr
 
 
+# ---------------------------------------------------------------- an --out that cannot be a folder, on every command that writes
+
+def _plottable(folder: Path, series: bytes | None = None, listed: bool = True) -> None:
+    """A complete fake run that `navbench plot` can draw (series.npz with the figures' keys)."""
+    import io
+
+    import numpy as np
+
+    from navbench import results, store
+
+    if series is None:
+        buf = io.BytesIO()
+        t = np.arange(5.0)
+        np.savez(buf, t_s=t, truth_lat_deg=45 + 1e-4 * t, truth_lon_deg=126 + 1e-4 * t,
+                 north_error_m=t, east_error_m=-t, position_error_m=np.sqrt(2) * t)
+        series = buf.getvalue()
+    marker = {"experiment": "e", "row": "", "run_index": 0, "metrics": dict.fromkeys(results.METRIC_KEYS, 1.0)}
+    store.write_run(folder, {"series.npz": series, "config.yaml": b"name: e\n"}, marker, lambda f: False)
+    if not listed:  # a run made before metrics.json listed its files, its series.npz gone
+        m = json.loads((folder / store.MARKER).read_text())
+        del m["files"]
+        (folder / store.MARKER).write_text(json.dumps(m))
+        (folder / "series.npz").unlink()
+    (folder.parent / "experiment.json").write_text(json.dumps({"experiment": "e", "runs": [folder.name]}))
+
+
+def test_the_fake_run_plots(tmp_path):
+    _plottable(tmp_path / "e" / "r000")
+    res = CliRunner().invoke(cli.app, ["plot", str(tmp_path / "e"), "--out", str(tmp_path / "figs")])
+    assert res.exit_code == 0, (res.stderr, res.exception)
+    assert (tmp_path / "figs" / "track.png").is_file() and (tmp_path / "figs" / "errors.png").is_file()
+
+
+@pytest.mark.parametrize("out", ["afile", "afile/sub", None])
+@pytest.mark.parametrize("command", ["run", "simulate", "plot", "plot-compare"])
+def test_an_out_that_cannot_be_a_folder(tmp_path, command, out):
+    """None: the default --out (run: runs, plot: RUNDIR/figures) is a file."""
+    default = {"run": "runs", "plot": "e/figures", "plot-compare": "e/figures"}
+    if out is None and command not in default:
+        pytest.skip("simulate's --out is required")
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    (tmp_path / "afile").write_text("not a folder\n")
+    _plottable(tmp_path / "e" / "r000")
+    args = {"run": ["run", cfg, "--executor", "serial"], "simulate": ["simulate", cfg], "plot": ["plot", "e"],
+            "plot-compare": ["plot", "e", "--compare", "e"]}[command]
+    if out is None:
+        (tmp_path / default[command]).write_text("not a folder\n")
+        check(tmp_path, args, [f"--out {default[command]}"])
+    else:
+        check(tmp_path, args + ["--out", out], [f"--out {out}", "afile"])
+
+
 # ---------------------------------------------------------------- keys the run does not use are validated all the same
 
 @pytest.mark.parametrize("extra,key", [
