@@ -222,15 +222,13 @@ def plot(
                                               "NIS of each line against time with their 95 % bands.")] = False,
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
-    from navbench import figures, results
+    from navbench import figures
 
     _check_rundir(rundir)
     _check_out(out if out is not None else rundir / "figures")
-    try:
-        results.load_experiment(rundir)  # nothing to plot: fail before any folder is made
-        if compare_with is not None:
-            _check_rundir(compare_with)
-            results.load_experiment(compare_with)
+    if compare_with is not None:
+        _check_rundir(compare_with)
+    try:  # every series is read before the figures' folder is made
         paths = (figures.plot_experiment(rundir, out, consistency=consistency) if compare_with is None
                  else figures.plot_compare(rundir, compare_with, out))
     except (FileNotFoundError, ValueError) as exc:

@@ -197,21 +197,18 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool
     """The figures of an experiment folder into out_dir (default rundir/figures): track.png/svg
     (Figure 4), errors.png/svg (errors over time per row; Figures 5 and 6) when it has at most
     max_groups rows x points, sweep.png/svg for a sweep; consistency: consistency.png/svg (the
-    ensemble NEES and NIS, consistency_figure). Returns the written paths."""
+    ensemble NEES and NIS, consistency_figure). Returns the written paths. Every series is read
+    before out_dir is made: a run that cannot be read leaves nothing written."""
     rundir = Path(rundir)
-    out_dir = Path(out_dir) if out_dir else rundir / "figures"
-    out_dir.mkdir(parents=True, exist_ok=True)
     exp = results.load_experiment(rundir)
     groups, figure = exp.groups, (exp.paper or {}).get("figure")
-    paths = []
     first = results.read_series(exp.results[0]["_folder"], ("truth_lat_deg", "truth_lon_deg"))
-    fig = track_figure(first["truth_lat_deg"], first["truth_lon_deg"])
-    paths += save_figure(fig, out_dir / "track")
+    figs = {"track": track_figure(first["truth_lat_deg"], first["truth_lon_deg"])}
     if len(groups) <= max_groups:
         series_groups = _series_groups(exp)
         t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in groups)
         title = f"{exp.name}: position errors" + (f" (paper {figure})" if figure else "")
-        paths += save_figure(error_figure(series_groups, t_from, title), out_dir / "errors")
+        figs["errors"] = error_figure(series_groups, t_from, title)
     if consistency and len(groups) <= max_groups:
         lines = []
         for (row, pt), rs in results.group_runs(exp.results).items():
@@ -220,12 +217,17 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool
                 t_h = results.read_series(rs[0]["_folder"], ("t_s",))["t_s"][: len(c["nees_7"].value)] / 3600.0
                 lines.append((row + (f" {pt}" if pt else ""), c, t_h))
         if lines:
-            paths += save_figure(consistency_figure(lines, f"{exp.name}: ensemble NEES and NIS"), out_dir / "consistency")
+            figs["consistency"] = consistency_figure(lines, f"{exp.name}: ensemble NEES and NIS")
     if any(g["point"] for g in groups):
         xkey = next(k for g in groups for k in g["point"])
-        paths += save_figure(sweep_figure(groups, f"{exp.name}: maximal position error and RMSE against {xkey}"),
-                             out_dir / "sweep")
-    return paths
+        figs["sweep"] = sweep_figure(groups, f"{exp.name}: maximal position error and RMSE against {xkey}")
+    return _save_all(figs, Path(out_dir) if out_dir else rundir / "figures")
+
+
+def _save_all(figs: dict, out_dir: Path) -> list[str]:
+    """Each figure as out_dir/<name>.png and .svg (out_dir made first); the written paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return [path for name, fig in figs.items() for path in save_figure(fig, out_dir / name)]
 
 
 def _series_groups(exp, prefix: str = "") -> list[tuple[str, list[dict]]]:
@@ -239,9 +241,7 @@ def plot_compare(rundir_a, rundir_b, out_dir=None) -> list[str]:
     """compare.png/svg in out_dir (default rundir_a/figures): the errors of both experiments'
     lines overlaid (labelled A: and B:), with the difference panel when each has one line."""
     a, b = results.load_experiment(rundir_a), results.load_experiment(rundir_b)
-    out_dir = Path(out_dir) if out_dir else Path(rundir_a) / "figures"
-    out_dir.mkdir(parents=True, exist_ok=True)
     t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in a.groups + b.groups)
     groups = _series_groups(a, "A: ") + _series_groups(b, "B: ")
     title = f"A = {Path(rundir_a).name} against B = {Path(rundir_b).name}"
-    return save_figure(error_figure(groups, t_from, title), out_dir / "compare")
+    return _save_all({"compare": error_figure(groups, t_from, title)}, Path(out_dir) if out_dir else Path(rundir_a) / "figures")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,9 +83,17 @@ def load_results(rundir, manifest: dict | None = None) -> list[dict]:
 
 
 def read_series(folder, keys) -> dict:
-    """The named arrays of a run's series.npz (docs/series.md)."""
-    with np.load(Path(folder) / "series.npz") as data:
-        return {k: data[k] for k in keys}
+    """The named arrays of a run's series.npz (docs/series.md); one that is missing or cannot
+    be read is a one-line ValueError naming it."""
+    path = Path(folder) / "series.npz"
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in keys}
+    except FileNotFoundError:
+        raise ValueError(f"{path}: missing; `navbench run` redoes the run") from None
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path}: unreadable ({' '.join(str(exc).split()).split('. ')[0] or type(exc).__name__}); `navbench verify` checks it, "
+                         "`navbench run` redoes damaged runs") from None
 
 
 def ensemble_consistency(rs: list[dict], start_s: float) -> dict:

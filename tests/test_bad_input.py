@@ -495,6 +495,20 @@ def test_an_out_that_cannot_be_a_folder(tmp_path, command, out):
         check(tmp_path, args + ["--out", out], [f"--out {out}", "afile"])
 
 
+# ---------------------------------------------------------------- nothing written before the input is known to be good
+
+@pytest.mark.parametrize("damage", ["unreadable-same-size", "absent-unlisted"])
+@pytest.mark.parametrize("command", ["plot", "plot-out", "plot-compare"])
+def test_plot_reads_every_series_before_it_writes(tmp_path, damage, command):
+    good, bad = tmp_path / "good", tmp_path / "bad"
+    _plottable(good / "r000")
+    size = (good / "r000" / "series.npz").stat().st_size
+    _plottable(bad / "r000", b"x" * size, listed=damage != "absent-unlisted")
+    args = {"plot": ["plot", bad], "plot-out": ["plot", bad, "--out", "figs"],
+            "plot-compare": ["plot", good, "--compare", bad]}[command]
+    check(tmp_path, args, ["series.npz", "bad"])
+
+
 # ---------------------------------------------------------------- keys the run does not use are validated all the same
 
 @pytest.mark.parametrize("extra,key", [
