@@ -176,16 +176,37 @@ def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple)
                        f"change the sweep in the file, or drop it with --set sweep=null")
 
 
+def _split(data: dict, source: str, overrides) -> tuple[dict, list[tuple[str, Any, str]]]:
+    """The raw file with the --set overrides of batch keys applied, and the others as
+    (key path, value, the KEY=VALUE text), to be applied over each row and sweep point."""
+    sets = [(*parse_override(o), o) for o in overrides]
+    for path, value, _ in sets:
+        if path.split(".")[0] in BATCH_KEYS:
+            data = set_key(data, path, value, f"{source}: --set {path}")
+    return data, [s for s in sets if s[0].split(".")[0] not in BATCH_KEYS]
+
+
+def overridden(data: dict, source: str, overrides) -> list[str]:
+    """Where a --set wins over what the raw file's rows or sweep set: "--set K=V (over rows
+    'A', 'B' and the sweep)", one per such --set."""
+    data, sets = _split(data, source, overrides)
+    swept = [key for part in ("grid", "zip") for key in ((data.get("sweep") or {}).get(part) or {})]
+    out = []
+    for path, _, assignment in sets:
+        rows = [row["name"] for row in data.get("rows") or []
+                if _sets({k: v for k, v in row.items() if k not in ROW_KEYS}, path)]
+        over = ([f"row{'s' * (len(rows) > 1)} {', '.join(map(repr, rows))}"] if rows else []) + (["the sweep"] if any(_overlap(k, path) for k in swept) else [])
+        if over:
+            out.append(f"--set {assignment} (over {' and '.join(over)})")
+    return out
+
+
 def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
     """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost.
     Precedence: the file, then a row's keys, then a sweep point's values, then the --set
     overrides (on batch keys they change the batch itself). --set overrides that make two
     (row, point)s one run are refused: the rows' names and points would label one config."""
-    sets = [(*parse_override(o), o) for o in overrides]
-    for path, value, _ in sets:
-        if path.split(".")[0] in BATCH_KEYS:
-            data = set_key(data, path, value, f"{source}: --set {path}")
-    sets = [s for s in sets if s[0].split(".")[0] not in BATCH_KEYS]
+    data, sets = _split(data, source, overrides)
     set_keys = [path for path, _, _ in sets]
     batch = _batch(data, source)
     base = {k: v for k, v in data.items() if k not in BATCH_KEYS}

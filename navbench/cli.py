@@ -67,6 +67,9 @@ def validate(cfg: ConfigArg, set_: SetOpt = None):
                + (f" (runs as one filter: {rule})" if rule == "single" else "")
                + f"; fusion.tick_s: {float(first.exp.fusion_tick()):g}"
                + (" (the GCD tick of section 3.2)" if first.exp.fusion.tick_s is None else ""))
+    over = batch.overridden(config.load_raw(cfg), str(cfg), set_ or [])
+    if over:
+        typer.echo(f"# the command line wins (docs/pipeline.md, Precedence): {'; '.join(over)}")
     unused = batch.unused(jobs)
     if unused:
         typer.echo(f"# unused (validated, but no run uses them): {'; '.join(f'{k} ({why})' for k, why in unused.items())}")

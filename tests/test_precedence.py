@@ -10,7 +10,7 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import PAPER_BASE, write_yaml
-from navbench import cli
+from navbench import batch, cli
 from navbench.config import Experiment
 
 SHORT = {"extends": str(PAPER_BASE), "name": "prec", "duration_s": 120.0,
@@ -133,3 +133,14 @@ def test_table3_with_the_ekf_for_both_rows_is_refused_and_a_row_key_can_be_set()
     assert res.exit_code == 2 and "'EKF' and 'CKF' one run" in res.stderr and "table3.yaml" in res.stderr, res.stderr
     res = CliRunner().invoke(cli.app, ["validate", str(table3), "--set", "rows.0.filter.kind=ukf"])
     assert first_run(res)["filter"]["kind"] == "ukf"
+
+
+def test_validate_says_where_the_command_line_wins():
+    table2 = PAPER_BASE.parent / "table2.yaml"
+    res = CliRunner().invoke(cli.app, ["validate", str(table2), "--set", "initial_errors.lat_deg=0.1",
+                                       "--set", "duration_s=1200"])
+    assert res.exit_code == 0, res.stderr
+    [line] = [ln for ln in res.stdout.splitlines() if ln.startswith("# the command line wins")]
+    assert line.endswith(": --set initial_errors.lat_deg=0.1 (over row 'SINS/DVL')"), line  # duration_s: no row sets it
+    dvl = batch.rows(table2, ["initial_errors.lat_deg=0.1"])[1]
+    assert dvl.row == "SINS/DVL" and dvl.initial_errors.lat_deg == 0.1 and dvl.initial_errors.lon_deg == 0.0
