@@ -211,6 +211,8 @@ def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
     batch = _batch(data, source)
     base = {k: v for k, v in data.items() if k not in BATCH_KEYS}
     rows = _rows(batch, source)
+    if batch.rows and "row" in set_keys:
+        raise ConfigError(f"{source}: --set row: the rows are named by rows.<i>.name (--set rows.<i>.name=...)")
     n_points = batch.sweep.size() if batch.sweep else 1
     if len(rows) * n_points * batch.monte_carlo > MAX_RUNS:
         key = "sweep" if n_points > 1 else "monte_carlo"

@@ -144,3 +144,10 @@ def test_validate_says_where_the_command_line_wins():
     assert line.endswith(": --set initial_errors.lat_deg=0.1 (over row 'SINS/DVL')"), line  # duration_s: no row sets it
     dvl = batch.rows(table2, ["initial_errors.lat_deg=0.1"])[1]
     assert dvl.row == "SINS/DVL" and dvl.initial_errors.lat_deg == 0.1 and dvl.initial_errors.lon_deg == 0.0
+
+
+def test_set_row_on_a_file_with_rows_is_refused_not_ignored(tmp_path):
+    cfg, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A"}, {"name": "B", "seed": 5}]}, "row=C")
+    assert res.exit_code == 2 and str(cfg) in res.stderr and "rows.<i>.name" in res.stderr, res.stderr
+    _, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A"}, {"name": "B", "seed": 5}]}, "rows.1.name=C")
+    assert "# 2 runs" in res.stdout and "row: A" in res.stdout, res.stderr

@@ -339,7 +339,7 @@ def test_bad_sensor_config_names_the_key(over, key, words):
     with pytest.raises(config.ConfigError) as err:
         config.load(PAPER_BASE, [f"{k}={v}" for k, v in over.items()])
     msg = str(err.value)
-    assert "\n" not in msg and msg.startswith(f"{PAPER_BASE}: {key}") and words in msg, msg
+    assert "\n" not in msg and msg.startswith(f"{PAPER_BASE}: --set ") and key in msg and words in msg, msg
 
 
 def test_mask_violation_names_the_satellite_and_time(paper):

@@ -143,10 +143,11 @@ def parse_override(assignment: str) -> tuple[str, Any]:
     return path, parse_yaml(raw, f"--set {path}")
 
 
-def apply_override(data: dict, assignment: str) -> dict:
-    """Apply one `a.b.c=value` override (--set) to a raw config mapping (value parsed as YAML)."""
+def apply_override(data: dict, assignment: str, source: str) -> dict:
+    """Apply one `a.b.c=value` override (--set) to the raw config mapping of the file source
+    (value parsed as YAML)."""
     path, value = parse_override(assignment)
-    return set_key(data, path, value, f"--set {path}")
+    return set_key(data, path, value, f"{source}: --set {path}")
 
 
 def _copy(node):
@@ -193,7 +194,7 @@ def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
     """The merged raw mapping of a config file with its overrides applied."""
     data = _read_yaml(Path(path))
     for assignment in overrides:
-        data = apply_override(data, assignment)
+        data = apply_override(data, assignment, str(path))
     return data
 
 
