@@ -159,6 +159,17 @@ def _overlap(a: str, b: str) -> bool:
     return a == b or a.startswith(b + ".") or b.startswith(a + ".")
 
 
+def _identity(run: Experiment | dict) -> str | None:
+    """What makes a run's numbers (its config but the names), of a config or a raw mapping
+    (None for one that is not valid). Two (row, point)s one run only after the --set overrides
+    have the same identity after, and none or different ones before."""
+    try:
+        exp = run if isinstance(run, Experiment) else validate(run, "")
+    except ConfigError:
+        return None
+    return exp.model_dump_json(exclude={"name", "row"})
+
+
 def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple) -> ConfigError:
     """The refusal of --set overrides that make two (row, point)s of a file one run: which
     rows or points, the --set and what to do instead."""
@@ -240,8 +251,8 @@ def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
                     raise
                 raise ConfigError(str(exc).replace(f"{where}: ", f"{where}: rows.{i} ({name}): ", 1)) from None
             if sets:
-                same = seen.setdefault(exp.model_dump_json(exclude={"name", "row"}), (i, name, keys, point, before))
-                if same[-1] != before:
+                same = seen.setdefault(_identity(exp), (i, name, keys, point, before))
+                if same[-1] != before and (_identity(before) is None or _identity(same[-1]) != _identity(before)):
                     raise _same_run(source, sets, same[:-1], (i, name, keys, point))
             jobs.append(Job(exp, point, batch.monte_carlo, paper, source))
     return jobs

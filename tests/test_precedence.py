@@ -151,3 +151,11 @@ def test_set_row_on_a_file_with_rows_is_refused_not_ignored(tmp_path):
     assert res.exit_code == 2 and str(cfg) in res.stderr and "rows.<i>.name" in res.stderr, res.stderr
     _, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A"}, {"name": "B", "seed": 5}]}, "rows.1.name=C")
     assert "# 2 runs" in res.stdout and "row: A" in res.stdout, res.stderr
+
+
+def test_rows_that_are_one_run_in_the_file_are_not_blamed_on_a_set(tmp_path):
+    """Rows B and C differ in the file's text but not in their config (ckf is the default): a
+    --set on another key does not make them one run, so it is not refused."""
+    rows = [{"name": "A", "filter": {"kind": "ekf"}}, {"name": "B"}, {"name": "C", "filter": {"kind": "ckf"}}]
+    _, res = validate(tmp_path, {**SHORT, "rows": rows}, "seed=3")
+    assert first_run(res)["seed"] == 3 and "# 3 runs" in res.stdout
