@@ -23,8 +23,9 @@ def ensemble_md(exp: results.Experiment) -> str:
     """Two markdown tables with their notes: the ensemble NEES / NIS of every line, and the
     normalised squared errors of every state by line."""
     lines, without = [], []
+    by_line = results.group_runs(exp.results)  # keyed as the groups are: a run without a row is its experiment's line
     for g in exp.groups:
-        runs = [r for r in exp.results if r["row"] == g["row"] and (r.get("point") or {}) == g["point"]]
+        runs = by_line[(g["row"], results.label(g["point"]))]
         start = float(g["config"].get("metrics", {}).get("eval_start_s", 0.0))
         c = results.ensemble_consistency(runs, start)
         if c is None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,18 +83,25 @@ def load_results(rundir, manifest: dict | None = None) -> list[dict]:
     return out
 
 
-def read_series(folder, keys) -> dict:
-    """The named arrays of a run's series.npz (docs/series.md); one that is missing or cannot
-    be read is a one-line ValueError naming it."""
+@contextmanager
+def _open_series(folder):
+    """A run's series.npz opened (numpy's NpzFile); one that is missing or cannot be read, or
+    lacks a key read from it, is a one-line ValueError naming it."""
     path = Path(folder) / "series.npz"
     try:
         with np.load(path, allow_pickle=False) as data:
-            return {k: data[k] for k in keys}
+            yield data
     except FileNotFoundError:
         raise ValueError(f"{path}: missing; `navbench run` redoes the run") from None
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-        raise ValueError(f"{path}: unreadable ({' '.join(str(exc).split()).split('. ')[0] or type(exc).__name__}); `navbench verify` checks it, "
-                         "`navbench run` redoes damaged runs") from None
+        raise ValueError(f"{path}: unreadable ({' '.join(str(exc).split()).split('. ')[0] or type(exc).__name__}); "
+                         "`navbench verify` checks it, `navbench run` redoes damaged runs") from None
+
+
+def read_series(folder, keys) -> dict:
+    """The named arrays of a run's series.npz (docs/series.md); problems as _open_series."""
+    with _open_series(folder) as data:
+        return {k: data[k] for k in keys}
 
 
 def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
@@ -109,7 +117,7 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
         path = Path(r["_folder"]) / "series.npz"
         if not path.is_file():
             return None
-        with np.load(path) as data:
+        with _open_series(r["_folder"]) as data:
             names = set(data.files) if names is None else names & set(data.files)
     if not {"t_s", "nees", "nees_17"} <= names:
         return None

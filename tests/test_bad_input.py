@@ -509,6 +509,17 @@ def test_plot_reads_every_series_before_it_writes(tmp_path, damage, command):
     check(tmp_path, args, ["series.npz", "bad"])
 
 
+def test_table_consistency_without_rows_and_of_a_damaged_series(tmp_path):
+    """An experiment without rows (its line is named by the experiment) gets its consistency
+    note, not a TypeError; a damaged series.npz is one line naming it."""
+    _plottable(tmp_path / "good" / "r000")
+    res = CliRunner().invoke(cli.app, ["table", str(tmp_path / "good"), "--consistency"])
+    assert res.exit_code == 0 and "Left out" in res.stdout, (res.stderr, res.exception)
+    size = (tmp_path / "good" / "r000" / "series.npz").stat().st_size
+    _plottable(tmp_path / "bad" / "r000", b"x" * size)
+    check(tmp_path, ["table", "bad", "--consistency"], ["series.npz", "unreadable"])
+
+
 # ---------------------------------------------------------------- keys the run does not use are validated all the same
 
 @pytest.mark.parametrize("extra,key", [
