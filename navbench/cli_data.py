@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import config
-from navbench.cli_args import ConfigArg, SetOpt, _check_out, _fail
+from navbench.cli_args import ConfigArg, SetOpt, _fail
 
 
 def simulate(
@@ -23,6 +23,7 @@ def simulate(
     stream (unit-named columns, shortest round-trip floats; beidou.csv with each satellite's ECEF
     position and velocity at transmit time) and the track figure."""
     from navbench import batch, figures, simulation, store
+    from navbench.cli_args import _check_out
 
     _check_out(out)
     try:
