@@ -67,6 +67,12 @@ def validate(cfg: ConfigArg, set_: SetOpt = None):
                + (f" (runs as one filter: {rule})" if rule == "single" else "")
                + f"; fusion.tick_s: {float(first.exp.fusion_tick()):g}"
                + (" (the GCD tick of section 3.2)" if first.exp.fusion.tick_s is None else ""))
+    over = batch.overridden(config.load_raw(cfg), str(cfg), set_ or [])
+    if over:
+        typer.echo(f"# the command line wins (docs/pipeline.md, Precedence): {'; '.join(over)}")
+    unused = batch.unused(jobs)
+    if unused:
+        typer.echo(f"# unused (validated, but no run uses them): {'; '.join(f'{k} ({why})' for k, why in unused.items())}")
     typer.echo(f"# {total} runs = {rows} row(s) x {points} sweep point(s) x "
                f"{'/'.join(map(str, seeds))} Monte Carlo run(s)")
 
@@ -94,6 +100,7 @@ def run(
 
     from navbench import executors, runs, store, tables
     from navbench.progress import RichProgress
+    from navbench.cli_args import _check_out
 
     if executor not in ("local", "serial"):
         _fail(f"--executor: must be local or serial, got {executor!r}")
@@ -106,8 +113,7 @@ def run(
     if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
                                                   scheduler):
         _fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
-    if out.exists() and not out.is_dir():
-        _fail(f"--out {out}: exists and is not a folder")
+    _check_out(out)
     jobs = [job for file_jobs in _jobs(cfgs, set_) for job in file_jobs]
     try:
         tasks = runs.plan(jobs, out, set_ or [])
@@ -220,16 +226,14 @@ def plot(
                                               "NIS of each line against time with their 95 % bands.")] = False,
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
-    from navbench import figures, results
+    from navbench import figures
+    from navbench.cli_args import _check_out
 
     _check_rundir(rundir)
-    if out is not None and out.exists() and not out.is_dir():
-        _fail(f"--out {out}: exists and is not a folder")
-    try:
-        results.load_experiment(rundir)  # nothing to plot: fail before any folder is made
-        if compare_with is not None:
-            _check_rundir(compare_with)
-            results.load_experiment(compare_with)
+    _check_out(out if out is not None else rundir / "figures")
+    if compare_with is not None:
+        _check_rundir(compare_with)
+    try:  # every series is read before the figures' folder is made
         paths = (figures.plot_experiment(rundir, out, consistency=consistency) if compare_with is None
                  else figures.plot_compare(rundir, compare_with, out))
     except (FileNotFoundError, ValueError) as exc:

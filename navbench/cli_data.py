@@ -23,7 +23,9 @@ def simulate(
     stream (unit-named columns, shortest round-trip floats; beidou.csv with each satellite's ECEF
     position and velocity at transmit time) and the track figure."""
     from navbench import batch, figures, simulation, store
+    from navbench.cli_args import _check_out
 
+    _check_out(out)
     try:
         exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
     except config.ConfigError as exc:

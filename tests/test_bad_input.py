@@ -62,6 +62,7 @@ def short_text(extra: str = "") -> str:
 
 
 COMMANDS = [["validate"], ["run", "--executor", "serial", "--out", "runs"]]
+SET_COMMANDS = COMMANDS + [["simulate", "--out", "sim"]]  # every command that takes --set
 
 
 # ---------------------------------------------------------------- files that are not UTF-8 text
@@ -419,3 +420,138 @@ def test_a_marker_without_a_file_list_is_shown_but_not_verified(tmp_path):
     assert store.verify_run(exp / "r000", unlisted_ok=True) is None
     res = CliRunner().invoke(cli.app, ["verify", str(exp)])
     assert res.exit_code == 1 and "missing files" in res.stderr, res.stderr
+
+
+# ---------------------------------------------------------------- malformed --set, on every command that takes it
+
+@pytest.mark.parametrize("command", SET_COMMANDS, ids=["validate", "run", "simulate"])
+@pytest.mark.parametrize("assignment,names", [
+    ("=5", ["--set =5", "empty key"]),
+    (" =5", ["--set =5", "empty key"]),  # the message folds the blank
+    ("seed", ["--set seed", "KEY=VALUE"]),
+    ("a..b=1", ["--set a..b=1", "empty segment"]),
+    ("filter.=1", ["--set filter.=1", "empty segment"]),
+    (".seed=1", ["--set .seed=1", "empty segment"]),
+    ("filter.kindd=ekf", ["c.yaml", "--set filter.kindd", "unknown key"]),
+    ("filter.kind=bogus", ["c.yaml", "--set filter.kind", "bogus"]),
+    ("filter={kindd: ekf}", ["c.yaml", "--set filter: filter.kindd", "unknown key"]),
+    ("trajectory.segments.20.end_s=1", ["c.yaml", "--set trajectory.segments.20.end_s", "no such list item"]),
+])
+def test_malformed_or_wrong_set_names_set(tmp_path, command, assignment, names):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    res = check(tmp_path, [command[0], cfg, "--set", assignment, *command[1:]], names)
+    assert "(top level)" not in res.stderr
+
+
+# ---------------------------------------------------------------- an --out that cannot be a folder, on every command that writes
+
+def _plottable(folder: Path, series: bytes | None = None, listed: bool = True) -> None:
+    """A complete fake run that `navbench plot` can draw (series.npz with the figures' keys)."""
+    import io
+
+    import numpy as np
+
+    from navbench import results, store
+
+    if series is None:
+        buf = io.BytesIO()
+        t = np.arange(5.0)
+        np.savez(buf, t_s=t, truth_lat_deg=45 + 1e-4 * t, truth_lon_deg=126 + 1e-4 * t,
+                 north_error_m=t, east_error_m=-t, position_error_m=np.sqrt(2) * t)
+        series = buf.getvalue()
+    marker = {"experiment": "e", "row": "", "run_index": 0, "metrics": dict.fromkeys(results.METRIC_KEYS, 1.0)}
+    store.write_run(folder, {"series.npz": series, "config.yaml": b"name: e\n"}, marker, lambda f: False)
+    if not listed:  # a run made before metrics.json listed its files, its series.npz gone
+        m = json.loads((folder / store.MARKER).read_text())
+        del m["files"]
+        (folder / store.MARKER).write_text(json.dumps(m))
+        (folder / "series.npz").unlink()
+    (folder.parent / "experiment.json").write_text(json.dumps({"experiment": "e", "runs": [folder.name]}))
+
+
+def test_the_fake_run_plots(tmp_path):
+    _plottable(tmp_path / "e" / "r000")
+    res = CliRunner().invoke(cli.app, ["plot", str(tmp_path / "e"), "--out", str(tmp_path / "figs")])
+    assert res.exit_code == 0, (res.stderr, res.exception)
+    assert (tmp_path / "figs" / "track.png").is_file() and (tmp_path / "figs" / "errors.png").is_file()
+
+
+@pytest.mark.parametrize("out", ["afile", "afile/sub", None])
+@pytest.mark.parametrize("command", ["run", "simulate", "plot", "plot-compare"])
+def test_an_out_that_cannot_be_a_folder(tmp_path, command, out):
+    """None: the default --out (run: runs, plot: RUNDIR/figures) is a file."""
+    default = {"run": "runs", "plot": "e/figures", "plot-compare": "e/figures"}
+    if out is None and command not in default:
+        pytest.skip("simulate's --out is required")
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    (tmp_path / "afile").write_text("not a folder\n")
+    _plottable(tmp_path / "e" / "r000")
+    args = {"run": ["run", cfg, "--executor", "serial"], "simulate": ["simulate", cfg], "plot": ["plot", "e"],
+            "plot-compare": ["plot", "e", "--compare", "e"]}[command]
+    if out is None:
+        (tmp_path / default[command]).write_text("not a folder\n")
+        check(tmp_path, args, [f"--out {default[command]}"])
+    else:
+        check(tmp_path, args + ["--out", out], [f"--out {out}", "afile"])
+
+
+# ---------------------------------------------------------------- nothing written before the input is known to be good
+
+@pytest.mark.parametrize("damage", ["unreadable-same-size", "absent-unlisted"])
+@pytest.mark.parametrize("command", ["plot", "plot-out", "plot-compare"])
+def test_plot_reads_every_series_before_it_writes(tmp_path, damage, command):
+    good, bad = tmp_path / "good", tmp_path / "bad"
+    _plottable(good / "r000")
+    size = (good / "r000" / "series.npz").stat().st_size
+    _plottable(bad / "r000", b"x" * size, listed=damage != "absent-unlisted")
+    args = {"plot": ["plot", bad], "plot-out": ["plot", bad, "--out", "figs"],
+            "plot-compare": ["plot", good, "--compare", bad]}[command]
+    check(tmp_path, args, ["series.npz", "bad"])
+
+
+def test_table_consistency_without_rows_and_of_a_damaged_series(tmp_path):
+    """An experiment without rows (its line is named by the experiment) gets its consistency
+    note, not a TypeError; a damaged series.npz is one line naming it."""
+    _plottable(tmp_path / "good" / "r000")
+    res = CliRunner().invoke(cli.app, ["table", str(tmp_path / "good"), "--consistency"])
+    assert res.exit_code == 0 and "Left out" in res.stdout, (res.stderr, res.exception)
+    size = (tmp_path / "good" / "r000" / "series.npz").stat().st_size
+    _plottable(tmp_path / "bad" / "r000", b"x" * size)
+    check(tmp_path, ["table", "bad", "--consistency"], ["series.npz", "unreadable"])
+
+
+# ---------------------------------------------------------------- keys the run does not use are validated all the same
+
+@pytest.mark.parametrize("extra,key", [
+    ("fusion: {federated_betas: [1.0]}\n", "fusion.federated_betas"),  # two sensors under paper_exact
+    ("sensors: [bd]\nfusion: {federated_betas: [0.5, 0.5]}\n", "fusion.federated_betas"),  # one filter
+    ("sensors: [dvl]\nbeidou: {latency_s: 500.0}\n", "beidou.latency_s"),  # beyond the run, Beidou unused
+    ("sensors: [bd]\ndvl: {latency_s: 50.0}\n", "dvl.latency_s"),  # beyond the latency buffer, the DVL unused
+    ("bdfix: {interval_s: 1.0e-300}\n", "bdfix.interval_s"),  # the fix unused
+])
+def test_keys_the_run_does_not_use_are_validated_all_the_same(tmp_path, extra, key):
+    cfg = write(tmp_path / "u.yaml", None, short_text(extra).encode())
+    for command in COMMANDS:
+        check(tmp_path, [command[0], cfg, *command[1:]], ["u.yaml", key])
+
+
+def test_validate_says_which_configured_keys_no_run_uses(tmp_path):
+    extra = "sensors: [bd]\nfilter: {ukf_alpha: 0.5}\nfusion: {federated_betas: [1.0], latency_buffer_s: 5.0}\n"
+    cfg = write(tmp_path / "u.yaml", None, short_text(extra).encode())
+    res = CliRunner().invoke(cli.app, ["validate", str(cfg)])
+    assert res.exit_code == 0, res.stderr
+    [line] = [ln for ln in res.stdout.splitlines() if ln.startswith("# unused")]
+    for key in ("dvl (sensors is ['bd'])", "filter.ukf_alpha (filter.kind is ckf)",
+                "fusion.federated_betas (fusion.rule runs as single)", "fusion.latency_buffer_s"):
+        assert key in line, (key, line)
+    res = CliRunner().invoke(cli.app, ["validate", str(PAPER_BASE)])
+    assert res.exit_code == 0 and "# unused" not in res.stdout  # the paper's config uses every key it sets
+
+
+# ---------------------------------------------------------------- every refusal names its file
+
+def test_two_rows_or_files_of_one_folder_name_their_files(tmp_path):
+    rows = write(tmp_path / "rows.yaml", None, short_text("rows:\n- {name: SINS/BD}\n- {name: sins bd}\n").encode())
+    check(tmp_path, ["run", rows, "--executor", "serial", "--out", "runs"], ["rows.yaml", "'SINS/BD'", "'sins bd'"])
+    a, b = write(tmp_path / "a.yaml", SHORT), write(tmp_path / "b.yaml", {**SHORT, "seed": 5})
+    check(tmp_path, ["run", a, b, "--executor", "serial", "--out", "runs"], ["a.yaml", "b.yaml"])
