@@ -124,13 +124,19 @@ def golden(
     for rundir in rundirs:
         if not rundir.is_dir():
             _fail(f"{rundir}: not a folder")
-        found = results.load_results(rundir)
+        try:
+            found = results.load_results(rundir)
+        except ValueError as exc:  # a damaged run (store.DamagedRun) or a damaged experiment.json
+            _fail(f"{rundir}: {exc}")
         if not found:
             _fail(f"{rundir}: no complete runs (no */metrics.json)")
         current.update({gold.run_key(m): gold.scored(m["metrics"]) for m in found})
     if write:
         about = f"navbench golden --write of {', '.join(map(str, rundirs))}"
-        store.atomic_write_bytes(against, gold.dumps(current, about).encode())
+        try:
+            store.atomic_write_bytes(against, gold.dumps(current, about).encode())
+        except store.StoreError as exc:
+            _fail(str(exc))
         typer.echo(f"wrote {against} ({len(current)} runs)")
         return
     try:

@@ -83,3 +83,43 @@ def test_distance_finds_a_moved_metric_a_missing_run_and_a_nan():
     nan = {"a/r0": {"max_position_error_m": float("nan"), "mean_nees_7": 7.0}, "a/r1": base["a/r1"]}
     assert not golden.distance(nan, base).within(1.0)
     assert golden.distance(nan, nan).within(0.0)  # a diverged golden run stays diverged
+
+
+def test_the_golden_command_compares_writes_and_refuses_bad_input_in_one_line(tmp_path):
+    """navbench golden on fake run folders: --write then compare (within, exit 0), a moved metric
+    (outside, exit 1, naming the run), and bad input in one line with exit 2: a missing folder,
+    a folder without runs, a golden file that is a folder, not JSON or not a golden file."""
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    exp = tmp_path / "table3"
+    for k in range(2):
+        d = exp / f"ckf_r{k:03d}"
+        d.mkdir(parents=True)
+        m = {"max_north_error_m": 1.0 + k, "max_east_error_m": 1.0, "max_position_error_m": 2.0, "rmse_position_m": 1.0,
+             "final_position_error_m": 1.0, "mean_nees_7": 7.0, "mean_nees_17": 17.0}
+        (d / "metrics.json").write_text(json.dumps({"experiment": "table3", "run_id": d.name, "row": "CKF", "run_index": k,
+                                                     "point": {}, "metrics": m}))
+    gold = tmp_path / "gold.json"
+    run = CliRunner().invoke
+    res = run(cli.app, ["golden", str(exp), "--against", str(gold), "--write"])
+    assert res.exit_code == 0 and "(2 runs)" in res.output, res.output
+    res = run(cli.app, ["golden", str(exp), "--against", str(gold)])
+    assert res.exit_code == 0 and "within the tolerance" in res.output, res.output
+    data = json.loads(gold.read_text())
+    data["runs"]["table3/ckf_r001"]["max_north_error_m"] += 1e-3
+    gold.write_text(json.dumps(data))
+    res = run(cli.app, ["golden", str(exp), "--against", str(gold)])
+    assert res.exit_code == 1 and "OUTSIDE" in res.output and "table3/ckf_r001 max_north_error_m" in res.output
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "bad.json").write_text("{")
+    (tmp_path / "other.json").write_text("[1]")
+    for args, words in (([str(tmp_path / "nope")], "not a folder"), ([str(tmp_path / "empty")], "no complete runs"),
+                        ([str(exp), "--against", str(tmp_path)], "is a folder"),
+                        ([str(exp), "--against", str(tmp_path / "bad.json")], "bad.json"),
+                        ([str(exp), "--against", str(tmp_path / "other.json")], "not a navbench golden file")):
+        if "--against" not in args:
+            args = args + ["--against", str(gold)]
+        res = run(cli.app, ["golden", *args])
+        assert res.exit_code == 2 and words in res.output and len(res.output.strip().splitlines()) == 1, res.output
