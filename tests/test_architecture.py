@@ -8,6 +8,7 @@ must not exist at all.
 """
 
 import ast
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -189,3 +190,19 @@ def test_no_module_is_longer_than_350_lines():
     long = {str(p.relative_to(ROOT)): n for p in sorted(PACKAGE.rglob("*.py"))
             if (n := len(p.read_text().splitlines())) > 350}
     assert not long, long
+
+
+FLOAT64 = "assert jnp.zeros(1).dtype == 'float64' and jnp.asarray(0.1).dtype == 'float64'"
+
+
+@pytest.mark.parametrize("code", [
+    f"import navbench, sys; assert 'jax' not in sys.modules; import jax.numpy as jnp; {FLOAT64}",
+    f"import jax.numpy as jnp; import navbench; {FLOAT64}",  # JAX imported first: its config is switched
+    f"import navbench, subprocess, sys; sys.exit(subprocess.call([sys.executable, '-c', {'import jax.numpy as jnp; ' + FLOAT64!r}]))",
+], ids=["navbench-then-jax", "jax-then-navbench", "child-process"])
+def test_importing_navbench_turns_on_float64_without_importing_jax(code):
+    """navbench/__init__.py sets JAX_ENABLE_X64, which JAX reads at import and a child process
+    (a local dask worker, `python -m navbench`) inherits; a JAX imported before gets its config switched."""
+    env = {k: v for k, v in os.environ.items() if k != "JAX_ENABLE_X64"}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
