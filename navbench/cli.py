@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from navbench import cli_data, config
+from navbench import cli_data
 from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _fail, _version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -27,7 +27,7 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
     """The jobs of each file (navbench.batch.load), with the checks that need the trajectory
     (Beidou elevation mask) done once per distinct (trajectory, beidou, duration), before any
     run starts. A bad config is a one-line error naming the file, exit status 2."""
-    from navbench import batch, simulation
+    from navbench import batch, config, visibility
 
     try:
         per_file = [batch.load(cfg, overrides or []) for cfg in cfgs]
@@ -37,7 +37,7 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
                 key = (e.trajectory.model_dump_json(), e.beidou.model_dump_json(), e.duration_s)
                 if key not in checked:
                     checked.add(key)
-                    simulation.check(e, source=str(cfg))
+                    visibility.check(e, source=str(cfg))
     except config.ConfigError as exc:
         _fail(str(exc))
     return per_file
@@ -47,7 +47,7 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
 def validate(cfg: ConfigArg, set_: SetOpt = None):
     """Print the resolved run config (of the first run of a batch) and how many runs the file
     expands to, or a one-line error (exit code 2)."""
-    from navbench import batch
+    from navbench import batch, config
 
     [jobs] = _jobs([cfg], set_)
     first = jobs[0]
@@ -98,7 +98,7 @@ def run(
     import re
     import signal
 
-    from navbench import executors, runs, store, tables
+    from navbench import config, executors, runs, store, tables
     from navbench.progress import RichProgress
     from navbench.cli_args import _check_out
 

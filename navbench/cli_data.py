@@ -8,7 +8,6 @@ from typing import Annotated, Optional
 
 import typer
 
-from navbench import config
 from navbench.cli_args import ConfigArg, SetOpt, _fail
 
 
@@ -22,7 +21,7 @@ def simulate(
     """Simulate the truth and the sensors (of the first run of a batch file); write one CSV per
     stream (unit-named columns, shortest round-trip floats; beidou.csv with each satellite's ECEF
     position and velocity at transmit time) and the track figure."""
-    from navbench import batch, figures, simulation, store
+    from navbench import batch, config, figures, simulation, store
     from navbench.cli_args import _check_out
 
     _check_out(out)

@@ -1,10 +1,11 @@
 """WGS-84 Earth model in the docs/model.md conventions (n = East-North-Up).
 
-Functions take and return JAX or NumPy arrays (angles in rad, lengths in m, rates in rad/s)
-and broadcast over leading dimensions.
+Functions take JAX or NumPy arrays and return JAX arrays (angles in rad, lengths in m, rates
+in rad/s), broadcasting over leading dimensions; those with an `xp` argument compute with that
+array namespace instead (numpy: the checks and figures of the commands that run without JAX).
 """
 
-import jax.numpy as jnp
+from navbench.lazy_jax import jnp
 
 A_M = 6378137.0  # semi-major axis
 FLATTENING = 1.0 / 298.257223563
@@ -14,10 +15,10 @@ G0_MPS2 = 9.7805  # equatorial normal gravity, the paper's g0 (section 4, item 3
 C_MPS = 299792458.0  # speed of light
 
 
-def radii(lat):
+def radii(lat, xp=jnp):
     """Meridian and prime-vertical radii of curvature (R_M, R_N) of the paper's eq. (7)."""
-    w2 = 1.0 - E2 * jnp.sin(lat) ** 2
-    w = jnp.sqrt(w2)  # w2**1.5 as w2 * w: a power is an exp and a log, 15x the cost of a sqrt
+    w2 = 1.0 - E2 * xp.sin(lat) ** 2
+    w = xp.sqrt(w2)  # w2**1.5 as w2 * w: a power is an exp and a log, 15x the cost of a sqrt
     return A_M * (1.0 - E2) / (w2 * w), A_M / w
 
 
@@ -51,23 +52,23 @@ def omega_en_n(lat, h, v_n):
     return jnp.stack([-vn / (r_m + h), ve / (r_n + h), ve * jnp.tan(lat) / (r_n + h)], axis=-1)
 
 
-def c_n_e(lat, lon):
+def c_n_e(lat, lon, xp=jnp):
     """DCM from n (ENU) to e (ECEF): columns are the East, North and Up unit vectors in e."""
-    sl, cl = jnp.sin(lat), jnp.cos(lat)
-    so, co = jnp.sin(lon), jnp.cos(lon)
-    zero = jnp.zeros_like(sl)
-    east = jnp.stack([-so, co, zero], axis=-1)
-    north = jnp.stack([-sl * co, -sl * so, cl], axis=-1)
-    up = jnp.stack([cl * co, cl * so, sl], axis=-1)
-    return jnp.stack([east, north, up], axis=-1)
+    sl, cl = xp.sin(lat), xp.cos(lat)
+    so, co = xp.sin(lon), xp.cos(lon)
+    zero = xp.zeros_like(sl)
+    east = xp.stack([-so, co, zero], axis=-1)
+    north = xp.stack([-sl * co, -sl * so, cl], axis=-1)
+    up = xp.stack([cl * co, cl * so, sl], axis=-1)
+    return xp.stack([east, north, up], axis=-1)
 
 
-def geodetic_to_ecef(lat, lon, h):
+def geodetic_to_ecef(lat, lon, h, xp=jnp):
     """ECEF position (m) of a geodetic point."""
-    _, r_n = radii(lat)
-    cl = jnp.cos(lat)
-    return jnp.stack(
-        [(r_n + h) * cl * jnp.cos(lon), (r_n + h) * cl * jnp.sin(lon), (r_n * (1.0 - E2) + h) * jnp.sin(lat)],
+    _, r_n = radii(lat, xp)
+    cl = xp.cos(lat)
+    return xp.stack(
+        [(r_n + h) * cl * xp.cos(lon), (r_n + h) * cl * xp.sin(lon), (r_n * (1.0 - E2) + h) * xp.sin(lat)],
         axis=-1,
     )
 

@@ -21,7 +21,7 @@ from navbench import earth, results  # noqa: E402
 def track_figure(lat_deg, lon_deg):
     """The sailing track (the paper's Figure 4): East and North displacement from the start, km."""
     lat0 = np.deg2rad(lat_deg[0])
-    r_m, r_n = (float(r) for r in earth.radii(lat0))
+    r_m, r_n = (float(r) for r in earth.radii(lat0, np))
     north = np.deg2rad(lat_deg - lat_deg[0]) * r_m / 1e3
     east = np.deg2rad(lon_deg - lon_deg[0]) * r_n * np.cos(lat0) / 1e3
     fig, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)

@@ -14,18 +14,18 @@ projection of the relative velocity with the light-time and Earth-rotation terms
 
 Everything here is pure JAX and jit-able, so that the simulator (navbench.sensors.beidou)
 makes its data with the same functions that the filters call inside their measurement models
-(navbench.models.measurements) and differentiate.
+(navbench.models.measurements) and differentiate; the orbits and the elevation also compute
+with numpy (xp=np: the elevation-mask check of navbench.visibility, without JAX).
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 
 from navbench import earth
+from navbench.lazy_jax import jax, jit, jnp
 
 MU_M3PS2 = 3.986004418e14  # CGCS2000 / WGS-84 gravitational constant
 R_GEO_M = (MU_M3PS2 / earth.OMEGA_IE_RADPS**2) ** (1.0 / 3.0)
@@ -43,7 +43,7 @@ class Constellation(NamedTuple):
     rate_radps: jax.Array
 
 
-def constellation(cfg) -> Constellation:
+def constellation(cfg, xp=jnp) -> Constellation:
     """The satellites of the Beidou config section (navbench.config.Beidou, or anything with a
     `satellites` list of the same fields), in config order."""
     rows = []
@@ -53,33 +53,33 @@ def constellation(cfg) -> Constellation:
         else:
             rows.append((s.radius_m, np.deg2rad(s.inclination_deg), np.deg2rad(s.raan_deg),
                          np.deg2rad(s.arg_lat_deg), np.sqrt(MU_M3PS2 / s.radius_m**3)))
-    return Constellation(*(jnp.asarray(c, dtype=jnp.float64) for c in zip(*rows)))
+    return Constellation(*(xp.asarray(c, dtype=xp.float64) for c in zip(*rows)))
 
 
-def _rot3(a, v):
+def _rot3(a, v, xp=jnp):
     """R3(a) v over the last axis of v (a broadcasts against v[..., 0])."""
-    c, s = jnp.cos(a), jnp.sin(a)
-    return jnp.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1], v[..., 2]], -1)
+    c, s = xp.cos(a), xp.sin(a)
+    return xp.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1], v[..., 2]], -1)
 
 
-@jax.jit
+@jit
 def satellite_ecef(const: Constellation, t):
     """ECEF positions (m) and velocities (m/s) of every satellite at times t: shapes (..., S, 3)."""
     return _orbit(const, jnp.asarray(t, dtype=jnp.float64)[..., None])
 
 
-def _orbit(const, t):
+def _orbit(const, t, xp=jnp):
     """ECEF position and velocity of satellite j at time t[..., j] (t broadcasts against (S,))."""
     u = const.arg_lat_rad + const.rate_radps * t
-    cu, su = jnp.cos(u), jnp.sin(u)
-    co, so = jnp.cos(const.raan_rad), jnp.sin(const.raan_rad)
-    ci, si = jnp.cos(const.inclination_rad), jnp.sin(const.inclination_rad)
+    cu, su = xp.cos(u), xp.sin(u)
+    co, so = xp.cos(const.raan_rad), xp.sin(const.raan_rad)
+    ci, si = xp.cos(const.inclination_rad), xp.sin(const.inclination_rad)
     r, n = const.radius_m, const.rate_radps
-    pos_i = r[..., None] * jnp.stack([co * cu - so * su * ci, so * cu + co * su * ci, su * si], -1)
-    vel_i = (r * n)[..., None] * jnp.stack([-co * su - so * cu * ci, -so * su + co * cu * ci, cu * si], -1)
+    pos_i = r[..., None] * xp.stack([co * cu - so * su * ci, so * cu + co * su * ci, su * si], -1)
+    vel_i = (r * n)[..., None] * xp.stack([-co * su - so * cu * ci, -so * su + co * cu * ci, cu * si], -1)
     w = earth.OMEGA_IE_RADPS
-    pos = _rot3(w * t, pos_i)
-    vel = _rot3(w * t, vel_i) + w * jnp.stack([pos[..., 1], -pos[..., 0], jnp.zeros_like(pos[..., 2])], -1)
+    pos = _rot3(w * t, pos_i, xp)
+    vel = _rot3(w * t, vel_i, xp) + w * xp.stack([pos[..., 1], -pos[..., 0], xp.zeros_like(pos[..., 2])], -1)
     return pos, vel
 
 
@@ -118,7 +118,7 @@ def _range_and_rate(const, t, r_rx, v_rx, tau, iterations):
     return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
 
 
-@jax.jit
+@jit
 def light_time(const: Constellation, t, r_rx):
     """Light times (s, (..., S)) of every satellite's signal received at times t (...,) at
     ECEF positions r_rx (..., 3), converged from 0 (LIGHT_TIME_ITERATIONS)."""
@@ -127,7 +127,7 @@ def light_time(const: Constellation, t, r_rx):
     return r / earth.C_MPS
 
 
-@jax.jit
+@jit
 def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
     """Range (m) and range rate (m/s), shapes (..., S), of every satellite seen at reception
     times t (...,) by a receiver at ECEF positions r_rx (..., 3) moving at ECEF velocities
@@ -140,24 +140,23 @@ def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
     return _range_and_rate(const, t, r_rx, v_rx, light_time_s, 1)
 
 
-@jax.jit
+@jit
 def geometric_range_instant(const: Constellation, t, r_rx, v_rx):
     """As geometric_range without the light time (the satellite at t, no Sagnac term)."""
     t = jnp.asarray(t, dtype=jnp.float64)
     return _range_and_rate(const, t, r_rx, v_rx, _no_light_time(const, t), 0)
 
 
-@jax.jit
+@jit
 def receiver_ecef(lat, lon, h, v_n):
     """ECEF position (m) and velocity (m/s) of a receiver at geodetic (lat, lon, h) moving at
     v_n (ENU, m/s): shapes (..., 3)."""
     return earth.geodetic_to_ecef(lat, lon, h), jnp.einsum("...ij,...j->...i", earth.c_n_e(lat, lon), v_n)
 
 
-@jax.jit
-def elevation(const: Constellation, t, lat, lon, h):
+def elevation(const: Constellation, t, lat, lon, h, xp=jnp):
     """Elevation (rad, (..., S)) of every satellite at times t above the geodetic horizon."""
-    pos, _ = satellite_ecef(const, t)
-    d = pos - earth.geodetic_to_ecef(lat, lon, h)[..., None, :]
-    up = earth.c_n_e(lat, lon)[..., :, 2]
-    return jnp.arcsin(jnp.einsum("...sk,...k->...s", d, up) / jnp.linalg.norm(d, axis=-1))
+    pos, _ = _orbit(const, xp.asarray(t, dtype=xp.float64)[..., None], xp)
+    d = pos - earth.geodetic_to_ecef(lat, lon, h, xp)[..., None, :]
+    up = earth.c_n_e(lat, lon, xp)[..., :, 2]
+    return xp.arcsin(xp.einsum("...sk,...k->...s", d, up) / xp.linalg.norm(d, axis=-1))

@@ -63,6 +63,12 @@ def fusion_tick(sins_interval_s: float, imu_interval: Fraction, streams: dict[st
     return tick
 
 
+def sample_times(interval_s: float, phase_s: float, duration_s: float) -> np.ndarray:
+    """Sample times phase_s + k interval_s (k = 0, 1, ...) up to duration_s (1 ns tolerance)."""
+    n = int(np.floor((duration_s - phase_s) / interval_s + 1e-9)) + 1
+    return phase_s + np.arange(n) * interval_s
+
+
 def tick_of(times_s: np.ndarray, tick: Fraction) -> np.ndarray:
     """Index k of the first tick k * tick at or after each time: a sample is processed at the
     tick it falls on, or the next one when the tick is coarser (k = 0, a sample at t = 0,

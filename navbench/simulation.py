@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from navbench.config import ConfigError, Experiment, ImuSI
-from navbench import gnss
+from navbench.config import Experiment, ImuSI
+from navbench import gnss, visibility
 from navbench.sensors import AIDING, beidou, draws, dvl
 from navbench.sensors.imu import corrupt_increments, ideal_increments
-from navbench.trajectory import Motion, PolarTrack, Truth
+from navbench.trajectory import Motion, Truth
 
 
 @dataclass(frozen=True)
@@ -55,18 +55,6 @@ def truth_table(truth: Truth) -> Table:
     return Table(TRUTH_COLUMNS, np.column_stack(cols))
 
 
-def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>"):
-    """The checks that need the trajectory (Beidou elevation mask over the whole run): a
-    one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: ...'. Returns the
-    times and the satellite elevations (deg, (N, S)) it checked."""
-    if motion is None:
-        try:
-            motion = Motion(exp.trajectory)
-        except PolarTrack as exc:
-            raise ConfigError(f"{source}: trajectory.segments: {exc}") from None
-    return beidou.check_visibility(exp.beidou, motion, exp.duration_s, source)
-
-
 def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
     """The record of every registered aiding sensor in run `run_index` (no mask check): all are
     simulated, used or not, so that the true sensor errors are known to every row."""
@@ -80,7 +68,7 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
     (navbench.sensors.noise). `ideal` = (t, dtheta, dv) reuses ideal increments computed before
     (they do not depend on the run)."""
     motion = Motion(exp.trajectory) if motion is None else motion
-    check(exp, motion, source)
+    visibility.check(exp, motion, source)
     if ideal is None:
         ideal = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
     t, dtheta, dv = ideal

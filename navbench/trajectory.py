@@ -11,14 +11,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from navbench import earth
 from navbench.config import Trajectory
 from navbench.config.base import MAX_ABS_LAT_DEG
+from navbench.lazy_jax import jit, jnp
 
 
 KNOT_S = 1.0
@@ -48,11 +47,12 @@ class Motion:
     and cubic Hermite interpolation with the exact derivatives at the knots, so that millions
     of times evaluate in one jitted pass. Between knots the latitude is a cubic to rounding
     (velocity is linear there); a segment boundary off the knot grid adds at most
-    |a| KNOT_S^2 / 8 (5 mm for Table 1's largest acceleration).
+    |a| KNOT_S^2 / 8 (5 mm for Table 1's largest acceleration). xp is the array namespace it
+    evaluates with: jax.numpy, jitted (the runs), or numpy (navbench.visibility, without JAX).
     """
 
-    def __init__(self, traj: Trajectory):
-        self.height_m = traj.height_m
+    def __init__(self, traj: Trajectory, xp=jnp):
+        self.height_m, self._numpy = traj.height_m, xp is np
         seg_t = np.array([s.start_s for s in traj.segments] + [traj.segments[-1].end_s])
         acc = np.array([[s.accel_east_mps2, s.accel_north_mps2, 0.0] for s in traj.segments])
         v0 = np.vstack([np.zeros(3), np.cumsum(acc * np.diff(seg_t)[:, None], axis=0)])
@@ -69,8 +69,8 @@ class Motion:
         )
         knots = np.arange(0.0, seg_t[-1] + KNOT_S, KNOT_S)
         latlon = self._integrate_position(np.deg2rad([traj.start_lat_deg, traj.start_lon_deg]), knots)
-        v_knots, _ = _velocity_accel(self._p, jnp.asarray(knots))
-        self._p.update(knots=knots, latlon=latlon, dlatlon=_latlon_rate(latlon, v_knots, self.height_m))
+        v_knots, _ = _velocity_accel(self._p, xp.asarray(knots))
+        self._p.update(knots=knots, latlon=latlon, dlatlon=_latlon_rate(latlon, v_knots, self.height_m, xp))
 
     def _integrate_position(self, latlon0, knots):
         h, seg_t = self.height_m, self._p["seg_t"]
@@ -101,15 +101,18 @@ class Motion:
     def truth(self, t) -> Truth:
         """The truth at times t (s)."""
         t = np.asarray(t, dtype=float)
-        lat, lon, v, a, euler, rate = (np.asarray(x) for x in _state_at(self._p, t))
+        lat, lon, v, a, euler, rate = (np.asarray(x) for x in self._evaluate(t))
         return Truth(t, lat, lon, np.full_like(t, self.height_m), v, a, euler, rate)
 
     def state_at(self, t):
-        """Jitted (lat, lon, v_n, a_n, euler, euler_rate) at times t, as JAX arrays."""
-        return _state_at(self._p, jnp.asarray(t, dtype=jnp.float64))
+        """(lat, lon, v_n, a_n, euler, euler_rate) at times t, as arrays of xp (jitted for JAX)."""
+        return self._evaluate(np.asarray(t, dtype=np.float64) if self._numpy else jnp.asarray(t, dtype=jnp.float64))
+
+    def _evaluate(self, t):
+        return _state_at(self._p, t, np) if self._numpy else _state_at_jitted(self._p, t)
 
 
-def _latlon_rate(latlon, v_n, h, xp=jnp):
+def _latlon_rate(latlon, v_n, h, xp):
     """[lat', lon'] of eq. (7)'s kinematics: vN/(R_M+h), vE/((R_N+h) cos lat)."""
     w2 = 1.0 - earth.E2 * xp.sin(latlon[..., 0]) ** 2
     r_m, r_n = earth.A_M * (1.0 - earth.E2) / w2**1.5, earth.A_M / xp.sqrt(w2)
@@ -117,20 +120,24 @@ def _latlon_rate(latlon, v_n, h, xp=jnp):
 
 
 def _velocity_accel(p, t):
-    k = jnp.searchsorted(p["seg_t"][1:-1], t, side="right", method="compare_all")
+    k = (t[..., None] >= p["seg_t"][1:-1]).sum(-1)  # the segment of each t: searchsorted(side="right") by comparisons
     a = p["acc"][k]
     return p["v0"][k] + a * (t - p["seg_t"][k])[..., None], a
 
 
-@jax.jit
-def _state_at(p, t):
+@jit
+def _state_at_jitted(p, t):
+    return _state_at(p, t, jnp)
+
+
+def _state_at(p, t, xp):
     v, a = _velocity_accel(p, t)
     arg = t[..., None] * p["omega"] + p["phase"]
-    euler = p["mean"] + p["amp"] * jnp.sin(arg)
-    rate = p["amp"] * p["omega"] * jnp.cos(arg)
+    euler = p["mean"] + p["amp"] * xp.sin(arg)
+    rate = p["amp"] * p["omega"] * xp.cos(arg)
     knots = p["knots"]
-    i = jnp.clip(jnp.floor(t / KNOT_S).astype(jnp.int32), 0, len(knots) - 2)
-    dt = jnp.full_like(t, KNOT_S)
+    i = xp.clip(xp.floor(t / KNOT_S).astype(xp.int32), 0, len(knots) - 2)
+    dt = xp.full_like(t, KNOT_S)
     s = ((t - knots[i]) / KNOT_S)[..., None]
     h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
     h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)

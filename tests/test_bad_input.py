@@ -152,10 +152,11 @@ def _numeric_leaves(node, path=()):
         yield path
 
 
+@pytest.mark.filterwarnings("error")  # a warning would be a line more on a user's stderr
 def test_no_numeric_key_of_the_paper_config_at_1e300_crashes_or_hangs(tmp_path):
     """The class behind the cases above, over the whole config: every numeric leaf of the resolved
     paper config set to +1e300 and to -1e300 in turn is accepted or refused in one line, never a
-    traceback or a hang (10 s per case)."""
+    traceback, a warning or a hang (10 s per case)."""
     import signal
 
     resolved = yaml.safe_load(CliRunner().invoke(cli.app, ["validate", str(PAPER_BASE.parent / "table2.yaml")]).stdout)

@@ -358,6 +358,36 @@ def test_simulate_csv_floats_round_trip_and_satellites_give_the_pseudo_range(tmp
     assert navbench("simulate", PAPER_BASE, "--out", tmp_path / "x", "--run-index", "-1", env=env).returncode == 2
 
 
+# 9 ------------------------------------------------------------------ an instant command line
+
+@pytest.fixture(scope="module")
+def no_jax(env, tmp_path_factory):
+    """The subprocess environment with jax and jaxlib unimportable: packages of those names,
+    first on PYTHONPATH, whose import raises."""
+    shadow = tmp_path_factory.mktemp("no-jax")
+    for name in ("jax", "jaxlib"):
+        (shadow / name).mkdir()
+        (shadow / name / "__init__.py").write_text(f"raise ImportError('{name}: made unimportable by the test')\n")
+    return {**env, "PYTHONPATH": os.pathsep.join([str(shadow), *filter(None, [env.get("PYTHONPATH")])])}
+
+
+def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tmp_path):
+    """Issue 22 item 4: --version, -h, validate, ls, table, compare, verify and plot import no JAX."""
+    root, cfg, _ = two_variants
+    a, b = folder_of(root, NOISE_A), folder_of(root, NOISE_B)
+    table2 = ROOT / "configs" / "paper" / "table2.yaml"
+    for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root],
+                 ["table", a, "--consistency"], ["compare", a, b], ["verify", a, b],
+                 ["plot", a, "--compare", b, "--out", tmp_path / "figures"]):
+        proc = navbench(*args, env=no_jax)
+        assert proc.returncode == 0 and "unimportable" not in proc.stderr, (args, proc.stderr)
+    masked = navbench("validate", table2, "--set", "beidou.elevation_mask_deg=80", env=no_jax)  # the mask check too
+    assert masked.returncode == 2 and masked.stderr.startswith(f"error: {table2}: beidou.satellites.0: "), masked.stderr
+    # the shadow hides JAX: a command that simulates needs it
+    sim = navbench("simulate", cfg, "--out", tmp_path / "sim", env=no_jax)
+    assert sim.returncode != 0 and "jax: made unimportable by the test" in sim.stderr
+
+
 # 8 ------------------------------------------------------------------ docs and help
 
 def test_every_command_help_has_an_example_and_plain_metavars(env):

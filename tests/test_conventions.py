@@ -117,3 +117,14 @@ def test_enu_basis_in_ecef():
     north_dir = np.asarray(earth.geodetic_to_ecef(lat + d, lon, 0.0)) - np.asarray(earth.geodetic_to_ecef(lat - d, lon, 0.0))
     np.testing.assert_allclose(c[:, 2], up_dir / np.linalg.norm(up_dir), atol=1e-9)
     np.testing.assert_allclose(c[:, 1], north_dir / np.linalg.norm(north_dir), atol=1e-9)
+
+
+def test_the_numpy_earth_functions_agree_with_the_jax_ones():
+    """radii, c_n_e and geodetic_to_ecef with xp=np (the checks and figures that run without
+    JAX) are the JAX functions to rounding, and return numpy arrays."""
+    lat, lon, h = np.deg2rad([-60.0, 0.0, 45.7796, 89.0]), np.deg2rad([-170.0, 0.0, 126.6705, 10.0]), np.array([0.0, 5.0, -3.0, 1e3])
+    for f, args in ((earth.radii, (lat,)), (earth.c_n_e, (lat, lon)), (earth.geodetic_to_ecef, (lat, lon, h))):
+        out_np, out_jax = f(*args, xp=np), f(*args)
+        for a, b in zip(out_np if isinstance(out_np, tuple) else [out_np], out_jax if isinstance(out_jax, tuple) else [out_jax]):
+            assert type(a) is np.ndarray
+            np.testing.assert_allclose(a, np.asarray(b), rtol=1e-15, atol=1e-9)

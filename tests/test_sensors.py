@@ -7,7 +7,7 @@ import pytest
 from scipy import stats
 
 from conftest import PAPER_BASE
-from navbench import config, earth, gnss, simulation
+from navbench import config, earth, gnss, simulation, visibility
 from navbench.sensors import beidou, dvl, noise
 from navbench.sensors.imu import corrupt_increments
 from navbench.trajectory import Motion
@@ -348,7 +348,7 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     raw = exp.model_dump()
     raw["beidou"]["satellites"].append({"name": "C99", "geo_lon_deg": -30.0})
     with pytest.raises(config.ConfigError) as err:
-        simulation.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
+        visibility.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
     msg = str(err.value)
     assert "\n" not in msg and msg.startswith("base.yaml: beidou.satellites.4: ") and "'C99'" in msg and "t = 0 s" in msg
     # an IGSO setting during the run (elevation 51 deg at t = 0, 8.4 deg at the end)
@@ -356,11 +356,15 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     raw["beidou"]["satellites"][3] = {"name": "IGSO-X", "radius_m": 42164172.0, "inclination_deg": 55.0,
                                       "raan_deg": -47.0, "arg_lat_deg": 165.0}
     with pytest.raises(config.ConfigError) as err:
-        simulation.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
+        visibility.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
     msg = str(err.value)
     assert msg.startswith("base.yaml: beidou.satellites.3: ") and "below elevation_mask_deg (10)" in msg
     t_bad = float(msg.split("t = ")[1].split(" s")[0])
     assert 5000.0 < t_bad < 10800.0
     # the paper's constellation passes, every satellite above 20 deg
-    t, el = simulation.check(exp, motion)
+    t, el = visibility.check(exp, motion)
     assert el.min() > 20.0 and len(t) == 21601
+    # the check's own trajectory, in numpy (navbench validate without JAX), agrees with the jitted one
+    t_np, el_np = visibility.check(exp)
+    np.testing.assert_array_equal(t_np, t)
+    np.testing.assert_allclose(el_np, el, rtol=0, atol=1e-9)

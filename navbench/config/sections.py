@@ -13,7 +13,7 @@ from pydantic import Field, model_validator
 
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, _KeyedError)
-from navbench.filters.factory import KINDS, ZERO_ERROR_KINDS
+from navbench.filter_kinds import KINDS, ZERO_ERROR_KINDS
 from navbench.fusion_rules import RULES
 
 

@@ -2,11 +2,10 @@
 from dataclasses import dataclass
 from typing import Callable
 
+from navbench.filter_kinds import KINDS, ZERO_ERROR_KINDS
+
 from . import ckf, ekf, ekf_linear, srckf, ukf
 from .state import gauss_init, sqrt_init
-
-KINDS = ("ekf", "ckf", "srckf", "ukf")  # for any model f, h
-ZERO_ERROR_KINDS = ("ekf_linear",)  # for error-state models, linearised at zero error
 
 
 @dataclass(frozen=True)

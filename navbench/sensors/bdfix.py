@@ -15,7 +15,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import earth
+from navbench import earth, schedule
 from navbench.models import error_state as es
 from navbench.sensors import noise
 from navbench.sensors.aiding import Measurement, Samples
@@ -44,7 +44,7 @@ class FixRecord:
 def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> FixRecord:
     """The fixes of one run along the truth trajectory (draws on the full grid, then the outage
     samples are removed)."""
-    t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     lat, lon, *_ = motion.state_at(t)
     lat, lon = np.asarray(lat), np.asarray(lon)
     r_m, r_n = (np.asarray(r) + motion.height_m for r in earth.radii(lat))

@@ -1,4 +1,5 @@
-"""The Beidou receiver's pseudo-range / pseudo-range-rate stream, and the elevation-mask check.
+"""The Beidou receiver's pseudo-range / pseudo-range-rate stream (the elevation-mask check is
+navbench.visibility).
 
 The geometry (orbits, ECEF, light time, Sagnac, elevation) is navbench.gnss, the same pure
 JAX functions the filters' measurement models call: pseudo-ranges are the geometric ranges
@@ -19,8 +20,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench.config import Beidou, ConfigError
-from navbench.gnss import (Constellation, constellation, elevation, geometric_range, geometric_range_instant,
+from navbench import schedule
+from navbench.config import Beidou
+from navbench.gnss import (Constellation, constellation, geometric_range, geometric_range_instant,
                            receiver_ecef, satellite_ecef)
 from navbench.models import measurements
 from navbench.sensors import noise
@@ -29,32 +31,6 @@ from navbench.sensors.aiding import Measurement, Samples
 
 def names(cfg: Beidou) -> list[str]:
     return [s.name for s in cfg.satellites]
-
-
-def elevation_table(cfg: Beidou, motion, duration_s: float, step_s: float | None = None):
-    """Times (the Beidou sample grid over the whole run, outages included, unless step_s is
-    given) and the elevations (deg, (N, S)) along the truth trajectory."""
-    if step_s is None:
-        t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
-    else:
-        t = np.append(np.arange(0.0, duration_s, step_s), duration_s)
-    lat, lon, *_ = motion.state_at(t)
-    return t, np.rad2deg(np.asarray(elevation(constellation(cfg), t, lat, lon, motion.height_m)))
-
-
-def check_visibility(cfg: Beidou, motion, duration_s: float, source: str = "<config>"):
-    """Raise a one-line ConfigError naming the first satellite (beidou.satellites.<i>) that is
-    below elevation_mask_deg at some sample time of the run (outages included)."""
-    t, el = elevation_table(cfg, motion, duration_s)
-    below = el < cfg.elevation_mask_deg
-    if below.any():
-        i = int(np.argmax(below.any(axis=0)))
-        k = int(np.argmax(below[:, i]))
-        raise ConfigError(
-            f"{source}: beidou.satellites.{i}: satellite {cfg.satellites[i].name!r} is at elevation "
-            f"{el[k, i]:.2f} deg at t = {t[k]:g} s, below elevation_mask_deg ({cfg.elevation_mask_deg:g})"
-        )
-    return t, el
 
 
 @dataclass(frozen=True)
@@ -87,7 +63,7 @@ class BeidouRecord:
 def simulate(cfg: Beidou, motion, duration_s: float, seed: int, run_index: int = 0) -> BeidouRecord:
     """The Beidou record of one run along the truth trajectory. Random draws happen on the
     full sample grid before outages are removed, so outages do not change the other samples."""
-    t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     n, s = len(t), len(cfg.satellites)
     lat, lon, v_n, *_ = motion.state_at(t)
     r, v = receiver_ecef(lat, lon, jnp.full_like(lat, motion.height_m), v_n)

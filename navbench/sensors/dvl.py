@@ -21,6 +21,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from navbench import schedule
 from navbench.config import Dvl
 from navbench.models import measurements
 from navbench.sensors import noise
@@ -65,7 +66,7 @@ class DvlRecord:
 def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0) -> DvlRecord:
     """The DVL record of one run along the truth trajectory (draws on the full grid, then
     the outage samples are removed)."""
-    t = noise.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
+    t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     n = len(t)
     _, _, v_n, _, euler, _ = motion.state_at(t)
     speed, delta = truth_speed_drift_angle(np.asarray(v_n), np.asarray(euler)[:, 2], cfg.min_speed_mps)

@@ -105,12 +105,6 @@ def clock(gen: np.random.Generator, t: np.ndarray, bias0: float, drift0: float, 
     return bias, drift
 
 
-def sample_times(interval_s: float, phase_s: float, duration_s: float) -> np.ndarray:
-    """Sample times phase_s + k interval_s (k = 0, 1, ...) up to duration_s (1 ns tolerance)."""
-    n = int(np.floor((duration_s - phase_s) / interval_s + 1e-9)) + 1
-    return phase_s + np.arange(n) * interval_s
-
-
 def outside_outages(t: np.ndarray, outages_s) -> np.ndarray:
     """Mask of the samples outside every [start_s, end_s] outage window (closed intervals)."""
     keep = np.ones(len(t), dtype=bool)
