@@ -6,7 +6,8 @@ os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: filterpy's timings swing 3x without it
 
-from bench import batching, filters, foundation, fused_spread, integration, logs, pipeline, results_table, sensors  # noqa: E402
+from bench import (batching, filters, foundation, fused_spread, integration, logs, pipeline, results_table,  # noqa: E402
+                   sensors, startup)
 
 
 def _print_table(title: str, rows: list[dict]) -> None:
@@ -22,6 +23,7 @@ def _print_table(title: str, rows: list[dict]) -> None:
 
 
 def main() -> None:
+    _print_table("Start-up of the commands that run nothing (subprocesses, one core)", startup.run())
     _print_table("Truth, IMU and SINS (one core)", foundation.run())
     _print_table("Sensor streams (one core)", sensors.run())
     _print_table(f"Filters: one predict + update, {filters.N} states, {filters.M} measurements (one core)", filters.run())
