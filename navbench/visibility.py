@@ -1,7 +1,8 @@
 """The checks of a run config that need its trajectory, made before anything is simulated:
-the track stays below 89 deg of latitude (trajectory.PolarTrack) and every Beidou satellite
-stays above beidou.elevation_mask_deg for the whole run. They compute with numpy, so that
-`navbench validate` and the planning of `navbench run` do not import JAX (issue 22 item 4)."""
+the track stays within config.base.MAX_ABS_LAT_DEG of latitude (trajectory.PolarTrack) and
+every Beidou satellite stays above beidou.elevation_mask_deg for the whole run. They compute
+with numpy, so that `navbench validate` and the planning of `navbench run` do not import JAX
+(issue 22 item 4)."""
 
 from __future__ import annotations
 
