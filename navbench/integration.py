@@ -14,12 +14,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import attitude, batched, delayed, earth, fusion_rules, schedule, sensors, sins
+from navbench import attitude, batched, delayed, earth, fusion_rules, schedule, sins
 from navbench.config import Experiment
 from navbench.filters import make_filter
 from navbench.fusion import Carry, Numbers, SensorTicks, Setup, TickInputs, run, run_reference
 from navbench.models import error_state as es
-from navbench.sensors import draws
+from navbench.sensors import draws, registry
 from navbench.sensors.aiding import Samples
 from navbench.simulation import Streams, streams
 from navbench.trajectory import Motion
@@ -171,9 +171,9 @@ def _failure(st: Setup, carry, records, t, t_rec) -> str:
 
 def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = None, run_index: int = 0):
     """What the jitted loop runs on: (Setup, Numbers, initial Carry, TickInputs as JAX arrays),
-    with the row's aiding sensors (navbench.sensors.aiding(exp), unless given; a sensor whose
+    with the row's aiding sensors (navbench.sensors.registry.aiding(exp), unless given; a sensor whose
     record the streams lack is simulated by its own simulate)."""
-    aiding = sensors.aiding(exp) if aiding is None else tuple(aiding)
+    aiding = registry.aiding(exp) if aiding is None else tuple(aiding)
     missing = {a.key: a.simulate(exp, motion, run_index) for a in aiding if a.key not in s.aiding}
     if missing:
         s = dataclasses.replace(s, aiding={**s.aiding, **missing})

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench import attitude, earth, metrics, sensors
+from navbench import attitude, earth, metrics
+from navbench.sensors import registry
 from navbench.config import Experiment
 from navbench.integration import RunResult
 from navbench.models import error_state as es
@@ -81,7 +82,7 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
     cum = rec.get("nis")
     if cum is not None and cum.ndim == 3:  # each record interval's NIS sum and update count (navbench.consistency)
         per = np.diff(cum, axis=0, prepend=np.zeros((1,) + cum.shape[1:]))
-        for j, sensor in enumerate(sensors.aiding(exp)[: cum.shape[1]]):
+        for j, sensor in enumerate(registry.aiding(exp)[: cum.shape[1]]):
             out[f"nis_{sensor.key}"], out[f"nis_updates_{sensor.key}"] = per[:, j, 0], per[:, j, 1]
     sensor_names = es.STATE_NAMES[es.NAV.stop:]
     out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
@@ -100,7 +101,7 @@ def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
     before = r.t_record_s < start_s - 1e-9
     base = cum[np.flatnonzero(before)[-1]] if before.any() else np.zeros(cum.shape[1:])
     total = cum[-1] - base
-    for j, sensor in enumerate(sensors.aiding(exp)[: cum.shape[1]]):
+    for j, sensor in enumerate(registry.aiding(exp)[: cum.shape[1]]):
         n = int(round(total[j, 1]))
         out[f"mean_nis_{sensor.key}"] = float(total[j, 0] / n) if n else None
         out[f"mean_nis_{sensor.key}_band"] = metrics.chi2_band(sensor.dim, n) if n else None

@@ -8,7 +8,8 @@ import numpy as np
 
 from navbench.config import Experiment, ImuSI
 from navbench import gnss, visibility
-from navbench.sensors import AIDING, beidou, draws, dvl
+from navbench.sensors import beidou, draws, dvl
+from navbench.sensors.registry import AIDING
 from navbench.sensors.imu import corrupt_increments, ideal_increments
 from navbench.trajectory import Motion, Truth
 

@@ -14,7 +14,7 @@ from conftest import PAPER_BASE, ROOT
 from navbench import attitude, batch, config, fusion, metrics, sins
 from navbench.filters import make_filter
 from navbench.integration import initial_carry, run_experiment, setup
-from navbench.sensors import aiding
+from navbench.sensors.registry import aiding
 from navbench.models import error_state as es
 from navbench.sensors.imu import ideal_increments
 from navbench.trajectory import Motion

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import PAPER_BASE
-from navbench import config, sensors
+from navbench import config
+from navbench.sensors import registry
 from navbench.integration import run_experiment
 from navbench.models import error_state as es
 from navbench.sensors.aiding import Measurement, Samples
@@ -65,7 +66,7 @@ def test_a_third_sensor_is_fused_through_the_interface(short, rule):
     exp, motion = short
     exp = exp.model_copy(update={"fusion": exp.fusion.model_copy(update={"rule": None if rule == "paper_exact" else rule})})
     alone = run_experiment(exp, 0, motion)
-    with_log = run_experiment(exp, 0, motion, aiding=sensors.aiding(exp) + (VelocityLog(),))
+    with_log = run_experiment(exp, 0, motion, aiding=registry.aiding(exp) + (VelocityLog(),))
     assert not alone.failure and not with_log.failure
     rms_alone, rms_log = _velocity_rms(exp, alone, motion), _velocity_rms(exp, with_log, motion)
     # SINS/BD alone: about 8 mm/s RMS from 30 s on; with a 2 cm/s log every second about 5 mm/s
