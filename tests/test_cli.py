@@ -358,6 +358,14 @@ def test_simulate_csv_floats_round_trip_and_satellites_give_the_pseudo_range(tmp
     assert navbench("simulate", PAPER_BASE, "--out", tmp_path / "x", "--run-index", "-1", env=env).returncode == 2
 
 
+def test_the_ensemble_table_of_an_experiment_without_rows(two_variants, env):
+    """Its one line is the experiment's, as in the main table (ensemble_md matched the runs' empty
+    row against the line's name, found no run and raised a TypeError)."""
+    proc = navbench("table", folder_of(two_variants[0], NOISE_A), "--consistency", env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert "| short | 2 |" in proc.stdout.split("**Ensemble consistency")[1], proc.stdout
+
+
 # 9 ------------------------------------------------------------------ an instant command line
 
 @pytest.fixture(scope="module")
@@ -377,8 +385,9 @@ def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tm
     a, b = folder_of(root, NOISE_A), folder_of(root, NOISE_B)
     table2 = ROOT / "configs" / "paper" / "table2.yaml"
     for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root],
-                 ["table", a, "--consistency"], ["compare", a, b], ["verify", a, b],
-                 ["plot", a, "--compare", b, "--out", tmp_path / "figures"]):
+                 ["table", a, "--consistency"], ["compare", a, b], ["compare", a, b, "--strata", "initial_errors.phi_z_deg=10,30"],
+                 ["verify", root], ["plot", a, "--consistency", "--out", tmp_path / "figures"],
+                 ["plot", a, "--compare", b, "--out", tmp_path / "compared"]):
         proc = navbench(*args, env=no_jax)
         assert proc.returncode == 0 and "unimportable" not in proc.stderr, (args, proc.stderr)
     masked = navbench("validate", table2, "--set", "beidou.elevation_mask_deg=80", env=no_jax)  # the mask check too
