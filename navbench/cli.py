@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import cli_data
-from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _fail, _version
+from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _check_out, _fail, _version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]})
@@ -100,7 +100,6 @@ def run(
 
     from navbench import config, executors, runs, store, tables
     from navbench.progress import RichProgress
-    from navbench.cli_args import _check_out
 
     if executor not in ("local", "serial"):
         _fail(f"--executor: must be local or serial, got {executor!r}")
@@ -227,7 +226,6 @@ def plot(
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
     from navbench import figures
-    from navbench.cli_args import _check_out
 
     _check_rundir(rundir)
     _check_out(out if out is not None else rundir / "figures")

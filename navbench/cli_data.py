@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from navbench.cli_args import ConfigArg, SetOpt, _fail
+from navbench.cli_args import ConfigArg, SetOpt, _check_out, _fail
 
 
 def simulate(
@@ -22,7 +22,6 @@ def simulate(
     stream (unit-named columns, shortest round-trip floats; beidou.csv with each satellite's ECEF
     position and velocity at transmit time) and the track figure."""
     from navbench import batch, config, figures, simulation, store
-    from navbench.cli_args import _check_out
 
     _check_out(out)
     try:
