@@ -260,7 +260,9 @@ def test_a_diverged_run_reads_cleanly_no_warning_and_large_figures_as_bounds(tmp
     assert "| < -1e6 ± - | > 1e6 | < -1e6 |" in div and "| > 1e6 ± - | > 1e6 |" in div, div
     assert "mean_nees_17 outside its 95 % band" in procs["big"].stdout and "(mean > 1e6)" in procs["big"].stdout
     assert "$< -1e6 \\pm -$" in procs["big latex"].stdout
-    assert "| div | max north (m) | < -1e6 ± - |" in procs["compare"].stdout and "| > 1e6 ± - |" in procs["compare"].stdout
+    north = next(ln for ln in procs["compare"].stdout.splitlines() if "| max north (m)" in ln)
+    assert north.startswith("| div") and "| < -1e6 ± - |" in north, north
+    assert "| > 1e6 ± - |" in procs["compare"].stdout
 
 
 # 5 ------------------------------------------------------------------ progress
