@@ -28,7 +28,8 @@ from navbench.trajectory import Motion
 @dataclass(frozen=True)
 class RunResult:
     """Per-tick estimated position (tick times t_s), per-record states (t_record_s), the
-    truth at both, the case counts (a)-(d) and the filters' health."""
+    truth at both, the case counts (navbench.schedule.case_counts), the filters' health and
+    the aiding sensors that ran (in the order of the records' NIS)."""
 
     t_s: np.ndarray
     lat: np.ndarray
@@ -41,6 +42,7 @@ class RunResult:
     cases: dict
     tick_s: float
     failure: str  # "" when every filter stayed healthy
+    aiding: tuple
 
 
 def _place(times_s, tick, n_ticks):
@@ -101,14 +103,15 @@ def _filter(exp: Experiment):
 
 
 def numbers(exp: Experiment, aiding: tuple) -> Numbers:
-    imu, bd, dvl = exp.imu_si, exp.beidou, exp.dvl
-    noise = es.NoiseDensities(
-        accel_m2ps3=jnp.asarray(imu.vrw_mps_per_sqrt_s ** 2),
-        gyro_rad2ps=jnp.asarray(imu.arw_rad_per_sqrt_s ** 2),
-        clock_drift_m2ps3=2.0 * bd.clock.drift_sigma_mps**2 / bd.clock.drift_tau_s,
-        dvl_velocity_m2ps3=2.0 * dvl.velocity_drift_sigma_mps**2 / dvl.velocity_drift_tau_s,
-        dvl_angle_rad2ps=2.0 * dvl.drift_angle_sigma_rad ** 2 / dvl.drift_angle_tau_s)
-    model = es.Params(bd.clock.drift_tau_s, dvl.velocity_drift_tau_s, dvl.drift_angle_tau_s)
+    """The run's numbers: the error model (the IMU's noise, every registered sensor's
+    error_model: the 17 states are there whichever sensors a row uses), each sensor's params."""
+    imu, states = exp.imu_si, {}
+    for sensor in sensors.registered(exp):
+        states.update(sensor.error_model(exp))
+    noise = es.NoiseDensities(accel_m2ps3=jnp.asarray(imu.vrw_mps_per_sqrt_s ** 2),
+                              gyro_rad2ps=jnp.asarray(imu.arw_rad_per_sqrt_s ** 2),
+                              **{k: v for k, v in states.items() if k in es.NoiseDensities._fields})
+    model = es.Params(**{k: v for k, v in states.items() if k in es.Params._fields})
     rule, local_filters = fusion_rules.resolve(exp.fusion.rule, aiding)
     betas = exp.fusion.federated_betas if rule == "federated" else [1.0] * len(local_filters)
     return Numbers(model, noise, tuple(sensor.params(exp) for sensor in aiding),
@@ -203,12 +206,10 @@ def _result(motion: Motion, prep, out) -> RunResult:
     t = np.arange(1, len(lat) + 1) * tick
     t_rec = t[st.record_ticks - 1 :: st.record_ticks]
     truth = motion.truth(t)
-    flags = {a.key: np.asarray(ticks.flag) for a, ticks in zip(st.aiding, inputs.aiding)}
-    no_sample = np.zeros(len(t), bool)
-    cases = schedule.case_counts(flags.get("bd", no_sample), flags.get("dvl", no_sample))
+    cases = schedule.case_counts({a.key: np.asarray(ticks.flag) for a, ticks in zip(st.aiding, inputs.aiding)}, len(t))
     return RunResult(t, np.asarray(lat), np.asarray(lon), truth.lat, truth.lon, t_rec,
                      {k: np.asarray(v) for k, v in rec._asdict().items()}, motion.truth(t_rec),
-                     cases, tick, _failure(st, carry, rec, t, t_rec))
+                     cases, tick, _failure(st, carry, rec, t, t_rec), st.aiding)
 
 
 def run_experiments(runs: list[tuple], aiding: tuple | None = None) -> list[RunResult]:

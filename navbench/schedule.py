@@ -4,7 +4,7 @@ The fusion tick is the greatest common divisor of the sensor intervals (and phas
 computed exactly in rational arithmetic (0.1 s is not exact in binary): docs/model.md reads the
 printed dT = min(T)/GCD(T) as dT = GCD(T1, T2, T3), "the maximal sampling interval which can
 sample all of sensors' measurements". At tick k the cases are (a) BD only, (b) DVL only,
-(c) both, (d) none.
+(c) both, (d) none; with other aiding sensors, which set of a run's sensors sampled at k.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import numpy as np
 
 MAX_DENOMINATOR = 10**6
 MIN_TICK_S = Fraction(1, 10**4)
+PAPER_SENSORS = ("bd", "dvl")  # the sensor keys (navbench.sensors) of the paper's cases
 CASES = ("a_bd_only", "b_dvl_only", "c_both", "d_none")
 
 
@@ -70,8 +71,19 @@ def tick_of(times_s: np.ndarray, tick: Fraction) -> np.ndarray:
     return np.ceil(np.asarray(times_s) / float(tick) - 1e-9).astype(np.int64)
 
 
-def case_counts(bd_flag: np.ndarray, dvl_flag: np.ndarray) -> dict[str, int]:
-    """How many ticks fell in each case (a)-(d)."""
-    bd, dv = np.asarray(bd_flag, bool), np.asarray(dvl_flag, bool)
-    return {CASES[0]: int(np.sum(bd & ~dv)), CASES[1]: int(np.sum(~bd & dv)),
-            CASES[2]: int(np.sum(bd & dv)), CASES[3]: int(np.sum(~bd & ~dv))}
+def case_counts(flags: dict[str, np.ndarray], n_ticks: int) -> dict[str, int]:
+    """How many of n_ticks ticks fell in each case, from each sensor's per-tick sample flags
+    (by key, in the run's order): the paper's (a)-(d) by whether Beidou and the DVL sampled (a
+    sensor the run lacks never does), and, for a run with any other sensor, also each set of its
+    sensors that sampled together: sampled_<key>[+<key>...], sampled_none."""
+    no_sample = np.zeros(n_ticks, bool)
+    bd, dv = (np.asarray(flags.get(key, no_sample), bool) for key in PAPER_SENSORS)
+    out = {CASES[0]: int(np.sum(bd & ~dv)), CASES[1]: int(np.sum(~bd & dv)),
+           CASES[2]: int(np.sum(bd & dv)), CASES[3]: int(np.sum(~bd & ~dv))}
+    if set(flags) <= set(PAPER_SENSORS):
+        return out
+    keys = list(flags)
+    sampled = np.column_stack([np.asarray(flags[k], bool) for k in keys]) @ (1 << np.arange(len(keys)))
+    for code, n in enumerate(np.bincount(sampled, minlength=1 << len(keys)).tolist()):
+        out["sampled_" + ("+".join(k for j, k in enumerate(keys) if code >> j & 1) or "none")] = n
+    return out

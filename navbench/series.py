@@ -33,19 +33,17 @@ def _heading_deg(q):
 
 
 def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The true values of the sensor error states at times t (constant parts of the IMU errors
-    the run was simulated with; the clock and DVL errors interpolated from their records)."""
+    """The true values of the sensor error states at times t: the constant parts of the IMU
+    errors the run was simulated with, and each aiding sensor's true_errors from its record."""
     ones = np.ones_like(t)
     acc, gyro = s.imu_si.accel_bias_mps2, s.imu_si.gyro_bias_radps
-    return {
+    out = {
         "accel_bias_x_mps2": acc[0] * ones, "accel_bias_y_mps2": acc[1] * ones,
         "gyro_drift_x_radps": gyro[0] * ones, "gyro_drift_y_radps": gyro[1] * ones, "gyro_drift_z_radps": gyro[2] * ones,
-        "clock_bias_m": np.interp(t, s.beidou.t_s, s.beidou.clock_bias_m),
-        "clock_drift_mps": np.interp(t, s.beidou.t_s, s.beidou.clock_drift_mps),
-        "dvl_velocity_drift_mps": np.interp(t, s.dvl.t_s, s.dvl.velocity_drift_mps),
-        "dvl_drift_angle_rad": np.interp(t, s.dvl.t_s, s.dvl.drift_angle_error_rad),
-        "dvl_scale_factor": s.dvl.scale_factor * ones,
     }
+    for sensor in sensors.registered(exp):
+        out.update(sensor.true_errors(s.aiding[sensor.key], t))
+    return out
 
 
 def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
@@ -81,7 +79,7 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
     cum = rec.get("nis")
     if cum is not None and cum.ndim == 3:  # each record interval's NIS sum and update count (navbench.consistency)
         per = np.diff(cum, axis=0, prepend=np.zeros((1,) + cum.shape[1:]))
-        for j, sensor in enumerate(sensors.aiding(exp)[: cum.shape[1]]):
+        for j, sensor in enumerate(r.aiding):
             out[f"nis_{sensor.key}"], out[f"nis_updates_{sensor.key}"] = per[:, j, 0], per[:, j, 1]
     sensor_names = es.STATE_NAMES[es.NAV.stop:]
     out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
@@ -90,7 +88,7 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
 
 
 def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
-    """mean_nis_<sensor> of each aiding sensor's updates from start_s (the records' cumulative
+    """mean_nis_<sensor> of the updates of each aiding sensor that ran (RunResult.aiding) from start_s (the records' cumulative
     sums), with the 95 % chi-square band of that many independent updates of its dim rows, and
     the count (nis_updates_<sensor>)."""
     out = {}
@@ -100,7 +98,7 @@ def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
     before = r.t_record_s < start_s - 1e-9
     base = cum[np.flatnonzero(before)[-1]] if before.any() else np.zeros(cum.shape[1:])
     total = cum[-1] - base
-    for j, sensor in enumerate(sensors.aiding(exp)[: cum.shape[1]]):
+    for j, sensor in enumerate(r.aiding):
         n = int(round(total[j, 1]))
         out[f"mean_nis_{sensor.key}"] = float(total[j, 0] / n) if n else None
         out[f"mean_nis_{sensor.key}_band"] = metrics.chi2_band(sensor.dim, n) if n else None

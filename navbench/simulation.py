@@ -1,4 +1,4 @@
-"""One simulated experiment as named tables (no I/O): truth, IMU and sensor streams."""
+"""One simulated experiment as named tables (no I/O): truth, IMU and every aiding sensor's stream."""
 
 from __future__ import annotations
 
@@ -6,20 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from navbench.config import ConfigError, Experiment, ImuSI
-from navbench import gnss
-from navbench.sensors import AIDING, beidou, draws, dvl
+from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment, ImuSI
+from navbench import sensors
+from navbench.sensors import beidou, draws
+from navbench.sensors.aiding import Table
 from navbench.sensors.imu import corrupt_increments, ideal_increments
 from navbench.trajectory import Motion, PolarTrack, Truth
-
-
-@dataclass(frozen=True)
-class Table:
-    """Columns named with their units, and a (rows, columns) array."""
-
-    columns: tuple[str, ...]
-    data: np.ndarray
-
 
 TRUTH_COLUMNS = ("t_s", "lat_deg", "lon_deg", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_deg", "roll_deg", "heading_deg")
 IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps", "dv_z_mps")
@@ -38,14 +30,6 @@ class Streams:
     dv_ideal_mps: np.ndarray
     aiding: dict
     imu_si: ImuSI
-
-    @property
-    def beidou(self) -> beidou.BeidouRecord:
-        return self.aiding["bd"]
-
-    @property
-    def dvl(self) -> dvl.DvlRecord:
-        return self.aiding["dvl"]
 
 
 def truth_table(truth: Truth) -> Table:
@@ -70,7 +54,7 @@ def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>
 def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
     """The record of every registered aiding sensor in run `run_index` (no mask check): all are
     simulated, used or not, so that the true sensor errors are known to every row."""
-    return {key: sensor.from_config(exp).simulate(exp, motion, run_index) for key, sensor in AIDING.items()}
+    return {sensor.key: sensor.simulate(exp, motion, run_index) for sensor in sensors.registered(exp)}
 
 
 def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None,
@@ -92,9 +76,8 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
 def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
              source: str = "<config>") -> dict[str, Table]:
     """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
-    as "imu_ideal" if asked), and the Beidou and DVL streams of Monte Carlo run `run_index`;
-    the Beidou table also carries each satellite's ECEF state at transmit time
-    (satellite_columns), so that its pseudo-ranges can be used without navbench."""
+    as "imu_ideal" if asked), and the record of every registered aiding sensor of Monte Carlo
+    run `run_index` under its config section's name ("beidou", "dvl", ...: its table())."""
     motion = Motion(exp.trajectory)
     s = streams(exp, motion, run_index, source=source)
     t_truth = np.arange(0.0, exp.duration_s + 1e-9, 1.0 / truth_rate_hz)
@@ -104,26 +87,9 @@ def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, i
     }
     if include_ideal_imu:
         out["imu_ideal"] = Table(IMU_COLUMNS, np.column_stack([s.imu_t_s, s.dtheta_ideal_rad, s.dv_ideal_mps]))
-    sat_cols, sat = satellite_columns(exp, motion, s.beidou.t_s)
-    out["beidou"] = Table(s.beidou.columns() + sat_cols, np.column_stack([s.beidou.data(), sat]))
-    out["dvl"] = Table(s.dvl.columns, s.dvl.data())
+    for sensor in sensors.registered(exp):
+        out[SENSOR_SECTIONS[sensor.key]] = sensor.table(exp, motion, s.aiding[sensor.key])
     return out
-
-
-def satellite_columns(exp: Experiment, motion: Motion, t_s) -> tuple[tuple[str, ...], np.ndarray]:
-    """Each satellite's ECEF position (m) and velocity (m/s) at the transmit time t - tau of
-    the signal received at t_s (tau: the light time, 0 with beidou.light_time: false), in the
-    ECEF axes of the reception time (Earth rotation during the flight applied, eq. 17): the
-    noise-free pseudo-range is |sat - receiver| + the clock bias."""
-    const = gnss.constellation(exp.beidou)
-    t = np.asarray(t_s, dtype=float)
-    lat, lon, v_n, *_ = motion.state_at(t)
-    r_rx, _ = gnss.receiver_ecef(lat, lon, np.full_like(lat, motion.height_m), v_n)
-    tau = gnss.light_time(const, t, r_rx) if exp.beidou.light_time else np.zeros((len(t), len(exp.beidou.satellites)))
-    pos, vel = (np.asarray(v) for v in gnss.emission_state(const, t, tau))
-    cols = tuple(f"sat_{i}_{c}" for i in range(len(exp.beidou.satellites))
-                 for c in ("x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"))
-    return cols, np.concatenate([pos, vel], axis=-1).reshape(len(t), -1)
 
 
 def monte_carlo_streams(exp: Experiment, run_indices, motion: Motion | None = None) -> list[Streams]:

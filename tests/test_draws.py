@@ -65,9 +65,9 @@ def test_run_k_draws_do_not_depend_on_the_batch_size():
     alone = simulation.monte_carlo_streams(exp, [3], motion)[0]
     assert big[3].imu_si.gyro_bias_radps.tolist() == alone.imu_si.gyro_bias_radps.tolist()
     np.testing.assert_array_equal(big[3].dtheta_rad, alone.dtheta_rad)
-    np.testing.assert_array_equal(big[3].dvl.speed_mps, alone.dvl.speed_mps)
-    np.testing.assert_array_equal(big[3].beidou.clock_bias_m, alone.beidou.clock_bias_m)
-    assert big[3].dvl.scale_factor != big[2].dvl.scale_factor
+    np.testing.assert_array_equal(big[3].aiding["dvl"].speed_mps, alone.aiding["dvl"].speed_mps)
+    np.testing.assert_array_equal(big[3].aiding["bd"].clock_bias_m, alone.aiding["bd"].clock_bias_m)
+    assert big[3].aiding["dvl"].scale_factor != big[2].aiding["dvl"].scale_factor
     assert big[3].imu_si.gyro_bias_radps.tolist() != big[2].imu_si.gyro_bias_radps.tolist()
     assert draws.apply(exp, 3) == draws.apply(load(ALL, "name=other-batch"), 3).model_copy(update={"name": exp.name})
 

@@ -140,8 +140,8 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     exp, ser, s = run["exp"], run["ser"], run["raw"]
     msgs, schemas, metadata, summary, times = read_mcap(run["dir"] / "log.mcap")
     n = len(ser["t_s"])  # rate 1 Hz = the record rate: every record
-    expected = {**{t: n for t in SERIES_TOPICS}, "/beidou/raw": len(s.beidou.t_s), "/dvl/raw": len(s.dvl.t_s)}
-    assert len(s.dvl.t_s) == 121 < len(run["streams"].dvl.t_s)  # raw at log.raw_rate_hz (1 Hz, 0-120 s), not 10 Hz
+    expected = {**{t: n for t in SERIES_TOPICS}, "/beidou/raw": len(s.aiding["bd"].t_s), "/dvl/raw": len(s.aiding["dvl"].t_s)}
+    assert len(s.aiding["dvl"].t_s) == 121 < len(run["streams"].aiding["dvl"].t_s)  # raw at log.raw_rate_hz (1 Hz, 0-120 s), not 10 Hz
     assert {t: len(m) for t, m in msgs.items()} == expected
     assert {c.topic: summary.statistics.channel_message_counts[c.id] for c in summary.channels.values()} == expected
     assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
@@ -185,14 +185,14 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     assert sum(f"true_{n}" in ser for n in STATE_NAMES) == 10  # the sensor errors have a truth
 
     bd = msgs["/beidou/raw"]
-    assert_printed([m["rho_m"] for _, _, m in bd], s.beidou.rho_m, nb_mcap.RANGE)
-    assert_printed([m["rhodot_mps"] for _, _, m in bd], s.beidou.rhodot_mps)
-    assert bd[0][2]["satellites"] == list(s.beidou.names)
-    assert [lt for lt, _, _ in bd] == np.round(s.beidou.arrival_s * 1e9).astype(np.int64).tolist()
-    assert [pt for _, pt, _ in bd] == np.round(s.beidou.t_s * 1e9).astype(np.int64).tolist()
-    assert_printed(col("/dvl/raw", "speed_mps"), s.dvl.speed_mps)
-    assert_printed(col("/dvl/raw", "drift_angle_deg"), np.rad2deg(s.dvl.drift_angle_rad))  # dvl.csv's name and unit
-    np.testing.assert_array_equal(col("/dvl/raw", "t_s"), s.dvl.t_s)
+    assert_printed([m["rho_m"] for _, _, m in bd], s.aiding["bd"].rho_m, nb_mcap.RANGE)
+    assert_printed([m["rhodot_mps"] for _, _, m in bd], s.aiding["bd"].rhodot_mps)
+    assert bd[0][2]["satellites"] == list(s.aiding["bd"].names)
+    assert [lt for lt, _, _ in bd] == np.round(s.aiding["bd"].arrival_s * 1e9).astype(np.int64).tolist()
+    assert [pt for _, pt, _ in bd] == np.round(s.aiding["bd"].t_s * 1e9).astype(np.int64).tolist()
+    assert_printed(col("/dvl/raw", "speed_mps"), s.aiding["dvl"].speed_mps)
+    assert_printed(col("/dvl/raw", "drift_angle_deg"), np.rad2deg(s.aiding["dvl"].drift_angle_rad))  # dvl.csv's name and unit
+    np.testing.assert_array_equal(col("/dvl/raw", "t_s"), s.aiding["dvl"].t_s)
 
     meta = metadata["navbench"]
     assert config.validate(yaml.safe_load(meta["config_yaml"]), "log.mcap") == exp
@@ -356,7 +356,7 @@ def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
     assert np.all(np.diff(ser["t_s"][keep]) == 4.0) and len(keep) == 30
     msgs, _, _, _, _ = read_mcap(tmp_path / "slow" / "log.mcap")
     assert len(msgs["/truth/fix"]) == len(keep)
-    assert len(msgs["/dvl/raw"]) == len(logs.decimate(s.dvl.t_s, 1.0)) == 121  # raw: log.raw_rate_hz, 1 Hz
+    assert len(msgs["/dvl/raw"]) == len(logs.decimate(s.aiding["dvl"].t_s, 1.0)) == 121  # raw: log.raw_rate_hz, 1 Hz
     _, _, data, _ = read_rrd(tmp_path / "slow" / "log.rrd")
     np.testing.assert_array_equal(data[("/errors/north", "Scalars:scalars")][1][:, 0], ser["north_error_m"][keep])
 
@@ -369,7 +369,7 @@ def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
     every = exp.model_copy(update={"log": config.Log(raw_rate_hz=None, rerun=False)})
     logs.write_logs(tmp_path / "every", every, ser, s, run_index=0)
     msgs, _, _, _, _ = read_mcap(tmp_path / "every" / "log.mcap")
-    assert len(msgs["/dvl/raw"]) == len(s.dvl.t_s) == 1201 and len(msgs["/beidou/raw"]) == len(s.beidou.t_s)
+    assert len(msgs["/dvl/raw"]) == len(s.aiding["dvl"].t_s) == 1201 and len(msgs["/beidou/raw"]) == len(s.aiding["bd"].t_s)
 
 
 @pytest.mark.parametrize("runs, logged", [("first", [0]), ("all", [0, 1, 2]), ("none", [])])

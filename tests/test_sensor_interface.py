@@ -70,7 +70,9 @@ def test_a_third_sensor_is_fused_through_the_interface(short, rule):
     rms_alone, rms_log = _velocity_rms(exp, alone, motion), _velocity_rms(exp, with_log, motion)
     # SINS/BD alone: about 8 mm/s RMS from 30 s on; with a 2 cm/s log every second about 5 mm/s
     assert rms_log < 0.8 * rms_alone, (rms_log, rms_alone)
-    assert with_log.cases == alone.cases  # the paper's cases (a)-(d) count Beidou and the DVL only
+    paper = ("a_bd_only", "b_dvl_only", "c_both", "d_none")  # count Beidou and the DVL only
+    assert {k: with_log.cases[k] for k in paper} == alone.cases
+    assert sum(n for k, n in with_log.cases.items() if "vel" in k) == 300  # a log sample every second
 
 
 def test_a_noise_free_third_sensor_pins_the_velocity(short):

@@ -296,7 +296,7 @@ def _same(a, b):
 
 
 def _arrays(s):
-    return [s.dtheta_rad, s.dv_mps, s.beidou.rho_m, s.beidou.rhodot_mps, s.dvl.speed_mps, s.dvl.drift_angle_rad]
+    return [s.dtheta_rad, s.dv_mps, s.aiding["bd"].rho_m, s.aiding["bd"].rhodot_mps, s.aiding["dvl"].speed_mps, s.aiding["dvl"].drift_angle_rad]
 
 
 def test_seeds_and_monte_carlo_runs(short):

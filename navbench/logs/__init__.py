@@ -1,6 +1,6 @@
 """Per-run logs for playback: log.mcap (Foxglove) and log.rrd (Rerun); docs/logs.md.
 
-The series are decimated to log.rate_hz (at most the record rate), the raw Beidou and DVL
+The series are decimated to log.rate_hz (at most the record rate), the aiding sensors' raw
 measurements in the MCAP to log.raw_rate_hz (None: every sample); log.runs says which Monte
 Carlo runs are logged at all (first: run index 0).
 """

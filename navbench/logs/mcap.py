@@ -9,7 +9,8 @@ Topics (docs/logs.md):
   /truth/fix, /estimate/fix   foxglove.LocationFix (Foxglove's map panel), series at log.rate_hz
   /errors/position            navbench.PositionErrors: N/E/position errors and 3-sigma bounds, NEES
   /error_states               navbench.ErrorStates: every error state, estimate beside truth
-  /beidou/raw, /dvl/raw       the raw measurements (already decimated to log.raw_rate_hz)
+  /beidou/raw, /dvl/raw, ...  each of the row's aiding sensors' raw measurements (its log_topic,
+                              navbench.sensors.aiding; already decimated to log.raw_rate_hz)
 Message log_time is the simulation time in ns (a measurement's arrival time; publish_time its
 sample time); messages are written in log_time order. A metadata record "navbench" holds the
 resolved config YAML, the seed and the run index. Non-finite values are written as null.
@@ -23,15 +24,17 @@ from pathlib import Path
 import numpy as np
 from mcap.writer import CompressionType, IndexType, Writer
 
-from navbench import config, store
+from navbench import config, sensors, store
 from navbench.config import Experiment
 from navbench.models.error_state import STATE_NAMES
+from navbench.sensors.aiding import LogTopic, Samples
 from navbench.simulation import Streams
 
 PROFILE = ""  # no ROS profile: plain JSON channels
 METADATA_NAME = "navbench"
 DIGITS = 6  # significant digits of a number: relative rounding error at most 5e-6
 NUM, LAT_LON, RANGE, TIME = f"%.{DIGITS}g", "%.9f", "%.3f", "%.13g"  # 1e-9 deg = 0.1 mm, 1 mm, 1 ns to 10^4 s
+PRECISION = {"num": NUM, "lat_lon": LAT_LON, "range": RANGE, "time": TIME}  # of a raw topic's fields (LogTopic)
 
 CHUNK_BYTES = 1 << 20  # uncompressed bytes per chunk (larger ones measured no smaller)
 INDEXES = IndexType.ALL  # MessageIndex records too (16 B a message): @mcap/core's McapIndexedReader needs them
@@ -108,29 +111,24 @@ def error_states_schema(truth_names) -> dict:
     }
 
 
-def beidou_schema(n_sat: int) -> dict:
-    arr = {"type": "array", "items": _NUM, "minItems": n_sat, "maxItems": n_sat}
+def raw_schema(raw: LogTopic) -> dict:
+    """The JSON schema of a sensor's raw topic (navbench.sensors.aiding.LogTopic)."""
+    props = {}
+    for name, values, *_ in raw.fields:
+        if isinstance(values, tuple):
+            props[name] = {"type": "array", "items": {"type": "string"}, "minItems": len(values), "maxItems": len(values)}
+        elif np.ndim(values) == 2:
+            props[name] = {"type": "array", "items": _NUM, "minItems": np.shape(values)[1], "maxItems": np.shape(values)[1]}
+        else:
+            props[name] = _NUM
     return {
-        "title": "navbench.BeidouMeasurement",
-        "description": "Pseudo-ranges and pseudo-range rates of one epoch, in satellite config order",
+        "title": raw.title,
+        "description": raw.description,
         "type": "object",
-        "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"},
-                       "satellites": {"type": "array", "items": {"type": "string"}, "minItems": n_sat, "maxItems": n_sat},
-                       "rho_m": arr, "rhodot_mps": arr},
-        "required": ["timestamp", "t_s", "arrival_s", "satellites", "rho_m", "rhodot_mps"],
+        "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"}, **props},
+        "required": ["timestamp", "t_s", "arrival_s", *props],
         "additionalProperties": False,
     }
-
-
-DVL = {
-    "title": "navbench.DvlMeasurement",
-    "description": "DVL speed over ground (m/s) and drift angle (deg, as in dvl.csv) of one sample",
-    "type": "object",
-    "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"},
-                   "speed_mps": _NUM, "drift_angle_deg": _NUM},
-    "required": ["timestamp", "t_s", "arrival_s", "speed_mps", "drift_angle_deg"],
-    "additionalProperties": False,
-}
 
 
 def _ns(t_s: np.ndarray) -> np.ndarray:
@@ -236,21 +234,16 @@ def _error_states(ser: dict) -> list[bytes]:
     return _render(fields, _ns(ser["t_s"]))
 
 
-def _beidou(s: Streams) -> list[bytes]:
-    bd = s.beidou
-    n = len(bd.t_s)
-    fields = [("t_s", _json_numbers(bd.t_s, TIME)), ("arrival_s", _json_numbers(bd.arrival_s, TIME)),
-              ("satellites", _const(json.dumps(list(bd.names)), n)),
-              ("rho_m", _json_arrays(bd.rho_m, RANGE)), ("rhodot_mps", _json_arrays(bd.rhodot_mps))]
-    return _render(fields, _ns(bd.t_s))
-
-
-def _dvl(s: Streams) -> list[bytes]:
-    d = s.dvl
-    fields = [("t_s", _json_numbers(d.t_s, TIME)), ("arrival_s", _json_numbers(d.arrival_s, TIME)),
-              ("speed_mps", _json_numbers(d.speed_mps)),
-              ("drift_angle_deg", _json_numbers(np.rad2deg(d.drift_angle_rad)))]  # as dvl.csv
-    return _render(fields, _ns(d.t_s))
+def _raw(samples: Samples, raw: LogTopic) -> list[bytes]:
+    n = len(samples.t_s)
+    fields = [("t_s", _json_numbers(samples.t_s, TIME)), ("arrival_s", _json_numbers(samples.arrival_s, TIME))]
+    for name, values, *precision in raw.fields:
+        fmt = PRECISION[precision[0] if precision else "num"]
+        if isinstance(values, tuple):
+            fields.append((name, _const(json.dumps(list(values)), n)))
+        else:
+            fields.append((name, (_json_arrays if np.ndim(values) == 2 else _json_numbers)(values, fmt)))
+    return _render(fields, _ns(samples.t_s))
 
 
 def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict, np.ndarray, np.ndarray, list[bytes]]]:
@@ -265,12 +258,12 @@ def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict
     out["/errors/position"] = (POSITION_ERRORS, ns, ns, _position_errors(ser))
     truth_names = {n for n in STATE_NAMES if f"true_{n}" in ser}
     out["/error_states"] = (error_states_schema(truth_names), ns, ns, _error_states(ser))
-    if "bd" in exp.sensors and len(streams.beidou.t_s):
-        bd = streams.beidou
-        out["/beidou/raw"] = (beidou_schema(len(bd.names)), _ns(bd.arrival_s), _ns(bd.t_s), _beidou(streams))
-    if "dvl" in exp.sensors and len(streams.dvl.t_s):
-        d = streams.dvl
-        out["/dvl/raw"] = (DVL, _ns(d.arrival_s), _ns(d.t_s), _dvl(streams))
+    for sensor in sensors.registered(exp):  # the row's sensors, in the registry's order
+        record = streams.aiding[sensor.key]
+        samples = sensor.samples(record)
+        if sensor.key in exp.sensors and len(samples.t_s):
+            raw = sensor.log_topic(record)
+            out[raw.topic] = (raw_schema(raw), _ns(samples.arrival_s), _ns(samples.t_s), _raw(samples, raw))
     return out
 
 

@@ -1,7 +1,8 @@
 """Sensor models: ideal signals from the truth, then their error models (paper section 2, 4).
 
-AIDING registers the aiding sensors a row may list in `sensors:` (navbench.sensors.aiding):
-a new sensor is its module, its config section (navbench.config.SENSOR_SECTIONS) and a line here.
+AIDING registers the aiding sensors a row may list in `sensors:` (navbench.sensors.aiding), in
+the order the simulator's outputs and the logs list them: a new sensor is its module, its
+config section (navbench.config.SENSOR_SECTIONS) and a line here.
 """
 
 from navbench.sensors.bdfix import BeidouFixAiding
@@ -14,3 +15,9 @@ AIDING = {sensor.key: sensor for sensor in (BeidouAiding, DvlAiding, BeidouFixAi
 def aiding(exp) -> tuple:
     """The aiding sensors of a run, in the order of its `sensors:` list."""
     return tuple(AIDING[key].from_config(exp) for key in exp.sensors)
+
+
+def registered(exp) -> tuple:
+    """Every registered aiding sensor of a run config, used or not, in AIDING's order."""
+    return tuple(sensor.from_config(exp) for sensor in AIDING.values())
+

@@ -1,16 +1,28 @@
-"""The aiding-sensor interface: what the fusion loop needs of Beidou, the DVL, or any other.
+"""The aiding-sensor interface: what the fusion loop, the simulator's outputs, the series and
+the logs need of Beidou, the DVL, the Beidou fix, or any other.
 
 An aiding sensor is a small hashable object (part of the compiled structure of a run) with
 
     key                                   its name in a row's `sensors:` list ("bd", "dvl")
     dim                                   the rows m of its measurement vector
-    simulate(exp, motion, run_index)      its record of one Monte Carlo run (the simulator side)
+    from_config(exp)                      the sensor of a run config (a classmethod)
+    simulate(exp, motion, run_index)      its record of one Monte Carlo run (the simulator side):
+                                          a frozen dataclass whose arrays of one row per sample,
+                                          in sample-time order, include t_s (the logs decimate
+                                          it by those rows)
     samples(record) -> Samples            sample times, arrival times and measurements (M, m)
     params(exp)                           its numeric parameters for the filters (a pytree)
     measurement(params, nom, t, z)        inside the jitted loop, every filter step, for the latest
                                           sample (taken at t): Measurement(z, h, R, args,
                                           late_args), h(x, nom, *args) predicting z from the 17
                                           error states about the SINS solution nom
+    error_model(exp) -> dict              the parameters of the error states its errors are
+                                          (fields of models.error_state.Params and NoiseDensities;
+                                          {} for a sensor with none)
+    true_errors(record, t) -> dict        the true values of those states at times t (s), by
+                                          state name, for the series
+    table(exp, motion, record) -> Table   its record as the columns of `navbench simulate`'s CSV
+    log_topic(record) -> LogTopic         its raw measurements as an MCAP topic
 
 The error states a sensor's h reads are those of the paper's 17-state model
 (navbench.models.error_state); a sensor adds no states. The fusion loop flags each sensor's
@@ -46,9 +58,32 @@ class Measurement(NamedTuple):
     late_args: Optional[Callable[[], tuple]] = None
 
 
+class Table(NamedTuple):
+    """Columns named with their units, and a (rows, columns) array."""
+
+    columns: tuple[str, ...]
+    data: np.ndarray
+
+
+class LogTopic(NamedTuple):
+    """A sensor's raw measurements as an MCAP topic (navbench.logs.mcap), one message per sample
+    of its Samples (t_s, arrival_s): the topic, its schema's title and description, and the
+    message fields after t_s and arrival_s, each (name, values, precision): values (M,) or
+    (M, n) numbers, or a tuple of strings that every message carries; precision one of
+    navbench.logs.mcap.PRECISION ("num" when left out)."""
+
+    topic: str
+    title: str
+    description: str
+    fields: tuple
+
+
 class Aiding(Protocol):
     key: str
     dim: int
+
+    @classmethod
+    def from_config(cls, exp) -> "Aiding": ...
 
     def simulate(self, exp, motion, run_index: int): ...
 
@@ -57,3 +92,11 @@ class Aiding(Protocol):
     def params(self, exp): ...
 
     def measurement(self, params, nom, t, z) -> Measurement: ...
+
+    def error_model(self, exp) -> dict: ...
+
+    def true_errors(self, record, t: np.ndarray) -> dict[str, np.ndarray]: ...
+
+    def table(self, exp, motion, record) -> Table: ...
+
+    def log_topic(self, record) -> LogTopic: ...

@@ -18,7 +18,7 @@ import numpy as np
 from navbench import earth
 from navbench.models import error_state as es
 from navbench.sensors import noise
-from navbench.sensors.aiding import Measurement, Samples
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 
 COLUMNS = ("t_s", "arrival_s", "lat_deg", "lon_deg")
 
@@ -86,6 +86,19 @@ class BeidouFixAiding:
 
     def params(self, exp) -> FixParams:
         return FixParams(jnp.eye(2) * max(exp.bdfix.noise_m, 1e-3) ** 2)
+
+    def error_model(self, exp) -> dict:
+        return {}  # white errors: no error states
+
+    def true_errors(self, rec: FixRecord, t) -> dict:
+        return {}
+
+    def table(self, exp, motion, rec: FixRecord) -> Table:
+        return Table(rec.columns, rec.data())
+
+    def log_topic(self, rec: FixRecord) -> LogTopic:
+        return LogTopic("/bdfix/raw", "navbench.BeidouFix", "A Beidou position fix (deg) of one sample",
+                        (("lat_deg", np.rad2deg(rec.lat_rad), "lat_lon"), ("lon_deg", np.rad2deg(rec.lon_rad), "lat_lon")))
 
     def measurement(self, p: FixParams, nom, t, z) -> Measurement:
         r_m, r_n = earth.radii(nom.lat)

@@ -20,11 +20,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from navbench.config import Beidou, ConfigError
-from navbench.gnss import (Constellation, constellation, elevation, geometric_range, geometric_range_instant,
-                           receiver_ecef, satellite_ecef)
+from navbench.gnss import (Constellation, constellation, elevation, emission_state, geometric_range,
+                           geometric_range_instant, light_time, receiver_ecef, satellite_ecef)
 from navbench.models import measurements
 from navbench.sensors import noise
-from navbench.sensors.aiding import Measurement, Samples
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 
 
 def names(cfg: Beidou) -> list[str]:
@@ -122,6 +122,22 @@ def correlated_errors(cfg: Beidou, seed: int, run_index: int, t, r_rx) -> np.nda
     return out
 
 
+def satellite_columns(cfg: Beidou, motion, t_s) -> tuple[tuple[str, ...], np.ndarray]:
+    """Each satellite's ECEF position (m) and velocity (m/s) at the transmit time t - tau of
+    the signal received at t_s (tau: the light time, 0 with beidou.light_time: false), in the
+    ECEF axes of the reception time (Earth rotation during the flight applied, eq. 17): the
+    noise-free pseudo-range is |sat - receiver| + the clock bias."""
+    const = constellation(cfg)
+    t = np.asarray(t_s, dtype=float)
+    lat, lon, v_n, *_ = motion.state_at(t)
+    r_rx, _ = receiver_ecef(lat, lon, np.full_like(lat, motion.height_m), v_n)
+    tau = light_time(const, t, r_rx) if cfg.light_time else np.zeros((len(t), len(cfg.satellites)))
+    pos, vel = (np.asarray(v) for v in emission_state(const, t, tau))
+    cols = tuple(f"sat_{i}_{c}" for i in range(len(cfg.satellites))
+                 for c in ("x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"))
+    return cols, np.concatenate([pos, vel], axis=-1).reshape(len(t), -1)
+
+
 class BeidouParams(NamedTuple):
     """The filters' Beidou numbers: the satellites' orbits and R (2S, 2S)."""
 
@@ -158,6 +174,26 @@ class BeidouAiding:
         rho_var = bd.pseudorange_noise_m**2 + bd.pseudorange_gm_sigma_m**2 + bd.ephemeris_error_sigma_m**2
         r = np.diag([max(rho_var, 1e-6)] * n + [max(bd.pseudorange_rate_noise_mps, 1e-4) ** 2] * n)
         return BeidouParams(constellation(bd), jnp.asarray(r))
+
+    def error_model(self, exp) -> dict:
+        """The receiver clock's drift (eq. 8): its correlation time and white-noise density."""
+        c = exp.beidou.clock
+        return {"clock_tau_s": c.drift_tau_s, "clock_drift_m2ps3": 2.0 * c.drift_sigma_mps**2 / c.drift_tau_s}
+
+    def true_errors(self, rec: BeidouRecord, t) -> dict:
+        return {"clock_bias_m": np.interp(t, rec.t_s, rec.clock_bias_m),
+                "clock_drift_mps": np.interp(t, rec.t_s, rec.clock_drift_mps)}
+
+    def table(self, exp, motion, rec: BeidouRecord) -> Table:
+        """beidou.csv: the pseudo-ranges and rates with each satellite's state at transmit time
+        (satellite_columns), so that they can be used without navbench."""
+        sat_cols, sat = satellite_columns(exp.beidou, motion, rec.t_s)
+        return Table(rec.columns() + sat_cols, np.column_stack([rec.data(), sat]))
+
+    def log_topic(self, rec: BeidouRecord) -> LogTopic:
+        return LogTopic("/beidou/raw", "navbench.BeidouMeasurement",
+                        "Pseudo-ranges and pseudo-range rates of one epoch, in satellite config order",
+                        (("satellites", rec.names), ("rho_m", rec.rho_m, "range"), ("rhodot_mps", rec.rhodot_mps)))
 
     def measurement(self, p: BeidouParams, nom, t, z) -> Measurement:
         if self.light_time:  # the light times seen from the SINS position, at a Beidou update only

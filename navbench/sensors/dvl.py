@@ -24,7 +24,7 @@ import numpy as np
 from navbench.config import Dvl
 from navbench.models import measurements
 from navbench.sensors import noise
-from navbench.sensors.aiding import Measurement, Samples
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 
 VELOCITY_SIGMA_FLOOR_MPS = 1e-4  # the least speed-noise std R assumes
 COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps")
@@ -113,6 +113,26 @@ class DvlAiding:
         dvl = exp.dvl
         return DvlParams(jnp.float64(max(dvl.speed_noise_mps, VELOCITY_SIGMA_FLOOR_MPS) ** 2),
                          jnp.float64(dvl.drift_angle_noise_rad ** 2), jnp.float64(dvl.across_track_sigma_floor_mps ** 2))
+
+    def error_model(self, exp) -> dict:
+        """The velocity drift and drift-angle error (eq. 13): correlation times and white-noise densities."""
+        dvl = exp.dvl
+        return {"dvl_velocity_tau_s": dvl.velocity_drift_tau_s, "dvl_angle_tau_s": dvl.drift_angle_tau_s,
+                "dvl_velocity_m2ps3": 2.0 * dvl.velocity_drift_sigma_mps**2 / dvl.velocity_drift_tau_s,
+                "dvl_angle_rad2ps": 2.0 * dvl.drift_angle_sigma_rad ** 2 / dvl.drift_angle_tau_s}
+
+    def true_errors(self, rec: DvlRecord, t) -> dict:
+        return {"dvl_velocity_drift_mps": np.interp(t, rec.t_s, rec.velocity_drift_mps),
+                "dvl_drift_angle_rad": np.interp(t, rec.t_s, rec.drift_angle_error_rad),
+                "dvl_scale_factor": rec.scale_factor * np.ones_like(t)}
+
+    def table(self, exp, motion, rec: DvlRecord) -> Table:
+        return Table(rec.columns, rec.data())
+
+    def log_topic(self, rec: DvlRecord) -> LogTopic:
+        return LogTopic("/dvl/raw", "navbench.DvlMeasurement",
+                        "DVL speed over ground (m/s) and drift angle (deg, as in dvl.csv) of one sample",
+                        (("speed_mps", rec.speed_mps), ("drift_angle_deg", np.rad2deg(rec.drift_angle_rad))))
 
     def measurement(self, p: DvlParams, nom, t, z) -> Measurement:
         """R as simulated: the speed noise along the measured direction d, speed x the drift-angle
