@@ -1,19 +1,26 @@
-"""A third aiding sensor through the interface of navbench.sensors.aiding, defined here alone:
-a velocity log measuring the horizontal ENU velocity (m/s) with white noise, fused with Beidou
-by the loop and the fusion rules without any change to them."""
+"""Aiding sensors through the interface of navbench.sensors.aiding, defined here alone: a
+velocity log measuring the horizontal ENU velocity (m/s) with white noise, fused with Beidou by
+the loop and the fusion rules without any change to them; a speed log measuring |v| (m/s),
+registered with its config section (navbench.sensors.register), in every output of a run."""
 
+import csv
+import json
 from dataclasses import dataclass
 from typing import ClassVar
 
 import jax.numpy as jnp
 import numpy as np
 import pytest
+import yaml
+from mcap.reader import make_reader
+from typer.testing import CliRunner
 
 from conftest import PAPER_BASE
-from navbench import config, sensors
+from navbench import cli, config, sensors
+from navbench.config.base import NonNegFloat, PositiveFloat
 from navbench.integration import run_experiment
 from navbench.models import error_state as es
-from navbench.sensors.aiding import Measurement, Samples
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 from navbench.trajectory import Motion
 
 
@@ -80,3 +87,112 @@ def test_a_noise_free_third_sensor_pins_the_velocity(short):
     exact = VelocityLog(interval_s=0.05, noise_mps=1e-4)
     result = run_experiment(exp, 0, motion, aiding=(exact,))  # the velocity log alone
     assert _velocity_rms(exp, result, motion) < 2e-3
+
+
+class SpeedLogSection(config.Stream):
+    """The speed log's config section (speed_log:)."""
+
+    interval_s: PositiveFloat = 1.0
+    noise_mps: NonNegFloat = 0.02
+
+
+@dataclass(frozen=True)
+class SpeedRecord:
+    t_s: np.ndarray
+    arrival_s: np.ndarray
+    speed_mps: np.ndarray
+
+
+def speed_predicted(x, nom):
+    return jnp.linalg.norm(es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2])[None]
+
+
+@dataclass(frozen=True)
+class SpeedLog:
+    """A speed log: |v| over ground with white noise, sampled as its config section says."""
+
+    key: ClassVar[str] = "speed"
+    dim: ClassVar[int] = 1
+
+    @classmethod
+    def from_config(cls, exp):
+        return cls()
+
+    def simulate(self, exp, motion, run_index):
+        cfg = exp.speed_log
+        t = np.arange(cfg.phase_s, exp.duration_s, cfg.interval_s)
+        _, _, v_n, *_ = motion.state_at(t)
+        noise = np.random.default_rng([exp.seed, run_index, 98]).standard_normal(len(t)) * cfg.noise_mps
+        return SpeedRecord(t, t + cfg.latency_s, np.hypot(*np.asarray(v_n)[:, :2].T) + noise)
+
+    def samples(self, rec):
+        return Samples(rec.t_s, rec.arrival_s, rec.speed_mps[:, None])
+
+    def params(self, exp):
+        return jnp.eye(1) * exp.speed_log.noise_mps**2
+
+    def measurement(self, r, nom, t, z):
+        return Measurement(z, speed_predicted, r, ())
+
+    def error_model(self, exp):
+        return {}
+
+    def true_errors(self, rec, t):
+        return {}
+
+    def table(self, exp, motion, rec):
+        return Table(("t_s", "arrival_s", "speed_mps"), np.column_stack([rec.t_s, rec.arrival_s, rec.speed_mps]))
+
+    def log_topic(self, rec):
+        return LogTopic("/speed_log/raw", "test.SpeedLog", "speed over ground", (("speed_mps", rec.speed_mps),))
+
+
+@pytest.fixture
+def speed_log():
+    sensors.register(SpeedLog, "speed_log", SpeedLogSection)
+    yield
+    sensors.unregister("speed")
+
+
+def _invoke(*args):
+    res = CliRunner().invoke(cli.app, [str(a) for a in args])
+    assert res.exit_code == 0, res.output
+    return res.output
+
+
+def test_a_registered_sensor_and_the_fix_reach_every_output(speed_log, tmp_path):
+    cfg = tmp_path / "toy.yaml"
+    cfg.write_text(yaml.safe_dump({
+        "extends": str(PAPER_BASE), "name": "toy", "duration_s": 60.0, "rows": [{"name": "SINS/BD/BDfix/speed",
+        "sensors": ["bd", "bdfix", "speed"]}], "fusion": {"rule": "centralized"}, "metrics": {"eval_start_s": 0.0},
+        "log": {"rerun": False}, "speed_log": {"interval_s": 1.0, "phase_s": 0.25}}))
+    sim = tmp_path / "sim"
+    _invoke("simulate", cfg, "--out", sim)
+    for name, head in (("speed_log", ["t_s", "arrival_s", "speed_mps"]), ("bdfix", ["t_s", "arrival_s", "lat_deg", "lon_deg"])):
+        rows = list(csv.reader((sim / f"{name}.csv").open()))
+        assert rows[0] == head and len(rows) > 50
+
+    _invoke("run", cfg, "--executor", "serial", "--out", tmp_path / "runs")
+    folder = next((tmp_path / "runs" / "toy").glob("*_r000"))
+    m = json.loads((folder / "metrics.json").read_text())
+    # of the 1200 ticks (fusion.sins_interval_s 0.05 s), at k + 0.25 s: the speed log; k + 0.5: Beidou;
+    # k + 1: Beidou and the fix; the others none
+    assert m["cases"] == {"a_bd_only": 120, "b_dvl_only": 0, "c_both": 0, "d_none": 1080,
+                          "sampled_none": 1020, "sampled_bd": 60, "sampled_bdfix": 0, "sampled_bd+bdfix": 60,
+                          "sampled_speed": 60, "sampled_bd+speed": 0, "sampled_bdfix+speed": 0,
+                          "sampled_bd+bdfix+speed": 0}
+    assert m["metrics"]["nis_updates_speed"] == 60 and m["metrics"]["nis_updates_bdfix"] == 60
+    with (folder / "log.mcap").open("rb") as fh:
+        summary = make_reader(fh).get_summary()
+    counts = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
+    assert counts["/speed_log/raw"] == 60 and counts["/bdfix/raw"] == 61 and "/beidou/raw" in counts
+
+    table = _invoke("table", tmp_path / "runs" / "toy", "--consistency")
+    assert "NIS speed" in table and "NIS bdfix" in table
+    head = (tmp_path / "runs" / "toy" / "results.csv").read_text().splitlines()[0].split(",")
+    assert {"cases.sampled_speed", "cases.sampled_bd+bdfix", "mean_nis_speed", "mean_nis_bdfix"} <= set(head)
+
+
+def test_an_unregistered_sensor_is_refused_in_one_line():
+    with pytest.raises(config.ConfigError, match=r"sensors\.1: Input should be one of 'bd', 'dvl', 'bdfix' \(got 'speed'\)"):
+        config.load(PAPER_BASE, ["sensors=[bd, speed]"])

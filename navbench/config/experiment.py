@@ -8,7 +8,8 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, Field, ValidationInfo, model_validator
+from pydantic import AfterValidator, Field, ValidationInfo, field_validator, model_validator
+from pydantic.fields import FieldInfo
 
 from navbench import fusion_rules, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
@@ -19,7 +20,7 @@ from navbench.config.sections import (Earth, Filter, Fusion, ImuSI, InitialError
 MAX_SEED = 2**63 - 1  # Rerun's metadata holds a signed 64-bit integer (a larger seed is dropped with a warning)
 MAX_SAMPLES = 10**9  # IMU samples (duration_s x imu.rate_hz) and sensor samples a run may have
 
-# The aiding sensors a run may list in `sensors`, each with its config section.
+# The aiding sensors a run may list in `sensors`, each with its config section (more: add_sensor).
 SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl", "bdfix": "bdfix"}
 
 # What a Monte Carlo run may draw instead of taking the configured value (navbench.sensors.draws).
@@ -50,7 +51,7 @@ class Experiment(Section):
     beidou: Beidou = Beidou()
     dvl: Dvl = Dvl()
     bdfix: BeidouFix = BeidouFix()
-    sensors: Annotated[list[Literal[tuple(SENSOR_SECTIONS)]], Field(min_length=1)] = ["bd", "dvl"]
+    sensors: Annotated[list[str], Field(min_length=1)] = ["bd", "dvl"]
     initial_errors: InitialErrors = InitialErrors()
     monte_carlo_draws: list[Literal[DRAWS]] = []  # drawn per run, N(0, configured value^2)
     filter: Filter = Filter()
@@ -58,6 +59,14 @@ class Experiment(Section):
     metrics: Metrics = Metrics()
     log: Annotated[Log, AfterValidator(_log_within_record_rate), Field(validate_default=True)] = Log()
     row: str = ""
+
+    @field_validator("sensors")
+    @classmethod
+    def _known_sensors(cls, keys: list[str]) -> list[str]:
+        for i, key in enumerate(keys):
+            if key not in SENSOR_SECTIONS:
+                raise _KeyedError(str(i), f"Input should be one of {', '.join(map(repr, SENSOR_SECTIONS))} (got {key!r})")
+        return keys
 
     def stream(self, sensor: str) -> Stream:
         """The config section of an aiding sensor of SENSOR_SECTIONS ("bd" -> beidou)."""
@@ -213,3 +222,17 @@ class Experiment(Section):
                     )
         return self
 
+
+
+def add_sensor(key: str, section: str, stream: type[Stream]) -> None:
+    """Accept `key` in `sensors:`, with its config section `section` read as `stream` (its
+    defaults when a config leaves it out): how navbench.sensors.register adds a sensor's config."""
+    SENSOR_SECTIONS[key] = section
+    Experiment.model_fields[section] = FieldInfo(annotation=stream, default=stream())
+    Experiment.model_rebuild(force=True)
+
+
+def remove_sensor(key: str) -> None:
+    """Undo add_sensor(key, ...)."""
+    del Experiment.model_fields[SENSOR_SECTIONS.pop(key)]
+    Experiment.model_rebuild(force=True)

@@ -1,10 +1,12 @@
 """Sensor models: ideal signals from the truth, then their error models (paper section 2, 4).
 
 AIDING registers the aiding sensors a row may list in `sensors:` (navbench.sensors.aiding), in
-the order the simulator's outputs and the logs list them: a new sensor is its module, its
-config section (navbench.config.SENSOR_SECTIONS) and a line here.
+the order the simulator's outputs and the logs list them: a sensor of this package is its
+module, its config section (navbench.config.SENSOR_SECTIONS) and a line here; one from
+elsewhere is added by register().
 """
 
+from navbench.config.experiment import add_sensor, remove_sensor
 from navbench.sensors.bdfix import BeidouFixAiding
 from navbench.sensors.beidou import BeidouAiding
 from navbench.sensors.dvl import DvlAiding
@@ -21,3 +23,15 @@ def registered(exp) -> tuple:
     """Every registered aiding sensor of a run config, used or not, in AIDING's order."""
     return tuple(sensor.from_config(exp) for sensor in AIDING.values())
 
+
+def register(sensor, section: str, stream) -> None:
+    """Add an aiding sensor class (navbench.sensors.aiding) with its config section `section`,
+    a navbench.config.Stream subclass: rows may then list sensor.key in `sensors:`."""
+    add_sensor(sensor.key, section, stream)
+    AIDING[sensor.key] = sensor
+
+
+def unregister(key: str) -> None:
+    """Undo register() of the sensor `key`."""
+    remove_sensor(key)
+    del AIDING[key]
