@@ -17,7 +17,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from navbench import store
+from navbench import sensors, store
 from navbench.batch import Job
 from navbench.config import ConfigError, Experiment, dump
 
@@ -101,12 +101,16 @@ class Task:
 
 
 def structure(exp: Experiment) -> tuple:
-    """What the jitted loop is compiled for: runs with the same structure share one compile."""
-    return (exp.filter.kind, getattr(exp.filter, "backend", ""), tuple(exp.sensors), exp.fusion.rule or "",
-            exp.filter.feedback, exp.beidou.light_time,
-            len(exp.beidou.satellites), exp.imu.rate_hz, exp.fusion.sins_interval_s, exp.fusion.tick_s or 0.0,
-            exp.beidou.interval_s, exp.beidou.phase_s, exp.dvl.interval_s, exp.dvl.phase_s, exp.duration_s,
-            exp.metrics.record_interval_s)
+    """What navbench.batched's signature depends on, read off the config: the Setup (filter
+    kind and backend, the aiding sensors as their interface objects, the rule, the feedback,
+    the IMU and SINS intervals, the fusion tick: fusion.tick_s, else the GCD of the SINS
+    interval and each sensor's interval and phase, the record interval) and the run's length.
+    Runs of one structure share one compiled loop (navbench.batched.groups still splits those
+    whose signatures differ, e.g. latency compensation with and without late samples)."""
+    return (exp.filter.kind, getattr(exp.filter, "backend", ""), tuple(map(repr, sensors.aiding(exp))),
+            exp.fusion.rule or "", exp.filter.feedback, exp.imu.rate_hz, exp.fusion.sins_interval_s,
+            exp.fusion.tick_s or 0.0, tuple((exp.stream(k).interval_s, exp.stream(k).phase_s) for k in exp.sensors),
+            exp.metrics.record_interval_s, exp.duration_s)
 
 
 def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
