@@ -42,3 +42,22 @@ def env(tmp_path_factory):
     """Subprocess environment: one JAX compile cache for every test's drivers and workers (a loop
     compiled by one test is loaded by the next, as on a user's machine)."""
     return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}
+
+
+@pytest.fixture(autouse=True)
+def _jax_persistent_cache_off_after_each_test():
+    """A test that runs the serial executor turns JAX's persistent compilation cache on in this
+    process (execute.configure_jax_cache); turned off again after it, so that the suite's later
+    in-process compiles are not serialised into a finished test's cache (the full suite once died
+    in XLA's executable.serialize() there, in fresh-check, not reproduced alone)."""
+    yield
+    import jax
+
+    if jax.config.jax_compilation_cache_dir:
+        from jax._src import compilation_cache
+
+        from navbench import execute
+
+        jax.config.update("jax_compilation_cache_dir", None)
+        compilation_cache.reset_cache()
+        execute._turn_on_jax_cache.cache_clear()
