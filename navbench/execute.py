@@ -2,9 +2,10 @@
 
 compute() does one run in memory and execute() writes it; both raise what the run raises; run_tasks() is what a worker (or the
 serial executor) calls for a chunk of runs: it returns each run's files (or its failure) to the driver, which alone
-writes the store (navbench.executors). Two per-process caches are explicit here: the error-free IMU increments of the
-last trajectory (ideal_increments, an lru_cache of one entry) and JAX's persistent compilation
-cache, configured once per process and directory (configure_jax_cache).
+writes the store (navbench.executors). Three per-process caches are explicit here: the error-free IMU increments of the
+last trajectory (ideal_increments, an lru_cache of one entry), JAX's persistent compilation
+cache, configured once per process and directory (configure_jax_cache), and JAX's compiled loops
+in memory, released before they exhaust the process's memory maps (release_compiled_code).
 """
 
 from __future__ import annotations
@@ -123,6 +124,28 @@ def _turn_on_jax_cache(cache_dir: str) -> None:
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
 
 
+def release_compiled_code(max_maps: int | None = None) -> bool:
+    """Clear JAX's in-memory caches when this process holds more than max_maps memory maps
+    (default: half of Linux's vm.max_map_count, 65,530 unless raised). Every compiled loop keeps
+    its machine code mapped, about 1,000-1,500 maps per filter kind and batch structure (XLA's
+    CPU code, several small mappings per kernel), and nothing unmaps it while JAX caches the
+    executable; past the limit the next compile's mmap fails and XLA crashes the process (a
+    worker after some 50 structures, the test suite near its end). Later loops come from the
+    persistent cache or are compiled again. True when it cleared; nothing where /proc is absent."""
+    maps, limit = Path("/proc/self/maps"), Path("/proc/sys/vm/max_map_count")
+    if not maps.exists():
+        return False
+    if max_maps is None:
+        max_maps = int(limit.read_text()) // 2 if limit.exists() else 32_765
+    with maps.open("rb") as fh:
+        if sum(1 for _ in fh) <= max_maps:
+            return False
+    import jax
+
+    jax.clear_caches()
+    return True
+
+
 def one_line(exc: BaseException) -> str:
     """A run's error as one line: a ConfigError's message, else 'Type: message'."""
     text = str(exc) if isinstance(exc, ConfigError) else f"{type(exc).__name__}: {exc}"
@@ -150,6 +173,7 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict
     retried or recomputed task cannot touch a complete run. cache_dir: JAX's compilation cache
     ('default': default_jax_cache(), None: none)."""
     configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
+    release_compiled_code()
     if len(tasks) == 1:
         return [_status(tasks[0], time.perf_counter())]
     sims, statuses = {}, {}

@@ -45,19 +45,11 @@ def env(tmp_path_factory):
 
 
 @pytest.fixture(autouse=True)
-def _jax_persistent_cache_off_after_each_test():
-    """A test that runs the serial executor turns JAX's persistent compilation cache on in this
-    process (execute.configure_jax_cache); turned off again after it, so that the suite's later
-    in-process compiles are not serialised into a finished test's cache (the full suite once died
-    in XLA's executable.serialize() there, in fresh-check, not reproduced alone)."""
+def _compiled_code_released():
+    """The suite compiles some sixty loops in this process; JAX keeps each one's machine code
+    mapped, and past vm.max_map_count the next compile crashed the suite (a segfault in XLA near
+    89 %). After each test, the executors' own rule frees them (execute.release_compiled_code)."""
     yield
-    import jax
+    from navbench import execute
 
-    if jax.config.jax_compilation_cache_dir:
-        from jax._src import compilation_cache
-
-        from navbench import execute
-
-        jax.config.update("jax_compilation_cache_dir", None)
-        compilation_cache.reset_cache()
-        execute._turn_on_jax_cache.cache_clear()
+    execute.release_compiled_code()

@@ -158,3 +158,20 @@ def test_bad_batch_is_one_line_exit_2(tmp_path, value):
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and "--batch" in proc.stderr
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").rglob("metrics.json"))
+
+
+def _memory_maps() -> int:
+    with open("/proc/self/maps", "rb") as fh:
+        return sum(1 for _ in fh)
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="memory maps are counted in Linux's /proc")
+def test_compiled_loops_are_released_before_they_exhaust_the_memory_maps():
+    exp = config.load(PAPER_BASE, SHORT + ["filter.kind=ukf", "fusion.rule=federated"])
+    first = run_experiment(exp, 0)
+    held = _memory_maps()
+    assert not execute.release_compiled_code(max_maps=held + 10_000)  # below the bound: kept
+    assert execute.release_compiled_code(max_maps=100)
+    assert _memory_maps() < held - 500  # the loop's machine code is unmapped (about 1,000 maps a loop)
+    again = run_experiment(exp, 0)  # compiled again: the same numbers
+    assert np.array_equal(first.lat, again.lat) and np.array_equal(first.records["P"], again.records["P"])
