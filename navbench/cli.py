@@ -190,8 +190,9 @@ def _check_rundir(rundir: Path) -> None:
 def table(
     rundir: RundirArg,
     fmt: Annotated[str, typer.Option("--format", metavar="md|csv|latex", help="md, csv or latex.")] = "md",
-    columns: Annotated[str, typer.Option(metavar="short|all", help="LaTeX: 'short' (default, fits a page) "
-                                         "leaves out mean abs and RMSE; 'all' keeps them.")] = "short",
+    columns: Annotated[str, typer.Option(metavar="short|all|KEY,...", help="LaTeX: 'short' (default, fits a page) "
+                                         "leaves out mean abs and RMSE; 'all' keeps them; metrics.json keys "
+                                         "(cep95_m,max_heading_error_deg): add each one's mean and std.")] = "short",
     consistency: Annotated[bool, typer.Option("--consistency", help="Add the mean NEES of the 7 and 17 states and "
                                               "the mean NIS of each sensor, with their 95 % chi-square bands; md: "
                                               "and the ensemble NEES / NIS and normalised errors across the runs.")] = False,
@@ -202,8 +203,6 @@ def table(
 
     if fmt not in ("md", "csv", "latex"):
         _fail(f"--format: must be md, csv or latex, got {fmt!r}")
-    if columns not in ("short", "all"):
-        _fail(f"--columns: must be short or all, got {columns!r}")
     _check_rundir(rundir)
     try:
         typer.echo(tables.experiment_table(rundir, fmt, columns, consistency), nl=False)

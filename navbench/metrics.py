@@ -28,9 +28,33 @@ def table_metrics(t_s, lat, lon, truth_lat, truth_lon, eval_start_s: float) -> d
         "max_north_error_m": signed_max(north[w]),
         "max_east_error_m": signed_max(east[w]),
         "max_position_error_m": float(np.max(pos[w])),
-        "rmse_position_m": float(np.sqrt(np.mean(pos[w] ** 2))),
+        "rmse_position_m": float(np.sqrt(np.mean(pos[w] ** 2))),  # the DRMS (2DRMS: twice it)
         "final_position_error_m": float(pos[-1]),
+        "cep50_m": float(np.percentile(pos[w], 50.0)),  # the horizontal error's percentiles over the window
+        "cep95_m": float(np.percentile(pos[w], 95.0)),
     }
+
+
+def state_metrics(ser: dict, eval_start_s: float) -> dict:
+    """Beyond position, from a run's series (navbench.series) over t >= eval_start_s: the
+    horizontal velocity error |v_hat - v| and the heading error (estimate minus truth, wrapped
+    to +-180 deg; signed maximum as for north and east), maximum and RMS; and each error state's
+    estimation error (estimate minus truth) at the last record, where the truth is known."""
+    w = np.asarray(ser["t_s"]) >= eval_start_s - 1e-9
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run: inf or NaN, no warning
+        return _state_metrics(ser, w)
+
+
+def _state_metrics(ser: dict, w: np.ndarray) -> dict:
+    dv = np.hypot(ser["est_vE_mps"] - ser["truth_vE_mps"], ser["est_vN_mps"] - ser["truth_vN_mps"])[w]
+    heading = (np.asarray(ser["est_heading_deg"] - ser["truth_heading_deg"])[w] + 180.0) % 360.0 - 180.0
+    out = {"max_velocity_error_mps": float(np.max(dv)), "rmse_velocity_mps": float(np.sqrt(np.mean(dv**2))),
+           "max_heading_error_deg": signed_max(heading), "rmse_heading_deg": float(np.sqrt(np.mean(heading**2)))}
+    for key in ser:
+        if key.startswith("true_"):
+            name = key.removeprefix("true_")
+            out[f"final_error_{name}"] = float(ser[f"est_{name}"][-1] - ser[key][-1])
+    return out
 
 
 def nav_estimation_error(records: dict, truth) -> np.ndarray:

@@ -165,6 +165,14 @@ def _stats(values) -> dict:
                 "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
 
 
+def _metric_values(rs: list[dict], key: str) -> list[float]:
+    values = [r["metrics"].get(key) for r in rs]
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        known = sorted(k for k, v in rs[0]["metrics"].items() if isinstance(v, (int, float)) and not isinstance(v, bool))
+        raise ValueError(f"--columns: {key!r} is not a metric of every run (the metrics: {', '.join(known)})")
+    return values
+
+
 def _config(rs: list[dict]) -> dict:
     path = Path(rs[0]["_folder"]) / "config.yaml" if rs[0].get("_folder") else None
     if path is None or not path.is_file():
@@ -241,12 +249,14 @@ def incomplete_lines(manifest: dict | None, groups: list[dict]) -> list[dict]:
     return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], label(ln["point"])), 0)) < ln["planned"]]
 
 
-def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
+def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> list[dict]:
     """One group per (row, sweep point) in order of first appearance: the number of runs, how
     many diverged, and per metric mean, sample std (None for one run), mean magnitude and worst
     run (sign kept); "paper": the paper block's north/east/position of the row, for a line
     without a sweep point whose duration and scoring window are the paper's ("paper_left_out"
-    says why they are not shown otherwise); "consistency": the NEES and NIS means (_consistency)."""
+    says why they are not shown otherwise); "consistency": the NEES and NIS means (_consistency);
+    "extra": the statistics of each of extra_keys (other metrics.json metrics; ValueError naming
+    a key that is not a number in the runs)."""
     out, keys = [], consistency_keys(results)
     for (row, _), rs in group_runs(results).items():
         point = rs[0].get("point") or {}
@@ -256,6 +266,7 @@ def aggregate(results: list[dict], paper: dict | None = None) -> list[dict]:
         for key in METRIC_KEYS:
             g[key] = _stats([r["metrics"][key] for r in rs])
         g["consistency"] = _consistency(rs, keys)
+        g["extra"] = {key: _stats(_metric_values(rs, key)) for key in extra_keys}
         printed = None if point else _paper_values(paper, row)
         g["paper_left_out"] = paper_mismatch(g["config"]) if printed else ""
         g["paper"] = None if g["paper_left_out"] else printed
@@ -292,7 +303,7 @@ def _not_an_experiment(rundir: Path, manifest: dict | None) -> str:
     return f"{rundir}: no complete runs ({f'0 of {planned} done' if planned else 'no */metrics.json'})"
 
 
-def load_experiment(rundir) -> Experiment:
+def load_experiment(rundir, extra_keys=()) -> Experiment:
     """Read and aggregate runs/<experiment>, with the lines of its batch that have runs not
     done; FileNotFoundError (a one-line message saying that the folder does not exist, listing
     the experiments inside a parent folder, or how many runs are done) when no run is complete."""
@@ -302,7 +313,7 @@ def load_experiment(rundir) -> Experiment:
     if not results:
         raise FileNotFoundError(_not_an_experiment(rundir, manifest))
     paper = paper_block(manifest)
-    groups = aggregate(results, paper)
+    groups = aggregate(results, paper, extra_keys)
     overrides = tuple((manifest or {}).get("overrides") or ())
     for g in groups:
         g["overrides"] = overrides

@@ -29,8 +29,12 @@ def stored(ser: dict) -> dict[str, np.ndarray]:
     return {k: np.asarray(v, dtype=np.float64 if k in FLOAT64_KEYS else np.float32) for k, v in ser.items()}
 
 
-def _heading_deg(q):
-    return np.mod(np.rad2deg(np.asarray(attitude.dcm_to_euler(attitude.quat_to_dcm(q))[2])), 360.0)
+def _heading_deg(x, q):
+    """The heading of the corrected attitude (es.corrected_attitude; the SINS's own in closed loop)."""
+    from navbench.lazy_jax import jax
+
+    c_bn = jax.vmap(es.corrected_attitude)(x, attitude.quat_to_dcm(q))
+    return np.mod(np.rad2deg(np.asarray(attitude.dcm_to_euler(c_bn)[2])), 360.0)
 
 
 def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -61,7 +65,7 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         "truth_heading_deg": np.mod(np.rad2deg(truth.euler[:, 2]), 360.0),
         "est_lat_deg": np.rad2deg(lat), "est_lon_deg": np.rad2deg(lon),
         "est_vE_mps": v[:, 0], "est_vN_mps": v[:, 1],
-        "est_heading_deg": _heading_deg(rec["q"]),
+        "est_heading_deg": _heading_deg(x, rec["q"]),
         "north_error_m": north, "east_error_m": east, "position_error_m": pos,
         "north_sigma_m": np.sqrt(P[:, es.DLAT, es.DLAT]) * r_m,
         "east_sigma_m": np.sqrt(P[:, es.DLON, es.DLON]) * r_n * np.cos(truth.lat),
@@ -109,12 +113,14 @@ def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
 
 
 def run_metrics(exp: Experiment, r: RunResult, ser: dict) -> dict:
-    """The table metrics over every tick from eval_start_s, the case counts, the mean NEES of
+    """The table metrics over every tick from eval_start_s, velocity, heading and final error-state
+    errors (metrics.state_metrics), the case counts, the mean NEES of
     the 7 navigation and all 17 states with their 95 % chi-square bands (for the series'
     effective number of independent records, metrics.effective_samples), and health: diverged
     when a filter failed or by metrics.divergence, with the time and the reason."""
     cfg = exp.metrics
     m = metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, cfg.eval_start_s)
+    m.update(metrics.state_metrics(ser, cfg.eval_start_s))
     window = ser["t_s"] >= cfg.eval_start_s
     for key, dim in (("nees", 7), ("nees_17", 17)):
         values = ser[key][window]

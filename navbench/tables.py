@@ -45,7 +45,25 @@ def table_columns(groups: list[dict], consistency: bool = False) -> list[tuple[s
         label = _consistency_label(key)
         cols += [(key, f"{label} mean"), (f"{key}_band_lo", f"{label} band lo"), (f"{key}_band_hi", f"{label} band hi"),
                  (f"{key}_outside_band_runs", f"{label} runs outside band")]
+    for key in extra_keys(groups):
+        cols += [(f"{key}_mean", f"{key} mean"), (f"{key}_std", f"{key} std")]
     return cols
+
+
+def extra_keys(groups: list[dict]) -> list[str]:
+    """The metrics asked for by `navbench table --columns KEY,...` (results.aggregate's "extra")."""
+    return list(dict.fromkeys(k for g in groups for k in g.get("extra") or {}))
+
+
+def metric_columns(columns: str) -> tuple[str, list[str]]:
+    """--columns as (LaTeX layout, metric keys): 'short' or 'all', or a comma-separated list of
+    metrics.json keys, each added as its mean and std over the runs (the short layout)."""
+    if columns in ("short", "all"):
+        return columns, []
+    keys = [k.strip() for k in columns.split(",")]
+    if not all(keys):
+        raise ValueError(f"--columns: must be short, all or metric keys separated by commas, got {columns!r}")
+    return "short", keys
 
 
 def table_values(g: dict) -> dict:
@@ -62,6 +80,8 @@ def table_values(g: dict) -> dict:
     for key, c in (g.get("consistency") or {}).items():
         v.update({key: c["mean"], f"{key}_band_lo": c["band"][0], f"{key}_band_hi": c["band"][1],
                   f"{key}_outside_band_runs": c["outside"]})
+    for key, st in (g.get("extra") or {}).items():
+        v.update({f"{key}_mean": st["mean"], f"{key}_std": st["std"]})
     return v
 
 
@@ -212,7 +232,8 @@ def _heads(groups: list[dict], consistency: bool = False) -> list[str]:
         heads += [f"{name.title()} mean ± std", f"{name.title()} mean abs", f"{name.title()} worst"]
         heads += [f"{name.title()} paper"] if paper else []
     heads += ["Position mean ± std", "Position worst"] + (["Position paper"] if paper else []) + ["RMSE mean"]
-    return heads + [f"{_consistency_label(k)} [95 % band]" for k in (consistency_keys(groups) if consistency else ())]
+    heads += [f"{_consistency_label(k)} [95 % band]" for k in (consistency_keys(groups) if consistency else ())]
+    return heads + [f"{k} mean ± std" for k in extra_keys(groups)]
 
 
 def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False) -> list[list[str]]:
@@ -233,6 +254,9 @@ def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False)
         for key in consistency_keys(groups) if consistency else ():
             c = (g.get("consistency") or {}).get(key)
             cells.append(f"{_sig(c['mean'])} [{_sig(c['band'][0])}, {_sig(c['band'][1])}]" if c else "")
+        for key in extra_keys(groups):
+            st = (g.get("extra") or {}).get(key)
+            cells.append(f"{_sig(st['mean'])} {pm} {'-' if st['std'] is None else _sig(st['std'])}" if st else "")
         lines.append(cells)
     return lines
 
@@ -315,7 +339,9 @@ def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: di
 
 
 def experiment_table(rundir, fmt: str = "md", columns: str = "all", consistency: bool = False) -> str:
-    """The table of an experiment folder (runs/<experiment>), titled after the paper's table."""
-    exp = results.load_experiment(rundir)
-    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, columns, consistency,
+    """The table of an experiment folder (runs/<experiment>), titled after the paper's table;
+    columns: metric_columns. ValueError for a --columns that is none of them."""
+    layout, keys = metric_columns(columns)
+    exp = results.load_experiment(rundir, keys)
+    return format_table(exp.groups, fmt, table_title(exp.groups, exp.paper), exp.paper, layout, consistency,
                         exp.incomplete)

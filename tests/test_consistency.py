@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import PAPER_BASE
-from navbench import config, metrics, series, simulation
+from navbench import config, earth, metrics, series, simulation
 from navbench.integration import run_experiment
 from navbench.models import error_state as es
 from navbench.sensors import dvl
@@ -233,3 +233,23 @@ def test_the_ensemble_nis_pools_every_update_of_a_record_interval():
     assert 0.92 < e.inside_share < 0.98 and abs(e.average - 1.0) < 0.02 and not e.flagged
     doubled = consistency.ensemble_nis(2 * sums, updates, 3, scored)
     assert doubled.flagged and doubled.inside_share < 0.2 and abs(doubled.average - 2.0) < 0.05
+
+
+def test_metrics_beyond_position_velocity_heading_cep_and_final_state_errors():
+    """metrics.table_metrics' CEP50/95 (percentiles of the horizontal error over the window) and
+    metrics.state_metrics on a series with known errors."""
+    t = np.arange(0.0, 200.0)
+    lat0 = np.deg2rad(45.0)
+    north_m = np.r_[np.zeros(100), np.arange(1.0, 101.0)]  # 1..100 m inside the window t >= 100 s
+    lat = lat0 + north_m / np.asarray(earth.radii(lat0)[0])
+    m = metrics.table_metrics(t, lat, np.full_like(t, 2.2), np.full_like(t, lat0), np.full_like(t, 2.2), 100.0)
+    assert m["cep50_m"] == pytest.approx(50.5, rel=1e-6) and m["cep95_m"] == pytest.approx(95.05, rel=1e-6)
+    heading_true = np.where(t < 150.0, 1.0, 359.0)
+    ser = {"t_s": t, "est_vE_mps": 0.3 + 0 * t, "truth_vE_mps": 0 * t, "est_vN_mps": 0.4 * (t >= 100.0), "truth_vN_mps": 0 * t,
+           "est_heading_deg": np.mod(heading_true - np.where(t >= 190.0, 3.0, 2.0), 360.0), "truth_heading_deg": heading_true,
+           "est_gyro_drift_x_radps": 1e-7 + 0 * t, "true_gyro_drift_x_radps": 4e-7 + 0 * t, "est_clock_bias_m": 0 * t}
+    s = metrics.state_metrics(ser, 100.0)
+    assert s["max_velocity_error_mps"] == pytest.approx(0.5) and s["rmse_velocity_mps"] == pytest.approx(0.5)
+    assert s["max_heading_error_deg"] == pytest.approx(-3.0)  # 359 - 3 against 359, wrapped; signed
+    assert s["rmse_heading_deg"] == pytest.approx(np.sqrt((90 * 4 + 10 * 9) / 100))
+    assert s["final_error_gyro_drift_x_radps"] == pytest.approx(-3e-7) and "final_error_clock_bias_m" not in s

@@ -138,6 +138,14 @@ def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
     changed = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "serial", "--set", "beidou.pseudorange_noise_m=6",
                        "--set", "monte_carlo=1", env=env)
     assert changed.returncode == 0 and "2 done" in changed.stderr, changed.stderr
+    # metrics beyond position (issue 20 item 9) in metrics.json, the results table and `table --columns`
+    beyond = ("cep50_m", "cep95_m", "max_velocity_error_mps", "rmse_velocity_mps", "max_heading_error_deg",
+              "rmse_heading_deg", "final_error_gyro_drift_z_radps", "final_error_dvl_scale_factor", "final_error_clock_bias_m")
+    assert all(np.isfinite(m["metrics"][k]) for m in a.values() for k in beyond)
+    head = (tmp_path / "cluster" / "same" / "results.csv").read_text().splitlines()[0].split(",")
+    assert set(beyond) <= set(head)
+    table = navbench("table", tmp_path / "cluster" / "same", "--format", "csv", "--columns", "cep95_m,rmse_heading_deg", env=env)
+    assert table.returncode == 0 and "cep95_m_mean" in table.stdout.splitlines()[0], table.stderr
     plot = navbench("plot", tmp_path / "cluster" / "same", env=env)
     assert plot.returncode == 0, plot.stderr
     for stem in ("track", "errors", "sweep"):

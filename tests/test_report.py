@@ -227,3 +227,20 @@ def test_table_consistency_names_the_lines_without_series(tmp_path):
     res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
     assert res.exit_code == 0, res.output
     assert "Left out (a run without the NEES series of series.npz): EKF, CKF." in res.output
+
+
+def test_table_columns_adds_named_metrics_in_every_format_and_refuses_unknown_ones(tmp_path):
+    """`navbench table --columns KEY,...`: each metrics.json key as its mean and std over a line's runs."""
+    folder = fake_experiment(tmp_path / "table3", TABLE3_PAPER, extra=lambda row, k: {
+        "cep95_m": 2.0 + k, "max_heading_error_deg": -0.5 if row == "EKF" else 0.25})
+    csv_text = tables.experiment_table(folder, "csv", "cep95_m,max_heading_error_deg")
+    rows = {r["row"]: r for r in csv.DictReader(io.StringIO(csv_text))}
+    assert float(rows["EKF"]["cep95_m_mean"]) == 2.5 and float(rows["EKF"]["cep95_m_std"]) == pytest.approx(np.sqrt(0.5))
+    assert float(rows["CKF"]["max_heading_error_deg_mean"]) == 0.25
+    md = tables.experiment_table(folder, "md", "cep95_m")
+    assert "cep95_m mean ± std" in md and "| 2.50 ± 0.707 |" in md
+    assert r"cep95\_m mean" in tables.experiment_table(folder, "latex", "cep95_m")
+    with pytest.raises(ValueError, match=r"--columns: 'cep50_m' is not a metric of every run \(the metrics: cep95_m, "):
+        tables.experiment_table(folder, "md", "cep95_m,cep50_m")
+    with pytest.raises(ValueError, match="--columns: must be short, all or metric keys"):
+        tables.experiment_table(folder, "md", "cep95_m,")
