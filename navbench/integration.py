@@ -14,7 +14,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import attitude, batched, delayed, earth, fusion_rules, schedule, sins
+from navbench import alignment, attitude, batched, delayed, earth, fusion_rules, schedule, sins
 from navbench.config import Experiment
 from navbench.filters import make_filter
 from navbench.fusion import Carry, Numbers, SensorTicks, Setup, TickInputs, run, run_reference
@@ -119,28 +119,48 @@ def numbers(exp: Experiment, aiding: tuple) -> Numbers:
 
 
 def initial_sigma(exp: Experiment, lat0: float) -> np.ndarray:
-    """The filters' initial standard deviations (state order of navbench.models.error_state)."""
+    """The filters' initial standard deviations (state order of navbench.models.error_state);
+    aligned on the mooring (alignment.kind coarse): the alignment's attitude sigma, the velocity floor."""
     e, s = exp.initial_errors, exp.filter.initial_sigma
     r_m, r_n = (float(r) for r in earth.radii(lat0))
     dlat, dlon = np.abs(e.position_rad)
     pos = [max(dlat, s.position_floor_m / r_m), max(dlon, s.position_floor_m / (r_n * np.cos(lat0)))]
-    vel = [max(abs(e.vE_mps), s.velocity_floor_mps), max(abs(e.vN_mps), s.velocity_floor_mps)]
-    att = [max(abs(a), s.attitude_floor_rad) for a in e.phi_rad]
+    aligned = exp.alignment.kind == "coarse"
+    vel = [0.0, 0.0] if aligned else [abs(e.vE_mps), abs(e.vN_mps)]
+    phi = _alignment_sigma(exp, lat0) if aligned else np.abs(e.phi_rad)
+    vel = [max(v, s.velocity_floor_mps) for v in vel]
+    att = [max(a, s.attitude_floor_rad) for a in phi]
     return np.array(pos + vel + att + [s.accel_bias_mps2(exp.earth.g0_mps2)] * 2 + [s.gyro_drift_radps] * 3
                     + [s.clock_bias_m, s.clock_drift_mps, s.dvl_velocity_drift_mps, s.dvl_drift_angle_rad,
                        s.dvl_scale_factor])
 
 
-def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0) -> Carry:
+def _alignment_sigma(exp: Experiment, lat0: float) -> np.ndarray:
+    imu, g = exp.imu_si, exp.earth.g0_mps2
+    return alignment.alignment_sigma_rad(imu.gyro_bias_radps, imu.arw_rad_per_sqrt_s, imu.accel_bias_mps2,
+                                         exp.alignment.duration_s, lat0, g)
+
+
+def _aligned_attitude(exp: Experiment, s: Streams, lat0: float) -> np.ndarray:
+    """C_b^n at t = 0 from the IMU's first alignment.duration_s (navbench.alignment)."""
+    n = int(round(exp.alignment.duration_s * exp.imu.rate_hz))
+    return alignment.coarse_attitude(s.dtheta_rad[:n], s.dv_mps[:n], 1.0 / exp.imu.rate_hz, lat0, exp.earth.g0_mps2)
+
+
+def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0, s: Streams | None = None) -> Carry:
     """The SINS started from the truth at t = 0 plus the run's initial errors (drawn if
-    monte_carlo_draws says so, navbench.sensors.draws), zero-mean filters whose initial sigma
-    is the configured one."""
+    monte_carlo_draws says so, navbench.sensors.draws), or, aligned on the mooring
+    (alignment.kind coarse), with the attitude of the alignment of the streams' IMU and zero
+    velocity; zero-mean filters whose initial sigma is initial_sigma's."""
     t0 = motion.truth(np.array([0.0]))
     e = draws.apply(exp, run_index).initial_errors
-    c_bn = np.asarray(es.error_dcm(jnp.asarray(e.phi_rad))) @ np.asarray(attitude.euler_to_dcm(*t0.euler[0]))
     dlat, dlon = e.position_rad
-    nav = sins.initial_state(t0.lat[0] + dlat, t0.lon[0] + dlon, t0.h[0],
-                             t0.v_n[0] + [e.vE_mps, e.vN_mps, 0.0], 0.0, 0.0, 0.0)
+    if exp.alignment.kind == "coarse":
+        c_bn, dv0 = _aligned_attitude(exp, s, float(t0.lat[0] + dlat)), [0.0, 0.0, 0.0]
+    else:
+        c_bn = np.asarray(es.error_dcm(jnp.asarray(e.phi_rad))) @ np.asarray(attitude.euler_to_dcm(*t0.euler[0]))
+        dv0 = [e.vE_mps, e.vN_mps, 0.0]
+    nav = sins.initial_state(t0.lat[0] + dlat, t0.lon[0] + dlon, t0.h[0], t0.v_n[0] + dv0, 0.0, 0.0, 0.0)
     nav = nav._replace(q=attitude.dcm_to_quat(jnp.asarray(c_bn)))
     p0 = jnp.diag(jnp.asarray(initial_sigma(exp, float(t0.lat[0]))) ** 2)
     state = st.filter.init(jnp.zeros(es.N), p0)
@@ -182,7 +202,7 @@ def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = 
         s = dataclasses.replace(s, aiding={**s.aiding, **missing})
     st = setup(exp, aiding)
     inputs = tick_inputs(exp, s, aiding, exp.fusion_tick(), st.record_ticks)
-    return st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index), jax.tree.map(jnp.asarray, inputs)
+    return st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index, s), jax.tree.map(jnp.asarray, inputs)
 
 
 def _depth(inputs: TickInputs) -> int | None:

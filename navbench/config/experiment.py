@@ -14,7 +14,7 @@ from pydantic.fields import FieldInfo
 from navbench import fusion_rules, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
 from navbench.config.base import MAX_ABS_LAT_DEG, PositiveFloat, Section, _KeyedError
-from navbench.config.sections import (Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
+from navbench.config.sections import (Alignment, Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
                                       Trajectory)
 
 MAX_SEED = 2**63 - 1  # Rerun's metadata holds a signed 64-bit integer (a larger seed is dropped with a warning)
@@ -53,6 +53,7 @@ class Experiment(Section):
     bdfix: BeidouFix = BeidouFix()
     sensors: Annotated[list[str], Field(min_length=1)] = ["bd", "dvl"]
     initial_errors: InitialErrors = InitialErrors()
+    alignment: Alignment = Alignment()
     monte_carlo_draws: list[Literal[DRAWS]] = []  # drawn per run, N(0, configured value^2)
     filter: Filter = Filter()
     fusion: Fusion = Fusion()
@@ -180,6 +181,19 @@ class Experiment(Section):
         if abs(lat) >= MAX_ABS_LAT_DEG:
             raise _KeyedError("initial_errors.lat_deg", f"puts the SINS's start at latitude {lat:g} deg (trajectory."
                                                         f"start_lat_deg + lat_deg must be inside +-{MAX_ABS_LAT_DEG:g} deg)")
+        return self
+
+    @model_validator(mode="after")
+    def _aligned_at_rest(self):
+        a = self.alignment
+        if a.kind == "none":
+            return self
+        if a.duration_s > self.duration_s:
+            raise _KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got {a.duration_s}")
+        for i, s in enumerate(self.trajectory.segments):
+            if s.start_s < a.duration_s and (s.accel_east_mps2 or s.accel_north_mps2):
+                raise _KeyedError("alignment.duration_s", f"the ship must be at rest over it, but trajectory.segments.{i} "
+                                                          f"accelerates from {s.start_s} s (got {a.duration_s} s)")
         return self
 
     @model_validator(mode="after")

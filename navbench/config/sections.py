@@ -144,6 +144,17 @@ class InitialErrors(Section):
         return np.array([self.phi_x_deg, self.phi_y_deg, self.phi_z_deg]) * DEG
 
 
+class Alignment(Section):
+    """Alignment on the mooring (docs/model.md, "Alignment"). none: the SINS starts from the truth
+    plus initial_errors. coarse: its attitude from the inertial-frame analytic alignment of the
+    IMU's first duration_s (navbench.alignment; the ship at rest, swinging), its velocity zero
+    (moored, known), the filters' initial attitude sigma the alignment's expected error; the
+    filter's fine alignment follows. The position keeps initial_errors."""
+
+    kind: Literal["none", "coarse"] = "none"
+    duration_s: PositiveFloat = 300.0
+
+
 class InitialSigma(Section):
     """The filters' initial standard deviations. Navigation states take |initial error| with
     these floors; the sensor states take these values (the paper's error magnitudes)."""

@@ -1,0 +1,72 @@
+"""Coarse alignment of a moored, swinging ship: the inertial-frame analytic method.
+
+Over the window the body turns (the swings), but in the frame of the body at t = 0 (b0, fixed
+in inertial space) the integrated specific force V_b0(t) = int C_b^b0 f^b is the same vector as
+its counterpart in the frame of the ENU navigation frame at t = 0 (n0), where a site at rest
+feels f^n = (0, 0, g) turned by the Earth's rotation: V_n0(t) = int C_n^n0 f^n. Two epochs
+(half the window and all of it) fix C_b0^n0 = C_b^n(0) by TRIAD: the first vector gives the
+tilt, the second one's small turn by the Earth's rate the heading. The gyro bias eps and the
+white gyro noise limit the heading to about sqrt(eps^2 + ARW^2 / T) / (Omega cos L), the
+accelerometer bias the tilt to about b / g (alignment_sigma_rad).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from navbench import attitude, earth
+from navbench.lazy_jax import jax, jnp
+
+
+def _body_turns(dtheta):
+    """C_b^b0 before each increment (N, 3, 3): the gyro increments chained from the identity."""
+
+    def body(q, d):
+        return attitude.quat_normalize(attitude.quat_mul(q, attitude.rotvec_to_quat(d))), q
+
+    _, before = jax.lax.scan(body, jnp.array([1.0, 0.0, 0.0, 0.0]), jnp.asarray(dtheta))
+    return np.asarray(attitude.quat_to_dcm(before))
+
+
+def _earth_turns(t_s, lat):
+    """C_n^n0 at times t (N, 3, 3): the ENU frame of a site at rest turned by the Earth's rate."""
+    w = np.asarray(earth.omega_ie_n(lat))
+    axis = w / np.linalg.norm(w)
+    a = np.linalg.norm(w) * np.asarray(t_s)[:, None, None]
+    k = np.asarray(attitude.skew(axis))
+    return np.eye(3) + np.sin(a) * k + (1.0 - np.cos(a)) * (k @ k)
+
+
+def _triad(r1, r2, b1, b2):
+    """The rotation C with r = C b for the first pair exactly and the second pair's plane."""
+
+    def frame(u, v):
+        e1 = u / np.linalg.norm(u)
+        e2 = np.cross(u, v)
+        e2 /= np.linalg.norm(e2)
+        return np.column_stack([e1, e2, np.cross(e1, e2)])
+
+    return frame(r1, r2) @ frame(b1, b2).T
+
+
+def coarse_attitude(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndarray:
+    """C_b^n at the start of the window from the increments (N, 3) of a site at rest at
+    latitude lat (rad): V at half the window (the tilt) and at its end (the heading)."""
+    dtheta, dv = np.asarray(dtheta), np.asarray(dv)
+    n = len(dv)
+    dv_b0 = np.einsum("kij,kj->ki", _body_turns(dtheta), dv + 0.5 * np.cross(dtheta, dv))  # sculling, first order
+    v_b0 = np.cumsum(dv_b0, axis=0)
+    f_n0 = _earth_turns((np.arange(n) + 0.5) * dt, lat) @ np.array([0.0, 0.0, g_mps2]) * dt
+    v_n0 = np.cumsum(f_n0, axis=0)
+    half, end = n // 2 - 1, n - 1
+    return _triad(v_n0[end], v_n0[half], v_b0[end], v_b0[half])
+
+
+def alignment_sigma_rad(gyro_bias_radps, arw_rad_per_sqrt_s, accel_bias_mps2, window_s: float, lat: float,
+                        g_mps2: float) -> np.ndarray:
+    """The expected 1-sigma errors (phi_x, phi_y, phi_z) of coarse_attitude: the level axes' bias
+    over g; the heading from the east gyro's bias and noise over the Earth's horizontal rate."""
+    horizontal_rate = earth.OMEGA_IE_RADPS * np.cos(lat)
+    gyro = np.sqrt(np.max(np.asarray(gyro_bias_radps)[:2]) ** 2 + np.max(np.asarray(arw_rad_per_sqrt_s)[:2]) ** 2 / window_s)
+    tilt = np.asarray(accel_bias_mps2)[:2] / g_mps2
+    return np.array([tilt[1], tilt[0], gyro / horizontal_rate])
