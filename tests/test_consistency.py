@@ -88,7 +88,8 @@ def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest()
     """A moored ship (DVL reads 0) whose SINS has a 2 m/s velocity error: linearised at the SINS
     velocity (dvl.heading_linearisation: estimate) the predicted DVL velocity moves with the
     heading error, as if the zero reading said something about heading; at the measured velocity
-    (measurement) it does not. Under way the two agree to first order in the errors."""
+    (measurement) it does not, nor when the DVL reads its own velocity drift. Under way the two
+    agree to first order in the errors."""
     import jax
 
     heading = np.deg2rad(30.0)
@@ -105,6 +106,13 @@ def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest()
             assert lo < np.linalg.norm(jac[False]) < hi and np.linalg.norm(jac[True]) < 1e-12
         else:  # under way the measured velocity is the SINS's up to its errors: the Jacobians agree to them
             np.testing.assert_allclose(jac[True], jac[False], atol=0.02)  # the 0.01 m/s velocity error
+    # moored, the DVL reads its own velocity drift (0.1 m/s along the body, estimated): the heading
+    # does not turn the drift, so no heading information either (it did before the drift was removed)
+    nom = es.Nominal(0.8, 2.2, 0.0, np.zeros(3), c_bn, np.zeros(3))
+    m = dvl.DvlAiding(True).measurement(p, nom, 0.0, np.array([0.1, 0.0]))
+    x0 = np.zeros(17)
+    x0[es.DVL_VELOCITY] = 0.1
+    assert np.linalg.norm(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0))[:, es.ATT.stop - 1]) < 1e-12
 
 
 # ---------------------------------------------------------------- divergence

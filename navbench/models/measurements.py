@@ -72,10 +72,13 @@ def dvl_predicted(x, nom: Nominal, direction):
 
 
 def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
-    """dvl_predicted with the heading error turning the DVL's measured n' velocity instead of the
-    corrected one: v + (R(a) - I) z. Equal to first order (z is the velocity up to the errors), but
-    its heading Jacobian is the measured velocity's, zero at rest: a SINS velocity error does not
-    make a moored ship's zero DVL reading look like heading information (docs/model.md)."""
+    """dvl_predicted with the heading error turning the DVL's measured n' velocity, its own errors
+    removed, instead of the corrected one: v + (R(a) - I) u with u = z / (1 + dC) - dVd d. Equal to
+    first order (u is the velocity up to the errors), but its heading Jacobian is the measured
+    velocity's, zero at rest: neither a SINS velocity error nor the DVL's velocity drift (which
+    the heading does not turn) makes a moored ship's DVL reading look like heading information
+    (docs/model.md)."""
     v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
-    turned = v + _turn(heading_error(x, nom) + x[es.DVL_ANGLE], measured) - measured
+    u = measured / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * direction
+    turned = v + _turn(heading_error(x, nom) + x[es.DVL_ANGLE], u) - u
     return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * direction)
