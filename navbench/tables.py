@@ -103,9 +103,11 @@ def _position_fix_note(groups: list[dict]) -> list[str]:
         cfg = g["config"]
         ie = cfg.get("initial_errors", {})
         if cfg.get("sensors") == ["dvl"] and ie.get("lat_deg") == 0 and ie.get("lon_deg") == 0:
+            aligned = (cfg.get("alignment") or {}).get("kind") == "coarse"
             return [f"{g['row']} starts from a position fix (initial lat/lon errors 0, docs/model.md): the DVL cannot "
                     "observe position, so from the paper's 0.5 deg (about 55 km) initial error it could never "
-                    "come down to the paper's 202 m."]
+                    "come down to the paper's 202 m." + (" It is aligned on the mooring first (alignment.kind coarse; "
+                    "its attitude and zero velocity instead of the initial errors)." if aligned else "")]
     return []
 
 

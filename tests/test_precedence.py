@@ -29,6 +29,7 @@ ROW_KEYS = {
     "bdfix": ("bdfix.noise_m", 20.0, 30.0),
     "sensors": ("sensors", ["bd"], ["dvl"]),
     "initial_errors": ("initial_errors.phi_z_deg", 10.0, 20.0),
+    "alignment": ("alignment.duration_s", 200.0, 250.0),
     "monte_carlo_draws": ("monte_carlo_draws", ["imu_biases"], ["initial_errors"]),
     "filter": ("filter.kind", "ekf", "ukf"),
     "fusion": ("fusion.rule", "centralized", "federated"),

@@ -12,8 +12,10 @@ rows:
     paper_max_error_m: {north: 275.1, east: -183.4, position: 219.8}
   - name: SINS/DVL
     sensors: [dvl]
-    # SINS/DVL cannot observe position: started from a position fix (docs/model.md), not 0.5 deg off.
+    # SINS/DVL cannot observe position: started from a position fix (docs/model.md), not 0.5 deg off;
+    # nor, on the mooring, heading: aligned there first (docs/model.md, "SINS/DVL consistency").
     initial_errors: {lat_deg: 0.0, lon_deg: 0.0}
+    alignment: {kind: coarse}
     paper_max_error_m: {north: -314.5, east: -185.9, position: 202.3}
   - name: SINS/BD/DVL
     sensors: [bd, dvl]
