@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from navbench.config import Experiment
+from navbench.sensors.aiding import rows
 from navbench.simulation import Streams
 
 MCAP_NAME = "log.mcap"
@@ -50,19 +51,11 @@ def decimated(ser: dict, rate_hz: float) -> dict:
     return {k: np.asarray(v)[keep] for k, v in ser.items()}
 
 
-def _record_rows(record, keep: np.ndarray):
-    """A sensor record (a frozen dataclass with sample times t_s) with the samples `keep` only."""
-    m = len(record.t_s)
-    return dataclasses.replace(record, **{
-        f.name: np.asarray(v)[keep] for f in dataclasses.fields(record)
-        if isinstance(v := getattr(record, f.name), np.ndarray) and v.ndim and len(v) == m})
-
-
 def raw_decimated(streams: Streams, rate_hz: float | None) -> Streams:
     """The streams with every aiding record decimated to rate_hz by sample time (None: as is)."""
     if rate_hz is None:
         return streams
-    return dataclasses.replace(streams, aiding={k: _record_rows(r, decimate(r.t_s, rate_hz))
+    return dataclasses.replace(streams, aiding={k: rows(r, decimate(r.t_s, rate_hz))
                                                 for k, r in streams.aiding.items()})
 
 

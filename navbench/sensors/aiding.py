@@ -22,6 +22,9 @@ An aiding sensor is a small hashable object (part of the compiled structure of a
     true_errors(record, t) -> dict        the true values of those states at times t (s), by
                                           state name, for the series
     table(exp, motion, record) -> Table   its record as the columns of `navbench simulate`'s CSV
+    from_table(exp, table) -> record      (optional) its record read back from such a table, the
+                                          true errors unknown (NaN): a replayed recording
+                                          (navbench.recording, docs/recordings.md)
     log_topic(record) -> LogTopic         its raw measurements as an MCAP topic
 
 The error states a sensor's h reads are those of the paper's 17-state model
@@ -31,6 +34,8 @@ fusion rule (navbench.fusion).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 from typing import Any, Callable, NamedTuple, Optional, Protocol
 
@@ -63,6 +68,34 @@ class Table(NamedTuple):
 
     columns: tuple[str, ...]
     data: np.ndarray
+
+
+class MissingColumn(KeyError):
+    """A table lacks a column a sensor reads (the name, in its radian form for an angle)."""
+
+
+def column(table: Table, name: str) -> np.ndarray:
+    """The column `name` of a table; an angle `X_rad` may be given as `X_deg` instead (the
+    radians are read where both are: they round-trip exactly, degrees do not)."""
+    if name in table.columns:
+        return table.data[:, table.columns.index(name)]
+    deg = name.removesuffix("_rad") + "_deg"
+    if name.endswith("_rad") and deg in table.columns:
+        return np.deg2rad(table.data[:, table.columns.index(deg)])
+    raise MissingColumn(name)
+
+
+def rows(record, keep: np.ndarray):
+    """A sensor record (a frozen dataclass with sample times t_s) with the samples `keep` only."""
+    m = len(record.t_s)
+    return dataclasses.replace(record, **{
+        f.name: np.asarray(v)[keep] for f in dataclasses.fields(record)
+        if isinstance(v := getattr(record, f.name), np.ndarray) and v.ndim and len(v) == m})
+
+
+def unknown(n: int) -> np.ndarray:
+    """A record's true errors when it is read from a table: not known (NaN)."""
+    return np.full(n, np.nan)
 
 
 class LogTopic(NamedTuple):

@@ -18,9 +18,9 @@ import numpy as np
 from navbench import earth, schedule
 from navbench.models import error_state as es
 from navbench.sensors import noise
-from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
 
-COLUMNS = ("t_s", "arrival_s", "lat_deg", "lon_deg")
+COLUMNS = ("t_s", "arrival_s", "lat_deg", "lon_deg", "lat_rad", "lon_rad")
 
 
 @dataclass(frozen=True)
@@ -38,7 +38,8 @@ class FixRecord:
     columns = COLUMNS
 
     def data(self):
-        return np.column_stack([self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad)])
+        return np.column_stack([self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad),
+                                self.lat_rad, self.lon_rad])
 
 
 def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> FixRecord:
@@ -95,6 +96,11 @@ class BeidouFixAiding:
 
     def table(self, exp, motion, rec: FixRecord) -> Table:
         return Table(rec.columns, rec.data())
+
+    def from_table(self, exp, table: Table) -> FixRecord:
+        t = column(table, "t_s")
+        return FixRecord(t, column(table, "arrival_s"), column(table, "lat_rad"), column(table, "lon_rad"),
+                         unknown(len(t)), unknown(len(t)))
 
     def log_topic(self, rec: FixRecord) -> LogTopic:
         return LogTopic("/bdfix/raw", "navbench.BeidouFix", "A Beidou position fix (deg) of one sample",

@@ -26,7 +26,7 @@ from navbench.gnss import (Constellation, constellation, emission_state, geometr
                            light_time, receiver_ecef, satellite_ecef)
 from navbench.models import measurements
 from navbench.sensors import noise
-from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
 
 
 def names(cfg: Beidou) -> list[str]:
@@ -165,6 +165,15 @@ class BeidouAiding:
         (satellite_columns), so that they can be used without navbench."""
         sat_cols, sat = satellite_columns(exp.beidou, motion, rec.t_s)
         return Table(rec.columns() + sat_cols, np.column_stack([rec.data(), sat]))
+
+    def from_table(self, exp, table: Table) -> BeidouRecord:
+        """The pseudo-ranges and rates of beidou.csv (satellite i: rho_i_m, rhodot_i_mps), the
+        satellites those of exp.beidou (the recording's, navbench.recording)."""
+        t, n = column(table, "t_s"), self.n_satellites
+        rho, rhodot = (np.column_stack([column(table, f"{q}_{i}_{u}") for i in range(n)])
+                       for q, u in (("rho", "m"), ("rhodot", "mps")))
+        return BeidouRecord(tuple(names(exp.beidou)), t, column(table, "arrival_s"), rho, rhodot, unknown(len(t)),
+                            unknown(len(t)))
 
     def log_topic(self, rec: BeidouRecord) -> LogTopic:
         return LogTopic("/beidou/raw", "navbench.BeidouMeasurement",

@@ -25,10 +25,10 @@ from navbench import schedule
 from navbench.config import Dvl
 from navbench.models import measurements
 from navbench.sensors import noise
-from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
 
 VELOCITY_SIGMA_FLOOR_MPS = 1e-4  # the least speed-noise std R assumes
-COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps")
+COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps", "drift_angle_rad")
 
 
 def truth_speed_drift_angle(v_n, heading, min_speed_mps: float = 1e-6):
@@ -60,7 +60,7 @@ class DvlRecord:
     def data(self):
         a = self.drift_angle_rad
         return np.column_stack([self.t_s, self.arrival_s, self.speed_mps, np.rad2deg(a),
-                                self.speed_mps * np.cos(a), self.speed_mps * np.sin(a)])
+                                self.speed_mps * np.cos(a), self.speed_mps * np.sin(a), a])
 
 
 def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0) -> DvlRecord:
@@ -129,6 +129,11 @@ class DvlAiding:
 
     def table(self, exp, motion, rec: DvlRecord) -> Table:
         return Table(rec.columns, rec.data())
+
+    def from_table(self, exp, table: Table) -> DvlRecord:
+        t = column(table, "t_s")
+        return DvlRecord(t, column(table, "arrival_s"), column(table, "speed_mps"), column(table, "drift_angle_rad"),
+                         unknown(len(t)), unknown(len(t)), np.nan)
 
     def log_topic(self, rec: DvlRecord) -> LogTopic:
         return LogTopic("/dvl/raw", "navbench.DvlMeasurement",
