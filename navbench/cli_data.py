@@ -18,10 +18,11 @@ def simulate(
     truth_rate_hz: Annotated[float, typer.Option(metavar="HZ", help="Truth sampling rate of truth.csv.")] = 10.0,
     run_index: Annotated[int, typer.Option(metavar="K", help="The Monte Carlo run (its random streams) to simulate.")] = 0,
 ):
-    """Simulate the truth and the sensors (of the first run of a batch file); write one CSV per
-    stream (unit-named columns, shortest round-trip floats; beidou.csv with each satellite's ECEF
-    position and velocity at transmit time) and the track figure."""
-    from navbench import batch, config, figures, simulation, store
+    """Simulate the truth and the sensors (of the first run of a batch file) as a recording
+    (docs/recordings.md: recording.yaml, one CSV per stream with unit-named columns and shortest
+    round-trip floats, reference.csv at every fusion tick; beidou.csv with each satellite's ECEF
+    position and velocity at transmit time), truth.csv and the track figure."""
+    from navbench import __version__, batch, config, figures, recording, simulation, store
 
     _check_out(out)
     try:
@@ -38,9 +39,11 @@ def simulate(
         _fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     store.atomic_write_bytes(out / "config.yaml", config.dump(exp).encode())
-    for name, table in tables.items():
-        store.write_csv(out / f"{name}.csv", table.columns, table.data)
-        typer.echo(f"wrote {out / f'{name}.csv'} ({len(table.data)} rows)")
+    about = " ".join(["navbench simulate", str(cfg), *(f"--set {s}" for s in set_ or []), f"--run-index {run_index}"])
+    for path in recording.write(out, exp, tables, f"{about} (navbench {__version__}, seed {exp.seed})",
+                                "navbench's own simulation: no third-party data"):
+        rows = len(tables[path.stem].data) if path.stem in tables else None
+        typer.echo(f"wrote {path}" + (f" ({rows} rows)" if rows is not None else ""))
     truth = tables["truth"]
     fig = figures.track_figure(truth.data[:, 1], truth.data[:, 2])
     for path in figures.save_figure(fig, out / "track"):

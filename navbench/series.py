@@ -11,11 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 from navbench import attitude, earth, metrics
-from navbench.sensors import registry
 from navbench.config import Experiment
 from navbench.integration import RunResult
 from navbench.models import error_state as es
-from navbench.simulation import Streams
+from navbench.simulation import Streams, true_error_states
 
 # stored as float64 (docs/series.md): the record times and the absolute latitudes and longitudes,
 # which float32 would round by up to 0.3 m (a 126.7 deg longitude's spacing is 7.6e-6 deg)
@@ -31,20 +30,6 @@ def stored(ser: dict) -> dict[str, np.ndarray]:
 
 def _heading_deg(q):
     return np.mod(np.rad2deg(np.asarray(attitude.dcm_to_euler(attitude.quat_to_dcm(q))[2])), 360.0)
-
-
-def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The true values of the sensor error states at times t: the constant parts of the IMU
-    errors the run was simulated with, and each aiding sensor's true_errors from its record."""
-    ones = np.ones_like(t)
-    acc, gyro = s.imu_si.accel_bias_mps2, s.imu_si.gyro_bias_radps
-    out = {
-        "accel_bias_x_mps2": acc[0] * ones, "accel_bias_y_mps2": acc[1] * ones,
-        "gyro_drift_x_radps": gyro[0] * ones, "gyro_drift_y_radps": gyro[1] * ones, "gyro_drift_z_radps": gyro[2] * ones,
-    }
-    for sensor in registry.registered(exp):
-        out.update(sensor.true_errors(s.aiding[sensor.key], t))
-    return out
 
 
 def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
@@ -83,8 +68,9 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         for j, sensor in enumerate(r.aiding):
             out[f"nis_{sensor.key}"], out[f"nis_updates_{sensor.key}"] = per[:, j, 0], per[:, j, 1]
     sensor_names = es.STATE_NAMES[es.NAV.stop:]
-    out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
-                                      estimate[:, es.NAV.stop:])
+    if all(n in truths for n in sensor_names):  # a replay's reference may not know them
+        out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
+                                          estimate[:, es.NAV.stop:])
     return out
 
 
@@ -116,7 +102,7 @@ def run_metrics(exp: Experiment, r: RunResult, ser: dict) -> dict:
     cfg = exp.metrics
     m = metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, cfg.eval_start_s)
     window = ser["t_s"] >= cfg.eval_start_s
-    for key, dim in (("nees", 7), ("nees_17", 17)):
+    for key, dim in (("nees", 7), ("nees_17", 17)) if "nees_17" in ser else (("nees", 7),):
         values = ser[key][window]
         name = "mean_nees_7" if dim == 7 else "mean_nees_17"
         m[name] = float(np.mean(values))
