@@ -17,6 +17,7 @@ from typing import Annotated, Any, NamedTuple, Optional
 
 from pydantic import Field, ValidationError, model_validator
 
+from navbench import recording
 from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
 from navbench.config.files import parse_override
 from navbench.config.base import _KeyedError
@@ -212,6 +213,20 @@ def overridden(data: dict, source: str, overrides) -> list[str]:
     return out
 
 
+def _replayed(run: dict, where: str) -> dict:
+    """A run's raw config with what its `recording:` sets (navbench.recording.run_keys: the IMU rate,
+    each stream's sampling), and the recording's stated noise where the run does not set it."""
+    path = run.get("recording")
+    if not isinstance(path, str):
+        return run
+    meta = recording.read_meta(Path(path))
+    for key, value in recording.run_keys(meta).items():
+        run = set_key(run, key, value, where)
+    for key, value in recording.stated_noise(meta).items():
+        run = run if _sets(run, key) else set_key(run, key, value, where)
+    return run
+
+
 def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
     """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost.
     Precedence: the file, then a row's keys, then a sweep point's values, then the --set
@@ -245,6 +260,7 @@ def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
             try:
                 for path, value, _ in sets:
                     run = set_key(run, path, value, f"{where}: --set {path}")
+                run = _replayed(run, where)
                 exp = validate({**run, "row": name} if name else run, where, set_keys)
             except ConfigError as exc:
                 if not name:

@@ -25,8 +25,9 @@ def main(version: Annotated[bool, typer.Option("--version", callback=_version, i
 
 def _jobs(cfgs: list[Path], overrides) -> list[list]:
     """The jobs of each file (navbench.batch.load), with the checks that need the trajectory
-    (Beidou elevation mask) done once per distinct (trajectory, beidou, duration), before any
-    run starts. A bad config is a one-line error naming the file, exit status 2."""
+    (Beidou elevation mask) done once per distinct (trajectory, beidou, duration), or a replay's
+    recording read and checked (navbench.replay: imports JAX, its sensors'), before any run starts.
+    A bad config or recording is a one-line error naming the file, exit status 2."""
     from navbench import batch, config, visibility
 
     try:
@@ -34,6 +35,11 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
         checked = set()
         for cfg, jobs in zip(cfgs, per_file):
             for e in [job.exp for job in jobs]:
+                if e.recording is not None:
+                    from navbench import replay
+
+                    replay.streams(e)  # the recording's files, read once (navbench.recording.read)
+                    continue
                 key = (e.trajectory.model_dump_json(), e.beidou.model_dump_json(), e.duration_s)
                 if key not in checked:
                     checked.add(key)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench import series, simulation, store
+from navbench import replay, series, simulation, store
 from navbench.config import ConfigError, Experiment
 from navbench.integration import run_experiment, run_experiments
 from navbench.runs import Task, config_key, run_config, run_id
@@ -60,7 +60,10 @@ def ideal_increments(exp: Experiment, motion: Motion):
 
 
 def simulate(exp: Experiment, run_index: int) -> tuple[Motion, simulation.Streams]:
-    """The trajectory and the sensor streams of one run (the ideal IMU increments cached)."""
+    """The trajectory and the sensor streams of one run (the ideal IMU increments cached), or the
+    reference and the recorded streams of a run replaying a recording (navbench.replay)."""
+    if exp.recording is not None:
+        return replay.streams(exp)
     motion = Motion(exp.trajectory)
     return motion, simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
 

@@ -40,6 +40,23 @@ class Truth:
     euler_rate: np.ndarray  # (N, 3)
 
 
+class Reference:
+    """A recorded reference trajectory (a recording's reference.csv) evaluable like Motion.truth:
+    linear between its epochs (longitude and heading unwrapped), exact at them; no
+    accelerations or attitude rates (NaN)."""
+
+    def __init__(self, t_s, lat, lon, h, v_n, euler):
+        self.t_s = np.asarray(t_s, dtype=float)
+        self._y = np.column_stack([lat, np.unwrap(lon), h, v_n, euler[:, :2], np.unwrap(euler[:, 2])])
+
+    def truth(self, t) -> Truth:
+        """The reference at times t (s) inside its epochs."""
+        t = np.asarray(t, dtype=float)
+        y = np.column_stack([np.interp(t, self.t_s, col) for col in self._y.T]).reshape(len(t), -1)
+        nan = np.full((len(t), 3), np.nan)
+        return Truth(t, y[:, 0], y[:, 1], y[:, 2], y[:, 3:6], nan, y[:, 6:9], nan)
+
+
 class Motion:
     """A trajectory config made evaluable at any time in [0, end of the last segment].
 

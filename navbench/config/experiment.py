@@ -6,7 +6,7 @@ A batch (rows, sweep points, Monte Carlo runs: navbench.batch) expands into thes
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Annotated, Literal
+from typing import Annotated, Literal, Optional
 
 from pydantic import AfterValidator, Field, ValidationInfo, field_validator, model_validator
 from pydantic.fields import FieldInfo
@@ -46,7 +46,8 @@ class Experiment(Section):
     duration_s: PositiveFloat
     seed: Annotated[int, Field(ge=0, le=MAX_SEED)] = 0
     earth: Earth = Earth()
-    trajectory: Trajectory
+    trajectory: Optional[Trajectory] = None  # required unless the run replays a recording
+    recording: Optional[str] = None  # a recording folder (docs/recordings.md) replayed instead of simulating
     imu: Imu = Imu()
     beidou: Beidou = Beidou()
     dvl: Dvl = Dvl()
@@ -100,12 +101,24 @@ class Experiment(Section):
                     if k in self.filter.model_fields_set}
         if rule != "federated" and "federated_betas" in self.fusion.model_fields_set:
             out["fusion.federated_betas"] = f"fusion.rule runs as {rule}"
+        if self.recording is not None and "trajectory" in self.model_fields_set:
+            out["trajectory"] = "recording is set (its reference.csv is the truth)"
         if not any(self.stream(key).latency_s > 0 for key in self.sensors):
             out |= {f"fusion.{k}": "no sensor in use has a latency_s" for k in ("latency", "latency_buffer_s")
                     if k in self.fusion.model_fields_set}
         elif self.fusion.latency == "ignore" and "latency_buffer_s" in self.fusion.model_fields_set:
             out["fusion.latency_buffer_s"] = "fusion.latency is ignore"
         return out
+
+    @model_validator(mode="after")
+    def _trajectory_or_recording(self):
+        if self.trajectory is None and self.recording is None:
+            raise _KeyedError("trajectory", "required key is missing (or name a recording: folder to replay)")
+        if self.recording is not None and self.monte_carlo_draws not in ([], ["initial_errors"]):
+            drawn = [d for d in self.monte_carlo_draws if d != "initial_errors"]
+            raise _KeyedError("monte_carlo_draws", f"{', '.join(drawn)} would change the sensors' streams, which "
+                                                   "the recording fixes: only initial_errors can be drawn in a replay")
+        return self
 
     @model_validator(mode="after")
     def _bounded_size(self):
@@ -176,6 +189,8 @@ class Experiment(Section):
 
     @model_validator(mode="after")
     def _sins_starts_off_the_poles(self):
+        if self.recording is not None:  # a replay: its reference is checked with the recording
+            return self
         lat = self.trajectory.start_lat_deg + self.initial_errors.lat_deg
         if abs(lat) >= MAX_ABS_LAT_DEG:
             raise _KeyedError("initial_errors.lat_deg", f"puts the SINS's start at latitude {lat:g} deg (trajectory."
@@ -184,7 +199,7 @@ class Experiment(Section):
 
     @model_validator(mode="after")
     def _swings_sampled(self):
-        for axis in ("pitch", "roll", "heading"):
+        for axis in ("pitch", "roll", "heading") if self.recording is None else ():
             period = getattr(self.trajectory, axis).period_s
             if period < 2.0 / self.imu.rate_hz:
                 raise _KeyedError(f"trajectory.{axis}.period_s", f"must be at least two IMU intervals (2 / imu.rate_hz = "
@@ -193,6 +208,8 @@ class Experiment(Section):
 
     @model_validator(mode="after")
     def _segments_cover_run(self):
+        if self.recording is not None:  # a replay: the recording's IMU covers the run
+            return self
         segs = self.trajectory.segments
         if segs[0].start_s != 0.0:
             raise _KeyedError("trajectory.segments.0.start_s", f"the first segment must start at 0 (got {segs[0].start_s})")

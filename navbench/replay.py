@@ -1,0 +1,74 @@
+"""Replaying a recording (docs/recordings.md): the streams of a run config with `recording:` read
+from its folder (navbench.recording) instead of simulated, and its reference as the truth.
+
+The recorded streams are the same in every Monte Carlo run; the run's draws of initial errors
+(the only draws a replay allows) and the config's outages (samples dropped) apply to them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from navbench import recording
+from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment
+from navbench.sensors import noise, registry
+from navbench.sensors.aiding import MissingColumn, Table, column, rows
+from navbench.simulation import Streams
+from navbench.trajectory import Reference
+
+
+def _imu(rec: recording.Recording, exp: Experiment):
+    """The IMU's sample times and increments in the RFU body axes, over duration_s."""
+    imu, table = rec.meta.imu, rec.tables[recording.IMU]
+    n = int(round(exp.duration_s * imu.rate_hz))
+    if len(table.data) < n:
+        raise ConfigError(f"{rec.folder / 'imu.csv'}: {len(table.data)} samples ({table.data[-1, 0]:g} s), fewer than "
+                          f"duration_s ({exp.duration_s:g} s) needs")
+    rot, force = recording.IMU_COLUMNS[imu.quantity]
+    scale = 1.0 if imu.quantity == "increments" else 1.0 / imu.rate_hz
+    axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
+    dtheta, dv = (np.column_stack([column(table, q.format(a)) for a in "xyz"])[:n] * scale @ axes.T for q in (rot, force))
+    return column(table, "t_s")[:n], dtheta, dv
+
+
+def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Table | None]:
+    """The reference trajectory, and its true error states (t_s, true_<state>...) where it has any."""
+    path = rec.folder / "reference.csv"
+    table = rec.tables.get(recording.REFERENCE)
+    if table is None:
+        raise ConfigError(f"{path}: file not found (a replay starts from the reference at t = 0 and is scored "
+                          "against it)")
+    t, lat, lon, h, ve, vn, vu, pitch, roll, heading = (column(table, c) for c in recording.REFERENCE_COLUMNS)
+    if t[-1] < exp.duration_s - 1e-9:
+        raise ConfigError(f"{path}: ends at t = {t[-1]:g} s, before duration_s ({exp.duration_s:g} s)")
+    ref = Reference(t, lat, lon, h, np.column_stack([ve, vn, vu]), np.column_stack([pitch, roll, heading]))
+    true = [j for j, c in enumerate(table.columns) if c.startswith("true_")]
+    return ref, Table(("t_s",) + tuple(table.columns[j] for j in true), table.data[:, [0] + true]) if true else None
+
+
+def _records(rec: recording.Recording, exp: Experiment) -> dict:
+    """The record of each sensor of the row, from its CSV, without the samples of the config's outages."""
+    out = {}
+    for sensor in registry.aiding(exp):
+        section = SENSOR_SECTIONS[sensor.key]
+        path = rec.folder / f"{section}.csv"
+        if section not in rec.tables:
+            raise ConfigError(f"{path}: file not found (the row's sensors list {sensor.key}; recording.yaml "
+                              f"streams: {', '.join(rec.meta.streams) or 'none'})")
+        if not hasattr(sensor, "from_table"):
+            raise ConfigError(f"{path}: the sensor {sensor.key} cannot be replayed (it has no from_table)")
+        try:
+            record = sensor.from_table(exp, rec.tables[section])
+        except MissingColumn as exc:
+            raise ConfigError(f"{path}: column {exc.args[0]}: missing") from None
+        out[sensor.key] = rows(record, noise.outside_outages(record.t_s, exp.stream(sensor.key).outages_s))
+    return out
+
+
+def streams(exp: Experiment) -> tuple[Reference, Streams]:
+    """The reference and the streams of a run replaying exp.recording (every file checked first)."""
+    rec = recording.read(exp.recording)
+    ref, true_errors = _reference(rec, exp)
+    t, dtheta, dv = _imu(rec, exp)
+    unknown = np.full_like(dtheta, np.nan)
+    return ref, Streams(t, dtheta, dv, unknown, unknown, _records(rec, exp), exp.imu_si, true_errors)
