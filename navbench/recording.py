@@ -190,14 +190,14 @@ def _check_times(path: Path, table: Table) -> None:
     if (step <= 0).any():
         k = int(np.argmax(step <= 0))
         what = "duplicated time" if step[k] == 0 else "time goes back"
-        _fail(path, "t_s", k + 2, f"{what}: {t[k + 1]!r} after {t[k]!r} (times must increase)")
+        _fail(path, "t_s", k + 2, f"{what}: {float(t[k + 1])!r} after {float(t[k])!r} (times must increase)")
     for j, name in enumerate(table.columns):
         for pattern, lo, hi, what in PLAUSIBLE:
             if re.fullmatch(pattern, name):
                 out = (table.data[:, j] < lo) | (table.data[:, j] > hi)
                 if out.any():
                     k = int(np.argmax(out))
-                    _fail(path, name, k + 1, f"{table.data[k, j]!r} cannot be {what} ([{lo:g}, {hi:g}]): wrong units?")
+                    _fail(path, name, k + 1, f"{float(table.data[k, j])!r} cannot be {what} ([{lo:g}, {hi:g}]): wrong units?")
     if "arrival_s" in table.columns:
         late = table.data[:, table.columns.index("arrival_s")] < t
         if late.any():
@@ -216,8 +216,8 @@ def _check_imu(path: Path, table: Table, imu: ImuMeta) -> None:
     if off.any():
         k = int(np.argmax(off))
         gap = t[k] - (t[k - 1] if k else 0.0)
-        what = (f"a gap of {gap:.6g} s before t = {t[k]!r} s" if gap > 1.5 * dt else
-                f"t = {t[k]!r} s is not {k + 1} / imu.rate_hz")
+        what = (f"a gap of {gap:.6g} s before t = {float(t[k])!r} s" if gap > 1.5 * dt else
+                f"t = {float(t[k])!r} s is not {k + 1} / imu.rate_hz")
         _fail(path, "t_s", k + 1, f"{what} (imu.rate_hz {imu.rate_hz:g}: one sample every {dt:g} s from t = {dt:g} s; "
                                   "irregular IMU intervals are not supported yet)")
     scale = dt if imu.quantity == "increments" else 1.0

@@ -169,7 +169,7 @@ def test_a_registered_sensor_and_the_fix_reach_every_output(speed_log, tmp_path)
         "log": {"rerun": False}, "speed_log": {"interval_s": 1.0, "phase_s": 0.25}}))
     sim = tmp_path / "sim"
     _invoke("simulate", cfg, "--out", sim)
-    for name, head in (("speed_log", ["t_s", "arrival_s", "speed_mps"]), ("bdfix", ["t_s", "arrival_s", "lat_deg", "lon_deg"])):
+    for name, head in (("speed_log", ["t_s", "arrival_s", "speed_mps"]), ("bdfix", ["t_s", "arrival_s", "lat_deg", "lon_deg", "lat_rad", "lon_rad"])):
         rows = list(csv.reader((sim / f"{name}.csv").open()))
         assert rows[0] == head and len(rows) > 50
 

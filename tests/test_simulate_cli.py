@@ -6,6 +6,7 @@ import sys
 import numpy as np
 
 from conftest import PAPER_BASE
+from navbench import recording
 
 
 def test_simulate_writes_truth_imu_and_track(tmp_path):
@@ -27,3 +28,9 @@ def test_simulate_writes_truth_imu_and_track(tmp_path):
     np.testing.assert_allclose(truth[0, [1, 2, 9]], [45.7796, 126.6705, 30.0], rtol=1e-15)
     np.testing.assert_allclose(imu[:, 0], np.arange(1, 40001) / 100.0)
     assert (out / "track.png").stat().st_size > 10_000 and (out / "track.svg").exists()
+    rec = recording.read(out)  # a recording (docs/recordings.md), checked as a replay reads it
+    assert set(rec.tables) == {"imu", "reference", "beidou", "dvl", "bdfix"} and rec.meta.imu.rate_hz == 100.0
+    np.testing.assert_array_equal(rec.tables["imu"].data, np.loadtxt(out / "imu.csv", delimiter=",", skiprows=1))
+    ref = rec.tables["reference"]
+    assert ref.columns[:10] == tuple(truth_head.split(",")) and len(ref.data) == 8001  # every 0.05 s fusion tick
+    np.testing.assert_array_equal(ref.data[::5, :10], truth)  # truth.csv at its epochs

@@ -250,7 +250,7 @@ def _raw(samples: Samples, raw: LogTopic) -> list[bytes]:
 def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict, np.ndarray, np.ndarray, list[bytes]]]:
     """Every topic as (schema, log_time ns, publish_time ns, encoded messages); ser already decimated."""
     out = {}
-    height = float(exp.trajectory.height_m)
+    height = float(exp.trajectory.height_m) if exp.recording is None else 0.0  # a replay: height is item 3 of issue 21
     for topic, who, color in (("/truth/fix", "truth", {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}),
                               ("/estimate/fix", "est", {"r": 0.9, "g": 0.2, "b": 0.1, "a": 1.0})):
         ns, msgs = _fixes(ser, who, height, color)
@@ -260,9 +260,11 @@ def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict
     truth_names = {n for n in STATE_NAMES if f"true_{n}" in ser}
     out["/error_states"] = (error_states_schema(truth_names), ns, ns, _error_states(ser))
     for sensor in registry.registered(exp):  # the row's sensors, in the registry's order
+        if sensor.key not in exp.sensors:  # (a replay's streams hold the row's sensors only)
+            continue
         record = streams.aiding[sensor.key]
         samples = sensor.samples(record)
-        if sensor.key in exp.sensors and len(samples.t_s):
+        if len(samples.t_s):
             raw = sensor.log_topic(record)
             out[raw.topic] = (raw_schema(raw), _ns(samples.arrival_s), _ns(samples.t_s), _raw(samples, raw))
     return out
