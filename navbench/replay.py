@@ -31,8 +31,9 @@ def _imu(rec: recording.Recording, exp: Experiment):
     return column(table, "t_s")[:n], dtheta, dv
 
 
-def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Table | None]:
-    """The reference trajectory, and its true error states (t_s, true_<state>...) where it has any."""
+def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Table]:
+    """The reference trajectory, and its true error states (t_s, true_<state>...: only t_s where
+    it has none)."""
     path = rec.folder / "reference.csv"
     table = rec.tables.get(recording.REFERENCE)
     if table is None:
@@ -43,7 +44,7 @@ def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Ta
         raise ConfigError(f"{path}: ends at t = {t[-1]:g} s, before duration_s ({exp.duration_s:g} s)")
     ref = Reference(t, lat, lon, h, np.column_stack([ve, vn, vu]), np.column_stack([pitch, roll, heading]))
     true = [j for j, c in enumerate(table.columns) if c.startswith("true_")]
-    return ref, Table(("t_s",) + tuple(table.columns[j] for j in true), table.data[:, [0] + true]) if true else None
+    return ref, Table(("t_s",) + tuple(table.columns[j] for j in true), table.data[:, [0] + true])
 
 
 def _records(rec: recording.Recording, exp: Experiment) -> dict:
@@ -53,8 +54,9 @@ def _records(rec: recording.Recording, exp: Experiment) -> dict:
         section = SENSOR_SECTIONS[sensor.key]
         path = rec.folder / f"{section}.csv"
         if section not in rec.tables:
-            raise ConfigError(f"{path}: file not found (the row's sensors list {sensor.key}; recording.yaml "
-                              f"streams: {', '.join(rec.meta.streams) or 'none'})")
+            what = "not in recording.yaml's streams" if path.is_file() else "file not found"
+            raise ConfigError(f"{path}: {what} (the row's sensors list {sensor.key}; recording.yaml streams: "
+                              f"{', '.join(rec.meta.streams) or 'none'})")
         if not hasattr(sensor, "from_table"):
             raise ConfigError(f"{path}: the sensor {sensor.key} cannot be replayed (it has no from_table)")
         try:

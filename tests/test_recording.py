@@ -116,6 +116,7 @@ BAD = {  # class: (damage to the folder, words of the one line)
                   ["recording.yaml", "lever_arms_m.gnss", "not supported yet"]),
     "unknown key": (_yaml(lambda m: m.update(colour="red")), ["recording.yaml", "colour", "unknown key"]),
     "missing stream file": (lambda f: (f / "dvl.csv").unlink(), ["dvl.csv", "file not found"]),
+    "unlisted stream": (_yaml(lambda m: m["streams"].pop("dvl")), ["dvl.csv", "not in recording.yaml's streams"]),
     "a sensor's column": (lambda f: _edit(f / "beidou.csv", _drop("rho_3_m")), ["beidou.csv", "column rho_3_m", "missing"]),
     "short reference": (lambda f: _edit(f / "reference.csv", _rows(lambda r: r[:600])), ["reference.csv", "ends at t = 29.95 s"]),
     "reference after t = 0": (lambda f: _edit(f / "reference.csv", _rows(lambda r: r[1:])),
@@ -171,8 +172,10 @@ def test_the_recording_sets_the_sampling_and_its_stated_noise_where_the_config_d
     exp = batch.load(bare)[0].exp
     assert exp.beidou.pseudorange_noise_m == 7.0 and exp.dvl.interval_s == 0.2 and exp.trajectory is None
     assert CliRunner().invoke(cli.app, ["validate", str(bare)]).exit_code == 0
-    res = CliRunner().invoke(cli.app, ["validate", str(bare), "--set", "monte_carlo_draws=[imu_biases]"])
-    assert res.exit_code == 2 and "only initial_errors can be drawn" in res.output, res.output
+    for args, words in ((["--set", "monte_carlo_draws=[imu_biases]"], "only initial_errors can be drawn"),
+                        (["--set", f"recording={tmp_path / 'nope'}"], "nope: recording: not a folder")):
+        res = CliRunner().invoke(cli.app, ["validate", str(bare), *args])
+        assert res.exit_code == 2 and words in res.output and len(res.output.strip().splitlines()) == 1, res.output
 
 
 def test_a_simulated_run_keeps_its_config_dump_and_identity(small):
@@ -209,3 +212,22 @@ def test_a_simulated_run_replayed_from_its_recording_scores_as_the_run(recorded,
         assert set(replayed) == set(direct) and len(direct) >= 8
         d = golden.distance({case: replayed}, {case: direct})
         assert d.within(1e-6), d.summary(1e-6)
+
+
+def test_a_recording_in_degrees_without_true_errors_replays_within_rounding(recorded, tmp_path):
+    """A log as a real one comes: the reference and the DVL's angle in degrees only, no true error
+    states. It replays through series and metrics (after the ckf round trip: its compiled loop);
+    no 17-state NEES; the degrees move the scores by rounding only."""
+    folder = shutil.copytree(recorded([]), tmp_path / "rec")
+    for name in ("reference", "dvl"):
+        _edit(folder / f"{name}.csv", lambda head, rows: (
+            [c for c in head if not (c.endswith("_rad") or c.startswith("true_"))],
+            [[v for c, v in zip(head, r) if not (c.endswith("_rad") or c.startswith("true_"))] for r in rows]))
+    exp = config.load(PAPER_BASE, SHORT)
+    motion = Motion(exp.trajectory)
+    direct = _scored(exp, 0, motion, simulation.streams(exp, motion, 0))
+    rexp = batch.load(PAPER_BASE, REPLAY + [f"recording={folder}"])[0].exp
+    replayed = _scored(rexp, 0, *execute.simulate(rexp, 0))
+    assert set(direct) - set(replayed) == {"mean_nees_17"} and set(replayed) < set(direct)
+    d = golden.distance({"r": replayed}, {"r": {k: v for k, v in direct.items() if k in replayed}})
+    assert d.within(1e-6, 1e-12), d.summary(1e-6)  # measured: lengths equal, NEES 7 within 4e-16 relative

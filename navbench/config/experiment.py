@@ -108,7 +108,7 @@ class Experiment(Section):
         if rule != "federated" and "federated_betas" in self.fusion.model_fields_set:
             out["fusion.federated_betas"] = f"fusion.rule runs as {rule}"
         if self.recording is not None and "trajectory" in self.model_fields_set:
-            out["trajectory"] = "recording is set (its reference.csv is the truth)"
+            out["trajectory"] = "recording is set: its reference is the truth"
         if not any(self.stream(key).latency_s > 0 for key in self.sensors):
             out |= {f"fusion.{k}": "no sensor in use has a latency_s" for k in ("latency", "latency_buffer_s")
                     if k in self.fusion.model_fields_set}
