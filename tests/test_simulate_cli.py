@@ -33,4 +33,4 @@ def test_simulate_writes_truth_imu_and_track(tmp_path):
     np.testing.assert_array_equal(rec.tables["imu"].data, np.loadtxt(out / "imu.csv", delimiter=",", skiprows=1))
     ref = rec.tables["reference"]
     assert ref.columns[:10] == tuple(truth_head.split(",")) and len(ref.data) == 8001  # every 0.05 s fusion tick
-    np.testing.assert_array_equal(ref.data[::5, :10], truth)  # truth.csv at its epochs
+    np.testing.assert_array_equal(ref.data[::2, :10], truth)  # truth.csv (10 Hz) at its epochs
