@@ -1,8 +1,9 @@
 """Config files: YAML read into validated run configs, with `extends:` and overrides.
 
 A config file may name another with `extends: other.yaml` (a path relative to it); its keys
-are deep-merged over the other's. `recording:` (a folder to replay) is relative to its file too. `--set a.b=value` overrides (value parsed as YAML, list
-items addressed by index: `trajectory.segments.1.end_s=700`) are applied before validation,
+are deep-merged over the other's; `recording:` (a folder to replay) is relative to its file too.
+`--set a.b=value` overrides (value parsed as YAML, list items addressed by index:
+`trajectory.segments.1.end_s=700`) are applied before validation,
 by the same set_key that sets a sweep point's values (navbench.batch).
 Every problem is reported as one ConfigError line naming the file and the key path.
 """
