@@ -211,7 +211,7 @@ class Experiment(Section):
             return self
         if a.duration_s > self.duration_s:
             raise _KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got {a.duration_s}")
-        for i, s in enumerate(self.trajectory.segments):
+        for i, s in enumerate(self.trajectory.segments if self.recording is None else ()):  # a replay: its log's mooring
             if s.start_s < a.duration_s and (s.accel_east_mps2 or s.accel_north_mps2):
                 raise _KeyedError("alignment.duration_s", f"the ship must be at rest over it, but trajectory.segments.{i} "
                                                           f"accelerates from {s.start_s} s (got {a.duration_s} s)")
