@@ -243,6 +243,7 @@ def plot(
 app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim --set duration_s=1200 "
                     "--run-index 3")(cli_data.simulate)
 app.command("ls", epilog="Example: navbench ls runs/paper")(cli_data.ls)
+app.command(epilog="Example: navbench prune runs (then navbench prune runs --yes)")(cli_data.prune)
 app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/table3::CKF")(cli_data.compare)
 app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(cli_data.golden)
 

@@ -1,5 +1,6 @@
 """The commands that make or browse data files, registered by navbench.cli: `simulate` (a
-run's streams as CSV), `ls` (what a runs folder holds) and `compare` (two experiments or rows)."""
+run's streams as CSV), `ls` (what a runs folder holds), `prune` (its stale runs), `compare` (two
+experiments or rows) and `golden`."""
 
 from __future__ import annotations
 
@@ -54,9 +55,8 @@ def _size(n: int) -> str:
         n /= 1000
 
 
-def ls(runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs folder.")] = Path("runs")):
-    """List the experiments under RUNS: rows, sweep points, runs done / failed / missing of the
-    latest batch, --set overrides and disk use."""
+def _experiments(runs_dir: Path) -> list[Path]:
+    """The experiment folders under RUNS, or a one-line error (exit 2) when there are none."""
     from navbench import results
 
     if not runs_dir.is_dir():
@@ -64,16 +64,50 @@ def ls(runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs fol
     found = results.find_experiments(runs_dir)
     if not found:
         _fail(f"{runs_dir}: no experiments (no */experiment.json; navbench run CONFIG --out {runs_dir})")
-    typer.echo("| Experiment | Rows | Points | Runs | Done | Failed | Missing | Disk | Overrides |")
-    typer.echo("|---|---|---|---|---|---|---|---|---|")
-    total = 0
+    return found
+
+
+def ls(runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs folder.")] = Path("runs")):
+    """List the experiments under RUNS: rows, sweep points, runs done / failed / missing of the
+    latest batch, stale runs (of no current config: navbench prune), --set overrides and disk use."""
+    from navbench import results, runs
+
+    found = _experiments(runs_dir)
+    typer.echo("| Experiment | Rows | Points | Runs | Done | Failed | Missing | Stale | Disk | Overrides |")
+    typer.echo("|---|---|---|---|---|---|---|---|---|---|")
+    stale = 0
     for folder in found:
-        st = results.experiment_status(folder)
-        total += st["bytes"]
+        st, n_stale = results.experiment_status(folder), len(runs.stale_runs(folder))
+        stale += n_stale
         typer.echo(f"| {folder.relative_to(runs_dir) if folder != runs_dir else folder} | "
                    f"{', '.join(st['rows']) or '-'} | {st['points']} | {st['runs']} | {st['done']} | {st['failed']} | "
-                   f"{st['missing']} | {_size(st['bytes'])} | {' '.join(st['overrides']) or '-'} |")
-    typer.echo(f"\n{len(found)} experiment(s), {_size(results.folder_bytes(runs_dir))} in {runs_dir}")
+                   f"{st['missing']} | {n_stale} | {_size(st['bytes'])} | {' '.join(st['overrides']) or '-'} |")
+    typer.echo(f"\n{len(found)} experiment(s), {_size(results.folder_bytes(runs_dir))} in {runs_dir}"
+               + (f"; {stale} stale run(s) of configs no longer current (navbench prune {runs_dir} lists them)" if stale else ""))
+
+
+def prune(
+    runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs folder.")] = Path("runs"),
+    dry_run: Annotated[bool, typer.Option("--dry-run/--yes", help="List the stale runs (default), or remove them (--yes).")] = True,
+):
+    """The stale runs under RUNS: complete runs whose config is no longer their line's in the
+    latest batch of their experiment (an edited config's earlier runs, <run-id>@<config key>, and
+    runs of rows or sweep points no longer in the file). Lists them; --yes removes them."""
+    from navbench import results, runs, store
+
+    stale = [f for folder in _experiments(runs_dir) for f in runs.stale_runs(folder)]
+    size = sum(map(results.folder_bytes, stale))
+    for folder in stale:
+        if not dry_run:
+            try:
+                store.remove_folder(folder)
+            except OSError as exc:
+                _fail(f"cannot remove {folder}: {exc.strerror or exc}", 3)
+        typer.echo(f"{'stale' if dry_run else 'removed'}: {folder}")
+    if dry_run:
+        typer.echo(f"{len(stale)} stale run(s), {_size(size)}" + (f": navbench prune {runs_dir} --yes removes them" if stale else ""))
+    else:
+        typer.echo(f"removed {len(stale)} stale run(s), {_size(size)}")
 
 
 def compare(

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from navbench import results_table, store
 from navbench.execute import run_tasks
-from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, structure, write_manifests
+from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, make_way, structure, write_manifests
 
 
 class BatchStopped(RuntimeError):
@@ -84,19 +84,20 @@ def default_workers() -> int:
 def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = None, scheduler: str | None = None,
               progress: NoProgress | None = None, reuse: bool = True, cache_dir: str | None = "default",
               no_worker_timeout_s: float = 60.0, connect_timeout_s: float = 10.0, batch: int | None = None) -> BatchResult:
-    """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged).
-    executor: 'local' (an embedded dask LocalCluster on 127.0.0.1 with `workers` single-threaded
-    worker processes), 'dask' (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this
-    process). Tasks are ordered by compile structure so that a worker runs runs of one structure
-    back to back, and runs of one structure are fused `batch` at a time (chunks(); default
-    DEFAULT_BATCH) by one vmapped call, each run still written on its own. A KeyboardInterrupt stops the batch (result.interrupted); BatchStopped
+    """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged),
+    after setting aside the complete runs of other configs in their folders (runs.make_way).
+    executor: 'local' (a dask LocalCluster on 127.0.0.1, `workers` single-threaded processes), 'dask'
+    (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this process). Runs of one compile
+    structure are fused `batch` at a time (chunks(); default DEFAULT_BATCH) by one vmapped call,
+    each written on its own. KeyboardInterrupt: result.interrupted; BatchStopped
     (result.stopped): the scheduler is lost, or no worker lived for no_worker_timeout_s;
-    SchedulerUnreachable is raised before anything runs. store.StoreError: the manifests cannot be written."""
+    SchedulerUnreachable is raised before anything runs. store.StoreError: the store cannot be written."""
     progress = progress or NoProgress()
     result = BatchResult(list(tasks))
-    # an unreachable --scheduler is refused before anything is written
-    connection = _connect(scheduler, workers, connect_timeout_s) if executor == "dask" else None
+    connection = _connect(scheduler, workers, connect_timeout_s) if executor == "dask" else None  # refused first
     try:
+        for t in tasks:  # a complete run of another config set aside: never replaced, never listed
+            make_way(t)
         write_manifests(tasks)
     except BaseException:
         _close(connection)

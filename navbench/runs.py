@@ -4,8 +4,10 @@ runs/<experiment>/<run-id>/ holds config.yaml (the resolved run), series.npz, th
 metrics.json, each written atomically; metrics.json is written last and marks the run complete.
 plan() turns a batch's Jobs (navbench.batch) into Tasks, one per run and folder; this module
 also says whether a run is complete (verified against metrics.json's sizes and checksums),
-finds complete runs to reuse, copies one, and writes the batch manifests
-(runs/<experiment>/experiment.json).
+finds complete runs to reuse, copies one, writes the batch manifests
+(runs/<experiment>/experiment.json), and keeps the runs of an edited config: a complete run of
+another config is set aside as <run-id>@<config key> (make_way), never replaced, and the runs
+that belong to no config of the latest batch are stale (stale_runs).
 Executing runs: navbench.execute (one run), navbench.executors (a batch).
 """
 
@@ -133,6 +135,71 @@ def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
     return tasks
 
 
+ASIDE = "@"  # <run-id>@<config key>: a complete run of a config that is not the current one
+
+
+def aside(folder: Path, key: str) -> Path:
+    """Where a complete run of config `key` is kept while another config's run has its folder."""
+    return folder.with_name(f"{folder.name}{ASIDE}{key}")
+
+
+def _kept_key(folder: Path) -> str | None:
+    """The config key of a complete (size-verified) run folder (one made before metrics.json had
+    it: a hash of its config.yaml); None when the folder holds no complete run."""
+    try:
+        if not (folder / store.MARKER).is_file() or store.verify_run(folder) is not None:
+            return None
+        return (json.loads((folder / store.MARKER).read_text()).get("config_key")
+                or store.checksum((folder / "config.yaml").read_bytes())[:16])
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def make_way(task: Task) -> None:
+    """Keep every config's results (issue 23 item 1): a complete run of another config in the
+    task's folder is renamed <run-id>@<its config key> (an edited config never replaces a
+    result), and a complete run of the task's own config kept so earlier is renamed back into
+    place (so editing a config back redoes nothing). Renames only; OSError: StoreError."""
+    folder = task.folder
+    try:
+        key = None if folder_complete(folder, task.exp) else _kept_key(folder)
+        if key is not None:
+            kept = aside(folder, key)
+            if _kept_key(kept) == key:  # that config's run is kept already (the same numbers)
+                store.remove_folder(folder)
+            else:
+                store.remove_folder(kept)
+                os.rename(folder, kept)
+        earlier = aside(folder, config_key(task.exp))
+        if not folder.exists() and folder_complete(earlier, task.exp):
+            os.rename(earlier, folder)
+    except OSError as exc:
+        raise store.StoreError(f"cannot set aside or restore {folder}: {exc.strerror or exc}") from None
+
+
+def stale_runs(rundir: Path) -> list[Path]:
+    """The run folders (holding metrics.json) of an experiment folder whose config is not the
+    config of their line (row and sweep point) in its latest batch (experiment.json's "configs"):
+    the runs of an edited config kept beside the current ones, and those of rows or points no
+    longer in the file. [] for an experiment.json of an earlier navbench (no "configs")."""
+    try:
+        configs = json.loads((Path(rundir) / "experiment.json").read_text()).get("configs")
+    except (OSError, ValueError, AttributeError):
+        return []
+    if not isinstance(configs, dict):
+        return []
+    out = []
+    for marker in sorted(Path(rundir).glob(f"[!.]*/{store.MARKER}")):  # not a hidden temporary (store.temp_sibling)
+        try:
+            m = json.loads(marker.read_text())
+            line = line_id(m.get("row"), m["experiment"], m.get("point"))
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            continue  # a damaged run: navbench verify names it, navbench run redoes it
+        if configs.get(line) != m.get("config_key"):
+            out.append(marker.parent)
+    return out
+
+
 def folder_complete(folder: Path, exp: Experiment, checksums: bool = False) -> bool:
     """metrics.json present and verified (store.verify_run: sizes, checksums if asked) and
     config.yaml equal to exp's resolved config."""
@@ -183,15 +250,17 @@ def copy_run(src: Path, task: Task) -> bool:
 
 def write_manifests(tasks: list[Task]) -> None:
     """runs/<experiment>/experiment.json: the batch's rows, sweep points and run ids, in order
-    (navbench table and plot read the runs it lists), and the paper block."""
+    (navbench table and plot read the runs it lists), the paper block, and the config key of
+    each line (line id -> config_key: what stale_runs holds the run folders against)."""
     by_dir: dict = {}
     for t in tasks:
         d = by_dir.setdefault(t.folder.parent, {"experiment": t.exp.name, "rows": [], "points": [], "runs": [],
-                                                "paper": t.paper, "overrides": list(t.overrides)})
+                                                "paper": t.paper, "overrides": list(t.overrides), "configs": {}})
         if t.exp.row not in d["rows"]:
             d["rows"].append(t.exp.row)
         if t.point not in d["points"]:
             d["points"].append(t.point)
         d["runs"].append(t.folder.name)
+        d["configs"][line_id(t.exp.row, t.exp.name, t.point)] = config_key(t.exp)
     for folder, d in by_dir.items():
         store.write_json(folder / "experiment.json", d)

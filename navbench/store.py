@@ -168,6 +168,17 @@ def remove_stale(parent: Path) -> None:
             tmp.unlink(missing_ok=True)
 
 
+def remove_folder(folder: Path) -> None:
+    """Remove a run folder, if there, as readers expect: renamed to a hidden temporary first
+    (temp_sibling; gone at once for a reader, and removed by the next batch if this process dies),
+    then deleted. A file hard-linked into another run (a reused run's) lives on there."""
+    folder = Path(folder)
+    if folder.exists():
+        gone = temp_sibling(folder, "old")
+        os.rename(folder, gone)
+        shutil.rmtree(gone, ignore_errors=True)
+
+
 def _raise_store_error(exc: OSError, path) -> None:
     err = StoreError(f"cannot write {getattr(exc, 'filename', None) or path}: {exc.strerror or exc}")
     err.errno = exc.errno
@@ -209,9 +220,7 @@ def write_run(folder: Path, files: dict[str, bytes | Path], marker: dict, is_com
             if is_complete(folder):
                 shutil.rmtree(tmp)
                 return False
-            aside = temp_sibling(folder, "old")
-            os.rename(folder, aside)
-            shutil.rmtree(aside, ignore_errors=True)
+            remove_folder(folder)
         try:
             os.rename(tmp, folder)
             os.rename(folder / PENDING, folder / MARKER)

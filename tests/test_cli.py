@@ -91,9 +91,9 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
     assert proc.returncode == 0, proc.stderr
     lines = {ln.split("|")[1].strip(): [c.strip() for c in ln.split("|")[1:-1]] for ln in proc.stdout.splitlines()
              if ln.startswith("| short")}
-    assert lines[folder_of(copy, NOISE_A).name][2:7] == ["1", "2", "1", "0", "1"]  # points, runs, done, failed, missing
-    assert lines[folder_of(copy, NOISE_B).name][2:7] == ["1", "2", "1", "1", "0"]
-    assert lines[folder_of(copy, NOISE_B).name][8] == NOISE_B and lines[folder_of(copy, NOISE_B).name][7].endswith("B")
+    assert lines[folder_of(copy, NOISE_A).name][2:8] == ["1", "2", "1", "0", "1", "0"]  # points, runs, done, failed, missing, stale
+    assert lines[folder_of(copy, NOISE_B).name][2:8] == ["1", "2", "1", "1", "0", "0"]
+    assert lines[folder_of(copy, NOISE_B).name][9] == NOISE_B and lines[folder_of(copy, NOISE_B).name][8].endswith("B")
     assert "2 experiment(s)" in proc.stdout
     parent = navbench("table", copy, env=env)
     assert parent.returncode == 2 and "a folder of experiments" in parent.stderr
@@ -382,11 +382,11 @@ def no_jax(env, tmp_path_factory):
 
 
 def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tmp_path):
-    """Issue 22 item 4: --version, -h, validate, ls, table, compare, verify and plot import no JAX."""
+    """Issue 22 item 4: --version, -h, validate, ls, prune, table, compare, verify and plot import no JAX."""
     root, cfg, _ = two_variants
     a, b = folder_of(root, NOISE_A), folder_of(root, NOISE_B)
     table2 = ROOT / "configs" / "paper" / "table2.yaml"
-    for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root],
+    for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root], ["prune", root],
                  ["table", a, "--consistency"], ["compare", a, b], ["compare", a, b, "--strata", "initial_errors.phi_z_deg=10,30"],
                  ["verify", root], ["plot", a, "--consistency", "--out", tmp_path / "figures"],
                  ["plot", a, "--compare", b, "--out", tmp_path / "compared"]):
@@ -402,7 +402,7 @@ def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tm
 # 8 ------------------------------------------------------------------ docs and help
 
 def test_every_command_help_has_an_example_and_plain_metavars(env):
-    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "compare", "verify"):
+    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "prune", "compare", "verify"):
         proc = navbench(cmd, "-h", env=env)
         assert proc.returncode == 0 and "Example: navbench" in proc.stdout, cmd
         assert "<list[str]>" not in proc.stdout and "{cfg}" not in proc.stdout, cmd

@@ -145,6 +145,52 @@ def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
             assert (tmp_path / "cluster" / "same" / "figures" / f"{stem}.{ext}").stat().st_size > 5000
 
 
+def test_an_edited_config_keeps_the_earlier_runs_which_ls_and_prune_call_stale(tmp_path):
+    """Issue 23 item 1: rerunning an edited file never replaces its results. The earlier runs are
+    renamed <run-id>@<config key> (the same files: inode kept) beside the new ones, the table
+    reads the current config's runs, ls counts the others as stale and prune lists them (removes
+    them with --yes); editing the file back brings the earlier runs back without redoing them."""
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    def invoke(*args):
+        return CliRunner().invoke(cli.app, [str(a) for a in args])
+
+    keys = {"duration_s": 60.0, "monte_carlo": 2, "log": {"mcap": False, "rerun": False}}
+    cfg, out = short_config(tmp_path, "edit", **keys), tmp_path / "runs"
+    folder = out / "edit"
+    assert invoke("run", cfg, "--executor", "serial", "--out", out).exit_code == 0
+    first = metrics_of(folder)
+    inodes = {name: (folder / name / "metrics.json").stat().st_ino for name in first}
+    short_config(tmp_path, "edit", **keys, beidou={"pseudorange_noise_m": 6.0})  # the file edited
+    edited = invoke("run", cfg, "--executor", "serial", "--out", out)
+    assert edited.exit_code == 0 and "2 done, 0 already complete" in edited.stderr, edited.stderr
+    after = metrics_of(folder)
+    kept = {f"{name}@{m['config_key']}": m for name, m in first.items()}
+    assert set(after) == set(first) | set(kept)
+    for name, m in kept.items():  # the earlier runs, untouched
+        assert after[name] == m and (folder / name / "metrics.json").stat().st_ino == inodes[name.split("@")[0]]
+    assert all(after[name]["metrics"] != first[name]["metrics"] for name in first)
+    csv_rows = list(csv.DictReader(io.StringIO(invoke("table", folder, "--format", "csv").stdout)))
+    assert [int(r["runs"]) for r in csv_rows] == [2]  # the current config's runs only
+    assert float(csv_rows[0]["position_mean_m"]) == np.mean([after[n]["metrics"]["max_position_error_m"] for n in first])
+    ls = invoke("ls", out)
+    assert ls.exit_code == 0 and "| edit | - | 1 | 2 | 2 | 0 | 0 | 2 |" in ls.stdout and "2 stale run(s)" in ls.stdout
+    dry = invoke("prune", out, "--dry-run")
+    assert dry.exit_code == 0 and [ln.split(": ")[1] for ln in dry.stdout.splitlines()[:-1]] == [
+        str(folder / name) for name in sorted(kept)] and (folder / sorted(kept)[0]).is_dir(), dry.stdout
+
+    short_config(tmp_path, "edit", **keys)  # edited back: the earlier runs come back, nothing is redone
+    back = invoke("run", cfg, "--executor", "serial", "--out", out)
+    assert back.exit_code == 0 and "0 done, 2 already complete" in back.stderr, back.stderr
+    assert {name: m for name, m in metrics_of(folder).items() if "@" not in name} == first
+    removed = invoke("prune", out, "--yes")
+    assert removed.exit_code == 0 and removed.stdout.count("removed: ") == 2, removed.stdout
+    assert set(metrics_of(folder)) == set(first) and "0 stale run(s)" in invoke("prune", out).stdout
+    assert invoke("verify", out).stderr.strip() == "2 run(s) checked, 0 damaged"
+
+
 def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, monkeypatch):
     # a run that raises at run time: the fusion of row 'blocked' is made to raise (a bad config,
     # e.g. a masked satellite, is refused before any run: tests/test_validation.py; a run that
