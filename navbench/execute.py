@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench import series, simulation, store
+from navbench import provenance, series, simulation, store
 from navbench.config import ConfigError, Experiment
 from navbench.integration import run_experiment, run_experiments
 from navbench.runs import Task, config_key, run_config, run_id
@@ -93,8 +93,10 @@ def compute(exp: Experiment, run_index: int, point: dict | None = None, fused=No
 
 
 def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None = None) -> dict:
-    """compute() one run and write its folder (replacing whatever is there); returns metrics.json."""
+    """compute() one run and write its folder (replacing whatever is there), with its provenance
+    (in this process, alone); returns metrics.json."""
     marker, files = compute(exp, run_index, point)
+    marker["provenance"] = provenance.of_run(provenance.batch("serial", 1, 1), _placed([{}])[0])
     store.write_run(Path(out_dir), files, marker, is_complete=lambda folder: False)
     return json.loads((Path(out_dir) / store.MARKER).read_text())
 
@@ -169,13 +171,13 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict
     (navbench.batched): each run simulated alone (a run whose simulation raises is failed
     alone), the rest fused together (if the batch raises, each run is redone alone, so that its
     neighbours still complete), then each run's series, metrics and logs. One status per task
-    (_status), in order. Nothing raises out of here and nothing is written to the store, so a
+    (_status, with its host and place in the call: _placed), in order. Nothing raises out of here and nothing is written to the store, so a
     retried or recomputed task cannot touch a complete run. cache_dir: JAX's compilation cache
     ('default': default_jax_cache(), None: none)."""
     configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
     release_compiled_code()
     if len(tasks) == 1:
-        return [_status(tasks[0], time.perf_counter())]
+        return _placed([_status(tasks[0], time.perf_counter())])
     sims, statuses = {}, {}
     for i, t in enumerate(tasks):
         t0 = time.perf_counter()
@@ -192,4 +194,12 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict
     for j, (i, (_, s, t_sim)) in enumerate(sims.items()):
         fused = None if results is None else (s, results[j], t_sim + share)
         statuses[i] = _status(tasks[i], time.perf_counter(), fused)
-    return [statuses[i] for i in range(len(tasks))]
+    return _placed([statuses[i] for i in range(len(tasks))])
+
+
+def _placed(statuses: list[dict]) -> list[dict]:
+    """The statuses with what provenance.of_run takes from the worker: this process's host part
+    and each run's place in its vmapped call (a batched run's rounding depends on it)."""
+    for i, status in enumerate(statuses):
+        status.update(host=provenance.host(), chunk={"chunk_runs": len(statuses), "chunk_position": i})
+    return statuses

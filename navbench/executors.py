@@ -15,7 +15,7 @@ import os
 import time
 from dataclasses import dataclass, field
 
-from navbench import results_table, store
+from navbench import provenance, results_table, store
 from navbench.execute import run_tasks
 from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, make_way, structure, write_manifests
 
@@ -89,12 +89,13 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     executor: 'local' (a dask LocalCluster on 127.0.0.1, `workers` single-threaded processes), 'dask'
     (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this process). Runs of one compile
     structure are fused `batch` at a time (chunks(); default DEFAULT_BATCH) by one vmapped call,
-    each written on its own. KeyboardInterrupt: result.interrupted; BatchStopped
+    each written on its own with its provenance. KeyboardInterrupt: result.interrupted; BatchStopped
     (result.stopped): the scheduler is lost, or no worker lived for no_worker_timeout_s;
     SchedulerUnreachable is raised before anything runs. store.StoreError: the store cannot be written."""
     progress = progress or NoProgress()
     result = BatchResult(list(tasks))
     connection = _connect(scheduler, workers, connect_timeout_s) if executor == "dask" else None  # refused first
+    made = provenance.batch(executor, {"serial": 1, "local": workers or default_workers()}.get(executor), batch or DEFAULT_BATCH)
     try:
         for t in tasks:  # a complete run of another config set aside: never replaced, never listed
             make_way(t)
@@ -141,6 +142,7 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     def finished(task: Task, status: dict) -> None:
         followers = aliases.get((config_key(task.exp), task.run_index), [])
         if status["status"] == "done":
+            status["marker"]["provenance"] = provenance.of_run(made, status)
             try:
                 store.write_run(task.folder, status["files"], status["marker"],
                                 lambda folder: folder_complete(folder, task.exp, checksums=True))
