@@ -12,7 +12,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from bench.timing import median_time
-from navbench import results, results_table, store
+from navbench import config, results, results_table, store
 
 METRICS = {"max_north_error_m": -1.6, "max_east_error_m": 1.76, "max_position_error_m": 1.9, "rmse_position_m": 0.64,
            "final_position_error_m": 1.27, "mean_nees_7": 7.19, "mean_nees_7_band": [5.3, 8.93], "mean_nees_17": 361.1,
@@ -22,8 +22,10 @@ METRICS = {"max_north_error_m": -1.6, "max_east_error_m": 1.76, "max_position_er
 
 
 def make_experiment(root: Path, n: int) -> tuple[Path, list]:
-    """n complete runs of a one-key sweep (10 points) under root/exp, and their tasks."""
+    """n complete runs of a one-key sweep (10 points) under root/exp, and their tasks (with the
+    paper's base config: its keys are the table's config.* columns)."""
     rundir, tasks = root / "exp", []
+    exp = config.load(Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml", ["name=exp"])
     for i in range(n):
         point = {"initial_errors.phi_z_deg": float(i % 10)}
         run_id = f"exp_p{i % 10}_r{i // 10:04d}"
@@ -31,7 +33,7 @@ def make_experiment(root: Path, n: int) -> tuple[Path, list]:
                   "config_key": "0123456789abcdef", "metrics": dict(METRICS), "cases": {"c_both": 21600},
                   "fusion_tick_s": 0.05, "diverged": False, "failure": "", "diverged_at_s": None, "wall_s": 10.0}
         store.write_run(rundir / run_id, {"config.yaml": b"{}\n", "series.npz": b"x" * 64}, marker, lambda f: False)
-        tasks.append(SimpleNamespace(folder=rundir / run_id, exp=SimpleNamespace(name="exp", row=None, seed=2014),
+        tasks.append(SimpleNamespace(folder=rundir / run_id, exp=exp,
                                      run_index=i // 10, point=point, label=f"exp/{run_id}"))
     store.write_json(rundir / "experiment.json", {"experiment": "exp", "rows": [None], "runs": [t.folder.name for t in tasks],
                                                   "points": [{"initial_errors.phi_z_deg": float(p)} for p in range(10)]})

@@ -1,9 +1,12 @@
 """The results table of an experiment: runs/<experiment>/results.parquet and results.csv, one row
-per run of its manifest (experiment.json, in its order) with the run id, row, every swept key as
-its own column (full key path), the Monte Carlo index, seed, status (done, failed, damaged,
-missing), the error of a run that is not done, every metric of metrics.json (a band [lo, hi]
-as <key>_lo and <key>_hi), the case counts (cases.<case>), the health keys, wall time, and the
-size, mtime and inode of metrics.json with every listed file's size (the stamps read_table checks).
+per run of its manifest (experiment.json, in its order) with the run id, experiment, variant (the
+folder's --set suffix), row, every swept key as its own column (full key path), the Monte Carlo
+index, seed, status (done, failed, damaged, missing), the error of a run that is not done, every
+metric of metrics.json (a band [lo, hi] as <key>_lo and <key>_hi), the case counts
+(cases.<case>), the health keys, wall time, every key of the resolved run config
+(config.<key path>) and the run's provenance (provenance.<key>). The store's bookkeeping (the
+size, mtime and inode of metrics.json and every listed file's size: the stamps read_table checks)
+is no column: it is the parquet file's key-value metadata (STAMPS_KEY), which pandas ignores.
 
 The driver updates both files as runs complete (Writer: at most every interval_s and once at
 the end, each written whole under a hidden temporary name then renamed into place,
@@ -24,12 +27,12 @@ from pathlib import Path
 from navbench import store
 
 TABLE, CSV = "results.parquet", "results.csv"
-HEAD = ("run_id", "experiment", "row")  # then the swept keys
+HEAD = ("run_id", "experiment", "variant", "row")  # then the swept keys
 IDENTITY = ("run_index", "seed", "status", "error")  # then the metrics and cases.<case>
 HEALTH = ("diverged", "failure", "diverged_at_s", "fusion_tick_s", "wall_s", "reused_from", "config_key")
-STAMPS = ("metrics_json_size_bytes", "metrics_json_mtime_ns", "metrics_json_inode", "files_size_bytes")
-TEXT = {"run_id", "experiment", "row", "status", "error", "failure", "reused_from", "config_key", "files_size_bytes"}
-CASES = "cases."
+TEXT = {"run_id", "experiment", "variant", "row", "status", "error", "failure", "reused_from", "config_key"}
+CASES, CONFIG, PROVENANCE = "cases.", "config.", "provenance."  # after the health keys: config.*, provenance.*
+STAMPS, STAMPS_KEY = "_stamps", b"navbench.stamps"  # a row's stamps (no column); their place in the file
 
 
 def canon(value):
@@ -57,7 +60,30 @@ def flatten(marker: dict) -> dict:
             row[key] = value
     row.update({f"{CASES}{k}": v for k, v in (marker.get("cases") or {}).items()})
     row.update({k: marker.get(k) for k in HEALTH})
+    row.update({f"{PROVENANCE}{k}": v for k, v in (marker.get("provenance") or {}).items()})
     return row
+
+
+def config_cells(exp) -> dict:
+    """config.<key path> of every key of a resolved run config (navbench.config.Experiment) but
+    its name and row (the experiment and row columns): mappings by key, lists of mappings by item
+    index (trajectory.segments.0.end_s, as --set addresses them), any other list as JSON text in
+    one cell (config.sensors: '["bd", "dvl"]')."""
+    out = {}
+
+    def walk(node, path: str) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                walk(value, f"{path}.{key}")
+        elif isinstance(node, list) and node and all(isinstance(v, dict) for v in node):
+            for i, value in enumerate(node):
+                walk(value, f"{path}.{i}")
+        else:
+            out[path] = json.dumps(node) if isinstance(node, list) else node
+
+    for key, value in exp.model_dump(mode="json", exclude={"name", "row"}).items():
+        walk(value, f"{CONFIG}{key}")
+    return out
 
 
 def _last_line(path: Path) -> str:
@@ -72,8 +98,9 @@ def run_row(task, error: str | None = None) -> dict:
     """The table row of one planned run (navbench.runs.Task) from its folder: metrics.json when
     it verifies (sizes), else failed (`error`, or error.txt's last line), damaged or missing."""
     folder = Path(task.folder)
-    base = {"run_id": folder.name, "experiment": task.exp.name, "row": task.exp.row, **task.point,
-            "run_index": task.run_index, "seed": task.exp.seed}
+    variant = folder.parent.name.partition("+")[2] or None
+    base = {"run_id": folder.name, "experiment": task.exp.name, "variant": variant, "row": task.exp.row, **task.point,
+            "run_index": task.run_index, "seed": task.exp.seed, **config_cells(task.exp)}
     marker = folder / store.MARKER
     problem = store.verify_run(folder, unlisted_ok=True) if marker.exists() else None
     if marker.exists() and not problem:
@@ -84,8 +111,8 @@ def run_row(task, error: str | None = None) -> dict:
             problem = f"{marker}: unreadable ({exc})"
         else:
             sizes = {name: entry.get("size_bytes") for name, entry in (m.get("files") or {}).items()}
-            return {**base, **flatten(m), "metrics_json_size_bytes": st.st_size, "metrics_json_mtime_ns": st.st_mtime_ns,
-                    "metrics_json_inode": st.st_ino, "files_size_bytes": json.dumps(sizes, sort_keys=True)}
+            return {**base, **flatten(m), STAMPS: {"metrics_json_size_bytes": st.st_size, "metrics_json_mtime_ns":
+                                                   st.st_mtime_ns, "metrics_json_inode": st.st_ino, "files_size_bytes": sizes}}
     if problem:
         return {**base, "status": "damaged", "error": problem}
     if error is not None or (folder / store.ERROR).exists():
@@ -94,13 +121,14 @@ def run_row(task, error: str | None = None) -> dict:
 
 
 def columns(rows: list[dict], point_keys=()) -> list[str]:
-    """The column order: run id, experiment, row, the swept keys, index, seed, status, error, the
-    metrics (first-seen order), the case counts, health, stamps."""
+    """The column order: run id, experiment, variant, row, the swept keys, index, seed, status,
+    error, the metrics (first-seen order), the case counts, health, config.*, provenance.*."""
     point_keys = list(point_keys)
-    fixed = set(HEAD) | set(IDENTITY) | set(HEALTH) | set(STAMPS) | set(point_keys)
+    fixed = set(HEAD) | set(IDENTITY) | set(HEALTH) | set(point_keys) | {STAMPS}
     seen = list(dict.fromkeys(k for r in rows for k in r if k not in fixed))
-    metrics = [k for k in seen if not k.startswith(CASES)]
-    return [*HEAD, *point_keys, *IDENTITY, *metrics, *(k for k in seen if k.startswith(CASES)), *HEALTH, *STAMPS]
+    spaces = (CASES, CONFIG, PROVENANCE)
+    return [*HEAD, *point_keys, *IDENTITY, *(k for k in seen if not k.startswith(spaces)),
+            *(k for k in seen if k.startswith(CASES)), *HEALTH, *(k for p in spaces[1:] for k in seen if k.startswith(p))]
 
 
 def _arrow_column(name: str, values: list):
@@ -130,13 +158,15 @@ def _csv_cell(value) -> str:
 
 
 def write_table(rundir, rows: list[dict], point_keys=()) -> None:
-    """results.parquet and results.csv of the rows (run_row), each replaced whole
-    (store.atomic_write_bytes: an OSError is a StoreError naming the file)."""
+    """results.parquet (the rows' stamps in its metadata) and results.csv of the rows (run_row),
+    each replaced whole (store.atomic_write_bytes: an OSError is a StoreError naming the file)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     cols = columns(rows, point_keys)
-    table = pa.table({c: _arrow_column(c, [r.get(c) for r in rows]) for c in cols})
+    stamps = {r["run_id"]: r[STAMPS] for r in rows if STAMPS in r}
+    table = pa.table({c: _arrow_column(c, [r.get(c) for r in rows]) for c in cols},
+                     metadata={STAMPS_KEY: json.dumps(stamps, sort_keys=True).encode()})
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
     text = io.StringIO()
@@ -197,36 +227,42 @@ class Writer:
             raise self.error
 
 
-def _stamps_hold(rundir: Path, row: dict) -> bool:
-    """A done row's metrics.json and files have the size (and metrics.json the mtime and inode:
-    a rewritten run is a new file) recorded."""
-    folder = f"{rundir}{os.sep}{row['run_id']}{os.sep}"  # thousands of stats: plain strings, not Paths
+def _stamps_hold(rundir: Path, run_id: str, stamp) -> bool:
+    """A done run's metrics.json and files have the size (and metrics.json the mtime and inode:
+    a rewritten run is a new file) its stamp recorded."""
+    folder = f"{rundir}{os.sep}{run_id}{os.sep}"  # thousands of stats: plain strings, not Paths
     try:
         st = os.stat(folder + store.MARKER)
-        if (st.st_size, st.st_mtime_ns, st.st_ino) != tuple(row.get(k) for k in STAMPS[:3]):
+        if [st.st_size, st.st_mtime_ns, st.st_ino] != [stamp[k] for k in ("metrics_json_size_bytes",
+                                                                          "metrics_json_mtime_ns", "metrics_json_inode")]:
             return False
-        return all(os.stat(folder + name).st_size == size for name, size in json.loads(row["files_size_bytes"]).items())
-    except (OSError, TypeError, ValueError, AttributeError):
+        return all(os.stat(folder + name).st_size == size for name, size in stamp["files_size_bytes"].items())
+    except (OSError, TypeError, KeyError, AttributeError):
         return False
 
 
 def read_table(rundir, manifest: dict) -> list[dict] | None:
-    """The rows of results.parquet when it lists the manifest's runs in order, each done row's
-    stamps hold (so its metrics equal its metrics.json and its files have their sizes) and no
-    other row's folder has become complete; else None (missing, damaged or stale)."""
+    """The rows of results.parquet (but config.* and provenance.*) when it lists the manifest's
+    runs in order, each done row's stamps hold (so its metrics equal its metrics.json and its files
+    have their sizes) and no other row's folder has become complete; else None (missing, damaged,
+    stale, or written by an earlier navbench: no stamps in its metadata)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     rundir = Path(rundir)
     try:
-        rows = pq.read_table(rundir / TABLE).to_pylist()
-    except (OSError, pa.ArrowException):
+        schema = pq.read_schema(rundir / TABLE)
+        stamps = json.loads((schema.metadata or {})[STAMPS_KEY])  # none: a table of an earlier navbench
+        rows = pq.read_table(rundir / TABLE, columns=[c for c in schema.names if not c.startswith((CONFIG, PROVENANCE))]
+                             ).to_pylist()  # what the tables read: not the config and provenance
+    except (OSError, pa.ArrowException, KeyError, ValueError):
         return None
-    if [r.get("run_id") for r in rows] != list(manifest.get("runs") or []):
+    if [r.get("run_id") for r in rows] != list(manifest.get("runs") or []) or not isinstance(stamps, dict):
         return None
     for r in rows:
         done = r.get("status") == "done"
-        if (done and not _stamps_hold(rundir, r)) or (not done and (rundir / r["run_id"] / store.MARKER).exists()):
+        if (done and not _stamps_hold(rundir, r["run_id"], stamps.get(r["run_id"]))) or (
+                not done and (rundir / r["run_id"] / store.MARKER).exists()):
             return None
     return rows
 
@@ -234,7 +270,7 @@ def read_table(rundir, manifest: dict) -> list[dict] | None:
 def point_lookup(points: list[dict]) -> dict:
     """The manifest's sweep points by the canon() of their values (what as_result matches)."""
     keys = list(dict.fromkeys(k for p in points for k in p))
-    return {"keys": keys, "fixed": set(HEAD) | set(IDENTITY) | set(HEALTH) | set(STAMPS) | set(keys),
+    return {"keys": keys, "fixed": set(HEAD) | set(IDENTITY) | set(HEALTH) | set(keys),
             "points": {tuple(canon(p.get(k)) for k in keys): p for p in reversed(points)}}  # the first of equals
 
 
@@ -249,7 +285,7 @@ def as_result(row: dict, lookup: dict) -> dict | None:
     fixed = lookup["fixed"]
     m, cases = {}, {}
     for key, value in row.items():
-        if key in fixed:
+        if key in fixed or key.startswith((CONFIG, PROVENANCE)):
             continue
         if key.startswith(CASES):
             cases[key[len(CASES):]] = value

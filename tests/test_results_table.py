@@ -2,23 +2,31 @@
 results.csv, one row per run with every swept key as its own column, equal to the metrics.json
 files; kept as runs complete, whole after a resume, with failed and reused runs, rebuilt when
 missing or damaged; `navbench table` reads it while it is consistent with experiment.json.
+Issue 23 items 2 and 3: every resolved config key and the run's provenance as columns, the
+store's stamps apart, read with pandas as the README shows.
 
 Real runs: 120 s of the paper's scenario, in-process (serial), one filter structure.
 """
 
+import calendar
 import csv
-import importlib.util
 import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
+import jax
+import numpy as np
+import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+import yaml
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE, write_yaml
+import navbench
+from conftest import PAPER_BASE, ROOT, write_yaml
 from navbench import batch, cli, execute, results, results_table, runs
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
@@ -47,7 +55,7 @@ def csv_rows(rundir: Path) -> list[dict]:
 
 def expected_cells(m: dict) -> dict:
     """What a run's row must hold, written out from its metrics.json independently of the writer."""
-    cells = {"run_id": m["run_id"], "experiment": m["experiment"], "row": m["row"], "run_index": m["run_index"],
+    cells = {"run_id": m["run_id"], "experiment": m["experiment"], "variant": None, "row": m["row"], "run_index": m["run_index"],
              "seed": m["seed"], "status": "done", "wall_s": m["wall_s"], "diverged": m["diverged"],
              "config_key": m["config_key"], "reused_from": m.get("reused_from"), **m["point"]}
     for k, v in m["metrics"].items():
@@ -65,7 +73,7 @@ def assert_table_equals_folders(rundir: Path, status: dict | None = None) -> lis
     manifest = json.loads((rundir / "experiment.json").read_text())
     rows, text = table_rows(rundir), csv_rows(rundir)
     assert [r["run_id"] for r in rows] == manifest["runs"] == [r["run_id"] for r in text]
-    assert KEY in rows[0] and list(rows[0]).index(KEY) == 3  # after run_id, experiment, row
+    assert KEY in rows[0] and list(rows[0]).index(KEY) == 4  # after run_id, experiment, variant, row
     for r, c in zip(rows, text):
         assert r["status"] == (status or {}).get(r["run_id"], "done")
         marker = rundir / r["run_id"] / "metrics.json"
@@ -78,10 +86,7 @@ def assert_table_equals_folders(rundir: Path, status: dict | None = None) -> lis
         for k, v in r.items():  # the CSV holds the same cells
             want = "" if v is None else ("true" if v is True else "false" if v is False else v)
             assert (type(v)(c[k]) if isinstance(v, (int, float)) and not isinstance(v, bool) else c[k]) == want, k
-        if importlib.util.find_spec("pandas"):  # not a dependency; read by it where present
-            import pandas as pd
-
-            assert list(pd.read_parquet(rundir / results_table.TABLE)["run_id"]) == manifest["runs"]
+    assert list(pd.read_parquet(rundir / results_table.TABLE)["run_id"]) == manifest["runs"]
     return rows
 
 
@@ -199,3 +204,90 @@ def test_swept_values_of_mixed_types_match_their_points(values):
             assert row["a.b_s"] == str(point["a.b_s"]) and found is None
         else:
             assert found["point"] == point
+
+
+def _config_columns(config_yaml: str) -> dict:
+    """config.<key path> of a run's config.yaml, written out independently of the writer: every
+    mapping by key, lists of mappings by index, other lists as JSON text; name and row left out."""
+    out = {}
+
+    def walk(node, path):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk(v, f"{path}.{k}")
+        elif isinstance(node, list) and node and isinstance(node[0], dict):
+            for i, v in enumerate(node):
+                walk(v, f"{path}.{i}")
+        else:
+            out[path] = json.dumps(node) if isinstance(node, list) else node
+
+    for k, v in yaml.safe_load(config_yaml).items():
+        if k not in ("name", "row"):
+            walk(v, f"config.{k}")
+    return out
+
+
+def test_the_table_has_every_resolved_key_the_variant_and_no_bookkeeping_and_reads_with_pandas(tmp_path):
+    """Issue 23 item 3: a column for every key of the resolved config (config.<full key path>),
+    the experiment's variant, the store's stamps in the parquet file's metadata instead of among
+    the results; pandas (a dependency) reads it, and the README's analysis works as written."""
+    cfg, out = config(tmp_path, "full"), tmp_path / "runs"
+    res = CliRunner().invoke(cli.app, ["run", str(cfg), "--executor", "serial", "--out", str(out),
+                                       "--set", "beidou.pseudorange_noise_m=6"])
+    assert res.exit_code == 0, res.stderr
+    [rundir] = out.iterdir()
+    df = pd.read_parquet(rundir / results_table.TABLE)
+    assert len(df) == 4 and set(df["experiment"]) == {"full"} and set(df["variant"]) == {rundir.name.split("+")[1]}
+    for _, row in df.iterrows():
+        want = _config_columns((rundir / row["run_id"] / "config.yaml").read_text())
+        assert {c for c in df.columns if c.startswith("config.")} == set(want)
+        for key, value in want.items():
+            assert (row[key] is None or pd.isna(row[key])) if value is None else row[key] == value, key
+    assert df["config.beidou.pseudorange_noise_m"].eq(6.0).all() and df["config.sensors"].eq('["bd", "dvl"]').all()
+    assert (df["config.initial_errors.phi_z_deg"] == df[KEY]).all() and "config.trajectory.segments.0.end_s" in df
+    stamps = ("metrics_json_mtime_ns", "metrics_json_inode", "files_size_bytes", "metrics_json_size_bytes")
+    assert not [c for c in df.columns if c in stamps] and stamps[0] not in (rundir / results_table.CSV).read_text()
+    meta = json.loads(pq.read_table(rundir / results_table.TABLE).schema.metadata[results_table.STAMPS_KEY])
+    assert set(meta) == set(df["run_id"]) and all(set(stamps) == set(v) for v in meta.values())
+    assert results.from_table(rundir, results.read_manifest(rundir)) is not None  # read back by its stamps
+
+    readme = (ROOT / "README.md").read_text()
+    code = readme.split("```python\n", 1)[1].split("```", 1)[0]
+    assert len(code.strip().splitlines()) == 4 and "runs/paper/table2/results.parquet" in code  # import, read, group, plot
+    code = code.replace("runs/paper/table2/results.parquet", str(rundir / results_table.TABLE))
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.split()[:3] == ["mean", "std", "max"], proc.stderr
+    assert [p.suffix for p in tmp_path.glob("*.png")] == [".png"]
+
+
+def test_every_run_records_its_provenance_apart_from_its_identity(tmp_path, monkeypatch):
+    """Issue 23 item 2: metrics.json and the results table's rows carry navbench's version, the
+    git commit of its checkout and whether it was dirty, the JAX, jaxlib and numpy versions, the
+    CPU, the date, the executor and batch layout; outside a git checkout the commit is None with
+    no git call. Provenance is no part of a run's identity: a rerun from another layout finds
+    the runs complete."""
+    from navbench import provenance
+
+    cfg, out = config(tmp_path, "prov"), tmp_path / "runs"
+    assert run(cfg, out).exit_code == 0
+    rundir = out / "prov"
+    git = lambda *a: subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True, check=True).stdout
+    df = pd.read_parquet(rundir / results_table.TABLE)
+    for run_id in df["run_id"]:
+        p = json.loads((rundir / run_id / "metrics.json").read_text())["provenance"]
+        assert p["navbench_version"] == navbench.__version__ and p["git_commit"] == git("rev-parse", "HEAD").strip()
+        assert p["git_dirty"] == bool(git("status", "--porcelain", "--untracked-files=no").strip())
+        assert p["jax"] == jax.__version__ and p["numpy"] == np.__version__ and p["jaxlib"] and p["cpu"]
+        assert (p["executor"], p["workers"], p["batch"], p["chunk_runs"], p["chunk_position"]) == ("serial", 1, 1, 1, 0)
+        assert abs(time.time() - calendar.timegm(time.strptime(p["date_utc"], "%Y-%m-%dT%H:%M:%SZ"))) < 600
+        row = df[df["run_id"] == run_id].iloc[0]
+        assert {k: row[f"provenance.{k}"] for k in p} == p
+    again = CliRunner().invoke(cli.app, ["run", str(cfg), "--out", str(out), "--executor", "serial", "--batch", "2"])
+    assert again.exit_code == 0 and "0 done, 4 already complete" in again.stderr, again.stderr
+    assert CliRunner().invoke(cli.app, ["verify", str(out)]).exit_code == 0
+
+    def no_git(*args, **kwargs):
+        raise AssertionError("git called outside a checkout")
+
+    monkeypatch.setattr(subprocess, "run", no_git)
+    assert provenance.git_state(tmp_path) == {"git_commit": None, "git_dirty": None}
