@@ -138,8 +138,23 @@ def _incomplete_note(incomplete) -> list[str]:
     if not incomplete:
         return []
     return ["Lines with runs not done (navbench ls; navbench run does them): " + "; ".join(
-        f"{_line_label(ln)}: {ln['done']} of {ln['planned']} done" + ("" if ln["done"] else " (not in the table)")
-        for ln in incomplete) + "."]
+        f"{_line_label(ln)}: {ln['done']} of {ln['planned']} done" for ln in incomplete) + "."]
+
+
+def with_missing(groups: list[dict], incomplete=()) -> list[dict]:
+    """The table's lines: the groups, each of a line with runs not done carrying its "planned"
+    count, then a line without figures for each line of the batch without a done run (runs 0):
+    nothing the batch planned is silently left out (issue 23 item 4)."""
+    planned = {(ln["row"], results.label(ln["point"])): ln["planned"] for ln in incomplete}
+    out = [{**g, "planned": planned.pop((g["row"], results.label(g["point"])), g["runs"])} for g in groups]
+    overrides = groups[0].get("overrides", ()) if groups else ()
+    return out + [{"row": ln["row"], "point": ln["point"], "runs": 0, "planned": ln["planned"], "diverged": 0,
+                   "paper": None, "overrides": overrides} for ln in incomplete if (ln["row"], results.label(ln["point"])) in planned]
+
+
+def _runs_cell(g: dict) -> str:
+    """'10', or '1 of 2' / '0 of 2' for a line with runs not done."""
+    return str(g["runs"]) if g.get("planned", g["runs"]) == g["runs"] else f"{g['runs']} of {g['planned']}"
 
 
 def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool = False,
@@ -219,10 +234,14 @@ def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False)
     """The text cells of every line, one decimal; pm joins mean and std; consistency: each NEES /
     NIS mean with its band to 3 significant digits, 'mean [lo, hi]'."""
     paper, keys, lines = any(g["paper"] for g in groups), _point_keys(groups), []
+    width = len(_heads(groups, consistency))
     for g in groups:
-        v = table_values(g)
         cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
-                 str(g["runs"])]
+                 _runs_cell(g)]
+        if not g["runs"]:  # a line without a done run: no figures
+            lines.append(cells + [""] * (width - len(cells)))
+            continue
+        v = table_values(g)
         for name, _ in SIGNED:
             cells += [_pm(v[f"{name}_mean_m"], v[f"{name}_std_m"], pm), fixed(v[f"{name}_mean_abs_m"]),
                       fixed(v[f"{name}_worst_m"])]
@@ -247,7 +266,7 @@ def to_csv(groups: list[dict], consistency: bool = False) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["row", *keys, *(c for c, _ in cols), "diverged"] + (["overrides"] if over else []))
     for g in groups:
-        v = table_values(g)
+        v = table_values(g) if g["runs"] else {"runs": 0}
         v = {c: v.get(c) for c, _ in cols}
         w.writerow([g["row"], *(g["point"].get(k, "") for k in keys),
                     *("" if v[c] is None else repr(v[c]) for c, _ in cols), g["diverged"]]
@@ -272,8 +291,8 @@ def _tex(text: str) -> str:
 
 
 def _tex_cell(cell: str) -> str:
-    """A number cell in math mode ('-1.5 \\pm 0.2', '> 1e6'), text escaped."""
-    return f"${cell}$" if cell and cell[0] in "-0123456789<>" else _tex(cell)
+    """A number cell in math mode ('-1.5 \\pm 0.2', '> 1e6'), text ('1 of 2') escaped."""
+    return f"${cell}$" if cell and cell[0] in "-0123456789<>" and " of " not in cell else _tex(cell)
 
 
 LATEX_SHORT = ("mean abs", "RMSE")  # heads left out of the default (page-wide) LaTeX table
@@ -303,14 +322,16 @@ def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: di
                  columns: str = "all", consistency: bool = False, incomplete=()) -> str:
     """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex' (columns: 'all' or
     'short', to_latex); paper: the manifest's block; consistency: add the NEES / NIS columns;
-    incomplete: the lines with runs not done (a note)."""
+    incomplete: the lines with runs not done (their done and planned counts, a line without
+    figures for each without a done run: with_missing, and a note)."""
+    lines = with_missing(groups, incomplete)
     if fmt == "csv":
-        return to_csv(groups, consistency)
+        return to_csv(lines, consistency)
     notes = table_notes(groups, paper, consistency, incomplete)
     if fmt == "md":
-        return to_md(groups, title, notes, consistency)
+        return to_md(lines, title, notes, consistency)
     if fmt == "latex":
-        return to_latex(groups, title, notes, columns, consistency)
+        return to_latex(lines, title, notes, columns, consistency)
     raise ValueError(f"unknown table format {fmt!r} (md, csv or latex)")
 
 

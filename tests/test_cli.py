@@ -104,9 +104,10 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
 
 
 def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_root(two_variants, env, tmp_path):
-    """Nothing silently missing (issue 23, item 4): the table names each line of the batch with
-    runs not done, one without any ("0 of 2 done") included; verify on the runs root checks
-    every run below it, and refuses in one line a folder with none."""
+    """Nothing silently missing (issue 23, item 4): the table lists each line of the batch with
+    runs not done, one without any as a line of its own ("0 of 2", no figures), and names them in
+    a note; verify on the runs root checks every run below it, and refuses in one line a folder
+    with none."""
     import shutil
 
     root, _, _ = two_variants
@@ -119,11 +120,13 @@ def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_roo
     for k in (0, 1):
         (a / f"sins-dvl_r00{k}").mkdir()
         (a / f"sins-dvl_r00{k}" / "error.txt").write_text("boom\n")
-    for fmt in ("md", "latex"):
+    for fmt, line in (("md", "| SINS/DVL | 0 of 2 |"), ("latex", "SINS/DVL & 0 of 2 &")):
         proc = navbench("table", a, "--format", fmt, env=env)
         assert proc.returncode == 0, proc.stderr
-        assert "short: 1 of 2 done; SINS/DVL: 0 of 2 done (not in the table)." in proc.stdout, proc.stdout
-    assert [r["row"] for r in csv_table(a, env)] == ["short"]
+        assert "short: 1 of 2 done; SINS/DVL: 0 of 2 done." in proc.stdout, proc.stdout
+        assert line in proc.stdout and ("| short | 1 of 2 |" in proc.stdout or fmt == "latex"), proc.stdout
+    assert [(r["row"], r["runs"], r["position_mean_m"]) for r in csv_table(a, env)][1] == ("SINS/DVL", "0", "")
+    assert [r["row"] for r in csv_table(a, env)] == ["short", "SINS/DVL"]
     (a / "short_r000" / "metrics.json").unlink()
     none = navbench("table", a, env=env)
     assert none.returncode == 2 and none.stderr.strip().endswith("no complete runs (0 of 4 done)"), none.stderr
