@@ -159,10 +159,13 @@ def make_way(task: Task) -> None:
     """Keep every config's results (issue 23 item 1): a complete run of another config in the
     task's folder is renamed <run-id>@<its config key> (an edited config never replaces a
     result), and a complete run of the task's own config kept so earlier is renamed back into
-    place (so editing a config back redoes nothing). Renames only; OSError: StoreError."""
+    place, over what holds no result there (so editing a config back redoes nothing, even after
+    a failed run of the edit). Renames only; OSError: StoreError."""
     folder = task.folder
     try:
-        key = None if folder_complete(folder, task.exp) else _kept_key(folder)
+        if folder_complete(folder, task.exp):
+            return
+        key = _kept_key(folder)
         if key is not None:
             kept = aside(folder, key)
             if _kept_key(kept) == key:  # that config's run is kept already (the same numbers)
@@ -171,7 +174,8 @@ def make_way(task: Task) -> None:
                 store.remove_folder(kept)
                 os.rename(folder, kept)
         earlier = aside(folder, config_key(task.exp))
-        if not folder.exists() and folder_complete(earlier, task.exp):
+        if folder_complete(earlier, task.exp):
+            store.remove_folder(folder)  # a failed, incomplete or damaged run: no result to keep
             os.rename(earlier, folder)
     except OSError as exc:
         raise store.StoreError(f"cannot set aside or restore {folder}: {exc.strerror or exc}") from None

@@ -149,7 +149,8 @@ def test_an_edited_config_keeps_the_earlier_runs_which_ls_and_prune_call_stale(t
     """Issue 23 item 1: rerunning an edited file never replaces its results. The earlier runs are
     renamed <run-id>@<config key> (the same files: inode kept) beside the new ones, the table
     reads the current config's runs, ls counts the others as stale and prune lists them (removes
-    them with --yes); editing the file back brings the earlier runs back without redoing them."""
+    them with --yes); editing the file back brings the earlier runs back without redoing them,
+    over a failed run of the edit too."""
     from typer.testing import CliRunner
 
     from navbench import cli
@@ -181,12 +182,14 @@ def test_an_edited_config_keeps_the_earlier_runs_which_ls_and_prune_call_stale(t
     assert dry.exit_code == 0 and [ln.split(": ")[1] for ln in dry.stdout.splitlines()[:-1]] == [
         str(folder / name) for name in sorted(kept)] and (folder / sorted(kept)[0]).is_dir(), dry.stdout
 
+    (folder / "edit_r000" / "metrics.json").unlink()  # as if the edit's run 0 had failed: no result there
+    (folder / "edit_r000" / "error.txt").write_text("boom\n")
     short_config(tmp_path, "edit", **keys)  # edited back: the earlier runs come back, nothing is redone
     back = invoke("run", cfg, "--executor", "serial", "--out", out)
     assert back.exit_code == 0 and "0 done, 2 already complete" in back.stderr, back.stderr
     assert {name: m for name, m in metrics_of(folder).items() if "@" not in name} == first
-    removed = invoke("prune", out, "--yes")
-    assert removed.exit_code == 0 and removed.stdout.count("removed: ") == 2, removed.stdout
+    removed = invoke("prune", out, "--yes")  # the edit's run 1 (its run 0 failed)
+    assert removed.exit_code == 0 and removed.stdout.count("removed: ") == 1, removed.stdout
     assert set(metrics_of(folder)) == set(first) and "0 stale run(s)" in invoke("prune", out).stdout
     assert invoke("verify", out).stderr.strip() == "2 run(s) checked, 0 damaged"
 
