@@ -6,11 +6,8 @@ scored records inside the 95 % band for N runs), and each state's normalised squ
 from __future__ import annotations
 
 from navbench import consistency, results
+from navbench.table_lines import line_label
 from navbench.tables import fixed
-
-
-def _line_label(g: dict) -> str:
-    return g["row"] + (" " + results.label(g["point"]) if g["point"] else "")
 
 
 def _cell(e: consistency.Ensemble | None) -> str:
@@ -29,7 +26,7 @@ def ensemble_md(exp: results.Experiment) -> str:
         start = float(g["config"].get("metrics", {}).get("eval_start_s", 0.0))
         c = results.ensemble_consistency(runs, start)
         if c is None:
-            without.append(_line_label(g))
+            without.append(line_label(g))
         else:
             lines.append((g, c, start))
     gap = [f"- Left out (a run without the NEES series of series.npz): {', '.join(without)}."] if without else []
@@ -40,8 +37,8 @@ def ensemble_md(exp: results.Experiment) -> str:
     out = ["**Ensemble consistency: ANEES / ANIS (share of records inside the 95 % band)**", "",
            "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
     for g, c, _ in lines:
-        out.append("| " + " | ".join([_line_label(g), str(g["runs"]), *(_cell(c.get(k)) for k in stats)]) + " |")
-    flagged = [f"{_line_label(g)} {k}" for g, c, _ in lines for k in stats if c.get(k) is not None and c[k].flagged]
+        out.append("| " + " | ".join([line_label(g), str(g["runs"]), *(_cell(c.get(k)) for k in stats)]) + " |")
+    flagged = [f"{line_label(g)} {k}" for g, c, _ in lines for k in stats if c.get(k) is not None and c[k].flagged]
     starts = sorted({s for _, _, s in lines})
     out += ["", f"- At every record time t >= {'/'.join(f'{s:g}' for s in starts)} s the ensemble NEES (NIS) is the mean "
             "over the line's N runs of each run's NEES (the NIS summed over all runs' updates in the record interval, "
@@ -56,7 +53,7 @@ def ensemble_md(exp: results.Experiment) -> str:
     states = list(dict.fromkeys(s for _, c, _ in lines for s in c["normalised"]))
     out += ["", "**Normalised squared errors (e / sigma)^2, mean over runs and records (1: the filter's variance "
             "is right; below 1: pessimistic, above: optimistic)**", "",
-            "| State | " + " | ".join(_line_label(g) for g, _, _ in lines) + " |", "|" + "---|" * (len(lines) + 1)]
+            "| State | " + " | ".join(line_label(g) for g, _, _ in lines) + " |", "|" + "---|" * (len(lines) + 1)]
     for s in states:
         out.append(f"| {s} | " + " | ".join(fixed(c["normalised"].get(s, float("nan")), 2) for _, c, _ in lines) + " |")
     return "\n".join(out) + "\n"

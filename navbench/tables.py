@@ -12,6 +12,7 @@ import math
 
 from navbench import results
 from navbench.config.experiment import DRAWS
+from navbench.table_lines import incomplete_note, line_label, runs_cell, with_missing
 
 SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
 LARGE, LARGE_TEXT = 1e6, "1e6"  # a figure beyond +-LARGE is printed '> 1e6' / '< -1e6' in tables and notes (fixed)
@@ -107,10 +108,6 @@ def _sig(x: float, digits: int = 3) -> str:
     return f"{x:.{max(0, digits - 1 - math.floor(math.log10(abs(x))))}f}"
 
 
-def _line_label(g: dict) -> str:
-    return g["row"] + (" " + results.label(g["point"]) if g["point"] else "")
-
-
 def _nees_flags(groups: list[dict]) -> list[str]:
     """The lines whose runs' mean NEES (7 or 17 states) lies outside its 95 % band: 'k of n runs'."""
     flags = []
@@ -118,7 +115,7 @@ def _nees_flags(groups: list[dict]) -> list[str]:
         for key in results.NEES_KEYS:
             c = (g.get("consistency") or {}).get(key)
             if c and c["outside"]:
-                flags.append(f"{_line_label(g)}: {c['outside']} of {c['runs']} runs: {key} outside its 95 % band "
+                flags.append(f"{line_label(g)}: {c['outside']} of {c['runs']} runs: {key} outside its 95 % band "
                              f"[{_sig(c['band'][0])}, {_sig(c['band'][1])}] (mean {_sig(c['mean'])})")
     if not flags:
         return []
@@ -134,29 +131,6 @@ def _consistency_definition(groups: list[dict]) -> list[str]:
             "sensor's measurement dimension."] if labels else []
 
 
-def _incomplete_note(incomplete) -> list[str]:
-    if not incomplete:
-        return []
-    return ["Lines with runs not done (navbench ls; navbench run does them): " + "; ".join(
-        f"{_line_label(ln)}: {ln['done']} of {ln['planned']} done" for ln in incomplete) + "."]
-
-
-def with_missing(groups: list[dict], incomplete=()) -> list[dict]:
-    """The table's lines: the groups, each of a line with runs not done carrying its "planned"
-    count, then a line without figures for each line of the batch without a done run (runs 0):
-    nothing the batch planned is silently left out (issue 23 item 4)."""
-    planned = {(ln["row"], results.label(ln["point"])): ln["planned"] for ln in incomplete}
-    out = [{**g, "planned": planned.pop((g["row"], results.label(g["point"])), g["runs"])} for g in groups]
-    overrides = groups[0].get("overrides", ()) if groups else ()
-    return out + [{"row": ln["row"], "point": ln["point"], "runs": 0, "planned": ln["planned"], "diverged": 0,
-                   "paper": None, "overrides": overrides} for ln in incomplete if (ln["row"], results.label(ln["point"])) in planned]
-
-
-def _runs_cell(g: dict) -> str:
-    """'10', or '1 of 2' / '0 of 2' for a line with runs not done."""
-    return str(g["runs"]) if g.get("planned", g["runs"]) == g["runs"] else f"{g['runs']} of {g['planned']}"
-
-
 def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool = False,
                 incomplete=()) -> list[str]:
     """What a reader of the table needs to know (docs/model.md, section Metrics); the lines of
@@ -165,7 +139,7 @@ def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool
     leaves its band (always); consistency: what the NEES / NIS columns hold."""
     if not groups:
         return []
-    notes = [_definitions(groups), *_incomplete_note(incomplete), *_position_fix_note(groups), *_consistency_note(groups)]
+    notes = [_definitions(groups), *incomplete_note(incomplete), *_position_fix_note(groups), *_consistency_note(groups)]
     notes += _consistency_definition(groups) if consistency else []
     if (paper or {}).get("note") and any(g["paper"] for g in groups):
         notes.append(paper["note"])
@@ -176,7 +150,7 @@ def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool
     overrides = dict.fromkeys(o for g in groups for o in g.get("overrides") or ())
     if overrides:
         notes.append("Overrides of every line (--set): " + ", ".join(overrides) + ".")
-    div = [f"{_line_label(g)}: {g['diverged']} of {g['runs']}" for g in groups if g["diverged"]]
+    div = [f"{line_label(g)}: {g['diverged']} of {g['runs']}" for g in groups if g["diverged"]]
     if div:
         notes.append("Diverged runs (a filter's covariance lost positive definiteness, or the error or NEES passed "
                      "the metrics.divergence_* bounds; metrics.json says why and when), included in the statistics: "
@@ -237,7 +211,7 @@ def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False)
     width = len(_heads(groups, consistency))
     for g in groups:
         cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
-                 _runs_cell(g)]
+                 runs_cell(g)]
         if not g["runs"]:  # a line without a done run: no figures
             lines.append(cells + [""] * (width - len(cells)))
             continue
