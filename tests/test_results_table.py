@@ -271,17 +271,19 @@ def test_every_run_records_its_provenance_apart_from_its_identity(tmp_path, monk
     cfg, out = config(tmp_path, "prov"), tmp_path / "runs"
     assert run(cfg, out).exit_code == 0
     rundir = out / "prov"
-    git = lambda *a: subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True, check=True).stdout
+    commit, dirty = None, None  # the suite run from an unpacked archive: no checkout
+    if (ROOT / ".git").exists():
+        git = lambda *a: subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True, check=True).stdout
+        commit, dirty = git("rev-parse", "HEAD").strip(), bool(git("status", "--porcelain", "--untracked-files=no").strip())
     df = pd.read_parquet(rundir / results_table.TABLE)
     for run_id in df["run_id"]:
         p = json.loads((rundir / run_id / "metrics.json").read_text())["provenance"]
-        assert p["navbench_version"] == navbench.__version__ and p["git_commit"] == git("rev-parse", "HEAD").strip()
-        assert p["git_dirty"] == bool(git("status", "--porcelain", "--untracked-files=no").strip())
+        assert p["navbench_version"] == navbench.__version__ and (p["git_commit"], p["git_dirty"]) == (commit, dirty)
         assert p["jax"] == jax.__version__ and p["numpy"] == np.__version__ and p["jaxlib"] and p["cpu"]
         assert (p["executor"], p["workers"], p["batch"], p["chunk_runs"], p["chunk_position"]) == ("serial", 1, 1, 1, 0)
         assert abs(time.time() - calendar.timegm(time.strptime(p["date_utc"], "%Y-%m-%dT%H:%M:%SZ"))) < 600
         row = df[df["run_id"] == run_id].iloc[0]
-        assert {k: row[f"provenance.{k}"] for k in p} == p
+        assert all(pd.isna(row[f"provenance.{k}"]) if v is None else row[f"provenance.{k}"] == v for k, v in p.items())
     again = CliRunner().invoke(cli.app, ["run", str(cfg), "--out", str(out), "--executor", "serial", "--batch", "2"])
     assert again.exit_code == 0 and "0 done, 4 already complete" in again.stderr, again.stderr
     assert CliRunner().invoke(cli.app, ["verify", str(out)]).exit_code == 0
