@@ -12,6 +12,7 @@ import math
 
 from navbench import results
 from navbench.config.experiment import DRAWS
+from navbench.table_lines import incomplete_note, line_label, runs_cell, with_missing
 
 SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
 LARGE, LARGE_TEXT = 1e6, "1e6"  # a figure beyond +-LARGE is printed '> 1e6' / '< -1e6' in tables and notes (fixed)
@@ -127,10 +128,6 @@ def _sig(x: float, digits: int = 3) -> str:
     return f"{x:.{max(0, digits - 1 - math.floor(math.log10(abs(x))))}f}"
 
 
-def _line_label(g: dict) -> str:
-    return g["row"] + (" " + results.label(g["point"]) if g["point"] else "")
-
-
 def _nees_flags(groups: list[dict]) -> list[str]:
     """The lines whose runs' mean NEES (7 or 17 states) lies outside its 95 % band: 'k of n runs'."""
     flags = []
@@ -138,7 +135,7 @@ def _nees_flags(groups: list[dict]) -> list[str]:
         for key in results.NEES_KEYS:
             c = (g.get("consistency") or {}).get(key)
             if c and c["outside"]:
-                flags.append(f"{_line_label(g)}: {c['outside']} of {c['runs']} runs: {key} outside its 95 % band "
+                flags.append(f"{line_label(g)}: {c['outside']} of {c['runs']} runs: {key} outside its 95 % band "
                              f"[{_sig(c['band'][0])}, {_sig(c['band'][1])}] (mean {_sig(c['mean'])})")
     if not flags:
         return []
@@ -154,14 +151,6 @@ def _consistency_definition(groups: list[dict]) -> list[str]:
             "sensor's measurement dimension."] if labels else []
 
 
-def _incomplete_note(incomplete) -> list[str]:
-    if not incomplete:
-        return []
-    return ["Lines with runs not done (navbench ls; navbench run does them): " + "; ".join(
-        f"{_line_label(ln)}: {ln['done']} of {ln['planned']} done" + ("" if ln["done"] else " (not in the table)")
-        for ln in incomplete) + "."]
-
-
 def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool = False,
                 incomplete=()) -> list[str]:
     """What a reader of the table needs to know (docs/model.md, section Metrics); the lines of
@@ -170,7 +159,7 @@ def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool
     leaves its band (always); consistency: what the NEES / NIS columns hold."""
     if not groups:
         return []
-    notes = [_definitions(groups), *_incomplete_note(incomplete), *_position_fix_note(groups), *_consistency_note(groups)]
+    notes = [_definitions(groups), *incomplete_note(incomplete), *_position_fix_note(groups), *_consistency_note(groups)]
     notes += _consistency_definition(groups) if consistency else []
     if (paper or {}).get("note") and any(g["paper"] for g in groups):
         notes.append(paper["note"])
@@ -181,7 +170,7 @@ def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool
     overrides = dict.fromkeys(o for g in groups for o in g.get("overrides") or ())
     if overrides:
         notes.append("Overrides of every line (--set): " + ", ".join(overrides) + ".")
-    div = [f"{_line_label(g)}: {g['diverged']} of {g['runs']}" for g in groups if g["diverged"]]
+    div = [f"{line_label(g)}: {g['diverged']} of {g['runs']}" for g in groups if g["diverged"]]
     if div:
         notes.append("Diverged runs (a filter's covariance lost positive definiteness, or the error or NEES passed "
                      "the metrics.divergence_* bounds; metrics.json says why and when), included in the statistics: "
@@ -240,10 +229,14 @@ def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False)
     """The text cells of every line, one decimal; pm joins mean and std; consistency: each NEES /
     NIS mean with its band to 3 significant digits, 'mean [lo, hi]'."""
     paper, keys, lines = any(g["paper"] for g in groups), _point_keys(groups), []
+    width = len(_heads(groups, consistency))
     for g in groups:
-        v = table_values(g)
         cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
-                 str(g["runs"])]
+                 runs_cell(g)]
+        if not g["runs"]:  # a line without a done run: no figures
+            lines.append(cells + [""] * (width - len(cells)))
+            continue
+        v = table_values(g)
         for name, _ in SIGNED:
             cells += [_pm(v[f"{name}_mean_m"], v[f"{name}_std_m"], pm), fixed(v[f"{name}_mean_abs_m"]),
                       fixed(v[f"{name}_worst_m"])]
@@ -271,7 +264,7 @@ def to_csv(groups: list[dict], consistency: bool = False) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["row", *keys, *(c for c, _ in cols), "diverged"] + (["overrides"] if over else []))
     for g in groups:
-        v = table_values(g)
+        v = table_values(g) if g["runs"] else {"runs": 0}
         v = {c: v.get(c) for c, _ in cols}
         w.writerow([g["row"], *(g["point"].get(k, "") for k in keys),
                     *("" if v[c] is None else repr(v[c]) for c, _ in cols), g["diverged"]]
@@ -296,8 +289,8 @@ def _tex(text: str) -> str:
 
 
 def _tex_cell(cell: str) -> str:
-    """A number cell in math mode ('-1.5 \\pm 0.2', '> 1e6'), text escaped."""
-    return f"${cell}$" if cell and cell[0] in "-0123456789<>" else _tex(cell)
+    """A number cell in math mode ('-1.5 \\pm 0.2', '> 1e6'), text ('1 of 2') escaped."""
+    return f"${cell}$" if cell and cell[0] in "-0123456789<>" and " of " not in cell else _tex(cell)
 
 
 LATEX_SHORT = ("mean abs", "RMSE")  # heads left out of the default (page-wide) LaTeX table
@@ -327,14 +320,16 @@ def format_table(groups: list[dict], fmt: str = "md", title: str = "", paper: di
                  columns: str = "all", consistency: bool = False, incomplete=()) -> str:
     """The table of aggregated groups as 'md', 'csv' (no notes) or 'latex' (columns: 'all' or
     'short', to_latex); paper: the manifest's block; consistency: add the NEES / NIS columns;
-    incomplete: the lines with runs not done (a note)."""
+    incomplete: the lines with runs not done (their done and planned counts, a line without
+    figures for each without a done run: with_missing, and a note)."""
+    lines = with_missing(groups, incomplete)
     if fmt == "csv":
-        return to_csv(groups, consistency)
+        return to_csv(lines, consistency)
     notes = table_notes(groups, paper, consistency, incomplete)
     if fmt == "md":
-        return to_md(groups, title, notes, consistency)
+        return to_md(lines, title, notes, consistency)
     if fmt == "latex":
-        return to_latex(groups, title, notes, columns, consistency)
+        return to_latex(lines, title, notes, columns, consistency)
     raise ValueError(f"unknown table format {fmt!r} (md, csv or latex)")
 
 
