@@ -91,9 +91,9 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
     assert proc.returncode == 0, proc.stderr
     lines = {ln.split("|")[1].strip(): [c.strip() for c in ln.split("|")[1:-1]] for ln in proc.stdout.splitlines()
              if ln.startswith("| short")}
-    assert lines[folder_of(copy, NOISE_A).name][2:7] == ["1", "2", "1", "0", "1"]  # points, runs, done, failed, missing
-    assert lines[folder_of(copy, NOISE_B).name][2:7] == ["1", "2", "1", "1", "0"]
-    assert lines[folder_of(copy, NOISE_B).name][8] == NOISE_B and lines[folder_of(copy, NOISE_B).name][7].endswith("B")
+    assert lines[folder_of(copy, NOISE_A).name][2:8] == ["1", "2", "1", "0", "1", "0"]  # points, runs, done, failed, missing, stale
+    assert lines[folder_of(copy, NOISE_B).name][2:8] == ["1", "2", "1", "1", "0", "0"]
+    assert lines[folder_of(copy, NOISE_B).name][9] == NOISE_B and lines[folder_of(copy, NOISE_B).name][8].endswith("B")
     assert "2 experiment(s)" in proc.stdout
     parent = navbench("table", copy, env=env)
     assert parent.returncode == 2 and "a folder of experiments" in parent.stderr
@@ -104,9 +104,10 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
 
 
 def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_root(two_variants, env, tmp_path):
-    """Nothing silently missing (issue 23, item 4): the table names each line of the batch with
-    runs not done, one without any ("0 of 2 done") included; verify on the runs root checks
-    every run below it, and refuses in one line a folder with none."""
+    """Nothing silently missing (issue 23, item 4): the table lists each line of the batch with
+    runs not done, one without any as a line of its own ("0 of 2", no figures), and names them in
+    a note; verify on the runs root checks every run below it, and refuses in one line a folder
+    with none."""
     import shutil
 
     root, _, _ = two_variants
@@ -119,11 +120,13 @@ def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_roo
     for k in (0, 1):
         (a / f"sins-dvl_r00{k}").mkdir()
         (a / f"sins-dvl_r00{k}" / "error.txt").write_text("boom\n")
-    for fmt in ("md", "latex"):
+    for fmt, line in (("md", "| SINS/DVL | 0 of 2 |"), ("latex", "SINS/DVL & 0 of 2 &")):
         proc = navbench("table", a, "--format", fmt, env=env)
         assert proc.returncode == 0, proc.stderr
-        assert "short: 1 of 2 done; SINS/DVL: 0 of 2 done (not in the table)." in proc.stdout, proc.stdout
-    assert [r["row"] for r in csv_table(a, env)] == ["short"]
+        assert "short: 1 of 2 done; SINS/DVL: 0 of 2 done." in proc.stdout, proc.stdout
+        assert line in proc.stdout and ("| short | 1 of 2 |" in proc.stdout or fmt == "latex"), proc.stdout
+    assert [(r["row"], r["runs"], r["position_mean_m"]) for r in csv_table(a, env)][1] == ("SINS/DVL", "0", "")
+    assert [r["row"] for r in csv_table(a, env)] == ["short", "SINS/DVL"]
     (a / "short_r000" / "metrics.json").unlink()
     none = navbench("table", a, env=env)
     assert none.returncode == 2 and none.stderr.strip().endswith("no complete runs (0 of 4 done)"), none.stderr
@@ -382,11 +385,11 @@ def no_jax(env, tmp_path_factory):
 
 
 def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tmp_path):
-    """Issue 22 item 4: --version, -h, validate, ls, table, compare, verify and plot import no JAX."""
+    """Issue 22 item 4: --version, -h, validate, ls, prune, table, compare, verify and plot import no JAX."""
     root, cfg, _ = two_variants
     a, b = folder_of(root, NOISE_A), folder_of(root, NOISE_B)
     table2 = ROOT / "configs" / "paper" / "table2.yaml"
-    for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root],
+    for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root], ["prune", root],
                  ["table", a, "--consistency"], ["compare", a, b], ["compare", a, b, "--strata", "initial_errors.phi_z_deg=10,30"],
                  ["verify", root], ["plot", a, "--consistency", "--out", tmp_path / "figures"],
                  ["plot", a, "--compare", b, "--out", tmp_path / "compared"]):
@@ -402,7 +405,7 @@ def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tm
 # 8 ------------------------------------------------------------------ docs and help
 
 def test_every_command_help_has_an_example_and_plain_metavars(env):
-    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "compare", "verify"):
+    for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "prune", "compare", "verify"):
         proc = navbench(cmd, "-h", env=env)
         assert proc.returncode == 0 and "Example: navbench" in proc.stdout, cmd
         assert "<list[str]>" not in proc.stdout and "{cfg}" not in proc.stdout, cmd
