@@ -10,7 +10,7 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import PAPER_BASE, write_yaml
-from navbench import batch, cli
+from navbench import batch, cli, config, recording, simulation
 from navbench.config import Experiment
 
 SHORT = {"extends": str(PAPER_BASE), "name": "prec", "duration_s": 120.0,
@@ -39,7 +39,7 @@ ROW_KEYS = {
 
 
 def test_the_cases_cover_every_key_a_row_may_set():
-    # recording: a row replaying another recording needs two recording folders (not yet built here)
+    # recording: its own test below (a row replaying a recording needs recording folders)
     assert set(ROW_KEYS) == set(Experiment.model_fields) - {"name", "row", "recording"}
 
 
@@ -161,3 +161,26 @@ def test_rows_that_are_one_run_in_the_file_are_not_blamed_on_a_set(tmp_path):
     rows = [{"name": "A", "filter": {"kind": "ekf"}}, {"name": "B"}, {"name": "C", "filter": {"kind": "ckf"}}]
     _, res = validate(tmp_path, {**SHORT, "rows": rows}, "seed=3")
     assert first_run(res)["seed"] == 3 and "# 3 runs" in res.stdout
+
+
+@pytest.fixture(scope="module")
+def two_recordings(tmp_path_factory):
+    """Runs 0 and 1 of SHORT's scenario as recordings (docs/recordings.md)."""
+    exp = config.load(PAPER_BASE, ["duration_s=120", "metrics.eval_start_s=0"])
+    folders = []
+    for k in (0, 1):
+        folder = tmp_path_factory.mktemp(f"rec{k}")
+        recording.write(folder, exp, simulation.simulate(exp, run_index=k), "tests/test_precedence.py")
+        folders.append(str(folder))
+    return folders
+
+
+def test_set_wins_over_a_rows_recording_or_is_refused_naming_the_rows(tmp_path, two_recordings):
+    a, b = two_recordings
+    _, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A", "recording": a}, {"name": "B", "seed": 5}]}, f"recording={b}")
+    assert get(first_run(res), "recording") == b
+    cfg, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A", "recording": a}, {"name": "B", "recording": b}]},
+                        f"recording={b}")
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, (res.stdout, res.stderr)
+    for name in (str(cfg), f"--set recording={b}", "'A'", "'B'"):
+        assert name in res.stderr, (name, res.stderr)
