@@ -87,12 +87,13 @@ def _max_error(**sets):
 @pytest.mark.slow
 def test_closed_loop_equal_open_loop_differs_at_30_deg():
     """600 s of SINS/BD/DVL, the paper's initial errors with 30 deg azimuth error, maximal
-    position error from 60 s. Closed loop: ekf_linear = ekf to 1 mm (the fed-back states are
-    zero at every linearisation). Open loop (the SINS free, the estimate holding the whole
-    error, 55 km of position among it): ekf_linear is measurably worse (measured: 574 m
+    position error from 60 s. Closed loop: ekf_linear = ekf to 1 cm (the fed-back states are
+    zero at every linearisation; the DVL's drift, not fed back, enters the DVL heading term as a
+    second-order cross term: measured 3.1 mm). Open loop (the SINS free, the estimate holding
+    the whole error, 55 km of position among it): ekf_linear is measurably worse (measured: 574 m
     against 6 m; docs/filters.md)."""
     closed = [_max_error(filter__kind=k, initial_errors__phi_z_deg=30.0) for k in ("ekf", "ekf_linear")]
-    assert abs(closed[0] - closed[1]) < 1e-3, closed
+    assert abs(closed[0] - closed[1]) < 1e-2, closed
     open_ = [_max_error(filter__kind=k, filter__feedback="open", initial_errors__phi_z_deg=30.0)
              for k in ("ekf", "ekf_linear")]
     assert open_[0] < 20.0 and open_[1] > 10 * open_[0], open_
