@@ -48,7 +48,7 @@ def _memory_per_run(preps, n: int) -> float:
 
 
 def sweep() -> list[dict]:
-    exp = batch.rows(TABLE2, [f"duration_s={SWEEP_DURATION_S}", "metrics.eval_start_s=0"])[2]  # SINS/BD/DVL, CKF
+    exp = batch.rows(TABLE2, [f"duration_s={SWEEP_DURATION_S}", "metrics.eval_start_s=0", "alignment.duration_s=60"])[2]  # SINS/BD/DVL
     motion = Motion(exp.trajectory)
     base = [integration.prepare(exp, motion, simulation.streams(exp, motion, k), None, k) for k in range(4)]
     ticks = round(exp.duration_s / float(exp.fusion_tick()))

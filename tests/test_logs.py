@@ -37,7 +37,7 @@ def short_exp():
     """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file), logged
     at the record rate (so that the metrics can be recomputed from the logs); raw at the default."""
     return batch.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0",
-                                                           "log.rate_hz=1"])[2]
+                                                           "alignment.duration_s=60", "log.rate_hz=1"])[2]
 
 
 @pytest.fixture(scope="module")
