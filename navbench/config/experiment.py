@@ -210,7 +210,8 @@ class Experiment(Section):
         if a.kind == "none":
             return self
         if a.duration_s > self.duration_s:
-            raise _KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got {a.duration_s}")
+            raise _KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got "
+                                                      f"{a.duration_s} (--set alignment.duration_s=... for a shorter run)")
         for i, s in enumerate(self.trajectory.segments if self.recording is None else ()):  # a replay: its log's mooring
             if s.start_s < a.duration_s and (s.accel_east_mps2 or s.accel_north_mps2):
                 raise _KeyedError("alignment.duration_s", f"the ship must be at rest over it, but trajectory.segments.{i} "
