@@ -12,6 +12,7 @@ sweep point, with its number of Monte Carlo runs.
 from __future__ import annotations
 
 import itertools
+import json
 from pathlib import Path
 from typing import Annotated, Any, NamedTuple, Optional
 
@@ -19,7 +20,7 @@ from pydantic import Field, ValidationError, model_validator
 
 from navbench import recording
 from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
-from navbench.config.files import parse_override
+from navbench.config.files import named_key, parse_override, parse_yaml, split_assignment
 from navbench.config.base import _KeyedError
 
 BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
@@ -40,9 +41,13 @@ class Sweep(Section):
             for key in getattr(self, part):
                 if key.split(".")[0] in ("name", "row") + BATCH_KEYS or not all(key.split(".")):
                     raise _KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
+        for key, values in self.grid.items():  # a value twice would be two points of one run folder
+            texts = [json.dumps(v, sort_keys=True, default=str) for v in values]
+            if len(set(texts)) < len(texts):
+                raise _KeyedError(f"grid.{key}", f"lists {next(t for t in texts if texts.count(t) > 1)} twice")
         both = set(self.grid) & set(self.zip)
         if both:
-            raise _KeyedError(f"zip.{sorted(both)[0]}", "is also in grid")
+            raise _KeyedError(f"grid.{sorted(both)[0]}", "is also in zip (a key is swept by grid or zip)")
         lengths = {key: len(v) for key, v in self.zip.items()}
         if len(set(lengths.values())) > 1:
             raise _KeyedError("zip", f"lists must have one length, got {lengths}")
@@ -104,12 +109,50 @@ def point_label(point: dict) -> str:
     return ", ".join(f"{k}={v}" for k, v in point.items())
 
 
-def _batch(data: dict, source: str) -> Batch:
+def grid_override(assignment: str) -> tuple[str, list, str]:
+    """One --grid KEY=V1,V2,... (Hydra's multirun form) as the sweep.grid override it is:
+    (sweep.grid.KEY, its values each parsed as YAML like a --set value, and the --set that does
+    the same, `sweep.grid.KEY=[V1,V2,...]`, which the run's variant and experiment.json record)."""
+    path, raw = split_assignment(assignment, "--grid", "V1,V2,...")
+    items = [item.strip() for item in raw.split(",")]
+    if not all(items):
+        raise ConfigError(f"--grid {assignment}: {'no values' if items == [''] else 'an empty value'} "
+                          f"(expected KEY=V1,V2,...)")
+    return f"sweep.grid.{path}", [parse_yaml(item, f"--grid {path}") for item in items], f"sweep.grid.{path}=[{','.join(items)}]"
+
+
+def command_line(overrides=(), grid=()) -> list[str]:
+    """The --set overrides that a command's --set and --grid options amount to, in that order."""
+    return [*overrides, *(grid_override(g)[2] for g in grid)]
+
+
+def sweep_key(path: str) -> tuple[str, str] | None:
+    """(grid or zip, swept key path) of a batch key path sweep.grid.<key path> or sweep.zip.<...>."""
+    parts = path.split(".", 2)
+    return (parts[1], parts[2]) if len(parts) == 3 and parts[0] == "sweep" and parts[1] in ("grid", "zip") else None
+
+
+def _set_batch_key(data: dict, path: str, value: Any, where: str) -> dict:
+    """set_key for a batch key path, where a swept key is one key of its sweep part, a key path
+    itself: sweep.grid.beidou.interval_s sets grid's `beidou.interval_s`, not grid.beidou.interval_s
+    (a `sweep: null` is no sweep)."""
+    swept = sweep_key(path)
+    if swept is None:
+        return set_key(data, path, value, where)
+    part, key = swept
+    sweep = {} if data.get("sweep") is None else data["sweep"]
+    keys = sweep.get(part) if isinstance(sweep, dict) else None
+    if not isinstance(sweep, dict) or not isinstance(keys, (dict, type(None))):
+        raise ConfigError(f"{where}: sweep{'' if not isinstance(sweep, dict) else '.' + part}: is not a section")
+    return {**data, "sweep": {**sweep, part: {**(keys or {}), key: value}}}
+
+
+def _batch(data: dict, source: str, named: dict[str, str]) -> Batch:
     try:
         return Batch.model_validate({k: data[k] for k in BATCH_KEYS if k in data})
     except ValidationError as exc:
         path, msg = validation_message(exc)
-        raise ConfigError(f"{source}: {path}: {msg}") from None
+        raise ConfigError(f"{source}: {named_key(path, named)}: {msg}") from None
 
 
 def _rows(batch: Batch, source: str) -> list[tuple[str, dict, Optional[PaperErrors]]]:
@@ -188,20 +231,34 @@ def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple)
                        f"change the sweep in the file, or drop it with --set sweep=null")
 
 
-def _split(data: dict, source: str, overrides) -> tuple[dict, list[tuple[str, Any, str]]]:
-    """The raw file with the --set overrides of batch keys applied, and the others as
-    (key path, value, the KEY=VALUE text), to be applied over each row and sweep point."""
+def _split(data: dict, source: str, overrides, grid=()) -> tuple[dict, list[tuple[str, Any, str]], dict[str, str]]:
+    """The raw file with the --set overrides of batch keys and the --grid options (sweep.grid.KEY
+    overrides) applied; the other --set overrides as (key path, value, the KEY=VALUE text), for
+    each row and point; how the command line names its keys (path -> `--set KEY`, `--grid KEY`).
+    A --grid key that a --set or another --grid sets too is refused (a --set wins over every point)."""
     sets = [(*parse_override(o), o) for o in overrides]
+    named = {}
     for path, value, _ in sets:
+        named[path] = f"--set {path}"
         if path.split(".")[0] in BATCH_KEYS:
-            data = set_key(data, path, value, f"{source}: --set {path}")
-    return data, [s for s in sets if s[0].split(".")[0] not in BATCH_KEYS]
+            data = _set_batch_key(data, path, value, f"{source}: --set {path}")
+            named.update({sweep_key(path)[1]: f"--set {path}"} if sweep_key(path) else {})
+    for assignment in grid:
+        path, values, _ = grid_override(assignment)
+        key = sweep_key(path)[1]
+        by = next((f"--set {a}" for p, _, a in sets if p == path or _overlap(p, key)), None)
+        by = by or (f"another --grid {key}=..." if path in named else None)
+        if by:
+            raise ConfigError(f"{source}: --grid {key}: also set by {by}: give each key once")
+        data = _set_batch_key(data, path, values, f"{source}: --grid {key}")
+        named[path] = named[key] = f"--grid {key}"
+    return data, [s for s in sets if s[0].split(".")[0] not in BATCH_KEYS], named
 
 
 def overridden(data: dict, source: str, overrides) -> list[str]:
     """Where a --set wins over what the raw file's rows or sweep set: "--set K=V (over rows
     'A', 'B' and the sweep)", one per such --set."""
-    data, sets = _split(data, source, overrides)
+    data, sets, _ = _split(data, source, overrides)
     swept = [key for part in ("grid", "zip") for key in ((data.get("sweep") or {}).get(part) or {})]
     out = []
     for path, _, assignment in sets:
@@ -227,17 +284,17 @@ def _replayed(run: dict, where: str) -> dict:
     return run
 
 
-def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
+def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] = ()) -> list[Job]:
     """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost.
     Precedence: the file, then a row's keys, then a sweep point's values, then the --set
-    overrides (on batch keys they change the batch itself). --set overrides that make two
-    (row, point)s one run are refused: the rows' names and points would label one config."""
-    data, sets = _split(data, source, overrides)
-    set_keys = [path for path, _, _ in sets]
-    batch = _batch(data, source)
+    overrides (on batch keys they change the batch itself; a --grid KEY=V1,V2 is the --set
+    sweep.grid.KEY=[V1,V2]). --set overrides that make two (row, point)s one run are refused:
+    the rows' names and points would label one config."""
+    data, sets, named = _split(data, source, overrides, grid)
+    batch = _batch(data, source, named)
     base = {k: v for k, v in data.items() if k not in BATCH_KEYS}
     rows = _rows(batch, source)
-    if batch.rows and "row" in set_keys:
+    if batch.rows and "row" in named:
         raise ConfigError(f"{source}: --set row: the rows are named by rows.<i>.name (--set rows.<i>.name=...)")
     n_points = batch.sweep.size() if batch.sweep else 1
     if len(rows) * n_points * batch.monte_carlo > MAX_RUNS:
@@ -255,13 +312,13 @@ def expand(data: dict, source: str, overrides: list[str] = ()) -> list[Job]:
             where = f"{source}: sweep point {point_label(point)}" if point else source
             run = merged
             for path, value in point.items():
-                run = set_key(run, path, value, where)
+                run = set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)
             before = run
             try:
                 for path, value, _ in sets:
                     run = set_key(run, path, value, f"{where}: --set {path}")
                 run = _replayed(run, where)
-                exp = validate({**run, "row": name} if name else run, where, set_keys)
+                exp = validate({**run, "row": name} if name else run, where, named)
             except ConfigError as exc:
                 if not name:
                     raise
@@ -281,9 +338,9 @@ def unused(jobs: list[Job]) -> dict[str, str]:
     return {key: why for key, why in each[0].items() if all(key in u for u in each)}
 
 
-def load(path: str | Path, overrides: list[str] = ()) -> list[Job]:
-    """Read an experiment file (extends) and expand it into Jobs with the --set overrides."""
-    return expand(load_raw(path), str(path), overrides)
+def load(path: str | Path, overrides: list[str] = (), grid: list[str] = ()) -> list[Job]:
+    """Read an experiment file (extends) and expand it into Jobs with the --set and --grid options."""
+    return expand(load_raw(path), str(path), overrides, grid)
 
 
 def rows(path: str | Path, overrides: list[str] = ()) -> list[Experiment]:

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import cli_data
-from navbench.cli_args import ConfigArg, RundirArg, SetOpt, _check_out, _fail, _version
+from navbench.cli_args import ConfigArg, GridOpt, RundirArg, SetOpt, _check_out, _fail, _version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]})
@@ -23,7 +23,7 @@ def main(version: Annotated[bool, typer.Option("--version", callback=_version, i
     """
 
 
-def _jobs(cfgs: list[Path], overrides) -> list[list]:
+def _jobs(cfgs: list[Path], overrides, grid=None) -> list[list]:
     """The jobs of each file (navbench.batch.load), with the checks that need the trajectory
     (Beidou elevation mask) done once per distinct (trajectory, beidou, duration), or a replay's
     recording read and checked (navbench.replay: imports JAX, its sensors'), before any run starts.
@@ -31,7 +31,7 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
     from navbench import batch, config, visibility
 
     try:
-        per_file = [batch.load(cfg, overrides or []) for cfg in cfgs]
+        per_file = [batch.load(cfg, overrides or [], grid or []) for cfg in cfgs]
         checked = set()
         for cfg, jobs in zip(cfgs, per_file):
             for e in [job.exp for job in jobs]:
@@ -50,12 +50,12 @@ def _jobs(cfgs: list[Path], overrides) -> list[list]:
 
 
 @app.command(epilog="Example: navbench validate configs/sweeps/azimuth.yaml --set monte_carlo=5")
-def validate(cfg: ConfigArg, set_: SetOpt = None):
+def validate(cfg: ConfigArg, set_: SetOpt = None, grid: GridOpt = None):
     """Print the resolved run config (of the first run of a batch) and how many runs the file
     expands to, or a one-line error (exit code 2)."""
     from navbench import batch, config
 
-    [jobs] = _jobs([cfg], set_)
+    [jobs] = _jobs([cfg], set_, grid)
     first = jobs[0]
     if len(jobs) > 1:
         where = [f"row {first.exp.row}"] if first.exp.row else []
@@ -84,10 +84,13 @@ def validate(cfg: ConfigArg, set_: SetOpt = None):
 
 
 @app.command(epilog="Example: navbench run configs/paper/table2.yaml --set duration_s=1200 --set monte_carlo=2 "
-                     "(runs go to runs/table2+duration-s-1200-<hash>/)")
+                     "(runs go to runs/table2+duration-s-1200-<hash>/); navbench run configs/paper/base.yaml "
+                     "--grid beidou.interval_s=0.5,2 --grid dvl.interval_s=0.1,1 --plan")
 def run(
     cfgs: Annotated[list[Path], typer.Argument(metavar="CONFIG", help="Experiment YAML file(s); one batch runs them all.")],
     set_: SetOpt = None,
+    grid: GridOpt = None,
+    plan: Annotated[bool, typer.Option("--plan", help="Print each run, its folder and whether it is done; run nothing.")] = False,
     out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Runs folder: runs go to OUT/<experiment>[+<overrides>]/<run-id>/.")] = Path("runs"),
     executor: Annotated[str, typer.Option(help="local: a dask LocalCluster on 127.0.0.1; serial: in this process.")] = "local",
     workers: Annotated[Optional[int], typer.Option(help="Worker processes of the local cluster (default: the cores).")] = None,
@@ -104,8 +107,8 @@ def run(
     import re
     import signal
 
-    from navbench import config, executors, runs, store, tables
-    from navbench.progress import RichProgress
+    from navbench import config, runs
+    from navbench.batch import command_line
 
     if executor not in ("local", "serial"):
         _fail(f"--executor: must be local or serial, got {executor!r}")
@@ -119,11 +122,18 @@ def run(
                                                   scheduler):
         _fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
     _check_out(out)
-    jobs = [job for file_jobs in _jobs(cfgs, set_) for job in file_jobs]
+    jobs = [job for file_jobs in _jobs(cfgs, set_, grid) for job in file_jobs]
+    overrides = command_line(set_ or [], grid or [])
     try:
-        tasks = runs.plan(jobs, out, set_ or [])
+        tasks = runs.plan(jobs, out, overrides)
     except config.ConfigError as exc:
         _fail(str(exc))
+    if plan:
+        _print_plan(tasks, runs.plan_status(tasks, reuse))
+        return
+    from navbench import executors, store, tables
+    from navbench.progress import RichProgress
+
     terminated = []
 
     def on_sigterm(signum, frame):  # handled like Ctrl-C: finish nothing partial, report what is on disk
@@ -161,6 +171,23 @@ def run(
         raise typer.Exit(143 if terminated else 130)
     if result.failed:
         raise typer.Exit(1)
+
+
+def _print_plan(tasks, status: list[str]) -> None:
+    """navbench run --plan: a line per run (experiment, row, sweep point, filter, run index,
+    what run would do, its folder), the overrides each experiment folder records, the counts."""
+    from navbench import batch
+
+    typer.echo("| Experiment | Row | Point | Filter | Run | Status | Folder |\n|---|---|---|---|---|---|---|")
+    for t, s in zip(tasks, status):
+        typer.echo(f"| {t.exp.name} | {t.exp.row or '-'} | {batch.point_label(t.point) or '-'} | {t.exp.filter.kind} | "
+                   f"{t.run_index} | {s} | {t.folder} |")
+    typer.echo()
+    for folder, t in {t.folder.parent: t for t in tasks}.items():
+        typer.echo(f"{folder}: overrides {' '.join(t.overrides) or 'none'}")
+    counts = {s: status.count(s) for s in ("done", "kept", "copy", "run")}
+    typer.echo(f"\n{len(tasks)} runs: {counts['done']} done, {counts['kept']} kept aside (renamed back, not run), "
+               f"{counts['copy']} copied from identical runs, {counts['run']} to run (nothing was run: --plan)")
 
 
 def _check_rundir(rundir: Path) -> None:

@@ -1,6 +1,6 @@
 """What the navbench commands share: the argument types with their plain metavars (CONFIG,
-KEY=VALUE, RUNDIR), the one-line error exit, the check of an --out folder and the --version
-callback."""
+KEY=VALUE, KEY=V1,V2,..., RUNDIR), the one-line error exit, the check of an --out folder and
+the --version callback."""
 
 from __future__ import annotations
 
@@ -12,6 +12,9 @@ import typer
 ConfigArg = Annotated[Path, typer.Argument(metavar="CONFIG", help="Experiment YAML file.")]
 SetOpt = Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE",
                                                      help="Override a key: a.b.c=value (repeatable).")]
+GridOpt = Annotated[Optional[list[str]], typer.Option("--grid", metavar="KEY=V1,V2,...",
+                                                      help="Sweep a key over values (repeatable: every combination), "
+                                                           "as --set sweep.grid.KEY=[V1,V2,...] does.")]
 RundirArg = Annotated[Path, typer.Argument(metavar="RUNDIR", help="An experiment's runs folder, e.g. runs/paper/table2.")]
 
 

@@ -2,10 +2,11 @@
 
 runs/<experiment>/<run-id>/ holds config.yaml (the resolved run), series.npz, the logs and
 metrics.json, each written atomically; metrics.json is written last and marks the run complete.
-plan() turns a batch's Jobs (navbench.batch) into Tasks, one per run and folder; this module
-also says whether a run is complete (verified against metrics.json's sizes and checksums),
-finds complete runs to reuse, copies one, writes the batch manifests
-(runs/<experiment>/experiment.json), and keeps the runs of an edited config: a complete run of
+plan() turns a batch's Jobs (navbench.batch) into Tasks, one per run and folder
+(runs/<experiment>+<variant>/ with --set or --grid; plan_status says what `navbench run` would
+do with each: --plan); this module also says whether a run is complete (verified against
+metrics.json's sizes and checksums), finds complete runs to reuse, copies one, writes the
+batch manifests (runs/<experiment>/experiment.json), and keeps the runs of an edited config: a complete run of
 another config is set aside as <run-id>@<config key> (make_way), never replaced, and the runs
 that belong to no config of the latest batch are stale (stale_runs).
 Executing runs: navbench.execute (one run), navbench.executors (a batch).
@@ -20,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from navbench import store
-from navbench.batch import Job
+from navbench.batch import Job, sweep_key
 from navbench.config import ConfigError, Experiment, dump
 
 
@@ -57,22 +58,52 @@ def parse_overrides(overrides) -> dict[str, str]:
     return out
 
 
+VARIANT_CHARS = 32  # the readable part of a variant name, at most
+
+
 def variant(overrides) -> str:
-    """The readable name of a set of --set overrides plus a hash of them,
-    'filter-kind-ekf-3f2a1c'; '' without overrides (that change runs)."""
+    """A short readable name of a set of --set overrides plus a hash of them (the whole set),
+    'filter-kind-ekf-e0c071': the overrides' key paths and values, sorted by key, a swept key
+    as its path alone ('grid-dvl-interval-s': its points name the values), as many whole ones
+    as fit in VARIANT_CHARS (a longer first one cut at a '-'); '' without overrides (that change
+    runs). The full overrides are experiment.json's."""
     parsed = parse_overrides(overrides)
     if not parsed:
         return ""
-    readable = store.slug("-".join(f"{k}-{v}" for k, v in sorted(parsed.items())))[:64].strip("-")
+    words = [store.slug("-".join(sweep_key(k) or (k, v))) for k, v in sorted(parsed.items())]
+    cut = words[0][:VARIANT_CHARS + 1]
+    readable = words[0] if len(words[0]) <= VARIANT_CHARS else cut.rsplit("-", 1)[0] if "-" in cut else cut[:-1]
+    for word in words[1:]:
+        if len(readable) + 1 + len(word) > VARIANT_CHARS:
+            break
+        readable += "-" + word
     digest = hashlib.sha256(json.dumps(parsed, sort_keys=True).encode()).hexdigest()[:6]
     return f"{readable}-{digest}"
 
 
 def experiment_folder(out_root: Path, name: str, overrides=()) -> Path:
     """runs/<experiment>, or runs/<experiment>+<variant> for a run with --set overrides: two
-    variants of one file never share (and so never replace) a result."""
+    variants of one file never share (and so never replace) a result. A folder of the same
+    overrides that an earlier navbench named (a readable part of up to 64 characters, the same
+    hash) keeps its name."""
     v = variant(overrides)
-    return Path(out_root) / (store.slug(name) + (f"+{v}" if v else ""))
+    folder = Path(out_root) / (store.slug(name) + (f"+{v}" if v else ""))
+    if v and not folder.exists():
+        earlier = sorted(p for p in folder.parent.glob(f"{store.slug(name)}+*-{v[-6:]}") if p.is_dir())
+        folder = earlier[0] if earlier else folder
+    return folder
+
+
+def _same_overrides(folder: Path, overrides) -> None:
+    """A ConfigError where the experiment folder's experiment.json records other --set overrides
+    (two sets of overrides whose variant hashes are one)."""
+    try:
+        recorded = json.loads((folder / "experiment.json").read_text()).get("overrides")
+    except (OSError, ValueError, AttributeError):
+        return
+    if isinstance(recorded, list) and parse_overrides(recorded) != parse_overrides(overrides):
+        raise ConfigError(f"{folder}: holds the runs of other overrides ({' '.join(map(str, recorded)) or 'none'}; "
+                          f"its experiment.json): their variant's hash is this one's; use another --out")
 
 
 def line_id(row: str | None, name: str, point: dict | None = None) -> str:
@@ -121,12 +152,15 @@ def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
     """Every run of the jobs (navbench.batch.expand) under out_root, in order:
     runs/<experiment>[+<variant>]/<run-id>/ with run indices 0 .. job.runs - 1; the variant
     names the --set overrides the jobs were loaded with (variant())."""
-    tasks, folders = [], {}
+    tasks, folders, experiments = [], {}, {}
     kept = tuple(f"{k}={v}" for k, v in parse_overrides(overrides).items())
     for exp, point, runs, paper, source in jobs:
         where = f"{source or exp.name}" + (f" (row {exp.row!r})" if exp.row else "")
+        if exp.name not in experiments:
+            experiments[exp.name] = experiment_folder(out_root, exp.name, overrides)
+            _same_overrides(experiments[exp.name], overrides)
         for k in range(runs):
-            folder = experiment_folder(out_root, exp.name, overrides) / run_id(exp, k, point)
+            folder = experiments[exp.name] / run_id(exp, k, point)
             if folder in folders:
                 raise ConfigError(f"{folders[folder]} and {where}: two runs would share the folder {folder} "
                                   f"(experiment {exp.name!r}: two experiments, or rows of one name?)")
@@ -217,6 +251,16 @@ def folder_complete(folder: Path, exp: Experiment, checksums: bool = False) -> b
 def is_complete(task: Task, checksums: bool = False) -> bool:
     """The task's folder is a complete, verified run of its config (folder_complete)."""
     return folder_complete(task.folder, task.exp, checksums)
+
+
+def plan_status(tasks: list[Task], reuse: bool = True) -> list[str]:
+    """What `navbench run` would do with each task, read off the store (sizes, not checksums)
+    without changing it: 'done' (complete in its folder), 'kept' (complete as <run-id>@<config
+    key>: renamed back, not run; make_way), 'copy' (an identical run elsewhere under the runs
+    root: copied, not run; with reuse) or 'run'."""
+    index = completed_index({t.folder.parent.parent for t in tasks}) if reuse else {}
+    return ["done" if is_complete(t) else "kept" if folder_complete(aside(t.folder, config_key(t.exp)), t.exp)
+            else "copy" if (config_key(t.exp), t.run_index) in index else "run" for t in tasks]
 
 
 def completed_index(roots) -> dict[tuple[str, int], Path]:

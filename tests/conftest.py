@@ -44,6 +44,17 @@ def env(tmp_path_factory):
     return {**os.environ, "NAVBENCH_JAX_CACHE": str(tmp_path_factory.mktemp("jax-cache"))}
 
 
+@pytest.fixture(scope="session")
+def no_jax(env, tmp_path_factory):
+    """The subprocess environment with jax and jaxlib unimportable: packages of those names,
+    first on PYTHONPATH, whose import raises."""
+    shadow = tmp_path_factory.mktemp("no-jax")
+    for name in ("jax", "jaxlib"):
+        (shadow / name).mkdir()
+        (shadow / name / "__init__.py").write_text(f"raise ImportError('{name}: made unimportable by the test')\n")
+    return {**env, "PYTHONPATH": os.pathsep.join([str(shadow), *filter(None, [env.get("PYTHONPATH")])])}
+
+
 @pytest.fixture(autouse=True)
 def _compiled_code_released():
     """The suite compiles some sixty loops in this process; JAX keeps each one's machine code

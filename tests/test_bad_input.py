@@ -437,11 +437,39 @@ def test_a_marker_without_a_file_list_is_shown_but_not_verified(tmp_path):
     ("filter.kind=bogus", ["c.yaml", "--set filter.kind", "bogus"]),
     ("filter={kindd: ekf}", ["c.yaml", "--set filter: filter.kindd", "unknown key"]),
     ("trajectory.segments.20.end_s=1", ["c.yaml", "--set trajectory.segments.20.end_s", "no such list item"]),
+    ("sweep.grid.beidou.interval_s=0.5", ["c.yaml", "--set sweep.grid.beidou.interval_s", "valid list (got 0.5)"]),
+    ("sweep.grid.beidou.interval_s=[]", ["c.yaml", "--set sweep.grid.beidou.interval_s", "at least 1 item"]),
+    ("sweep.grid.beidou.interval_s=[0.5,-1]", ["c.yaml", "--set sweep.grid.beidou.interval_s", "greater than 0 (got -1)"]),
+    ("sweep.grid.beidou.intervl_s=[0.5]", ["c.yaml", "--set sweep.grid.beidou.intervl_s", "unknown key"]),
 ])
 def test_malformed_or_wrong_set_names_set(tmp_path, command, assignment, names):
     cfg = write(tmp_path / "c.yaml", SHORT)
     res = check(tmp_path, [command[0], cfg, "--set", assignment, *command[1:]], names)
     assert "(top level)" not in res.stderr
+
+
+# ---------------------------------------------------------------- a bad --grid (issue 23 item 11), on every command that takes it
+
+@pytest.mark.parametrize("command", COMMANDS + [["run", "--plan", "--out", "runs"]], ids=["validate", "run", "run-plan"])
+@pytest.mark.parametrize("args, key, says", [
+    (["--grid", "beidou.interval_s"], "beidou.interval_s", "expected KEY=V1,V2,..."),
+    (["--grid", "beidou.interval_s="], "beidou.interval_s", "no values"),
+    (["--grid", "beidou.interval_s=0.5,,2"], "beidou.interval_s", "an empty value"),
+    (["--grid", "=0.5,2"], "=0.5,2", "empty key"),
+    (["--grid", "beidou.intervl_s=0.5,2"], "beidou.intervl_s", "unknown key"),
+    (["--grid", "beidou.interval_s=0.5,2", "--set", "beidou.interval_s=1"], "beidou.interval_s", "also set by --set beidou.interval_s=1"),
+    (["--grid", "beidou.interval_s=0.5,2", "--set", "beidou={interval_s: 1}"], "beidou.interval_s", "also set by --set beidou="),
+    (["--grid", "beidou.interval_s=0.5", "--grid", "beidou.interval_s=2"], "beidou.interval_s", "also set by another --grid"),
+    (["--grid", "beidou.interval_s=-1,2"], "beidou.interval_s", "greater than 0 (got -1)"),
+    (["--grid", "beidou.interval_s=0.5,0.5"], "beidou.interval_s", "lists 0.5 twice"),
+    (["--grid", "beidou.interval_s=a]"], "beidou.interval_s", "valid number (got 'a]')"),
+    (["--grid", "monte_carlo=1,2"], "monte_carlo", "cannot be swept"),
+    (["--grid", "trajectory.segments.20.end_s=1,2"], "trajectory.segments.20.end_s", "no such list item"),
+    (["--set", "sweep.zip.beidou.interval_s=[1,2]", "--grid", "beidou.interval_s=0.5,2"], "beidou.interval_s", "is also in zip"),
+])
+def test_bad_grid_names_grid_and_the_key(tmp_path, command, args, key, says):
+    cfg = write(tmp_path / "c.yaml", SHORT)
+    check(tmp_path, [command[0], cfg, *args, *command[1:]], [f"--grid {key}", says])
 
 
 # ---------------------------------------------------------------- an --out that cannot be a folder, on every command that writes

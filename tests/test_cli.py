@@ -373,17 +373,6 @@ def test_the_ensemble_table_of_an_experiment_without_rows(two_variants, env):
 
 # 9 ------------------------------------------------------------------ an instant command line
 
-@pytest.fixture(scope="module")
-def no_jax(env, tmp_path_factory):
-    """The subprocess environment with jax and jaxlib unimportable: packages of those names,
-    first on PYTHONPATH, whose import raises."""
-    shadow = tmp_path_factory.mktemp("no-jax")
-    for name in ("jax", "jaxlib"):
-        (shadow / name).mkdir()
-        (shadow / name / "__init__.py").write_text(f"raise ImportError('{name}: made unimportable by the test')\n")
-    return {**env, "PYTHONPATH": os.pathsep.join([str(shadow), *filter(None, [env.get("PYTHONPATH")])])}
-
-
 def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tmp_path):
     """Issue 22 item 4: --version, -h, validate, ls, prune, table, compare, verify and plot import no JAX."""
     root, cfg, _ = two_variants

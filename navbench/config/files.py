@@ -132,17 +132,24 @@ def set_key(data: dict, path: str, value: Any, where: str) -> dict:
     return out
 
 
-def parse_override(assignment: str) -> tuple[str, Any]:
-    """One --set `a.b.c=value` as (key path, value parsed as YAML); a malformed one (no '=',
-    an empty key or key segment) is a ConfigError naming --set."""
+def split_assignment(assignment: str, option: str = "--set", value: str = "VALUE") -> tuple[str, str]:
+    """One `a.b.c=text` of the command line as (key path, text); a malformed one (no '=', an
+    empty key or key segment) is a ConfigError naming the option (--set, --grid) and its form."""
     path, eq, raw = assignment.partition("=")
     path = path.strip()
     if not eq:
-        raise ConfigError(f"--set {assignment}: expected KEY=VALUE")
+        raise ConfigError(f"{option} {assignment}: expected KEY={value}")
     if not path:
-        raise ConfigError(f"--set {assignment}: empty key (expected KEY=VALUE)")
+        raise ConfigError(f"{option} {assignment}: empty key (expected KEY={value})")
     if not all(part.strip() for part in path.split(".")):
-        raise ConfigError(f"--set {assignment}: empty segment in the key path {path!r} (expected a.b.c=VALUE)")
+        raise ConfigError(f"{option} {assignment}: empty segment in the key path {path!r} (expected a.b.c={value})")
+    return path, raw
+
+
+def parse_override(assignment: str) -> tuple[str, Any]:
+    """One --set `a.b.c=value` as (key path, value parsed as YAML); a malformed one is a
+    ConfigError naming --set (split_assignment)."""
+    path, raw = split_assignment(assignment)
     return path, parse_yaml(raw, f"--set {path}")
 
 
@@ -181,16 +188,21 @@ def validation_message(exc: ValidationError) -> tuple[str, str]:
     return loc or "(top level)", msg
 
 
-def validate(data: dict, source: str, set_keys=()) -> Experiment:
+def named_key(path: str, named: dict[str, str] | None) -> str:
+    """A key path at fault as the command line names it: `--set KEY` (or `--grid KEY`), then the
+    path below it, where it is (under) a key of named (key path -> its option and key); else the path."""
+    key = next((k for k in named or {} if path == k or path.startswith(k + ".")), None)
+    return path if key is None else named[key] + (f": {path}" if path != key else "")
+
+
+def validate(data: dict, source: str, named: dict[str, str] | None = None) -> Experiment:
     """Validate a raw mapping into a run config, or raise a one-line ConfigError naming source,
-    and `--set KEY` where the key at fault is (under) one of set_keys, the --set key paths."""
+    and `--set KEY` where the key at fault is (under) a key the command line set (named_key)."""
     try:
         return Experiment.model_validate(data)
     except ValidationError as exc:
         path, msg = validation_message(exc)
-        key = next((k for k in set_keys if path == k or path.startswith(k + ".")), None)
-        where = path if key is None else f"--set {key}" + (f": {path}" if path != key else "")
-        raise ConfigError(f"{source}: {where}: {msg}") from None
+        raise ConfigError(f"{source}: {named_key(path, named)}: {msg}") from None
 
 
 def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
@@ -203,7 +215,8 @@ def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
 
 def load(path: str | Path, overrides: list[str] = ()) -> Experiment:
     """Read, merge, override and validate the config of one run (a batch file: navbench.batch)."""
-    return validate(load_raw(path, overrides), str(path), [parse_override(o)[0] for o in overrides])
+    keys = [parse_override(o)[0] for o in overrides]
+    return validate(load_raw(path, overrides), str(path), {k: f"--set {k}" for k in keys})
 
 
 def dump(exp: Experiment) -> str:
