@@ -253,34 +253,27 @@ app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/
 app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(cli_data.golden)
 
 
-def rerun_command(rrd: Path, web: bool = False, port: int = 9090) -> list[str]:
-    """The Rerun CLI (shipped with rerun-sdk) command that views a recording; both the native
-    viewer's server and --web's web viewer (and its gRPC proxy) bind 127.0.0.1 only."""
-    from navbench.logs import rerun_executable
-
-    cmd = [rerun_executable(), "--bind", "127.0.0.1"]
-    if web:
-        cmd += ["--serve-web", "--web-viewer-port", str(port)]
-    return cmd + [str(rrd)]
-
-
 @app.command(epilog="Example: navbench view runs/paper/table3/ekf_r000 --web")
 def view(
-    run_dir: Annotated[Path, typer.Argument(help="Run folder (holding log.rrd) or an .rrd file.")],
+    run_dir: Annotated[Path, typer.Argument(metavar="RUN", help="Run folder (holding log.rrd) or an .rrd file.")],
     web: Annotated[bool, typer.Option("--web", help="Serve the web viewer on 127.0.0.1 instead of opening a window.")] = False,
-    port: Annotated[int, typer.Option(help="HTTP port of the web viewer (with --web).")] = 9090,
+    port: Annotated[Optional[int], typer.Option(help="HTTP port of the web viewer (with --web; default: a free port).")] = None,
+    grpc_port: Annotated[Optional[int], typer.Option(help="Port of the viewer's gRPC server, which serves --web's page "
+                                                          "the recording (default: a free port).")] = None,
 ):
-    """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer; SIGTERM and Ctrl-C stop it."""
+    """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer, its servers on 127.0.0.1
+    and Rerun's analytics off; --web prints its address once it is up. SIGTERM and Ctrl-C stop it."""
     import signal
-    import subprocess
+
+    from navbench import viewer
 
     rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
     if not rrd.is_file():
         _fail(f"{rrd}: no Rerun recording (only run 0 of each row and point is logged unless log.runs: all; or the run had log.rerun: false)")
-    if not 0 < port < 65536:
-        _fail(f"--port: must be 1-65535, got {port}")
-    if web:
-        typer.echo(f"serving {rrd} at http://127.0.0.1:{port} (Ctrl-C to stop)", err=True)
+    try:
+        port, grpc_port = viewer.ports(web, port, grpc_port)
+    except ValueError as exc:
+        _fail(str(exc))
     terminated = []
 
     def stop(signum, frame):
@@ -289,7 +282,15 @@ def view(
 
     previous = signal.signal(signal.SIGTERM, stop)
     try:
-        code = subprocess.call(rerun_command(rrd, web, port))  # on KeyboardInterrupt call() kills the viewer
+        with viewer.running(rrd, web, port, grpc_port) as proc:
+            if web:
+                typer.echo(f"serving {rrd} at {viewer.url(port, grpc_port)} (Ctrl-C to stop)", err=True)
+                typer.echo(f"ports: web viewer {port}, gRPC {grpc_port}; from another machine forward both "
+                           f"(ssh -L {port}:127.0.0.1:{port} -L {grpc_port}:127.0.0.1:{grpc_port} HOST) "
+                           "and open the same address", err=True)
+            code = proc.wait()
+    except viewer.ViewerError as exc:
+        _fail(str(exc), 1)
     except KeyboardInterrupt:
         code = 143 if terminated else 130
     finally:

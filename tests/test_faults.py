@@ -449,10 +449,10 @@ def test_a_run_that_cannot_be_written_is_named_and_the_serial_batch_goes_on(tmp_
 # ------------------------------------------------------------------------------------ the viewer
 
 def test_view_binds_loopback_in_both_modes():
-    from navbench import cli
+    from navbench import viewer
 
     for web in (False, True):
-        cmd = cli.rerun_command(Path("x.rrd"), web=web)
+        cmd = viewer.command(Path("x.rrd"), web, 9090, 9876)
         assert cmd[cmd.index("--bind") + 1] == "127.0.0.1"
 
 

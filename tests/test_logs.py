@@ -5,28 +5,35 @@ with rerun.chunk.RrdReader, two runs logged in parallel, the log config section,
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import re
 import shutil
+import socket
 import subprocess
+import sys
 import threading
+import time
+import urllib.request
 from pathlib import Path
 
 import numpy as np
+import psutil
 import pytest
 import yaml
 from mcap.reader import make_reader
 from rerun.chunk import RrdReader
 from typer.testing import CliRunner
 
-from navbench import batch, cli, config, logs, simulation, store
+from navbench import batch, cli, config, logs, simulation, store, viewer
 from navbench.execute import execute
 from navbench.logs import mcap as nb_mcap
 from navbench.logs import rerun as nb_rerun
 from navbench.models.error_state import STATE_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
-RERUN = [logs.rerun_executable()]
+RERUN = [viewer.rerun_executable()]
 SERIES_TOPICS = ("/truth/fix", "/estimate/fix", "/errors/position", "/error_states")
 NODE = shutil.which("node")
 MCAP_JS = ROOT / "tests" / "mcap_js"  # make mcap-js (part of make test) installs its packages where node is
@@ -423,16 +430,164 @@ def test_log_config_section():
         config.load(base, ["log.level=1"])
 
 
-def test_view_command(run, tmp_path, monkeypatch):
+# ------------------------------------------------------------------- navbench view (docs/logs.md)
+
+@pytest.fixture(scope="module")
+def tiny_rrd(tmp_path_factory):
+    """A one-scalar recording written with rerun-sdk: what the viewer tests open."""
+    import rerun as rr
+
+    path = tmp_path_factory.mktemp("rrd") / "tiny.rrd"
+    rec = rr.RecordingStream("navbench-view-test")
+    rec.save(path)
+    rec.log("x", rr.Scalars([1.0]))
+    rec.flush()
+    rec.disconnect()
+    return path
+
+
+class _Popen:
+    """subprocess.Popen recording its command and environment; the viewer exits at once."""
     calls = []
-    monkeypatch.setattr(subprocess, "call", lambda cmd: calls.append(cmd) or 0)
-    res = CliRunner().invoke(cli.app, ["view", str(run["dir"]), "--web", "--port", "9123"])
+
+    def __init__(self, cmd, env=None, **kw):
+        self.calls.append((cmd, env))
+        self.returncode = 0
+
+    def poll(self):
+        return 0
+
+    def wait(self, timeout=None):
+        return 0
+
+
+def test_view_command(tiny_rrd, tmp_path, monkeypatch):
+    monkeypatch.setattr(subprocess, "Popen", _Popen)
+    monkeypatch.setenv("DISPLAY", ":99")
+    monkeypatch.setenv("FORCE_RERUN_ANALYTICS", "1")
+    [grpc] = viewer.free_ports(1)
+    res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd), "--grpc-port", str(grpc)])
     assert res.exit_code == 0, res.output
-    cmd = calls[-1]
-    assert cmd[-1] == str(run["dir"] / "log.rrd")
-    assert cmd[cmd.index("--bind") + 1] == "127.0.0.1" and "--serve-web" in cmd and "9123" in cmd
-    res = CliRunner().invoke(cli.app, ["view", str(run["dir"])])
-    # the native viewer's server binds 127.0.0.1 too (it listened on every interface before)
-    assert res.exit_code == 0 and "--serve-web" not in calls[-1] and calls[-1][calls[-1].index("--bind") + 1] == "127.0.0.1"
+    cmd, env = _Popen.calls[-1]
+    # the native viewer's server binds 127.0.0.1 (it listened on every interface before), on the
+    # port given (a free one otherwise, not Rerun's default 9876)
+    assert cmd[-1] == str(tiny_rrd) and "--serve-web" not in cmd
+    assert cmd[cmd.index("--bind") + 1] == "127.0.0.1" and cmd[cmd.index("--port") + 1] == str(grpc)
+    assert env["CI"] == "1" and "FORCE_RERUN_ANALYTICS" not in env  # Rerun's analytics off in the child only
+    res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd)])
+    assert res.exit_code == 0 and 0 < int(_Popen.calls[-1][0][_Popen.calls[-1][0].index("--port") + 1]) < 65536
+    n = len(_Popen.calls)
+    for bad, says in ((["--port", "0"], "--port: must be 1-65535, got 0"),
+                      (["--grpc-port", "70000"], "--grpc-port: must be 1-65535, got 70000"),
+                      (["--web", "--port", "9200", "--grpc-port", "9200"], "--port and --grpc-port: must differ")):
+        res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd), *bad])
+        assert res.exit_code == 2 and says in res.output, res.output
     res = CliRunner().invoke(cli.app, ["view", str(tmp_path)])
     assert res.exit_code == 2 and "no Rerun recording" in res.output
+    assert len(_Popen.calls) == n, "a refused view started a viewer"
+
+
+def test_view_without_a_display_says_to_use_web(tiny_rrd, monkeypatch):
+    """The native viewer without a display printed winit's raw error; now one line, before any
+    viewer starts."""
+    monkeypatch.setattr(sys, "platform", "linux")
+    for name in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"):
+        monkeypatch.delenv(name, raising=False)
+    started = []
+    monkeypatch.setattr(subprocess, "Popen", lambda *a, **kw: started.append(a))
+    res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd)])
+    assert res.exit_code == 2 and not started, res.output
+    [line] = res.output.strip().splitlines()
+    assert "no display" in line and "navbench view RUN --web" in line
+
+
+def _viewer(args, env, log: Path) -> subprocess.Popen:
+    with open(log, "w") as err:
+        return subprocess.Popen([sys.executable, "-m", "navbench", "view", *map(str, args)], env=env,
+                                stdout=subprocess.DEVNULL, stderr=err)
+
+
+def _stop(procs) -> None:
+    """SIGTERM to each navbench view (which kills its viewer), then any process of theirs left killed."""
+    kids = []
+    for p in procs:
+        with contextlib.suppress(psutil.NoSuchProcess):
+            kids += psutil.Process(p.pid).children(recursive=True)
+        p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+    for k in kids:
+        with contextlib.suppress(psutil.NoSuchProcess):
+            k.kill()
+
+
+def test_two_web_viewers_at_once(tiny_rrd, tmp_path):
+    """Two `navbench view --web` at once: the second failed on the fixed gRPC port 9876 after
+    printing its address. Each now comes up on free ports, prints its address and both ports once
+    they accept connections, and runs Rerun with analytics off (its page says so too)."""
+    env = {**os.environ, "FORCE_RERUN_ANALYTICS": "1"}
+    logs_ = [tmp_path / f"view{i}.log" for i in (0, 1)]
+    procs = []
+    try:
+        for log in logs_:
+            procs.append(_viewer([tiny_rrd, "--web"], env, log))
+        ports = []
+        for proc, log in zip(procs, logs_):
+            t0 = time.monotonic()
+            while "ports: web viewer" not in log.read_text():
+                assert proc.poll() is None, log.read_text()
+                assert time.monotonic() - t0 < 60, "the viewer did not come up"
+                time.sleep(0.1)
+            text = log.read_text()
+            m = re.search(r"^ports: web viewer (\d+), gRPC (\d+);", text, re.M)
+            assert m and "Traceback" not in text, text
+            web, grpc = int(m[1]), int(m[2])
+            assert f"serving {tiny_rrd} at {viewer.url(web, grpc)} (Ctrl-C to stop)" in text, text
+            assert f"ssh -L {web}:127.0.0.1:{web} -L {grpc}:127.0.0.1:{grpc} HOST" in text
+            ports += [web, grpc]
+            page = urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=10).read().decode()
+            assert '<meta name="rerun-analytics" content="off"' in page
+            [rerun] = psutil.Process(proc.pid).children()
+            child = rerun.environ()
+            assert child["CI"] == "1" and "FORCE_RERUN_ANALYTICS" not in child, child
+            assert {(c.laddr.ip, c.laddr.port) for c in rerun.net_connections("inet")
+                    if c.status == psutil.CONN_LISTEN} == {("127.0.0.1", web), ("127.0.0.1", grpc)}
+        assert len(set(ports)) == 4, ports
+        assert all(p.poll() is None for p in procs), "a viewer stopped"
+    finally:
+        _stop(procs)
+
+
+def test_a_taken_port_is_one_line_before_any_viewer_starts(tiny_rrd, tmp_path):
+    """A taken --port: Rerun printed its own error after navbench's address, or hung at exit;
+    now one line naming the option, exit 2, nothing started."""
+    with socket.socket() as held:
+        held.bind(("127.0.0.1", 0))
+        held.listen()
+        port = held.getsockname()[1]
+        for args in (["--web", "--port", port], ["--grpc-port", port], ["--web", "--grpc-port", port]):
+            proc = _viewer([tiny_rrd, *args], os.environ, tmp_path / "view.log")
+            try:
+                assert proc.wait(timeout=60) == 2
+            finally:
+                _stop([proc])
+            text = (tmp_path / "view.log").read_text()
+            name = args[-2]
+            assert text == f"error: {name} {port}: in use on 127.0.0.1 (leave {name} out for a free port)\n", text
+
+
+def test_a_viewer_that_exits_before_it_is_up_is_one_line(tiny_rrd, monkeypatch):
+    """The viewer process ending before its ports accept connections (a port taken between
+    navbench choosing it and Rerun binding it): its cause in one line, no address, exit 1."""
+    said = ("import sys; print('\\x1b[2m2026-12-17T12:00:00Z\\x1b[0m  INFO re_importer: Loading', file=sys.stderr); "
+            "print('\\x1b[2m2026-12-17T12:00:01Z\\x1b[0m  WARN rerun::commands::entrypoint: Address already in use "
+            "(os error 98)', file=sys.stderr); print('shutting down', file=sys.stderr); sys.exit(1)")
+    monkeypatch.setattr(viewer, "command", lambda *a: [sys.executable, "-c", said])
+    res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd), "--web"])
+    assert res.exit_code == 1 and "serving" not in res.output, res.output
+    assert res.output.strip().splitlines()[-1] == ("error: the Rerun viewer exited (status 1) before it was up: "
+                                                   "Address already in use (os error 98)"), res.output

@@ -20,21 +20,6 @@ MCAP_NAME = "log.mcap"
 RRD_NAME = "log.rrd"
 
 
-def rerun_executable() -> str:
-    """The Rerun CLI binary shipped with rerun-sdk (`python -m rerun_cli` loses its exit code)."""
-    import shutil
-
-    try:
-        import rerun_cli
-
-        exe = Path(rerun_cli.__file__).parent / "rerun"
-        if exe.is_file():
-            return str(exe)
-    except ImportError:
-        pass
-    return shutil.which("rerun") or "rerun"
-
-
 def decimate(t_s: np.ndarray, rate_hz: float) -> np.ndarray:
     """Indices of the records kept at rate_hz: the first record at or after each multiple of
     1 / rate_hz (every record when rate_hz is the record rate)."""
