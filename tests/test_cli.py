@@ -7,6 +7,7 @@ import io
 import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import time
@@ -411,6 +412,46 @@ def test_every_command_help_has_an_example_and_plain_metavars(env):
         assert "<list[str]>" not in proc.stdout and "{cfg}" not in proc.stdout, cmd
     assert "KEY=VALUE" in navbench("run", "-h", env=env).stdout
     assert "CONFIG" in navbench("validate", "-h", env=env).stdout
+
+
+def readme_commands():
+    """The navbench command lines of README.md (its sh blocks and `navbench ...` in the text), as
+    words: comments and the [ ] of optional parts left out, `a; b` as two lines."""
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```sh\n(.*?)```", text, re.S)
+    spans = [s.replace("\n", " ") for s in re.findall(r"(?<!`)`(navbench [^`]+)`", re.sub(r"```.*?```", "", text, flags=re.S))]
+    for line in [line for b in blocks for line in b.splitlines()] + spans:
+        for part in line.split(";"):
+            words = shlex.split(part.replace("[", " ").replace("]", " "), comments=True)
+            if words[:1] == ["navbench"]:
+                yield words[1:]
+
+
+def test_every_readme_command_exists_and_its_configs_validate():
+    """Each navbench line of README.md names a command and options it has and files of the
+    repository that exist, and the run, simulate and validate lines over the repository's configs
+    resolve with their --set values (what a reader types first: a renamed key or file fails here)."""
+    from typer.main import get_command
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    app = get_command(cli.app)
+    validated = 0
+    for words in (w for w in readme_commands() if not w[0].isupper()):  # navbench COMMAND -h
+        cmd = app if words[0].startswith("-") else app.commands.get(words[0])
+        assert cmd is not None, f"README: navbench {words[0]}: no such command"
+        opts = {o for p in cmd.params for o in p.opts + p.secondary_opts} | {"-h", "--help"}
+        for w in words:
+            assert not w.startswith("-") or w.split("=")[0] in opts, f"README: navbench {' '.join(words)}: {w}?"
+        paths = [m for w in words if w.startswith(("configs/", "tests/")) for m in sorted(ROOT.glob(w))]
+        assert len(paths) >= sum(w.startswith(("configs/", "tests/")) for w in words), f"README: {words}: a missing file"
+        sets = [v for flag, v in zip(words, words[1:]) if flag == "--set"]
+        for cfg in (p for p in paths if p.suffix == ".yaml") if words[0] in ("run", "simulate", "validate") else ():
+            res = CliRunner().invoke(cli.app, ["validate", str(cfg), *[a for s in sets for a in ("--set", s)]])
+            assert res.exit_code == 0, (words, res.output)
+            validated += 1
+    assert validated >= 12, validated  # the parse found the examples (13 today)
 
 
 def test_the_docs_cite_docs_model_md_not_a_missing_file():
