@@ -451,7 +451,7 @@ def test_every_readme_command_exists_and_its_configs_validate():
             res = CliRunner().invoke(cli.app, ["validate", str(cfg), *[a for s in sets for a in ("--set", s)]])
             assert res.exit_code == 0, (words, res.output)
             validated += 1
-    assert validated >= 12, validated  # the parse found the examples (13 today)
+    assert validated >= 12, validated  # the parse found the examples (12 today)
 
 
 def test_the_docs_cite_docs_model_md_not_a_missing_file():
