@@ -4,6 +4,7 @@ import subprocess
 import sys
 
 import pytest
+import yaml
 
 from conftest import PAPER_BASE, write_yaml
 from navbench import config
@@ -103,3 +104,17 @@ def test_cli_validate_prints_resolved_config():
     proc = subprocess.run([sys.executable, "-m", "navbench", "validate", str(PAPER_BASE)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "start_lat_deg: 45.7796" in proc.stdout and "rate_hz: 100.0" in proc.stdout
+
+
+CONFIGS = sorted((PAPER_BASE.parents[1]).rglob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: str(p.relative_to(PAPER_BASE.parents[1])))
+def test_every_run_config_navbench_writes_loads_back(path):
+    """The class of a config navbench wrote itself (a run's config.yaml, validate's output) that it
+    then refuses: every row and point of every shipped config, dumped, validates to the same run
+    (a one-sensor row's dump holds the two-share default of fusion.federated_betas)."""
+    from navbench import batch
+
+    for exp in batch.rows(path):
+        assert config.validate(yaml.safe_load(config.dump(exp)), "config.yaml") == exp

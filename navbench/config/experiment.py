@@ -170,7 +170,9 @@ class Experiment(Section):
             raise _KeyedError("monte_carlo_draws", f"lists a draw twice: {self.monte_carlo_draws}")
         if len(self.sensors) < 2 and self.fusion.rule in fusion_rules.FUSING:
             raise _KeyedError("fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}")
-        configured = "federated_betas" in self.fusion.model_fields_set  # checked whatever the rule (wrong if unused too)
+        # checked whatever the rule (wrong if unused too), but not the default a config navbench wrote holds
+        configured = ("federated_betas" in self.fusion.model_fields_set
+                      and self.fusion.federated_betas != type(self.fusion).model_fields["federated_betas"].default)
         if (configured or self.fusion.rule == "federated") and len(self.fusion.federated_betas) != len(self.sensors):
             raise _KeyedError("fusion.federated_betas", f"needs one share per sensor ({len(self.sensors)}), "
                                                         f"got {self.fusion.federated_betas}")
