@@ -28,8 +28,11 @@ mcap-js:
 	  echo "note: npm ci --prefix $(MCAP_JS) failed (offline?): the indexed MCAP reader's test is skipped"; \
 	fi
 
+# The suite on TEST_WORKERS processes (pytest-xdist; default: the cores, at most 4: a worker holds
+# some 3 GB of compiled loops), each test file on one worker (its module fixtures run once).
+TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(min(4, len(os.sched_getaffinity(0))))')
 test: $(STAMP) mcap-js
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # Tables 2 and 3 (10 Monte Carlo runs each; table3's CKF row is table2's SINS/BD/DVL row, run
 # once) and Figures 4-6 under runs/paper/, then how far they are from the golden numbers
