@@ -505,13 +505,14 @@ def test_the_fake_run_plots(tmp_path):
     assert (tmp_path / "figs" / "track.png").is_file() and (tmp_path / "figs" / "errors.png").is_file()
 
 
-@pytest.mark.parametrize("out", ["afile", "afile/sub", None])
-@pytest.mark.parametrize("command", ["run", "simulate", "plot", "plot-compare"])
+OUT_DEFAULTS = {"run": "runs", "plot": "e/figures", "plot-compare": "e/figures"}  # simulate's --out is required
+
+
+@pytest.mark.parametrize("command,out", [(c, o) for c in ["run", "simulate", "plot", "plot-compare"]
+                                         for o in ["afile", "afile/sub"] + ([None] if c in OUT_DEFAULTS else [])])
 def test_an_out_that_cannot_be_a_folder(tmp_path, command, out):
     """None: the default --out (run: runs, plot: RUNDIR/figures) is a file."""
-    default = {"run": "runs", "plot": "e/figures", "plot-compare": "e/figures"}
-    if out is None and command not in default:
-        pytest.skip("simulate's --out is required")
+    default = OUT_DEFAULTS
     cfg = write(tmp_path / "c.yaml", SHORT)
     (tmp_path / "afile").write_text("not a folder\n")
     _plottable(tmp_path / "e" / "r000")
@@ -553,7 +554,7 @@ def test_table_consistency_without_rows_and_of_a_damaged_series(tmp_path):
 
 @pytest.mark.parametrize("extra,key", [
     ("fusion: {federated_betas: [1.0]}\n", "fusion.federated_betas"),  # two sensors under paper_exact
-    ("sensors: [bd]\nfusion: {federated_betas: [0.5, 0.5]}\n", "fusion.federated_betas"),  # one filter
+    ("sensors: [bd]\nfusion: {federated_betas: [0.3, 0.7]}\n", "fusion.federated_betas"),  # one filter (the two-share default [0.5, 0.5] is what every dumped config holds: accepted, listed unused)
     ("sensors: [dvl]\nbeidou: {latency_s: 500.0}\n", "beidou.latency_s"),  # beyond the run, Beidou unused
     ("sensors: [bd]\ndvl: {latency_s: 50.0}\n", "dvl.latency_s"),  # beyond the latency buffer, the DVL unused
     ("bdfix: {interval_s: 1.0e-300}\n", "bdfix.interval_s"),  # the fix unused
