@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from navbench import cli_data
+from navbench import cli_data, cli_import
 from navbench.cli_args import ConfigArg, GridOpt, RundirArg, SetOpt, _check_out, _fail, _version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -272,11 +272,11 @@ def plot(
         typer.echo(f"wrote {path}")
 
 
-app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim --set duration_s=1200 "
-                    "--run-index 3")(cli_data.simulate)
+app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim --set duration_s=1200 --run-index 3")(cli_data.simulate)
 app.command("ls", epilog="Example: navbench ls runs/paper")(cli_data.ls)
 app.command(epilog="Example: navbench prune runs (then navbench prune runs --yes)")(cli_data.prune)
 app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/table3::CKF")(cli_data.compare)
+app.add_typer(cli_import.import_app, name="import")
 app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(cli_data.golden)
 
 
