@@ -27,7 +27,8 @@ from navbench.sensors.aiding import MissingColumn, Table, column
 META = "recording.yaml"
 FORMAT = "navbench-recording-1"
 IMU, REFERENCE = "imu", "reference"  # imu.csv, reference.csv
-TIME_TOLERANCE_S = 1e-6  # how far an IMU sample time may be from k / imu.rate_hz
+TIME_TOLERANCE_S = 1e-6  # how far a regular IMU's sample time may be from k / imu.rate_hz
+MAX_INTERVAL_SAMPLES = 2.5  # the longest IMU interval accepted, in nominal intervals (imu.max_interval_s unset)
 REFERENCE_COLUMNS = ("t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_rad", "roll_rad",
                      "heading_rad")  # each angle as _rad or _deg (truth.csv's layout)
 IMU_COLUMNS = {"increments": ("dtheta_{}_rad", "dv_{}_mps"), "rates": ("omega_{}_radps", "f_{}_mps2")}
@@ -58,9 +59,11 @@ PLAUSIBLE = (
 
 
 class ImuMeta(Section):
-    """The IMU of a recording: its rate, axes (or a mounting rotation), increments or rates, noise."""
+    """The IMU of a recording: its nominal rate, the longest interval between samples that is not
+    a gap (default 2.5 / rate_hz), axes (or a mounting rotation), increments or rates, noise."""
 
     rate_hz: PositiveFloat
+    max_interval_s: Optional[PositiveFloat] = None
     axes: Literal[tuple(AXES)] = "RFU"
     mounting_rotation: Optional[Annotated[list[Vec3], Field(min_length=3, max_length=3)]] = None
     quantity: Literal[tuple(IMU_COLUMNS)] = "increments"
@@ -204,23 +207,36 @@ def _check_times(path: Path, table: Table) -> None:
             _fail(path, "arrival_s", int(np.argmax(late)) + 1, "arrives before its sample time t_s")
 
 
+def regular(t: np.ndarray, rate_hz: float) -> bool:
+    """Whether IMU sample times are k / rate_hz (k = 1, 2, ...) within TIME_TOLERANCE_S."""
+    return bool(np.all(np.abs(t - np.arange(1, len(t) + 1) / rate_hz) <= TIME_TOLERANCE_S))
+
+
+def intervals(t: np.ndarray, rate_hz: float) -> np.ndarray:
+    """The interval each IMU sample covers: since the previous sample, the first one nominal interval."""
+    return np.diff(t, prepend=t[0] - 1.0 / rate_hz)
+
+
 def _check_imu(path: Path, table: Table, imu: ImuMeta) -> None:
-    """The IMU's columns, one sample every 1 / rate_hz from t = 1 / rate_hz, and the gravity it senses."""
+    """The IMU's columns; its times k / rate_hz, or irregular from the first interval starting by
+    t = 0 with no gap (no interval above imu.max_interval_s); the gravity it senses."""
     dt = 1.0 / imu.rate_hz
     rot, force = IMU_COLUMNS[imu.quantity]
     for name in [c.format(a) for c in (rot, force) for a in "xyz"]:
         if name not in table.columns:
             raise ConfigError(f"{path}: column {name}: missing (imu.quantity is {imu.quantity})")
     t = table.data[:, table.columns.index("t_s")]
-    off = np.abs(t - np.arange(1, len(t) + 1) * dt) > TIME_TOLERANCE_S
-    if off.any():
-        k = int(np.argmax(off))
-        gap = t[k] - (t[k - 1] if k else 0.0)
-        what = (f"a gap of {gap:.6g} s before t = {float(t[k])!r} s" if gap > 1.5 * dt else
-                f"t = {float(t[k])!r} s is not {k + 1} / imu.rate_hz")
-        _fail(path, "t_s", k + 1, f"{what} (imu.rate_hz {imu.rate_hz:g}: one sample every {dt:g} s from t = {dt:g} s; "
-                                  "irregular IMU intervals are not supported yet)")
-    scale = dt if imu.quantity == "increments" else 1.0
+    step = intervals(t, imu.rate_hz)
+    if not regular(t, imu.rate_hz):
+        longest = imu.max_interval_s or MAX_INTERVAL_SAMPLES * dt
+        if t[0] > dt + TIME_TOLERANCE_S:
+            _fail(path, "t_s", 1, f"the first sample at t = {float(t[0])!r} s covers the {dt:g} s (1 / imu.rate_hz) "
+                                  "before it, which must start by t = 0 s")
+        if (step > longest + TIME_TOLERANCE_S).any():
+            k = int(np.argmax(step > longest + TIME_TOLERANCE_S))
+            _fail(path, "t_s", k + 1, f"a gap of {step[k]:.6g} s before t = {float(t[k])!r} s (longer than "
+                                      f"imu.max_interval_s, {longest:g} s)")
+    scale = step if imu.quantity == "increments" else np.ones_like(t)
     for kind, bound in ((rot, MAX_RATE_RADPS), (force, MAX_FORCE_MPS2)):
         for a in "xyz":
             name = kind.format(a)

@@ -17,18 +17,35 @@ from navbench.simulation import Streams
 from navbench.trajectory import Reference
 
 
+def on_the_grid(t: np.ndarray, inc: np.ndarray, rate_hz: float, n: int) -> np.ndarray:
+    """Increments over ((k - 1) / rate_hz, k / rate_hz], k = 1..n, from increments inc over the
+    irregular intervals ending at t (recording.intervals): their running sum, linear between
+    sample times (the rate held over each interval), differenced on the grid."""
+    knots = np.concatenate([[t[0] - 1.0 / rate_hz], t])
+    total = np.vstack([np.zeros(3), np.cumsum(inc, axis=0)])
+    grid = np.arange(n + 1) / rate_hz
+    return np.diff(np.column_stack([np.interp(grid, knots, total[:, a]) for a in range(3)]), axis=0)
+
+
 def _imu(rec: recording.Recording, exp: Experiment):
-    """The IMU's sample times and increments in the RFU body axes, over duration_s."""
+    """The IMU's sample times k / rate_hz and increments in the RFU body axes, over duration_s;
+    an irregular IMU's increments moved onto that grid (on_the_grid)."""
     imu, table = rec.meta.imu, rec.tables[recording.IMU]
     n = int(round(exp.duration_s * imu.rate_hz))
-    if len(table.data) < n:
-        raise ConfigError(f"{rec.folder / 'imu.csv'}: {len(table.data)} samples ({table.data[-1, 0]:g} s), fewer than "
+    t = column(table, "t_s")
+    if t[-1] < n / imu.rate_hz - recording.TIME_TOLERANCE_S:
+        raise ConfigError(f"{rec.folder / 'imu.csv'}: {len(table.data)} samples ({t[-1]:g} s), fewer than "
                           f"duration_s ({exp.duration_s:g} s) needs")
     rot, force = recording.IMU_COLUMNS[imu.quantity]
-    scale = 1.0 if imu.quantity == "increments" else 1.0 / imu.rate_hz
     axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
-    dtheta, dv = (np.column_stack([column(table, q.format(a)) for a in "xyz"])[:n] * scale @ axes.T for q in (rot, force))
-    return column(table, "t_s")[:n], dtheta, dv
+    regular = recording.regular(t, imu.rate_hz)
+    scale = 1.0 if imu.quantity == "increments" else (1.0 / imu.rate_hz if regular else
+                                                      recording.intervals(t, imu.rate_hz)[:, None])
+    rows = slice(n) if regular else slice(None)
+    dtheta, dv = (np.column_stack([column(table, q.format(a)) for a in "xyz"])[rows] * scale @ axes.T for q in (rot, force))
+    if regular:
+        return t[:n], dtheta, dv
+    return np.arange(1, n + 1) / imu.rate_hz, *(on_the_grid(t, inc, imu.rate_hz, n) for inc in (dtheta, dv))
 
 
 def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Table]:
