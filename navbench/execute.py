@@ -63,7 +63,7 @@ def simulate(exp: Experiment, run_index: int) -> tuple[Motion, simulation.Stream
     """The trajectory and the sensor streams of one run (the ideal IMU increments cached), or the
     reference and the recorded streams of a run replaying a recording (navbench.replay)."""
     if exp.recording is not None:
-        return replay.streams(exp)
+        return replay.streams(exp, run_index)
     motion = Motion(exp.trajectory)
     return motion, simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
 

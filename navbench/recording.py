@@ -102,10 +102,9 @@ class Recording(NamedTuple):
 
 
 def _check_meta(meta: Meta) -> None:
-    for name, arm in meta.lever_arms_m.items():
-        if any(arm):
-            raise _KeyedError(f"lever_arms_m.{name}", f"{arm} m: lever-arm compensation is not supported yet "
-                                                      "(give [0, 0, 0])")
+    if any(meta.lever_arms_m.get("dvl", ())):
+        raise _KeyedError("lever_arms_m.dvl", f"{meta.lever_arms_m['dvl']} m: the DVL's lever-arm compensation is not "
+                                              "supported yet (give [0, 0, 0])")
     r = meta.imu.mounting_rotation
     if r is not None and not (np.allclose(np.array(r) @ np.array(r).T, np.eye(3), atol=1e-9) and np.linalg.det(r) > 0):
         raise _KeyedError("imu.mounting_rotation", f"must be a rotation matrix (orthonormal, determinant +1), got {r}")
@@ -291,9 +290,12 @@ def _check_reference(path: Path, table: Table) -> None:
 
 
 def run_keys(meta: Meta) -> dict[str, Any]:
-    """What a recording sets in the config of a run replaying it: imu.rate_hz and each stream's
-    sampling (interval_s, phase_s, latency_s; Beidou's satellites), by key path."""
+    """What a recording sets in the config of a run replaying it: imu.rate_hz, each stream's
+    sampling (interval_s, phase_s, latency_s; Beidou's satellites) and the fix antenna's lever arm
+    (lever_arms_m.gnss as bdfix.lever_arm_m), by key path."""
     out = {"imu.rate_hz": meta.imu.rate_hz}
+    if "bdfix" in meta.streams and "gnss" in meta.lever_arms_m:
+        out["bdfix.lever_arm_m"] = meta.lever_arms_m["gnss"]
     for name, s in meta.streams.items():
         out |= {f"{name}.interval_s": s.interval_s, f"{name}.phase_s": s.phase_s, f"{name}.latency_s": s.latency_s}
         if s.satellites is not None:
@@ -311,7 +313,7 @@ def describe(exp: Experiment, streams: list[str], provenance: str, licence: str)
     """recording.yaml of a simulated run (its streams: the config sections of the aiding CSVs)."""
     imu = exp.imu.model_dump(mode="json")
     out = {"format": FORMAT, "time_origin": "t_s = 0 s at the start of the simulated run", "provenance": provenance,
-           "licence": licence, "lever_arms_m": {"gnss": [0.0, 0.0, 0.0], "dvl": [0.0, 0.0, 0.0]},
+           "licence": licence, "lever_arms_m": {"gnss": list(exp.bdfix.lever_arm_m), "dvl": [0.0, 0.0, 0.0]},
            "imu": {"rate_hz": exp.imu.rate_hz, "axes": "RFU", "quantity": "increments",
                    "noise": {k: imu[k] for k in NOISE_KEYS["imu"]}}, "streams": {}}
     for name in streams:

@@ -1,8 +1,8 @@
 """Replaying a recording (docs/recordings.md): the streams of a run config with `recording:` read
 from its folder (navbench.recording) instead of simulated, and its reference as the truth.
 
-The recorded streams are the same in every Monte Carlo run; the run's draws of initial errors
-(the only draws a replay allows) and the config's outages (samples dropped) apply to them.
+The recorded streams are the same in every Monte Carlo run; the run's draws of initial errors and
+outage starts (the only draws a replay allows) and the config's outages (samples dropped) apply to them.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 
 from navbench import recording
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment
-from navbench.sensors import noise, registry
+from navbench.sensors import draws, noise, registry
 from navbench.sensors.aiding import MissingColumn, Table, column, rows
 from navbench.simulation import Streams
 from navbench.trajectory import Reference
@@ -84,10 +84,12 @@ def _records(rec: recording.Recording, exp: Experiment) -> dict:
     return out
 
 
-def streams(exp: Experiment) -> tuple[Reference, Streams]:
-    """The reference and the streams of a run replaying exp.recording (every file checked first)."""
+def streams(exp: Experiment, run_index: int = 0) -> tuple[Reference, Streams]:
+    """The reference and the streams of Monte Carlo run run_index replaying exp.recording (every
+    file checked first), without the samples of its outages (drawn ones included)."""
     rec = recording.read(exp.recording)
     ref, true_errors = _reference(rec, exp)
     t, dtheta, dv = _imu(rec, exp)
     unknown = np.full_like(dtheta, np.nan)
-    return ref, Streams(t, dtheta, dv, unknown, unknown, _records(rec, exp), exp.imu_si, true_errors)
+    return ref, Streams(t, dtheta, dv, unknown, unknown, _records(rec, draws.apply(exp, run_index)), exp.imu_si,
+                        true_errors)

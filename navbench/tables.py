@@ -180,9 +180,12 @@ def table_notes(groups: list[dict], paper: dict | None = None, consistency: bool
     notes += _nees_flags(groups)
     drawn = dict.fromkeys(d for g in groups for d in g["config"].get("monte_carlo_draws") or ())
     if drawn:
-        fixed = [d for d in DRAWS if d not in drawn]
+        fixed = [d for d in DRAWS if d not in drawn and d != "outage_start"]  # no outage start without a drawn outage
+        normal = [d for d in drawn if d != "outage_start"]
         notes.append("Drawn per Monte Carlo run from N(0, configured value^2) (monte_carlo_draws, docs/sensors.md): "
-                     + ", ".join(drawn) + (f"; at their configured value in every run: {', '.join(fixed)}" if fixed else "")
+                     + ", ".join(normal or ["none"])
+                     + ("; uniform in [start_from_s, start_to_s]: the start of each drawn_outage" if "outage_start" in drawn else "")
+                     + (f"; at their configured value in every run: {', '.join(fixed)}" if fixed else "")
                      + "; the filters' initial sigma is the configured value.")
     return notes
 

@@ -111,11 +111,12 @@ def test_every_state_with_an_initial_sigma_is_drawn_by_one_kind_or_random_in_eve
     assert set(draws.DRAWN_STATES) == set(DRAWS)
 
 
-def test_the_paper_tables_draw_every_kind():
+def test_the_paper_tables_draw_every_kind_of_error():
     from conftest import ROOT
     from navbench import batch
     from navbench.config.experiment import DRAWS
 
     for name in ("table2", "table3"):
         for job in batch.load(ROOT / "configs" / "paper" / f"{name}.yaml"):
-            assert sorted(job.exp.monte_carlo_draws) == sorted(DRAWS), (name, job.exp.row)
+            errors = [d for d in DRAWS if draws.DRAWN_STATES[d]]  # outage_start draws no error (the paper has no outage)
+            assert sorted(job.exp.monte_carlo_draws) == sorted(errors), (name, job.exp.row)

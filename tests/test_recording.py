@@ -117,8 +117,8 @@ BAD = {  # class: (damage to the folder, words of the one line)
                           ["imu.csv", "column t_s, row 1", "0.03 s", "must start by t = 0 s"]),
     "arrival before sample": (lambda f: _edit(f / "dvl.csv", _cell("arrival_s", 2, lambda v: "0.0")),
                               ["dvl.csv", "column arrival_s, row 2", "before its sample time"]),
-    "lever arm": (_yaml(lambda m: m["lever_arms_m"].update(gnss=[0.5, 0.0, 1.2])),
-                  ["recording.yaml", "lever_arms_m.gnss", "not supported yet"]),
+    "DVL lever arm": (_yaml(lambda m: m["lever_arms_m"].update(dvl=[0.5, 0.0, 1.2])),
+                      ["recording.yaml", "lever_arms_m.dvl", "not supported yet"]),
     "unknown key": (_yaml(lambda m: m.update(colour="red")), ["recording.yaml", "colour", "unknown key"]),
     "missing stream file": (lambda f: (f / "dvl.csv").unlink(), ["dvl.csv", "file not found"]),
     "unlisted stream": (_yaml(lambda m: m["streams"].pop("dvl")), ["dvl.csv", "not in recording.yaml's streams"]),
@@ -177,7 +177,7 @@ def test_the_recording_sets_the_sampling_and_its_stated_noise_where_the_config_d
     exp = batch.load(bare)[0].exp
     assert exp.beidou.pseudorange_noise_m == 7.0 and exp.dvl.interval_s == 0.2 and exp.trajectory is None
     assert CliRunner().invoke(cli.app, ["validate", str(bare)]).exit_code == 0
-    for args, words in ((["--set", "monte_carlo_draws=[imu_biases]"], "only initial_errors can be drawn"),
+    for args, words in ((["--set", "monte_carlo_draws=[imu_biases]"], "only initial_errors and outage_start can be drawn"),
                         (["--set", f"recording={tmp_path / 'nope'}"], "nope: recording: not a folder")):
         res = CliRunner().invoke(cli.app, ["validate", str(bare), *args])
         assert res.exit_code == 2 and words in res.output and len(res.output.strip().splitlines()) == 1, res.output

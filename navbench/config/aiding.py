@@ -2,22 +2,46 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, Optional
 
-from pydantic import Field, model_validator
+from pydantic import Field, model_serializer, model_validator
 
-from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Window, _KeyedError
+from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, _KeyedError
 from navbench.earth import A_M
+
+
+class DrawnOutage(Section):
+    """An outage of duration_s whose start each Monte Carlo run draws uniformly from
+    [start_from_s, start_to_s] (monte_carlo_draws: outage_start; navbench.sensors.draws)."""
+
+    duration_s: PositiveFloat
+    start_from_s: NonNegFloat = 0.0
+    start_to_s: NonNegFloat
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.start_to_s < self.start_from_s:
+            raise _KeyedError("start_to_s", f"must be at least start_from_s ({self.start_from_s}), got {self.start_to_s}")
+        return self
 
 
 class Stream(Section):
     """Sampling of an aiding sensor: samples at phase_s + k interval_s, arriving latency_s after
-    they are taken; none inside an outage window [start_s, end_s] (closed)."""
+    they are taken; none inside an outage window [start_s, end_s] (closed), nor inside the run's
+    drawn outage (drawn_outage)."""
 
     interval_s: PositiveFloat
     phase_s: NonNegFloat = 0.0
     latency_s: NonNegFloat = 0.0
     outages_s: list[Window] = []
+    drawn_outage: Optional[DrawnOutage] = None
+
+    @model_serializer(mode="wrap")
+    def _without_unused_new_keys(self, handler):
+        """A dump (the run's identity) leaves out the keys added after runs were made while unused
+        (no drawn_outage, a zero lever_arm_m): runs made before them keep their identity."""
+        return {k: v for k, v in handler(self).items()
+                if not ((k == "drawn_outage" and v is None) or (k == "lever_arm_m" and not any(v)))}
 
     @model_validator(mode="after")
     def _sampling(self):
@@ -143,3 +167,4 @@ class BeidouFix(Stream):
 
     interval_s: PositiveFloat = 1.0
     noise_m: NonNegFloat = 10.0
+    lever_arm_m: Vec3 = [0.0, 0.0, 0.0]  # the antenna from the IMU, RFU body axes (m)

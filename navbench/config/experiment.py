@@ -25,7 +25,8 @@ SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl", "bdfix": "bdfix"}
 
 # What a Monte Carlo run may draw instead of taking the configured value (navbench.sensors.draws).
 # A new kind is appended: its index is its random stream (navbench.sensors.draws), the others keep theirs.
-DRAWS = ("imu_biases", "dvl_scale_factor", "clock_bias", "initial_errors", "clock_drift")
+DRAWS = ("imu_biases", "dvl_scale_factor", "clock_bias", "initial_errors", "clock_drift", "outage_start")
+REPLAY_DRAWS = ("initial_errors", "outage_start")  # the draws that leave a recording's streams as recorded
 
 
 def _log_within_record_rate(log: Log, info: ValidationInfo) -> Log:
@@ -121,10 +122,23 @@ class Experiment(Section):
     def _trajectory_or_recording(self):
         if self.trajectory is None and self.recording is None:
             raise _KeyedError("trajectory", "required key is missing (or name a recording: folder to replay)")
-        if self.recording is not None and self.monte_carlo_draws not in ([], ["initial_errors"]):
-            drawn = [d for d in self.monte_carlo_draws if d != "initial_errors"]
+        drawn = [d for d in self.monte_carlo_draws if d not in REPLAY_DRAWS]
+        if self.recording is not None and drawn:
             raise _KeyedError("monte_carlo_draws", f"{', '.join(drawn)} would change the sensors' streams, which "
-                                                   "the recording fixes: only initial_errors can be drawn in a replay")
+                                                   f"the recording fixes: only {' and '.join(REPLAY_DRAWS)} can be drawn "
+                                                   "in a replay")
+        return self
+
+    @model_validator(mode="after")
+    def _drawn_outages(self):
+        """A drawn outage needs the outage_start draw (else it would be silently left out) and ends inside the run."""
+        drawn = {s: getattr(self, s).drawn_outage for s in SENSOR_SECTIONS.values() if getattr(self, s).drawn_outage}
+        for section, o in drawn.items():
+            if "outage_start" not in self.monte_carlo_draws:
+                raise _KeyedError(f"{section}.drawn_outage", "is set, but monte_carlo_draws does not list outage_start")
+            if o.start_to_s + o.duration_s > self.duration_s:
+                raise _KeyedError(f"{section}.drawn_outage", f"can end at {o.start_to_s + o.duration_s:g} s "
+                                                             f"(start_to_s + duration_s), after duration_s ({self.duration_s:g} s)")
         return self
 
     @model_validator(mode="after")

@@ -1,9 +1,12 @@
 """A Beidou position fix (RDSS-like active positioning), loosely coupled: latitude and longitude.
 
-Measured: lat = lat_true + n_N / (R_M + h), lon = lon_true + n_E / ((R_N + h) cos lat_true), with n_N, n_E
-white N(0, noise_m^2) (stream navbench.sensors.noise.BDFIX). In the filter the fix is the
-North/East offset (m) of the fix from the SINS position, predicted from the error states as
--(dlat R_M, dlon R_N cos lat) (the estimate is SINS minus X, eq. 17's position part).
+Measured at the antenna, lever_arm_m (l, RFU body axes) from the IMU: lat = lat_true + (n_N + a_N) / (R_M + h),
+lon = lon_true + (n_E + a_E) / ((R_N + h) cos lat_true), a = C_b^n l, with n_N, n_E white
+N(0, noise_m^2) (stream navbench.sensors.noise.BDFIX). In the filter the fix is the North/East
+offset (m) of the fix from the SINS position less the lever arm turned by the SINS attitude
+(C_b^n l; the attitude error's part, phi x l, is left out: 2.4 cm for 1 deg and 1.4 m),
+predicted from the error states as -(dlat R_M, dlon R_N cos lat) (the estimate is SINS minus X,
+eq. 17's position part).
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import earth, schedule
+from navbench import attitude, earth, schedule
 from navbench.models import error_state as es
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
@@ -46,13 +49,18 @@ def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> F
     """The fixes of one run along the truth trajectory (draws on the full grid, then the outage
     samples are removed)."""
     t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
-    lat, lon, *_ = motion.state_at(t)
+    lat, lon, _, _, euler, _ = motion.state_at(t)
     lat, lon = np.asarray(lat), np.asarray(lon)
     r_m, r_n = (np.asarray(r) + motion.height_m for r in earth.radii(lat))
     err = noise.rng(seed, run_index, noise.BDFIX, 0).standard_normal((len(t), 2)) * cfg.noise_m
     keep = noise.outside_outages(t, cfg.outages_s)
-    lat_m = lat + err[:, 0] / r_m
-    lon_m = lon + err[:, 1] / (r_n * np.cos(lat))
+    offset = err
+    if any(cfg.lever_arm_m):
+        euler = np.asarray(euler)
+        arm = np.asarray(attitude.euler_to_dcm(euler[:, 0], euler[:, 1], euler[:, 2])) @ np.asarray(cfg.lever_arm_m)
+        offset = err + arm[:, [1, 0]]  # North, East
+    lat_m = lat + offset[:, 0] / r_m
+    lon_m = lon + offset[:, 1] / (r_n * np.cos(lat))
     return FixRecord(t[keep], t[keep] + cfg.latency_s, lat_m[keep], lon_m[keep], err[keep, 0], err[keep, 1])
 
 
@@ -63,9 +71,10 @@ def fix_predicted(x, nom, scale):
 
 
 class FixParams(NamedTuple):
-    """The filters' fix numbers: R (2, 2)."""
+    """The filters' fix numbers: R (2, 2), the antenna's lever arm (3,: RFU body axes, m)."""
 
     r: jax.Array
+    lever_arm: jax.Array
 
 
 @dataclass(frozen=True)
@@ -86,7 +95,7 @@ class BeidouFixAiding:
         return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.lat_rad, rec.lon_rad]))
 
     def params(self, exp) -> FixParams:
-        return FixParams(jnp.eye(2) * max(exp.bdfix.noise_m, 1e-3) ** 2)
+        return FixParams(jnp.eye(2) * max(exp.bdfix.noise_m, 1e-3) ** 2, jnp.asarray(exp.bdfix.lever_arm_m, jnp.float64))
 
     def error_model(self, exp) -> dict:
         return {}  # white errors: no error states
@@ -110,5 +119,6 @@ class BeidouFixAiding:
         r_m, r_n = earth.radii(nom.lat)
         scale = jnp.array([r_m + nom.h, (r_n + nom.h) * jnp.cos(nom.lat)])
         dlon = jnp.mod(z[1] - nom.lon + jnp.pi, 2.0 * jnp.pi) - jnp.pi
-        offset = jnp.array([(z[0] - nom.lat) * scale[0], dlon * scale[1]])
+        arm = nom.c_bn @ p.lever_arm  # ENU
+        offset = jnp.array([(z[0] - nom.lat) * scale[0] - arm[1], dlon * scale[1] - arm[0]])
         return Measurement(offset, fix_predicted, p.r, (scale,))

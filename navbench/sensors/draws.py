@@ -8,6 +8,8 @@ run k, by a draw from N(0, value^2), independently per component:
     clock_bias         beidou.clock.bias_m (the receiver clock bias at t = 0)
     clock_drift        beidou.clock.drift_mps (the receiver clock drift at t = 0)
     initial_errors     every key of initial_errors (lat, lon, vE, vN, phi_x, phi_y, phi_z)
+    outage_start       each aiding stream's drawn_outage: its start uniform in [start_from_s,
+                       start_to_s], the outage added to the stream's outages_s
 
 Each has its own stream (navbench.sensors.noise.DRAWS, component = its index in
 config.experiment.DRAWS), from (seed, run index) only: run k's draws are the same whatever
@@ -20,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.config import Experiment
+from navbench.config import SENSOR_SECTIONS, Experiment
 from navbench.config.experiment import DRAWS
 from navbench.sensors import noise
 
@@ -32,6 +34,7 @@ DRAWN_STATES = {
     "imu_biases": ("accel_bias_x_mps2", "accel_bias_y_mps2", "gyro_drift_x_radps", "gyro_drift_y_radps",
                    "gyro_drift_z_radps"),
     "clock_bias": ("clock_bias_m",), "clock_drift": ("clock_drift_mps",), "dvl_scale_factor": ("dvl_scale_factor",),
+    "outage_start": (),  # an outage: no error state
 }
 ALWAYS_RANDOM_STATES = ("dvl_velocity_drift_mps", "dvl_drift_angle_rad")
 
@@ -46,6 +49,22 @@ def _draw(exp: Experiment, run_index: int, what: str, sigma) -> np.ndarray:
 
 def _floats(a) -> list[float]:
     return [float(v) for v in np.atleast_1d(a)]
+
+
+def _drawn_outages(exp: Experiment, run_index: int, update: dict) -> dict:
+    """Each stream with a drawn_outage (as update has it so far), the run's outage added: one
+    uniform per sensor section (in SENSOR_SECTIONS' order), so that a section's start does not
+    depend on the others'."""
+    gen = noise.rng(exp.seed, run_index, noise.DRAWS, DRAWS.index("outage_start"))
+    u = gen.uniform(size=len(SENSOR_SECTIONS))
+    out = {}
+    for i, section in enumerate(SENSOR_SECTIONS.values()):
+        stream = update.get(section, getattr(exp, section))
+        o = stream.drawn_outage
+        if o is not None:
+            start = o.start_from_s + float(u[i]) * (o.start_to_s - o.start_from_s)
+            out[section] = stream.model_copy(update={"outages_s": stream.outages_s + [[start, start + o.duration_s]]})
+    return out
 
 
 def apply(exp: Experiment, run_index: int) -> Experiment:
@@ -65,6 +84,8 @@ def apply(exp: Experiment, run_index: int) -> Experiment:
              for what, key in (("clock_bias", "bias_m"), ("clock_drift", "drift_mps")) if what in exp.monte_carlo_draws}
     if clock:
         update["beidou"] = exp.beidou.model_copy(update={"clock": exp.beidou.clock.model_copy(update=clock)})
+    if "outage_start" in exp.monte_carlo_draws:
+        update |= _drawn_outages(exp, run_index, update)
     if "initial_errors" in exp.monte_carlo_draws:
         e = exp.initial_errors
         values = _draw(exp, run_index, "initial_errors", [getattr(e, k) for k in INITIAL_ERROR_KEYS])
