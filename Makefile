@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses bench clean
+.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses real bench clean
 
 setup: $(STAMP)
 
@@ -89,6 +89,17 @@ sweeps: $(STAMP)
 HYPOTHESES := $(wildcard configs/paper/hypotheses/*.yaml)
 hypotheses: $(STAMP)
 	$(call run_and_report,$(HYPOTHESES),runs/hypotheses)
+
+# Recorded data (docs/real-data.md): the HGuide n380 car drive of the onavdata package (pip, 0.2.5;
+# no licence stated, so downloaded here, never committed), imported as a recording under
+# data/real/, then configs/real/ run into runs/real/ with a table and figures.
+REAL := data/real
+ONAVDATA_DRIVE := $(REAL)/onavdata-0.2.5/onavdata/data/HGuide n380/2021-04-27C-car-hill-drive
+real: $(STAMP)
+	@test -d "$(ONAVDATA_DRIVE)" || { $(BIN)/pip download --quiet --no-deps onavdata==0.2.5 -d $(REAL)/wheels && \
+	  $(BIN)/python -m zipfile -e $(REAL)/wheels/onavdata-0.2.5-py3-none-any.whl $(REAL)/onavdata-0.2.5; }
+	@test -f $(REAL)/n380-car/recording.yaml || $(BIN)/navbench import onavdata "$(ONAVDATA_DRIVE)" --out $(REAL)/n380-car
+	$(call run_and_report,configs/real/n380_car.yaml configs/real/n380_car_outages.yaml,runs/real)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
