@@ -276,7 +276,7 @@ app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim
 app.command("ls", epilog="Example: navbench ls runs/paper")(cli_data.ls)
 app.command(epilog="Example: navbench prune runs (then navbench prune runs --yes)")(cli_data.prune)
 app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/table3::CKF")(cli_data.compare)
-app.add_typer(cli_import.import_app, name="import")
+app.add_typer(cli_import.import_app, name="import"); app.add_typer(cli_import.export_app, name="export")
 app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(cli_data.golden)
 
 

@@ -1,9 +1,73 @@
 """`navbench import <source> ...`: logged data in another format written as a navbench
-recording (docs/recordings.md), one sub-command per source format (navbench.imports)."""
+recording (docs/recordings.md), one sub-command per source format (navbench.imports); and
+`navbench export <format> ...`, a recording written in another format (a ROS 2 bag)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from navbench.cli_args import _check_out, _fail
 
 import_app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False,
                          help="Convert logged data (a dataset, a ROS 2 bag) into a navbench recording.")
+
+export_app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False,
+                         help="Write a navbench recording in another format (a ROS 2 bag).")
+
+BagArg = Annotated[Path, typer.Argument(metavar="BAG", help="A ROS 2 bag: one .mcap file.")]
+RecArg = Annotated[Path, typer.Argument(metavar="REC", help="A recording folder (docs/recordings.md).")]
+
+
+@import_app.command("ros2", epilog="Example: navbench import ros2 sim.mcap --topics sim.topics.yaml --out rec")
+def import_ros2(
+    bag: BagArg,
+    topics: Annotated[Path, typer.Option("--topics", metavar="FILE", help="The topic map (YAML): the topic of each "
+                                         "stream, the IMU rate, the reference's origin (docs/recordings.md).")],
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="The recording folder to write (new or empty).")],
+):
+    """Convert a ROS 2 bag (MCAP: sensor_msgs/Imu, NavSatFix as bdfix, TwistWithCovarianceStamped as
+    dvl, nav_msgs/Odometry as the reference) into a recording, checked as a replay reads it; written
+    whole or not at all."""
+    from navbench.config import ConfigError
+    from navbench.imports import ros2
+
+    _check_out(out)
+    try:
+        paths = ros2.import_bag(bag, topics, out)
+    except ConfigError as exc:
+        _fail(str(exc))
+    for path in paths:
+        typer.echo(f"wrote {path}")
+
+
+@export_app.command("ros2", epilog="Example: navbench export ros2 sim --out sim.mcap")
+def export_ros2(
+    rec: RecArg,
+    out: Annotated[Path, typer.Option("--out", metavar="FILE", help="The bag to write (.mcap); its topic map goes "
+                                      "beside it (FILE's stem + .topics.yaml).")],
+    time_origin_s: Annotated[int, typer.Option(metavar="S", help="The ROS time (s since 1970) of the recording's "
+                                               "t_s = 0.")] = 1_000_000_000,
+):
+    """Write a recording as a ROS 2 bag (MCAP, cdr messages, ros2msg schemas): the IMU as
+    sensor_msgs/Imu (rates, FLU axes), bdfix as NavSatFix, dvl as TwistWithCovarianceStamped, the
+    reference as nav_msgs/Odometry; and the topic map that imports it back. Beidou pseudo-ranges
+    have no standard ROS 2 message and are left out (a note says so)."""
+    from navbench import store
+    from navbench.config import ConfigError
+    from navbench.imports import ros2_export
+
+    if out.is_dir():
+        _fail(f"--out {out}: is a folder, not a file")
+    if time_origin_s < 0:
+        _fail(f"--time-origin-s: must be >= 0, got {time_origin_s}")
+    try:
+        paths, notes = ros2_export.export(rec, out, time_origin_s)
+    except (ConfigError, store.StoreError) as exc:
+        _fail(str(exc))
+    for note in notes:
+        typer.echo(f"note: {note}", err=True)
+    for path in paths:
+        typer.echo(f"wrote {path}")
