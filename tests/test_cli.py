@@ -430,6 +430,9 @@ def test_every_readme_command_exists_and_its_configs_validate():
     for words in (w for w in readme_commands() if not w[0].isupper()):  # navbench COMMAND -h
         cmd = app if words[0].startswith("-") else app.commands.get(words[0])
         assert cmd is not None, f"README: navbench {words[0]}: no such command"
+        if hasattr(cmd, "commands") and cmd is not app:  # a group (navbench import ros2 ...): its sub-command
+            cmd = cmd.commands.get(words[1])
+            assert cmd is not None, f"README: navbench {' '.join(words[:2])}: no such command"
         opts = {o for p in cmd.params for o in p.opts + p.secondary_opts} | {"-h", "--help"}
         for w in words:
             assert not w.startswith("-") or w.split("=")[0] in opts, f"README: navbench {' '.join(words)}: {w}?"

@@ -218,6 +218,15 @@ def test_an_out_folder_with_files_is_refused(round_trip, tmp_path):
     assert [p.name for p in (tmp_path / "rec").iterdir()] == ["x.txt"]
 
 
+@pytest.mark.parametrize("case", ["not a recording", "a folder as --out"])
+def test_a_bad_export_is_one_line(round_trip, tmp_path, case):
+    rec, out = (tmp_path, tmp_path / "b.mcap") if case == "not a recording" else (round_trip[0], tmp_path)
+    res = invoke("export", "ros2", rec, "--out", out)
+    lines = res.output.strip().splitlines()
+    assert res.exit_code == 2 and len(lines) == 1 and lines[0].startswith(f"error: {rec if out != tmp_path else '--out'}")
+    assert not (tmp_path / "b.mcap").exists()
+
+
 def test_import_and_export_ros2_import_no_jax(round_trip, no_jax, tmp_path):
     sim, bag, _ = round_trip
     out = navbench("export", "ros2", sim, "--out", tmp_path / "b.mcap", env=no_jax)

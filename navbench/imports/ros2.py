@@ -127,7 +127,8 @@ def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[
     except InvalidMagic:
         raise ConfigError(f"{bag}: not an MCAP file (it does not start with the MCAP magic bytes)") from None
     except (McapError, struct.error, EOFError, ValueError, KeyError, IndexError) as exc:
-        raise ConfigError(f"{bag}: not a readable MCAP file ({type(exc).__name__}: {exc})") from None
+        raise ConfigError(f"{bag}: not a readable MCAP file (damaged or cut short: {type(exc).__name__}: "
+                          f"{exc})") from None
     out = {}
     for name, found in got.items():
         topic = topics[name][0]
