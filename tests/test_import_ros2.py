@@ -5,6 +5,12 @@ attitude; every bad bag or topic map refused in one line with nothing left in --
 
 from __future__ import annotations
 
+import json
+import os
+import re
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 import yaml
@@ -12,14 +18,16 @@ from mcap_ros2.writer import Writer
 from typer.testing import CliRunner
 
 from conftest import PAPER_BASE, navbench, write_yaml
-from navbench import attitude, cli, config, recording, simulation
+from navbench import attitude, batch, cli, config, execute, golden, recording, series, simulation, viewer
 from navbench.imports import ros2, ros2_frames as frames, ros2_msgs as msgs
+from navbench.integration import run_experiment
 from navbench.sensors import bdfix, dvl
 from navbench.sensors.aiding import column
 
 NS = 10**9
 T0 = 1_700_000_000 * NS + 250_000_000  # the written bag's first IMU stamp (ns)
 DT = 10_000_000  # its IMU interval (ns): 100 Hz
+MCAP_JS = PAPER_BASE.parents[2] / "tests" / "mcap_js"  # @mcap/core's indexed reader (make mcap-js)
 ORIGIN = {"lat_deg": 30.0, "lon_deg": 120.0, "h_m": 5.0}
 
 
@@ -59,9 +67,9 @@ def test_an_exported_recording_imports_back_to_float_precision(round_trip):
     ra, rb = a.tables["reference"], b.tables["reference"]
     assert np.abs(column(rb, "h_m") - column(ra, "h_m")).max() < 1e-8
     assert np.abs(np.mod(column(rb, "heading_rad") - column(ra, "heading_rad") + np.pi, 2 * np.pi) - np.pi).max() < 1e-14
-    moving = column(a.tables["dvl"], "speed_mps") > 0  # a negative (noisy) speed comes back positive, the angle turned by pi
+    assert (column(a.tables["dvl"], "speed_mps") < 0).any()  # at the mooring: noise makes some speeds negative
     for c in ("speed_mps", "drift_angle_rad"):
-        np.testing.assert_allclose(column(b.tables["dvl"], c)[moving], column(a.tables["dvl"], c)[moving], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(column(b.tables["dvl"], c), column(a.tables["dvl"], c), rtol=0, atol=1e-14)
     for name in ("bdfix", "dvl"):
         sa, sb = a.meta.streams[name], b.meta.streams[name]
         assert (sb.interval_s, sb.phase_s, sb.latency_s) == (sa.interval_s, sa.phase_s, sa.latency_s)
@@ -71,12 +79,44 @@ def test_an_exported_recording_imports_back_to_float_precision(round_trip):
     assert ros2.BDFIX_COLUMNS == bdfix.COLUMNS and ros2.DVL_COLUMNS == dvl.COLUMNS
 
 
+def test_other_readers_read_the_exported_bag(round_trip):
+    """Rerun's MCAP check, decoding every message's ROS 2 header stamp with its own cdr reader
+    (the ros2_timestamp timeline), and the Foxglove app's indexed reader (where node and
+    tests/mcap_js/node_modules are) read every topic of the exported bag."""
+    bag = round_trip[1]
+    res = subprocess.run([viewer.rerun_executable(), "mcap", "check", "--full", str(bag)], capture_output=True, text=True,
+                         timeout=120, env={**os.environ, "CI": "1"})
+    assert res.returncode == 0 and "ros2_timestamp" in res.stdout, res.stdout + res.stderr
+    for topic in ros2.TOPICS.values():
+        assert re.search(rf"^ok\s+\d+\s+\d+\s+{re.escape(topic)}\s", res.stdout, re.M), res.stdout
+    if shutil.which("node") and (MCAP_JS / "node_modules" / "@mcap" / "core").is_dir():
+        res = subprocess.run([shutil.which("node"), MCAP_JS / "read_indexed.mjs", bag], capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+        assert json.loads(res.stdout)["topics"] == {"/imu/data": 2000, "/bdfix/fix": 21, "/dvl/twist": 201, "/odom": 401}
+
+
 def test_the_imported_recording_replays(round_trip, tmp_path):
     cfg = write_yaml(tmp_path / "replay.yaml", {
         "extends": str(PAPER_BASE), "name": "ros2-replay", "recording": str(round_trip[2]), "duration_s": 20.0,
         "metrics": {"eval_start_s": 0.0}, "rows": [{"name": "SINS/BDfix/DVL", "sensors": ["bdfix", "dvl"]}]})
     res = invoke("validate", cfg)
     assert res.exit_code == 0, res.output
+
+
+def test_the_imported_recording_scores_as_the_recording(round_trip):
+    """A replay of the bag's recording scores as the replay of the recording it was exported from
+    (SINS/BDfix/DVL, 20 s): measured, lengths within 5e-9 m and NEES, NIS within 6e-10 relative
+    (the bag's nanosecond stamps and degrees move the numbers by rounding only)."""
+    scored = {}
+    for folder in round_trip[::2]:
+        exp = batch.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0", "monte_carlo_draws=[initial_errors]",
+                                      "sensors=[bdfix, dvl]", f"recording={folder}"])[0].exp
+        motion, s = execute.simulate(exp, 0)
+        r = run_experiment(exp, 0, motion, s)
+        scored[folder.name] = golden.scored(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"])
+    assert set(scored["sim"]) - set(scored["rec"]) == {"mean_nees_17"}  # no true error states in a bag
+    d = golden.distance({"r": scored["rec"]}, {"r": {k: v for k, v in scored["sim"].items() if k in scored["rec"]}})
+    assert d.within(1e-6, 1e-8), d.summary(1e-6)
 
 
 def test_the_body_attitude_is_ros_flu_in_enu():

@@ -89,6 +89,10 @@ def dvl_twist(speed, drift_angle) -> np.ndarray:
 
 
 def dvl_speed_drift(v_flu: np.ndarray):
-    """Speed over ground and drift angle (rad, in (-pi, pi]) of FLU body velocities (N, 3): their
-    horizontal part (x, y; z is left out: the DVL model is horizontal)."""
-    return np.hypot(v_flu[:, 0], v_flu[:, 1]), np.arctan2(-v_flu[:, 1], v_flu[:, 0])
+    """Speed over ground and drift angle (rad) of FLU body velocities (N, 3), their horizontal part
+    (x, y; z is left out: the DVL model is horizontal). A velocity pointing aft (x < 0) is a
+    negative speed at a drift angle within +-90 deg, navbench's convention at rest (the drift
+    angle 0, the speed's sign the noise's): its simulated DVL reads back exactly."""
+    x, y = v_flu[:, 0], v_flu[:, 1]
+    aft = x < 0
+    return np.where(aft, -1.0, 1.0) * np.hypot(x, y), np.where(aft, np.arctan2(y, -x), np.arctan2(-y, x))
