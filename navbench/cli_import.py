@@ -17,6 +17,11 @@ import_app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False,
 export_app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False,
                          help="Write a navbench recording in another format (a ROS 2 bag).")
 
+def _written(exc: OSError) -> str:
+    """The line of a failed write of --out (a store.StoreError names its file already)."""
+    return str(exc) if exc.filename is None else f"cannot write {exc.filename}: {exc.strerror or exc}"
+
+
 BagArg = Annotated[Path, typer.Argument(metavar="BAG", help="A ROS 2 bag: one .mcap file.")]
 RecArg = Annotated[Path, typer.Argument(metavar="REC", help="A recording folder (docs/recordings.md).")]
 
@@ -39,6 +44,8 @@ def import_ros2(
         paths = ros2.import_bag(bag, topics, out)
     except ConfigError as exc:
         _fail(str(exc))
+    except OSError as exc:
+        _fail(_written(exc))
     for path in paths:
         typer.echo(f"wrote {path}")
 
@@ -55,7 +62,6 @@ def export_ros2(
     sensor_msgs/Imu (rates, FLU axes), bdfix as NavSatFix, dvl as TwistWithCovarianceStamped, the
     reference as nav_msgs/Odometry; and the topic map that imports it back. Beidou pseudo-ranges
     have no standard ROS 2 message and are left out (a note says so)."""
-    from navbench import store
     from navbench.config import ConfigError
     from navbench.imports import ros2_export
 
@@ -65,8 +71,10 @@ def export_ros2(
         _fail(f"--time-origin-s: must be >= 0, got {time_origin_s}")
     try:
         paths, notes = ros2_export.export(rec, out, time_origin_s)
-    except (ConfigError, store.StoreError) as exc:
+    except ConfigError as exc:
         _fail(str(exc))
+    except OSError as exc:
+        _fail(_written(exc))
     for note in notes:
         typer.echo(f"note: {note}", err=True)
     for path in paths:

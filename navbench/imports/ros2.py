@@ -238,6 +238,8 @@ def _reference(bag: Path, cfg: ReferenceTopic, ns, found, origin: int) -> Table:
     pitch, roll, heading = frames.attitude_of(plane, lat, lon, c)
     data = np.column_stack([(ns - origin) / NS, lat, lon, h, v_n, pitch, roll, heading])
     k = int(np.searchsorted(data[:, 0], 0.0))
+    if k == len(data):
+        raise ConfigError(f"{bag}: topic {cfg.topic}: ends before the time origin ({_seconds(origin)} s)")
     if data[k, 0] != 0.0:  # interpolated at t = 0 (the heading unwrapped)
         a, b = data[k - 1].copy(), data[k]
         a[9] = b[9] + np.mod(a[9] - b[9] + np.pi, 2 * np.pi) - np.pi
@@ -251,6 +253,9 @@ def _reference(bag: Path, cfg: ReferenceTopic, ns, found, origin: int) -> Table:
 def import_bag(bag: Path, topic_map: Path, out: Path) -> list[Path]:
     """Convert a ROS 2 bag into the recording folder `out` (new or empty; written whole or not at
     all): the paths written. A bad bag or map is one ConfigError line naming the file."""
+    out = Path(out)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ConfigError(f"--out {out}: exists and is not an empty folder")
     tmap = read_map(topic_map)
     topics = {name: (getattr(tmap, name).topic, TYPES[name]) for name in TYPES if getattr(tmap, name) is not None}
     for name, (topic, _) in topics.items():
@@ -274,13 +279,11 @@ def import_bag(bag: Path, topic_map: Path, out: Path) -> list[Path]:
             "licence": tmap.licence, "lever_arms_m": {"gnss": [0.0, 0.0, 0.0], "dvl": [0.0, 0.0, 0.0]},
             "imu": {"rate_hz": tmap.imu.rate_hz, "axes": "FLU", "quantity": "rates", "noise": imu_noise},
             "streams": streams}
-    return _write(bag, Path(out), tables, meta)
+    return _write(bag, out, tables, meta)
 
 
 def _write(bag: Path, out: Path, tables: dict[str, Table], meta: dict) -> list[Path]:
     """The recording written into a hidden sibling folder, checked (recording.read), renamed onto out."""
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise ConfigError(f"--out {out}: exists and is not an empty folder")
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = store.temp_sibling(out, "import")
     try:
