@@ -18,6 +18,7 @@ from mcap_ros2.writer import Writer
 from typer.testing import CliRunner
 
 from conftest import PAPER_BASE, navbench, write_yaml
+from test_irregular_imu import _jitter
 from navbench import attitude, batch, cli, config, execute, golden, recording, series, simulation, viewer
 from navbench.imports import ros2, ros2_frames as frames, ros2_msgs as msgs
 from navbench.integration import run_experiment
@@ -205,8 +206,8 @@ def test_a_bag_written_with_the_ros2_schemas_imports(tmp_path):
 
 
 def test_a_reference_starting_after_the_imu_moves_the_time_origin(tmp_path):
-    """The origin is one IMU interval before the first IMU message at or after the reference's
-    first stamp (here 0.35 s after the first IMU stamp): the IMU and the streams before it are left out."""
+    """t = 0 is the reference's first stamp (here 0.34 s after the first IMU stamp) where the next
+    IMU message is within one IMU interval: the IMU messages and the streams before it are left out."""
     bag, tmap = write_bag(tmp_path / "b.mcap", odom_from=4), write_yaml(tmp_path / "map.yaml", TOPIC_MAP)
     res = invoke("import", "ros2", bag, "--topics", tmap, "--out", tmp_path / "rec")
     assert res.exit_code == 0, res.output
@@ -215,6 +216,32 @@ def test_a_reference_starting_after_the_imu_moves_the_time_origin(tmp_path):
     np.testing.assert_allclose(column(rec.tables["bdfix"], "t_s"), [0.65, 1.65, 2.65], atol=1e-12)
     assert column(rec.tables["reference"], "t_s")[0] == 0.0 and rec.meta.streams["dvl"].phase_s == 0.05
     assert "ROS time 1700000000.590000000 s" in rec.meta.time_origin
+
+
+def test_irregular_imu_stamps_import_and_export_back(round_trip, tmp_path):
+    """Jittered IMU stamps (and a dropped message) import as an irregular IMU (docs/recordings.md,
+    "Irregular IMU intervals"); an irregular recording exports its increments over their own
+    intervals as rates, and imports back within the stamps' nanosecond."""
+    rng = np.random.default_rng(3)
+    stamps = T0 + np.cumsum(rng.integers(4_000_000, 16_000_000, 400)) - 4_000_000
+    bag = write_bag(tmp_path / "b.mcap", np.delete(stamps, 100).tolist())
+    res = invoke("import", "ros2", bag, "--topics", write_yaml(tmp_path / "map.yaml", TOPIC_MAP), "--out", tmp_path / "rec")
+    assert res.exit_code == 0, res.output
+    t = column(recording.read(tmp_path / "rec").tables["imu"], "t_s")
+    assert not recording.regular(t, 100.0) and t[0] == 0.01
+    jittered = shutil.copytree(round_trip[0], tmp_path / "jittered")
+    _jitter(jittered, np.random.default_rng(2))
+    a = recording.read(jittered)
+    assert invoke("export", "ros2", jittered, "--out", tmp_path / "j.mcap").exit_code == 0
+    res = invoke("import", "ros2", tmp_path / "j.mcap", "--topics", tmp_path / "j.topics.yaml", "--out", tmp_path / "back")
+    assert res.exit_code == 0, res.output
+    b = recording.read(tmp_path / "back")
+    ta, tb = column(a.tables["imu"], "t_s"), column(b.tables["imu"], "t_s")
+    assert np.abs(ta - tb).max() < 1e-9 and not recording.regular(tb, 100.0)
+    for inc, rate in zip(*recording.IMU_COLUMNS.values()):
+        x = np.column_stack([column(a.tables["imu"], inc.format(c)) for c in "xyz"])
+        y = np.column_stack([column(b.tables["imu"], rate.format(c)) for c in "xyz"]) * recording.intervals(tb, 100.0)[:, None]
+        np.testing.assert_allclose(y @ frames.FLU.T, x, rtol=1e-6, atol=1e-20)  # 1 ns in 4 ms: 2.5e-7
 
 
 BAD = {  # case: (make the bag, change the map, what the line says)
@@ -230,8 +257,8 @@ BAD = {  # case: (make the bag, change the map, what the line says)
     "a missing key": (write_bag, lambda m: m["reference"].pop("origin"), ["map.yaml: reference.origin: required key"]),
     "stamps going back": (lambda p: write_bag(p, [T0 + k * DT for k in range(400) if k != 5] + [T0 + 5 * DT]),
                           None, ["topic /imu, message 400: stamp", "stamps must increase"]),
-    "irregular IMU stamps": (lambda p: write_bag(p, [T0 + k * DT for k in range(400) if k != 7]), None,
-                             ["topic /imu, message 8:", "irregular IMU intervals are not supported yet"]),
+    "an IMU gap": (lambda p: write_bag(p, [T0 + k * DT for k in range(400) if k not in (7, 8)]), None,
+                   ["topic /imu, message 8: a gap of 0.03 s before it (longer than imu.max_interval_s, 0.025 s)"]),
 }
 
 

@@ -47,8 +47,11 @@ class Origin(Section):
 
 
 class ImuTopic(Section):
+    """The IMU's topic, nominal rate and longest interval that is not a gap (recording.yaml's imu)."""
+
     topic: str
     rate_hz: PositiveFloat
+    max_interval_s: Optional[PositiveFloat] = None
 
 
 class StreamTopic(Section):
@@ -154,26 +157,30 @@ def _vec(items, path: str) -> np.ndarray:
 
 
 def _time_origin(bag: Path, tmap: TopicMap, data) -> tuple[int, int]:
-    """(the time origin in ns, the first IMU message kept): one IMU interval before an IMU
-    message, the first at or after the reference's first stamp."""
+    """(t = 0 in ns, the first IMU message kept): the reference's first stamp where the first IMU
+    message after it is within one IMU interval (a recording's rule for its first sample), else
+    one IMU interval before that message; without a reference, one interval before the first."""
     ns, dt_ns = data["imu"][0], round(NS / tmap.imu.rate_hz)
-    first = int(np.searchsorted(ns - dt_ns, data["reference"][0][0])) if "reference" in data else 0
+    if "reference" not in data:
+        return int(ns[0] - dt_ns), 0
+    start = int(data["reference"][0][0])
+    first = int(np.searchsorted(ns, start, side="right"))
     if first == len(ns):
         raise ConfigError(f"{bag}: topic {tmap.reference.topic}: starts after the last IMU message")
-    return int(ns[first] - dt_ns), first
+    within = ns[first] - start <= dt_ns + round(recording.TIME_TOLERANCE_S * NS)
+    return (start if within else int(ns[first] - dt_ns)), first
 
 
 def _imu(bag: Path, tmap: TopicMap, ns, found, origin: int, first: int) -> tuple[Table, dict]:
     """imu.csv (rates in FLU axes) from message `first` on, and the noise its covariances state."""
     ns, found = ns[first:], found[first:]
-    t = (ns - origin) / NS
-    k = np.arange(1, len(t) + 1)
-    off = np.abs(t - k / tmap.imu.rate_hz) > recording.TIME_TOLERANCE_S
-    if off.any():
-        i = int(np.argmax(off))
-        raise ConfigError(f"{bag}: topic {tmap.imu.topic}, message {first + i + 1}: t = {t[i]:.9f} s is "
-                          f"not {i + 1} / imu.rate_hz ({tmap.imu.rate_hz:g}) after the time origin: irregular IMU "
-                          "intervals are not supported yet")
+    t = (ns - origin) / NS  # the first by 1 / rate_hz: its interval starts by t = 0
+    longest = tmap.imu.max_interval_s or recording.MAX_INTERVAL_SAMPLES / tmap.imu.rate_hz
+    step = recording.intervals(t, tmap.imu.rate_hz)
+    if (step > longest + recording.TIME_TOLERANCE_S).any():
+        i = int(np.argmax(step > longest + recording.TIME_TOLERANCE_S))
+        raise ConfigError(f"{bag}: topic {tmap.imu.topic}, message {first + i + 1}: a gap of {step[i]:.6g} s "
+                          f"before it (longer than imu.max_interval_s, {longest:g} s)")
     omega, force = _vec(found, "angular_velocity"), _vec(found, "linear_acceleration")
     noise = {}
     for key, field, per_s in (("arw_deg_per_sqrt_h", "angular_velocity_covariance", 60.0 / DEG),
@@ -277,7 +284,8 @@ def import_bag(bag: Path, topic_map: Path, out: Path) -> list[Path]:
             "time_origin": f"t_s = 0 s at ROS time {_seconds(origin)} s" + (f" ({tmap.time_origin})" if tmap.time_origin else ""),
             "provenance": f"navbench import ros2 {bag}" + (f": {tmap.provenance}" if tmap.provenance else ""),
             "licence": tmap.licence, "lever_arms_m": {"gnss": [0.0, 0.0, 0.0], "dvl": [0.0, 0.0, 0.0]},
-            "imu": {"rate_hz": tmap.imu.rate_hz, "axes": "FLU", "quantity": "rates", "noise": imu_noise},
+            "imu": {"rate_hz": tmap.imu.rate_hz, "axes": "FLU", "quantity": "rates", "noise": imu_noise}
+            | ({"max_interval_s": tmap.imu.max_interval_s} if tmap.imu.max_interval_s else {}),
             "streams": streams}
     return _write(bag, out, tables, meta)
 

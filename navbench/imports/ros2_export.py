@@ -37,10 +37,13 @@ def _diag(values) -> list[float]:
 
 
 def _imu(rec: recording.Recording, stamps):
-    """The IMU's Imu messages: rates in FLU axes, the stated noise as covariances (no orientation)."""
+    """The IMU's Imu messages: rates in FLU axes (an irregular IMU's increments over their own
+    intervals), the stated noise as covariances (no orientation)."""
     imu, table = rec.meta.imu, rec.tables[recording.IMU]
     axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
-    scale = imu.rate_hz if imu.quantity == "increments" else 1.0
+    t = column(table, "t_s")
+    scale = 1.0 if imu.quantity == "rates" else (imu.rate_hz if recording.regular(t, imu.rate_hz) else
+                                                 1.0 / recording.intervals(t, imu.rate_hz)[:, None])
     rot, force = ((np.column_stack([column(table, q.format(a)) for a in "xyz"]) * scale) @ axes.T @ frames.FLU
                   for q in recording.IMU_COLUMNS[imu.quantity])
     cov = {}
@@ -48,7 +51,7 @@ def _imu(rec: recording.Recording, stamps):
                               ("vrw_g0_per_sqrt_hz", "linear_acceleration_covariance", earth.G0_MPS2)):
         sigma = np.asarray(imu.noise[key]) * per_s if key in imu.noise else None  # RFU axes
         cov[field] = [-1.0] + [0.0] * 8 if sigma is None else _diag((sigma[[1, 0, 2]] ** 2 * imu.rate_hz).tolist())
-    for ns, w, f in zip(stamps(column(table, "t_s")), rot.tolist(), force.tolist()):
+    for ns, w, f in zip(stamps(t), rot.tolist(), force.tolist()):
         yield ns, {"header": _header(ns, BODY), "orientation": {**ZERO3, "w": 1.0},
                    "orientation_covariance": [-1.0] + [0.0] * 8, "angular_velocity": _xyz(w),
                    "linear_acceleration": _xyz(f), **cov}
@@ -104,7 +107,8 @@ def export(folder: Path, out: Path, time_origin_s: int) -> tuple[list[Path], lis
     def stamps(t):  # the ns stamps of times t_s
         return (time_origin_s * NS + np.rint(np.asarray(t) * NS).astype(np.int64)).tolist()
 
-    tmap = {"imu": {"topic": TOPICS["imu"], "rate_hz": rec.meta.imu.rate_hz}}
+    tmap = {"imu": {"topic": TOPICS["imu"], "rate_hz": rec.meta.imu.rate_hz}
+            | ({"max_interval_s": rec.meta.imu.max_interval_s} if rec.meta.imu.max_interval_s else {})}
     streams = {"imu": _imu(rec, stamps)}
     notes = [f"{name}.csv left out: " + ("Beidou pseudo-ranges have no standard ROS 2 message" if name == "beidou" else
                                          "no ROS 2 message for it") for name in rec.meta.streams if name not in TYPES]
