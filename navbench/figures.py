@@ -18,22 +18,28 @@ import numpy as np  # noqa: E402
 from navbench import earth, results  # noqa: E402
 
 
-def track_figure(lat_deg, lon_deg):
-    """The sailing track (the paper's Figure 4): East and North displacement from the start, km."""
+def track_figure(lat_deg, lon_deg, estimates: dict | None = None,
+                 title: str = "Sailing track of the vehicle (paper Figure 4)"):
+    """The track (the paper's Figure 4): East and North displacement from the start, km; with
+    estimates ({label: (lat_deg, lon_deg)}), each drawn dashed over it."""
     lat0 = np.deg2rad(lat_deg[0])
     r_m, r_n = (float(r) for r in earth.radii(lat0, np))
-    north = np.deg2rad(lat_deg - lat_deg[0]) * r_m / 1e3
-    east = np.deg2rad(lon_deg - lon_deg[0]) * r_n * np.cos(lat0) / 1e3
+
+    def km(lat, lon):
+        return np.deg2rad(lon - lon_deg[0]) * r_n * np.cos(lat0) / 1e3, np.deg2rad(lat - lat_deg[0]) * r_m / 1e3
+    east, north = km(lat_deg, lon_deg)
     fig, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)
-    ax.plot(east, north, lw=1.5)
+    ax.plot(east, north, lw=1.5, label="reference" if estimates else None)
+    for label, (lat, lon) in (estimates or {}).items():
+        ax.plot(*km(lat, lon), "--", lw=1.0, label=label)
     ax.plot(east[0], north[0], "go", label="start")
     ax.plot(east[-1], north[-1], "rs", label="end")
     ax.set_xlabel("East (km)")
     ax.set_ylabel("North (km)")
-    ax.set_title("Sailing track of the vehicle (paper Figure 4)")
+    ax.set_title(title)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
+    ax.legend(loc="best" if estimates else "lower right", fontsize="x-small" if estimates else None)
     return fig
 
 
@@ -203,7 +209,16 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool
     exp = results.load_experiment(rundir)
     groups, figure = exp.groups, (exp.paper or {}).get("figure")
     first = results.read_series(exp.results[0]["_folder"], ("truth_lat_deg", "truth_lon_deg"))
-    figs = {"track": track_figure(first["truth_lat_deg"], first["truth_lon_deg"])}
+    if exp.paper:  # the paper's Figure 4: its track alone
+        figs = {"track": track_figure(first["truth_lat_deg"], first["truth_lon_deg"])}
+    else:  # a replay or any other experiment: each line's first run's estimate over the reference
+        estimates = {}
+        for (row, pt), rs in list(results.group_runs(exp.results).items())[:max_groups]:
+            est = results.read_series(rs[0]["_folder"], ("est_lat_deg", "est_lon_deg"))
+            estimates[" ".join(filter(None, (row, pt))) + f" (run {rs[0]['run_index']})"] = (
+                est["est_lat_deg"], est["est_lon_deg"])
+        figs = {"track": track_figure(first["truth_lat_deg"], first["truth_lon_deg"], estimates,
+                                      f"{exp.name}: the track and each line's estimate")}
     if len(groups) <= max_groups:
         series_groups = _series_groups(exp)
         t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in groups)

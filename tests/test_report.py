@@ -37,7 +37,8 @@ def fake_experiment(folder: Path, paper, points=({},), runs_per_line=2, series=F
                 if series:
                     t = np.arange(0.0, 2000.0, 10.0)
                     np.savez(d / "series.npz", t_s=t, north_error_m=t * 0, east_error_m=t * 0, position_error_m=t * 0 + 1,
-                             truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6)
+                             truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6,
+                             est_lat_deg=45.0 + t * 1e-6, est_lon_deg=126.0 + t * 1e-6)
     manifest = {"experiment": "table3", "rows": ["EKF", "CKF"], "points": list(points), "runs": runs}
     if paper is not False:
         manifest["paper"] = paper
@@ -111,7 +112,7 @@ def test_error_figure_title_from_the_manifest(tmp_path, monkeypatch, paper, titl
     folder = fake_experiment(tmp_path / "table3", paper, series=True)
     seen = {}
     monkeypatch.setattr(figures, "save_figure", lambda fig, stem: [str(stem)])
-    monkeypatch.setattr(figures, "track_figure", lambda lat, lon: None)
+    monkeypatch.setattr(figures, "track_figure", lambda lat, lon, *estimates_and_title: None)
     monkeypatch.setattr(figures, "error_figure", lambda groups, t_from, t: seen.update(title=t, t_from=t_from,
                                                                                        labels=[g[0] for g in groups]))
     assert figures.plot_experiment(folder, tmp_path / "fig") == [str(tmp_path / "fig" / s) for s in ("track", "errors")]
@@ -186,7 +187,8 @@ def _ensemble_experiment(folder: Path, inflate: dict) -> Path:
                      nis_updates_bd=updates, north_error_m=rng.normal(0, 2, len(t)), north_sigma_m=np.full(len(t), 2.0),
                      east_error_m=rng.normal(0, 1, len(t)), east_sigma_m=np.full(len(t), 2.0),
                      est_clock_bias_m=rng.normal(0, 3, len(t)), true_clock_bias_m=np.zeros(len(t)), sigma_clock_bias_m=np.full(len(t), 3.0),
-                     position_error_m=np.ones(len(t)), truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6)
+                     position_error_m=np.ones(len(t)), truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6,
+                     est_lat_deg=45.0 + t * 1e-6, est_lon_deg=126.0 + t * 1e-6)
     (folder / "experiment.json").write_text(json.dumps({"experiment": "table3", "rows": ["EKF", "CKF"], "points": [{}],
                                                         "runs": runs}))
     return folder
