@@ -44,11 +44,13 @@ def onavdata(
     if not drive.is_dir():
         _fail(f"{drive}: not a folder")
     try:
-        paths = source.write(drive, out, max_heading_sigma_deg)
+        paths, measured = source.write(drive, out, max_heading_sigma_deg)
     except config.ConfigError as exc:
         _fail(str(exc))
     for path in paths:
         typer.echo(f"wrote {path}")
+    for line in measured:
+        typer.echo(f"measured: {line}")
 
 
 @import_app.command("ros2", epilog="Example: navbench import ros2 sim.mcap --topics sim.topics.yaml --out rec")

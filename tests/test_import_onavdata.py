@@ -75,7 +75,7 @@ def test_an_imported_drive_replays_as_the_recording_it_was_made_from(drive, tmp_
     rounding of the time shift, 100 s added and taken off)."""
     rec, folder = drive
     proc = navbench("import", "onavdata", folder, "--out", tmp_path / "imported", env=no_jax)
-    assert proc.returncode == 0 and proc.stdout.count("wrote ") == 4, proc.stderr
+    assert proc.returncode == 0 and proc.stdout.count("wrote ") == 4 and proc.stdout.count("measured: ") == 4, proc.stderr
     meta = yaml.safe_load((tmp_path / "imported" / "recording.yaml").read_text())
     assert meta["imu"]["mounting_rotation"] == onavdata.MOUNTING and meta["streams"]["bdfix"]["noise"]["noise_m"] == 0.0
     assert meta["lever_arms_m"]["gnss"] == [0.0, 0.0, 0.0]

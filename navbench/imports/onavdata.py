@@ -129,9 +129,31 @@ def lever_arm(reference: recording.Table, fixes: recording.Table) -> tuple[list[
     return [round(float(v), 2) for v in body.mean(axis=0)] + [0.0], body.std(axis=0)
 
 
-def write(folder: Path, out: Path, max_heading_sigma_deg: float = 0.2) -> list[Path]:
+def frame_checks(imu: recording.Table, reference: recording.Table) -> list[str]:
+    """What the frames and timing measure on the imported drive (docs/real-data.md): the specific
+    force at rest in the RFU axes, the reference's velocity in the body's axes when driving, and the
+    heading rate against the gyros' up axis at lags of -0.05 to +0.05 s (pitch and roll neglected)."""
+    ref = {c: reference.data[:, j] for j, c in enumerate(reference.columns)}
+    t, speed = ref["t_s"], np.hypot(ref["vE_mps"], ref["vN_mps"])
+    ti = imu.data[:, 0]
+    rfu = imu.data[:, 1:].reshape(-1, 2, 3) @ np.array(MOUNTING).T / recording.intervals(ti, IMU_RATE_HZ)[:, None, None]
+    rest = np.interp(ti, t, speed) < 0.05
+    heading = np.unwrap(ref["heading_rad"])
+    fwd = ref["vE_mps"] * np.sin(heading) + ref["vN_mps"] * np.cos(heading)
+    right = ref["vE_mps"] * np.cos(heading) - ref["vN_mps"] * np.sin(heading)
+    moving = speed > 3.0
+    rate = np.gradient(heading, t)
+    corr = {lag: float(np.corrcoef(rate, -np.interp(t + lag, ti, rfu[:, 0, 2]))[0, 1]) for lag in (-0.05, 0.0, 0.01, 0.05)}
+    return [f"specific force at rest (RFU, {rest.sum()} samples): {np.round(rfu[rest, 1].mean(axis=0), 3).tolist()} m/s^2",
+            f"velocity when driving (body right, forward; {moving.sum()} epochs): {np.mean(right[moving]):.2f}, "
+            f"{np.mean(fwd[moving]):.2f} m/s",
+            "heading rate against the up gyro: correlation " + ", ".join(f"{c:.5f} at {lag:+g} s" for lag, c in corr.items())]
+
+
+def write(folder: Path, out: Path, max_heading_sigma_deg: float = 0.2) -> tuple[list[Path], list[str]]:
     """Import the drive in folder as the new recording folder out: written beside it, checked
-    (recording.read), then renamed into place, so that a failed import leaves nothing."""
+    (recording.read), then renamed into place, so that a failed import leaves nothing. Returns the
+    paths written and what the import measured (frame_checks, the lever arm)."""
     out = Path(out)
     if out.exists() and any(out.iterdir()):
         raise ConfigError(f"--out {out}: exists and is not empty (an import writes a new recording)")
@@ -149,4 +171,7 @@ def write(folder: Path, out: Path, max_heading_sigma_deg: float = 0.2) -> list[P
         work.rename(out)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    return [out / f"{name}.csv" for name in tables] + [out / recording.META]
+    measured = frame_checks(tables["imu"], tables["reference"]) + [
+        f"the fixes' mean offset from the reference (body right, forward, up): {meta['lever_arms_m']['gnss']} m, "
+        "written as lever_arms_m.gnss"]
+    return [out / f"{name}.csv" for name in tables] + [out / recording.META], measured
