@@ -6,8 +6,8 @@ os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: filterpy's timings swing 3x without it
 
-from bench import (batching, filters, foundation, fused_spread, integration, logs, pipeline, results_table,  # noqa: E402
-                   sensors, startup)
+from bench import (batching, filters, foundation, fused_spread, integration, logs, pipeline, replay,  # noqa: E402
+                   results_table, sensors, startup)
 
 
 def _print_table(title: str, rows: list[dict]) -> None:
@@ -30,6 +30,7 @@ def main() -> None:
     _print_table("Integrated navigation (one core)", integration.run())
     _print_table("Fused time-update spread: issue 14 item 2, not used by navbench (one core)", fused_spread.run())
     _print_table("Run logs (one core)", logs.run())
+    _print_table("Recorded data: replay and import (one core)", replay.run())
     _print_table("Batched Monte Carlo (batch-size sweep on the device JAX sees; 8 paper runs on one worker)", batching.run())
     _print_table("Results table (2,000 synthetic runs, one core)", results_table.run())
     _print_table("Pipeline (2 dask workers)", pipeline.run())

@@ -22,6 +22,8 @@ from navbench import store
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment, Section, validation_message
 from navbench.config.base import NonNegFloat, PositiveFloat, Vec3, _KeyedError
 from navbench.config.files import parse_yaml
+from navbench.recording_csv import fail as _fail
+from navbench.recording_csv import read_csv
 from navbench.sensors.aiding import MissingColumn, Table, column
 
 META = "recording.yaml"
@@ -136,49 +138,6 @@ def read_meta(folder: Path) -> Meta:
     except _KeyedError as exc:
         raise ConfigError(f"{path}: {exc.key}: {exc.msg}") from None
     return meta
-
-
-def _fail(path: Path, column: str, row: int, what: str):
-    raise ConfigError(f"{path}: column {column}, row {row}: {what}")
-
-
-def read_csv(path: Path) -> Table:
-    """A CSV of unit-named columns as a Table, every cell a finite number."""
-    try:
-        with path.open(encoding="utf-8") as fh:
-            header = fh.readline()
-            data = np.loadtxt(fh, delimiter=",", ndmin=2)
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
-    except ValueError:  # a cell that is not a number, or a row of another length: find it
-        data = None
-    columns = tuple(c.strip() for c in header.strip().split(","))
-    if not header.strip():
-        raise ConfigError(f"{path}: empty (no header line of column names)")
-    if len(set(columns)) != len(columns):
-        raise ConfigError(f"{path}: a column name appears twice in the header: {header.strip()}")
-    if data is None or (data.size and data.shape[1] != len(columns)):
-        _locate(path, columns)
-    data = data.reshape(-1, len(columns))
-    bad = ~np.isfinite(data)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        _fail(path, columns[col], row + 1, f"{data[row, col]} is not a finite number")
-    return Table(columns, data)
-
-
-def _locate(path: Path, columns: tuple[str, ...]):
-    """Raise the ConfigError of the first row that is not len(columns) numbers."""
-    for row, line in enumerate(path.read_text(encoding="utf-8").splitlines()[1:], 1):
-        cells = line.split(",")
-        if len(cells) != len(columns):
-            raise ConfigError(f"{path}: row {row}: {len(cells)} values for {len(columns)} columns")
-        for name, cell in zip(columns, cells):
-            try:
-                float(cell)
-            except ValueError:
-                _fail(path, name, row, f"{cell.strip()!r} is not a number")
-    raise ConfigError(f"{path}: not a CSV of numbers")
 
 
 def _check_times(path: Path, table: Table) -> None:

@@ -11,7 +11,7 @@ import yaml
 from typer.testing import CliRunner
 
 from conftest import PAPER_BASE
-from navbench import batch, cli, config, execute, golden, recording, replay, series, simulation
+from navbench import batch, cli, config, execute, golden, recording, recording_csv, replay, series, simulation
 from navbench.integration import run_experiment
 from navbench.trajectory import Motion
 from test_golden import CASES, RUNS, SHORT
@@ -129,8 +129,11 @@ BAD = {  # class: (damage to the folder, words of the one line)
 }
 
 
+@pytest.mark.parametrize("fast", [False, True], ids=["numpy", "pandas"])  # both readers of recording_csv
 @pytest.mark.parametrize("case", BAD)
-def test_a_bad_recording_is_refused_in_one_line(small, case):
+def test_a_bad_recording_is_refused_in_one_line(small, case, fast, monkeypatch):
+    if fast:
+        monkeypatch.setattr(recording_csv, "FAST_READ_BYTES", 0)
     folder, cfg = small
     damage, words = BAD[case]
     res = CliRunner().invoke(cli.app, ["validate", str(cfg)])
@@ -140,6 +143,18 @@ def test_a_bad_recording_is_refused_in_one_line(small, case):
     assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
     assert all(w in res.output for w in words), res.output
     assert "Traceback" not in res.output
+
+
+def test_both_readers_read_the_same_floats(small, monkeypatch):
+    """pandas' C parser (large files) and numpy's read every file of a recording to the same bits."""
+    folder, _ = small
+    for path in sorted(folder.glob("*.csv")):
+        slow = recording.read_csv(path)
+        monkeypatch.setattr(recording_csv, "FAST_READ_BYTES", 0)
+        fast = recording.read_csv(path)
+        monkeypatch.undo()
+        assert fast.columns == slow.columns and fast.data.dtype == slow.data.dtype, path
+        np.testing.assert_array_equal(fast.data, slow.data)
 
 
 def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
