@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from navbench import alignment, attitude, batched, delayed, earth, fusion_rules, schedule, sins
-from navbench.config import Experiment
+from navbench.config import SENSOR_SECTIONS, Experiment
 from navbench.filters import make_filter
 from navbench.fusion import Carry, Numbers, SensorTicks, Setup, TickInputs, run, run_reference
 from navbench.models import error_state as es
@@ -75,6 +75,18 @@ def rewinds(ticks: tuple[SensorTicks, ...], n_ticks: int) -> np.ndarray:
     return rewind
 
 
+def on_imu_clock(samples: Samples, clock_offset_s: float) -> Samples:
+    """A stream's samples with their times on the IMU's clock (stream.clock_offset_s taken off)."""
+    if not clock_offset_s:
+        return samples
+    return samples._replace(t_s=samples.t_s - clock_offset_s, arrival_s=samples.arrival_s - clock_offset_s)
+
+
+def _clock_offset_s(exp: Experiment, key: str) -> float:
+    """A sensor's configured clock offset; 0 for a sensor without a Stream config section."""
+    return getattr(getattr(exp, SENSOR_SECTIONS.get(key, ""), None), "clock_offset_s", 0.0)
+
+
 def tick_inputs(exp: Experiment, s: Streams, aiding: tuple, tick: Fraction, record_ticks: int) -> TickInputs:
     """Per-tick arrays: IMU increments grouped by tick, and each aiding sensor's samples."""
     dt = float(tick)
@@ -83,7 +95,8 @@ def tick_inputs(exp: Experiment, s: Streams, aiding: tuple, tick: Fraction, reco
     dtheta = s.dtheta_rad[: n_ticks * m].reshape(n_ticks, m, 3)
     dv = s.dv_mps[: n_ticks * m].reshape(n_ticks, m, 3)
     on_time = exp.fusion.latency == "compensate"
-    ticks = tuple(sensor_ticks(sensor.samples(s.aiding[sensor.key]), tick, n_ticks, on_time) for sensor in aiding)
+    ticks = tuple(sensor_ticks(on_imu_clock(sensor.samples(s.aiding[sensor.key]), _clock_offset_s(exp, sensor.key)),
+                               tick, n_ticks, on_time) for sensor in aiding)
     record_flag = np.zeros(n_ticks, bool)
     record_flag[record_ticks - 1 :: record_ticks] = True
     rewind = rewinds(ticks, n_ticks) if on_time else None

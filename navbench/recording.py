@@ -73,12 +73,13 @@ class ImuMeta(Section):
 
 
 class StreamMeta(Section):
-    """An aiding stream's nominal sampling (its rows are the samples), its stated noise, and for
-    Beidou the satellites its pseudo-ranges are of."""
+    """An aiding stream's nominal sampling (its rows are the samples), its clock's offset from the
+    IMU's, its stated noise, and for Beidou the satellites its pseudo-ranges are of."""
 
     interval_s: PositiveFloat
     phase_s: NonNegFloat = 0.0
     latency_s: NonNegFloat = 0.0
+    clock_offset_s: float = 0.0  # the stream's time stamps minus the IMU's clock
     noise: dict[str, Any] = {}
     satellites: Optional[list[dict[str, Any]]] = None
 
@@ -263,9 +264,11 @@ def run_keys(meta: Meta) -> dict[str, Any]:
 
 
 def stated_noise(meta: Meta) -> dict[str, Any]:
-    """The recording's stated noise by key path (a run takes each where its config does not set it)."""
+    """The recording's stated noise and its streams' clock offsets by key path (a run takes each
+    where its config does not set it: a sweep of clock_offset_s can look for the right one)."""
     return {f"imu.{k}": v for k, v in meta.imu.noise.items()} | {
-        f"{name}.{k}": v for name, s in meta.streams.items() for k, v in s.noise.items()}
+        f"{name}.{k}": v for name, s in meta.streams.items() for k, v in s.noise.items()} | {
+        f"{name}.clock_offset_s": s.clock_offset_s for name, s in meta.streams.items() if s.clock_offset_s}
 
 
 def describe(exp: Experiment, streams: list[str], provenance: str, licence: str) -> dict:

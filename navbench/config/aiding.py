@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, Optional
 
+import numpy as np
 from pydantic import Field, model_serializer, model_validator
 
 from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, _KeyedError
@@ -28,20 +29,22 @@ class DrawnOutage(Section):
 class Stream(Section):
     """Sampling of an aiding sensor: samples at phase_s + k interval_s, arriving latency_s after
     they are taken; none inside an outage window [start_s, end_s] (closed), nor inside the run's
-    drawn outage (drawn_outage)."""
+    drawn outage (drawn_outage). clock_offset_s: the run takes each sample's t_s and arrival_s
+    less it (a recording's stream on another clock; in a simulated run, a timing error)."""
 
     interval_s: PositiveFloat
     phase_s: NonNegFloat = 0.0
     latency_s: NonNegFloat = 0.0
     outages_s: list[Window] = []
     drawn_outage: Optional[DrawnOutage] = None
+    clock_offset_s: float = 0.0  # the stream's time stamps minus the IMU's clock: each sample taken at t_s - offset
 
     @model_serializer(mode="wrap")
     def _without_unused_new_keys(self, handler):
         """A dump (the run's identity) leaves out the keys added after runs were made while unused
-        (no drawn_outage, a zero lever_arm_m): runs made before them keep their identity."""
+        (no drawn_outage, a zero lever_arm_m or clock_offset_s): runs made before them keep their identity."""
         return {k: v for k, v in handler(self).items()
-                if not ((k == "drawn_outage" and v is None) or (k == "lever_arm_m" and not any(v)))}
+                if not ((k == "drawn_outage" and v is None) or (k in ("lever_arm_m", "clock_offset_s") and not np.any(v)))}
 
     @model_validator(mode="after")
     def _sampling(self):

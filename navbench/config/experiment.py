@@ -132,7 +132,7 @@ class Experiment(Section):
     @model_validator(mode="after")
     def _drawn_outages(self):
         """A drawn outage needs the outage_start draw (else it would be silently left out) and ends inside the run."""
-        drawn = {s: getattr(self, s).drawn_outage for s in SENSOR_SECTIONS.values() if getattr(self, s).drawn_outage}
+        drawn = {s: o for s in SENSOR_SECTIONS.values() if (o := getattr(getattr(self, s, None), "drawn_outage", None))}
         for section, o in drawn.items():
             if "outage_start" not in self.monte_carlo_draws:
                 raise _KeyedError(f"{section}.drawn_outage", "is set, but monte_carlo_draws does not list outage_start")

@@ -59,8 +59,8 @@ def _drawn_outages(exp: Experiment, run_index: int, update: dict) -> dict:
     u = gen.uniform(size=len(SENSOR_SECTIONS))
     out = {}
     for i, section in enumerate(SENSOR_SECTIONS.values()):
-        stream = update.get(section, getattr(exp, section))
-        o = stream.drawn_outage
+        stream = update.get(section, getattr(exp, section, None))
+        o = getattr(stream, "drawn_outage", None)
         if o is not None:
             start = o.start_from_s + float(u[i]) * (o.start_to_s - o.start_from_s)
             out[section] = stream.model_copy(update={"outages_s": stream.outages_s + [[start, start + o.duration_s]]})
