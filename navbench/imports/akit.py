@@ -1,0 +1,247 @@
+"""The A-KIT AUV logs (github.com/ansfl/A-KIT, Snapir AUV: iXblue Phins IMU at 100 Hz, Teledyne RDI
+DVL at 1 Hz, post-processed Delph INS as the ground truth at 1 Hz) as a recording (docs/real-data.md,
+docs/recordings.md). A trajectory folder holds IMU_trajectoryN.csv (bfab8a0's: the only IMU version
+obtainable), GT_trajectoryN.csv and DVL_trajectoryN.csv (42af1b1's: its corrected GT and DVL).
+
+The corrections measured in docs/real-data.md, applied here:
+- every file's Time column is linspace(0, 400, rows), not the clock: rows are re-timed at the
+  nominal rates (the GT and DVL at 1 s, the IMU at 0.01 s);
+- the IMU's y axis is negated (gyro and accelerometer): its axes are x forward, y left, z down;
+- the IMU and the DVL lag the GT by amounts that differ between trajectories: each is measured
+  here by cross-correlation with the GT (the gyro's z rate against the GT's, the DVL's forward
+  velocity against the GT's) unless given;
+- the DVL's velocity is moved to the GT's point (the gyro's 1 s mean rate times the measured lever
+  arm: navbench's recordings have none) and levelled with the GT's roll and pitch into navbench's horizontal
+  speed and drift angle (navbench.sensors.dvl): no heading enters it.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from navbench import recording, store
+from navbench.config import ConfigError
+
+IMU_RATE_HZ, GT_INTERVAL_S = 100.0, 1.0
+IMU_COLUMNS = ("Time [s]", "ACC X [m/s^2]", "ACC Y [m/s^2]", "ACC Z [m/s^2]", "GYRO X [rad/s]", "GYRO Y [rad/s]",
+               "GYRO Z [rad/s]")
+GT_COLUMNS = ("Time [s]", "Longitude [rad]", "Latitude [rad]", "Altitude [m]", "V North [m/s]", "V East [m/s]",
+              "V Down [m/s]", "Roll [rad]", "Pitch [rad]", "Yaw [rad]")
+DVL_COLUMNS = ("Time [s]", "DVL X [m/s]", "DVL Y [m/s]", "DVL Z [m/s]")
+AXIS_SIGNS = np.array([1.0, -1.0, 1.0])  # the IMU's (x, y, z) times these are FRD
+DVL_LEVER_ARM_M = np.array([-1.80, 0.0, 0.19])  # the DVL from the GT's point, FRD (measured, docs/real-data.md)
+MAX_LAG_S, LAG_STEP_S = 3.0, 0.01  # the lags searched: -3 s to +3 s in IMU intervals
+MIN_CORRELATION = 0.5  # below it a lag or an axis check is not measured: refused
+EVEN_TOLERANCE = 1e-6  # relative spread of the Time column's steps (linspace)
+G0 = 9.8
+
+
+def read_csv(path: Path, columns: tuple[str, ...]) -> np.ndarray:
+    """An A-KIT CSV as an array of its columns (in the given order): every cell a number, the
+    Time column evenly spaced and increasing."""
+    try:
+        head, _, body = path.read_text(encoding="utf-8").partition("\n")
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: file not found (an A-KIT trajectory folder)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
+    names = [c.strip() for c in head.strip().split(",")]
+    for name in columns:
+        if name not in names:
+            raise ConfigError(f"{path}: column {name}: missing")
+    try:
+        data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2)
+    except ValueError:
+        _locate(path, names, body)
+    if data.shape[0] < 3 or data.shape[1] != len(names):
+        raise ConfigError(f"{path}: {data.shape[0]} rows of {data.shape[1]} values for {len(names)} columns")
+    data = data[:, [names.index(c) for c in columns]]
+    bad = ~np.isfinite(data)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise ConfigError(f"{path}: column {columns[col]}, row {row + 1}: {data[row, col]} is not a finite number")
+    step = np.diff(data[:, 0])
+    if (step <= 0).any():
+        k = int(np.argmax(step <= 0))
+        raise ConfigError(f"{path}: column {columns[0]}, row {k + 2}: time goes back or repeats: "
+                          f"{data[k + 1, 0]!r} after {data[k, 0]!r}")
+    if np.ptp(step) > EVEN_TOLERANCE * np.mean(step):
+        k = int(np.argmax(np.abs(step - np.mean(step))))
+        raise ConfigError(f"{path}: column {columns[0]}, row {k + 2}: not evenly spaced (A-KIT's times are "
+                          "linspace(0, T, rows), re-timed at the nominal rate)")
+    return data
+
+
+def _locate(path: Path, names: list[str], body: str):
+    """Raise the ConfigError of the first cell that is not a number."""
+    for row, line in enumerate(body.splitlines(), 1):
+        cells = line.split(",")
+        if len(cells) != len(names):
+            raise ConfigError(f"{path}: row {row}: {len(cells)} values for {len(names)} columns")
+        for name, cell in zip(names, cells):
+            try:
+                float(cell)
+            except ValueError:
+                raise ConfigError(f"{path}: column {name}, row {row}: {cell.strip()!r} is not a number") from None
+    raise ConfigError(f"{path}: not a CSV of numbers")
+
+
+def _dcm(roll, pitch, yaw):
+    """C_b^n (NED, FRD body) of the GT's Euler angles, (N, 3, 3)."""
+    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+    return np.stack([np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+                     np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+                     np.stack([-sp, cp * sr, cp * cr], -1)], -2)
+
+
+def body_rates(t, roll, pitch, yaw):
+    """The GT's FRD body rates (rad/s, (N, 3)) from its Euler angles' rates (central differences)."""
+    dr, dp, dy = (np.gradient(a, t) for a in (roll, pitch, np.unwrap(yaw)))
+    return np.column_stack([dr - dy * np.sin(pitch), dp * np.cos(roll) + dy * np.sin(roll) * np.cos(pitch),
+                            -dp * np.sin(roll) + dy * np.cos(roll) * np.cos(pitch)])
+
+
+def window_mean(t, x, centres, width=GT_INTERVAL_S):
+    """The mean of the samples x (N, k) at times t within width/2 of each centre."""
+    c = np.cumsum(np.vstack([np.zeros((1, x.shape[1])), x]), 0)
+    i0, i1 = np.searchsorted(t, centres - width / 2), np.searchsorted(t, centres + width / 2)
+    return (c[i1] - c[i0]) / np.maximum(i1 - i0, 1)[:, None]
+
+
+def _best_lag(score) -> tuple[float, float]:
+    """The lag (s, on the LAG_STEP_S grid within MAX_LAG_S) of the largest score(lag), and that score."""
+    lags = np.arange(-round(MAX_LAG_S / LAG_STEP_S), round(MAX_LAG_S / LAG_STEP_S) + 1) * LAG_STEP_S
+    scores = np.array([score(lag) for lag in lags])
+    k = int(np.nanargmax(scores))
+    return round(float(lags[k]), 2), float(scores[k])
+
+
+def _corr(a, b) -> float:
+    return float(np.corrcoef(a, b)[0, 1]) if np.std(a) > 0 and np.std(b) > 0 else math.nan
+
+
+def imu_lag(gt_t, gt_rates, imu_t, imu_rates) -> tuple[float, float]:
+    """l (s): the IMU sample stamped t + l is the GT's epoch t, by the correlation of the gyro's
+    1 s means with the GT's z rate (the first and last 3 s left out); and that correlation."""
+    inner = (gt_t > gt_t[0] + MAX_LAG_S) & (gt_t < gt_t[-1] - MAX_LAG_S)
+    return _best_lag(lambda lag: _corr(window_mean(imu_t, imu_rates[:, 2:], gt_t[inner] + lag)[:, 0],
+                                       gt_rates[inner, 2]))
+
+
+def dvl_lag(gt_t, gt_forward, dvl_t, dvl_forward) -> tuple[float, float]:
+    """L (s): the DVL sample stamped t is the GT's time t + L, by the correlation of the forward
+    velocities (the GT's interpolated); and that correlation."""
+    inner = (dvl_t > gt_t[0] + MAX_LAG_S) & (dvl_t < gt_t[-1] - MAX_LAG_S)
+    return _best_lag(lambda lag: _corr(dvl_forward[inner], np.interp(dvl_t[inner] + lag, gt_t, gt_forward)))
+
+
+def _check_axes(path: Path, gt_t, imu_t, acc, roll, pitch):
+    """Gravity in the corrected accelerometer against the GT's roll and pitch (x: g sin(pitch),
+    y: -g sin(roll) cos(pitch)): a positive correlation each, else the wrong file version."""
+    f = window_mean(imu_t, acc, gt_t)
+    for axis, want, column in ((0, G0 * np.sin(pitch), "ACC X"), (1, -G0 * np.sin(roll) * np.cos(pitch), "ACC Y")):
+        c = _corr(f[:, axis], want)
+        if not c > MIN_CORRELATION:
+            raise ConfigError(f"{path}: column {column} [m/s^2]: correlation {c:.2f} with gravity by the GT's attitude "
+                              "after the axis correction (expected bfab8a0's IMU with 42af1b1's GT)")
+
+
+def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None
+            ) -> tuple[dict, dict[str, recording.Table]]:
+    """recording.yaml's content and the tables of the A-KIT trajectory folder (its files
+    IMU_/GT_/DVL_trajectoryN.csv); the lags measured where not given."""
+    folder = Path(folder)
+    found = sorted(folder.glob("IMU_trajectory*.csv"))
+    if len(found) != 1:
+        raise ConfigError(f"{folder}: IMU_trajectoryN.csv: file not found (an A-KIT trajectory folder)"
+                          if not found else f"{folder}: more than one IMU_trajectory*.csv")
+    name = found[0].stem.removeprefix("IMU_")
+    paths = {k: folder / f"{k}_{name}.csv" for k in ("IMU", "GT", "DVL")}
+    imu = read_csv(paths["IMU"], IMU_COLUMNS)
+    gt = read_csv(paths["GT"], GT_COLUMNS)
+    dvl = read_csv(paths["DVL"], DVL_COLUMNS)
+    gt_t, dvl_t0 = np.arange(len(gt)) * GT_INTERVAL_S, np.arange(len(dvl)) * GT_INTERVAL_S
+    imu_t0 = np.arange(len(imu)) / IMU_RATE_HZ
+    acc, gyro = imu[:, 1:4] * AXIS_SIGNS, imu[:, 4:7] * AXIS_SIGNS
+    lon, lat, h, v_ned, (roll, pitch, yaw) = gt[:, 1], gt[:, 2], gt[:, 3], gt[:, 4:7], gt[:, 7:10].T
+    c_bn = _dcm(roll, pitch, yaw)
+    measured = {}
+    imu_lag_s, dvl_lag_s = (None if v is None else round(v, 2) for v in (imu_lag_s, dvl_lag_s))
+    if imu_lag_s is None:
+        imu_lag_s, measured["imu"] = imu_lag(gt_t, body_rates(gt_t, roll, pitch, yaw), imu_t0, gyro)
+    if dvl_lag_s is None:
+        dvl_lag_s, measured["dvl"] = dvl_lag(gt_t, np.einsum("kji,kj->ki", c_bn, v_ned)[:, 0], dvl_t0, dvl[:, 1])
+    for stream, c in measured.items():
+        if not c > MIN_CORRELATION:
+            raise ConfigError(f"{paths[stream.upper()]}: its lag against the GT is not measurable (best correlation "
+                              f"{c:.2f}): give --{stream}-lag-s")
+    imu_t = imu_t0 - imu_lag_s  # on the GT's clock
+    _check_axes(paths["IMU"], gt_t, imu_t, acc, roll, pitch)
+    k0 = max(0, math.ceil(round(imu_t[0] - 1.0 / IMU_RATE_HZ, 9)))  # the first GT epoch the IMU covers
+    t0 = k0 * GT_INTERVAL_S
+    end = gt_t[-1] - t0
+    keep = np.flatnonzero(np.round((imu_t - t0) * IMU_RATE_HZ) >= 1)
+    imu_table = recording.Table(("t_s", *(f"omega_{a}_radps" for a in "xyz"), *(f"f_{a}_mps2" for a in "xyz")),
+                                np.column_stack([np.arange(1, len(keep) + 1) / IMU_RATE_HZ, gyro[keep], acc[keep]]))
+    g = slice(k0, None)
+    reference = recording.Table(recording.REFERENCE_COLUMNS, np.column_stack(
+        [gt_t[g] - t0, lat[g], lon[g], h[g], v_ned[g, 1], v_ned[g, 0], -v_ned[g, 2], pitch[g], roll[g], yaw[g]]))
+    d_t = np.round((dvl_t0 + dvl_lag_s - t0) * IMU_RATE_HZ) / IMU_RATE_HZ
+    on = (d_t >= 0.0) & (d_t <= end)
+    if not on.any():
+        raise ConfigError(f"{paths['DVL']}: no sample within the GT's span after the lag of {dvl_lag_s:+.2f} s")
+    at = lambda x: np.interp(d_t[on] + t0, gt_t, x)  # noqa: E731  the GT's roll and pitch at the DVL's times
+    sp, cp, sr, cr = np.sin(at(pitch)), np.cos(at(pitch)), np.sin(at(roll)), np.cos(at(roll))
+    vx, vy, vz = (dvl[on, 1:4] - np.cross(window_mean(imu_t, gyro, d_t[on] + t0), DVL_LEVER_ARM_M)).T
+    forward = cp * vx + sp * sr * vy + sp * cr * vz  # the FRD velocity levelled: along and across the heading
+    right = cr * vy - sr * vz
+    speed, angle = np.hypot(forward, right), np.arctan2(right, forward)
+    dvl_table = recording.Table(("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps",
+                                 "drift_angle_rad"),
+                                np.column_stack([d_t[on], d_t[on], speed, np.rad2deg(angle), forward, right, angle]))
+    phase = round(float(d_t[on][0] % GT_INTERVAL_S), 2) % GT_INTERVAL_S
+    how = lambda s, v: f"{v:+.2f} s ({'measured, correlation %.3f' % measured[s] if s in measured else 'given'})"  # noqa: E731
+    meta = {"format": recording.FORMAT,
+            "time_origin": f"t_s = 0 at the GT's row {k0 + 1} (the rows re-timed at {GT_INTERVAL_S:g} s)",
+            "provenance": f"A-KIT (github.com/ansfl/A-KIT) {name}: IMU of commit bfab8a0, GT and DVL of 42af1b1 "
+                          "expected; imported by navbench import akit with the corrections of docs/real-data.md: rows "
+                          f"re-timed at {IMU_RATE_HZ:g} Hz and {1 / GT_INTERVAL_S:g} Hz (the Time columns are "
+                          "linspace(0, 400, rows)); the IMU's y axis negated (gyro and accelerometer); IMU lag "
+                          f"{how('imu', imu_lag_s)} and DVL lag {how('dvl', dvl_lag_s)} against the GT; the DVL's "
+                          f"velocity moved by the lever arm {DVL_LEVER_ARM_M.tolist()} m (FRD) and levelled with the GT's "
+                          "roll and pitch. Reference: the GT (a post-processed "
+                          "Delph INS of the same vehicle: not independent of the IMU and DVL)",
+            "licence": "A-KIT has no licence file: not redistributed by navbench (make real-akit fetches it)",
+            "lever_arms_m": {"dvl": [0.0, 0.0, 0.0]},
+            "imu": {"rate_hz": IMU_RATE_HZ, "axes": "FRD", "quantity": "rates"},
+            "streams": {"dvl": {"interval_s": GT_INTERVAL_S, "phase_s": phase, "latency_s": 0.0}}}
+    return meta, {"imu": imu_table, "reference": reference, "dvl": dvl_table}
+
+
+def write(folder: Path, out: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None) -> list[Path]:
+    """Import the trajectory in folder as the new recording folder out: written beside it, checked
+    (recording.read), then renamed into place, so that a failed import leaves nothing."""
+    out = Path(out)
+    if out.exists() and any(out.iterdir()):
+        raise ConfigError(f"--out {out}: exists and is not empty (an import writes a new recording)")
+    meta, tables = convert(folder, imu_lag_s, dvl_lag_s)
+    work = out.with_name(f".{out.name}.importing")
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    try:
+        for name, table in tables.items():
+            store.write_csv(work / f"{name}.csv", table.columns, table.data)
+        store.atomic_write_bytes(work / recording.META, yaml.safe_dump(meta, sort_keys=False).encode())
+        recording.read(work)
+        if out.exists():
+            out.rmdir()
+        work.rename(out)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return [out / f"{name}.csv" for name in tables] + [out / recording.META]
