@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses bench clean
+.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses real-akit real-akit-runs bench clean
 
 setup: $(STAMP)
 
@@ -89,6 +89,29 @@ sweeps: $(STAMP)
 HYPOTHESES := $(wildcard configs/paper/hypotheses/*.yaml)
 hypotheses: $(STAMP)
 	$(call run_and_report,$(HYPOTHESES),runs/hypotheses)
+
+# The A-KIT AUV logs (docs/real-data.md, "A-KIT"; no licence, so fetched here, never committed):
+# a blob-less bare clone of github.com/ansfl/A-KIT, from which each trajectory's IMU of bfab8a0 (the
+# only IMU version there is) and GT and DVL of 42af1b1 (the corrected ones) are extracted and
+# imported into data/real/akit-trajN, then configs/real/akit_dvl.yaml run into runs/real/ with a
+# table and figures. Offline, one line says the source is out of reach and nothing is run.
+REAL := data/real
+AKIT_GIT := $(REAL)/A-KIT.git
+real-akit: $(STAMP)
+	@if [ ! -d $(AKIT_GIT) ] && ! git clone --quiet --bare --filter=blob:none https://github.com/ansfl/A-KIT $(AKIT_GIT) 2>/dev/null; then \
+	  rm -rf $(AKIT_GIT); echo "note: git clone https://github.com/ansfl/A-KIT failed: the A-KIT source is out of reach, nothing imported"; \
+	else \
+	  for n in 1 2 3 4 5 6 7 8 9 10 11 12 13; do \
+	    d=$(REAL)/akit-src/Trajectory$$n; test -f $(REAL)/akit-traj$$n/recording.yaml && continue; mkdir -p $$d && \
+	    git -C $(AKIT_GIT) show bfab8a0:Data/Trajectory$$n/IMU_trajectory$$n.csv > $$d/IMU_trajectory$$n.csv && \
+	    git -C $(AKIT_GIT) show 42af1b1:Data/Trajectory$$n/GT_trajectory$$n.csv > $$d/GT_trajectory$$n.csv && \
+	    git -C $(AKIT_GIT) show 42af1b1:Data/Trajectory$$n/DVL_trajectory$$n.csv > $$d/DVL_trajectory$$n.csv && \
+	    $(BIN)/navbench import akit $$d --out $(REAL)/akit-traj$$n || exit 1; \
+	  done && $(MAKE) --no-print-directory real-akit-runs; \
+	fi
+
+real-akit-runs:
+	$(call run_and_report,configs/real/akit_dvl.yaml,runs/real)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench

@@ -1,6 +1,7 @@
 """`navbench import akit` (issue 21 item 5, docs/real-data.md) on a small synthetic trajectory in
 A-KIT's own CSV format, written here from a simulated recording with A-KIT's distortions (times
-linspace(0, T, rows), the IMU's y axis negated, the DVL's body velocity at its lever arm): the
+linspace(0, T, rows), the IMU's y axis negated, the GT 1.8 m ahead of the IMU, the DVL's body
+velocity at its lever arm): the
 import replays as the recording it was made from; the lags are measured; every bad trajectory is
 refused in one line and leaves nothing."""
 
@@ -47,6 +48,18 @@ def _write(path, head, columns):
     path.write_text("\n".join(lines) + "\n")
 
 
+def _at_gt(r):
+    """The reference (at the IMU) moved to A-KIT's GT point: akit.at_imu inverted by fixed-point
+    iteration (its position step depends on the latitude and height it starts from)."""
+    euler = (r["roll_rad"], r["pitch_rad"], r["heading_rad"])
+    c_bn, rates = akit.dcm(*euler), akit.body_rates(r["t_s"], *euler)
+    want = (r["lat_rad"], r["lon_rad"], r["h_m"], np.column_stack([r["vN_mps"], r["vE_mps"], -r["vU_mps"]]))
+    gt = want
+    for _ in range(4):
+        gt = tuple(g - (moved - w) for g, moved, w in zip(gt, akit.at_imu(*gt, c_bn, rates), want))
+    return gt
+
+
 def _akit(rec, folder, imu_lag_s=0.0, dvl_lag_samples=0):
     """The recording rec as an A-KIT trajectory folder: the IMU sample stamped t + imu_lag_s is
     the reference's t (a multiple of 0.01 s, <= 0), the DVL row k is the recording's sample k +
@@ -54,9 +67,9 @@ def _akit(rec, folder, imu_lag_s=0.0, dvl_lag_samples=0):
     ref, imu, dvl = (recording.read_csv(rec / f"{n}.csv") for n in ("reference", "imu", "dvl"))
     r = {c: ref.data[:, j] for j, c in enumerate(ref.columns)}
     folder.mkdir()
+    lat, lon, h, v_ned = _at_gt(r)
     _write(folder / "GT_trajectory1.csv", akit.GT_COLUMNS,
-           [_linspace(len(ref.data), 1.0), r["lon_rad"], r["lat_rad"], r["h_m"], r["vN_mps"], r["vE_mps"], -r["vU_mps"],
-            r["roll_rad"], r["pitch_rad"], r["heading_rad"]])
+           [_linspace(len(ref.data), 1.0), lon, lat, h, *v_ned.T, r["roll_rad"], r["pitch_rad"], r["heading_rad"]])
     rates = imu.data[:, 1:] * 100.0  # the increments' rates, RFU
     rates = np.vstack([rates[:1], rates])[round(-imu_lag_s * 100):]  # row 0 covers the interval before t = 0
     gyro, acc = rates[:, :3] @ FRD.T, rates[:, 3:] @ FRD.T
@@ -84,7 +97,8 @@ def _replay(folder):
 def test_an_imported_trajectory_replays_as_the_recording_it_was_made_from(simulated, tmp_path, no_jax):
     """The import runs without JAX and, given the lags (0: measured, they come out within 0.01 s,
     test_the_import_measures_the_lags), replays as the original within 1e-6 m (the rates times
-    0.01 s, the DVL's velocity turned, moved and levelled: rounding only)."""
+    0.01 s, the GT moved to the IMU, the DVL's velocity turned, moved and levelled: rounding only;
+    measured, 0 m on every scored length)."""
     folder = _akit(simulated, tmp_path / "Trajectory1")
     proc = navbench("import", "akit", folder, "--out", tmp_path / "imported", "--imu-lag-s", "0", "--dvl-lag-s", "0",
                     env=no_jax)
@@ -101,12 +115,12 @@ def test_an_imported_trajectory_replays_as_the_recording_it_was_made_from(simula
 def test_the_import_measures_the_lags(simulated, tmp_path):
     """An IMU stamped 0.42 s early and a DVL one sample late are found as such: measured -0.41 s
     (the rate of the interval ending at t against 1 s windows centred on the GT's epochs: half a
-    sample, rounded up) and +1.02 s (the DVL's noise, 0.01 m/s, moves its correlation peak); the
+    sample, rounded up) and +0.97 s (the DVL's noise, 0.01 m/s, moves its correlation peak); the
     reference then starts at the first whole second the IMU covers."""
     folder = _akit(simulated, tmp_path / "Trajectory1", imu_lag_s=-0.42, dvl_lag_samples=1)
     meta, tables = akit.convert(folder)
     imu, dvl = (float(meta["provenance"].split(f"{s} lag ")[1].split(" s")[0]) for s in ("IMU", "DVL"))
-    assert abs(imu + 0.42) <= 0.0101 and abs(dvl - 1.0) <= 0.03, meta["provenance"]
+    assert abs(imu + 0.42) <= 0.0101 and abs(dvl - 1.0) <= 0.035, meta["provenance"]
     assert tables["reference"].data[0, 0] == 0.0 and tables["imu"].data[0, 0] == 0.01
     assert "row 2" in meta["time_origin"]  # the GT's t = 1 s: the IMU starts at 0.42 s
 

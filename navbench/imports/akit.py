@@ -10,8 +10,9 @@ The corrections measured in docs/real-data.md, applied here:
 - the IMU and the DVL lag the GT by amounts that differ between trajectories: each is measured
   here by cross-correlation with the GT (the gyro's z rate against the GT's, the DVL's forward
   velocity against the GT's) unless given;
-- the DVL's velocity is moved to the GT's point (the gyro's 1 s mean rate times the measured lever
-  arm: navbench's recordings have none) and levelled with the GT's roll and pitch into navbench's horizontal
+- the GT is at a point 1.8 m ahead of the IMU: its position and velocity are moved to the IMU's
+  (the reference navbench scores against); the DVL's velocity is moved to the IMU's point (the
+  gyro's 1 s mean rate times the measured lever arm: navbench's recordings have none) and levelled with the GT's roll and pitch into navbench's horizontal
   speed and drift angle (navbench.sensors.dvl): no heading enters it.
 """
 
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from navbench import recording, store
+from navbench import earth, recording, store
 from navbench.config import ConfigError
 
 IMU_RATE_HZ, GT_INTERVAL_S = 100.0, 1.0
@@ -35,7 +36,10 @@ GT_COLUMNS = ("Time [s]", "Longitude [rad]", "Latitude [rad]", "Altitude [m]", "
               "V Down [m/s]", "Roll [rad]", "Pitch [rad]", "Yaw [rad]")
 DVL_COLUMNS = ("Time [s]", "DVL X [m/s]", "DVL Y [m/s]", "DVL Z [m/s]")
 AXIS_SIGNS = np.array([1.0, -1.0, 1.0])  # the IMU's (x, y, z) times these are FRD
-DVL_LEVER_ARM_M = np.array([-1.80, 0.0, 0.19])  # the DVL from the GT's point, FRD (measured, docs/real-data.md)
+# measured (docs/real-data.md), FRD: the IMU from the GT's point (the accelerometers' rotational terms), and
+# the DVL from the IMU (its velocity against the IMU's point)
+IMU_FROM_GT_M = np.array([-1.79, 0.0, 0.72])
+DVL_LEVER_ARM_M = np.array([0.0, 0.0, -0.53])
 MAX_LAG_S, LAG_STEP_S = 3.0, 0.01  # the lags searched: -3 s to +3 s in IMU intervals
 MIN_CORRELATION = 0.5  # below it a lag or an axis check is not measured: refused
 EVEN_TOLERANCE = 1e-6  # relative spread of the Time column's steps (linspace)
@@ -92,7 +96,7 @@ def _locate(path: Path, names: list[str], body: str):
     raise ConfigError(f"{path}: not a CSV of numbers")
 
 
-def _dcm(roll, pitch, yaw):
+def dcm(roll, pitch, yaw):
     """C_b^n (NED, FRD body) of the GT's Euler angles, (N, 3, 3)."""
     cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
     return np.stack([np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
@@ -136,9 +140,15 @@ def imu_lag(gt_t, gt_rates, imu_t, imu_rates) -> tuple[float, float]:
 
 def dvl_lag(gt_t, gt_forward, dvl_t, dvl_forward) -> tuple[float, float]:
     """L (s): the DVL sample stamped t is the GT's time t + L, by the correlation of the forward
-    velocities (the GT's interpolated); and that correlation."""
+    velocities (the GT's interpolated; dvl_forward(L): the DVL's at the IMU's point); and that
+    correlation."""
     inner = (dvl_t > gt_t[0] + MAX_LAG_S) & (dvl_t < gt_t[-1] - MAX_LAG_S)
-    return _best_lag(lambda lag: _corr(dvl_forward[inner], np.interp(dvl_t[inner] + lag, gt_t, gt_forward)))
+    return _best_lag(lambda lag: _corr(dvl_forward(lag)[inner], np.interp(dvl_t[inner] + lag, gt_t, gt_forward)))
+
+
+def at_the_imu(dvl_body, imu_t, gyro, t):
+    """The DVL's FRD velocities (N, 3) at times t (the GT's clock) moved to the IMU's point."""
+    return dvl_body - np.cross(window_mean(imu_t, gyro, t), DVL_LEVER_ARM_M)
 
 
 def _check_axes(path: Path, gt_t, imu_t, acc, roll, pitch):
@@ -150,6 +160,15 @@ def _check_axes(path: Path, gt_t, imu_t, acc, roll, pitch):
         if not c > MIN_CORRELATION:
             raise ConfigError(f"{path}: column {column} [m/s^2]: correlation {c:.2f} with gravity by the GT's attitude "
                               "after the axis correction (expected bfab8a0's IMU with 42af1b1's GT)")
+
+
+def at_imu(lat, lon, h, v_ned, c_bn, rates):
+    """The GT's position and NED velocity moved from its point to the IMU's (IMU_FROM_GT_M, turned
+    by the GT's attitude; the velocity's rotational term from the GT's own body rates)."""
+    d_n = np.einsum("kij,j->ki", c_bn, IMU_FROM_GT_M)
+    r_m, r_n = earth.radii(lat, xp=np)
+    v = v_ned + np.einsum("kij,kj->ki", c_bn, np.cross(rates, IMU_FROM_GT_M))
+    return lat + d_n[:, 0] / (r_m + h), lon + d_n[:, 1] / ((r_n + h) * np.cos(lat)), h - d_n[:, 2], v
 
 
 def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None
@@ -170,18 +189,20 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
     imu_t0 = np.arange(len(imu)) / IMU_RATE_HZ
     acc, gyro = imu[:, 1:4] * AXIS_SIGNS, imu[:, 4:7] * AXIS_SIGNS
     lon, lat, h, v_ned, (roll, pitch, yaw) = gt[:, 1], gt[:, 2], gt[:, 3], gt[:, 4:7], gt[:, 7:10].T
-    c_bn = _dcm(roll, pitch, yaw)
+    c_bn = dcm(roll, pitch, yaw)
+    lat, lon, h, v_ned = at_imu(lat, lon, h, v_ned, c_bn, body_rates(gt_t, roll, pitch, yaw))
     measured = {}
     imu_lag_s, dvl_lag_s = (None if v is None else round(v, 2) for v in (imu_lag_s, dvl_lag_s))
     if imu_lag_s is None:
         imu_lag_s, measured["imu"] = imu_lag(gt_t, body_rates(gt_t, roll, pitch, yaw), imu_t0, gyro)
+    imu_t = imu_t0 - imu_lag_s  # on the GT's clock
     if dvl_lag_s is None:
-        dvl_lag_s, measured["dvl"] = dvl_lag(gt_t, np.einsum("kji,kj->ki", c_bn, v_ned)[:, 0], dvl_t0, dvl[:, 1])
+        dvl_lag_s, measured["dvl"] = dvl_lag(gt_t, np.einsum("kji,kj->ki", c_bn, v_ned)[:, 0], dvl_t0,
+                                             lambda lag: at_the_imu(dvl[:, 1:4], imu_t, gyro, dvl_t0 + lag)[:, 0])
     for stream, c in measured.items():
         if not c > MIN_CORRELATION:
             raise ConfigError(f"{paths[stream.upper()]}: its lag against the GT is not measurable (best correlation "
                               f"{c:.2f}): give --{stream}-lag-s")
-    imu_t = imu_t0 - imu_lag_s  # on the GT's clock
     _check_axes(paths["IMU"], gt_t, imu_t, acc, roll, pitch)
     k0 = max(0, math.ceil(round(imu_t[0] - 1.0 / IMU_RATE_HZ, 9)))  # the first GT epoch the IMU covers
     t0 = k0 * GT_INTERVAL_S
@@ -198,7 +219,7 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
         raise ConfigError(f"{paths['DVL']}: no sample within the GT's span after the lag of {dvl_lag_s:+.2f} s")
     at = lambda x: np.interp(d_t[on] + t0, gt_t, x)  # noqa: E731  the GT's roll and pitch at the DVL's times
     sp, cp, sr, cr = np.sin(at(pitch)), np.cos(at(pitch)), np.sin(at(roll)), np.cos(at(roll))
-    vx, vy, vz = (dvl[on, 1:4] - np.cross(window_mean(imu_t, gyro, d_t[on] + t0), DVL_LEVER_ARM_M)).T
+    vx, vy, vz = at_the_imu(dvl[on, 1:4], imu_t, gyro, d_t[on] + t0).T
     forward = cp * vx + sp * sr * vy + sp * cr * vz  # the FRD velocity levelled: along and across the heading
     right = cr * vy - sr * vz
     speed, angle = np.hypot(forward, right), np.arctan2(right, forward)
@@ -213,9 +234,9 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
                           "expected; imported by navbench import akit with the corrections of docs/real-data.md: rows "
                           f"re-timed at {IMU_RATE_HZ:g} Hz and {1 / GT_INTERVAL_S:g} Hz (the Time columns are "
                           "linspace(0, 400, rows)); the IMU's y axis negated (gyro and accelerometer); IMU lag "
-                          f"{how('imu', imu_lag_s)} and DVL lag {how('dvl', dvl_lag_s)} against the GT; the DVL's "
-                          f"velocity moved by the lever arm {DVL_LEVER_ARM_M.tolist()} m (FRD) and levelled with the GT's "
-                          "roll and pitch. Reference: the GT (a post-processed "
+                          f"{how('imu', imu_lag_s)} and DVL lag {how('dvl', dvl_lag_s)} against the GT; the GT moved "
+                          f"to the IMU by {(0.0 - IMU_FROM_GT_M).tolist()} m and the DVL's velocity by the lever arm "
+                          f"{DVL_LEVER_ARM_M.tolist()} m (FRD), levelled with the GT's roll and pitch. Reference: the GT (a post-processed "
                           "Delph INS of the same vehicle: not independent of the IMU and DVL)",
             "licence": "A-KIT has no licence file: not redistributed by navbench (make real-akit fetches it)",
             "lever_arms_m": {"dvl": [0.0, 0.0, 0.0]},
