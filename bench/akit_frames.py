@@ -67,23 +67,32 @@ def trajectory(git: str, n: int) -> dict:
         w_b = akit.body_rates(t, rr, pp, yy)[m] + np.einsum("kji,kj->ki", cc, w_ie)
         out[f"acc_{c}"] = [corr(f[:, i], f_b[:, i]) for i in range(3)]
         out[f"gyro_{c}"] = [corr(g[:, i], w_b[:, i]) for i in range(3)]
-    # the DVL: its lag (forward velocity), its axes against the GT's NED velocity, its lever arm
+    # where the IMU is: the accelerometers' rotational terms (angular acceleration and centripetal)
+    # against the GT's point, and the centripetal sign of the corrected y axis
+    w = akit.window_mean(ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, t)
+    f_c = akit.window_mean(ti - lag_i, imu[:, 1:4] * akit.AXIS_SIGNS, t)
+    f_gt = np.einsum("kji,kj->ki", c_bn, np.gradient(gt[NEW][:, 4:7], t, axis=0) - GRAVITY)
+    out["imu_from_gt"] = arm_fit(f_c - f_gt, skew(np.gradient(w, t, axis=0)) + skew(w) @ skew(w), m)
     v_b = np.einsum("kji,kj->ki", c_bn, gt[NEW][:, 4:7])
-    lag_d = lag(lambda x: corr(dvl[NEW][m, 1], np.interp(t[m] + x, t, v_b[:, 0])))
+    a = np.column_stack([-GRAVITY[2] * np.sin(r) * np.cos(p), w[:, 2] * v_b[:, 0], np.gradient(v_b[:, 1], t), 1 + 0 * t])
+    out["centripetal"] = np.linalg.lstsq(a[m], f_c[m, 1], rcond=None)[0][1]
+    # the DVL: its lag (forward velocity at the IMU), axes (turned by the GT's attitude, against the GT's
+    # NED velocity), lever arm from the IMU, lateral residual (raw against the GT's point; corrected)
+    lat, lon, h, v_imu = akit.at_imu(gt[NEW][:, 2], gt[NEW][:, 1], gt[NEW][:, 3], gt[NEW][:, 4:7], c_bn, rates)
+    vb_imu = np.einsum("kji,kj->ki", c_bn, v_imu)
+    fwd = lambda x: akit.at_the_imu(dvl[NEW][:, 1:4], ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, t + x)[:, 0]  # noqa: E731
+    lag_d = lag(lambda x: corr(fwd(x)[m], np.interp(t[m] + x, t, vb_imu[:, 0])))
     out["dvl_lag"] = lag_d
     td = t + lag_d
     c_d = akit.dcm(*(np.interp(td, t, a) for a in (r, p, np.unwrap(y))))
     v_dn = np.einsum("kij,kj->ki", c_d, dvl[NEW][:, 1:4])
     v_gn = np.column_stack([np.interp(td, t, gt[NEW][:, 4 + i]) for i in range(3)])
     out["dvl_ned"] = [corr(v_dn[m, i], v_gn[m, i]) for i in range(3)]
-    w = akit.window_mean(ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, td)
-    res = dvl[NEW][:, 1:4] - np.column_stack([np.interp(td, t, v_b[:, i]) for i in range(3)])
-    a = np.vstack([np.column_stack([0 * w[:, 0], -w[:, 2], w[:, 1]]), np.column_stack([w[:, 2], 0 * w[:, 0], -w[:, 0]]),
-                   np.column_stack([-w[:, 1], w[:, 0], 0 * w[:, 0]])])
-    mm = np.tile(m, 3)
-    arm = np.linalg.lstsq(a[mm], (res - res[m].mean(0)).T.reshape(-1)[mm], rcond=None)[0]
-    out["lever_arm"] = arm
-    out["lateral_rms"] = (res[m, 1].std(), (res - np.cross(w, akit.DVL_LEVER_ARM_M))[m, 1].std())
+    w_d = akit.window_mean(ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, td)
+    at = lambda v: np.column_stack([np.interp(td, t, v[:, i]) for i in range(3)])  # noqa: E731
+    out["dvl_from_imu"] = arm_fit(dvl[NEW][:, 1:4] - at(vb_imu), skew(w_d), m)
+    corrected = akit.at_the_imu(dvl[NEW][:, 1:4], ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, td) - at(vb_imu)
+    out["lateral_rms"] = ((dvl[NEW][:, 1:4] - at(v_b))[m, 1].std(), corrected[m, 1].std())
     rot = np.linalg.lstsq(dvl[OLD][:, 1:4], dvl[NEW][:, 1:4], rcond=None)[0].T
     out["dvl_old_new_deg"] = np.rad2deg([rot[2, 1], rot[0, 2], rot[1, 0]])  # about x, y, z
     d = gt[NEW] - gt[OLD]
@@ -92,6 +101,18 @@ def trajectory(git: str, n: int) -> dict:
     noise = np.std(np.diff(imu[:, 1:7], axis=0), axis=0) / np.sqrt(2) * np.sqrt(0.01)
     out["arw"], out["vrw"] = np.rad2deg(noise[3:]) * 60, noise[:3] / 9.80665
     return out
+
+
+def skew(v):
+    """[v x] of each row of v (N, 3)."""
+    o, (x, y, z) = 0 * v[:, 0], v.T
+    return np.stack([np.stack([o, -z, y], -1), np.stack([z, o, -x], -1), np.stack([-y, x, o], -1)], -2)
+
+
+def arm_fit(residual, matrices, m):
+    """The lever arm r (3,) of residual = matrices @ r (their means removed) over the rows m."""
+    res = residual[m] - residual[m].mean(0)
+    return np.linalg.lstsq(matrices[m].reshape(-1, 3), res.reshape(-1), rcond=None)[0]
 
 
 def _row(*cells) -> str:
@@ -117,12 +138,17 @@ def main(git: str, ns: list[int]) -> None:
     print(_row("traj", f"acc {NEW}", f"gyro {NEW}", f"acc {OLD}", f"gyro {OLD}")), print(_row(*["---"] * 5))
     for o in rows:
         print(_row(str(o["n"]), *(fmt(o[k]) for k in (f"acc_{NEW}", f"gyro_{NEW}", f"acc_{OLD}", f"gyro_{OLD}"))))
-    print(f"\n## The DVL ({NEW}): lag (s), its velocity turned by the GT's attitude against the GT's NED velocity, "
-          "the lever arm (m, FRD) that explains the rest, the lateral residual (m/s rms) without and with "
-          "the importer's lever arm\n")
-    print(_row("traj", "lag", "corr N E D", "lever arm", "lateral rms")), print(_row(*["---"] * 5))
+    print("\n## Where the IMU is: its offset from the GT's point (m, FRD) from the accelerometers' rotational "
+          "terms; the corrected y accelerometer's coefficient on the centripetal acceleration w_z v_x (1: right)\n")
+    print(_row("traj", "IMU from GT", "centripetal")), print(_row(*["---"] * 3))
     for o in rows:
-        print(_row(str(o["n"]), f"{o['dvl_lag']:+.2f}", fmt(o["dvl_ned"], "{:.3f}"), fmt(o["lever_arm"]),
+        print(_row(str(o["n"]), fmt(o["imu_from_gt"]), f"{o['centripetal']:+.2f}"))
+    print(f"\n## The DVL ({NEW}): lag (s), its velocity turned by the GT's attitude against the GT's NED velocity, "
+          "its lever arm from the IMU (m, FRD), the lateral residual (m/s rms): raw against the GT's point, "
+          "corrected (at the IMU) against the reference at the IMU\n")
+    print(_row("traj", "lag", "corr N E D", "DVL from IMU", "lateral rms")), print(_row(*["---"] * 5))
+    for o in rows:
+        print(_row(str(o["n"]), f"{o['dvl_lag']:+.2f}", fmt(o["dvl_ned"], "{:.3f}"), fmt(o["dvl_from_imu"]),
                    fmt(o["lateral_rms"], "{:.3f}")))
     print(f"\n## {OLD} against {NEW}: GT (max |lon_new - lat_old| rad, |pitch_new + pitch_old|, |yaw difference|, "
           "other columns), DVL (the rotation old -> new, deg about x, y, z); IMU noise (ARW deg/sqrt h, VRW g0/sqrt Hz)\n")

@@ -2,8 +2,9 @@
 # sensor pair, with the EKF and the CKF, scored against the post-processed Delph INS (the GT: it
 # used the same IMU and DVL, so it is not independent). `make real-akit` imports the 13
 # trajectories of github.com/ansfl/A-KIT (no licence: never committed) into data/real/akit-trajN;
-# the sweep runs each. SINS/DVL cannot observe position: the SINS starts from
-# the reference's position; its attitude and velocity start off by the drawn initial errors.
+# the sweep runs each (errors as shares of the distance: python -m bench.akit_errors). SINS/DVL
+# cannot observe position: the SINS starts from the reference's position; its attitude and
+# velocity start off by the drawn initial errors.
 extends: ../paper/base.yaml
 name: akit-dvl
 recording: ../../data/real/akit-traj1
@@ -17,9 +18,9 @@ imu:                            # the filters' process noise, measured: the samp
   vrw_g0_per_sqrt_hz: [2.1e-4, 2.9e-4, 2.6e-4]  # quantisation), medians over the 13 trajectories
 dvl:                            # measured against the GT after the import's corrections (docs/real-data.md)
   speed_noise_mps: 0.01         # speed error about its mean: 0.006-0.014 m/s rms
-  drift_angle_noise_deg: 0.3    # drift-angle error about its mean: 0.15-0.47 deg rms
+  drift_angle_noise_deg: 0.3    # drift-angle error about its mean: 0.16-0.72 deg rms (turns the most)
   velocity_drift_sigma_mps: 0.01  # mean speed error -0.008..+0.016 m/s
-  drift_angle_sigma_arcmin: 15.0  # mean drift-angle error 0.0-0.3 deg (0.6 on trajectory 9)
+  drift_angle_sigma_arcmin: 15.0  # mean drift-angle error 0.07-0.33 deg (0.49 on trajectory 9)
 initial_errors:                 # 1-sigma, drawn per run (assumption: a Phins-class post-processed GT)
   lat_deg: 0.0                  # from the reference's position: SINS/DVL cannot observe it
   lon_deg: 0.0

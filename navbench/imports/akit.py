@@ -39,7 +39,7 @@ AXIS_SIGNS = np.array([1.0, -1.0, 1.0])  # the IMU's (x, y, z) times these are F
 # measured (docs/real-data.md), FRD: the IMU from the GT's point (the accelerometers' rotational terms), and
 # the DVL from the IMU (its velocity against the IMU's point)
 IMU_FROM_GT_M = np.array([-1.79, 0.0, 0.72])
-DVL_LEVER_ARM_M = np.array([0.0, 0.0, -0.53])
+DVL_LEVER_ARM_M = np.array([-0.10, 0.0, -0.16])
 MAX_LAG_S, LAG_STEP_S = 3.0, 0.01  # the lags searched: -3 s to +3 s in IMU intervals
 MIN_CORRELATION = 0.5  # below it a lag or an axis check is not measured: refused
 EVEN_TOLERANCE = 1e-6  # relative spread of the Time column's steps (linspace)
