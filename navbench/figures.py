@@ -154,8 +154,9 @@ def sweep_figure(groups: list[dict], title: str = ""):
         ax.set_xlabel(xkey)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-        if not numeric:
-            ax.set_xticks(range(len(cats)), cats)
+        if not numeric:  # a recording by its folder's name (the run config holds its whole path)
+            names = [Path(c).name for c in cats] if xkey == "recording" else cats
+            ax.set_xticks(range(len(cats)), names, rotation=45 if sum(map(len, names)) > 60 else 0)
         vals = [g["max_position_error_m" if "Maximal" in ylabel else "rmse_position_m"]["worst"] for g in groups]
         if min(vals) > 0 and max(vals) / min(vals) > 30:
             ax.set_yscale("log")

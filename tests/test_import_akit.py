@@ -189,3 +189,13 @@ def test_a_sweep_over_recordings_names_them_relative_to_its_file(simulated, tmp_
     (tmp_path / simulated.name).symlink_to(simulated)
     runs = batch.load(cfg, [])
     assert [r.exp.recording for r in runs] == [str(tmp_path / "configs" / f"../{simulated.name}")]
+
+
+def test_a_sweep_over_recordings_is_plotted_by_their_folder_names():
+    from navbench import figures
+
+    stats = {"mean": 1.0, "std": 0.0, "worst": 1.0}
+    groups = [{"point": {"recording": f"/x/configs/real/../../data/real/akit-traj{n}"}, "row": "EKF",
+               "max_position_error_m": stats, "rmse_position_m": stats} for n in (1, 2)]
+    fig = figures.sweep_figure(groups)
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["akit-traj1", "akit-traj2"]
