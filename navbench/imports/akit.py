@@ -12,8 +12,9 @@ The corrections measured in docs/real-data.md, applied here:
   velocity against the GT's) unless given;
 - the GT is at a point 1.8 m ahead of the IMU: its position and velocity are moved to the IMU's
   (the reference navbench scores against); the DVL's velocity is moved to the IMU's point (the
-  gyro's 1 s mean rate times the measured lever arm: navbench's recordings have none) and levelled with the GT's roll and pitch into navbench's horizontal
-  speed and drift angle (navbench.sensors.dvl): no heading enters it.
+  gyro's 1 s mean rate times the measured lever arm: navbench's recordings have none) and
+  levelled with the GT's roll and pitch into navbench's horizontal speed and drift angle
+  (navbench.sensors.dvl): no heading enters it.
 """
 
 from __future__ import annotations
@@ -189,12 +190,12 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
     imu_t0 = np.arange(len(imu)) / IMU_RATE_HZ
     acc, gyro = imu[:, 1:4] * AXIS_SIGNS, imu[:, 4:7] * AXIS_SIGNS
     lon, lat, h, v_ned, (roll, pitch, yaw) = gt[:, 1], gt[:, 2], gt[:, 3], gt[:, 4:7], gt[:, 7:10].T
-    c_bn = dcm(roll, pitch, yaw)
-    lat, lon, h, v_ned = at_imu(lat, lon, h, v_ned, c_bn, body_rates(gt_t, roll, pitch, yaw))
+    c_bn, rates = dcm(roll, pitch, yaw), body_rates(gt_t, roll, pitch, yaw)
+    lat, lon, h, v_ned = at_imu(lat, lon, h, v_ned, c_bn, rates)
     measured = {}
     imu_lag_s, dvl_lag_s = (None if v is None else round(v, 2) for v in (imu_lag_s, dvl_lag_s))
     if imu_lag_s is None:
-        imu_lag_s, measured["imu"] = imu_lag(gt_t, body_rates(gt_t, roll, pitch, yaw), imu_t0, gyro)
+        imu_lag_s, measured["imu"] = imu_lag(gt_t, rates, imu_t0, gyro)
     imu_t = imu_t0 - imu_lag_s  # on the GT's clock
     if dvl_lag_s is None:
         dvl_lag_s, measured["dvl"] = dvl_lag(gt_t, np.einsum("kji,kj->ki", c_bn, v_ned)[:, 0], dvl_t0,
@@ -235,9 +236,9 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
                           f"re-timed at {IMU_RATE_HZ:g} Hz and {1 / GT_INTERVAL_S:g} Hz (the Time columns are "
                           "linspace(0, 400, rows)); the IMU's y axis negated (gyro and accelerometer); IMU lag "
                           f"{how('imu', imu_lag_s)} and DVL lag {how('dvl', dvl_lag_s)} against the GT; the GT moved "
-                          f"to the IMU by {(0.0 - IMU_FROM_GT_M).tolist()} m and the DVL's velocity by the lever arm "
-                          f"{DVL_LEVER_ARM_M.tolist()} m (FRD), levelled with the GT's roll and pitch. Reference: the GT (a post-processed "
-                          "Delph INS of the same vehicle: not independent of the IMU and DVL)",
+                          f"to the IMU by {(0.0 - IMU_FROM_GT_M).tolist()} m and the DVL's velocity by the lever "
+                          f"arm {DVL_LEVER_ARM_M.tolist()} m (FRD), levelled with the GT's roll and pitch. Reference: "
+                          "the GT (a post-processed Delph INS of the same vehicle: not independent of the IMU and DVL)",
             "licence": "A-KIT has no licence file: not redistributed by navbench (make real-akit fetches it)",
             "lever_arms_m": {"dvl": [0.0, 0.0, 0.0]},
             "imu": {"rate_hz": IMU_RATE_HZ, "axes": "FRD", "quantity": "rates"},
