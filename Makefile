@@ -94,15 +94,18 @@ hypotheses: $(STAMP)
 # a blob-less bare clone of github.com/ansfl/A-KIT, from which each trajectory's IMU of bfab8a0 (the
 # only IMU version there is) and GT and DVL of 42af1b1 (the corrected ones) are extracted and
 # imported into data/real/akit-trajN, then configs/real/akit_dvl.yaml run into runs/real/ with a
-# table and figures. Offline, one line says the source is out of reach and nothing is run.
+# table and figures. Offline with a trajectory not yet imported, one line says the source is out
+# of reach and nothing is run.
 REAL := data/real
 AKIT_GIT := $(REAL)/A-KIT.git
 real-akit: $(STAMP)
-	@if [ ! -d $(AKIT_GIT) ] && ! git clone --quiet --bare --filter=blob:none https://github.com/ansfl/A-KIT $(AKIT_GIT) 2>/dev/null; then \
+	@missing=$$(for n in 1 2 3 4 5 6 7 8 9 10 11 12 13; do test -f $(REAL)/akit-traj$$n/recording.yaml || echo $$n; done); \
+	if [ -n "$$missing" ] && [ ! -d $(AKIT_GIT) ] && \
+	  ! git clone --quiet --bare --filter=blob:none https://github.com/ansfl/A-KIT $(AKIT_GIT) 2>/dev/null; then \
 	  rm -rf $(AKIT_GIT); echo "note: git clone https://github.com/ansfl/A-KIT failed: the A-KIT source is out of reach, nothing imported"; \
 	else \
-	  for n in 1 2 3 4 5 6 7 8 9 10 11 12 13; do \
-	    d=$(REAL)/akit-src/Trajectory$$n; test -f $(REAL)/akit-traj$$n/recording.yaml && continue; mkdir -p $$d && \
+	  for n in $$missing; do \
+	    d=$(REAL)/akit-src/Trajectory$$n; mkdir -p $$d && \
 	    git -C $(AKIT_GIT) show bfab8a0:Data/Trajectory$$n/IMU_trajectory$$n.csv > $$d/IMU_trajectory$$n.csv && \
 	    git -C $(AKIT_GIT) show 42af1b1:Data/Trajectory$$n/GT_trajectory$$n.csv > $$d/GT_trajectory$$n.csv && \
 	    git -C $(AKIT_GIT) show 42af1b1:Data/Trajectory$$n/DVL_trajectory$$n.csv > $$d/DVL_trajectory$$n.csv && \
