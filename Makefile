@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses real bench clean
+.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses real real-akit real-akit-runs bench clean
 
 setup: $(STAMP)
 
@@ -92,7 +92,8 @@ hypotheses: $(STAMP)
 
 # Recorded data (docs/real-data.md): the HGuide n380 car drive of the onavdata package (pip, 0.2.5;
 # no licence stated, so downloaded here, never committed), imported as a recording under
-# data/real/, then configs/real/ run into runs/real/ with a table and figures.
+# data/real/, then configs/real/n380_car*.yaml run into runs/real/ with a table and figures; then
+# real-akit (below).
 REAL := data/real
 ONAVDATA_DRIVE := $(REAL)/onavdata-0.2.5/onavdata/data/HGuide n380/2021-04-27C-car-hill-drive
 real: $(STAMP)
@@ -100,6 +101,32 @@ real: $(STAMP)
 	  $(BIN)/python -m zipfile -e $(REAL)/wheels/onavdata-0.2.5-py3-none-any.whl $(REAL)/onavdata-0.2.5; }
 	@test -f $(REAL)/n380-car/recording.yaml || $(BIN)/navbench import onavdata "$(ONAVDATA_DRIVE)" --out $(REAL)/n380-car
 	$(call run_and_report,configs/real/n380_car.yaml configs/real/n380_car_outages.yaml,runs/real)
+	@$(MAKE) --no-print-directory real-akit
+
+# The A-KIT AUV logs (docs/real-data.md, "A-KIT"; no licence, so fetched here, never committed):
+# a blob-less bare clone of github.com/ansfl/A-KIT, from which each trajectory's IMU of bfab8a0 (the
+# only IMU version there is) and GT and DVL of 42af1b1 (the corrected ones) are extracted and
+# imported into data/real/akit-trajN, then configs/real/akit_dvl.yaml run into runs/real/ with a
+# table and figures. Offline with a trajectory not yet imported, one line says the source is out
+# of reach and nothing is run.
+AKIT_GIT := $(REAL)/A-KIT.git
+real-akit: $(STAMP)
+	@missing=$$(for n in 1 2 3 4 5 6 7 8 9 10 11 12 13; do test -f $(REAL)/akit-traj$$n/recording.yaml || echo $$n; done); \
+	if [ -n "$$missing" ] && [ ! -d $(AKIT_GIT) ] && \
+	  ! git clone --quiet --bare --filter=blob:none https://github.com/ansfl/A-KIT $(AKIT_GIT) 2>/dev/null; then \
+	  rm -rf $(AKIT_GIT); echo "note: git clone https://github.com/ansfl/A-KIT failed: the A-KIT source is out of reach, nothing imported"; \
+	else \
+	  for n in $$missing; do \
+	    d=$(REAL)/akit-src/Trajectory$$n; mkdir -p $$d && \
+	    git -C $(AKIT_GIT) show bfab8a0:Data/Trajectory$$n/IMU_trajectory$$n.csv > $$d/IMU_trajectory$$n.csv && \
+	    git -C $(AKIT_GIT) show 42af1b1:Data/Trajectory$$n/GT_trajectory$$n.csv > $$d/GT_trajectory$$n.csv && \
+	    git -C $(AKIT_GIT) show 42af1b1:Data/Trajectory$$n/DVL_trajectory$$n.csv > $$d/DVL_trajectory$$n.csv && \
+	    $(BIN)/navbench import akit $$d --out $(REAL)/akit-traj$$n || exit 1; \
+	  done && $(MAKE) --no-print-directory real-akit-runs; \
+	fi
+
+real-akit-runs:
+	$(call run_and_report,configs/real/akit_dvl.yaml,runs/real)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench

@@ -5,7 +5,7 @@ recording (docs/recordings.md), one sub-command per source format (navbench.impo
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Callable, Optional
 
 import typer
 
@@ -23,6 +23,26 @@ def _written(exc: OSError) -> str:
     return str(exc) if exc.filename is None else f"cannot write {exc.filename}: {exc.strerror or exc}"
 
 
+def _imported(out: Path, write: Callable[[], tuple[list[Path], list[str]]], folder: Optional[Path] = None) -> None:
+    """Run an importer's write() of the recording --out (a source folder checked first): a line per
+    file written and per thing it measured, or one error line (exit 2)."""
+    from navbench.config import ConfigError
+
+    _check_out(out)
+    if folder is not None and not folder.is_dir():
+        _fail(f"{folder}: not a folder")
+    try:
+        paths, measured = write()
+    except ConfigError as exc:
+        _fail(str(exc))
+    except OSError as exc:
+        _fail(_written(exc))
+    for path in paths:
+        typer.echo(f"wrote {path}")
+    for line in measured:
+        typer.echo(f"measured: {line}")
+
+
 BagArg = Annotated[Path, typer.Argument(metavar="BAG", help="A ROS 2 bag: one .mcap file.")]
 RecArg = Annotated[Path, typer.Argument(metavar="REC", help="A recording folder (docs/recordings.md).")]
 
@@ -37,20 +57,28 @@ def onavdata(
 ):
     """An HGuide n380 drive (onavdata 0.2.5) as a recording: its IMU increments, GNSS fixes and,
     as the reference, the n380's own INS/GNSS solution (docs/real-data.md)."""
-    from navbench import config
     from navbench.imports import onavdata as source
 
-    _check_out(out)
-    if not drive.is_dir():
-        _fail(f"{drive}: not a folder")
-    try:
-        paths, measured = source.write(drive, out, max_heading_sigma_deg)
-    except config.ConfigError as exc:
-        _fail(str(exc))
-    for path in paths:
-        typer.echo(f"wrote {path}")
-    for line in measured:
-        typer.echo(f"measured: {line}")
+    _imported(out, lambda: source.write(drive, out, max_heading_sigma_deg), drive)
+
+
+@import_app.command("akit", epilog="Example: navbench import akit data/real/akit-src/Trajectory1 --out data/real/akit-traj1")
+def akit(
+    folder: Annotated[Path, typer.Argument(metavar="DIR", help="An A-KIT trajectory folder: IMU_trajectoryN.csv "
+                                           "(commit bfab8a0's), GT_trajectoryN.csv, DVL_trajectoryN.csv (42af1b1's).")],
+    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="The recording folder to write.")],
+    imu_lag_s: Annotated[Optional[float], typer.Option(metavar="S", help="The IMU's lag against the GT (the sample "
+                                                       "stamped t + S is the GT's t; rounded to 0.01 s); default: "
+                                                       "measured.")] = None,
+    dvl_lag_s: Annotated[Optional[float], typer.Option(metavar="S", help="The DVL's lag against the GT (the sample "
+                                                       "stamped t is the GT's t + S; rounded to 0.01 s); default: "
+                                                       "measured.")] = None,
+):
+    """An A-KIT AUV trajectory (Phins IMU, RDI DVL, Delph INS ground truth) as a recording, with
+    the corrections of docs/real-data.md (re-timing, the IMU's y axis, the measured lags)."""
+    from navbench.imports import akit as source
+
+    _imported(out, lambda: source.write(folder, out, imu_lag_s, dvl_lag_s), folder)
 
 
 @import_app.command("ros2", epilog="Example: navbench import ros2 sim.mcap --topics sim.topics.yaml --out rec")
@@ -63,18 +91,9 @@ def import_ros2(
     """Convert a ROS 2 bag (MCAP: sensor_msgs/Imu, NavSatFix as bdfix, TwistWithCovarianceStamped as
     dvl, nav_msgs/Odometry as the reference) into a recording, checked as a replay reads it; written
     whole or not at all."""
-    from navbench.config import ConfigError
     from navbench.imports import ros2
 
-    _check_out(out)
-    try:
-        paths = ros2.import_bag(bag, topics, out)
-    except ConfigError as exc:
-        _fail(str(exc))
-    except OSError as exc:
-        _fail(_written(exc))
-    for path in paths:
-        typer.echo(f"wrote {path}")
+    _imported(out, lambda: (ros2.import_bag(bag, topics, out), []))
 
 
 @export_app.command("ros2", epilog="Example: navbench export ros2 sim --out sim.mcap")

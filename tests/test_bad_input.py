@@ -485,8 +485,8 @@ def _plottable(folder: Path, series: bytes | None = None, listed: bool = True) -
     if series is None:
         buf = io.BytesIO()
         t = np.arange(5.0)
-        np.savez(buf, t_s=t, truth_lat_deg=45 + 1e-4 * t, truth_lon_deg=126 + 1e-4 * t,
-                 north_error_m=t, east_error_m=-t, position_error_m=np.sqrt(2) * t)
+        np.savez(buf, t_s=t, truth_lat_deg=45 + 1e-4 * t, truth_lon_deg=126 + 1e-4 * t, est_lat_deg=45 + 1e-4 * t,
+                 est_lon_deg=126 + 1e-4 * t, north_error_m=t, east_error_m=-t, position_error_m=np.sqrt(2) * t)
         series = buf.getvalue()
     marker = {"experiment": "e", "row": "", "run_index": 0, "metrics": dict.fromkeys(results.METRIC_KEYS, 1.0)}
     store.write_run(folder, {"series.npz": series, "config.yaml": b"name: e\n"}, marker, lambda f: False)

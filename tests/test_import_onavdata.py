@@ -125,4 +125,4 @@ def test_a_bad_drive_is_refused_in_one_line_and_leaves_nothing(drive, tmp_path, 
     res = CliRunner().invoke(cli.app, ["import", "onavdata", str(folder), "--out", str(out)])
     assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
     assert all(w in res.output for w in words) and "Traceback" not in res.output, res.output
-    assert not out.exists() and not list(tmp_path.glob(".*importing"))
+    assert not out.exists() and not list(tmp_path.glob(".*"))

@@ -14,15 +14,14 @@ n380-imu-nav, -gnss-pvt, -position, -velocity, -attitude .csv(.zip)) as a record
 from __future__ import annotations
 
 import io
-import shutil
 import zipfile
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from navbench import earth, recording, store
+from navbench import earth, recording
 from navbench.config import ConfigError
+from navbench.imports import write_recording
 
 FILES = ("imu-nav", "gnss-pvt", "position", "velocity", "attitude")
 # RFU body axes = MOUNTING @ the n380 IMU's axes: onavdata's sensor-to-case rotation (its n380-meta.toml)
@@ -151,27 +150,10 @@ def frame_checks(imu: recording.Table, reference: recording.Table) -> list[str]:
 
 
 def write(folder: Path, out: Path, max_heading_sigma_deg: float = 0.2) -> tuple[list[Path], list[str]]:
-    """Import the drive in folder as the new recording folder out: written beside it, checked
-    (recording.read), then renamed into place, so that a failed import leaves nothing. Returns the
-    paths written and what the import measured (frame_checks, the lever arm)."""
-    out = Path(out)
-    if out.exists() and any(out.iterdir()):
-        raise ConfigError(f"--out {out}: exists and is not empty (an import writes a new recording)")
+    """Import the drive in folder as the new recording folder out (imports.write_recording):
+    the paths written and what the import measured (frame_checks, the lever arm)."""
     meta, tables = convert(folder, max_heading_sigma_deg)
-    work = out.with_name(f".{out.name}.importing")
-    shutil.rmtree(work, ignore_errors=True)
-    work.mkdir(parents=True)
-    try:
-        for name, table in tables.items():
-            store.write_csv(work / f"{name}.csv", table.columns, table.data)
-        store.atomic_write_bytes(work / recording.META, yaml.safe_dump(meta, sort_keys=False).encode())
-        recording.read(work)
-        if out.exists():
-            out.rmdir()
-        work.rename(out)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    measured = frame_checks(tables["imu"], tables["reference"]) + [
+    paths = write_recording(folder, out, meta, tables)
+    return paths, frame_checks(tables["imu"], tables["reference"]) + [
         f"the fixes' mean offset from the reference (body right, forward, up): {meta['lever_arms_m']['gnss']} m, "
         "written as lever_arms_m.gnss"]
-    return [out / f"{name}.csv" for name in tables] + [out / recording.META], measured

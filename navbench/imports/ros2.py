@@ -6,24 +6,22 @@ topic map that imports it back. Beidou pseudo-ranges have no standard ROS messag
 
 from __future__ import annotations
 
-import os
-import shutil
 import struct
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
-import yaml
 from mcap.exceptions import InvalidMagic, McapError
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from pydantic import Field, ValidationError
 
-from navbench import earth, recording, store
+from navbench import earth, recording
 from navbench.config import ConfigError, Section
 from navbench.config.base import NonNegFloat, PositiveFloat
 from navbench.config.files import parse_yaml, validation_message
 from navbench.imports import ros2_frames as frames
+from navbench.imports import write_recording
 from navbench.imports import ros2_msgs as msgs
 from navbench.sensors.aiding import Table
 
@@ -287,25 +285,4 @@ def import_bag(bag: Path, topic_map: Path, out: Path) -> list[Path]:
             "imu": {"rate_hz": tmap.imu.rate_hz, "axes": "FLU", "quantity": "rates", "noise": imu_noise}
             | ({"max_interval_s": tmap.imu.max_interval_s} if tmap.imu.max_interval_s else {}),
             "streams": streams}
-    return _write(bag, out, tables, meta)
-
-
-def _write(bag: Path, out: Path, tables: dict[str, Table], meta: dict) -> list[Path]:
-    """The recording written into a hidden sibling folder, checked (recording.read), renamed onto out."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = store.temp_sibling(out, "import")
-    try:
-        tmp.mkdir()
-        for name, table in tables.items():
-            store.write_csv(tmp / f"{name}.csv", table.columns, table.data)
-        store.atomic_write_bytes(tmp / recording.META, yaml.safe_dump(meta, sort_keys=False).encode())
-        try:
-            recording.read(tmp)
-        except ConfigError as exc:
-            raise ConfigError(f"{bag}: its recording is refused: {str(exc).replace(str(tmp.resolve()), str(out))}") from None
-        if out.exists():
-            out.rmdir()
-        os.rename(tmp, out)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return [out / f"{name}.csv" for name in tables] + [out / recording.META]
+    return write_recording(bag, out, meta, tables)
