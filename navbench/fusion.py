@@ -28,12 +28,10 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-from jax.scipy.linalg import cho_solve
-
 from navbench import attitude, sins
 from navbench.filters import Filter
-from navbench.filters.kalman import gain, symmetrize
-from navbench.filters.state import Innovation, SqrtGaussState, advance, nis, no_innovation
+from navbench.filters.combine import fuse_all, information_sum, information_sum_exact, with_moments
+from navbench.filters.state import nis, no_innovation
 from navbench.models import error_state as es
 
 
@@ -70,6 +68,8 @@ class Setup(NamedTuple):
     imu_dt: float
     tick_s: float
     record_ticks: int
+    nis_gates: tuple = ()  # per aiding sensor, the NIS above which a sample is not applied; (): no gate
+    nis_gate_max_rejections: int = 0  # the samples in a row a gate may refuse; the next one is applied
 
 
 class Numbers(NamedTuple):
@@ -96,6 +96,7 @@ class Carry(NamedTuple):
     f_sum: jax.Array
     pending_s: jax.Array
     nis: jax.Array | None = None  # (sensors, 2): each aiding sensor's sum of NIS and count of updates
+    rejected: jax.Array | None = None  # (sensors,): the samples in a row each sensor's NIS gate refused
 
 
 class Record(NamedTuple):
@@ -112,48 +113,6 @@ class Record(NamedTuple):
     ok: jax.Array
     fail_step: jax.Array
     nis: jax.Array | None = None  # Carry.nis so far (cumulative)
-
-
-def with_moments(state, x, P):
-    """A filter state of the same kind holding mean x and covariance P; refused (the state
-    frozen and marked failed, as for any filter operation) if P is not positive definite."""
-    if isinstance(state, SqrtGaussState):
-        return advance(state, state._replace(x=x, S=jnp.linalg.cholesky(P)))
-    return advance(state, state._replace(x=x, P=P))
-
-
-def information_sum(x1, P1, x2, P2):
-    """P_f^-1 = P_1^-1 + P_2^-1, X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2) (section 3.2 (c)), evaluated as
-    X_f = X_1 + P_1 (P_1 + P_2)^-1 (X_2 - X_1), P_f = P_1 - P_1 (P_1 + P_2)^-1 P_1 (one
-    Cholesky factorisation, no explicit inverse of the ill-scaled covariances)."""
-    c = jnp.linalg.cholesky(P1 + P2)
-    gain_t = cho_solve((c, True), P1)  # (P1 + P2)^-1 P1  (= (P1 (P1 + P2)^-1)^T)
-    return x1 + gain_t.T @ (x2 - x1), symmetrize(P1 - P1 @ gain_t)
-
-
-def information_sum_exact(x1, P1, x0, P0, innov2: Innovation):
-    """The minimum-variance combination of two updates of one common prior (x0, P0) by
-    independent sensors (rule paper_exact): P_f^-1 = P_1^-1 + P_2^-1 - P_0^-1,
-    X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2 - P_0^-1 X_0); the prior is counted once.
-
-    Update 2 is given by its innovation: X_2 = X_0 + Pxz S^-1 y, P_2 = P_0 - Pxz S^-1 Pxz^T, so
-    (Woodbury) P_2^-1 - P_0^-1 = H^T R'^-1 H with H = Pxz^T P_0^-1 and R' = S - H Pxz, and
-    P_2^-1 X_2 - P_0^-1 X_0 = H^T R'^-1 (y + H X_0). X_f, P_f are therefore update 1 followed
-    by that linear measurement, of innovation y - H (X_1 - X_0): no inverse of the ill-scaled
-    covariances (1e-13 to 1e3), and m x m algebra for update 2's m rows."""
-    y, S, Pxz = innov2.y, innov2.S, innov2.Pxz
-    H = cho_solve((jnp.linalg.cholesky(P0), True), Pxz).T
-    PHt = P1 @ H.T
-    S_f = H @ PHt + symmetrize(S - H @ Pxz)
-    K = gain(PHt, jnp.linalg.cholesky(S_f))
-    return x1 + K @ (y - H @ (x1 - x0)), symmetrize(P1 - K @ S_f @ K.T)
-
-
-def _fuse_all(states):
-    x, P = states[0].x, states[0].P
-    for s in states[1:]:
-        x, P = information_sum(x, P, s.x, s.P)
-    return x, P
 
 
 def _nominal(nav: sins.NavState, f_n):
@@ -232,7 +191,7 @@ def make_steps(setup: Setup, num: Numbers):
         measured = [sensor.measurement(p, nom1, ticks.t, ticks.z)
                     for sensor, p, ticks in zip(setup.aiding, num.aiding, inp.aiding)]
 
-        nis_of = {}  # sensor index -> [NIS, 1] of its update at this step, [0, 0] without one
+        nis_of, rejected = {}, {}  # sensor index -> [NIS, 1] of its update at this step ([0, 0] without one); the gate's streak
 
         def update_if_sampled(i, state):
             """Sensor i's measurement update of state if it has a sample at this tick: (state, Innovation)."""
@@ -243,6 +202,10 @@ def make_steps(setup: Setup, num: Numbers):
                 return flt.update(s, z, h, r, jnp.ones(m, bool), nom1, *args, *(late_args() if late_args else ()))
 
             out = jax.lax.cond(inp.aiding[i].flag, apply, lambda s: (s, no_innovation(es.N, m)), state)
+            if setup.nis_gates:  # fusion.nis_gate_*: an outlier is not applied, unless the last few were not
+                keep = (nis(out[1]) <= setup.nis_gates[i]) | (carry.rejected[i] >= setup.nis_gate_max_rejections)
+                out = jax.tree.map(lambda u, s: jnp.where(keep, u, s), out, (state, no_innovation(es.N, m)))
+                rejected[i] = jnp.where(inp.aiding[i].flag, jnp.where(keep, 0, carry.rejected[i] + 1), carry.rejected[i])
             applied = inp.aiding[i].flag & out[1].mask.any()  # a refused update leaves its rows masked
             nis_of[i] = jnp.stack([jnp.where(applied, nis(out[1]), 0.0), applied.astype(jnp.float64)])
             return out
@@ -257,12 +220,14 @@ def make_steps(setup: Setup, num: Numbers):
                     state = update_if_sampled(i, state)[0]
                 locals_.append(state)
             if setup.rule == "federated":
-                x_f, P_f = _fuse_all(locals_)
+                x_f, P_f = fuse_all(locals_)
                 fused = with_moments(carry.fused, x_f, P_f)
                 locals_ = [with_moments(s, x_f, P_f / num.betas[j]) for j, s in enumerate(locals_)]
             else:
                 fused = with_moments(carry.fused, locals_[0].x, locals_[0].P)
         carry = carry._replace(locals=tuple(locals_), fused=fused)
+        if rejected:
+            carry = carry._replace(rejected=jnp.stack([rejected[i] for i in range(len(setup.aiding))]))
         if carry.nis is not None:
             carry = carry._replace(nis=carry.nis + jnp.stack([nis_of[i] for i in range(len(setup.aiding))]))
         if setup.closed_loop:

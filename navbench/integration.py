@@ -179,13 +179,19 @@ def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0
     state = st.filter.init(jnp.zeros(es.N), p0)
     locals_ = tuple([state] * len(st.local_filters))
     return Carry(nav, jnp.zeros(3), jnp.zeros(3), locals_, state, nav, jnp.zeros(3), jnp.zeros(()),
-                 jnp.zeros((len(st.aiding), 2)))
+                 jnp.zeros((len(st.aiding), 2)), jnp.zeros(len(st.aiding), jnp.int32) if st.nis_gates else None)
 
 
 def setup(exp: Experiment, aiding: tuple) -> Setup:
     rule, local_filters = fusion_rules.resolve(exp.fusion.rule, aiding)
+    gates, p = (), exp.fusion.nis_gate_probability
+    if p is not None:  # each sensor's chi-square quantile of p (its dimension)
+        from scipy.stats import chi2
+
+        gates = tuple(float(chi2.ppf(p, sensor.dim)) for sensor in aiding)
     return Setup(_filter(exp), aiding, local_filters, rule, exp.filter.feedback == "closed",
-                 1.0 / exp.imu.rate_hz, float(exp.fusion_tick()), exp.record_ticks())
+                 1.0 / exp.imu.rate_hz, float(exp.fusion_tick()), exp.record_ticks(), gates,
+                 exp.fusion.nis_gate_max_rejections if gates else 0)
 
 
 def _failure(st: Setup, carry, records, t, t_rec) -> str:

@@ -11,8 +11,8 @@ import pytest
 from scipy.stats import chi2
 
 from conftest import PAPER_BASE, ROOT
-from navbench import attitude, batch, config, fusion, metrics, sins
-from navbench.filters import make_filter
+from navbench import attitude, batch, config, metrics, sins
+from navbench.filters import combine, make_filter
 from navbench.integration import initial_carry, run_experiment, setup
 from navbench.sensors.registry import aiding
 from navbench.models import error_state as es
@@ -40,7 +40,7 @@ def test_exact_information_sum_is_the_centralized_update():
         prior = flt.init(x0, P0)
         u1, _ = flt.update(prior, z1, h1, R1, jnp.ones(3, bool))
         u2, innov2 = flt.update(prior, z2, h2, R2, jnp.ones(2, bool))
-        x_f, P_f = (np.asarray(v) for v in fusion.information_sum_exact(u1.x, u1.P, prior.x, prior.P, innov2))
+        x_f, P_f = (np.asarray(v) for v in combine.information_sum_exact(u1.x, u1.P, prior.x, prior.P, innov2))
         info = inv(np.asarray(u1.P)) + inv(np.asarray(u2.P)) - inv(P0)
         vec = inv(np.asarray(u1.P)) @ np.asarray(u1.x) + inv(np.asarray(u2.P)) @ np.asarray(u2.x) - inv(P0) @ x0
         np.testing.assert_allclose(P_f, inv(info), rtol=0, atol=1e-12)
