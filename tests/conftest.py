@@ -37,6 +37,19 @@ def navbench(*args, env=None, timeout=300, cwd=None):
                           env=env, timeout=timeout, cwd=cwd)
 
 
+def assert_import_refused(source: str, folder: Path, out: Path, words) -> None:
+    """`navbench import SOURCE FOLDER --out OUT` fails in one error line holding every word, exit 2,
+    no traceback, and leaves neither OUT nor a hidden folder beside it."""
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    res = CliRunner().invoke(cli.app, ["import", source, str(folder), "--out", str(out)])
+    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
+    assert all(w in res.output for w in words) and "Traceback" not in res.output, res.output
+    assert not out.exists() and not list(out.parent.glob(".*"))
+
+
 @pytest.fixture(scope="session")
 def env(tmp_path_factory):
     """Subprocess environment: one JAX compile cache for every test's drivers and workers (a loop

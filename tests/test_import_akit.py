@@ -8,10 +8,9 @@ refused in one line and leaves nothing."""
 import numpy as np
 import pytest
 import yaml
-from typer.testing import CliRunner
 
-from conftest import PAPER_BASE, navbench
-from navbench import attitude, batch, cli, config, execute, recording, simulation, store
+from conftest import PAPER_BASE, assert_import_refused, navbench
+from navbench import attitude, batch, config, execute, recording, simulation, store
 from navbench.imports import akit
 from test_recording import _scored
 
@@ -161,11 +160,7 @@ def test_a_bad_trajectory_is_refused_in_one_line_and_leaves_nothing(simulated, t
     damage, words = BAD[case]
     folder = _akit(simulated, tmp_path / "Trajectory1")
     damage(folder)
-    out = tmp_path / "imported"
-    res = CliRunner().invoke(cli.app, ["import", "akit", str(folder), "--out", str(out)])
-    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
-    assert all(w in res.output for w in words) and "Traceback" not in res.output, res.output
-    assert not out.exists() and not list(tmp_path.glob(".*"))
+    assert_import_refused("akit", folder, tmp_path / "imported", words)
 
 
 def test_bfab8a0s_gt_is_refused(simulated, tmp_path):

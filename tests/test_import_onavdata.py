@@ -7,10 +7,9 @@ import zipfile
 import numpy as np
 import pytest
 import yaml
-from typer.testing import CliRunner
 
-from conftest import PAPER_BASE, navbench
-from navbench import batch, cli, execute, recording
+from conftest import PAPER_BASE, assert_import_refused, navbench
+from navbench import batch, execute, recording
 from navbench.imports import onavdata
 from test_recording import _scored, recorded  # noqa: F401 (fixture)
 
@@ -121,8 +120,4 @@ def test_a_bad_drive_is_refused_in_one_line_and_leaves_nothing(drive, tmp_path, 
     damage, words = BAD[case]
     folder = drive[1]
     damage(folder)
-    out = tmp_path / "imported"
-    res = CliRunner().invoke(cli.app, ["import", "onavdata", str(folder), "--out", str(out)])
-    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
-    assert all(w in res.output for w in words) and "Traceback" not in res.output, res.output
-    assert not out.exists() and not list(tmp_path.glob(".*"))
+    assert_import_refused("onavdata", folder, tmp_path / "imported", words)

@@ -19,13 +19,12 @@ The corrections measured in docs/real-data.md, applied here:
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
 import numpy as np
 
-from navbench import earth, recording
+from navbench import earth, recording, recording_csv
 from navbench.config import ConfigError
 from navbench.imports import write_recording
 
@@ -47,29 +46,17 @@ G0 = 9.8
 
 
 def read_csv(path: Path, columns: tuple[str, ...]) -> np.ndarray:
-    """An A-KIT CSV as an array of its columns (in the given order): every cell a number, the
-    Time column evenly spaced and increasing."""
-    try:
-        head, _, body = path.read_text(encoding="utf-8").partition("\n")
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: file not found (an A-KIT trajectory folder)") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
-    names = [c.strip() for c in head.strip().split(",")]
+    """An A-KIT CSV as an array of its columns (in the given order): every cell a finite number
+    (recording_csv.read_csv), the Time column evenly spaced and increasing."""
+    if not path.is_file():
+        raise ConfigError(f"{path}: file not found (an A-KIT trajectory folder)")
+    table = recording_csv.read_csv(path)
     for name in columns:
-        if name not in names:
+        if name not in table.columns:
             raise ConfigError(f"{path}: column {name}: missing")
-    try:
-        data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2)
-    except ValueError:
-        _locate(path, names, body)
-    if data.shape[0] < 3 or data.shape[1] != len(names):
-        raise ConfigError(f"{path}: {data.shape[0]} rows of {data.shape[1]} values for {len(names)} columns")
-    data = data[:, [names.index(c) for c in columns]]
-    bad = ~np.isfinite(data)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        raise ConfigError(f"{path}: column {columns[col]}, row {row + 1}: {data[row, col]} is not a finite number")
+    if table.data.shape[0] < 3:
+        raise ConfigError(f"{path}: {table.data.shape[0]} rows (an A-KIT trajectory has hundreds)")
+    data = table.data[:, [table.columns.index(c) for c in columns]]
     step = np.diff(data[:, 0])
     if (step <= 0).any():
         k = int(np.argmax(step <= 0))
@@ -80,20 +67,6 @@ def read_csv(path: Path, columns: tuple[str, ...]) -> np.ndarray:
         raise ConfigError(f"{path}: column {columns[0]}, row {k + 2}: not evenly spaced (A-KIT's times are "
                           "linspace(0, T, rows), re-timed at the nominal rate)")
     return data
-
-
-def _locate(path: Path, names: list[str], body: str):
-    """Raise the ConfigError of the first cell that is not a number."""
-    for row, line in enumerate(body.splitlines(), 1):
-        cells = line.split(",")
-        if len(cells) != len(names):
-            raise ConfigError(f"{path}: row {row}: {len(cells)} values for {len(names)} columns")
-        for name, cell in zip(names, cells):
-            try:
-                float(cell)
-            except ValueError:
-                raise ConfigError(f"{path}: column {name}, row {row}: {cell.strip()!r} is not a number") from None
-    raise ConfigError(f"{path}: not a CSV of numbers")
 
 
 def dcm(roll, pitch, yaw):
