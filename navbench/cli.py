@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import cli_data, cli_import
-from navbench.cli_args import ConfigArg, GridOpt, RundirArg, SetOpt, _check_out, _fail, _version
+from navbench.cli_args import ConfigArg, GridOpt, RundirArg, SetOpt, _check_out, _exit_now, _fail, _version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]})
@@ -149,7 +149,7 @@ def run(
     except store.StoreError as exc:
         _fail(str(exc), 3)
     except KeyboardInterrupt:  # between batch steps: nothing is half written
-        _fail("interrupted before the batch started; nothing was run", 143 if terminated else 130)
+        _fail("interrupted before the batch started; nothing was run", 143 if terminated else 130, now=True)
     finally:
         signal.signal(signal.SIGTERM, previous)
     if not (result.interrupted or result.stopped):
@@ -168,7 +168,7 @@ def run(
         _fail(f"{result.stopped}; {result.summary()}", 3)
     typer.echo(result.summary(), err=True)
     if result.interrupted:
-        raise typer.Exit(143 if terminated else 130)
+        _exit_now(143 if terminated else 130)
     if result.failed:
         raise typer.Exit(1)
 

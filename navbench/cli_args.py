@@ -1,9 +1,11 @@
 """What the navbench commands share: the argument types with their plain metavars (CONFIG,
-KEY=VALUE, KEY=V1,V2,..., RUNDIR), the one-line error exit, the check of an --out folder and
-the --version callback."""
+KEY=VALUE, KEY=V1,V2,..., RUNDIR), the one-line error exit (and an interrupted run's immediate
+one), the check of an --out folder and the --version callback."""
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -26,9 +28,20 @@ def _version(value: bool):
         raise typer.Exit()
 
 
-def _fail(msg: str, code: int = 2):
+def _fail(msg: str, code: int = 2, now: bool = False):
     typer.echo(f"error: {msg}", err=True)
+    if now:
+        _exit_now(code)
     raise typer.Exit(code)
+
+
+def _exit_now(code: int):
+    """Exit an interrupted run without the interpreter's teardown: a jitted loop the signal cut
+    short may still run on XLA's threads, which then crash (exit 139) on the freed interpreter
+    (issue 23 item 6). The batch has closed its cluster and left nothing partial by now."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 def _check_out(out: Path) -> None:
