@@ -36,9 +36,9 @@ def _fail(msg: str, code: int = 2, now: bool = False):
 
 
 def _exit_now(code: int):
-    """Exit an interrupted run without the interpreter's teardown: a jitted loop the signal cut
-    short may still run on XLA's threads, which then crash (exit 139) on the freed interpreter
-    (issue 23 item 6). The batch has closed its cluster and left nothing partial by now."""
+    """Exit an interrupted run without the interpreter's teardown, which crashed (exit 139) after a
+    signal cut a jitted loop short (issue 23 item 6; likely XLA's threads still running it). The
+    batch has closed its cluster and left nothing partial by now."""
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(code)
