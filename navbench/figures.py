@@ -64,49 +64,72 @@ def _plain_ticks(ax) -> None:
     ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
 
 
-def _band(ax, t_h, y, colour, style, label):
-    """Median line and (for several runs) the 5-95 % band; the band, and a line of more than
-    2000 points, rasterised in the SVG (as vectors they are megabytes; the text and axes stay
-    vectors)."""
-    ax.plot(t_h, np.median(y, axis=0), color=colour, ls=style, lw=1.2, label=label, rasterized=len(t_h) > 2000)
-    if len(y) > 1:
+FEW_RUNS = 5  # up to this many Monte Carlo runs a figure draws each run; more: their median and 5-95 % band
+
+
+def time_unit(span_s: float) -> tuple[str, float]:
+    """The time axis's unit for a window of span_s: s up to 20 min, min up to 5 h, else h."""
+    return ("s", 1.0) if span_s <= 1200.0 else ("min", 60.0) if span_s <= 18000.0 else ("h", 3600.0)
+
+
+def _band(ax, t, y, colour, style, label) -> bool:
+    """Each run's line (at most FEW_RUNS runs), or the median with the 5-95 % band of more;
+    True where a band was shaded. The band, and a line of more than 2000 points, rasterised in
+    the SVG (as vectors they are megabytes; the text and axes stay vectors)."""
+    many = len(y) > FEW_RUNS
+    lines = [np.median(y, axis=0)] if many else list(y)
+    for k, line in enumerate(lines):
+        ax.plot(t, line, color=colour, ls=style, lw=1.2 if many or len(y) == 1 else 0.9, rasterized=len(t) > 2000,
+                label=(f"{label} (median of {len(y)})" if many else label if len(y) == 1 else f"{label} ({len(y)} runs)")
+                if k == 0 else None)
+    if many:
         lo, hi = np.percentile(y, [5, 95], axis=0)
-        ax.fill_between(t_h, lo, hi, color=colour, alpha=0.15, lw=0, rasterized=True)
+        ax.fill_between(t, lo, hi, color=colour, alpha=0.15, lw=0, rasterized=True)
+    return many
 
 
-def _difference_panel(ax, groups, t_from_s) -> None:
+def _difference_panel(ax, groups, t_from_s) -> bool:
     """Position error of the second group minus the first's, run by run (the same run indices:
     the same random streams), over the whole run: where two filters differ, in the transient
-    before t_from_s too (a dotted line marks where scoring starts)."""
+    before t_from_s too (a dotted line marks where scoring starts). True where a band was shaded."""
     (la, ra), (lb, rb) = groups
     t = ra[0]["t_s"]
+    unit, per = time_unit(t[-1] - t[0])
     y = np.stack([b["position_error_m"][: len(t)] - a["position_error_m"][: len(t)] for a, b in zip(ra, rb)])
-    _band(ax, t / 3600.0, y, "C3", "-", f"{lb} - {la} (median of {len(y)} paired runs)")
-    ax.axvline(t_from_s / 3600.0, color="k", ls=":", lw=0.8)
+    shaded = _band(ax, t / per, y, "C3", "-", f"{lb} - {la}, paired runs")
+    ax.axvline(t_from_s / per, color="k", ls=":", lw=0.8)
     scored = np.abs(y[:, t >= t_from_s])
     lin = max(float(np.percentile(scored, 99)) if scored.size else 0.0, 0.01)
     if np.abs(y).max() > 20 * lin:  # the first minutes dwarf the scored window: linear near 0, logarithmic beyond
         ax.set_yscale("symlog", linthresh=lin)
         _plain_ticks(ax)
     ax.set_ylabel("Position error\ndifference (m)")
+    ax.set_xlabel(f"Time ({unit}), the whole run; dotted: scoring starts")
     ax.legend(loc="upper right", fontsize=8)
+    return shaded
 
 
 def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, title: str = ""):
     """North, east and position error against time from t_from_s, one colour per group (label,
-    series of its Monte Carlo runs): the median over the runs and the 5-95 % band (a single
-    run: its line); panels (a), (b), (c). Two groups with the same number of runs get panel
-    (d), their run-by-run position-error difference over the whole run (Figure 6: CKF - EKF)."""
+    series of its Monte Carlo runs): each run's line, or for more than FEW_RUNS runs the median and
+    the 5-95 % band; panels (a), (b), (c), on a time axis in s, min or h by the window's length.
+    Two groups with the same number of runs get panel (d) on its own time axis: their run-by-run
+    position-error difference over the whole run (Figure 6: CKF - EKF)."""
     two = len(groups) == 2 and len(groups[0][1]) == len(groups[1][1])
-    fig, axes = plt.subplots(4 if two else 3, 1, figsize=(8, 10.5 if two else 8.5), sharex=True, constrained_layout=True)
-    scale = []  # per group: the 95th percentile of the position error
+    fig = plt.figure(figsize=(8, 10.5 if two else 8.5), constrained_layout=True)
+    grid = fig.add_gridspec(4 if two else 3, 1)
+    axes = [fig.add_subplot(grid[0])]
+    axes += [fig.add_subplot(grid[k], sharex=axes[0]) for k in (1, 2)] + ([fig.add_subplot(grid[3])] if two else [])
+    t0 = groups[0][1][0]["t_s"]
+    unit, per = time_unit(t0[-1] - max(t_from_s, t0[0]))
+    scale, shaded = [], False  # per group: the 95th percentile of the position error
     for i, (label, runs) in enumerate(groups):
         colour, style = f"C{i}", ("-", "--", ":", "-.")[i % 4]
         t = runs[0]["t_s"]
         keep = t >= t_from_s
         for ax, (key, ylabel) in zip(axes, ERROR_KEYS):
             y = np.stack([r[key][: len(t)] for r in runs])[:, keep]
-            _band(ax, t[keep] / 3600.0, y, colour, style, f"{label} (median of {len(runs)})" if len(runs) > 1 else label)
+            shaded |= _band(ax, t[keep] / per, y, colour, style, label)
             ax.set_ylabel(ylabel)
         scale.append(float(np.percentile(np.stack([r["position_error_m"][: len(t)] for r in runs])[:, keep], 95)))
     if len(scale) > 1 and min(scale) > 0 and max(scale) / min(scale) > 20:  # one row would flatten the others
@@ -118,14 +141,15 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
         axes[0].set_title(f"(rows differ by more than 20 times: linear within ±{min(scale):.3g} m, "
                           "logarithmic beyond; position logarithmic)", fontsize=8)
     if two:
-        _difference_panel(axes[3], groups, t_from_s)
+        shaded |= _difference_panel(axes[3], groups, t_from_s)
     for ax, tag in zip(axes, ("(a) north", "(b) east", "(c) position", "(d) difference")):
         ax.grid(True, alpha=0.3)
         ax.text(0.005, 0.97, tag, transform=ax.transAxes, va="top", fontsize=9)
         ax.axhline(0.0, color="k", lw=0.5)
+    for ax in axes[:2]:
+        ax.tick_params(labelbottom=False)
     axes[0].legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel(f"Time (h), from t = {t_from_s:g} s{' ((d): the whole run)' if two else ''}; "
-                        "shaded: 5-95 % of the Monte Carlo runs")
+    axes[2].set_xlabel(f"Time ({unit}), from t = {t_from_s:g} s" + ("; shaded: 5-95 % of the Monte Carlo runs" if shaded else ""))
     if title:
         fig.suptitle(title)
     return fig

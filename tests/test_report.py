@@ -246,3 +246,29 @@ def test_table_columns_adds_named_metrics_in_every_format_and_refuses_unknown_on
         tables.experiment_table(folder, "md", "cep95_m,cep50_m")
     with pytest.raises(ValueError, match="--columns: must be short, all or metric keys"):
         tables.experiment_table(folder, "md", "cep95_m,")
+
+
+def _series(n_runs, t_end_s, rng):
+    t = np.linspace(0.0, t_end_s, 200)
+    return [{"t_s": t, **{k: rng.normal(0, 1, len(t)) for k in ("north_error_m", "east_error_m")},
+             "position_error_m": np.abs(rng.normal(0, 1, len(t)))} for _ in range(n_runs)]
+
+
+@pytest.mark.parametrize("n_runs", [3, figures.FEW_RUNS + 1])
+def test_error_figure_draws_few_runs_each_and_many_as_a_band(n_runs):
+    """Issue 23 item 12: up to FEW_RUNS runs each run's line and no band (nor a '5-95 %' label);
+    more, the median and the band; panel (d) on its own time axis over the whole run."""
+    rng = np.random.default_rng(0)
+    groups = [("EKF", _series(n_runs, 510.0, rng)), ("CKF", _series(n_runs, 510.0, rng))]
+    fig = figures.error_figure(groups, t_from_s=100.0)
+    (a, _, c, d) = fig.axes
+    few = n_runs <= figures.FEW_RUNS
+    assert len(a.get_lines()) == (2 * n_runs if few else 2) + 1  # + the zero line
+    assert bool(a.collections) != few and ("5-95 %" in c.get_xlabel()) != few
+    assert c.get_xlabel().startswith("Time (s), from t = 100 s") and a.get_xlim()[0] > 50.0
+    assert d.get_xlim()[0] < 50.0 and "the whole run" in d.get_xlabel()  # not sharing (a)-(c)'s axis: no blank half
+    figures.plt.close(fig)
+
+
+def test_the_time_axis_unit_follows_the_window():
+    assert [figures.time_unit(s)[0] for s in (510.0, 1200.0, 3600.0, 10800.0, 36000.0)] == ["s", "s", "min", "min", "h"]
