@@ -1,5 +1,7 @@
 """Experiment configs: loading, overrides, and one-line errors that name the key."""
 
+import re
+import shutil
 import subprocess
 import sys
 
@@ -106,15 +108,34 @@ def test_cli_validate_prints_resolved_config():
     assert "start_lat_deg: 45.7796" in proc.stdout and "rate_hz: 100.0" in proc.stdout
 
 
-CONFIGS = sorted((PAPER_BASE.parents[1]).rglob("*.yaml"))
+CONFIGS_DIR = PAPER_BASE.parents[1]
+CONFIGS = sorted(CONFIGS_DIR.rglob("*.yaml"))
 
 
-@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: str(p.relative_to(PAPER_BASE.parents[1])))
-def test_every_run_config_navbench_writes_loads_back(path):
+@pytest.fixture(scope="module")
+def stand_in_data(tmp_path_factory):
+    """configs/ beside a data/real/ whose every recording a config names (configs/real/: logs that
+    make real downloads) is one simulated 600 s recording, so that those configs load anywhere."""
+    from navbench import recording, simulation
+
+    root = tmp_path_factory.mktemp("repo")
+    shutil.copytree(CONFIGS_DIR, root / "configs")
+    rec = root / "stand-in"
+    exp = config.load(PAPER_BASE, ["duration_s=600", "metrics.eval_start_s=0"])
+    recording.write(rec, exp, simulation.simulate(exp), "tests/test_config.py: a stand-in for data/real/")
+    for name in {m for p in CONFIGS for m in re.findall(r"data/real/([\w.-]+)", p.read_text())}:
+        (root / "data" / "real").mkdir(parents=True, exist_ok=True)
+        (root / "data" / "real" / name).symlink_to(rec)
+    return root
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: str(p.relative_to(CONFIGS_DIR)))
+def test_every_run_config_navbench_writes_loads_back(path, stand_in_data):
     """The class of a config navbench wrote itself (a run's config.yaml, validate's output) that it
     then refuses: every row and point of every shipped config, dumped, validates to the same run
-    (a one-sensor row's dump holds the two-share default of fusion.federated_betas)."""
+    (a one-sensor row's dump holds the two-share default of fusion.federated_betas); configs/real/
+    on a stand-in recording."""
     from navbench import batch
 
-    for exp in batch.rows(path):
+    for exp in batch.rows(stand_in_data / "configs" / path.relative_to(CONFIGS_DIR)):
         assert config.validate(yaml.safe_load(config.dump(exp)), "config.yaml") == exp
