@@ -198,27 +198,30 @@ def sweep_figure(groups: list[dict], title: str = ""):
 
 
 def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = ""):
-    """The ensemble NEES of 7 and 17 states and the ensemble NIS of each sensor against time, one
-    colour per table line (label, results.ensemble_consistency, record times in h), each with its
-    95 % band for the line's runs (dashed; the NIS band follows the updates pooled in each interval)."""
+    """The ensemble NEES of 7 and 17 states and the ensemble NIS of each sensor against time (in
+    s, min or h by the window: time_unit), one colour per table line (label,
+    results.ensemble_consistency, record times in s), each with its 95 % band for the line's runs
+    (dashed; the NIS band follows the updates pooled in each interval)."""
     stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
+    unit, per = time_unit(max(float(t[-1] - t[0]) for _, _, t in lines))
     fig, axes = plt.subplots(len(stats), 1, figsize=(8, 2.4 * len(stats) + 0.8), sharex=True, constrained_layout=True,
                              squeeze=False)
     for ax, key in zip(axes[:, 0], stats):
-        for i, (label, c, t_h) in enumerate(lines):
+        for i, (label, c, t_s) in enumerate(lines):
             e = c.get(key)
             if e is None:
                 continue
-            ax.plot(t_h, e.value, color=f"C{i}", lw=0.8, label=f"{label} ({e.runs} runs)", rasterized=len(t_h) > 2000)
-            ax.plot(t_h, e.lo, color=f"C{i}", lw=0.8, ls="--")
-            ax.plot(t_h, e.hi, color=f"C{i}", lw=0.8, ls="--")
+            t = t_s / per
+            ax.plot(t, e.value, color=f"C{i}", lw=0.8, label=f"{label} ({e.runs} runs)", rasterized=len(t) > 2000)
+            ax.plot(t, e.lo, color=f"C{i}", lw=0.8, ls="--")
+            ax.plot(t, e.hi, color=f"C{i}", lw=0.8, ls="--")
             ax.axhline(e.dim, color="k", lw=0.5)
         ax.set_yscale("log")
         _plain_ticks(ax)
         ax.set_ylabel(key.replace("nees_", "NEES ").replace("nis_", "NIS "))
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(loc="upper right", fontsize=8)
-    axes[-1, 0].set_xlabel("Time (h); dashed: the 95 % chi-square band of the ensemble mean, thin black: the dimension")
+    axes[-1, 0].set_xlabel(f"Time ({unit}); dashed: the 95 % chi-square band of the ensemble mean, thin black: the dimension")
     if title:
         fig.suptitle(title)
     return fig
@@ -254,8 +257,8 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool
         for (row, pt), rs in results.group_runs(exp.results).items():
             c = results.ensemble_consistency(rs, 0.0)
             if c is not None:
-                t_h = results.read_series(rs[0]["_folder"], ("t_s",))["t_s"][: len(c["nees_7"].value)] / 3600.0
-                lines.append((row + (f" {pt}" if pt else ""), c, t_h))
+                t_s = results.read_series(rs[0]["_folder"], ("t_s",))["t_s"][: len(c["nees_7"].value)]
+                lines.append((row + (f" {pt}" if pt else ""), c, t_s))
         if lines:
             figs["consistency"] = consistency_figure(lines, f"{exp.name}: ensemble NEES and NIS")
     if any(g["point"] for g in groups):

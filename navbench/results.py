@@ -106,10 +106,11 @@ def read_series(folder, keys) -> dict:
 
 def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     """The consistency of one table line across its runs (navbench.consistency), from their
-    series.npz: "nees_7", "nees_17" and "nis_<sensor>" as consistency.Ensemble (scored over
-    t >= start_s), and "normalised": each state's mean normalised squared error (the sensor states
-    whose truth the series holds, and the north and east position). None when a run has no
-    series.npz or its series lack the NEES."""
+    series.npz: "nees_7", "nees_17" (where the series hold it: not a replay without true sensor
+    errors) and "nis_<sensor>" as consistency.Ensemble (scored over t >= start_s), and
+    "normalised": each state's mean normalised squared error (the sensor states whose truth the
+    series holds, and the north and east position). None when a run has no series.npz or its
+    series lack the 7-state NEES."""
     from navbench import consistency
 
     names = None
@@ -119,20 +120,22 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
             return None
         with _open_series(r["_folder"]) as data:
             names = set(data.files) if names is None else names & set(data.files)
-    if not {"t_s", "nees", "nees_17"} <= names:
+    if not {"t_s", "nees"} <= names:
         return None
     names = sorted(names)
     sensors = [k.removeprefix("nis_updates_") for k in names if k.startswith("nis_updates_")]
     states = [k.removeprefix("true_") for k in names if k.startswith("true_")]
-    keys = ["t_s", "nees", "nees_17", "north_error_m", "north_sigma_m", "east_error_m", "east_sigma_m",
+    full = "nees_17" in names  # a replay without the true sensor errors has the 7-state NEES only
+    keys = ["t_s", "nees", *(["nees_17"] if full else []), "north_error_m", "north_sigma_m", "east_error_m", "east_sigma_m",
             *(f"nis_{s}" for s in sensors), *(f"nis_updates_{s}" for s in sensors),
             *(f"{p}_{s}" for s in states for p in ("est", "true", "sigma"))]
     ser = [read_series(r["_folder"], keys) for r in rs]
     n = min(len(x["t_s"]) for x in ser)
     stack = {k: np.stack([x[k][:n] for x in ser]).astype(float) for k in keys}
     scored = stack["t_s"][0] >= start_s - 1e-9
-    out = {"nees_7": consistency.ensemble_nees(stack["nees"], 7, scored),
-           "nees_17": consistency.ensemble_nees(stack["nees_17"], 17, scored)}
+    out = {"nees_7": consistency.ensemble_nees(stack["nees"], 7, scored)}
+    if full:
+        out["nees_17"] = consistency.ensemble_nees(stack["nees_17"], 17, scored)
     for s in sensors:
         dims = {r["metrics"].get(f"nis_dim_{s}") for r in rs} - {None}
         if len(dims) == 1:

@@ -166,9 +166,10 @@ def test_a_consistent_experiment_gets_no_flag(tmp_path):
     assert all(g["consistency"]["mean_nees_17"]["outside"] == 0 for g in results.load_experiment(folder).groups)
 
 
-def _ensemble_experiment(folder: Path, inflate: dict) -> Path:
+def _ensemble_experiment(folder: Path, inflate: dict, full: bool = True) -> Path:
     """Table 3's rows with 20 runs each whose series hold chi-square NEES (7, 17) and Beidou NIS
-    (dim 8) draws, each row's statistic multiplied by inflate[row] (1: consistent)."""
+    (dim 8) draws, each row's statistic multiplied by inflate[row] (1: consistent); full=False:
+    without the 17-state NEES, as a replay without true sensor errors."""
     rng, runs = np.random.default_rng(2), []
     t = np.arange(1.0, 1201.0)
     for row in ("EKF", "CKF"):
@@ -183,7 +184,7 @@ def _ensemble_experiment(folder: Path, inflate: dict) -> Path:
                                                          "metrics": m, "diverged": False}))
             updates = rng.integers(1, 3, len(t)).astype(float)
             np.savez(d / "series.npz", t_s=t, nees=inflate[row] * rng.chisquare(7, len(t)),
-                     nees_17=rng.chisquare(17, len(t)), nis_bd=inflate[row] * np.array([rng.chisquare(8, int(u)).sum() for u in updates]),
+                     **({"nees_17": rng.chisquare(17, len(t))} if full else {}), nis_bd=inflate[row] * np.array([rng.chisquare(8, int(u)).sum() for u in updates]),
                      nis_updates_bd=updates, north_error_m=rng.normal(0, 2, len(t)), north_sigma_m=np.full(len(t), 2.0),
                      east_error_m=rng.normal(0, 1, len(t)), east_sigma_m=np.full(len(t), 2.0),
                      est_clock_bias_m=rng.normal(0, 3, len(t)), true_clock_bias_m=np.zeros(len(t)), sigma_clock_bias_m=np.full(len(t), 3.0),
@@ -218,6 +219,20 @@ def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_ba
     res = CliRunner().invoke(cli.app, ["plot", str(folder), "--consistency", "--out", str(tmp_path / "figs")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "figs" / "consistency.png").stat().st_size > 10_000
+
+
+def test_a_replay_without_true_sensor_errors_gets_its_7_state_ensemble_nees(tmp_path):
+    from typer.testing import CliRunner
+
+    from navbench import cli
+
+    folder = _ensemble_experiment(tmp_path / "table3", {"EKF": 1.0, "CKF": 1.0}, full=False)
+    res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
+    assert res.exit_code == 0, res.output
+    head = next(ln for ln in res.output.split("**Ensemble consistency")[1].splitlines() if ln.startswith("| Line |"))
+    assert "NEES 7" in head and "NEES 17" not in head and "NIS bd" in head, head
+    res = CliRunner().invoke(cli.app, ["plot", str(folder), "--consistency", "--out", str(tmp_path / "figs")])
+    assert res.exit_code == 0 and (tmp_path / "figs" / "consistency.png").is_file(), res.output
 
 
 def test_table_consistency_names_the_lines_without_series(tmp_path):
