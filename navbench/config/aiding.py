@@ -39,12 +39,16 @@ class Stream(Section):
     drawn_outage: Optional[DrawnOutage] = None
     clock_offset_s: float = 0.0  # the stream's time stamps minus the IMU's clock: each sample taken at t_s - offset
 
+    def _unused(self, key: str, value) -> bool:
+        """Whether key is one added after runs were made, at its no-effect value."""
+        return (key == "drawn_outage" and value is None) or (key in ("lever_arm_m", "clock_offset_s") and not np.any(value))
+
     @model_serializer(mode="wrap")
     def _without_unused_new_keys(self, handler):
         """A dump (the run's identity) leaves out the keys added after runs were made while unused
-        (no drawn_outage, a zero lever_arm_m or clock_offset_s): runs made before them keep their identity."""
-        return {k: v for k, v in handler(self).items()
-                if not ((k == "drawn_outage" and v is None) or (k in ("lever_arm_m", "clock_offset_s") and not np.any(v)))}
+        (_unused: no drawn_outage, a zero lever_arm_m or clock_offset_s, ...): runs made before
+        them keep their identity."""
+        return {k: v for k, v in handler(self).items() if not self._unused(k, v)}
 
     @model_validator(mode="after")
     def _sampling(self):
@@ -166,8 +170,14 @@ class Dvl(Stream):
 
 class BeidouFix(Stream):
     """A Beidou position fix (an RDSS-like active fix, loosely coupled): latitude and longitude
-    with white North and East errors of noise_m (1-sigma each)."""
+    with white North and East errors of noise_m (1-sigma each), plus, with gm_sigma_m, a
+    Gauss-Markov error per axis (stationary sigma gm_sigma_m, correlation time gm_tau_s)."""
 
     interval_s: PositiveFloat = 1.0
     noise_m: NonNegFloat = 10.0
     lever_arm_m: Vec3 = [0.0, 0.0, 0.0]  # the antenna from the IMU, RFU body axes (m)
+    gm_sigma_m: NonNegFloat = 0.0  # a first-order Gauss-Markov error per axis (slow RDSS-like errors), off
+    gm_tau_s: PositiveFloat = 600.0
+
+    def _unused(self, key: str, value) -> bool:
+        return super()._unused(key, value) or (key in ("gm_sigma_m", "gm_tau_s") and not self.gm_sigma_m)

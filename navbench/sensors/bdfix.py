@@ -2,7 +2,9 @@
 
 Measured at the antenna, lever_arm_m (l, RFU body axes) from the IMU: lat = lat_true + (n_N + a_N) / (R_M + h),
 lon = lon_true + (n_E + a_E) / ((R_N + h) cos lat_true), a = C_b^n l, with n_N, n_E white
-N(0, noise_m^2) (stream navbench.sensors.noise.BDFIX). In the filter the fix is the North/East
+N(0, noise_m^2) (stream navbench.sensors.noise.BDFIX) plus, with gm_sigma_m, a first-order
+Gauss-Markov error per axis (component 1 of that stream; the filters' R holds its variance, not
+its correlation). In the filter the fix is the North/East
 offset (m) of the fix from the SINS position less the lever arm turned by the SINS attitude
 (C_b^n l; the attitude error's part, phi x l, is left out: 2.4 cm for 1 deg and 1.4 m),
 predicted from the error states as -(dlat R_M, dlon R_N cos lat) (the estimate is SINS minus X,
@@ -53,6 +55,9 @@ def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> F
     lat, lon = np.asarray(lat), np.asarray(lon)
     r_m, r_n = (np.asarray(r) + motion.height_m for r in earth.radii(lat))
     err = noise.rng(seed, run_index, noise.BDFIX, 0).standard_normal((len(t), 2)) * cfg.noise_m
+    if cfg.gm_sigma_m:  # slow fix errors (their own stream: the white draws stay as they were)
+        err = err + noise.gauss_markov(noise.rng(seed, run_index, noise.BDFIX, 1), len(t), cfg.interval_s,
+                                       np.full(2, cfg.gm_sigma_m), cfg.gm_tau_s)
     keep = noise.outside_outages(t, cfg.outages_s)
     offset = err
     if any(cfg.lever_arm_m):
@@ -95,7 +100,8 @@ class BeidouFixAiding:
         return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.lat_rad, rec.lon_rad]))
 
     def params(self, exp) -> FixParams:
-        return FixParams(jnp.eye(2) * max(exp.bdfix.noise_m, 1e-3) ** 2, jnp.asarray(exp.bdfix.lever_arm_m, jnp.float64))
+        variance = max(exp.bdfix.noise_m, 1e-3) ** 2 + exp.bdfix.gm_sigma_m ** 2  # the GM error's variance, not its correlation
+        return FixParams(jnp.eye(2) * variance, jnp.asarray(exp.bdfix.lever_arm_m, jnp.float64))
 
     def error_model(self, exp) -> dict:
         return {}  # white errors: no error states
