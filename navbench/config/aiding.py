@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, Optional
 
 import numpy as np
-from pydantic import Field, model_serializer, model_validator
+from pydantic import Field, model_validator
 
 from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, _KeyedError
 from navbench.earth import A_M
@@ -40,15 +40,8 @@ class Stream(Section):
     clock_offset_s: float = 0.0  # the stream's time stamps minus the IMU's clock: each sample taken at t_s - offset
 
     def _unused(self, key: str, value) -> bool:
-        """Whether key is one added after runs were made, at its no-effect value."""
+        """No drawn_outage, a zero lever_arm_m or clock_offset_s (config.base.Section._unused)."""
         return (key == "drawn_outage" and value is None) or (key in ("lever_arm_m", "clock_offset_s") and not np.any(value))
-
-    @model_serializer(mode="wrap")
-    def _without_unused_new_keys(self, handler):
-        """A dump (the run's identity) leaves out the keys added after runs were made while unused
-        (_unused: no drawn_outage, a zero lever_arm_m or clock_offset_s, ...): runs made before
-        them keep their identity."""
-        return {k: v for k, v in handler(self).items() if not self._unused(k, v)}
 
     @model_validator(mode="after")
     def _sampling(self):

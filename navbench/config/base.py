@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_serializer
 
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
@@ -46,4 +46,14 @@ class Section(BaseModel):
     numbers (inf, nan) in any float field are refused."""
 
     model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
+
+    def _unused(self, key: str, value) -> bool:
+        """Whether key, one added after runs were made, is at its no-effect value (a section
+        overrides this): a dump (config.yaml, the run's identity) leaves it out, so that runs
+        made before it keep their identity."""
+        return False
+
+    @model_serializer(mode="wrap")
+    def _without_unused_keys(self, handler):
+        return {k: v for k, v in handler(self).items() if not self._unused(k, v)}
 

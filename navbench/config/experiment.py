@@ -8,7 +8,7 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Annotated, Literal, Optional
 
-from pydantic import AfterValidator, Field, ValidationInfo, field_validator, model_serializer, model_validator
+from pydantic import AfterValidator, Field, ValidationInfo, field_validator, model_validator
 from pydantic.fields import FieldInfo
 
 from navbench import fusion_rules, schedule
@@ -63,11 +63,10 @@ class Experiment(Section):
     log: Annotated[Log, AfterValidator(_log_within_record_rate), Field(validate_default=True)] = Log()
     row: str = ""
 
-    @model_serializer(mode="wrap")
-    def _without_absent_sources(self, handler):
-        """A dump (config.yaml, the run's identity) leaves out a trajectory or recording that is not
-        there, so that a simulated run's dump is what it was before recordings existed."""
-        return {k: v for k, v in handler(self).items() if not (k in ("trajectory", "recording") and v is None)}
+    def _unused(self, key: str, value) -> bool:
+        """A trajectory or recording that is not there: a simulated run's dump is what it was
+        before recordings existed."""
+        return key in ("trajectory", "recording") and value is None
 
     @field_validator("sensors")
     @classmethod

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, NamedTuple, Optional
 
 import numpy as np
-from pydantic import Field, model_serializer, model_validator
+from pydantic import Field, model_validator
 
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, _KeyedError)
@@ -224,11 +224,9 @@ class Fusion(Section):
     nis_gate_probability: Optional[Annotated[float, Field(gt=0.0, lt=1.0)]] = None
     nis_gate_max_rejections: Annotated[int, Field(ge=1)] = 5
 
-    @model_serializer(mode="wrap")
-    def _without_unused_gate(self, handler):
-        """A dump (the run's identity) leaves out an unset gate: runs made before it keep their identity."""
-        gate = ("nis_gate_probability", "nis_gate_max_rejections")
-        return {k: v for k, v in handler(self).items() if not (k in gate and self.nis_gate_probability is None)}
+    def _unused(self, key: str, value) -> bool:
+        """An unset gate (config.base.Section._unused)."""
+        return key in ("nis_gate_probability", "nis_gate_max_rejections") and self.nis_gate_probability is None
 
 
 class Metrics(Section):
