@@ -22,6 +22,7 @@ import numpy as np
 from navbench import earth, recording
 from navbench.config import ConfigError
 from navbench.imports import write_recording
+from navbench.sensors.aiding import column
 
 FILES = ("imu-nav", "gnss-pvt", "position", "velocity", "attitude")
 # RFU body axes = MOUNTING @ the n380 IMU's axes: onavdata's sensor-to-case rotation (its n380-meta.toml)
@@ -114,17 +115,23 @@ def convert(folder: Path, max_heading_sigma_deg: float = 0.2) -> tuple[dict, dic
     return meta, {"imu": imu, "reference": reference, "bdfix": fixes}
 
 
+def _right_forward(east, north, heading):
+    """ENU horizontal components in the body's right and forward axes, by the heading alone (the
+    few degrees of pitch and roll neglected)."""
+    return east * np.cos(heading) - north * np.sin(heading), east * np.sin(heading) + north * np.cos(heading)
+
+
 def lever_arm(reference: recording.Table, fixes: recording.Table) -> tuple[list[float], np.ndarray]:
-    """The fixes' mean offset from the reference in the body's right and forward axes (m; by the
-    reference's heading, the few degrees of pitch and roll neglected) as [right, forward, 0], and
-    its standard deviation: the antenna's lever arm where the reference is at the IMU."""
-    col = {c: reference.data[:, j] for j, c in enumerate(reference.columns)}
+    """The fixes' mean offset from the reference in the body's right and forward axes (m) as
+    [right, forward, 0], and its standard deviation: the antenna's lever arm where the reference
+    is at the IMU."""
     t, lat_f, lon_f = fixes.data[:, 0], fixes.data[:, 2], fixes.data[:, 3]
-    lat, lon = (np.interp(t, col["t_s"], col[k]) for k in ("lat_rad", "lon_rad"))
-    heading = np.interp(t, col["t_s"], np.unwrap(col["heading_rad"]))
+    t_ref = column(reference, "t_s")
+    lat, lon = (np.interp(t, t_ref, column(reference, k)) for k in ("lat_rad", "lon_rad"))
+    heading = np.interp(t, t_ref, np.unwrap(column(reference, "heading_rad")))
+    h = column(reference, "h_m")[0]
     r_m, r_n = earth.radii(lat, np)
-    north, east = (lat_f - lat) * (r_m + col["h_m"][0]), (lon_f - lon) * (r_n + col["h_m"][0]) * np.cos(lat)
-    body = np.column_stack([east * np.cos(heading) - north * np.sin(heading), east * np.sin(heading) + north * np.cos(heading)])
+    body = np.column_stack(_right_forward((lon_f - lon) * (r_n + h) * np.cos(lat), (lat_f - lat) * (r_m + h), heading))
     return [round(float(v), 2) for v in body.mean(axis=0)] + [0.0], body.std(axis=0)
 
 
@@ -132,14 +139,13 @@ def frame_checks(imu: recording.Table, reference: recording.Table) -> list[str]:
     """What the frames and timing measure on the imported drive (docs/real-data.md): the specific
     force at rest in the RFU axes, the reference's velocity in the body's axes when driving, and the
     heading rate against the gyros' up axis at lags of -0.05 to +0.05 s (pitch and roll neglected)."""
-    ref = {c: reference.data[:, j] for j, c in enumerate(reference.columns)}
-    t, speed = ref["t_s"], np.hypot(ref["vE_mps"], ref["vN_mps"])
+    t, v_e, v_n = (column(reference, k) for k in ("t_s", "vE_mps", "vN_mps"))
+    speed = np.hypot(v_e, v_n)
     ti = imu.data[:, 0]
     rfu = imu.data[:, 1:].reshape(-1, 2, 3) @ np.array(MOUNTING).T / recording.intervals(ti, IMU_RATE_HZ)[:, None, None]
     rest = np.interp(ti, t, speed) < 0.05
-    heading = np.unwrap(ref["heading_rad"])
-    fwd = ref["vE_mps"] * np.sin(heading) + ref["vN_mps"] * np.cos(heading)
-    right = ref["vE_mps"] * np.cos(heading) - ref["vN_mps"] * np.sin(heading)
+    heading = np.unwrap(column(reference, "heading_rad"))
+    right, fwd = _right_forward(v_e, v_n, heading)
     moving = speed > 3.0
     rate = np.gradient(heading, t)
     corr = {lag: float(np.corrcoef(rate, -np.interp(t + lag, ti, rfu[:, 0, 2]))[0, 1]) for lag in (-0.05, 0.0, 0.01, 0.05)}
