@@ -219,7 +219,8 @@ def test_repeated_interrupts_of_a_serial_batch_at_random_moments(tmp_path, env, 
     batch interrupted at seeded random moments (while JAX imports, compiles and runs) exits 130 with
     its one line every time, leaves nothing partial, and the last rerun completes the rest."""
     n, out, rng = 6, tmp_path / "runs", random.Random(23)
-    cfg = config(tmp_path, "si", n)
+    cfg = config(tmp_path, "si", n, duration_s=600.0)  # runs long enough for the moments to fall inside the batch
+    tasks = tasks_of(cfg, out)
     for attempt in range(4):
         driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--executor", "serial", "--out", str(out)],
                                   env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -229,6 +230,8 @@ def test_repeated_interrupts_of_a_serial_batch_at_random_moments(tmp_path, env, 
             break
         driver.send_signal(signal.SIGINT)
         _, err = driver.communicate(timeout=120)
+        if driver.returncode == 0 and len(complete(tasks)) == n and "interrupted" not in err:
+            break  # the signal landed after the last run was written (in the exit): nothing was left to interrupt
         assert driver.returncode == 130, (attempt, driver.returncode, err)
         one_line(err, "interrupted:")
         no_partial(out)
