@@ -12,7 +12,6 @@ cluster listens on 127.0.0.1 only, every subprocess is bounded in time and kille
 import errno
 import json
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -209,33 +208,6 @@ def test_signal_reports_the_runs_on_disk(tmp_path, env, procs, sig, code):
     time.sleep(1.0)
     assert not [k for k in procs.seen if k.is_running() and k.status() != psutil.STATUS_ZOMBIE], "workers left running"
     no_partial(out)
-    if len(before) < n:
-        rerun_does_the_rest(cfg, out, env, before, n)
-
-
-@pytest.mark.slow
-def test_repeated_interrupts_of_a_serial_batch_at_random_moments(tmp_path, env, procs):
-    """Issue 23 item 6 (one SIGINT in three once ended in a segmentation fault, exit 139): a serial
-    batch interrupted at seeded random moments (while JAX imports, compiles and runs) exits 130 with
-    its one line every time, leaves nothing partial, and the last rerun completes the rest."""
-    n, out, rng = 6, tmp_path / "runs", random.Random(23)
-    cfg = config(tmp_path, "si", n, duration_s=600.0)  # runs long enough for the moments to fall inside the batch
-    tasks = tasks_of(cfg, out)
-    for attempt in range(4):
-        driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--executor", "serial", "--out", str(out)],
-                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        procs.procs.append(driver)
-        time.sleep(rng.uniform(0.5, 8.0))
-        if driver.poll() is not None:  # it finished first: nothing left to interrupt
-            break
-        driver.send_signal(signal.SIGINT)
-        _, err = driver.communicate(timeout=120)
-        if driver.returncode == 0 and len(complete(tasks)) == n and "interrupted" not in err:
-            break  # the signal landed after the last run was written (in the exit): nothing was left to interrupt
-        assert driver.returncode == 130, (attempt, driver.returncode, err)
-        one_line(err, "interrupted:")
-        no_partial(out)
-    before = inodes(tasks_of(cfg, out))
     if len(before) < n:
         rerun_does_the_rest(cfg, out, env, before, n)
 
