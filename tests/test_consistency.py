@@ -79,7 +79,8 @@ def test_dvl_r_is_the_simulated_along_and_across_track_noise():
         along, across = np.array([np.sin(k), np.cos(k)]), np.array([np.cos(k), -np.sin(k)])
         r = np.asarray(meas.R)
         assert along @ r @ along == pytest.approx(0.02**2, rel=1e-12)
-        expected = max((speed * np.deg2rad(0.5)) ** 2, exp.dvl.across_track_sigma_floor_mps**2)
+        expected = max(exp.dvl.across_track_noise_mps**2 + (speed * np.deg2rad(0.5)) ** 2,
+                       exp.dvl.across_track_sigma_floor_mps**2)
         assert across @ r @ across == pytest.approx(expected, rel=1e-12)
         assert along @ r @ across == pytest.approx(0.0, abs=1e-15)
 
@@ -113,6 +114,60 @@ def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest()
     x0 = np.zeros(17)
     x0[es.DVL_VELOCITY] = 0.1
     assert np.linalg.norm(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0))[:, es.ATT.stop - 1]) < 1e-12
+
+
+@pytest.mark.parametrize("measured_heading", [False, True])
+def test_under_way_the_dvl_model_does_not_move_with_the_measurement_noise(measured_heading):
+    """The class of a measurement-dependent model (a pseudo-linear one): under way no column of
+    the DVL model's Jacobian may move with the measured speed or drift angle, whose noise would
+    then sit in the gain as well as in the residual and bias the estimate (it did: dVd lay along
+    the measured direction, and the measured-heading form turned the measured velocity). Readings
+    0.01 m/s and 0.6 deg apart give the same Jacobian, dVd along the predicted (SINS) velocity; at
+    rest dVd lies along the measured direction."""
+    import jax
+
+    heading = np.deg2rad(30.0)
+    c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
+    p = dvl.DvlAiding().params(config.load(PAPER_BASE))
+    sensor = dvl.DvlAiding(measured_heading)
+    x0 = np.zeros(17)
+    x0[es.DVL_VELOCITY], x0[es.DVL_ANGLE], x0[es.DVL_SCALE] = 0.05, 2e-4, 1e-4
+    for v_sins in (np.array([6.0, 9.0, 0.0]), np.zeros(3)):
+        nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
+        jacobians = []
+        for speed_noise, angle_noise in ((-0.01, -0.005), (0.01, 0.005)):
+            speed = np.hypot(6.0, 9.0) if v_sins.any() else 0.1  # moored, the DVL reads its own drift
+            z = np.array([speed + speed_noise, np.arctan2(6.0, 9.0) - heading + angle_noise])
+            m = sensor.measurement(p, nom, 0.0, z)
+            jac = np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0 if v_sins.any() else np.zeros(17)))
+            jacobians.append(jac)
+            if not v_sins.any():  # at rest: dVd along the measured direction
+                k = heading + z[1]
+                np.testing.assert_allclose(jac[:, es.DVL_VELOCITY], [np.sin(k), np.cos(k)], atol=1e-12)
+        if v_sins.any():
+            np.testing.assert_allclose(jacobians[0], jacobians[1], atol=1e-12)
+            column = jacobians[0][:, es.DVL_VELOCITY]
+            turned = np.array([6.0, 9.0]) / np.hypot(6.0, 9.0)  # the SINS velocity, turned by dDelta = 2e-4 rad
+            assert abs(np.arccos(column @ turned / np.linalg.norm(column)) - 2e-4) < 1e-9
+            assert np.linalg.norm(column) == pytest.approx(1.0 + 1e-4, rel=1e-9)  # (1 + dC)
+
+
+def test_sins_dvl_with_the_across_track_noise_r_assumes_keeps_its_velocity_drift_estimate():
+    """The simulated across-track white noise is what R assumes (3 mm/s), and under way the filter
+    stays consistent with it: with dVd along the measured direction the estimate of dVd ran 0.3-0.4
+    m/s (7-9 sigma) off by 900 s and SINS/DVL reached 1.4 km in an hour (docs/model.md)."""
+    exp = config.load(PAPER_BASE, ["duration_s=900", "metrics.eval_start_s=620", "sensors=[dvl]", "alignment.kind=coarse",
+                                   "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"])
+    assert exp.dvl.across_track_noise_mps == exp.dvl.across_track_sigma_floor_mps == 0.003
+    motion = Motion(exp.trajectory)
+    s = simulation.streams(exp, motion, 0)
+    r = run_experiment(exp, 0, motion, s)
+    ser = series.series(exp, r, s)
+    late = ser["t_s"] >= 620.0  # under way, at cruise speed
+    err = ser["est_dvl_velocity_drift_mps"][late] - ser["true_dvl_velocity_drift_mps"][late]
+    assert np.max(np.abs(err) / ser["sigma_dvl_velocity_drift_mps"][late]) < 3.0
+    nis = series.mean_nis(exp, r, 620.0)["mean_nis_dvl"]
+    assert 1.8 < nis < 2.2, nis
 
 
 # ---------------------------------------------------------------- divergence

@@ -38,7 +38,7 @@ def _step(kind, x0):
     s = flt.predict(s, es.transition, q, NOM, NOM, PARAMS, 0.5)
     direction = jnp.array([np.sin(0.62), np.cos(0.62)])
     z = jnp.array([6.1, 8.9])
-    post, _ = flt.update(s, z, dvl_predicted, 1e-4 * jnp.eye(2), jnp.ones(2, bool), NOM, direction)
+    post, _ = flt.update(s, z, dvl_predicted, 1e-4 * jnp.eye(2), jnp.ones(2, bool), NOM, direction, z)
     return np.asarray(s.x) / SCALE, np.asarray(s.P) / np.outer(SCALE, SCALE), np.asarray(post.x) / SCALE
 
 
@@ -87,13 +87,14 @@ def _max_error(**sets):
 @pytest.mark.slow
 def test_closed_loop_equal_open_loop_differs_at_30_deg():
     """600 s of SINS/BD/DVL, the paper's initial errors with 30 deg azimuth error, maximal
-    position error from 60 s. Closed loop: ekf_linear = ekf to 1 cm (the fed-back states are
-    zero at every linearisation; the DVL's drift, not fed back, enters the DVL heading term as a
-    second-order cross term: measured 3.1 mm). Open loop (the SINS free, the estimate holding
+    position error from 60 s. Closed loop: ekf_linear = ekf to 2 cm (the fed-back states are
+    zero at every linearisation; the DVL's drift, not fed back, enters the DVL model through
+    second-order cross terms with the heading error, in the heading term and along the predicted
+    velocity: measured 10.5 mm, 3.1 mm before dVd lay along the predicted velocity). Open loop (the SINS free, the estimate holding
     the whole error, 55 km of position among it): ekf_linear is measurably worse (measured: 574 m
     against 6 m; docs/filters.md)."""
     closed = [_max_error(filter__kind=k, initial_errors__phi_z_deg=30.0) for k in ("ekf", "ekf_linear")]
-    assert abs(closed[0] - closed[1]) < 1e-2, closed
+    assert abs(closed[0] - closed[1]) < 2e-2, closed
     open_ = [_max_error(filter__kind=k, filter__feedback="open", initial_errors__phi_z_deg=30.0)
              for k in ("ekf", "ekf_linear")]
     assert open_[0] < 20.0 and open_[1] > 10 * open_[0], open_

@@ -67,5 +67,6 @@ dvl:
   scale_factor_ppm: 100.0        # item 13: dC = 1e-4
   speed_noise_mps: 0.01          # not in the paper
   drift_angle_noise_deg: 0.0     # not in the paper
+  across_track_noise_mps: 0.003  # not in the paper: white, across the measured direction, as R assumes
   min_speed_mps: 1.0e-6          # drift angle defined as 0 below it
   across_track_sigma_floor_mps: 0.003  # least across-track std of the filters' R (docs/sensors.md)

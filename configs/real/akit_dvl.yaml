@@ -19,6 +19,7 @@ imu:                            # the filters' process noise, measured: the samp
 dvl:                            # measured against the GT after the import's corrections (docs/real-data.md)
   speed_noise_mps: 0.01         # speed error about its mean: 0.006-0.014 m/s rms
   drift_angle_noise_deg: 0.3    # drift-angle error about its mean: 0.16-0.72 deg rms (turns the most)
+  across_track_noise_mps: 0.0   # the drift-angle noise above is the measured across-track error
   velocity_drift_sigma_mps: 0.01  # mean speed error -0.008..+0.016 m/s
   drift_angle_sigma_arcmin: 15.0  # mean drift-angle error 0.07-0.33 deg (0.49 on trajectory 9)
 initial_errors:                 # 1-sigma, drawn per run (assumption: a Phins-class post-processed GT)

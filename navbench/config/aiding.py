@@ -136,9 +136,10 @@ class Dvl(Stream):
     scale_factor_ppm: float = 100.0  # dC = 1e-4, item 13
     speed_noise_mps: NonNegFloat = 0.01  # not in the paper
     drift_angle_noise_deg: NonNegFloat = 0.0  # not in the paper
+    across_track_noise_mps: NonNegFloat = 0.003  # white velocity noise across the measured direction; not in the paper
     min_speed_mps: PositiveFloat = 1e-6  # below it the drift angle is defined as 0
-    # the least across-track white-noise std the filters' R assumes: the simulated one, speed x
-    # drift_angle_noise, is 0 with the paper's values; the floor stands for the model's own errors
+    # the least across-track white-noise std the filters' R assumes (R's across-track variance is
+    # across_track_noise^2 + (speed x drift_angle_noise)^2, at least this squared)
     across_track_sigma_floor_mps: PositiveFloat = 0.003
     # the velocity the filters turn by the heading error in the DVL model (docs/model.md,
     # "SINS/DVL consistency"): measurement, the DVL's own velocity, which carries no heading

@@ -61,24 +61,49 @@ def _turn(a, v):
     return jnp.array([ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]])
 
 
-def dvl_predicted(x, nom: Nominal, direction):
+UNDER_WAY_MPS = (0.5, 1.0)  # the measured speeds between which the DVL model moves from rest to under way
+
+
+def under_way(measured):
+    """0 at rest, 1 under way: the DVL's measured speed |z| ramped linearly over UNDER_WAY_MPS."""
+    lo, hi = UNDER_WAY_MPS
+    return jnp.clip((jnp.sqrt(measured @ measured + 1e-24) - lo) / (hi - lo), 0.0, 1.0)
+
+
+def dvl_direction(velocity, measured_direction, w):
+    """The unit direction of the DVL's velocity drift dVd in n': under way (w = 1) that of the
+    predicted DVL velocity (eq. 10: the course turned by alpha_z + dDelta), at rest (w = 0) the
+    measured direction, since there the course is undefined and the drift angle is 0. Under way
+    the measured direction would make the model's Jacobian carry the measurement's own noise, a
+    pseudo-linear model whose gain then correlates with the noise: it biased the dVd estimate by
+    0.3-0.4 m/s within 600 s (docs/model.md, "The DVL's across-track noise")."""
+    speed = jnp.sqrt(velocity @ velocity + 1e-24)
+    d = w * velocity / speed + (1.0 - w) * measured_direction
+    return d / jnp.sqrt(d @ d + 1e-24)
+
+
+def dvl_predicted(x, nom: Nominal, direction, measured):
     """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
-    (alpha_z) plus dDelta, plus dVd along the measured direction, all scaled by (1 + dC).
-    Taking dVd along the measured direction keeps the model smooth at rest, where the DVL's
-    drift angle is 0."""
+    (alpha_z) plus dDelta, plus dVd along that turned velocity (dvl_direction; the measured
+    direction at rest), all scaled by (1 + dC). measured: the DVL's n' velocity z."""
     v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
     turned = _turn(heading_error(x, nom) + x[es.DVL_ANGLE], v)
-    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * direction)
+    d = dvl_direction(turned, direction, under_way(measured))
+    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * d)
 
 
 def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
-    """dvl_predicted with the heading error turning the DVL's measured n' velocity, its own errors
-    removed, instead of the corrected one: v + (R(a) - I) u with u = z / (1 + dC) - dVd d. Equal to
-    first order (u is the velocity up to the errors), but its heading Jacobian is the measured
-    velocity's, zero at rest: neither a SINS velocity error nor the DVL's velocity drift (which
-    the heading does not turn) makes a moored ship's DVL reading look like heading information
-    (docs/model.md)."""
+    """dvl_predicted with the heading error turning, at rest, the DVL's measured n' velocity, its
+    own errors removed, instead of the corrected one: v + (R(a) - I) u with u = z / (1 + dC) - dVd d,
+    blended into the corrected velocity as the ship gets under way (under_way). Equal to first
+    order (u is the velocity up to the errors), but at rest its heading Jacobian is the measured
+    velocity's, zero: neither a SINS velocity error nor the DVL's velocity drift (which the heading
+    does not turn) makes a moored ship's DVL reading look like heading information; under way it
+    is the corrected velocity's, free of the measurement's noise (docs/model.md)."""
     v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
-    u = measured / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * direction
-    turned = v + _turn(heading_error(x, nom) + x[es.DVL_ANGLE], u) - u
-    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * direction)
+    a = heading_error(x, nom) + x[es.DVL_ANGLE]
+    w = under_way(measured)
+    d = dvl_direction(_turn(a, v), direction, w)
+    u = w * v + (1.0 - w) * (measured / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
+    turned = v + _turn(a, u) - u
+    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * d)

@@ -7,7 +7,8 @@ Delta is defined as 0.
 
 Measured: speed = (1 + dC)(V_d + dVd) + n_v,  drift angle = Delta + dDelta + n_a, with dVd and
 dDelta first-order Gauss-Markov processes (eq. 13; started from their stationary law), dC a
-constant (scale_factor_ppm), n_v, n_a white. The measured speed is signed (noise at rest may
+constant (scale_factor_ppm), n_v, n_a white; with across_track_noise_mps a white velocity n_c
+across the measured direction is added (speed and angle of the sum). The measured speed is signed (noise at rest may
 make it negative). The level-frame components v_forward = speed cos(angle) and
 v_right = speed sin(angle) are eq. (10) resolved along and across the heading.
 """
@@ -78,16 +79,28 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     dc = cfg.scale_factor
     speed_m = (1.0 + dc) * (speed + dvd) + cfg.speed_noise_mps * white[:, 0]
     angle_m = delta + dda + cfg.drift_angle_noise_rad * white[:, 1]
+    if cfg.across_track_noise_mps > 0.0:
+        across = cfg.across_track_noise_mps * noise.rng(seed, run_index, noise.DVL, 3).standard_normal(n)
+        speed_m, angle_m = with_across_track(speed_m, angle_m, across)
     keep = noise.outside_outages(t, cfg.outages_s)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
 
 
+def with_across_track(speed, angle, across):
+    """The signed speed and the angle of the velocity `speed` along `angle` plus `across` at
+    angle + 90 deg (the white across-track noise, m/s)."""
+    at_rest = speed == 0.0
+    offset = np.where(at_rest, np.copysign(np.pi / 2, across), np.arctan(across / np.where(at_rest, 1.0, speed)))
+    return np.copysign(np.hypot(speed, across), np.where(at_rest, 1.0, speed)), angle + offset
+
+
 class DvlParams(NamedTuple):
-    """The filters' DVL numbers: the variances of the speed and drift-angle white noise, and the
-    least across-track variance (dvl.across_track_sigma_floor_mps^2)."""
+    """The filters' DVL numbers: the variances of the speed, drift-angle and across-track white
+    noise, and the least across-track variance (dvl.across_track_sigma_floor_mps^2)."""
 
     speed_var: jax.Array
     angle_var: jax.Array
+    across_var: jax.Array
     across_floor_var: jax.Array
 
 
@@ -113,7 +126,8 @@ class DvlAiding:
     def params(self, exp) -> DvlParams:
         dvl = exp.dvl
         return DvlParams(jnp.float64(max(dvl.speed_noise_mps, VELOCITY_SIGMA_FLOOR_MPS) ** 2),
-                         jnp.float64(dvl.drift_angle_noise_rad ** 2), jnp.float64(dvl.across_track_sigma_floor_mps ** 2))
+                         jnp.float64(dvl.drift_angle_noise_rad ** 2), jnp.float64(dvl.across_track_noise_mps ** 2),
+                         jnp.float64(dvl.across_track_sigma_floor_mps ** 2))
 
     def error_model(self, exp) -> dict:
         """The velocity drift and drift-angle error (eq. 13): correlation times and white-noise densities."""
@@ -141,14 +155,14 @@ class DvlAiding:
                         (("speed_mps", rec.speed_mps), ("drift_angle_deg", np.rad2deg(rec.drift_angle_rad))))
 
     def measurement(self, p: DvlParams, nom, t, z) -> Measurement:
-        """R as simulated: the speed noise along the measured direction d, speed x the drift-angle
-        noise across it, R = s_v^2 d d^T + max(V^2 s_a^2, floor^2) d_perp d_perp^T."""
+        """R as simulated: the speed noise along the measured direction d, the across-track noise
+        and speed x the drift-angle noise across it, R = s_v^2 d d^T + max(s_c^2 + V^2 s_a^2,
+        floor^2) d_perp d_perp^T."""
         speed, angle = z[0], z[1]
         direction = measurements.dvl_observed(1.0, angle, jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1]))
         across = jnp.array([direction[1], -direction[0]])
-        across_var = jnp.maximum(speed**2 * p.angle_var, p.across_floor_var)
+        across_var = jnp.maximum(p.across_var + speed**2 * p.angle_var, p.across_floor_var)
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
         z = speed * direction
-        if self.measured_heading:
-            return Measurement(z, measurements.dvl_predicted_measured_heading, r, (direction, z))
-        return Measurement(z, measurements.dvl_predicted, r, (direction,))
+        h = measurements.dvl_predicted_measured_heading if self.measured_heading else measurements.dvl_predicted
+        return Measurement(z, h, r, (direction, z))
