@@ -13,6 +13,7 @@ from pydantic import Field, model_validator
 
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, _KeyedError)
+from navbench.earth import G0_MPS2
 from navbench.filter_kinds import KINDS, ZERO_ERROR_KINDS
 from navbench.fusion_rules import RULES
 
@@ -246,7 +247,7 @@ class Metrics(Section):
 
 
 class Earth(Section):
-    g0_mps2: Annotated[float, Field(ge=9.7, le=9.9)] = 9.7805  # the Earth's normal gravity is 9.780-9.832
+    g0_mps2: Annotated[float, Field(ge=9.7, le=9.9)] = G0_MPS2  # the Earth's normal gravity is 9.780-9.832
 
 
 class Log(Section):
