@@ -18,7 +18,7 @@ from typing import Annotated, Any, NamedTuple, Optional
 
 from pydantic import Field, ValidationError, model_validator
 
-from navbench import recording
+from navbench import recording, sweep_points
 from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
 from navbench.config.files import named_key, parse_override, parse_yaml, split_assignment
 from navbench.config.base import _KeyedError
@@ -102,11 +102,6 @@ class Job(NamedTuple):
     runs: int
     paper: Optional[dict]
     source: str = ""
-
-
-def point_label(point: dict) -> str:
-    """'initial_errors.phi_z_deg=30, filter.kind=ekf' (empty for no point)."""
-    return ", ".join(f"{k}={v}" for k, v in point.items())
 
 
 def grid_override(assignment: str) -> tuple[str, list, str]:
@@ -226,8 +221,8 @@ def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple)
                            f"(--set rows.{row}.{path}=...)")
     path, _, assignment = next((s for s in sets if any(_overlap(k, s[0]) for k in point_a)), sets[0])
     row = f" of row {name_a!r}" if name_a else ""
-    return ConfigError(f"{source}: --set {assignment} would make sweep points {point_label(point_a)} and "
-                       f"{point_label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
+    return ConfigError(f"{source}: --set {assignment} would make sweep points {sweep_points.label(point_a)} and "
+                       f"{sweep_points.label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
                        f"change the sweep in the file, or drop it with --set sweep=null")
 
 
@@ -309,7 +304,7 @@ def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] =
     for i, (name, keys, _) in enumerate(rows):
         merged = deep_merge(base, keys)
         for point in points:
-            where = f"{source}: sweep point {point_label(point)}" if point else source
+            where = f"{source}: sweep point {sweep_points.label(point)}" if point else source
             run = merged
             for path, value in point.items():
                 run = set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)

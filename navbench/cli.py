@@ -53,13 +53,13 @@ def _jobs(cfgs: list[Path], overrides, grid=None) -> list[list]:
 def validate(cfg: ConfigArg, set_: SetOpt = None, grid: GridOpt = None):
     """Print the resolved run config (of the first run of a batch) and how many runs the file
     expands to, or a one-line error (exit code 2)."""
-    from navbench import batch, config
+    from navbench import batch, config, sweep_points
 
     [jobs] = _jobs([cfg], set_, grid)
     first = jobs[0]
     if len(jobs) > 1:
         where = [f"row {first.exp.row}"] if first.exp.row else []
-        where += [f"sweep point {batch.point_label(first.point)}"] if first.point else []
+        where += [f"sweep point {sweep_points.label(first.point)}"] if first.point else []
         typer.echo(f"# run config of {', '.join(where)} (first of {len(jobs)})")
     rows = len({job.exp.row for job in jobs})
     points = len(jobs) // rows
@@ -176,11 +176,11 @@ def run(
 def _print_plan(tasks, status: list[str]) -> None:
     """navbench run --plan: a line per run (experiment, row, sweep point, filter, run index,
     what run would do, its folder), the overrides each experiment folder records, the counts."""
-    from navbench import batch
+    from navbench import sweep_points
 
     typer.echo("| Experiment | Row | Point | Filter | Run | Status | Folder |\n|---|---|---|---|---|---|---|")
     for t, s in zip(tasks, status):
-        typer.echo(f"| {t.exp.name} | {t.exp.row or '-'} | {batch.point_label(t.point) or '-'} | {t.exp.filter.kind} | "
+        typer.echo(f"| {t.exp.name} | {t.exp.row or '-'} | {sweep_points.label(t.point) or '-'} | {t.exp.filter.kind} | "
                    f"{t.run_index} | {s} | {t.folder} |")
     typer.echo()
     for folder, t in {t.folder.parent: t for t in tasks}.items():

@@ -5,7 +5,7 @@ scored records inside the 95 % band for N runs), and each state's normalised squ
 
 from __future__ import annotations
 
-from navbench import consistency, results
+from navbench import consistency, results, sweep_points
 from navbench.table_lines import line_label
 from navbench.tables import fixed
 
@@ -22,7 +22,7 @@ def ensemble_md(exp: results.Experiment) -> str:
     lines, without = [], []
     by_line = results.group_runs(exp.results)  # keyed as the groups are: a run without a row is its experiment's line
     for g in exp.groups:
-        runs = by_line[(g["row"], results.label(g["point"]))]
+        runs = by_line[(g["row"], sweep_points.label(g["point"]))]
         start = float(g["config"].get("metrics", {}).get("eval_start_s", 0.0))
         c = results.ensemble_consistency(runs, start)
         if c is None:

@@ -15,7 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from navbench import earth, results  # noqa: E402
+from navbench import earth, results, sweep_points  # noqa: E402
 
 
 def track_figure(lat_deg, lon_deg, estimates: dict | None = None,
@@ -158,7 +158,7 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
 def sweep_figure(groups: list[dict], title: str = ""):
     """Maximal position error (mean ± std over the runs, and the worst run) against the first
     swept key, one line per row and combination of the other swept keys."""
-    keys = list(dict.fromkeys(k for g in groups for k in g["point"]))
+    keys = sweep_points.keys(g["point"] for g in groups)
     xkey = keys[0]
     lines: dict = {}
     for g in groups:

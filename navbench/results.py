@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from navbench import results_table
+from navbench import results_table, sweep_points
 
 METRIC_KEYS = ("max_north_error_m", "max_east_error_m", "max_position_error_m", "rmse_position_m",
                "final_position_error_m")
@@ -148,16 +148,11 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     return out
 
 
-def label(point: dict) -> str:
-    """A sweep point as 'key=value, ...' (empty for no point)."""
-    return ", ".join(f"{k}={v}" for k, v in point.items())
-
-
 def group_runs(results: list[dict]) -> dict:
     """(row, point label) -> its runs, in order of first appearance."""
     groups: dict = {}
     for r in results:
-        groups.setdefault((r["row"] or r["experiment"], label(r.get("point") or {})), []).append(r)
+        groups.setdefault((r["row"] or r["experiment"], sweep_points.label(r.get("point") or {})), []).append(r)
     return groups
 
 
@@ -247,9 +242,9 @@ def planned_lines(manifest: dict) -> list[dict]:
 def incomplete_lines(manifest: dict | None, groups: list[dict]) -> list[dict]:
     """The manifest's lines with fewer complete runs than planned: {row, point, done, planned}
     (done 0: a line the groups lack); [] without a manifest."""
-    done = {(g["row"], label(g["point"])): g["runs"] for g in groups}
+    done = {(g["row"], sweep_points.label(g["point"])): g["runs"] for g in groups}
     lines = planned_lines(manifest) if manifest else []
-    return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], label(ln["point"])), 0)) < ln["planned"]]
+    return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], sweep_points.label(ln["point"])), 0)) < ln["planned"]]
 
 
 def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> list[dict]:

@@ -24,7 +24,7 @@ import os
 import time
 from pathlib import Path
 
-from navbench import store
+from navbench import store, sweep_points
 
 TABLE, CSV = "results.parquet", "results.csv"
 HEAD = ("run_id", "experiment", "variant", "row")  # then the swept keys
@@ -178,10 +178,6 @@ def write_table(rundir, rows: list[dict], point_keys=()) -> None:
     store.atomic_write_bytes(Path(rundir) / CSV, text.getvalue().encode())
 
 
-def _point_keys(tasks) -> list[str]:
-    return list(dict.fromkeys(k for t in tasks for k in t.point))
-
-
 class Writer:
     """The results tables of a batch's experiment folders, kept as its runs complete: record()
     after each finished run (rewrites the files at most every interval_s, and at most 10 % of
@@ -213,7 +209,7 @@ class Writer:
             by_dir.setdefault(t.folder.parent, []).append(t)
         for rundir, tasks in by_dir.items():
             try:
-                write_table(rundir, [self.rows[t.folder] for t in tasks], _point_keys(tasks))
+                write_table(rundir, [self.rows[t.folder] for t in tasks], sweep_points.keys(t.point for t in tasks))
             except store.StoreError as exc:
                 self.error = exc
         # the next write after interval_s, or 10 times this write's time: at most 10 % of the driver's time
@@ -269,7 +265,7 @@ def read_table(rundir, manifest: dict) -> list[dict] | None:
 
 def point_lookup(points: list[dict]) -> dict:
     """The manifest's sweep points by the canon() of their values (what as_result matches)."""
-    keys = list(dict.fromkeys(k for p in points for k in p))
+    keys = sweep_points.keys(points)
     return {"keys": keys, "fixed": set(HEAD) | set(IDENTITY) | set(HEALTH) | set(keys),
             "points": {tuple(canon(p.get(k)) for k in keys): p for p in reversed(points)}}  # the first of equals
 

@@ -6,23 +6,23 @@ without a done run.
 
 from __future__ import annotations
 
-from navbench import results
+from navbench import sweep_points
 
 
 def line_label(g: dict) -> str:
     """'SINS/BD', or with its sweep point 'CKF initial_errors.phi_z_deg=30.0'."""
-    return g["row"] + (" " + results.label(g["point"]) if g["point"] else "")
+    return g["row"] + (" " + sweep_points.label(g["point"]) if g["point"] else "")
 
 
 def with_missing(groups: list[dict], incomplete=()) -> list[dict]:
     """The table's lines: the groups, each of a line with runs not done carrying its "planned"
     count, then a line without figures for each line of the batch without a done run (runs 0)
     (incomplete: results.incomplete_lines)."""
-    planned = {(ln["row"], results.label(ln["point"])): ln["planned"] for ln in incomplete}
-    out = [{**g, "planned": planned.pop((g["row"], results.label(g["point"])), g["runs"])} for g in groups]
+    planned = {(ln["row"], sweep_points.label(ln["point"])): ln["planned"] for ln in incomplete}
+    out = [{**g, "planned": planned.pop((g["row"], sweep_points.label(g["point"])), g["runs"])} for g in groups]
     overrides = groups[0].get("overrides", ()) if groups else ()
     return out + [{"row": ln["row"], "point": ln["point"], "runs": 0, "planned": ln["planned"], "diverged": 0,
-                   "paper": None, "overrides": overrides} for ln in incomplete if (ln["row"], results.label(ln["point"])) in planned]
+                   "paper": None, "overrides": overrides} for ln in incomplete if (ln["row"], sweep_points.label(ln["point"])) in planned]
 
 
 def runs_cell(g: dict) -> str:

@@ -10,7 +10,7 @@ import csv
 import io
 import math
 
-from navbench import results
+from navbench import results, sweep_points
 from navbench.config.experiment import DRAWS
 from navbench.table_lines import incomplete_note, line_label, runs_cell, with_missing
 
@@ -215,13 +215,9 @@ def _pm(mean, std, pm: str) -> str:
     return f"{fixed(mean)} {pm} {fixed(std, none='-')}"
 
 
-def _point_keys(groups: list[dict]) -> list[str]:
-    return list(dict.fromkeys(k for g in groups for k in g["point"]))
-
-
 def _heads(groups: list[dict], consistency: bool = False) -> list[str]:
     paper = any(g["paper"] for g in groups)
-    heads = ["Row", *_point_keys(groups), "Runs"]  # full key paths: beidou.interval_s, dvl.interval_s
+    heads = ["Row", *sweep_points.keys(g["point"] for g in groups), "Runs"]  # full key paths: beidou.interval_s, dvl.interval_s
     for name, _ in SIGNED:
         heads += [f"{name.title()} mean ± std", f"{name.title()} mean abs", f"{name.title()} worst"]
         heads += [f"{name.title()} paper"] if paper else []
@@ -233,7 +229,7 @@ def _heads(groups: list[dict], consistency: bool = False) -> list[str]:
 def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False) -> list[list[str]]:
     """The text cells of every line, one decimal; pm joins mean and std; consistency: each NEES /
     NIS mean with its band to 3 significant digits, 'mean [lo, hi]'."""
-    paper, keys, lines = any(g["paper"] for g in groups), _point_keys(groups), []
+    paper, keys, lines = any(g["paper"] for g in groups), sweep_points.keys(g["point"] for g in groups), []
     width = len(_heads(groups, consistency))
     for g in groups:
         cells = [g["row"] + (" †" if g["diverged"] and dagger else ""), *(str(g["point"].get(k, "")) for k in keys),
@@ -263,7 +259,7 @@ def to_csv(groups: list[dict], consistency: bool = False) -> str:
     """CSV: one column per number at full precision (repr; empty where there is none, e.g. the
     std of one run), the --set overrides as a last column where there are any, no notes;
     consistency: the NEES / NIS columns with the runs outside their band (table_columns)."""
-    keys, cols = _point_keys(groups), table_columns(groups, consistency)
+    keys, cols = sweep_points.keys(g["point"] for g in groups), table_columns(groups, consistency)
     over = any(g.get("overrides") for g in groups)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
