@@ -212,7 +212,7 @@ def _check_rundir(rundir: Path) -> None:
         # a results.parquet consistent with the manifest has checked every run's sizes (its stamps)
         folders = [] if results_table.read_table(rundir, m) is not None else [rundir / r for r in m["runs"]]
     else:
-        folders = sorted(p.parent for p in rundir.glob(f"*/{store.MARKER}"))
+        folders = store.run_folders(rundir)
     damaged = [p for p in (store.verify_run(f, unlisted_ok=True) for f in folders) if p]
     if damaged:
         more = f" (and {len(damaged) - 1} more damaged runs)" if len(damaged) > 1 else ""

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from navbench import results_table, sweep_points
+from navbench import results_table, store, sweep_points
 
 METRIC_KEYS = ("max_north_error_m", "max_east_error_m", "max_position_error_m", "rmse_position_m",
                "final_position_error_m")
@@ -68,14 +68,12 @@ def load_results(rundir, manifest: dict | None = None) -> list[dict]:
     if manifest is not None:
         folders = [rundir / r for r in manifest["runs"]]
     else:
-        folders = sorted(p.parent for p in rundir.glob("*/metrics.json"))
+        folders = store.run_folders(rundir)
     out = []
     for folder in folders:
-        from navbench.store import check_run  # a damaged run (sizes against metrics.json) raises DamagedRun, naming it
-
-        check_run(folder)
+        store.check_run(folder)  # a damaged run (sizes against metrics.json) raises DamagedRun, naming it
         try:
-            m = json.loads((folder / "metrics.json").read_text())
+            m = json.loads((folder / store.MARKER).read_text())
         except (OSError, ValueError):
             continue
         m["_folder"] = str(folder)

@@ -227,14 +227,16 @@ def stale_runs(rundir: Path) -> list[Path]:
     if not isinstance(configs, dict):
         return []
     out = []
-    for marker in sorted(Path(rundir).glob(f"[!.]*/{store.MARKER}")):  # not a hidden temporary (store.temp_sibling)
+    for folder in store.run_folders(rundir):
+        if folder.name.startswith("."):
+            continue  # a hidden temporary (store.temp_sibling)
         try:
-            m = json.loads(marker.read_text())
+            m = json.loads((folder / store.MARKER).read_text())
             line = line_id(m.get("row"), m["experiment"], m.get("point"))
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             continue  # a damaged run: navbench verify names it, navbench run redoes it
         if configs.get(line) != m.get("config_key"):
-            out.append(marker.parent)
+            out.append(folder)
     return out
 
 
@@ -268,15 +270,15 @@ def completed_index(roots) -> dict[tuple[str, int], Path]:
     runs roots, not itself a copy."""
     index = {}
     for root in roots:
-        for path in sorted(Path(root).glob(f"*/*/{store.MARKER}")):
-            if store.verify_run(path.parent) is not None:
+        for folder in store.run_folders(root, depth=2):
+            if store.verify_run(folder) is not None:
                 continue
             try:
-                m = json.loads(path.read_text())
+                m = json.loads((folder / store.MARKER).read_text())
             except (OSError, ValueError):
                 continue
             if "config_key" in m and not m.get("reused_from"):
-                index.setdefault((m["config_key"], m["run_index"]), path.parent)
+                index.setdefault((m["config_key"], m["run_index"]), folder)
     return index
 
 

@@ -130,6 +130,12 @@ def verify_run(folder: Path, checksums: bool = False, unlisted_ok: bool = False)
     return None
 
 
+def run_folders(parent: Path, depth: int = 1) -> list[Path]:
+    """The folders holding metrics.json `depth` levels below `parent` (1: an experiment folder's
+    runs, 2: a runs root's), sorted; hidden temporaries (temp_sibling) included."""
+    return sorted(p.parent for p in Path(parent).glob("*/" * depth + MARKER))
+
+
 def find_runs(root: Path) -> list[Path]:
     """The run folders (holding metrics.json) at root or at any depth below it, sorted: a runs
     root, an experiment folder or one run."""
