@@ -150,7 +150,7 @@ def paired(d) -> dict:
            "win_rate": float((np.sum(d < 0) + 0.5 * np.sum(d == 0)) / n) if n else None,
            "p_t": None, "p_wilcoxon": float(stats.wilcoxon(d).pvalue) if np.any(d != 0) else None}
     if n >= 2:
-        s = float(np.std(d, ddof=1))
+        s = results.sample_std(d)
         out["paired_std"] = s
         if s > 0:
             t = stats.ttest_1samp(d, 0.0)
@@ -164,7 +164,7 @@ def paired(d) -> dict:
 
 def _mean(v) -> tuple[float | None, float | None]:
     """The mean (None for no runs: a stratum one side lacks) and sample std (None below two)."""
-    return (float(v.mean()) if len(v) else None), (float(np.std(v, ddof=1)) if len(v) > 1 else None)
+    return (float(v.mean()) if len(v) else None), results.sample_std(v)
 
 
 def _strata(lines: list[tuple]) -> list[tuple]:

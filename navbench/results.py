@@ -154,10 +154,15 @@ def group_runs(results: list[dict]) -> dict:
     return groups
 
 
+def sample_std(v: np.ndarray) -> float | None:
+    """The sample standard deviation (ddof=1) of a 1-D array; None below two values."""
+    return float(np.std(v, ddof=1)) if len(v) > 1 else None
+
+
 def _stats(values) -> dict:
     v = np.asarray(values, dtype=float)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN, no warning
-        return {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else None,
+        return {"mean": float(np.mean(v)), "std": sample_std(v),
                 "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
 
 
