@@ -25,6 +25,7 @@ from navbench.models import error_state as es
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
 
+NOISE_SIGMA_FLOOR_M = 1e-3  # the least North and East noise std R assumes
 COLUMNS = ("t_s", "arrival_s", "lat_deg", "lon_deg", "lat_rad", "lon_rad")
 
 
@@ -100,7 +101,7 @@ class BeidouFixAiding:
         return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.lat_rad, rec.lon_rad]))
 
     def params(self, exp) -> FixParams:
-        variance = max(exp.bdfix.noise_m, 1e-3) ** 2 + exp.bdfix.gm_sigma_m ** 2  # the GM error's variance, not its correlation
+        variance = max(exp.bdfix.noise_m, NOISE_SIGMA_FLOOR_M) ** 2 + exp.bdfix.gm_sigma_m ** 2  # the GM error's variance, not its correlation
         return FixParams(jnp.eye(2) * variance, jnp.asarray(exp.bdfix.lever_arm_m, jnp.float64))
 
     def error_model(self, exp) -> dict:

@@ -28,6 +28,9 @@ from navbench.models import measurements
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
 
+PSEUDORANGE_VAR_FLOOR_M2 = 1e-6  # the least pseudorange variance R assumes
+PSEUDORANGE_RATE_SIGMA_FLOOR_MPS = 1e-4  # the least pseudorange-rate noise std R assumes
+
 
 def names(cfg: Beidou) -> list[str]:
     return [s.name for s in cfg.satellites]
@@ -148,7 +151,8 @@ class BeidouAiding:
         bd, n = exp.beidou, self.n_satellites
         # the errors beyond white noise are not states: R takes their variance as if white
         rho_var = bd.pseudorange_noise_m**2 + bd.pseudorange_gm_sigma_m**2 + bd.ephemeris_error_sigma_m**2
-        r = np.diag([max(rho_var, 1e-6)] * n + [max(bd.pseudorange_rate_noise_mps, 1e-4) ** 2] * n)
+        r = np.diag([max(rho_var, PSEUDORANGE_VAR_FLOOR_M2)] * n
+                    + [max(bd.pseudorange_rate_noise_mps, PSEUDORANGE_RATE_SIGMA_FLOOR_MPS) ** 2] * n)
         return BeidouParams(constellation(bd), jnp.asarray(r))
 
     def error_model(self, exp) -> dict:
