@@ -21,7 +21,7 @@ from pydantic import Field, ValidationError, model_validator
 from navbench import recording, sweep_points
 from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
 from navbench.config.files import named_key, parse_override, parse_yaml, split_assignment
-from navbench.config.base import _KeyedError
+from navbench.config.base import KeyedError
 
 BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
 ROW_KEYS = ("name", "paper_max_error_m")  # a row's own keys; the rest are run keys
@@ -40,17 +40,17 @@ class Sweep(Section):
         for part in ("grid", "zip"):
             for key in getattr(self, part):
                 if key.split(".")[0] in ("name", "row") + BATCH_KEYS or not all(key.split(".")):
-                    raise _KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
+                    raise KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
         for key, values in self.grid.items():  # a value twice would be two points of one run folder
             texts = [json.dumps(v, sort_keys=True, default=str) for v in values]
             if len(set(texts)) < len(texts):
-                raise _KeyedError(f"grid.{key}", f"lists {next(t for t in texts if texts.count(t) > 1)} twice")
+                raise KeyedError(f"grid.{key}", f"lists {next(t for t in texts if texts.count(t) > 1)} twice")
         both = set(self.grid) & set(self.zip)
         if both:
-            raise _KeyedError(f"grid.{sorted(both)[0]}", "is also in zip (a key is swept by grid or zip)")
+            raise KeyedError(f"grid.{sorted(both)[0]}", "is also in zip (a key is swept by grid or zip)")
         lengths = {key: len(v) for key, v in self.zip.items()}
         if len(set(lengths.values())) > 1:
-            raise _KeyedError("zip", f"lists must have one length, got {lengths}")
+            raise KeyedError("zip", f"lists must have one length, got {lengths}")
         return self
 
     def size(self) -> int:

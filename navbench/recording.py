@@ -20,7 +20,7 @@ from pydantic import Field, ValidationError
 
 from navbench import store
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment, Section, validation_message
-from navbench.config.base import NonNegFloat, PositiveFloat, Vec3, _KeyedError
+from navbench.config.base import NonNegFloat, PositiveFloat, Vec3, KeyedError
 from navbench.config.files import parse_yaml
 from navbench.recording_csv import fail as _fail
 from navbench.recording_csv import read_csv
@@ -106,19 +106,19 @@ class Recording(NamedTuple):
 
 def _check_meta(meta: Meta) -> None:
     if any(meta.lever_arms_m.get("dvl", ())):
-        raise _KeyedError("lever_arms_m.dvl", f"{meta.lever_arms_m['dvl']} m: the DVL's lever-arm compensation is not "
+        raise KeyedError("lever_arms_m.dvl", f"{meta.lever_arms_m['dvl']} m: the DVL's lever-arm compensation is not "
                                               "supported yet (give [0, 0, 0])")
     r = meta.imu.mounting_rotation
     if r is not None and not (np.allclose(np.array(r) @ np.array(r).T, np.eye(3), atol=1e-9) and np.linalg.det(r) > 0):
-        raise _KeyedError("imu.mounting_rotation", f"must be a rotation matrix (orthonormal, determinant +1), got {r}")
+        raise KeyedError("imu.mounting_rotation", f"must be a rotation matrix (orthonormal, determinant +1), got {r}")
     sections = {"imu": Experiment.model_fields["imu"].annotation,
                 **{s: Experiment.model_fields[s].annotation for s in SENSOR_SECTIONS.values()}}
     for name, noise in [("imu", meta.imu.noise)] + [(s, m.noise) for s, m in meta.streams.items()]:
         if name not in sections:
-            raise _KeyedError(f"streams.{name}", f"no such aiding sensor section (one of {', '.join(SENSOR_SECTIONS.values())})")
+            raise KeyedError(f"streams.{name}", f"no such aiding sensor section (one of {', '.join(SENSOR_SECTIONS.values())})")
         for key in noise:
             if key not in NOISE_KEYS.get(name, ()):
-                raise _KeyedError(f"{'imu' if name == 'imu' else 'streams.' + name}.noise.{key}",
+                raise KeyedError(f"{'imu' if name == 'imu' else 'streams.' + name}.noise.{key}",
                                   f"not a stated noise of {name} ({', '.join(NOISE_KEYS.get(name, ())) or 'none'})")
 
 
@@ -136,7 +136,7 @@ def read_meta(folder: Path) -> Meta:
         _check_meta(meta)
     except ValidationError as exc:
         raise ConfigError(f"{path}: {': '.join(validation_message(exc))}") from None
-    except _KeyedError as exc:
+    except KeyedError as exc:
         raise ConfigError(f"{path}: {exc.key}: {exc.msg}") from None
     return meta
 

@@ -7,7 +7,7 @@ from typing import Annotated, Literal, Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, _KeyedError
+from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, KeyedError
 from navbench.earth import A_M
 
 
@@ -22,7 +22,7 @@ class DrawnOutage(Section):
     @model_validator(mode="after")
     def _ordered(self):
         if self.start_to_s < self.start_from_s:
-            raise _KeyedError("start_to_s", f"must be at least start_from_s ({self.start_from_s}), got {self.start_to_s}")
+            raise KeyedError("start_to_s", f"must be at least start_from_s ({self.start_from_s}), got {self.start_to_s}")
         return self
 
 
@@ -46,10 +46,10 @@ class Stream(Section):
     @model_validator(mode="after")
     def _sampling(self):
         if self.phase_s >= self.interval_s:
-            raise _KeyedError("phase_s", f"must be smaller than interval_s ({self.interval_s}), got {self.phase_s}")
+            raise KeyedError("phase_s", f"must be smaller than interval_s ({self.interval_s}), got {self.phase_s}")
         for i, (start, end) in enumerate(self.outages_s):
             if end <= start:
-                raise _KeyedError(f"outages_s.{i}", f"end ({end}) must be greater than start ({start})")
+                raise KeyedError(f"outages_s.{i}", f"end ({end}) must be greater than start ({start})")
         return self
 
 
@@ -71,11 +71,11 @@ class Satellite(Section):
         if self.geo_lon_deg is not None:
             for key in orbit:
                 if getattr(self, key) is not None:
-                    raise _KeyedError(key, "not allowed with geo_lon_deg (a GEO has a fixed orbit)")
+                    raise KeyedError(key, "not allowed with geo_lon_deg (a GEO has a fixed orbit)")
         else:
             for key in orbit:
                 if getattr(self, key) is None:
-                    raise _KeyedError(key, "required for a circular orbit (or give geo_lon_deg)")
+                    raise KeyedError(key, "required for a circular orbit (or give geo_lon_deg)")
         return self
 
 
@@ -120,7 +120,7 @@ class Beidou(Stream):
         seen = set()
         for i, sat in enumerate(self.satellites):
             if sat.name in seen:
-                raise _KeyedError(f"satellites.{i}.name", f"duplicate satellite name {sat.name!r}")
+                raise KeyedError(f"satellites.{i}.name", f"duplicate satellite name {sat.name!r}")
             seen.add(sat.name)
         return self
 

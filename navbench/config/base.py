@@ -31,7 +31,7 @@ class ConfigError(ValueError):
         super().__init__(" ".join(str(msg).split()))
 
 
-class _KeyedError(ValueError):
+class KeyedError(ValueError):
     """A cross-field problem raised by a model validator, with the key path (relative to
     the model that raised it) that the message should name."""
 

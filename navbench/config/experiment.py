@@ -13,7 +13,7 @@ from pydantic.fields import FieldInfo
 
 from navbench import fusion_rules, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
-from navbench.config.base import MAX_ABS_LAT_DEG, PositiveFloat, Section, _KeyedError
+from navbench.config.base import MAX_ABS_LAT_DEG, PositiveFloat, Section, KeyedError
 from navbench.config.sections import (Alignment, Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
                                       Trajectory)
 
@@ -35,7 +35,7 @@ def _log_within_record_rate(log: Log, info: ValidationInfo) -> Log:
     if metrics is not None and log.rate_hz * metrics.record_interval_s > 1.0 + 1e-9:
         if "rate_hz" not in log.model_fields_set:
             return log.model_copy(update={"rate_hz": 1.0 / metrics.record_interval_s})
-        raise _KeyedError("rate_hz", f"must not exceed the record rate 1 / metrics.record_interval_s "
+        raise KeyedError("rate_hz", f"must not exceed the record rate 1 / metrics.record_interval_s "
                                      f"({1.0 / metrics.record_interval_s:g} Hz), got {log.rate_hz}")
     return log
 
@@ -73,7 +73,7 @@ class Experiment(Section):
     def _known_sensors(cls, keys: list[str]) -> list[str]:
         for i, key in enumerate(keys):
             if key not in SENSOR_SECTIONS:
-                raise _KeyedError(str(i), f"Input should be one of {', '.join(map(repr, SENSOR_SECTIONS))} (got {key!r})")
+                raise KeyedError(str(i), f"Input should be one of {', '.join(map(repr, SENSOR_SECTIONS))} (got {key!r})")
         return keys
 
     def stream(self, sensor: str) -> Stream:
@@ -120,10 +120,10 @@ class Experiment(Section):
     @model_validator(mode="after")
     def _trajectory_or_recording(self):
         if self.trajectory is None and self.recording is None:
-            raise _KeyedError("trajectory", "required key is missing (or name a recording: folder to replay)")
+            raise KeyedError("trajectory", "required key is missing (or name a recording: folder to replay)")
         drawn = [d for d in self.monte_carlo_draws if d not in REPLAY_DRAWS]
         if self.recording is not None and drawn:
-            raise _KeyedError("monte_carlo_draws", f"{', '.join(drawn)} would change the sensors' streams, which "
+            raise KeyedError("monte_carlo_draws", f"{', '.join(drawn)} would change the sensors' streams, which "
                                                    f"the recording fixes: only {' and '.join(REPLAY_DRAWS)} can be drawn "
                                                    "in a replay")
         return self
@@ -134,9 +134,9 @@ class Experiment(Section):
         drawn = {s: o for s in SENSOR_SECTIONS.values() if (o := getattr(getattr(self, s, None), "drawn_outage", None))}
         for section, o in drawn.items():
             if "outage_start" not in self.monte_carlo_draws:
-                raise _KeyedError(f"{section}.drawn_outage", "is set, but monte_carlo_draws does not list outage_start")
+                raise KeyedError(f"{section}.drawn_outage", "is set, but monte_carlo_draws does not list outage_start")
             if o.start_to_s + o.duration_s > self.duration_s:
-                raise _KeyedError(f"{section}.drawn_outage", f"can end at {o.start_to_s + o.duration_s:g} s "
+                raise KeyedError(f"{section}.drawn_outage", f"can end at {o.start_to_s + o.duration_s:g} s "
                                                              f"(start_to_s + duration_s), after duration_s ({self.duration_s:g} s)")
         return self
 
@@ -150,14 +150,14 @@ class Experiment(Section):
                      **{f"{name}.interval_s": getattr(self, name).interval_s for name in SENSOR_SECTIONS.values()}}
         for key, value in intervals.items():
             if value < least:
-                raise _KeyedError(key, f"gives an interval of {value:g} s, below the schedule's {least:g} s")
+                raise KeyedError(key, f"gives an interval of {value:g} s, below the schedule's {least:g} s")
             if value > self.duration_s:
-                raise _KeyedError(key, f"gives an interval of {value:g} s, longer than duration_s ({self.duration_s} s)")
+                raise KeyedError(key, f"gives an interval of {value:g} s, longer than duration_s ({self.duration_s} s)")
         if self.duration_s / min(intervals.values()) > MAX_SAMPLES:
-            raise _KeyedError("duration_s", f"{self.duration_s} s at an interval of {min(intervals.values()):g} s "
+            raise KeyedError("duration_s", f"{self.duration_s} s at an interval of {min(intervals.values()):g} s "
                                             f"exceeds {MAX_SAMPLES:.0e} samples")
         if getattr(self.fusion, "latency_buffer_s", 0.0) / self.fusion.sins_interval_s > MAX_SAMPLES:
-            raise _KeyedError("fusion.latency_buffer_s", f"keeps more than {MAX_SAMPLES:.0e} states, "
+            raise KeyedError("fusion.latency_buffer_s", f"keeps more than {MAX_SAMPLES:.0e} states, "
                                                          f"got {self.fusion.latency_buffer_s} s")
         return self
 
@@ -166,31 +166,31 @@ class Experiment(Section):
         try:
             tick = self.fusion_tick()
         except schedule.ScheduleError as exc:
-            raise _KeyedError(exc.key, exc.detail) from None
+            raise KeyedError(exc.key, exc.detail) from None
         record = schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / tick
         if record.denominator != 1:
-            raise _KeyedError("metrics.record_interval_s", f"{self.metrics.record_interval_s} s is not a multiple of the fusion tick {float(tick):g} s")
+            raise KeyedError("metrics.record_interval_s", f"{self.metrics.record_interval_s} s is not a multiple of the fusion tick {float(tick):g} s")
         n_ticks = Fraction(self.duration_s).limit_denominator(schedule.MAX_DENOMINATOR) / tick
         if n_ticks.denominator != 1 or n_ticks.numerator % record.numerator != 0:
-            raise _KeyedError("duration_s", f"{self.duration_s} s is not a whole number of record intervals ({self.metrics.record_interval_s} s)")
+            raise KeyedError("duration_s", f"{self.duration_s} s is not a whole number of record intervals ({self.metrics.record_interval_s} s)")
         return self
 
     @model_validator(mode="after")
     def _fusion_fits_sensors(self):
         if len(set(self.sensors)) != len(self.sensors):
-            raise _KeyedError("sensors", f"lists a sensor twice: {self.sensors}")
+            raise KeyedError("sensors", f"lists a sensor twice: {self.sensors}")
         if len(set(self.monte_carlo_draws)) != len(self.monte_carlo_draws):
-            raise _KeyedError("monte_carlo_draws", f"lists a draw twice: {self.monte_carlo_draws}")
+            raise KeyedError("monte_carlo_draws", f"lists a draw twice: {self.monte_carlo_draws}")
         if len(self.sensors) < 2 and self.fusion.rule in fusion_rules.FUSING:
-            raise _KeyedError("fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}")
+            raise KeyedError("fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}")
         # checked whatever the rule (wrong if unused too), but not the default a config navbench wrote holds
         configured = ("federated_betas" in self.fusion.model_fields_set
                       and self.fusion.federated_betas != type(self.fusion).model_fields["federated_betas"].default)
         if (configured or self.fusion.rule == "federated") and len(self.fusion.federated_betas) != len(self.sensors):
-            raise _KeyedError("fusion.federated_betas", f"needs one share per sensor ({len(self.sensors)}), "
+            raise KeyedError("fusion.federated_betas", f"needs one share per sensor ({len(self.sensors)}), "
                                                         f"got {self.fusion.federated_betas}")
         if self.metrics.eval_start_s >= self.duration_s:
-            raise _KeyedError("metrics.eval_start_s", f"must be before the end of the run ({self.duration_s} s)")
+            raise KeyedError("metrics.eval_start_s", f"must be before the end of the run ({self.duration_s} s)")
         return self
 
     @model_validator(mode="after")
@@ -200,12 +200,12 @@ class Experiment(Section):
         for name in SENSOR_SECTIONS.values():
             latency = getattr(self, name).latency_s
             if latency >= self.duration_s:
-                raise _KeyedError(f"{name}.latency_s", f"must be shorter than the run (duration_s {self.duration_s} s), got {latency}")
+                raise KeyedError(f"{name}.latency_s", f"must be shorter than the run (duration_s {self.duration_s} s), got {latency}")
             if self.fusion.latency == "compensate" and latency > self.fusion.latency_buffer_s:
-                raise _KeyedError(f"{name}.latency_s", f"{latency} s exceeds fusion.latency_buffer_s "
+                raise KeyedError(f"{name}.latency_s", f"{latency} s exceeds fusion.latency_buffer_s "
                                                       f"({self.fusion.latency_buffer_s} s), the longest latency compensated")
             if self.fusion.latency == "compensate" and latency > 0 and self.filter.backend == "filterpy":
-                raise _KeyedError("fusion.latency", f"compensate (for {name}.latency_s = {latency}) runs in the jitted "
+                raise KeyedError("fusion.latency", f"compensate (for {name}.latency_s = {latency}) runs in the jitted "
                                                     "loop only: use filter.backend jax or fusion.latency ignore")
         return self
 
@@ -215,7 +215,7 @@ class Experiment(Section):
             return self
         lat = self.trajectory.start_lat_deg + self.initial_errors.lat_deg
         if abs(lat) >= MAX_ABS_LAT_DEG:
-            raise _KeyedError("initial_errors.lat_deg", f"puts the SINS's start at latitude {lat:g} deg (trajectory."
+            raise KeyedError("initial_errors.lat_deg", f"puts the SINS's start at latitude {lat:g} deg (trajectory."
                                                         f"start_lat_deg + lat_deg must be inside +-{MAX_ABS_LAT_DEG:g} deg)")
         return self
 
@@ -225,11 +225,11 @@ class Experiment(Section):
         if a.kind == "none":
             return self
         if a.duration_s > self.duration_s:
-            raise _KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got "
+            raise KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got "
                                                       f"{a.duration_s} (--set alignment.duration_s=... for a shorter run)")
         for i, s in enumerate(self.trajectory.segments if self.recording is None else ()):  # a replay: its log's mooring
             if s.start_s < a.duration_s and (s.accel_east_mps2 or s.accel_north_mps2):
-                raise _KeyedError("alignment.duration_s", f"the ship must be at rest over it, but trajectory.segments.{i} "
+                raise KeyedError("alignment.duration_s", f"the ship must be at rest over it, but trajectory.segments.{i} "
                                                           f"accelerates from {s.start_s} s (got {a.duration_s} s)")
         return self
 
@@ -238,7 +238,7 @@ class Experiment(Section):
         for axis in ("pitch", "roll", "heading") if self.recording is None else ():
             period = getattr(self.trajectory, axis).period_s
             if period < 2.0 / self.imu.rate_hz:
-                raise _KeyedError(f"trajectory.{axis}.period_s", f"must be at least two IMU intervals (2 / imu.rate_hz = "
+                raise KeyedError(f"trajectory.{axis}.period_s", f"must be at least two IMU intervals (2 / imu.rate_hz = "
                                                                  f"{2.0 / self.imu.rate_hz:g} s), got {period}")
         return self
 
@@ -248,15 +248,15 @@ class Experiment(Section):
             return self
         segs = self.trajectory.segments
         if segs[0].start_s != 0.0:
-            raise _KeyedError("trajectory.segments.0.start_s", f"the first segment must start at 0 (got {segs[0].start_s})")
+            raise KeyedError("trajectory.segments.0.start_s", f"the first segment must start at 0 (got {segs[0].start_s})")
         for i in range(1, len(segs)):
             if segs[i].start_s != segs[i - 1].end_s:
-                raise _KeyedError(
+                raise KeyedError(
                     f"trajectory.segments.{i}.start_s",
                     f"must equal the previous segment's end_s ({segs[i - 1].end_s}), got {segs[i].start_s}",
                 )
         if segs[-1].end_s < self.duration_s:
-            raise _KeyedError(
+            raise KeyedError(
                 f"trajectory.segments.{len(segs) - 1}.end_s",
                 f"segments end at {segs[-1].end_s} s but duration_s is {self.duration_s} s",
             )
@@ -267,10 +267,10 @@ class Experiment(Section):
         for name in SENSOR_SECTIONS.values():
             stream = getattr(self, name)
             if stream.interval_s > self.duration_s:
-                raise _KeyedError(f"{name}.interval_s", f"must not exceed duration_s ({self.duration_s}), got {stream.interval_s}")
+                raise KeyedError(f"{name}.interval_s", f"must not exceed duration_s ({self.duration_s}), got {stream.interval_s}")
             for i, (start, end) in enumerate(stream.outages_s):
                 if start < 0.0 or end > self.duration_s:
-                    raise _KeyedError(
+                    raise KeyedError(
                         f"{name}.outages_s.{i}", f"[{start}, {end}] is outside the run [0, {self.duration_s}]"
                     )
         return self

@@ -17,7 +17,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from navbench.config.base import ConfigError, _KeyedError
+from navbench.config.base import ConfigError, KeyedError
 from navbench.config.experiment import Experiment
 
 
@@ -180,7 +180,7 @@ def validation_message(exc: ValidationError) -> tuple[str, str]:
     err = exc.errors()[0]
     loc = _format_loc(err["loc"])
     ctx_err = (err.get("ctx") or {}).get("error")
-    if isinstance(ctx_err, _KeyedError):
+    if isinstance(ctx_err, KeyedError):
         return ".".join(p for p in (loc, ctx_err.key) if p), ctx_err.msg
     msg = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":

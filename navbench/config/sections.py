@@ -12,7 +12,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
-                                  PositiveFloat, Section, Vec3, _KeyedError)
+                                  PositiveFloat, Section, Vec3, KeyedError)
 from navbench.earth import G0_MPS2
 from navbench.filter_kinds import KINDS, ZERO_ERROR_KINDS
 from navbench.fusion_rules import RULES
@@ -38,7 +38,7 @@ class Segment(Section):
     @model_validator(mode="after")
     def _ordered(self):
         if self.end_s <= self.start_s:
-            raise _KeyedError("end_s", f"must be greater than start_s ({self.start_s}), got {self.end_s}")
+            raise KeyedError("end_s", f"must be greater than start_s ({self.start_s}), got {self.end_s}")
         return self
 
 
@@ -56,14 +56,14 @@ class Trajectory(Section):
     @model_validator(mode="after")
     def _a_surface_vehicle(self):
         if abs(self.pitch.mean_deg) + abs(self.pitch.amplitude_deg) >= 90.0:
-            raise _KeyedError("pitch.amplitude_deg", "|mean_deg| + |amplitude_deg| must be below 90 deg (the Euler angles "
+            raise KeyedError("pitch.amplitude_deg", "|mean_deg| + |amplitude_deg| must be below 90 deg (the Euler angles "
                                                      f"are singular at +-90 deg of pitch), got {self.pitch.mean_deg} and "
                                                      f"{self.pitch.amplitude_deg}")
         v = np.zeros(2)
         for i, s in enumerate(self.segments):  # the speed is largest at a segment's end (velocity is linear in it)
             v = v + (s.end_s - s.start_s) * np.array([s.accel_east_mps2, s.accel_north_mps2])
             if np.hypot(*v) > MAX_SPEED_MPS:
-                raise _KeyedError(f"segments.{i}", f"the speed reaches {np.hypot(*v):.4g} m/s at end_s ({s.end_s} s), "
+                raise KeyedError(f"segments.{i}", f"the speed reaches {np.hypot(*v):.4g} m/s at end_s ({s.end_s} s), "
                                                    f"above {MAX_SPEED_MPS:g} m/s (a surface vehicle)")
         return self
 
