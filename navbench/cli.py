@@ -8,13 +8,13 @@ from typing import Annotated, Optional
 import typer
 
 from navbench import cli_data, cli_import
-from navbench.cli_args import ConfigArg, GridOpt, RundirArg, SetOpt, _check_out, _exit_now, _fail, _version
+from navbench.cli_args import ConfigArg, GridOpt, RundirArg, SetOpt, check_out, exit_now, fail, print_version
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]})
 
 @app.callback()
-def main(version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+def main(version: Annotated[bool, typer.Option("--version", callback=print_version, is_eager=True,
                                                help="Print the version and exit.")] = False):
     """Reproduce and extend SINS/Beidou/DVL integrated navigation experiments (Gao, Zhang and
     Wang, Sensors 2014). Runs go to runs/<experiment>/ (make paper: runs/paper/<experiment>/).
@@ -45,7 +45,7 @@ def _jobs(cfgs: list[Path], overrides, grid=None) -> list[list]:
                     checked.add(key)
                     visibility.check(e, source=str(cfg))
     except config.ConfigError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     return per_file
 
 
@@ -111,23 +111,23 @@ def run(
     from navbench.batch import command_line
 
     if executor not in ("local", "serial"):
-        _fail(f"--executor: must be local or serial, got {executor!r}")
+        fail(f"--executor: must be local or serial, got {executor!r}")
     if workers is not None and workers < 1:
-        _fail(f"--workers: must be >= 1, got {workers}")
+        fail(f"--workers: must be >= 1, got {workers}")
     if batch is not None and not 1 <= batch <= 100_000:
-        _fail(f"--batch: must be an integer from 1 to 100000, got {batch}")
+        fail(f"--batch: must be an integer from 1 to 100000, got {batch}")
     if not math.isfinite(no_worker_timeout_s) or no_worker_timeout_s <= 0:
-        _fail(f"--no-worker-timeout-s: must be a finite number > 0, got {no_worker_timeout_s}")
+        fail(f"--no-worker-timeout-s: must be a finite number > 0, got {no_worker_timeout_s}")
     if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
                                                   scheduler):
-        _fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
-    _check_out(out)
+        fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
+    check_out(out)
     jobs = [job for file_jobs in _jobs(cfgs, set_, grid) for job in file_jobs]
     overrides = command_line(set_ or [], grid or [])
     try:
         tasks = runs.plan(jobs, out, overrides)
     except config.ConfigError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     if plan:
         _print_plan(tasks, runs.plan_status(tasks, reuse))
         return
@@ -145,11 +145,11 @@ def run(
         result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse,
                                      no_worker_timeout_s=no_worker_timeout_s, batch=batch)
     except executors.SchedulerUnreachable as exc:
-        _fail(str(exc))
+        fail(str(exc))
     except store.StoreError as exc:
-        _fail(str(exc), 3)
+        fail(str(exc), 3)
     except KeyboardInterrupt:  # between batch steps: nothing is half written
-        _fail("interrupted before the batch started; nothing was run", 143 if terminated else 130, now=True)
+        fail("interrupted before the batch started; nothing was run", 143 if terminated else 130, now=True)
     finally:
         signal.signal(signal.SIGTERM, previous)
     if not (result.interrupted or result.stopped):
@@ -165,10 +165,10 @@ def run(
     if len(result.failed) > 20:
         typer.echo(f"... and {len(result.failed) - 20} more failed runs", err=True)
     if result.stopped:
-        _fail(f"{result.stopped}; {result.summary()}", 3)
+        fail(f"{result.stopped}; {result.summary()}", 3)
     typer.echo(result.summary(), err=True)
     if result.interrupted:
-        _exit_now(143 if terminated else 130)
+        exit_now(143 if terminated else 130)
     if result.failed:
         raise typer.Exit(1)
 
@@ -198,15 +198,15 @@ def _check_rundir(rundir: Path) -> None:
     from navbench import store
 
     if not rundir.is_dir():
-        _fail(f"{rundir}: not a folder")
+        fail(f"{rundir}: not a folder")
     manifest = rundir / "experiment.json"
     if manifest.exists():
         try:
             m = json.loads(manifest.read_text(encoding="utf-8"))
         except (OSError, ValueError):
-            _fail(f"{manifest}: empty, truncated or not JSON")
+            fail(f"{manifest}: empty, truncated or not JSON")
         if not (isinstance(m, dict) and isinstance(m.get("runs"), list) and all(isinstance(r, str) for r in m["runs"])):
-            _fail(f"{manifest}: not a navbench experiment.json (no list of runs)")
+            fail(f"{manifest}: not a navbench experiment.json (no list of runs)")
         from navbench import results_table
 
         # a results.parquet consistent with the manifest has checked every run's sizes (its stamps)
@@ -216,7 +216,7 @@ def _check_rundir(rundir: Path) -> None:
     damaged = [p for p in (store.verify_run(f, unlisted_ok=True) for f in folders) if p]
     if damaged:
         more = f" (and {len(damaged) - 1} more damaged runs)" if len(damaged) > 1 else ""
-        _fail(f"{damaged[0]}{more}; `navbench run` redoes damaged runs")
+        fail(f"{damaged[0]}{more}; `navbench run` redoes damaged runs")
 
 
 @app.command(epilog="Example: navbench table runs/paper/table2 --format latex --columns all")
@@ -235,7 +235,7 @@ def table(
     from navbench import tables
 
     if fmt not in ("md", "csv", "latex"):
-        _fail(f"--format: must be md, csv or latex, got {fmt!r}")
+        fail(f"--format: must be md, csv or latex, got {fmt!r}")
     _check_rundir(rundir)
     try:
         typer.echo(tables.experiment_table(rundir, fmt, columns, consistency), nl=False)
@@ -244,7 +244,7 @@ def table(
 
             typer.echo("\n" + ensemble_tables.ensemble_md(results.load_experiment(rundir)), nl=False)
     except (FileNotFoundError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
 
 
 @app.command(epilog="Example: navbench plot runs/paper/table3; navbench plot runs/a --compare runs/b --out cmp")
@@ -260,14 +260,14 @@ def plot(
     from navbench import figures
 
     _check_rundir(rundir)
-    _check_out(out if out is not None else rundir / "figures")
+    check_out(out if out is not None else rundir / "figures")
     if compare_with is not None:
         _check_rundir(compare_with)
     try:  # every series is read before the figures' folder is made
         paths = (figures.plot_experiment(rundir, out, consistency=consistency) if compare_with is None
                  else figures.plot_compare(rundir, compare_with, out))
     except (FileNotFoundError, ValueError) as exc:
-        _fail(str(exc))
+        fail(str(exc))
     for path in paths:
         typer.echo(f"wrote {path}")
 
@@ -296,11 +296,11 @@ def view(
 
     rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
     if not rrd.is_file():
-        _fail(f"{rrd}: no Rerun recording (only run 0 of each row and point is logged unless log.runs: all; or the run had log.rerun: false)")
+        fail(f"{rrd}: no Rerun recording (only run 0 of each row and point is logged unless log.runs: all; or the run had log.rerun: false)")
     try:
         port, grpc_port = viewer.ports(web, port, grpc_port)
     except ValueError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     terminated = []
 
     def stop(signum, frame):
@@ -317,7 +317,7 @@ def view(
                            "and open the same address", err=True)
             code = proc.wait()
     except viewer.ViewerError as exc:
-        _fail(str(exc), 1)
+        fail(str(exc), 1)
     except KeyboardInterrupt:
         code = 143 if terminated else 130
     finally:
@@ -337,10 +337,10 @@ def verify(
     folders = []
     for d in rundirs:
         if not d.is_dir():
-            _fail(f"{d}: not a folder")
+            fail(f"{d}: not a folder")
         found = store.find_runs(d)
         if not found:
-            _fail(f"{d}: no runs to verify (no {store.MARKER} in it or in any folder below it)")
+            fail(f"{d}: no runs to verify (no {store.MARKER} in it or in any folder below it)")
         folders += found
     damaged = [p for p in (store.verify_run(f, checksums=True) for f in folders) if p]
     for problem in damaged:

@@ -20,7 +20,8 @@ GridOpt = Annotated[Optional[list[str]], typer.Option("--grid", metavar="KEY=V1,
 RundirArg = Annotated[Path, typer.Argument(metavar="RUNDIR", help="An experiment's runs folder, e.g. runs/paper/table2.")]
 
 
-def _version(value: bool):
+def print_version(value: bool):
+    """The --version callback: print the version and exit."""
     if value:
         from navbench import __version__
 
@@ -28,14 +29,15 @@ def _version(value: bool):
         raise typer.Exit()
 
 
-def _fail(msg: str, code: int = 2, now: bool = False):
+def fail(msg: str, code: int = 2, now: bool = False):
+    """The one-line error exit: 'error: msg' on stderr, exit status `code` (now: exit_now)."""
     typer.echo(f"error: {msg}", err=True)
     if now:
-        _exit_now(code)
+        exit_now(code)
     raise typer.Exit(code)
 
 
-def _exit_now(code: int):
+def exit_now(code: int):
     """Exit an interrupted run without the interpreter's teardown, which crashed (exit 139) after a
     signal cut a jitted loop short (issue 23 item 6; likely XLA's threads still running it). The
     batch has closed its cluster and left nothing partial by now."""
@@ -44,11 +46,11 @@ def _exit_now(code: int):
     os._exit(code)
 
 
-def _check_out(out: Path) -> None:
+def check_out(out: Path) -> None:
     """A one-line error (exit 2) for an --out that cannot be a folder: an existing file, or a
     path under one (checked before anything is computed or written)."""
     if out.exists() and not out.is_dir():
-        _fail(f"--out {out}: exists and is not a folder")
+        fail(f"--out {out}: exists and is not a folder")
     above = next((p for p in out.parents if p.exists()), None)
     if above is not None and not above.is_dir():
-        _fail(f"--out {out}: {above} is a file, not a folder")
+        fail(f"--out {out}: {above} is a file, not a folder")

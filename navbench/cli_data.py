@@ -9,7 +9,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from navbench.cli_args import ConfigArg, SetOpt, _check_out, _fail
+from navbench.cli_args import ConfigArg, SetOpt, check_out, fail
 
 
 def simulate(
@@ -25,19 +25,19 @@ def simulate(
     position and velocity at transmit time), truth.csv and the track figure."""
     from navbench import __version__, batch, config, figures, recording, simulation, store
 
-    _check_out(out)
+    check_out(out)
     try:
         exp = batch.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
     except config.ConfigError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     if not 0 < truth_rate_hz < float("inf"):  # refuses NaN too
-        _fail(f"--truth-rate-hz: must be a finite number > 0, got {truth_rate_hz}")
+        fail(f"--truth-rate-hz: must be a finite number > 0, got {truth_rate_hz}")
     if run_index < 0:
-        _fail(f"--run-index: must be >= 0, got {run_index}")
+        fail(f"--run-index: must be >= 0, got {run_index}")
     try:
         tables = simulation.simulate(exp, truth_rate_hz, run_index=run_index, source=str(cfg))
     except config.ConfigError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     store.atomic_write_bytes(out / "config.yaml", config.dump(exp).encode())
     about = " ".join(["navbench simulate", str(cfg), *(f"--set {s}" for s in set_ or []), f"--run-index {run_index}"])
@@ -63,10 +63,10 @@ def _experiments(runs_dir: Path) -> list[Path]:
     from navbench import results
 
     if not runs_dir.is_dir():
-        _fail(f"{runs_dir}: no such folder")
+        fail(f"{runs_dir}: no such folder")
     found = results.find_experiments(runs_dir)
     if not found:
-        _fail(f"{runs_dir}: no experiments (no */experiment.json; navbench run CONFIG --out {runs_dir})")
+        fail(f"{runs_dir}: no experiments (no */experiment.json; navbench run CONFIG --out {runs_dir})")
     return found
 
 
@@ -105,7 +105,7 @@ def prune(
             try:
                 store.remove_folder(folder)
             except OSError as exc:
-                _fail(f"cannot remove {folder}: {exc.strerror or exc}", 3)
+                fail(f"cannot remove {folder}: {exc.strerror or exc}", 3)
         typer.echo(f"{'stale' if dry_run else 'removed'}: {folder}")
     if dry_run:
         typer.echo(f"{len(stale)} stale run(s), {_size(size)}" + (f": navbench prune {runs_dir} --yes removes them" if stale else ""))
@@ -128,13 +128,13 @@ def compare(
     from navbench import compare as cmp
 
     if fmt not in ("md", "csv"):
-        _fail(f"--format: must be md or csv, got {fmt!r}")
+        fail(f"--format: must be md or csv, got {fmt!r}")
     try:
         split = cmp.parse_strata(strata) if strata else None
         lines = [cmp.select(a), cmp.select(b)]
         rows = cmp.differences(*(cmp.stratify(side, *split) for side in lines) if split else lines)
     except (FileNotFoundError, ValueError) as exc:  # config.ConfigError is a ValueError
-        _fail(str(exc))
+        fail(str(exc))
     typer.echo(cmp.format_differences(rows, a, b, fmt), nl=False)
 
 
@@ -152,32 +152,32 @@ def golden(
     from navbench import results, store
 
     if not tolerance_m >= 0:
-        _fail(f"--tolerance-m: must be a number >= 0, got {tolerance_m}")
+        fail(f"--tolerance-m: must be a number >= 0, got {tolerance_m}")
     if against.is_dir():
-        _fail(f"--against {against}: is a folder, not a golden file")
+        fail(f"--against {against}: is a folder, not a golden file")
     current = {}
     for rundir in rundirs:
         if not rundir.is_dir():
-            _fail(f"{rundir}: not a folder")
+            fail(f"{rundir}: not a folder")
         try:
             found = results.load_results(rundir)
         except ValueError as exc:  # a damaged run (store.DamagedRun) or a damaged experiment.json
-            _fail(f"{rundir}: {exc}")
+            fail(f"{rundir}: {exc}")
         if not found:
-            _fail(f"{rundir}: no complete runs (no */metrics.json)")
+            fail(f"{rundir}: no complete runs (no */metrics.json)")
         current.update({gold.run_key(m): gold.scored(m["metrics"]) for m in found})
     if write:
         about = f"navbench golden --write of {', '.join(map(str, rundirs))}"
         try:
             store.atomic_write_bytes(against, gold.dumps(current, about).encode())
         except store.StoreError as exc:
-            _fail(str(exc))
+            fail(str(exc))
         typer.echo(f"wrote {against} ({len(current)} runs)")
         return
     try:
         want = gold.loads(against.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
-        _fail(f"--against {against}: {exc}")
+        fail(f"--against {against}: {exc}")
     d = gold.distance(current, want)
     typer.echo(d.summary(tolerance_m))
     if not d.within(tolerance_m):

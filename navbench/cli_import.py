@@ -9,7 +9,7 @@ from typing import Annotated, Callable, Optional
 
 import typer
 
-from navbench.cli_args import _check_out, _fail
+from navbench.cli_args import check_out, fail
 
 import_app = typer.Typer(no_args_is_help=True, pretty_exceptions_enable=False,
                          help="Convert logged data (a dataset, a ROS 2 bag) into a navbench recording.")
@@ -28,15 +28,15 @@ def _imported(out: Path, write: Callable[[], tuple[list[Path], list[str]]], fold
     file written and per thing it measured, or one error line (exit 2)."""
     from navbench.config import ConfigError
 
-    _check_out(out)
+    check_out(out)
     if folder is not None and not folder.is_dir():
-        _fail(f"{folder}: not a folder")
+        fail(f"{folder}: not a folder")
     try:
         paths, measured = write()
     except ConfigError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     except OSError as exc:
-        _fail(_written(exc))
+        fail(_written(exc))
     for path in paths:
         typer.echo(f"wrote {path}")
     for line in measured:
@@ -112,15 +112,15 @@ def export_ros2(
     from navbench.imports import ros2_export
 
     if out.is_dir():
-        _fail(f"--out {out}: is a folder, not a file")
+        fail(f"--out {out}: is a folder, not a file")
     if time_origin_s < 0:
-        _fail(f"--time-origin-s: must be >= 0, got {time_origin_s}")
+        fail(f"--time-origin-s: must be >= 0, got {time_origin_s}")
     try:
         paths, notes = ros2_export.export(rec, out, time_origin_s)
     except ConfigError as exc:
-        _fail(str(exc))
+        fail(str(exc))
     except OSError as exc:
-        _fail(_written(exc))
+        fail(_written(exc))
     for note in notes:
         typer.echo(f"note: {note}", err=True)
     for path in paths:
