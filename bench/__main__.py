@@ -10,7 +10,8 @@ from bench import (batching, filters, foundation, fused_spread, integration, log
                    results_table, sensors, startup)
 
 
-def _print_table(title: str, rows: list[dict]) -> None:
+def print_table(title: str, rows: list[dict]) -> None:
+    """The rows as a markdown table under `## title`."""
     cols = list(dict.fromkeys(k for r in rows for k in r))
     fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
     cells = [[fmt(r.get(c, "")) for c in cols] for r in rows]
@@ -23,17 +24,17 @@ def _print_table(title: str, rows: list[dict]) -> None:
 
 
 def main() -> None:
-    _print_table("Start-up of the commands that run nothing (subprocesses, one core)", startup.run())
-    _print_table("Truth, IMU and SINS (one core)", foundation.run())
-    _print_table("Sensor streams (one core)", sensors.run())
-    _print_table(f"Filters: one predict + update, {filters.N} states, {filters.M} measurements (one core)", filters.run())
-    _print_table("Integrated navigation (one core)", integration.run())
-    _print_table("Fused time-update spread: issue 14 item 2, not used by navbench (one core)", fused_spread.run())
-    _print_table("Run logs (one core)", logs.run())
-    _print_table("Recorded data: replay and import (one core)", replay.run())
-    _print_table("Batched Monte Carlo (batch-size sweep on the device JAX sees; 8 paper runs on one worker)", batching.run())
-    _print_table("Results table (2,000 synthetic runs, one core)", results_table.run())
-    _print_table("Pipeline (2 dask workers)", pipeline.run())
+    print_table("Start-up of the commands that run nothing (subprocesses, one core)", startup.run())
+    print_table("Truth, IMU and SINS (one core)", foundation.run())
+    print_table("Sensor streams (one core)", sensors.run())
+    print_table(f"Filters: one predict + update, {filters.N} states, {filters.M} measurements (one core)", filters.run())
+    print_table("Integrated navigation (one core)", integration.run())
+    print_table("Fused time-update spread: issue 14 item 2, not used by navbench (one core)", fused_spread.run())
+    print_table("Run logs (one core)", logs.run())
+    print_table("Recorded data: replay and import (one core)", replay.run())
+    print_table("Batched Monte Carlo (batch-size sweep on the device JAX sees; 8 paper runs on one worker)", batching.run())
+    print_table("Results table (2,000 synthetic runs, one core)", results_table.run())
+    print_table("Pipeline (2 dask workers)", pipeline.run())
 
 
 if __name__ == "__main__":

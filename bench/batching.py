@@ -107,7 +107,7 @@ def run() -> list[dict]:
 
 
 if __name__ == "__main__":
-    from bench.__main__ import _print_table
+    from bench.__main__ import print_table
 
     part = sys.argv[1] if len(sys.argv) > 1 else "all"
-    _print_table("Batched Monte Carlo", sweep() if part == "sweep" else paper() if part == "paper" else run())
+    print_table("Batched Monte Carlo", sweep() if part == "sweep" else paper() if part == "paper" else run())

@@ -98,6 +98,6 @@ def run() -> list[dict]:
 
 
 if __name__ == "__main__":
-    from bench.__main__ import _print_table  # pins one core, as `make bench` does
+    from bench.__main__ import print_table  # pins one core, as `make bench` does
 
-    _print_table(f"Filters: one predict + update, {N} states, {M} measurements", run())
+    print_table(f"Filters: one predict + update, {N} states, {M} measurements", run())

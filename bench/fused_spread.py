@@ -96,6 +96,6 @@ if __name__ == "__main__":
     import os
 
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
-    from bench.__main__ import _print_table
+    from bench.__main__ import print_table
 
-    _print_table("Fused time-update spread (one core)", run(float(sys.argv[1]) if len(sys.argv) > 1 else 10_800.0))
+    print_table("Fused time-update spread (one core)", run(float(sys.argv[1]) if len(sys.argv) > 1 else 10_800.0))

@@ -178,8 +178,8 @@ def index_cost() -> list[dict]:
 
 
 if __name__ == "__main__":
-    from bench.__main__ import _print_table
+    from bench.__main__ import print_table
 
-    _print_table("Run logs (one core)", run())
-    _print_table("MCAP writers (one core)", writers())
-    _print_table("MCAP message indexes", index_cost())
+    print_table("Run logs (one core)", run())
+    print_table("MCAP writers (one core)", writers())
+    print_table("MCAP message indexes", index_cost())
