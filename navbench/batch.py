@@ -18,10 +18,10 @@ from typing import Annotated, Any, NamedTuple, Optional
 
 from pydantic import Field, ValidationError, model_validator
 
-from navbench import recording
+from navbench import recording, sweep_points
 from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
 from navbench.config.files import named_key, parse_override, parse_yaml, split_assignment
-from navbench.config.base import _KeyedError
+from navbench.config.base import KeyedError
 
 BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
 ROW_KEYS = ("name", "paper_max_error_m")  # a row's own keys; the rest are run keys
@@ -40,17 +40,17 @@ class Sweep(Section):
         for part in ("grid", "zip"):
             for key in getattr(self, part):
                 if key.split(".")[0] in ("name", "row") + BATCH_KEYS or not all(key.split(".")):
-                    raise _KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
+                    raise KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
         for key, values in self.grid.items():  # a value twice would be two points of one run folder
             texts = [json.dumps(v, sort_keys=True, default=str) for v in values]
             if len(set(texts)) < len(texts):
-                raise _KeyedError(f"grid.{key}", f"lists {next(t for t in texts if texts.count(t) > 1)} twice")
+                raise KeyedError(f"grid.{key}", f"lists {next(t for t in texts if texts.count(t) > 1)} twice")
         both = set(self.grid) & set(self.zip)
         if both:
-            raise _KeyedError(f"grid.{sorted(both)[0]}", "is also in zip (a key is swept by grid or zip)")
+            raise KeyedError(f"grid.{sorted(both)[0]}", "is also in zip (a key is swept by grid or zip)")
         lengths = {key: len(v) for key, v in self.zip.items()}
         if len(set(lengths.values())) > 1:
-            raise _KeyedError("zip", f"lists must have one length, got {lengths}")
+            raise KeyedError("zip", f"lists must have one length, got {lengths}")
         return self
 
     def size(self) -> int:
@@ -102,11 +102,6 @@ class Job(NamedTuple):
     runs: int
     paper: Optional[dict]
     source: str = ""
-
-
-def point_label(point: dict) -> str:
-    """'initial_errors.phi_z_deg=30, filter.kind=ekf' (empty for no point)."""
-    return ", ".join(f"{k}={v}" for k, v in point.items())
 
 
 def grid_override(assignment: str) -> tuple[str, list, str]:
@@ -226,8 +221,8 @@ def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple)
                            f"(--set rows.{row}.{path}=...)")
     path, _, assignment = next((s for s in sets if any(_overlap(k, s[0]) for k in point_a)), sets[0])
     row = f" of row {name_a!r}" if name_a else ""
-    return ConfigError(f"{source}: --set {assignment} would make sweep points {point_label(point_a)} and "
-                       f"{point_label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
+    return ConfigError(f"{source}: --set {assignment} would make sweep points {sweep_points.label(point_a)} and "
+                       f"{sweep_points.label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
                        f"change the sweep in the file, or drop it with --set sweep=null")
 
 
@@ -309,7 +304,7 @@ def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] =
     for i, (name, keys, _) in enumerate(rows):
         merged = deep_merge(base, keys)
         for point in points:
-            where = f"{source}: sweep point {point_label(point)}" if point else source
+            where = f"{source}: sweep point {sweep_points.label(point)}" if point else source
             run = merged
             for path, value in point.items():
                 run = set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)

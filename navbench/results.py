@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from navbench import results_table
+from navbench import results_table, store, sweep_points
 
 METRIC_KEYS = ("max_north_error_m", "max_east_error_m", "max_position_error_m", "rmse_position_m",
                "final_position_error_m")
@@ -68,14 +68,12 @@ def load_results(rundir, manifest: dict | None = None) -> list[dict]:
     if manifest is not None:
         folders = [rundir / r for r in manifest["runs"]]
     else:
-        folders = sorted(p.parent for p in rundir.glob("*/metrics.json"))
+        folders = store.run_folders(rundir)
     out = []
     for folder in folders:
-        from navbench.store import check_run  # a damaged run (sizes against metrics.json) raises DamagedRun, naming it
-
-        check_run(folder)
+        store.check_run(folder)  # a damaged run (sizes against metrics.json) raises DamagedRun, naming it
         try:
-            m = json.loads((folder / "metrics.json").read_text())
+            m = json.loads((folder / store.MARKER).read_text())
         except (OSError, ValueError):
             continue
         m["_folder"] = str(folder)
@@ -148,23 +146,23 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     return out
 
 
-def label(point: dict) -> str:
-    """A sweep point as 'key=value, ...' (empty for no point)."""
-    return ", ".join(f"{k}={v}" for k, v in point.items())
-
-
 def group_runs(results: list[dict]) -> dict:
     """(row, point label) -> its runs, in order of first appearance."""
     groups: dict = {}
     for r in results:
-        groups.setdefault((r["row"] or r["experiment"], label(r.get("point") or {})), []).append(r)
+        groups.setdefault((r["row"] or r["experiment"], sweep_points.label(r.get("point") or {})), []).append(r)
     return groups
+
+
+def sample_std(v: np.ndarray) -> float | None:
+    """The sample standard deviation (ddof=1) of a 1-D array; None below two values."""
+    return float(np.std(v, ddof=1)) if len(v) > 1 else None
 
 
 def _stats(values) -> dict:
     v = np.asarray(values, dtype=float)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN, no warning
-        return {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else None,
+        return {"mean": float(np.mean(v)), "std": sample_std(v),
                 "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
 
 
@@ -247,9 +245,9 @@ def planned_lines(manifest: dict) -> list[dict]:
 def incomplete_lines(manifest: dict | None, groups: list[dict]) -> list[dict]:
     """The manifest's lines with fewer complete runs than planned: {row, point, done, planned}
     (done 0: a line the groups lack); [] without a manifest."""
-    done = {(g["row"], label(g["point"])): g["runs"] for g in groups}
+    done = {(g["row"], sweep_points.label(g["point"])): g["runs"] for g in groups}
     lines = planned_lines(manifest) if manifest else []
-    return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], label(ln["point"])), 0)) < ln["planned"]]
+    return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], sweep_points.label(ln["point"])), 0)) < ln["planned"]]
 
 
 def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> list[dict]:
