@@ -102,13 +102,20 @@ def read_series(folder, keys) -> dict:
         return {k: data[k] for k in keys}
 
 
+NAVIGATION_ERRORS = {  # state: the series' estimate, truth and sigma of its error
+    "east_velocity": ("est_vE_mps", "truth_vE_mps", "sigma_dvE_mps"),
+    "north_velocity": ("est_vN_mps", "truth_vN_mps", "sigma_dvN_mps"),
+    "heading": ("est_heading_deg", "truth_heading_deg", "sigma_phi_z_rad"),
+}
+
+
 def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     """The consistency of one table line across its runs (navbench.consistency), from their
     series.npz: "nees_7", "nees_17" (where the series hold it: not a replay without true sensor
     errors) and "nis_<sensor>" as consistency.Ensemble (scored over t >= start_s), and
-    "normalised": each state's mean normalised squared error (the sensor states whose truth the
-    series holds, and the north and east position). None when a run has no series.npz or its
-    series lack the 7-state NEES."""
+    "normalised": each state's mean normalised squared error (the north and east position and
+    velocity, the heading against phi_z's sigma, and the sensor states whose truth the series
+    holds). None when a run has no series.npz or its series lack the 7-state NEES."""
     from navbench import consistency
 
     names = None
@@ -124,7 +131,10 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     sensors = [k.removeprefix("nis_updates_") for k in names if k.startswith("nis_updates_")]
     states = [k.removeprefix("true_") for k in names if k.startswith("true_")]
     full = "nees_17" in names  # a replay without the true sensor errors has the 7-state NEES only
+    navigation = [k for triple in NAVIGATION_ERRORS.values() for k in triple]
+    navigation = navigation if set(navigation) <= set(names) else []  # [] where a series lacks one
     keys = ["t_s", "nees", *(["nees_17"] if full else []), "north_error_m", "north_sigma_m", "east_error_m", "east_sigma_m",
+            *navigation,
             *(f"nis_{s}" for s in sensors), *(f"nis_updates_{s}" for s in sensors),
             *(f"{p}_{s}" for s in states for p in ("est", "true", "sigma"))]
     ser = [read_series(r["_folder"], keys) for r in rs]
@@ -140,6 +150,12 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
             out[f"nis_{s}"] = consistency.ensemble_nis(stack[f"nis_{s}"], stack[f"nis_updates_{s}"], dims.pop(), scored)
     norm = {f"{axis}_position": consistency.normalised_squared_errors(stack[f"{axis}_error_m"], stack[f"{axis}_sigma_m"],
                                                                       scored) for axis in ("north", "east")}
+    if navigation:
+        for state, (est, truth, sigma) in NAVIGATION_ERRORS.items():
+            err = stack[est] - stack[truth]
+            if state == "heading":  # degrees, wrapped, against phi_z's sigma (rad)
+                err = np.deg2rad((err + 180.0) % 360.0 - 180.0)
+            norm[state] = consistency.normalised_squared_errors(err, stack[sigma], scored)
     norm.update({s: consistency.normalised_squared_errors(stack[f"est_{s}"] - stack[f"true_{s}"], stack[f"sigma_{s}"],
                                                           scored) for s in states})
     out["normalised"] = norm

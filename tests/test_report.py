@@ -189,7 +189,13 @@ def _ensemble_experiment(folder: Path, inflate: dict, full: bool = True) -> Path
                      east_error_m=rng.normal(0, 1, len(t)), east_sigma_m=np.full(len(t), 2.0),
                      est_clock_bias_m=rng.normal(0, 3, len(t)), true_clock_bias_m=np.zeros(len(t)), sigma_clock_bias_m=np.full(len(t), 3.0),
                      position_error_m=np.ones(len(t)), truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6,
-                     est_lat_deg=45.0 + t * 1e-6, est_lon_deg=126.0 + t * 1e-6)
+                     est_lat_deg=45.0 + t * 1e-6, est_lon_deg=126.0 + t * 1e-6,
+                     truth_vE_mps=np.full(len(t), 3.0), est_vE_mps=3.0 + rng.normal(0, 0.5, len(t)),
+                     sigma_dvE_mps=np.full(len(t), 0.5), truth_vN_mps=np.zeros(len(t)),
+                     est_vN_mps=rng.normal(0, 0.5, len(t)), sigma_dvN_mps=np.ones(len(t)),
+                     truth_heading_deg=np.full(len(t), 359.95),  # the error wraps through North
+                     est_heading_deg=(359.95 + rng.normal(0, 0.1, len(t))) % 360.0,
+                     sigma_phi_z_rad=np.full(len(t), np.deg2rad(0.1)))
     (folder / "experiment.json").write_text(json.dumps({"experiment": "table3", "rows": ["EKF", "CKF"], "points": [{}],
                                                         "runs": runs}))
     return folder
@@ -216,6 +222,10 @@ def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_ba
     clock = next(ln for ln in norm.splitlines() if ln.startswith("| clock_bias_m |"))
     assert all(abs(float(v) - 1.0) < 0.1 for v in north.strip("|").split("|")[1:]), north  # sigma 2 m, error 2 m
     assert all(abs(float(v) - 1.0) < 0.1 for v in clock.strip("|").split("|")[1:]), clock
+    expected = {"east_velocity": 1.0, "north_velocity": 0.25, "heading": 1.0}  # wrapped, degrees against radians
+    for state, value in expected.items():
+        line = next(ln for ln in norm.splitlines() if ln.startswith(f"| {state} |"))
+        assert all(abs(float(v) - value) < 0.1 * value for v in line.strip("|").split("|")[1:]), line
     res = CliRunner().invoke(cli.app, ["plot", str(folder), "--consistency", "--out", str(tmp_path / "figs")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "figs" / "consistency.png").stat().st_size > 10_000
