@@ -80,3 +80,24 @@ def normalised_squared_errors(errors: np.ndarray, sigmas: np.ndarray, scored: np
     e, s = np.asarray(errors, float)[:, scored], np.asarray(sigmas, float)[:, scored]
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         return float(np.mean((e / s) ** 2)) if e.size else float("nan")
+
+
+NAVIGATION_ERRORS = {  # state: the series' estimate, truth and sigma of its error
+    "east_velocity": ("est_vE_mps", "truth_vE_mps", "sigma_dvE_mps"),
+    "north_velocity": ("est_vN_mps", "truth_vN_mps", "sigma_dvN_mps"),
+    "heading": ("est_heading_deg", "truth_heading_deg", "sigma_phi_z_rad"),
+}
+NAVIGATION_KEYS = tuple(k for triple in NAVIGATION_ERRORS.values() for k in triple)
+
+
+def navigation_normalised(series: dict, scored: np.ndarray) -> dict[str, float]:
+    """normalised_squared_errors of each NAVIGATION_ERRORS state from the runs' stacked series
+    (runs x records): estimate minus truth against the sigma, the heading wrapped and in radians
+    against phi_z's sigma."""
+    out = {}
+    for state, (est, truth, sigma) in NAVIGATION_ERRORS.items():
+        err = series[est] - series[truth]
+        if state == "heading":
+            err = np.deg2rad((err + 180.0) % 360.0 - 180.0)
+        out[state] = normalised_squared_errors(err, series[sigma], scored)
+    return out

@@ -102,13 +102,6 @@ def read_series(folder, keys) -> dict:
         return {k: data[k] for k in keys}
 
 
-NAVIGATION_ERRORS = {  # state: the series' estimate, truth and sigma of its error
-    "east_velocity": ("est_vE_mps", "truth_vE_mps", "sigma_dvE_mps"),
-    "north_velocity": ("est_vN_mps", "truth_vN_mps", "sigma_dvN_mps"),
-    "heading": ("est_heading_deg", "truth_heading_deg", "sigma_phi_z_rad"),
-}
-
-
 def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     """The consistency of one table line across its runs (navbench.consistency), from their
     series.npz: "nees_7", "nees_17" (where the series hold it: not a replay without true sensor
@@ -131,8 +124,7 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     sensors = [k.removeprefix("nis_updates_") for k in names if k.startswith("nis_updates_")]
     states = [k.removeprefix("true_") for k in names if k.startswith("true_")]
     full = "nees_17" in names  # a replay without the true sensor errors has the 7-state NEES only
-    navigation = [k for triple in NAVIGATION_ERRORS.values() for k in triple]
-    navigation = navigation if set(navigation) <= set(names) else []  # [] where a series lacks one
+    navigation = consistency.NAVIGATION_KEYS if set(consistency.NAVIGATION_KEYS) <= set(names) else ()
     keys = ["t_s", "nees", *(["nees_17"] if full else []), "north_error_m", "north_sigma_m", "east_error_m", "east_sigma_m",
             *navigation,
             *(f"nis_{s}" for s in sensors), *(f"nis_updates_{s}" for s in sensors),
@@ -151,11 +143,7 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     norm = {f"{axis}_position": consistency.normalised_squared_errors(stack[f"{axis}_error_m"], stack[f"{axis}_sigma_m"],
                                                                       scored) for axis in ("north", "east")}
     if navigation:
-        for state, (est, truth, sigma) in NAVIGATION_ERRORS.items():
-            err = stack[est] - stack[truth]
-            if state == "heading":  # degrees, wrapped, against phi_z's sigma (rad)
-                err = np.deg2rad((err + 180.0) % 360.0 - 180.0)
-            norm[state] = consistency.normalised_squared_errors(err, stack[sigma], scored)
+        norm.update(consistency.navigation_normalised(stack, scored))
     norm.update({s: consistency.normalised_squared_errors(stack[f"est_{s}"] - stack[f"true_{s}"], stack[f"sigma_{s}"],
                                                           scored) for s in states})
     out["normalised"] = norm

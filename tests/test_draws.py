@@ -75,10 +75,13 @@ def test_run_k_draws_do_not_depend_on_the_batch_size():
 @pytest.fixture(scope="module")
 def spreads():
     """Std of the maximal position error of SINS/DVL (started from a position fix) over 5 runs,
-    without and with the draws of the paper tables (IMU biases, initial errors)."""
+    without and with the draws of the paper tables (IMU biases, initial errors). The DVL's
+    across-track white noise is off in both: with it 5 runs cannot tell the two apart (measured
+    4.6 m and 7.9 m, an F of 2.9 where 6.4 is the 5 % point)."""
     out = {}
     for label, over in (("noise only", []), ("draws", ["monte_carlo_draws=[imu_biases, initial_errors]"])):
-        exp = load("sensors=[dvl]", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0", *over)
+        exp = load("sensors=[dvl]", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0",
+                   "dvl.across_track_noise_mps=0", *over)
         motion = Motion(exp.trajectory)
         maxima = []
         for k in range(5):

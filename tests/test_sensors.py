@@ -144,7 +144,7 @@ def _noise_free(exp):
         "beidou.pseudorange_noise_m": 0, "beidou.pseudorange_rate_noise_mps": 0, "beidou.clock.bias_m": 0,
         "beidou.clock.drift_mps": 0, "beidou.clock.drift_sigma_mps": 0,
         "dvl.velocity_drift_sigma_mps": 0, "dvl.drift_angle_sigma_arcmin": 0, "dvl.scale_factor_ppm": 0,
-        "dvl.speed_noise_mps": 0,
+        "dvl.speed_noise_mps": 0, "dvl.across_track_noise_mps": 0,
     })
 
 
@@ -262,14 +262,18 @@ def test_noise_free_dvl_equals_truth(short):
 
 
 def test_dvl_errors_follow_the_model(short):
+    """Along the model's direction (Delta + dDelta) the measured velocity is (1 + dC)(V + dVd) plus
+    the white speed noise (0.01 m/s), across it the white across-track noise (0.003 m/s)."""
     exp, motion = short
     rec = dvl.simulate(exp.dvl, motion, exp.duration_s, exp.seed)
     tr = motion.truth(rec.t_s)
     speed, delta = dvl.truth_speed_drift_angle(tr.v_n, tr.euler[:, 2])
-    resid = rec.speed_mps - (1 + 1e-4) * (speed + rec.velocity_drift_mps)
-    # white speed noise 0.01 m/s: chi-square on the residual
-    assert _chi2_ok(resid.var(ddof=1), 0.01**2, len(resid) - 1)
-    np.testing.assert_allclose(rec.drift_angle_rad, delta + rec.drift_angle_error_rad, atol=1e-15)
+    turn = rec.drift_angle_rad - (delta + rec.drift_angle_error_rad)
+    along, across = rec.speed_mps * np.cos(turn), rec.speed_mps * np.sin(turn)
+    resid = along - (1 + 1e-4) * (speed + rec.velocity_drift_mps)
+    assert _chi2_ok(resid.var(ddof=1), 0.01**2, len(resid) - 1)  # chi-square on the residuals' variance
+    assert _chi2_ok(across.var(ddof=1), 0.003**2, len(across) - 1)
+    assert abs(resid.mean()) < 4 * 0.01 / np.sqrt(len(resid)) and abs(across.mean()) < 4 * 0.003 / np.sqrt(len(across))
 
 
 # ---------------------------------------------------------------- sampling, latency, outages

@@ -8,9 +8,9 @@ Delta is defined as 0.
 Measured: speed = (1 + dC)(V_d + dVd) + n_v,  drift angle = Delta + dDelta + n_a, with dVd and
 dDelta first-order Gauss-Markov processes (eq. 13; started from their stationary law), dC a
 constant (scale_factor_ppm), n_v, n_a white; with across_track_noise_mps a white velocity n_c
-across the measured direction is added (speed and angle of the sum). The measured speed is signed (noise at rest may
-make it negative). The level-frame components v_forward = speed cos(angle) and
-v_right = speed sin(angle) are eq. (10) resolved along and across the heading.
+across the measured direction is added (speed and angle of the sum). The measured speed is
+signed (noise at rest may make it negative). The level-frame components v_forward = speed
+cos(angle) and v_right = speed sin(angle) are eq. (10) resolved along and across the heading.
 """
 
 from __future__ import annotations
@@ -81,12 +81,12 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     angle_m = delta + dda + cfg.drift_angle_noise_rad * white[:, 1]
     if cfg.across_track_noise_mps > 0.0:
         across = cfg.across_track_noise_mps * noise.rng(seed, run_index, noise.DVL, 3).standard_normal(n)
-        speed_m, angle_m = with_across_track(speed_m, angle_m, across)
+        speed_m, angle_m = _with_across_track(speed_m, angle_m, across)
     keep = noise.outside_outages(t, cfg.outages_s)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
 
 
-def with_across_track(speed, angle, across):
+def _with_across_track(speed, angle, across):
     """The signed speed and the angle of the velocity `speed` along `angle` plus `across` at
     angle + 90 deg (the white across-track noise, m/s)."""
     at_rest = speed == 0.0
