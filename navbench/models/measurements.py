@@ -82,14 +82,21 @@ def dvl_direction(velocity, measured_direction, w):
     return d / jnp.sqrt(d @ d + 1e-24)
 
 
+def _dvl_terms(x, nom: Nominal, direction, measured):
+    """What both DVL models share: the corrected velocity v, the angle a = alpha_z + dDelta that
+    turns it, the blend w (under_way) and dVd's direction d (dvl_direction)."""
+    v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
+    a = heading_error(x, nom) + x[es.DVL_ANGLE]
+    w = under_way(measured)
+    return v, a, w, dvl_direction(_turn(a, v), direction, w)
+
+
 def dvl_predicted(x, nom: Nominal, direction, measured):
     """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
     (alpha_z) plus dDelta, plus dVd along that turned velocity (dvl_direction; the measured
     direction at rest), all scaled by (1 + dC). measured: the DVL's n' velocity z."""
-    v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
-    turned = _turn(heading_error(x, nom) + x[es.DVL_ANGLE], v)
-    d = dvl_direction(turned, direction, under_way(measured))
-    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * d)
+    v, a, _, d = _dvl_terms(x, nom, direction, measured)
+    return (1.0 + x[es.DVL_SCALE]) * (_turn(a, v) + x[es.DVL_VELOCITY] * d)
 
 
 def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
@@ -100,10 +107,6 @@ def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
     velocity's, zero: neither a SINS velocity error nor the DVL's velocity drift (which the heading
     does not turn) makes a moored ship's DVL reading look like heading information; under way it
     is the corrected velocity's, free of the measurement's noise (docs/model.md)."""
-    v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
-    a = heading_error(x, nom) + x[es.DVL_ANGLE]
-    w = under_way(measured)
-    d = dvl_direction(_turn(a, v), direction, w)
+    v, a, w, d = _dvl_terms(x, nom, direction, measured)
     u = w * v + (1.0 - w) * (measured / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
-    turned = v + _turn(a, u) - u
-    return (1.0 + x[es.DVL_SCALE]) * (turned + x[es.DVL_VELOCITY] * d)
+    return (1.0 + x[es.DVL_SCALE]) * (v + _turn(a, u) - u + x[es.DVL_VELOCITY] * d)
