@@ -7,7 +7,8 @@ feels f^n = (0, 0, g) turned by the Earth's rotation: V_n0(t) = int C_n^n0 f^n. 
 (half the window and all of it) fix C_b0^n0 = C_b^n(0) by TRIAD: the first vector gives the
 tilt, the second one's small turn by the Earth's rate the heading. The gyro bias eps and the
 white gyro noise limit the heading to about sqrt(eps^2 + ARW^2 / T) / (Omega cos L), the
-accelerometer bias the tilt to about b / g (alignment_sigma_rad).
+accelerometer bias the tilt to about b / g: the biases' part is linear in them (bias_sensitivity),
+so the filter starts with the attitude errors correlated with its IMU bias states.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from navbench import attitude, earth
+from navbench.models import error_state
 from navbench.lazy_jax import jax, jnp
 
 
@@ -62,11 +64,33 @@ def coarse_attitude(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndar
     return _triad(v_n0[end], v_n0[half], v_b0[end], v_b0[half])
 
 
-def alignment_sigma_rad(gyro_bias_radps, arw_rad_per_sqrt_s, accel_bias_mps2, window_s: float, lat: float,
-                        g_mps2: float) -> np.ndarray:
-    """The expected 1-sigma errors (phi_x, phi_y, phi_z) of coarse_attitude: the level axes' bias
-    over g; the heading from the east gyro's bias and noise over the Earth's horizontal rate."""
-    horizontal_rate = earth.OMEGA_IE_RADPS * np.cos(lat)
-    gyro = np.sqrt(np.max(np.asarray(gyro_bias_radps)[:2]) ** 2 + np.max(np.asarray(arw_rad_per_sqrt_s)[:2]) ** 2 / window_s)
-    tilt = np.asarray(accel_bias_mps2)[:2] / g_mps2
-    return np.array([tilt[1], tilt[0], gyro / horizontal_rate])
+BIASES = ("accel_bias_x", "accel_bias_y", "gyro_drift_x", "gyro_drift_y", "gyro_drift_z")  # the filter's IMU states
+_STEPS = (1e-4, 1e-4, 1e-8, 1e-8, 1e-8)  # m/s^2 and rad/s: inside the alignment's linear range
+
+
+def bias_sensitivity(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndarray:
+    """d phi / d b (3, 5): how coarse_attitude's error angles (eq. 1) move with constant IMU biases
+    b (BIASES, "computed minus true" as the filter's states) over the window, by differences of
+    the alignment of the same increments plus b. About phi_x, phi_y = the accelerometer biases
+    in n over g and phi_z = -eps_E / (Omega cos L): the alignment turns the biases into attitude
+    errors, so the filter's initial attitude errors and IMU biases are correlated."""
+    dtheta, dv = np.asarray(dtheta), np.asarray(dv)
+    c0 = coarse_attitude(dtheta, dv, dt, lat, g_mps2)
+    columns = []
+    for k, step in enumerate(_STEPS):
+        bias = np.zeros(6)
+        bias[[0, 1, 3, 4, 5][k]] = step  # (accel x, y, z, gyro x, y, z)
+        c = coarse_attitude(dtheta + bias[3:] * dt, dv + bias[:3] * dt, dt, lat, g_mps2)
+        columns.append(np.asarray(error_state.error_angles(jnp.asarray(c @ c0.T))) / step)
+    return np.column_stack(columns)
+
+
+def noise_sigma_rad(arw_rad_per_sqrt_s, window_s: float, lat: float) -> np.ndarray:
+    """The 1-sigma errors (phi_x, phi_y, phi_z) of coarse_attitude not made by the biases
+    (bias_sensitivity), from the gyros' white noise: the heading's over the Earth's horizontal
+    rate, ARW / sqrt(T) / (Omega cos L); the level axes' the random walk of the body's turns,
+    averaged over the first half of the window (the TRIAD's first vector), ARW sqrt(T / 6).
+    The accelerometers' white noise adds below 1e-6 rad and is left out."""
+    arw = np.asarray(arw_rad_per_sqrt_s)
+    tilt = arw[:2] * np.sqrt(window_s / 6.0)
+    return np.array([tilt[0], tilt[1], np.max(arw[:2]) / np.sqrt(window_s) / (earth.OMEGA_IE_RADPS * np.cos(lat))])

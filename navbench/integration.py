@@ -133,7 +133,8 @@ def numbers(exp: Experiment, aiding: tuple) -> Numbers:
 
 def initial_sigma(exp: Experiment, lat0: float) -> np.ndarray:
     """The filters' initial standard deviations (state order of navbench.models.error_state);
-    aligned on the mooring (alignment.kind coarse): the alignment's attitude sigma, the velocity floor."""
+    aligned on the mooring (alignment.kind coarse): the velocity floor, and for the attitude the
+    part of the alignment's error the IMU biases do not make (initial_covariance adds theirs)."""
     e, s = exp.initial_errors, exp.filter.initial_sigma
     r_m, r_n = (float(r) for r in earth.radii(lat0))
     dlat, dlon = np.abs(e.position_rad)
@@ -149,33 +150,49 @@ def initial_sigma(exp: Experiment, lat0: float) -> np.ndarray:
 
 
 def _alignment_sigma(exp: Experiment, lat0: float) -> np.ndarray:
-    imu, g = exp.imu_si, exp.earth.g0_mps2
-    return alignment.alignment_sigma_rad(imu.gyro_bias_radps, imu.arw_rad_per_sqrt_s, imu.accel_bias_mps2,
-                                         exp.alignment.duration_s, lat0, g)
+    return alignment.noise_sigma_rad(exp.imu_si.arw_rad_per_sqrt_s, exp.alignment.duration_s, lat0)
 
 
-def _aligned_attitude(exp: Experiment, s: Streams, lat0: float) -> np.ndarray:
-    """C_b^n at t = 0 from the IMU's first alignment.duration_s (navbench.alignment)."""
+def _alignment_window(exp: Experiment, s: Streams, lat0: float) -> tuple:
+    """The arguments of navbench.alignment's functions for the IMU's first alignment.duration_s."""
     n = int(round(exp.alignment.duration_s * exp.imu.rate_hz))
-    return alignment.coarse_attitude(s.dtheta_rad[:n], s.dv_mps[:n], 1.0 / exp.imu.rate_hz, lat0, exp.earth.g0_mps2)
+    return s.dtheta_rad[:n], s.dv_mps[:n], 1.0 / exp.imu.rate_hz, lat0, exp.earth.g0_mps2
+
+
+def initial_covariance(exp: Experiment, s: Streams, lat0: float, lat_sins: float) -> np.ndarray:
+    """The filters' P0: diag(initial_sigma^2) (at the true start latitude lat0); aligned on the
+    mooring, with the attitude errors the alignment makes of the IMU biases, phi = J b
+    (alignment.bias_sensitivity of this run's increments at the SINS's latitude), added with
+    their correlation: P_phi,phi += J P_bb J^T, P_phi,b = J P_bb. Without
+    it the filter takes heading and east gyro drift as independent, which they are not on the
+    mooring (heading = -eps_E / (Omega cos L)), and is optimistic in both."""
+    p = np.diag(initial_sigma(exp, lat0) ** 2)
+    if exp.alignment.kind == "coarse":
+        j = alignment.bias_sensitivity(*_alignment_window(exp, s, lat_sins))
+        biases = slice(es.ACC.start, es.GYRO.stop)
+        cross = j @ p[biases, biases]
+        turned = cross @ j.T
+        p[es.ATT, es.ATT] += 0.5 * (turned + turned.T)  # symmetric to the bit
+        p[es.ATT, biases], p[biases, es.ATT] = cross, cross.T
+    return p
 
 
 def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0, s: Streams | None = None) -> Carry:
     """The SINS started from the truth at t = 0 plus the run's initial errors (drawn if
     monte_carlo_draws says so, navbench.sensors.draws), or, aligned on the mooring
     (alignment.kind coarse), with the attitude of the alignment of the streams' IMU and zero
-    velocity; zero-mean filters whose initial sigma is initial_sigma's."""
+    velocity; zero-mean filters whose P0 is initial_covariance's."""
     t0 = motion.truth(np.array([0.0]))
     e = draws.apply(exp, run_index).initial_errors
     dlat, dlon = e.position_rad
     if exp.alignment.kind == "coarse":
-        c_bn, dv0 = _aligned_attitude(exp, s, float(t0.lat[0] + dlat)), [0.0, 0.0, 0.0]
+        c_bn, dv0 = alignment.coarse_attitude(*_alignment_window(exp, s, float(t0.lat[0] + dlat))), [0.0, 0.0, 0.0]
     else:
         c_bn = np.asarray(es.error_dcm(jnp.asarray(e.phi_rad))) @ np.asarray(attitude.euler_to_dcm(*t0.euler[0]))
         dv0 = [e.vE_mps, e.vN_mps, 0.0]
     nav = sins.initial_state(t0.lat[0] + dlat, t0.lon[0] + dlon, t0.h[0], t0.v_n[0] + dv0, 0.0, 0.0, 0.0)
     nav = nav._replace(q=attitude.dcm_to_quat(jnp.asarray(c_bn)))
-    p0 = jnp.diag(jnp.asarray(initial_sigma(exp, float(t0.lat[0]))) ** 2)
+    p0 = jnp.asarray(initial_covariance(exp, s, float(t0.lat[0]), float(t0.lat[0] + dlat)))
     state = st.filter.init(jnp.zeros(es.N), p0)
     locals_ = tuple([state] * len(st.local_filters))
     return Carry(nav, jnp.zeros(3), jnp.zeros(3), locals_, state, nav, jnp.zeros(3), jnp.zeros(()),

@@ -74,7 +74,7 @@ def test_dvl_r_is_the_simulated_along_and_across_track_noise():
     c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
     nom = es.Nominal(0.8, 2.2, 0.0, np.zeros(3), c_bn, np.zeros(3))
     for speed, angle in ((5.0, np.deg2rad(3.0)), (0.0, 0.0)):
-        meas = sensor.measurement(p, nom, 0.0, np.array([speed, angle]))
+        meas = sensor.measurement(p, nom, 0.0, np.array([speed, angle, angle]))
         k = np.arctan2(c_bn[0, 1], c_bn[1, 1]) + angle
         along, across = np.array([np.sin(k), np.cos(k)]), np.array([np.cos(k), -np.sin(k)])
         r = np.asarray(meas.R)
@@ -96,8 +96,8 @@ def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest()
     heading = np.deg2rad(30.0)
     c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
     p = dvl.DvlAiding().params(config.load(PAPER_BASE))
-    for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), np.array([0.0, 0.0]), 1.9, 2.1),
-                              (np.array([6.0, 9.0, 0.0]), np.array([np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading]), 0.0, 0.0)):
+    for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 1.9, 2.1),
+                              (np.array([6.0, 9.0, 0.0]), np.array([np.hypot(6.01, 9.0)] + [np.arctan2(6.01, 9.0) - heading] * 2), 0.0, 0.0)):
         nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
         jac = {}
         for measured in (False, True):
@@ -110,20 +110,23 @@ def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest()
     # moored, the DVL reads its own velocity drift (0.1 m/s along the body, estimated): the heading
     # does not turn the drift, so no heading information either (it did before the drift was removed)
     nom = es.Nominal(0.8, 2.2, 0.0, np.zeros(3), c_bn, np.zeros(3))
-    m = dvl.DvlAiding(True).measurement(p, nom, 0.0, np.array([0.1, 0.0]))
+    m = dvl.DvlAiding(True).measurement(p, nom, 0.0, np.array([0.1, 0.0, 0.0]))
     x0 = np.zeros(17)
     x0[es.DVL_VELOCITY] = 0.1
     assert np.linalg.norm(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0))[:, es.ATT.stop - 1]) < 1e-12
 
 
 @pytest.mark.parametrize("measured_heading", [False, True])
-def test_under_way_the_dvl_model_does_not_move_with_the_measurement_noise(measured_heading):
-    """The class of a measurement-dependent model (a pseudo-linear one): under way no column of
-    the DVL model's Jacobian may move with the measured speed or drift angle, whose noise would
-    then sit in the gain as well as in the residual and bias the estimate (it did: dVd lay along
-    the measured direction, and the measured-heading form turned the measured velocity). Readings
-    0.01 m/s and 0.6 deg apart give the same Jacobian, dVd along the predicted (SINS) velocity; at
-    rest dVd lies along the measured direction."""
+def test_the_dvl_velocity_drift_does_not_move_with_the_sample_s_own_noise(measured_heading):
+    """The class of a measurement-dependent model (a pseudo-linear one): no column of the DVL
+    model's Jacobian may move with the sample's own measured speed or drift angle where that
+    noise also sits in the residual, or the gain correlates with the noise and biases the
+    estimate (it did: dVd lay along the measured direction, which biased dVd under way and made
+    the velocity error 6 sigma as the ship got under way; the measured-heading form turned the
+    measured velocity). Readings 0.01 m/s and 0.6 deg apart give the same Jacobian under way
+    (dVd along the predicted velocity) and the same dVd column at rest, there along the earlier
+    samples' reference direction (z[2]); the measured-heading form's heading column at rest is
+    the measured velocity by design (its across-track noise meets only the along-track residual)."""
     import jax
 
     heading = np.deg2rad(30.0)
@@ -132,24 +135,41 @@ def test_under_way_the_dvl_model_does_not_move_with_the_measurement_noise(measur
     sensor = dvl.DvlAiding(measured_heading)
     x0 = np.zeros(17)
     x0[es.DVL_VELOCITY], x0[es.DVL_ANGLE], x0[es.DVL_SCALE] = 0.05, 2e-4, 1e-4
+    reference = np.arctan2(6.0, 9.0) - heading
     for v_sins in (np.array([6.0, 9.0, 0.0]), np.zeros(3)):
         nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
         jacobians = []
         for speed_noise, angle_noise in ((-0.01, -0.005), (0.01, 0.005)):
             speed = np.hypot(6.0, 9.0) if v_sins.any() else 0.1  # moored, the DVL reads its own drift
-            z = np.array([speed + speed_noise, np.arctan2(6.0, 9.0) - heading + angle_noise])
+            z = np.array([speed + speed_noise, reference + angle_noise, reference])
             m = sensor.measurement(p, nom, 0.0, z)
-            jac = np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0 if v_sins.any() else np.zeros(17)))
-            jacobians.append(jac)
-            if not v_sins.any():  # at rest: dVd along the measured direction
-                k = heading + z[1]
-                np.testing.assert_allclose(jac[:, es.DVL_VELOCITY], [np.sin(k), np.cos(k)], atol=1e-12)
+            jacobians.append(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0)))
         if v_sins.any():
             np.testing.assert_allclose(jacobians[0], jacobians[1], atol=1e-12)
             column = jacobians[0][:, es.DVL_VELOCITY]
             turned = np.array([6.0, 9.0]) / np.hypot(6.0, 9.0)  # the SINS velocity, turned by dDelta = 2e-4 rad
             assert abs(np.arccos(column @ turned / np.linalg.norm(column)) - 2e-4) < 1e-9
             assert np.linalg.norm(column) == pytest.approx(1.0 + 1e-4, rel=1e-9)  # (1 + dC)
+        else:  # at rest: dVd along the reference direction (to dDelta = 2e-4 rad), whatever the sample reads
+            column = jacobians[0][:, es.DVL_VELOCITY]
+            np.testing.assert_allclose(jacobians[1][:, es.DVL_VELOCITY], column, atol=1e-12)
+            k = heading + reference
+            assert np.arccos(column @ [np.sin(k), np.cos(k)] / np.linalg.norm(column)) < 3e-4
+
+
+def test_the_reference_direction_is_the_earlier_samples_mean():
+    """reference_angle_rad: the |speed|-weighted mean direction of the samples in [t - window, t),
+    not the sample's own; a negative speed (noise at rest) does not turn it round; 0 (the body's
+    axis) with no earlier sample in the window."""
+    t = np.arange(6) * 0.5
+    speed = np.array([1.0, -1.0, 1.0, 2.0, 1.0, 1.0])
+    angle = np.deg2rad([10.0, 20.0, 30.0, 40.0, 90.0, -90.0])
+    ref = np.rad2deg(dvl.reference_angle_rad(t, speed, angle, 1.0))
+    assert ref[0] == 0.0 and ref[1] == pytest.approx(10.0) and ref[2] == pytest.approx(15.0)
+    assert ref[3] == pytest.approx(25.0)
+    assert 30.0 < ref[4] < 40.0  # weights 1 (30 deg) and 2 (40 deg)
+    assert ref[5] == pytest.approx(np.rad2deg(np.arctan2(2 * np.sin(np.deg2rad(40.0)) + 1.0,
+                                                         2 * np.cos(np.deg2rad(40.0)))))
 
 
 def test_sins_dvl_with_the_across_track_noise_r_assumes_keeps_its_velocity_drift_estimate():

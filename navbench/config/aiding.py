@@ -145,6 +145,9 @@ class Dvl(Stream):
     # "SINS/DVL consistency"): measurement, the DVL's own velocity, which carries no heading
     # information at rest, or estimate, the corrected SINS velocity (eq. 10 as printed)
     heading_linearisation: Literal["measurement", "estimate"] = "measurement"
+    # the window of earlier samples whose mean direction the filters take for the DVL's velocity
+    # drift at low speed: not the sample's own, whose noise would bias the drift (docs/model.md)
+    reference_window_s: PositiveFloat = 1.0
 
     @property
     def drift_angle_sigma_rad(self) -> float:

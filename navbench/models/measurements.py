@@ -70,36 +70,38 @@ def under_way(measured):
     return jnp.clip((jnp.sqrt(measured @ measured + 1e-24) - lo) / (hi - lo), 0.0, 1.0)
 
 
-def dvl_direction(velocity, measured_direction, w):
+def dvl_direction(velocity, reference, w):
     """The unit direction of the DVL's velocity drift dVd in n': under way (w = 1) that of the
-    predicted DVL velocity (eq. 10: the course turned by alpha_z + dDelta), at rest (w = 0) the
-    measured direction, since there the course is undefined and the drift angle is 0. Under way
-    the measured direction would make the model's Jacobian carry the measurement's own noise, a
-    pseudo-linear model whose gain then correlates with the noise: it biased the dVd estimate by
-    0.3-0.4 m/s within 600 s (docs/model.md, "The DVL's across-track noise")."""
+    predicted DVL velocity (eq. 10: the course turned by alpha_z + dDelta), at low speed (w = 0)
+    the reference direction of the DVL's earlier samples (sensors.dvl.reference_angle_rad), since
+    there the course is ill-defined and at rest the drift angle is 0. The sample's own measured
+    direction would make the model's Jacobian carry the measurement's noise, a pseudo-linear model
+    whose gain then correlates with the noise: it biased the dVd estimate by 0.3-0.4 m/s within
+    600 s under way, and made the velocity error 6 sigma as the ship got under way (docs/model.md,
+    "The DVL's across-track noise")."""
     speed = jnp.sqrt(velocity @ velocity + 1e-24)
-    d = w * velocity / speed + (1.0 - w) * measured_direction
+    d = w * velocity / speed + (1.0 - w) * reference
     return d / jnp.sqrt(d @ d + 1e-24)
 
 
-def _dvl_terms(x, nom: Nominal, direction, measured):
+def _dvl_terms(x, nom: Nominal, reference, measured):
     """What both DVL models share: the corrected velocity v, the angle a = alpha_z + dDelta that
     turns it, the blend w (under_way) and dVd's direction d (dvl_direction)."""
     v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
     a = heading_error(x, nom) + x[es.DVL_ANGLE]
     w = under_way(measured)
-    return v, a, w, dvl_direction(_turn(a, v), direction, w)
+    return v, a, w, dvl_direction(_turn(a, v), reference, w)
 
 
-def dvl_predicted(x, nom: Nominal, direction, measured):
+def dvl_predicted(x, nom: Nominal, reference, measured):
     """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
-    (alpha_z) plus dDelta, plus dVd along that turned velocity (dvl_direction; the measured
-    direction at rest), all scaled by (1 + dC). measured: the DVL's n' velocity z."""
-    v, a, _, d = _dvl_terms(x, nom, direction, measured)
+    (alpha_z) plus dDelta, plus dVd along that turned velocity (dvl_direction; the earlier samples'
+    reference direction at low speed), all scaled by (1 + dC). measured: the DVL's n' velocity z."""
+    v, a, _, d = _dvl_terms(x, nom, reference, measured)
     return (1.0 + x[es.DVL_SCALE]) * (_turn(a, v) + x[es.DVL_VELOCITY] * d)
 
 
-def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
+def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured):
     """dvl_predicted with the heading error turning, at rest, the DVL's measured n' velocity, its
     own errors removed, instead of the corrected one: v + (R(a) - I) u with u = z / (1 + dC) - dVd d,
     blended into the corrected velocity as the ship gets under way (under_way). Equal to first
@@ -107,6 +109,6 @@ def dvl_predicted_measured_heading(x, nom: Nominal, direction, measured):
     velocity's, zero: neither a SINS velocity error nor the DVL's velocity drift (which the heading
     does not turn) makes a moored ship's DVL reading look like heading information; under way it
     is the corrected velocity's, free of the measurement's noise (docs/model.md)."""
-    v, a, w, d = _dvl_terms(x, nom, direction, measured)
+    v, a, w, d = _dvl_terms(x, nom, reference, measured)
     u = w * v + (1.0 - w) * (measured / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
     return (1.0 + x[es.DVL_SCALE]) * (v + _turn(a, u) - u + x[es.DVL_VELOCITY] * d)

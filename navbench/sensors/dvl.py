@@ -86,6 +86,18 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
 
 
+def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
+    """Each sample's reference drift angle (rad): that of the mean of the unit directions of the
+    samples in [t - window_s, t), weighted by |speed|, so that it carries none of the sample's own
+    noise; 0 (the body's axis, the drift angle at rest) where no earlier sample is that recent."""
+    t_s = np.asarray(t_s)
+    unit = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(drift_angle_rad), np.cos(drift_angle_rad)])
+    total = np.vstack([np.zeros((1, 2)), np.cumsum(unit, axis=0)])
+    first = np.searchsorted(t_s, t_s - window_s, side="left")
+    mean = total[np.arange(len(t_s))] - total[first]
+    return np.where(np.hypot(mean[:, 0], mean[:, 1]) > 0.0, np.arctan2(mean[:, 0], mean[:, 1]), 0.0)
+
+
 def _with_across_track(speed, angle, across):
     """The signed speed and the angle of the velocity `speed` along `angle` plus `across` at
     angle + 90 deg (the white across-track noise, m/s)."""
@@ -112,16 +124,20 @@ class DvlAiding:
     key: ClassVar[str] = "dvl"
     dim: ClassVar[int] = 2
     measured_heading: bool = False  # dvl.heading_linearisation: measurement
+    reference_window_s: float = 1.0  # dvl.reference_window_s
 
     @classmethod
     def from_config(cls, exp) -> "DvlAiding":
-        return cls(exp.dvl.heading_linearisation == "measurement")
+        return cls(exp.dvl.heading_linearisation == "measurement", exp.dvl.reference_window_s)
 
     def simulate(self, exp, motion, run_index: int) -> DvlRecord:
         return simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index)
 
     def samples(self, rec: DvlRecord) -> Samples:
-        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad]))
+        """z: the measured speed and drift angle, and the reference drift angle of the earlier
+        samples (reference_angle_rad), the direction of the velocity drift at low speed."""
+        reference = reference_angle_rad(rec.t_s, rec.speed_mps, rec.drift_angle_rad, self.reference_window_s)
+        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad, reference]))
 
     def params(self, exp) -> DvlParams:
         dvl = exp.dvl
@@ -157,12 +173,14 @@ class DvlAiding:
     def measurement(self, p: DvlParams, nom, t, z) -> Measurement:
         """R as simulated: the speed noise along the measured direction d, the across-track noise
         and speed x the drift-angle noise across it, R = s_v^2 d d^T + max(s_c^2 + V^2 s_a^2,
-        floor^2) d_perp d_perp^T."""
-        speed, angle = z[0], z[1]
-        direction = measurements.dvl_observed(1.0, angle, jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1]))
+        floor^2) d_perp d_perp^T; h's low-speed direction of the velocity drift: the reference
+        drift angle z[2] (samples)."""
+        speed, angle, reference = z[0], z[1], z[2]
+        heading = jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1])
+        direction = measurements.dvl_observed(1.0, angle, heading)
         across = jnp.array([direction[1], -direction[0]])
         across_var = jnp.maximum(p.across_var + speed**2 * p.angle_var, p.across_floor_var)
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
         z = speed * direction
         h = measurements.dvl_predicted_measured_heading if self.measured_heading else measurements.dvl_predicted
-        return Measurement(z, h, r, (direction, z))
+        return Measurement(z, h, r, (measurements.dvl_observed(1.0, reference, heading), z))
