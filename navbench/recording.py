@@ -24,12 +24,12 @@ from navbench.config.base import NonNegFloat, PositiveFloat, Vec3, KeyedError
 from navbench.config.files import parse_yaml
 from navbench.recording_csv import fail as _fail
 from navbench.recording_csv import read_csv
+from navbench.schedule import TIME_TOLERANCE_S  # also how far a regular IMU's sample time may be from k / imu.rate_hz
 from navbench.sensors.aiding import MissingColumn, Table, column
 
 META = "recording.yaml"
 FORMAT = "navbench-recording-1"
 IMU, REFERENCE = "imu", "reference"  # imu.csv, reference.csv
-TIME_TOLERANCE_S = 1e-6  # how far a regular IMU's sample time may be from k / imu.rate_hz
 MAX_INTERVAL_SAMPLES = 2.5  # the longest IMU interval accepted, in nominal intervals (imu.max_interval_s unset)
 REFERENCE_COLUMNS = ("t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_rad", "roll_rad",
                      "heading_rad")  # each angle as _rad or _deg (truth.csv's layout)

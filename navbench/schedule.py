@@ -15,6 +15,7 @@ from fractions import Fraction
 import numpy as np
 
 MAX_DENOMINATOR = 10**6
+TIME_TOLERANCE_S = 1e-6  # how far apart two sample times may be and count as one (ns stamps, times through text)
 MIN_TICK_S = Fraction(1, 10**4)
 PAPER_SENSORS = ("bd", "dvl")  # the sensor keys (navbench.sensors) of the paper's cases
 CASES = ("a_bd_only", "b_dvl_only", "c_both", "d_none")

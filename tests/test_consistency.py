@@ -157,19 +157,32 @@ def test_the_dvl_velocity_drift_does_not_move_with_the_sample_s_own_noise(measur
             assert np.arccos(column @ [np.sin(k), np.cos(k)] / np.linalg.norm(column)) < 3e-4
 
 
-def test_the_reference_direction_is_the_earlier_samples_mean():
-    """reference_angle_rad: the |speed|-weighted mean direction of the samples in [t - window, t),
-    not the sample's own; a negative speed (noise at rest) does not turn it round; 0 (the body's
-    axis) with no earlier sample in the window."""
+def test_the_reference_direction_is_the_earlier_samples_mean_axis():
+    """reference_angle_rad: the |speed|-weighted axial mean of the samples in [t - window, t), not
+    the sample's own, towards the bow; 0 (the body's axis) with no earlier sample in the window.
+    The class of a reading's two forms: a signed speed, or a speed >= 0 with the angle turned by
+    180 deg (how an imported velocity reads), give the same reference; and stamps rounded to the
+    nanosecond leave the window's samples as they were."""
     t = np.arange(6) * 0.5
-    speed = np.array([1.0, -1.0, 1.0, 2.0, 1.0, 1.0])
+    speed = np.array([1.0, 1.0, 1.0, 2.0, 1.0, 1.0])
     angle = np.deg2rad([10.0, 20.0, 30.0, 40.0, 90.0, -90.0])
     ref = np.rad2deg(dvl.reference_angle_rad(t, speed, angle, 1.0))
     assert ref[0] == 0.0 and ref[1] == pytest.approx(10.0) and ref[2] == pytest.approx(15.0)
-    assert ref[3] == pytest.approx(25.0)
+    assert ref[3] == pytest.approx(25.0)  # the two before t = 1.5 s, weights 1 and 1
     assert 30.0 < ref[4] < 40.0  # weights 1 (30 deg) and 2 (40 deg)
-    assert ref[5] == pytest.approx(np.rad2deg(np.arctan2(2 * np.sin(np.deg2rad(40.0)) + 1.0,
-                                                         2 * np.cos(np.deg2rad(40.0)))))
+    doubled = np.deg2rad([80.0, 180.0])  # 40 deg (weight 2) and 90 deg: the axial mean
+    assert ref[5] == pytest.approx(0.5 * np.rad2deg(np.arctan2(2 * np.sin(doubled[0]) + np.sin(doubled[1]),
+                                                               2 * np.cos(doubled[0]) + np.cos(doubled[1]))))
+    rng = np.random.default_rng(3)
+    t = np.arange(400) * 0.1
+    speed, angle = rng.normal(0.0, 0.05, 400), rng.normal(0.0, 0.05, 400)  # a moored DVL: its drift, noise
+    ref = dvl.reference_angle_rad(t, speed, angle, 1.0)
+    negative = speed < 0
+    unsigned = dvl.reference_angle_rad(t, np.abs(speed), np.where(negative, angle + np.pi, angle), 1.0)
+    np.testing.assert_allclose(unsigned, ref, atol=1e-12)
+    assert np.all(np.abs(ref) <= np.pi / 2)
+    stamped = np.round(t * 1e9 + rng.uniform(-0.49, 0.49, 400)) / 1e9
+    np.testing.assert_allclose(dvl.reference_angle_rad(stamped, speed, angle, 1.0), ref, atol=1e-12)
 
 
 def test_sins_dvl_with_the_across_track_noise_r_assumes_keeps_its_velocity_drift_estimate():

@@ -1,13 +1,13 @@
 """Monte Carlo over what a run does not know (monte_carlo_draws): per-run draws from the
-configured 1-sigma values, independent of the batch, one stream per kind of draw, and wider
-spreads of the maximal errors than noise alone gives."""
+configured 1-sigma values, independent of the batch, one stream per kind of draw, reaching the
+run's start."""
 
 import numpy as np
 import pytest
 
 from conftest import PAPER_BASE
-from navbench import config, metrics, simulation
-from navbench.integration import initial_sigma, run_experiment
+from navbench import config, simulation
+from navbench.integration import initial_sigma
 from navbench.sensors import draws
 from navbench.trajectory import Motion
 
@@ -72,29 +72,34 @@ def test_run_k_draws_do_not_depend_on_the_batch_size():
     assert draws.apply(exp, 3) == draws.apply(load(ALL, "name=other-batch"), 3).model_copy(update={"name": exp.name})
 
 
-@pytest.fixture(scope="module")
-def spreads():
-    """Std of the maximal position error of SINS/DVL (started from a position fix) over 5 runs,
-    without and with the draws of the paper tables (IMU biases, initial errors). The DVL's
-    across-track white noise is off in both: with it 5 runs cannot tell the two apart (measured
-    4.6 m and 7.9 m, an F of 2.9 where 6.4 is the 5 % point)."""
-    out = {}
-    for label, over in (("noise only", []), ("draws", ["monte_carlo_draws=[imu_biases, initial_errors]"])):
-        exp = load("sensors=[dvl]", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0",
-                   "dvl.across_track_noise_mps=0", *over)
-        motion = Motion(exp.trajectory)
-        maxima = []
-        for k in range(5):
-            r = run_experiment(exp, k, motion)
-            assert not r.failure
-            maxima.append(metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, 60.0)["max_position_error_m"])
-        out[label] = float(np.std(maxima, ddof=1))
-    return out
+def test_the_draws_reach_the_run_s_start():
+    """The SINS of run k starts from run k's drawn errors: over 12 runs its velocity and heading
+    errors spread as their sigma (0.8 m/s, 5 deg) and average near 0; without draws every run
+    starts from the configured values. (This replaced a test that the maximal errors of 5
+    SINS/DVL runs of 120 s spread twice as wide with draws as without: that held only while the
+    DVL model's low-speed bias made those errors follow the start; with the bias gone, the DVL's
+    own drift, random in both, sets them: std 1.68 and 1.98 m.)"""
+    from navbench import attitude
+    from navbench.integration import initial_carry, setup
+    from navbench.models import error_state as es
+    from navbench.sensors import registry
 
-
-def test_the_spread_of_maximal_errors_with_draws_exceeds_the_spread_without(spreads):
-    print("std of the maximal position error over 5 runs (m):", spreads)
-    assert spreads["draws"] > 2.0 * spreads["noise only"]
+    starts = {}
+    for label, over in (("configured", []), ("drawn", ["monte_carlo_draws=[initial_errors]"])):
+        exp = load("sensors=[dvl]", *over)
+        motion, st = Motion(exp.trajectory), setup(exp, registry.aiding(exp))
+        truth = motion.truth(np.array([0.0]))
+        c_nb = np.asarray(attitude.euler_to_dcm(*truth.euler[0])).T
+        rows = []
+        for k in range(12):
+            nav = initial_carry(exp, motion, st, k).nav
+            phi = np.asarray(es.error_angles(np.asarray(attitude.quat_to_dcm(nav.q)) @ c_nb))
+            rows.append([float(nav.v[0] - truth.v_n[0, 0]), np.rad2deg(phi[2])])
+        starts[label] = np.array(rows)
+    np.testing.assert_allclose(starts["configured"], np.tile([0.8, 5.0], (12, 1)), rtol=1e-9)
+    spread, mean = starts["drawn"].std(axis=0, ddof=1), starts["drawn"].mean(axis=0)
+    assert np.all((0.5 * np.array([0.8, 5.0]) < spread) & (spread < 1.5 * np.array([0.8, 5.0]))), spread
+    assert np.all(np.abs(mean) < 3.0 * np.array([0.8, 5.0]) / np.sqrt(12)), mean
 
 
 @pytest.mark.parametrize("value, words", [("[imu_bias]", "monte_carlo_draws.0"), ("[clock_bias, clock_bias]", "twice")])

@@ -87,15 +87,19 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
 
 
 def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
-    """Each sample's reference drift angle (rad): that of the mean of the unit directions of the
-    samples in [t - window_s, t), weighted by |speed|, so that it carries none of the sample's own
-    noise; 0 (the body's axis, the drift angle at rest) where no earlier sample is that recent."""
+    """Each sample's reference drift angle (rad, in (-pi/2, pi/2]): the axis of the samples in
+    [t - window_s, t), their axial mean weighted by |speed| (the doubled angles' mean, halved),
+    taken towards the bow, so that it carries none of the sample's own noise and is the same
+    whether a reading is a signed speed or a speed >= 0 with its angle turned by 180 deg (an
+    imported velocity); 0 (the body's axis, the drift angle at rest) where no earlier sample is
+    that recent. A sample within schedule.TIME_TOLERANCE_S of the window's start is inside it:
+    on a regular grid t - window_s falls on an earlier sample, and rounded stamps must not move it."""
     t_s = np.asarray(t_s)
-    unit = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(drift_angle_rad), np.cos(drift_angle_rad)])
-    total = np.vstack([np.zeros((1, 2)), np.cumsum(unit, axis=0)])
-    first = np.searchsorted(t_s, t_s - window_s, side="left")
+    doubled = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)])
+    total = np.vstack([np.zeros((1, 2)), np.cumsum(doubled, axis=0)])
+    first = np.searchsorted(t_s, t_s - window_s - schedule.TIME_TOLERANCE_S, side="left")
     mean = total[np.arange(len(t_s))] - total[first]
-    return np.where(np.hypot(mean[:, 0], mean[:, 1]) > 0.0, np.arctan2(mean[:, 0], mean[:, 1]), 0.0)
+    return np.where(np.hypot(mean[:, 0], mean[:, 1]) > 0.0, 0.5 * np.arctan2(mean[:, 0], mean[:, 1]), 0.0)
 
 
 def _with_across_track(speed, angle, across):
