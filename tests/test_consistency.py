@@ -159,7 +159,8 @@ def test_the_dvl_velocity_drift_does_not_move_with_the_sample_s_own_noise(measur
 
 def test_the_reference_direction_is_the_earlier_samples_mean_axis():
     """reference_angle_rad: the |speed|-weighted axial mean of the samples in [t - window, t), not
-    the sample's own, towards the bow; 0 (the body's axis) with no earlier sample in the window.
+    the sample's own, towards the bow (astern when the ship goes astern); 0 (the body's axis) with
+    no earlier sample in the window.
     The class of a reading's two forms: a signed speed, or a speed >= 0 with the angle turned by
     180 deg (how an imported velocity reads), give the same reference; and stamps rounded to the
     nanosecond leave the window's samples as they were."""
@@ -183,6 +184,11 @@ def test_the_reference_direction_is_the_earlier_samples_mean_axis():
     assert np.all(np.abs(ref) <= np.pi / 2)
     stamped = np.round(t * 1e9 + rng.uniform(-0.49, 0.49, 400)) / 1e9
     np.testing.assert_allclose(dvl.reference_angle_rad(stamped, speed, angle, 1.0), ref, atol=1e-12)
+    # going astern at 0.8 m/s (20 deg off the stern), in both forms: the axis points astern
+    astern = np.deg2rad(160.0)
+    for s, a in ((0.8, astern), (-0.8, astern - np.pi)):
+        ref = dvl.reference_angle_rad(t, np.full(400, s) + speed / 10, np.full(400, a) + angle / 10, 1.0)
+        np.testing.assert_allclose(np.rad2deg(ref[20:]), 160.0, atol=1.0)
 
 
 def test_sins_dvl_with_the_across_track_noise_r_assumes_keeps_its_velocity_drift_estimate():

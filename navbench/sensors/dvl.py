@@ -86,20 +86,34 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
 
 
-def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
-    """Each sample's reference drift angle (rad, in (-pi/2, pi/2]): the axis of the samples in
-    [t - window_s, t), their axial mean weighted by |speed| (the doubled angles' mean, halved),
-    taken towards the bow, so that it carries none of the sample's own noise and is the same
-    whether a reading is a signed speed or a speed >= 0 with its angle turned by 180 deg (an
-    imported velocity); 0 (the body's axis, the drift angle at rest) where no earlier sample is
-    that recent. A sample within schedule.TIME_TOLERANCE_S of the window's start is inside it:
-    on a regular grid t - window_s falls on an earlier sample, and rounded stamps must not move it."""
-    t_s = np.asarray(t_s)
-    doubled = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)])
-    total = np.vstack([np.zeros((1, 2)), np.cumsum(doubled, axis=0)])
+def _window_sums(t_s, values, window_s: float):
+    """The sums of values (N, k) over the samples in [t - window_s, t) of each sample, and their
+    counts; a sample within schedule.TIME_TOLERANCE_S of the window's start is inside it (on a
+    regular grid t - window_s falls on an earlier sample; rounded stamps must not move it)."""
+    total = np.vstack([np.zeros((1, values.shape[1])), np.cumsum(values, axis=0)])
     first = np.searchsorted(t_s, t_s - window_s - schedule.TIME_TOLERANCE_S, side="left")
-    mean = total[np.arange(len(t_s))] - total[first]
-    return np.where(np.hypot(mean[:, 0], mean[:, 1]) > 0.0, 0.5 * np.arctan2(mean[:, 0], mean[:, 1]), 0.0)
+    i = np.arange(len(t_s))
+    return total[i] - total[first], i - first
+
+
+def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
+    """Each sample's reference drift angle (rad): the axis of the samples in [t - window_s, t),
+    their axial mean weighted by |speed| (the doubled angles' mean, halved), so that it carries
+    none of the sample's own noise and is the same whether a reading is a signed speed or a speed
+    >= 0 with its angle turned by 180 deg (an imported velocity). The axis points towards the bow
+    (the drift at rest lies along the body), or astern where the samples' mean velocity points
+    there at the under-way speed (measurements.UNDER_WAY_MPS[0]: a ship going astern). 0 (the
+    body's axis) where no earlier sample is that recent."""
+    t_s, speed_mps, drift_angle_rad = np.asarray(t_s), np.asarray(speed_mps), np.asarray(drift_angle_rad)
+    direction = np.column_stack([np.sin(drift_angle_rad), np.cos(drift_angle_rad)])
+    doubled = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)])
+    axial, _ = _window_sums(t_s, doubled, window_s)
+    velocity, count = _window_sums(t_s, speed_mps[:, None] * direction, window_s)
+    bow = np.where(np.hypot(axial[:, 0], axial[:, 1]) > 0.0, 0.5 * np.arctan2(axial[:, 0], axial[:, 1]), 0.0)
+    mean = velocity / np.maximum(count, 1)[:, None]
+    astern = (np.hypot(mean[:, 0], mean[:, 1]) >= measurements.UNDER_WAY_MPS[0]) & \
+        (mean[:, 0] * np.sin(bow) + mean[:, 1] * np.cos(bow) < 0.0)
+    return np.where(astern, bow - np.copysign(np.pi, bow), bow)
 
 
 def _with_across_track(speed, angle, across):
