@@ -372,3 +372,25 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     t_np, el_np = visibility.check(exp)
     np.testing.assert_array_equal(t_np, t)
     np.testing.assert_allclose(el_np, el, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("key", sorted(config.SENSOR_SECTIONS))
+def test_a_sensor_out_over_the_whole_run_leaves_a_free_inertial_run(key):
+    """The class of a record with no samples (its outage covers the run): the run goes free
+    inertial and is scored, the record's true errors are not known (NaN), never a traceback
+    (np.interp of an empty record failed the run)."""
+    from navbench import series
+    from navbench.integration import run_experiment
+    from navbench.sensors import registry
+
+    section = config.SENSOR_SECTIONS[key]
+    exp = config.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0", f"sensors=[{key}]",
+                                   f"{section}.outages_s=[[0.0, 20.0]]"])
+    motion = Motion(exp.trajectory)
+    s = simulation.streams(exp, motion, 0)
+    r = run_experiment(exp, 0, motion, s)
+    ser = series.series(exp, r, s)
+    assert not r.failure and len(ser["t_s"]) == 20 and np.isfinite(ser["position_error_m"]).all()
+    (sensor,) = registry.aiding(exp)
+    sampled = {k: v for k, v in sensor.true_errors(s.aiding[key], ser["t_s"]).items() if k != "dvl_scale_factor"}
+    assert all(np.isnan(v).all() for v in sampled.values())  # (the DVL's scale factor is a constant: known)

@@ -98,6 +98,12 @@ def unknown(n: int) -> np.ndarray:
     return np.full(n, np.nan)
 
 
+def true_at(t, t_s, values) -> np.ndarray:
+    """A record's true error at times t, interpolated between its samples; not known (NaN) when
+    the record has none (an outage over the whole run)."""
+    return np.interp(t, t_s, values) if len(t_s) else unknown(len(np.atleast_1d(t)))
+
+
 class LogTopic(NamedTuple):
     """A sensor's raw measurements as an MCAP topic (navbench.logs.mcap), one message per sample
     of its Samples (t_s, arrival_s): the topic, its schema's title and description, and the

@@ -26,7 +26,7 @@ from navbench.gnss import (Constellation, constellation, emission_state, geometr
                            light_time, receiver_ecef, satellite_ecef)
 from navbench.models import measurements
 from navbench.sensors import noise
-from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, true_at, unknown
 
 PSEUDORANGE_VAR_FLOOR_M2 = 1e-6  # the least pseudorange variance R assumes
 PSEUDORANGE_RATE_SIGMA_FLOOR_MPS = 1e-4  # the least pseudorange-rate noise std R assumes
@@ -161,8 +161,8 @@ class BeidouAiding:
         return {"clock_tau_s": c.drift_tau_s, "clock_drift_m2ps3": 2.0 * c.drift_sigma_mps**2 / c.drift_tau_s}
 
     def true_errors(self, rec: BeidouRecord, t) -> dict:
-        return {"clock_bias_m": np.interp(t, rec.t_s, rec.clock_bias_m),
-                "clock_drift_mps": np.interp(t, rec.t_s, rec.clock_drift_mps)}
+        return {"clock_bias_m": true_at(t, rec.t_s, rec.clock_bias_m),
+                "clock_drift_mps": true_at(t, rec.t_s, rec.clock_drift_mps)}
 
     def table(self, exp, motion, rec: BeidouRecord) -> Table:
         """beidou.csv: the pseudo-ranges and rates with each satellite's state at transmit time

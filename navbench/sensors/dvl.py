@@ -26,7 +26,7 @@ from navbench import schedule
 from navbench.config import Dvl
 from navbench.models import measurements
 from navbench.sensors import noise
-from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, true_at, unknown
 
 VELOCITY_SIGMA_FLOOR_MPS = 1e-4  # the least speed-noise std R assumes
 COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps", "drift_angle_rad")
@@ -171,8 +171,8 @@ class DvlAiding:
                 "dvl_angle_rad2ps": 2.0 * dvl.drift_angle_sigma_rad ** 2 / dvl.drift_angle_tau_s}
 
     def true_errors(self, rec: DvlRecord, t) -> dict:
-        return {"dvl_velocity_drift_mps": np.interp(t, rec.t_s, rec.velocity_drift_mps),
-                "dvl_drift_angle_rad": np.interp(t, rec.t_s, rec.drift_angle_error_rad),
+        return {"dvl_velocity_drift_mps": true_at(t, rec.t_s, rec.velocity_drift_mps),
+                "dvl_drift_angle_rad": true_at(t, rec.t_s, rec.drift_angle_error_rad),
                 "dvl_scale_factor": rec.scale_factor * np.ones_like(t)}
 
     def table(self, exp, motion, rec: DvlRecord) -> Table:
