@@ -64,16 +64,16 @@ def coarse_attitude(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndar
     return _triad(v_n0[end], v_n0[half], v_b0[end], v_b0[half])
 
 
-BIASES = ("accel_bias_x", "accel_bias_y", "gyro_drift_x", "gyro_drift_y", "gyro_drift_z")  # the filter's IMU states
 _STEPS = (1e-4, 1e-4, 1e-8, 1e-8, 1e-8)  # m/s^2 and rad/s: inside the alignment's linear range
 
 
 def bias_sensitivity(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndarray:
-    """d phi / d b (3, 5): how coarse_attitude's error angles (eq. 1) move with constant IMU biases
-    b (BIASES, "computed minus true" as the filter's states) over the window, by differences of
-    the alignment of the same increments plus b. About phi_x, phi_y = the accelerometer biases
-    in n over g and phi_z = -eps_E / (Omega cos L): the alignment turns the biases into attitude
-    errors, so the filter's initial attitude errors and IMU biases are correlated."""
+    """d phi / d b (3, 5): how coarse_attitude's error angles (eq. 1) move with constant IMU
+    biases b over the window (accelerometer x, y, gyro x, y, z: the filter's IMU states,
+    "computed minus true"), by differences of the alignment of the same increments plus b. About
+    phi_x, phi_y = the accelerometer biases in n over g and phi_z = -eps_E / (Omega cos L): the
+    alignment turns the biases into attitude errors, so the filter's initial attitude errors and
+    IMU biases are correlated."""
     dtheta, dv = np.asarray(dtheta), np.asarray(dv)
     c0 = coarse_attitude(dtheta, dv, dt, lat, g_mps2)
     columns = []

@@ -20,7 +20,7 @@ ERROR_FREE = ["imu.gyro_bias_deg_per_h=[0,0,0]", "imu.arw_deg_per_sqrt_h=[0,0,0]
 
 def _alignment(exp, run_index: int):
     """The alignment's error angles (computed minus true), its bias_sensitivity J, the run's true
-    IMU biases in BIASES order and the aligned C_b^n."""
+    IMU biases (accelerometer x, y, gyro x, y, z) and the aligned C_b^n."""
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, run_index)
     t0 = motion.truth(np.array([0.0]))

@@ -394,3 +394,4 @@ def test_a_sensor_out_over_the_whole_run_leaves_a_free_inertial_run(key):
     (sensor,) = registry.aiding(exp)
     sampled = {k: v for k, v in sensor.true_errors(s.aiding[key], ser["t_s"]).items() if k != "dvl_scale_factor"}
     assert all(np.isnan(v).all() for v in sampled.values())  # (the DVL's scale factor is a constant: known)
+    assert ("nees_17" in ser) == all(np.isfinite(ser[k]).all() for k in ser if k.startswith("true_"))  # no NEES of unknowns
