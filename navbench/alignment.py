@@ -51,17 +51,26 @@ def _triad(r1, r2, b1, b2):
     return frame(r1, r2) @ frame(b1, b2).T
 
 
+def _site_integrals(n: int, dt: float, lat: float, g_mps2: float) -> tuple:
+    """V_n0 at the end of the window and at its half: the specific force of a site at rest,
+    integrated in the navigation frame at t = 0."""
+    f_n0 = _earth_turns((np.arange(n) + 0.5) * dt, lat) @ np.array([0.0, 0.0, g_mps2]) * dt
+    v_n0 = np.cumsum(f_n0, axis=0)
+    return v_n0[n - 1], v_n0[n // 2 - 1]
+
+
+def _body_integrals(turns, dtheta, dv) -> tuple:
+    """V_b0 at the end of the window and at its half, from the body's turns (_body_turns)."""
+    dv_b0 = np.einsum("kij,kj->ki", turns, dv + 0.5 * np.cross(dtheta, dv))  # sculling, first order
+    v_b0 = np.cumsum(dv_b0, axis=0)
+    return v_b0[len(dv) - 1], v_b0[len(dv) // 2 - 1]
+
+
 def coarse_attitude(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndarray:
     """C_b^n at the start of the window from the increments (N, 3) of a site at rest at
     latitude lat (rad): V at half the window (the tilt) and at its end (the heading)."""
     dtheta, dv = np.asarray(dtheta), np.asarray(dv)
-    n = len(dv)
-    dv_b0 = np.einsum("kij,kj->ki", _body_turns(dtheta), dv + 0.5 * np.cross(dtheta, dv))  # sculling, first order
-    v_b0 = np.cumsum(dv_b0, axis=0)
-    f_n0 = _earth_turns((np.arange(n) + 0.5) * dt, lat) @ np.array([0.0, 0.0, g_mps2]) * dt
-    v_n0 = np.cumsum(f_n0, axis=0)
-    half, end = n // 2 - 1, n - 1
-    return _triad(v_n0[end], v_n0[half], v_b0[end], v_b0[half])
+    return _triad(*_site_integrals(len(dv), dt, lat, g_mps2), *_body_integrals(_body_turns(dtheta), dtheta, dv))
 
 
 _STEPS = (1e-4, 1e-4, 1e-8, 1e-8, 1e-8)  # m/s^2 and rad/s: inside the alignment's linear range
@@ -73,14 +82,19 @@ def bias_sensitivity(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.nda
     "computed minus true"), by differences of the alignment of the same increments plus b. About
     phi_x, phi_y = the accelerometer biases in n over g and phi_z = -eps_E / (Omega cos L): the
     alignment turns the biases into attitude errors, so the filter's initial attitude errors and
-    IMU biases are correlated."""
+    IMU biases are correlated. The site's integrals are the same for every b, and so are the
+    body's turns for an accelerometer bias."""
     dtheta, dv = np.asarray(dtheta), np.asarray(dv)
-    c0 = coarse_attitude(dtheta, dv, dt, lat, g_mps2)
+    site = _site_integrals(len(dv), dt, lat, g_mps2)
+    turns = _body_turns(dtheta)
+    c0 = _triad(*site, *_body_integrals(turns, dtheta, dv))
     columns = []
     for k, step in enumerate(_STEPS):
         bias = np.zeros(6)
         bias[[0, 1, 3, 4, 5][k]] = step  # (accel x, y, z, gyro x, y, z)
-        c = coarse_attitude(dtheta + bias[3:] * dt, dv + bias[:3] * dt, dt, lat, g_mps2)
+        biased_dtheta = dtheta + bias[3:] * dt
+        biased_turns = _body_turns(biased_dtheta) if bias[3:].any() else turns
+        c = _triad(*site, *_body_integrals(biased_turns, biased_dtheta, dv + bias[:3] * dt))
         columns.append(np.asarray(error_state.error_angles(jnp.asarray(c @ c0.T))) / step)
     return np.column_stack(columns)
 

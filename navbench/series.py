@@ -72,8 +72,8 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         for j, sensor in enumerate(r.aiding):
             out[f"nis_{sensor.key}"], out[f"nis_updates_{sensor.key}"] = per[:, j, 0], per[:, j, 1]
     sensor_names = es.STATE_NAMES[es.NAV.stop:]
-    known = all(n in truths and np.isfinite(truths[n]).all() for n in sensor_names)  # a replay's reference, or
-    if known:  # a sensor out over the whole run, may not know them
+    # a replay's reference, or a sensor out over the whole run, may not know them
+    if all(n in truths and np.isfinite(truths[n]).all() for n in sensor_names):
         out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
                                           estimate[:, es.NAV.stop:])
     return out
