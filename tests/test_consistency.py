@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import PAPER_BASE
-from navbench import config, earth, metrics, series, simulation
+from navbench import attitude, config, earth, metrics, series, simulation
 from navbench.integration import run_experiment
 from navbench.models import error_state as es
 from navbench.sensors import dvl
@@ -66,6 +66,13 @@ def test_effective_samples_of_white_and_correlated_series():
     assert 0.7 < metrics.effective_samples(ar) / (20_000 / 19.0) < 1.3
 
 
+def _dvl_z(speed, angle, reference=None, recent=None):
+    """A DVL sample as DvlAiding.samples makes it: speed, drift angle, the earlier samples' reference
+    angle and mean velocity (right, forward); by default those of a steady reading (its own)."""
+    right, forward = (speed * np.sin(angle), speed * np.cos(angle)) if recent is None else recent
+    return np.array([speed, angle, angle if reference is None else reference, right, forward])
+
+
 def test_dvl_r_is_the_simulated_along_and_across_track_noise():
     exp = config.load(PAPER_BASE, ["dvl.speed_noise_mps=0.02", "dvl.drift_angle_noise_deg=0.5"])
     sensor = dvl.DvlAiding()
@@ -74,7 +81,7 @@ def test_dvl_r_is_the_simulated_along_and_across_track_noise():
     c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
     nom = es.Nominal(0.8, 2.2, 0.0, np.zeros(3), c_bn, np.zeros(3))
     for speed, angle in ((5.0, np.deg2rad(3.0)), (0.0, 0.0)):
-        meas = sensor.measurement(p, nom, 0.0, np.array([speed, angle, angle]))
+        meas = sensor.measurement(p, nom, 0.0, _dvl_z(speed, angle))
         k = np.arctan2(c_bn[0, 1], c_bn[1, 1]) + angle
         along, across = np.array([np.sin(k), np.cos(k)]), np.array([np.cos(k), -np.sin(k)])
         r = np.asarray(meas.R)
@@ -85,19 +92,21 @@ def test_dvl_r_is_the_simulated_along_and_across_track_noise():
         assert along @ r @ across == pytest.approx(0.0, abs=1e-15)
 
 
-def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest():
+def test_the_dvl_heading_term_at_rest():
     """A moored ship (DVL reads 0) whose SINS has a 2 m/s velocity error: linearised at the SINS
     velocity (dvl.heading_linearisation: estimate) the predicted DVL velocity moves with the
     heading error, as if the zero reading said something about heading; at the measured velocity
     (measurement) it does not, nor when the DVL reads its own velocity drift. Under way the two
-    agree to first order in the errors."""
+    agree to first order in the errors. The measurement form's heading column at rest is the
+    velocity it turns, turned by 90 deg: that of the earlier samples, not the sample's own, whose
+    speed noise it took for heading (test_a_moored_filter_learns_nothing_the_mooring_cannot_tell)."""
     import jax
 
     heading = np.deg2rad(30.0)
     c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
     p = dvl.DvlAiding().params(config.load(PAPER_BASE))
-    for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 1.9, 2.1),
-                              (np.array([6.0, 9.0, 0.0]), np.array([np.hypot(6.01, 9.0)] + [np.arctan2(6.01, 9.0) - heading] * 2), 0.0, 0.0)):
+    for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), _dvl_z(0.0, 0.0), 1.9, 2.1),
+                              (np.array([6.0, 9.0, 0.0]), _dvl_z(np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading), 0.0, 0.0)):
         nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
         jac = {}
         for measured in (False, True):
@@ -108,12 +117,19 @@ def test_the_dvl_heading_term_at_the_measured_velocity_sees_no_heading_at_rest()
         else:  # under way the measured velocity is the SINS's up to its errors: the Jacobians agree to them
             np.testing.assert_allclose(jac[True], jac[False], atol=0.02)  # the 0.01 m/s velocity error
     # moored, the DVL reads its own velocity drift (0.1 m/s along the body, estimated): the heading
-    # does not turn the drift, so no heading information either (it did before the drift was removed)
+    # does not turn the drift, so no heading information either (it did before the drift was removed),
+    # nor from the sample's own speed noise (0.11 m/s read, its earlier samples' mean 0.1 m/s)
     nom = es.Nominal(0.8, 2.2, 0.0, np.zeros(3), c_bn, np.zeros(3))
-    m = dvl.DvlAiding(True).measurement(p, nom, 0.0, np.array([0.1, 0.0, 0.0]))
     x0 = np.zeros(17)
     x0[es.DVL_VELOCITY] = 0.1
-    assert np.linalg.norm(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0))[:, es.ATT.stop - 1]) < 1e-12
+    for reading in (0.1, 0.11):
+        m = dvl.DvlAiding(True).measurement(p, nom, 0.0, _dvl_z(reading, 0.0, recent=(0.0, 0.1)))
+        assert np.linalg.norm(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0))[:, es.ATT.stop - 1]) < 1e-12
+    # the column is the earlier samples' mean less the drift, turned: 0.01 m/s along the body, across it
+    m = dvl.DvlAiding(True).measurement(p, nom, 0.0, _dvl_z(0.1, 0.0, recent=(0.0, 0.11)))
+    column = np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0))[:, es.ATT.stop - 1]
+    forward = c_bn[:2, 1]
+    assert np.linalg.norm(column) == pytest.approx(0.01, rel=1e-3) and abs(column @ forward) < 1e-12
 
 
 @pytest.mark.parametrize("measured_heading", [False, True])
@@ -123,10 +139,10 @@ def test_the_dvl_velocity_drift_does_not_move_with_the_sample_s_own_noise(measur
     noise also sits in the residual, or the gain correlates with the noise and biases the
     estimate (it did: dVd lay along the measured direction, which biased dVd under way and made
     the velocity error 6 sigma as the ship got under way; the measured-heading form turned the
-    measured velocity). Readings 0.01 m/s and 0.6 deg apart give the same Jacobian under way
-    (dVd along the predicted velocity) and the same dVd column at rest, there along the earlier
-    samples' reference direction (z[2]); the measured-heading form's heading column at rest is
-    the measured velocity by design (its across-track noise meets only the along-track residual)."""
+    measured velocity under way, and at rest its speed noise became a heading column across the
+    track). Readings 0.01 m/s and 0.6 deg apart give the same Jacobian under way (dVd along the
+    predicted velocity) and at rest, where dVd lies along the earlier samples' reference direction
+    (z[2]) and the measured-heading form turns their mean velocity (z[3:5])."""
     import jax
 
     heading = np.deg2rad(30.0)
@@ -141,8 +157,8 @@ def test_the_dvl_velocity_drift_does_not_move_with_the_sample_s_own_noise(measur
         jacobians = []
         for speed_noise, angle_noise in ((-0.01, -0.005), (0.01, 0.005)):
             speed = np.hypot(6.0, 9.0) if v_sins.any() else 0.1  # moored, the DVL reads its own drift
-            z = np.array([speed + speed_noise, reference + angle_noise, reference])
-            m = sensor.measurement(p, nom, 0.0, z)
+            steady = (speed * np.sin(reference), speed * np.cos(reference))  # the earlier samples' mean
+            m = sensor.measurement(p, nom, 0.0, _dvl_z(speed + speed_noise, reference + angle_noise, reference, steady))
             jacobians.append(np.asarray(jax.jacfwd(lambda x: m.h(x, nom, *m.args))(x0)))
         if v_sins.any():
             np.testing.assert_allclose(jacobians[0], jacobians[1], atol=1e-12)
@@ -151,8 +167,8 @@ def test_the_dvl_velocity_drift_does_not_move_with_the_sample_s_own_noise(measur
             assert abs(np.arccos(column @ turned / np.linalg.norm(column)) - 2e-4) < 1e-9
             assert np.linalg.norm(column) == pytest.approx(1.0 + 1e-4, rel=1e-9)  # (1 + dC)
         else:  # at rest: dVd along the reference direction (to dDelta = 2e-4 rad), whatever the sample reads
+            np.testing.assert_allclose(jacobians[0], jacobians[1], atol=1e-12)
             column = jacobians[0][:, es.DVL_VELOCITY]
-            np.testing.assert_allclose(jacobians[1][:, es.DVL_VELOCITY], column, atol=1e-12)
             k = heading + reference
             assert np.arccos(column @ [np.sin(k), np.cos(k)] / np.linalg.norm(column)) < 3e-4
 
@@ -355,3 +371,34 @@ def test_metrics_beyond_position_velocity_heading_cep_and_final_state_errors():
     assert s["max_heading_error_deg"] == pytest.approx(-3.0)  # 359 - 3 against 359, wrapped; signed
     assert s["rmse_heading_deg"] == pytest.approx(np.sqrt((90 * 4 + 10 * 9) / 100))
     assert s["final_error_gyro_drift_x_radps"] == pytest.approx(-3e-7) and "final_error_clock_bias_m" not in s
+
+
+def _moored_east_gyro_share(linearisation: str) -> float:
+    """The filter's sigma of the east gyro drift after an hour aligned on a mooring, over its prior."""
+    exp = config.load(PAPER_BASE, [
+        "sensors=[dvl]", "duration_s=3600", "metrics.eval_start_s=0", "alignment.kind=coarse",
+        "initial_errors.lat_deg=0", "initial_errors.lon_deg=0", f"dvl.heading_linearisation={linearisation}",
+        "trajectory.segments=[{start_s: 0.0, end_s: 3600.0, accel_east_mps2: 0.0, accel_north_mps2: 0.0}]"])
+    r = run_experiment(exp, 0)
+    c_bn = np.asarray(attitude.quat_to_dcm(r.records["q"][-1]))
+    east = np.zeros(es.N)
+    east[es.GYRO.start:es.GYRO.start + 2] = c_bn[0, :2] / np.linalg.norm(c_bn[0, :2])  # body x/y's share of East
+    return float(np.sqrt(east @ r.records["P"][-1] @ east) / exp.filter.initial_sigma.gyro_drift_radps)
+
+
+@pytest.mark.parametrize("linearisation", ["estimate", "measurement"])
+def test_a_moored_filter_learns_nothing_the_mooring_cannot_tell(linearisation, monkeypatch):
+    """On a mooring a velocity-aided SINS sees its heading only through gyrocompassing, as
+    omega_N phi_U + eps_E: the east gyro drift alone is unobservable there, and a filter whose
+    sigma of it falls has taken something else for information. Both DVL forms keep at least
+    95 % of its prior over an hour at rest (98 % and 97 %). The measurement form turned the
+    sample's own reading at rest until 2026-12-24: its 0.01 m/s speed noise, along the track,
+    became a heading column across it, where R is tightest (3 mm/s), and each sample read as
+    heading: 85 % after an hour (68 % after three; over 30 runs of three hours the heading's
+    normalised squared error was 3.9: docs/model.md, "SINS/DVL consistency"). That form is
+    rebuilt here (the earlier samples' mean replaced by the sample itself) to show the test fails it."""
+    assert _moored_east_gyro_share(linearisation) > 0.95
+    if linearisation == "measurement":
+        monkeypatch.setattr(dvl, "_recent_mean", lambda t, speed, angle, window: np.column_stack(
+            [speed * np.sin(angle), speed * np.cos(angle)]))
+        assert _moored_east_gyro_share(linearisation) < 0.9

@@ -142,11 +142,13 @@ class Dvl(Stream):
     # across_track_noise^2 + (speed x drift_angle_noise)^2, at least this squared)
     across_track_sigma_floor_mps: PositiveFloat = 0.003
     # the velocity the filters turn by the heading error in the DVL model (docs/model.md,
-    # "SINS/DVL consistency"): measurement, the DVL's own velocity, which carries no heading
-    # information at rest, or estimate, the corrected SINS velocity (eq. 10 as printed)
+    # "SINS/DVL consistency"): measurement, at rest the DVL's own velocity (the mean of the
+    # earlier samples of reference_window_s), which carries no heading information there, or
+    # estimate, the corrected SINS velocity (eq. 10 as printed)
     heading_linearisation: Literal["measurement", "estimate"] = "measurement"
     # the window of earlier samples whose mean direction the filters take for the DVL's velocity
-    # drift at low speed: not the sample's own, whose noise would bias the drift (docs/model.md)
+    # drift at low speed, and whose mean velocity the measurement form turns at rest: not the
+    # sample's own, whose noise would bias the drift and read as heading (docs/model.md)
     reference_window_s: PositiveFloat = 1.0
 
     @property

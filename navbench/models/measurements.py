@@ -93,22 +93,26 @@ def _dvl_terms(x, nom: Nominal, reference, measured):
     return v, a, w, dvl_direction(_turn(a, v), reference, w)
 
 
-def dvl_predicted(x, nom: Nominal, reference, measured):
+def dvl_predicted(x, nom: Nominal, reference, measured, recent=None):
     """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
     (alpha_z) plus dDelta, plus dVd along that turned velocity (dvl_direction; the earlier samples'
-    reference direction at low speed), all scaled by (1 + dC). measured: the DVL's n' velocity z."""
+    reference direction at low speed), all scaled by (1 + dC). measured: the DVL's n' velocity z;
+    recent (unused here): the earlier samples' mean n' velocity."""
     v, a, _, d = _dvl_terms(x, nom, reference, measured)
     return (1.0 + x[es.DVL_SCALE]) * (_turn(a, v) + x[es.DVL_VELOCITY] * d)
 
 
-def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured):
-    """dvl_predicted with the heading error turning, at rest, the DVL's measured n' velocity, its
-    own errors removed, instead of the corrected one: v + (R(a) - I) u with u = z / (1 + dC) - dVd d,
-    blended into the corrected velocity as the ship gets under way (under_way). Equal to first
-    order (u is the velocity up to the errors), but at rest its heading Jacobian is the measured
-    velocity's, zero: neither a SINS velocity error nor the DVL's velocity drift (which the heading
-    does not turn) makes a moored ship's DVL reading look like heading information; under way it
-    is the corrected velocity's, free of the measurement's noise (docs/model.md)."""
+def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured, recent):
+    """dvl_predicted with the heading error turning, at rest, the velocity the DVL measured, its own
+    errors removed, instead of the corrected one: v + (R(a) - I) u with u = recent / (1 + dC) - dVd d,
+    recent the mean n' velocity of the earlier samples (sensors.dvl._recent_mean), blended into the
+    corrected velocity as the ship gets under way (under_way). Equal to first order (u is the
+    velocity up to the errors), but at rest the heading Jacobian is u's, about zero: neither a SINS
+    velocity error nor the DVL's velocity drift (which the heading does not turn) makes a moored
+    ship's DVL reading look like heading information. u is not the sample's own reading: its speed
+    noise, turned across the track where R is tightest, read as heading (on a mooring the east gyro
+    drift, which a moored SINS cannot tell from its heading, then came out of the noise: docs/model.md);
+    the earlier samples' mean carries none of the sample's noise and a third of its spread."""
     v, a, w, d = _dvl_terms(x, nom, reference, measured)
-    u = w * v + (1.0 - w) * (measured / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
+    u = w * v + (1.0 - w) * (recent / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
     return (1.0 + x[es.DVL_SCALE]) * (v + _turn(a, u) - u + x[es.DVL_VELOCITY] * d)

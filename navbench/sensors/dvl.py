@@ -96,6 +96,14 @@ def _window_sums(t_s, values, window_s: float):
     return total[i] - total[first], i - first
 
 
+def _recent_mean(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
+    """The mean DVL velocity (right, forward; m/s) of each sample's earlier samples in
+    [t - window_s, t) (_window_sums), 0 where there is none."""
+    direction = np.column_stack([np.sin(drift_angle_rad), np.cos(drift_angle_rad)])
+    velocity, count = _window_sums(t_s, speed_mps[:, None] * direction, window_s)
+    return velocity / np.maximum(count, 1)[:, None]
+
+
 def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
     """Each sample's reference drift angle (rad): the axis of the samples in [t - window_s, t),
     their axial mean weighted by |speed| (the doubled angles' mean, halved), so that it carries
@@ -105,12 +113,10 @@ def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.
     there at the under-way speed (measurements.UNDER_WAY_MPS[0]: a ship going astern). 0 (the
     body's axis) where no earlier sample is that recent."""
     t_s, speed_mps, drift_angle_rad = np.asarray(t_s), np.asarray(speed_mps), np.asarray(drift_angle_rad)
-    direction = np.column_stack([np.sin(drift_angle_rad), np.cos(drift_angle_rad)])
     doubled = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)])
     axial, _ = _window_sums(t_s, doubled, window_s)
-    velocity, count = _window_sums(t_s, speed_mps[:, None] * direction, window_s)
     bow = np.where(np.hypot(axial[:, 0], axial[:, 1]) > 0.0, 0.5 * np.arctan2(axial[:, 0], axial[:, 1]), 0.0)
-    mean = velocity / np.maximum(count, 1)[:, None]
+    mean = _recent_mean(t_s, speed_mps, drift_angle_rad, window_s)
     astern = (np.hypot(mean[:, 0], mean[:, 1]) >= measurements.UNDER_WAY_MPS[0]) & \
         (mean[:, 0] * np.sin(bow) + mean[:, 1] * np.cos(bow) < 0.0)
     return np.where(astern, bow - np.copysign(np.pi, bow), bow)
@@ -152,10 +158,12 @@ class DvlAiding:
         return simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index)
 
     def samples(self, rec: DvlRecord) -> Samples:
-        """z: the measured speed and drift angle, and the reference drift angle of the earlier
-        samples (reference_angle_rad), the direction of the velocity drift at low speed."""
-        reference = reference_angle_rad(rec.t_s, rec.speed_mps, rec.drift_angle_rad, self.reference_window_s)
-        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad, reference]))
+        """z: the measured speed and drift angle, the reference drift angle of the earlier samples
+        (reference_angle_rad), the direction of the velocity drift at low speed, and their mean
+        velocity (right, forward: _recent_mean), the velocity the measured-heading form turns at rest."""
+        window = (rec.t_s, rec.speed_mps, rec.drift_angle_rad, self.reference_window_s)
+        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad,
+                                                                reference_angle_rad(*window), _recent_mean(*window)]))
 
     def params(self, exp) -> DvlParams:
         dvl = exp.dvl
@@ -192,8 +200,8 @@ class DvlAiding:
         """R as simulated: the speed noise along the measured direction d, the across-track noise
         and speed x the drift-angle noise across it, R = s_v^2 d d^T + max(s_c^2 + V^2 s_a^2,
         floor^2) d_perp d_perp^T; h's low-speed direction of the velocity drift: the reference
-        drift angle z[2] (samples)."""
-        speed, angle, reference = z[0], z[1], z[2]
+        drift angle z[2], and the earlier samples' mean velocity z[3:5] (samples), both in n'."""
+        speed, angle, reference, (right, forward) = z[0], z[1], z[2], z[3:5]
         heading = jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1])
         direction = measurements.dvl_observed(1.0, angle, heading)
         across = jnp.array([direction[1], -direction[0]])
@@ -201,4 +209,6 @@ class DvlAiding:
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
         z = speed * direction
         h = measurements.dvl_predicted_measured_heading if self.measured_heading else measurements.dvl_predicted
-        return Measurement(z, h, r, (measurements.dvl_observed(1.0, reference, heading), z))
+        recent = jnp.array([forward * jnp.sin(heading) + right * jnp.cos(heading),
+                            forward * jnp.cos(heading) - right * jnp.sin(heading)])
+        return Measurement(z, h, r, (measurements.dvl_observed(1.0, reference, heading), z, recent))
