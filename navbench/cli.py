@@ -131,7 +131,7 @@ def run(
     if plan:
         _print_plan(tasks, runs.plan_status(tasks, reuse))
         return
-    from navbench import executors, store, tables
+    from navbench import dask_batch, executors, store, tables
     from navbench.progress import RichProgress
 
     terminated = []
@@ -144,7 +144,7 @@ def run(
     try:
         result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse,
                                      no_worker_timeout_s=no_worker_timeout_s, batch=batch)
-    except executors.SchedulerUnreachable as exc:
+    except dask_batch.SchedulerUnreachable as exc:
         fail(str(exc))
     except store.StoreError as exc:
         fail(str(exc), 3)

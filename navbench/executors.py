@@ -12,20 +12,12 @@ Progress is reported to a NoProgress-like object (the CLI passes a rich progress
 from __future__ import annotations
 
 import os
-import time
 from dataclasses import dataclass, field
 
-from navbench import provenance, results_table, store
+from navbench import dask_batch, provenance, results_table, store
+from navbench.dask_batch import BatchStopped
 from navbench.execute import run_tasks
 from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, make_way, structure, write_manifests
-
-
-class BatchStopped(RuntimeError):
-    """The batch cannot go on (scheduler lost, no live workers); the message is one line."""
-
-
-class SchedulerUnreachable(BatchStopped):
-    """--scheduler names no scheduler that answers (or is malformed)."""
 
 
 class NoProgress:
@@ -94,14 +86,15 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     SchedulerUnreachable is raised before anything runs. store.StoreError: the store cannot be written."""
     progress = progress or NoProgress()
     result = BatchResult(list(tasks))
-    connection = _connect(scheduler, workers, connect_timeout_s) if executor == "dask" else None  # refused first
+    connection = (dask_batch.connect(scheduler, workers or default_workers(), connect_timeout_s)
+                  if executor == "dask" else None)  # refused first
     made = provenance.batch(executor, {"serial": 1, "local": workers or default_workers()}.get(executor), batch or DEFAULT_BATCH)
     try:
         for t in tasks:  # a complete run of another config set aside: never replaced, never listed
             make_way(t)
         write_manifests(tasks)
     except BaseException:
-        _close(connection)
+        dask_batch.close(connection)
         raise
     for parent in dict.fromkeys(t.folder.parent for t in tasks):
         store.remove_stale(parent)
@@ -176,9 +169,9 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         note = f"nothing to do: {len(tasks)} runs complete" + (
             f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
     if primaries and executor == "local":
-        connection = _connect(None, workers, connect_timeout_s)
+        connection = dask_batch.connect(None, workers or default_workers(), connect_timeout_s)
     elif not primaries:
-        _close(connection)
+        dask_batch.close(connection)
     progress.start(len(primaries) + n_alias, note)
     try:
         if not primaries:
@@ -186,8 +179,8 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         elif executor == "serial":
             _run_serial(chunks(primaries, batch), finished, state, progress, cache_dir)
         else:
-            _run_dask(chunks(primaries, batch), finished, state, progress, connection, scheduler, cache_dir,
-                      no_worker_timeout_s)
+            dask_batch.run(chunks(primaries, batch), finished, state, progress, connection, scheduler, cache_dir,
+                           no_worker_timeout_s)
     except KeyboardInterrupt:
         result.interrupted = True
     except BatchStopped as exc:
@@ -228,123 +221,3 @@ def _run_serial(chunked, finished, state, progress, cache_dir) -> None:
         state["running"] = 0
         for t, status in zip(chunk, statuses):
             finished(t, status)
-
-
-QUIET_LOGGERS = ("distributed", "distributed.client", "distributed.gc", "tornado", "tornado.application")  # dask's defaults
-
-
-def _connect(scheduler: str | None, workers: int | None, connect_timeout_s: float):
-    import logging
-
-    from distributed import Client, LocalCluster
-
-    # faults (a lost scheduler, an interrupt, a killed worker) are reported in one line, not by dask's logs:
-    # silenced here, and in the local cluster's worker processes, which read DASK_LOGGING when they start
-    for name in ["distributed", "tornado", *logging.root.manager.loggerDict]:
-        if name.split(".")[0] in ("distributed", "tornado"):
-            logging.getLogger(name).setLevel(logging.CRITICAL + 1)
-    if not scheduler:
-        os.environ.setdefault("DASK_LOGGING", repr(dict.fromkeys(QUIET_LOGGERS, "critical")))
-        cluster = LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
-        return cluster, Client(cluster)
-    try:
-        return None, Client(scheduler, timeout=f"{connect_timeout_s}s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerUnreachable(f"--scheduler {scheduler}: no dask scheduler answered within "
-                                   f"{connect_timeout_s:g} s ({type(exc).__name__})") from None
-
-
-def _lost(client) -> bool:
-    return client.status not in ("running", "newly-created")
-
-
-def _scheduler_errors() -> tuple:
-    """What the dask client raises when its scheduler is gone: a closed comm (CommClosedError, an
-    OSError), a future cancelled under it, or a client already closed (ClosedClientError)."""
-    from concurrent.futures import CancelledError
-
-    from distributed.client import ClosedClientError
-
-    return OSError, CancelledError, ClosedClientError
-
-
-def _scheduler_lost(where: str, left: int, exc: BaseException | None = None) -> BatchStopped:
-    why = f" ({type(exc).__name__})" if exc is not None else ""
-    return BatchStopped(f"lost the dask scheduler at {where}{why}: {left} run(s) left not done")
-
-
-def _statuses(fut, n_runs: int) -> list[dict]:
-    """The statuses of a done chunk's runs: its result, or its error for each run when the worker
-    died (KilledWorker after the scheduler's retries). Fetching either talks to the scheduler."""
-    if fut.status == "finished":
-        return fut.result()
-    exc = fut.exception()
-    return [{"status": "failed", "error": f"{type(exc).__name__}: {exc}"}] * n_runs
-
-
-def _run_dask(chunked, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s=60.0) -> None:
-    import uuid
-
-    cluster, client = connection
-    where = scheduler or "the local cluster"
-    try:
-        batch = uuid.uuid4().hex[:8]
-        futures = {}
-        lost = _scheduler_errors()  # any of them, at submission or fetching a result, stops the batch in one line
-        for i, chunk in enumerate(chunked):
-            try:
-                fut = client.submit(run_tasks, chunk, cache_dir, key=f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}",
-                                    priority=len(chunked) - i, pure=False)
-            except lost as exc:
-                raise _scheduler_lost(where, sum(map(len, chunked)), exc) from None
-            futures[fut] = chunk
-        keys = {f.key: len(c) for f, c in futures.items()}  # a chunk's key -> its runs
-        last_poll, workers_seen = 0.0, time.monotonic()
-        while futures:
-            time.sleep(0.2)
-            for fut in [f for f in futures if f.done()]:
-                if fut.status != "finished" and _lost(client):
-                    break  # cancelled because the scheduler went away: not a failure of the run
-                try:
-                    statuses = _statuses(fut, len(futures[fut]))
-                except lost as exc:
-                    raise _scheduler_lost(where, sum(map(len, futures.values())), exc) from None
-                chunk = futures.pop(fut)
-                fut.release()  # the driver holds the runs now; dask may forget them
-                for task, status in zip(chunk, statuses):
-                    finished(task, status)
-            if _lost(client):
-                raise _scheduler_lost(where, sum(map(len, futures.values())))
-            if time.monotonic() - last_poll > 1.0:
-                last_poll = time.monotonic()
-                try:
-                    nthreads = client.nthreads()
-                    state["running"] = sum(sum(sorted((keys[k] for k in ks if k in keys), reverse=True)[:nthreads.get(w, 1)])
-                                           for w, ks in client.processing().items())
-                except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
-                    nthreads = {"?": 1}
-                if nthreads:
-                    workers_seen = last_poll
-                elif last_poll - workers_seen > no_worker_timeout_s:
-                    raise BatchStopped(f"no live dask worker at {where} for {no_worker_timeout_s:g} s: "
-                                       f"{sum(map(len, futures.values()))} run(s) left not done")
-                progress.update(state["done"], state["failed"], state["running"])
-        state["running"] = 0
-        progress.update(state["done"], state["failed"], 0)
-    finally:
-        _close(connection)
-
-
-def _close(connection) -> None:
-    """Close a (cluster, client) pair of _connect; None: nothing to close."""
-    if connection is None:
-        return
-    cluster, client = connection
-    try:
-        client.close(timeout=5)
-    except Exception:  # noqa: BLE001  (closing a client of a lost scheduler may fail; nothing is left to save)
-        pass
-    finally:
-        if cluster is not None:
-            cluster.close(timeout=10)

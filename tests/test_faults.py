@@ -358,19 +358,69 @@ def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, 
     an OSError fetching a result that was done, a future cancelled under a client still running, a
     closed client), the batch stops with BatchStopped and its one line; a chunk finished before it
     is kept."""
-    from navbench import executors
+    from navbench import dask_batch, executors
 
     tasks = runs.plan(batch.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
     got = []
-    with pytest.raises(executors.BatchStopped) as stopped:
-        executors._run_dask(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s["status"])),
-                            {"done": 0, "failed": 0, "running": 0}, executors.NoProgress(), (None, _Client(loss)),
-                            "tcp://127.0.0.1:1", None)
+    with pytest.raises(dask_batch.BatchStopped) as stopped:
+        dask_batch.run(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s["status"])),
+                       {"done": 0, "failed": 0, "running": 0}, executors.NoProgress(), (None, _Client(loss)),
+                       "tcp://127.0.0.1:1", None)
     message = str(stopped.value)
     assert "\n" not in message and message.startswith("lost the dask scheduler at tcp://127.0.0.1:1"), message
     first = [] if loss == "before-submission" else [(0, "ok-marker")]
     assert message.endswith(f" {3 - len(first)} run(s) left not done"), message
     assert got == first
+
+
+class _ForgettingClient(_Client):
+    """A live scheduler that cancels ("already forgotten", as after a worker's death) the first
+    `forgets` submissions of chunk 1, and runs everything else."""
+
+    def __init__(self, forgets):
+        super().__init__("none")
+        self.forgets, self.keys = forgets, []
+
+    def submit(self, fn, chunk, cache_dir, key, priority, pure):
+        from distributed.client import FutureCancelledError
+
+        self.keys.append(key)
+        if chunk[0].run_index == 1 and self.forgets:
+            self.forgets -= 1
+
+            def fetch():
+                raise FutureCancelledError(key, "already forgotten")
+
+            return _Future(key, chunk, "cancelled", fetch)
+        return _Future(key, chunk, "finished", lambda: [{"status": "ok-marker"}] * len(chunk))
+
+
+@pytest.mark.parametrize("forgets", [1, 4])
+def test_a_chunk_dask_cancels_under_a_live_scheduler_is_submitted_again(tmp_path, forgets):
+    """A future dask cancels while its scheduler is alive (a worker killed while it held the chunk
+    made test_worker_killed_after_completion_and_during_a_run fail now and then: its runs were
+    reported failed) is submitted again under a new key, up to dask_batch.RESUBMITS times; after
+    that its runs fail with dask's reason, and the other chunks complete either way."""
+    from navbench import dask_batch, executors
+
+    tasks = runs.plan(batch.load(config(tmp_path, "forgot", 3)), tmp_path / "runs")
+    got, client = [], _ForgettingClient(forgets)
+    dask_batch.run(
+        executors.chunks(tasks, 1),
+        lambda t, s: got.append((t.run_index, s["status"], s.get("error", ""))),
+        {"done": 0, "failed": 0, "running": 0},
+        executors.NoProgress(),
+        (None, client),
+        None,
+        None,
+    )
+    again = min(forgets, dask_batch.RESUBMITS)
+    assert len(client.keys) == 3 + again and len(set(client.keys)) == len(client.keys)
+    if forgets <= dask_batch.RESUBMITS:
+        assert sorted(got) == [(k, "ok-marker", "") for k in range(3)]
+    else:
+        failed = "cancelled by dask (already forgotten), 4 times"
+        assert sorted(got) == [(0, "ok-marker", ""), (1, "failed", failed), (2, "ok-marker", "")]
 
 
 def _log_errors() -> int:
@@ -389,14 +439,14 @@ def test_the_local_clusters_workers_write_no_dask_log_lines(monkeypatch, capfd):
     seen at the file descriptor the workers inherit."""
     import logging
 
-    from navbench import executors
+    from navbench import dask_batch
 
     monkeypatch.delenv("DASK_LOGGING", raising=False)
-    connection = executors._connect(None, 1, 10.0)
+    connection = dask_batch.connect(None, 1, 10.0)
     try:
         levels = connection[1].run(_log_errors)
     finally:
-        executors._close(connection)
+        dask_batch.close(connection)
     assert levels and all(level > logging.ERROR for level in levels.values()), levels
     assert "navbench-test" not in capfd.readouterr().err
 
