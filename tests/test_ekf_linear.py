@@ -90,7 +90,8 @@ def test_closed_loop_equal_open_loop_differs_at_30_deg():
     position error from 60 s. Closed loop: ekf_linear = ekf to 2 cm (the fed-back states are
     zero at every linearisation; the DVL's drift, not fed back, enters the DVL model through
     second-order cross terms with the heading error, in the heading term and along the predicted
-    velocity: measured 10.5 mm, 3.1 mm before dVd lay along the predicted velocity). Open loop (the SINS free, the estimate holding
+    velocity: measured 4.0 mm; 10.5 mm with the sample's own velocity in the heading term at rest, 3.1 mm before dVd lay
+    along the predicted velocity). Open loop (the SINS free, the estimate holding
     the whole error, 55 km of position among it): ekf_linear is measurably worse (measured: 574 m
     against 6 m; docs/filters.md)."""
     closed = [_max_error(filter__kind=k, initial_errors__phi_z_deg=30.0) for k in ("ekf", "ekf_linear")]
