@@ -101,8 +101,8 @@ def run(chunked, finished, state, progress, connection, scheduler, cache_dir, no
         def submit(i: int, attempt: int, left: int) -> None:
             chunk = chunked[i]
             try:
-                fut = client.submit(run_tasks, chunk, cache_dir, priority=len(chunked) - i, pure=False,
-                                    key=f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}" + (f"-{attempt}" if attempt else ""))
+                key = f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}" + (f"-{attempt}" if attempt else "")
+                fut = client.submit(run_tasks, chunk, cache_dir, key=key, priority=len(chunked) - i, pure=False)
             except lost as exc:
                 raise _scheduler_lost(where, left, exc) from None
             futures[fut], placed[fut], keys[fut.key] = chunk, (i, attempt), len(chunk)

@@ -106,7 +106,8 @@ def test_the_dvl_heading_term_at_rest():
     c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
     p = dvl.DvlAiding().params(config.load(PAPER_BASE))
     for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), _dvl_z(0.0, 0.0), 1.9, 2.1),
-                              (np.array([6.0, 9.0, 0.0]), _dvl_z(np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading), 0.0, 0.0)):
+                              (np.array([6.0, 9.0, 0.0]), _dvl_z(np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading),
+                               0.0, 0.0)):
         nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
         jac = {}
         for measured in (False, True):
