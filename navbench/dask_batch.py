@@ -25,6 +25,8 @@ QUIET_LOGGERS = ("distributed", "distributed.client", "distributed.gc", "tornado
 
 
 def connect(scheduler: str | None, workers: int | None, connect_timeout_s: float):
+    """(cluster, client): a LocalCluster of `workers` single-threaded processes on 127.0.0.1 and its
+    client, or (None, a client of `scheduler`); SchedulerUnreachable when that does not answer."""
     import logging
 
     from distributed import Client, LocalCluster

@@ -86,9 +86,9 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     SchedulerUnreachable is raised before anything runs. store.StoreError: the store cannot be written."""
     progress = progress or NoProgress()
     result = BatchResult(list(tasks))
-    connection = (dask_batch.connect(scheduler, workers or default_workers(), connect_timeout_s)
-                  if executor == "dask" else None)  # refused first
-    made = provenance.batch(executor, {"serial": 1, "local": workers or default_workers()}.get(executor), batch or DEFAULT_BATCH)
+    local_workers = workers or default_workers()  # the LocalCluster's processes (executor 'local')
+    connection = dask_batch.connect(scheduler, None, connect_timeout_s) if executor == "dask" else None  # refused first
+    made = provenance.batch(executor, {"serial": 1, "local": local_workers}.get(executor), batch or DEFAULT_BATCH)
     try:
         for t in tasks:  # a complete run of another config set aside: never replaced, never listed
             make_way(t)
@@ -169,7 +169,7 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         note = f"nothing to do: {len(tasks)} runs complete" + (
             f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
     if primaries and executor == "local":
-        connection = dask_batch.connect(None, workers or default_workers(), connect_timeout_s)
+        connection = dask_batch.connect(None, local_workers, connect_timeout_s)
     elif not primaries:
         dask_batch.close(connection)
     progress.start(len(primaries) + n_alias, note)

@@ -55,7 +55,7 @@ def heading_error(x, nom: Nominal):
     return jnp.mod(d + jnp.pi, 2.0 * jnp.pi) - jnp.pi
 
 
-def _turn(a, v):
+def turn(a, v):
     """v (East, North) turned by the angle a, clockwise: R(a) v."""
     ca, sa = jnp.cos(a), jnp.sin(a)
     return jnp.array([ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]])
@@ -90,7 +90,7 @@ def _dvl_terms(x, nom: Nominal, reference, measured):
     v = es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
     a = heading_error(x, nom) + x[es.DVL_ANGLE]
     w = under_way(measured)
-    return v, a, w, dvl_direction(_turn(a, v), reference, w)
+    return v, a, w, dvl_direction(turn(a, v), reference, w)
 
 
 def dvl_predicted(x, nom: Nominal, reference, measured, recent=None):
@@ -99,7 +99,7 @@ def dvl_predicted(x, nom: Nominal, reference, measured, recent=None):
     reference direction at low speed), all scaled by (1 + dC). measured: the DVL's n' velocity z;
     recent (unused here): the earlier samples' mean n' velocity."""
     v, a, _, d = _dvl_terms(x, nom, reference, measured)
-    return (1.0 + x[es.DVL_SCALE]) * (_turn(a, v) + x[es.DVL_VELOCITY] * d)
+    return (1.0 + x[es.DVL_SCALE]) * (turn(a, v) + x[es.DVL_VELOCITY] * d)
 
 
 def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured, recent):
@@ -115,4 +115,4 @@ def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured, recent)
     the earlier samples' mean carries none of the sample's noise and a third of its spread."""
     v, a, w, d = _dvl_terms(x, nom, reference, measured)
     u = w * v + (1.0 - w) * (recent / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
-    return (1.0 + x[es.DVL_SCALE]) * (v + _turn(a, u) - u + x[es.DVL_VELOCITY] * d)
+    return (1.0 + x[es.DVL_SCALE]) * (v + turn(a, u) - u + x[es.DVL_VELOCITY] * d)

@@ -209,6 +209,5 @@ class DvlAiding:
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
         z = speed * direction
         h = measurements.dvl_predicted_measured_heading if self.measured_heading else measurements.dvl_predicted
-        recent = jnp.array([forward * jnp.sin(heading) + right * jnp.cos(heading),
-                            forward * jnp.cos(heading) - right * jnp.sin(heading)])
+        recent = measurements.turn(heading, jnp.array([right, forward]))  # the body's level frame into n'
         return Measurement(z, h, r, (measurements.dvl_observed(1.0, reference, heading), z, recent))
