@@ -105,7 +105,6 @@ def run(
     3 batch stopped (scheduler lost, no workers, store not writable), 130 SIGINT, 143 SIGTERM."""
     import math
     import re
-    import signal
 
     from navbench import config, runs
     from navbench.batch import command_line
@@ -131,28 +130,38 @@ def run(
     if plan:
         _print_plan(tasks, runs.plan_status(tasks, reuse))
         return
-    from navbench import dask_batch, executors, store, tables
+    from navbench import dask_batch, executors, interrupts, store
     from navbench.progress import RichProgress
 
-    terminated = []
+    with interrupts.handled():  # the first SIGINT / SIGTERM stops the batch; later ones wait for its line
+        try:
+            result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(),
+                                         reuse, no_worker_timeout_s=no_worker_timeout_s, batch=batch)
+        except dask_batch.SchedulerUnreachable as exc:
+            fail(str(exc))
+        except store.StoreError as exc:
+            fail(str(exc), 3)
+        except KeyboardInterrupt:  # between batch steps: nothing is half written
+            fail("interrupted before the batch started; nothing was run", interrupts.exit_code(), now=True)
+        try:
+            _report(result, tasks, out)
+        except KeyboardInterrupt:  # while printing: every run is on disk already
+            pass
+        result.interrupted = result.interrupted or interrupts.received()
+        if result.stopped:
+            fail(f"{result.stopped}; {result.summary()}", 3)
+        typer.echo(result.summary(), err=True)
+        if result.interrupted:
+            exit_now(interrupts.exit_code())
+    if result.failed:
+        raise typer.Exit(1)
 
-    def on_sigterm(signum, frame):  # handled like Ctrl-C: finish nothing partial, report what is on disk
-        terminated.append(signum)
-        raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, on_sigterm)
-    try:
-        result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(), reuse,
-                                     no_worker_timeout_s=no_worker_timeout_s, batch=batch)
-    except dask_batch.SchedulerUnreachable as exc:
-        fail(str(exc))
-    except store.StoreError as exc:
-        fail(str(exc), 3)
-    except KeyboardInterrupt:  # between batch steps: nothing is half written
-        fail("interrupted before the batch started; nothing was run", 143 if terminated else 130, now=True)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    if not (result.interrupted or result.stopped):
+def _report(result, tasks, out: Path) -> None:
+    """A finished batch's tables (none if it was stopped), then its damaged and failed runs."""
+    from navbench import interrupts, tables
+
+    if not (result.interrupted or result.stopped or interrupts.received()):
         for folder in dict.fromkeys(t.folder.parent for t in tasks):
             try:
                 typer.echo(tables.experiment_table(folder, "md"))
@@ -164,13 +173,6 @@ def run(
         typer.echo(f"failed: {label}: {err} (traceback in {out / label / 'error.txt'})", err=True)
     if len(result.failed) > 20:
         typer.echo(f"... and {len(result.failed) - 20} more failed runs", err=True)
-    if result.stopped:
-        fail(f"{result.stopped}; {result.summary()}", 3)
-    typer.echo(result.summary(), err=True)
-    if result.interrupted:
-        exit_now(143 if terminated else 130)
-    if result.failed:
-        raise typer.Exit(1)
 
 
 def _print_plan(tasks, status: list[str]) -> None:
@@ -290,9 +292,7 @@ def view(
 ):
     """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer, its servers on 127.0.0.1
     and Rerun's analytics off; --web prints its address once it is up. SIGTERM and Ctrl-C stop it."""
-    import signal
-
-    from navbench import viewer
+    from navbench import interrupts, viewer
 
     rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
     if not rrd.is_file():
@@ -301,27 +301,19 @@ def view(
         port, grpc_port = viewer.ports(web, port, grpc_port)
     except ValueError as exc:
         fail(str(exc))
-    terminated = []
-
-    def stop(signum, frame):
-        terminated.append(signum)
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, stop)
-    try:
-        with viewer.running(rrd, web, port, grpc_port) as proc:
-            if web:
-                typer.echo(f"serving {rrd} at {viewer.url(port, grpc_port)} (Ctrl-C to stop)", err=True)
-                typer.echo(f"ports: web viewer {port}, gRPC {grpc_port}; from another machine forward both "
-                           f"(ssh -L {port}:127.0.0.1:{port} -L {grpc_port}:127.0.0.1:{grpc_port} HOST) "
-                           "and open the same address", err=True)
-            code = proc.wait()
-    except viewer.ViewerError as exc:
-        fail(str(exc), 1)
-    except KeyboardInterrupt:
-        code = 143 if terminated else 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    with interrupts.handled():
+        try:
+            with viewer.running(rrd, web, port, grpc_port) as proc:
+                if web:
+                    typer.echo(f"serving {rrd} at {viewer.url(port, grpc_port)} (Ctrl-C to stop)", err=True)
+                    typer.echo(f"ports: web viewer {port}, gRPC {grpc_port}; from another machine forward both "
+                               f"(ssh -L {port}:127.0.0.1:{port} -L {grpc_port}:127.0.0.1:{grpc_port} HOST) "
+                               "and open the same address", err=True)
+                code = proc.wait()
+        except viewer.ViewerError as exc:
+            fail(str(exc), 1)
+        except KeyboardInterrupt:
+            code = interrupts.exit_code()
     raise typer.Exit(code)
 
 

@@ -10,6 +10,7 @@ import os
 import time
 from concurrent.futures import CancelledError
 
+from navbench import interrupts
 from navbench.execute import run_tasks
 
 
@@ -114,6 +115,7 @@ def run(chunked, finished, state, progress, connection, scheduler, cache_dir, no
         last_poll, workers_seen = 0.0, time.monotonic()
         while futures:
             time.sleep(0.2)
+            interrupts.check()
             for fut in [f for f in futures if f.done()]:
                 if fut.status != "finished" and _lost(client):
                     break  # cancelled because the scheduler went away: not a failure of the run

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 
-from navbench import dask_batch, provenance, results_table, store
+from navbench import dask_batch, interrupts, provenance, results_table, store
 from navbench.dask_batch import BatchStopped
 from navbench.execute import run_tasks
 from navbench.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, make_way, structure, write_manifests
@@ -215,6 +215,7 @@ def chunks(tasks: list[Task], batch: int | None = None) -> list[list[Task]]:
 
 def _run_serial(chunked, finished, state, progress, cache_dir) -> None:
     for chunk in chunked:
+        interrupts.check()  # a signal whose KeyboardInterrupt CPython swallowed stops the batch here
         state["running"] = len(chunk)
         progress.update(state["done"], state["failed"], len(chunk))
         statuses = run_tasks(chunk, cache_dir)

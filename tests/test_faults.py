@@ -12,9 +12,11 @@ cluster listens on 127.0.0.1 only, every subprocess is bounded in time and kille
 import errno
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -208,6 +210,52 @@ def test_signal_reports_the_runs_on_disk(tmp_path, env, procs, sig, code):
     time.sleep(1.0)
     assert not [k for k in procs.seen if k.is_running() and k.status() != psutil.STATUS_ZOMBIE], "workers left running"
     no_partial(out)
+    if len(before) < n:
+        rerun_does_the_rest(cfg, out, env, before, n)
+
+
+def _stderr_lines(proc) -> list[str]:
+    """proc's stderr lines as they come (a reader thread appends them)."""
+    lines: list[str] = []
+    threading.Thread(target=lambda: lines.extend(iter(proc.stderr.readline, "")), daemon=True).start()
+    return lines
+
+
+@pytest.mark.slow
+def test_repeated_interrupts_of_a_serial_batch_at_random_moments(tmp_path, env, procs):
+    """Issue 23 item 6 (one SIGINT in three once ended in a segmentation fault, exit 139): a serial
+    batch interrupted at seeded random moments once it has begun (while JAX compiles and runs),
+    some times twice in quick succession, exits 130 with its one line and no traceback every time,
+    leaves nothing partial, and the reruns complete the rest without rewriting a complete run."""
+    n, out, rng = 8, tmp_path / "runs", random.Random(23)
+    cfg = config(tmp_path, "si", n, duration_s=1200.0)  # 2-3 s a run once compiled: the moments fall inside the batch
+    tasks = tasks_of(cfg, out)
+    for attempt in range(5):
+        before = inodes(tasks)
+        if len(before) == n:
+            break
+        driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--executor", "serial", "--out", str(out)],
+                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        procs.procs.append(driver)
+        lines = _stderr_lines(driver)
+        wait_for(lambda: any("to do" in line for line in lines), driver, what=f"attempt {attempt}")
+        time.sleep(rng.uniform(0.0, 6.0))
+        if driver.poll() is not None:  # it finished first: nothing left to interrupt
+            assert driver.returncode == 0, "".join(lines)
+            break
+        driver.send_signal(signal.SIGINT)
+        if rng.random() < 0.5:
+            time.sleep(rng.uniform(0.0, 0.3))
+            driver.send_signal(signal.SIGINT)
+        driver.wait(timeout=120)
+        time.sleep(0.2)  # the reader's last lines
+        err = "".join(lines)
+        assert driver.returncode == 130, (attempt, driver.returncode, err)
+        assert "Exception ignored" not in err, err
+        one_line(err, "interrupted:")
+        no_partial(out)
+        assert {k: v for k, v in inodes(tasks).items() if k in before} == before
+    before = inodes(tasks_of(cfg, out))
     if len(before) < n:
         rerun_does_the_rest(cfg, out, env, before, n)
 
