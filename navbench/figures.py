@@ -64,6 +64,24 @@ def _plain_ticks(ax) -> None:
     ax.yaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
 
 
+WIDE = 30.0  # positive values spanning more than this factor get a logarithmic axis; fewer, a linear one
+
+
+def _log_if_wide(ax, values) -> None:
+    """A logarithmic y axis with plain tick labels where the finite positive `values` span more
+    than WIDE times (one line would flatten the others), ticked at 1, 2, 5 x 10^k within three
+    decades (else one decade's tick may be the only label); else the linear one stays."""
+    from matplotlib.ticker import LogLocator
+
+    v = np.concatenate([np.ravel(np.asarray(x, float)) for x in values])
+    v = v[np.isfinite(v) & (v > 0)]
+    if v.size and v.max() > WIDE * v.min():
+        ax.set_yscale("log")
+        if v.max() < 1000.0 * v.min():
+            ax.yaxis.set_major_locator(LogLocator(10.0, subs=(1.0, 2.0, 5.0)))
+        _plain_ticks(ax)
+
+
 FEW_RUNS = 5  # up to this many Monte Carlo runs a figure draws each run; more: their median and 5-95 % band
 
 
@@ -132,13 +150,13 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
             shaded |= _band(ax, t[keep] / per, y, colour, style, label)
             ax.set_ylabel(ylabel)
         scale.append(float(np.percentile(np.stack([r["position_error_m"][: len(t)] for r in runs])[:, keep], 95)))
-    if len(scale) > 1 and min(scale) > 0 and max(scale) / min(scale) > 20:  # one row would flatten the others
+    if len(scale) > 1 and min(scale) > 0 and max(scale) > WIDE * min(scale):  # one row would flatten the others
         for ax in axes[:2]:
             ax.set_yscale("symlog", linthresh=min(scale))
             _plain_ticks(ax)
         axes[2].set_yscale("log")
         _plain_ticks(axes[2])
-        axes[0].set_title(f"(rows differ by more than 20 times: linear within ±{min(scale):.3g} m, "
+        axes[0].set_title(f"(rows differ by more than {WIDE:g} times: linear within ±{min(scale):.3g} m, "
                           "logarithmic beyond; position logarithmic)", fontsize=8)
     if two:
         shaded |= _difference_panel(axes[3], groups, t_from_s)
@@ -187,9 +205,8 @@ def sweep_figure(groups: list[dict], title: str = ""):
         if not numeric:  # a recording by its folder's name (the run config holds its whole path)
             names = [Path(c).name for c in cats] if xkey == "recording" else cats
             ax.set_xticks(range(len(cats)), names, rotation=45 if sum(map(len, names)) > 60 else 0)
-        vals = [g["max_position_error_m" if "Maximal" in ylabel else "rmse_position_m"]["worst"] for g in groups]
-        if min(vals) > 0 and max(vals) / min(vals) > 30:
-            ax.set_yscale("log")
+        key = "max_position_error_m" if "Maximal" in ylabel else "rmse_position_m"
+        _log_if_wide(ax, [[g[key]["worst"], g[key]["mean"] - (g[key]["std"] or 0.0)] for g in groups])
     axes[0].legend(fontsize=7)
     if title:
         fig.suptitle(title)
@@ -201,12 +218,14 @@ def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = "
     """The ensemble NEES of 7 and 17 states and the ensemble NIS of each sensor against time (in
     s, min or h by the window: time_unit), one colour per table line (label,
     results.ensemble_consistency, record times in s), each with its 95 % band for the line's runs
-    (dashed; the NIS band follows the updates pooled in each interval)."""
+    (dashed; the NIS band follows the updates pooled in each interval); a panel logarithmic only
+    where its values span more than WIDE times."""
     stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
     unit, per = time_unit(max(float(t[-1] - t[0]) for _, _, t in lines))
     fig, axes = plt.subplots(len(stats), 1, figsize=(8, 2.4 * len(stats) + 0.8), sharex=True, constrained_layout=True,
                              squeeze=False)
     for ax, key in zip(axes[:, 0], stats):
+        drawn = [c[key] for _, c, _ in lines if c.get(key) is not None]
         for i, (label, c, t_s) in enumerate(lines):
             e = c.get(key)
             if e is None:
@@ -216,8 +235,7 @@ def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = "
             ax.plot(t, e.lo, color=f"C{i}", lw=0.8, ls="--")
             ax.plot(t, e.hi, color=f"C{i}", lw=0.8, ls="--")
             ax.axhline(e.dim, color="k", lw=0.5)
-        ax.set_yscale("log")
-        _plain_ticks(ax)
+        _log_if_wide(ax, [a for e in drawn for a in (e.value, e.lo, e.hi)])
         ax.set_ylabel(key.replace("nees_", "NEES ").replace("nis_", "NIS "))
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(loc="upper right", fontsize=8)

@@ -5,6 +5,7 @@ import csv
 import io
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -297,3 +298,50 @@ def test_error_figure_draws_few_runs_each_and_many_as_a_band(n_runs):
 
 def test_the_time_axis_unit_follows_the_window():
     assert [figures.time_unit(s)[0] for s in (510.0, 1200.0, 3600.0, 10800.0, 36000.0)] == ["s", "s", "min", "min", "h"]
+
+
+def _labelled_ticks(ax) -> list[str]:
+    """The y tick labels drawn within the axis's view."""
+    ax.figure.canvas.draw()
+    lo, hi = sorted(ax.get_ylim())
+    return [t.get_text() for t in ax.get_yticklabels() if t.get_text() and lo <= t.get_position()[1] <= hi]
+
+
+def _figures(span: float, rng) -> list:
+    """An error, a consistency and a sweep figure of 3 runs a line, their second line `span` times the first."""
+    errors = [("EKF", _series(3, 600.0, rng)), ("CKF", [{k: v * (span if k != "t_s" else 1.0) for k, v in r.items()}
+                                                        for r in _series(3, 600.0, rng)])]
+    t = np.linspace(0.0, 600.0, 100)
+    ensemble = [(label, {"nees_7": SimpleNamespace(value=m * (6.0 + np.sin(t / 50.0)), lo=np.full(100, 4.4 * m),
+                                                   hi=np.full(100, 10.2 * m), dim=7, runs=3)}, t)
+                for label, m in (("SINS/DVL", 1.0), ("SINS/BD", span))]
+    points = [{"row": row, "point": {"dvl.interval_s": x},
+               **{k: {"mean": m * x, "std": 0.1 * m * x, "worst": 1.3 * m * x} for k in ("max_position_error_m", "rmse_position_m")}}
+              for row, m in (("a", 10.0), ("b", 10.0 * span)) for x in (1.0, 1.5, 2.0)]
+    return [figures.error_figure(errors, t_from_s=60.0), figures.consistency_figure(ensemble),
+            figures.sweep_figure(points)]
+
+
+@pytest.mark.parametrize("span", [2.0, 300.0], ids=["alike", "apart"])
+def test_an_axis_is_logarithmic_only_where_its_lines_are_far_apart_and_always_has_labelled_ticks(span):
+    """Issue 23 item 12: with few runs and lines of one size, every y axis is linear; with one line
+    300 times another, the axes they share are logarithmic (symlog for signed errors), since a
+    linear one would flatten the smaller, while the difference panel, without a transient that
+    dwarfs its scored window, stays linear; every y axis shows at least two labelled ticks."""
+    apart = span > figures.WIDE
+    expected = [["symlog", "symlog", "log", "linear"], ["log"], ["log", "log"]] if apart else [
+        ["linear"] * 4, ["linear"], ["linear"] * 2]
+    for fig, scales in zip(_figures(span, np.random.default_rng(1)), expected):
+        assert [ax.get_yscale() for ax in fig.axes] == scales
+        for ax in fig.axes:
+            assert len(_labelled_ticks(ax)) >= 2, (ax.get_ylabel(), ax.get_ylim(), _labelled_ticks(ax))
+        figures.plt.close(fig)
+
+
+def test_a_logarithmic_axis_within_three_decades_is_ticked_at_1_2_5():
+    """Values from 2 to 70 hold one decade's tick (10): the 1-2-5 ticks label 2, 5, 10, 20, 50."""
+    fig, ax = figures.plt.subplots()
+    ax.plot([0.0, 1.0], [2.0, 70.0])
+    figures._log_if_wide(ax, [[2.0, 70.0]])
+    assert ax.get_yscale() == "log" and {"5", "10", "20", "50"} <= set(_labelled_ticks(ax))
+    figures.plt.close(fig)
