@@ -28,7 +28,9 @@ def _jobs(cfgs: list[Path], overrides, grid=None) -> list[list]:
     (Beidou elevation mask) done once per distinct (trajectory, beidou, duration), or a replay's
     recording read and checked (navbench.replay: imports JAX, its sensors'), before any run starts.
     A bad config or recording is a one-line error naming the file, exit status 2."""
-    from navbench import batch, config, visibility
+    import numpy as np
+
+    from navbench import batch, config, tracks, visibility
 
     try:
         per_file = [batch.load(cfg, overrides or [], grid or []) for cfg in cfgs]
@@ -43,7 +45,7 @@ def _jobs(cfgs: list[Path], overrides, grid=None) -> list[list]:
                 key = (e.trajectory.model_dump_json(), e.beidou.model_dump_json(), e.duration_s)
                 if key not in checked:
                     checked.add(key)
-                    visibility.check(e, source=str(cfg))
+                    visibility.check(e, tracks.motion(e, np, str(cfg)), source=str(cfg))
     except config.ConfigError as exc:
         fail(str(exc))
     return per_file

@@ -23,7 +23,7 @@ def simulate(
     (docs/recordings.md: recording.yaml, one CSV per stream with unit-named columns and shortest
     round-trip floats, reference.csv at every fusion tick; beidou.csv with each satellite's ECEF
     position and velocity at transmit time), truth.csv and the track figure."""
-    from navbench import __version__, batch, config, figures, recording, simulation, store
+    from navbench import __version__, batch, config, figures, recording, simulation, store, tracks
 
     check_out(out)
     try:
@@ -35,7 +35,8 @@ def simulate(
     if run_index < 0:
         fail(f"--run-index: must be >= 0, got {run_index}")
     try:
-        tables = simulation.simulate(exp, truth_rate_hz, run_index=run_index, source=str(cfg))
+        tables = simulation.simulate(exp, truth_rate_hz, run_index=run_index, source=str(cfg),
+                                     motion=tracks.motion(exp, source=str(cfg)))
     except config.ConfigError as exc:
         fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench import provenance, replay, series, simulation, store
+from navbench import provenance, replay, series, simulation, store, tracks
 from navbench.config import ConfigError, Experiment
 from navbench.integration import run_experiment, run_experiments
 from navbench.runs import Task, config_key, run_config, run_id
@@ -64,7 +64,7 @@ def simulate(exp: Experiment, run_index: int) -> tuple[Motion, simulation.Stream
     reference and the recorded streams of a run replaying a recording (navbench.replay)."""
     if exp.recording is not None:
         return replay.streams(exp, run_index)
-    motion = Motion(exp.trajectory)
+    motion = tracks.motion(exp)
     return motion, simulation.streams(exp, motion, run_index, ideal=ideal_increments(exp, motion))
 
 

@@ -203,7 +203,7 @@ def sweep_figure(groups: list[dict], title: str = ""):
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         if not numeric:  # a recording by its folder's name (the run config holds its whole path)
-            names = [Path(c).name for c in cats] if xkey == "recording" else cats
+            names = [Path(c).name for c in cats] if xkey.endswith("recording") else cats
             ax.set_xticks(range(len(cats)), names, rotation=45 if sum(map(len, names)) > 60 else 0)
         key = "max_position_error_m" if "Maximal" in ylabel else "rmse_position_m"
         _log_if_wide(ax, [[g[key]["worst"], g[key]["mean"] - (g[key]["std"] or 0.0)] for g in groups])

@@ -249,6 +249,20 @@ def _check_reference(path: Path, table: Table) -> None:
         _fail(path, "t_s", 1, "the reference must start at t = 0 s (a replay starts from it)")
 
 
+def reference(rec: Recording, duration_s: float, use: str) -> tuple[np.ndarray, ...]:
+    """The reference's t_s, lat, lon, h (rad, m), v_n (N, 3: ENU) and Euler angles (N, 3: pitch,
+    roll, heading), or a one-line ConfigError naming reference.csv: absent (`use`: what it is
+    needed for), or ending before duration_s."""
+    path = rec.folder / f"{REFERENCE}.csv"
+    table = rec.tables.get(REFERENCE)
+    if table is None:
+        raise ConfigError(f"{path}: file not found ({use})")
+    t, lat, lon, h, ve, vn, vu, pitch, roll, heading = (column(table, c) for c in REFERENCE_COLUMNS)
+    if t[-1] < duration_s - 1e-9:
+        raise ConfigError(f"{path}: ends at t = {t[-1]:g} s, before duration_s ({duration_s:g} s)")
+    return t, lat, lon, h, np.column_stack([ve, vn, vu]), np.column_stack([pitch, roll, heading])
+
+
 def run_keys(meta: Meta) -> dict[str, Any]:
     """What a recording sets in the config of a run replaying it: imu.rate_hz, each stream's
     sampling (interval_s, phase_s, latency_s; Beidou's satellites) and the fix antenna's lever arm

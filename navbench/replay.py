@@ -51,15 +51,9 @@ def _imu(rec: recording.Recording, exp: Experiment):
 def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Table]:
     """The reference trajectory, and its true error states (t_s, true_<state>...: only t_s where
     it has none)."""
-    path = rec.folder / "reference.csv"
-    table = rec.tables.get(recording.REFERENCE)
-    if table is None:
-        raise ConfigError(f"{path}: file not found (a replay starts from the reference at t = 0 and is scored "
-                          "against it)")
-    t, lat, lon, h, ve, vn, vu, pitch, roll, heading = (column(table, c) for c in recording.REFERENCE_COLUMNS)
-    if t[-1] < exp.duration_s - 1e-9:
-        raise ConfigError(f"{path}: ends at t = {t[-1]:g} s, before duration_s ({exp.duration_s:g} s)")
-    ref = Reference(t, lat, lon, h, np.column_stack([ve, vn, vu]), np.column_stack([pitch, roll, heading]))
+    ref = Reference(*recording.reference(rec, exp.duration_s, "a replay starts from the reference at t = 0 and is "
+                                                               "scored against it"))
+    table = rec.tables[recording.REFERENCE]
     true = [j for j, c in enumerate(table.columns) if c.startswith("true_")]
     return ref, Table(("t_s",) + tuple(table.columns[j] for j in true), table.data[:, [0] + true])
 

@@ -98,12 +98,13 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
 
 
 def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
-             source: str = "<config>") -> dict[str, Table]:
+             source: str = "<config>", motion: Motion | None = None) -> dict[str, Table]:
     """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
     as "imu_ideal" if asked), the record of every registered aiding sensor of Monte Carlo
     run `run_index` under its config section's name ("beidou", "dvl", ...: its table()) and the
-    reference of a recording ("reference", reference_table)."""
-    motion = Motion(exp.trajectory)
+    reference of a recording ("reference", reference_table). motion: the truth (default
+    Motion(exp.trajectory); navbench.tracks.motion for a recorded track)."""
+    motion = Motion(exp.trajectory) if motion is None else motion
     s = streams(exp, motion, run_index, source=source)
     t_truth = np.arange(0.0, exp.duration_s + 1e-9, 1.0 / truth_rate_hz)
     out = {

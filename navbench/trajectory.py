@@ -57,6 +57,103 @@ class Reference:
         return Truth(t, y[:, 0], y[:, 1], y[:, 2], y[:, 3:6], nan, y[:, 6:9], nan)
 
 
+class Track:
+    """A recorded track (a recording's reference: navbench.tracks) made evaluable like Motion, so
+    that the configured sensors are simulated along it (issue 21 item 7).
+
+    The horizontal velocity and the Euler angles (heading unwrapped) are C2 cubic splines through
+    the reference's epochs; their derivatives are the acceleration and the attitude rates. The
+    position is integrated from that velocity by eq. (7)'s kinematics, as in Motion (Gauss-Legendre
+    quadrature per interval, iterated on the latitude the radii depend on), from the first epoch,
+    and interpolated by cubic Hermite between the epochs with the exact derivatives there. So the
+    truth is consistent with itself (the IMU follows it), while its position departs from the
+    reference's by what the reference's own velocity does not explain. The height is held at the
+    first epoch's and vU is 0, as for the paper's ship (the simulated IMU has no vertical motion).
+    """
+
+    def __init__(self, t_s, lat, lon, h, v_n, euler, xp=jnp):
+        from scipy.interpolate import CubicSpline
+
+        t = np.asarray(t_s, dtype=float)
+        self.height_m, self._numpy = float(np.asarray(h)[0]), xp is np
+        velocity = CubicSpline(t, np.asarray(v_n, dtype=float)[:, :2])
+        angles = CubicSpline(t, np.column_stack([euler[:, 0], euler[:, 1], np.unwrap(euler[:, 2])]))
+        self._p = dict(x=t, vel=velocity.c, att=angles.c)
+        v_knots = np.column_stack([velocity(t), np.zeros(len(t))])
+        latlon = _integrated_position(self._p, np.array([lat[0], lon[0]], dtype=float), v_knots, self.height_m)
+        self._p.update(latlon=latlon, dlatlon=_latlon_rate(latlon, v_knots, self.height_m, np))
+
+    def truth(self, t) -> Truth:
+        """The truth at times t (s) within the track's epochs."""
+        t = np.asarray(t, dtype=float)
+        lat, lon, v, a, euler, rate = (np.asarray(x) for x in self.state_at(t))
+        return Truth(t, lat, lon, np.full_like(t, self.height_m), v, a, euler, rate)
+
+    def state_at(self, t):
+        """(lat, lon, v_n, a_n, euler, euler_rate) at times t, as arrays of xp (jitted for JAX)."""
+        if self._numpy:
+            return _track_at(self._p, np.asarray(t, dtype=np.float64), np)
+        return _track_at_jitted(self._p, jnp.asarray(t, dtype=jnp.float64))
+
+
+_GL4 = np.polynomial.legendre.leggauss(4)  # nodes and weights on [-1, 1]: exact to degree 7
+
+
+def _pieces(p, t, xp):
+    """The spline interval of each t and the time since its start."""
+    i = xp.clip(xp.searchsorted(p["x"], t, side="right") - 1, 0, len(p["x"]) - 2)
+    return i, t - p["x"][i]
+
+
+def _spline(c, i, dt, xp):
+    """A scipy CubicSpline's value and derivative (coefficients c (4, N-1, ...)) in interval i at dt."""
+    d = dt[..., None]
+    value = ((c[0][i] * d + c[1][i]) * d + c[2][i]) * d + c[3][i]
+    return value, (3.0 * c[0][i] * d + 2.0 * c[1][i]) * d + c[2][i]
+
+
+def _hermite(x, y, dy, i, t, xp):
+    """Cubic Hermite interpolation of y (knots x, derivatives dy) in interval i at t."""
+    step = (x[i + 1] - x[i])[..., None]
+    s = ((t - x[i]) / (x[i + 1] - x[i]))[..., None]
+    h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
+    h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
+    return h00 * y[i] + h10 * step * dy[i] + h01 * y[i + 1] + h11 * step * dy[i + 1]
+
+
+def _integrated_position(p, latlon0, v_knots, h, passes: int = 3) -> np.ndarray:
+    """The latitude and longitude (N, 2) at the epochs x, integrated from latlon0 by eq. (7)'s
+    kinematics along the velocity spline: 4-point Gauss-Legendre quadrature per interval, at the
+    latitude of the previous pass (the radii vary with it by about 1e-8 an interval)."""
+    x = p["x"]
+    nodes, weights = _GL4
+    half = 0.5 * np.diff(x)
+    t_nodes = (x[:-1, None] + half[:, None] * (1.0 + nodes)).ravel()
+    i_nodes = np.repeat(np.arange(len(x) - 1), len(nodes))
+    v_nodes = np.column_stack([_spline(p["vel"], i_nodes, t_nodes - x[i_nodes], np)[0], np.zeros(len(t_nodes))])
+    latlon = np.tile(latlon0, (len(x), 1))
+    for _ in range(passes):
+        at_nodes = _hermite(x, latlon, _latlon_rate(latlon, v_knots, h, np), i_nodes, t_nodes, np)
+        rate = _latlon_rate(at_nodes, v_nodes, h, np).reshape(len(x) - 1, len(nodes), 2)
+        steps = (rate * weights[None, :, None]).sum(1) * half[:, None]
+        latlon = latlon0 + np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+    return latlon
+
+
+def _track_at(p, t, xp):
+    i, dt = _pieces(p, t, xp)
+    v2, a2 = _spline(p["vel"], i, dt, xp)
+    zero = xp.zeros_like(t)[..., None]
+    euler, rate = _spline(p["att"], i, dt, xp)
+    latlon = _hermite(p["x"], p["latlon"], p["dlatlon"], i, t, xp)
+    return (latlon[..., 0], latlon[..., 1], xp.concatenate([v2, zero], -1), xp.concatenate([a2, zero], -1), euler, rate)
+
+
+@jit
+def _track_at_jitted(p, t):
+    return _track_at(p, t, jnp)
+
+
 class Motion:
     """A trajectory config made evaluable at any time in [0, end of the last segment].
 
@@ -69,6 +166,9 @@ class Motion:
     """
 
     def __init__(self, traj: Trajectory, xp=jnp):
+        if traj.recording is not None:
+            raise ValueError("trajectory.recording: a recorded track is read by the pipeline (navbench.tracks.motion), "
+                             "which passes it to the simulator")
         self.height_m, self._numpy = traj.height_m, xp is np
         seg_t = np.array([s.start_s for s in traj.segments] + [traj.segments[-1].end_s])
         acc = np.array([[s.accel_east_mps2, s.accel_north_mps2, 0.0] for s in traj.segments])

@@ -1,8 +1,8 @@
 """The checks of a run config that need its trajectory, made before anything is simulated:
-the track stays within config.base.MAX_ABS_LAT_DEG of latitude (trajectory.PolarTrack) and
-every Beidou satellite stays above beidou.elevation_mask_deg for the whole run. They compute
-with numpy, so that `navbench validate` and the planning of `navbench run` do not import JAX
-(issue 22 item 4)."""
+every Beidou satellite stays above beidou.elevation_mask_deg for the whole run, along the truth
+(navbench.tracks.motion, which refuses a track reaching config.base.MAX_ABS_LAT_DEG of
+latitude). They compute with numpy, so that `navbench validate` and the planning of `navbench
+run` do not import JAX (issue 22 item 4)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import numpy as np
 
 from navbench import gnss, schedule
 from navbench.config import Beidou, ConfigError, Experiment
-from navbench.trajectory import Motion, PolarTrack
+from navbench.trajectory import Motion
 
 
 def elevation_table(cfg: Beidou, motion: Motion, duration_s: float):
@@ -22,16 +22,11 @@ def elevation_table(cfg: Beidou, motion: Motion, duration_s: float):
         return t, np.rad2deg(gnss.elevation(gnss.constellation(cfg, np), t, lat, lon, motion.height_m, np))
 
 
-def check(exp: Experiment, motion: Motion | None = None, source: str = "<config>"):
+def check(exp: Experiment, motion: Motion, source: str = "<config>"):
     """A one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: satellite ...
     is at elevation ...' for the first satellite below the mask at some sample time of the run
-    (outages included). Returns the times and the satellite elevations (deg, (N, S)) it checked.
-    `motion` defaults to the trajectory's, in numpy."""
-    if motion is None:
-        try:
-            motion = Motion(exp.trajectory, np)
-        except PolarTrack as exc:
-            raise ConfigError(f"{source}: trajectory.segments: {exc}") from None
+    (outages included), along `motion`. Returns the times and the satellite elevations (deg,
+    (N, S)) it checked."""
     cfg = exp.beidou
     t, el = elevation_table(cfg, motion, exp.duration_s)
     below = el < cfg.elevation_mask_deg

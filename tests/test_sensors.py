@@ -369,7 +369,7 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     t, el = visibility.check(exp, motion)
     assert el.min() > 20.0 and len(t) == 21601
     # the check's own trajectory, in numpy (navbench validate without JAX), agrees with the jitted one
-    t_np, el_np = visibility.check(exp)
+    t_np, el_np = visibility.check(exp, Motion(exp.trajectory, np))
     np.testing.assert_array_equal(t_np, t)
     np.testing.assert_allclose(el_np, el, rtol=0, atol=1e-9)
 

@@ -96,6 +96,11 @@ class Experiment(Section):
         """Fusion ticks per stored record."""
         return int(schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / self.fusion_tick())
 
+    @property
+    def table_1_track(self) -> bool:
+        """Whether the truth is the trajectory's Table 1 keys (not a replay's reference, nor a recorded track)."""
+        return self.recording is None and self.trajectory.recording is None
+
     def unused(self) -> dict[str, str]:
         """The keys set in the config (not defaults) that this run does not use, each with the
         setting that leaves it out: a sensor's section, the UKF's parameters, the federated
@@ -110,6 +115,9 @@ class Experiment(Section):
             out["fusion.federated_betas"] = f"fusion.rule runs as {rule}"
         if self.recording is not None and "trajectory" in self.model_fields_set:
             out["trajectory"] = "recording is set: its reference is the truth"
+        elif self.recording is None and self.trajectory.recording is not None:
+            out |= {f"trajectory.{k}": "trajectory.recording is set: the track is its reference"
+                    for k in sorted(self.trajectory.model_fields_set - {"recording"})}
         if not any(self.stream(key).latency_s > 0 for key in self.sensors):
             out |= {f"fusion.{k}": "no sensor in use has a latency_s" for k in ("latency", "latency_buffer_s")
                     if k in self.fusion.model_fields_set}
@@ -211,7 +219,7 @@ class Experiment(Section):
 
     @model_validator(mode="after")
     def _sins_starts_off_the_poles(self):
-        if self.recording is not None:  # a replay: its reference is checked with the recording
+        if not self.table_1_track:  # a recorded track: its reference is checked with the recording
             return self
         lat = self.trajectory.start_lat_deg + self.initial_errors.lat_deg
         if abs(lat) >= MAX_ABS_LAT_DEG:
@@ -227,7 +235,7 @@ class Experiment(Section):
         if a.duration_s > self.duration_s:
             raise KeyedError("alignment.duration_s", f"must be within the run (duration_s {self.duration_s} s), got "
                                                       f"{a.duration_s} (--set alignment.duration_s=... for a shorter run)")
-        for i, s in enumerate(self.trajectory.segments if self.recording is None else ()):  # a replay: its log's mooring
+        for i, s in enumerate(self.trajectory.segments if self.table_1_track else ()):  # else the track's (tracks)
             if s.start_s < a.duration_s and (s.accel_east_mps2 or s.accel_north_mps2):
                 raise KeyedError("alignment.duration_s", f"the ship must be at rest over it, but trajectory.segments.{i} "
                                                           f"accelerates from {s.start_s} s (got {a.duration_s} s)")
@@ -235,7 +243,7 @@ class Experiment(Section):
 
     @model_validator(mode="after")
     def _swings_sampled(self):
-        for axis in ("pitch", "roll", "heading") if self.recording is None else ():
+        for axis in ("pitch", "roll", "heading") if self.table_1_track else ():
             period = getattr(self.trajectory, axis).period_s
             if period < 2.0 / self.imu.rate_hz:
                 raise KeyedError(f"trajectory.{axis}.period_s", f"must be at least two IMU intervals (2 / imu.rate_hz = "
@@ -244,7 +252,7 @@ class Experiment(Section):
 
     @model_validator(mode="after")
     def _segments_cover_run(self):
-        if self.recording is not None:  # a replay: the recording's IMU covers the run
+        if not self.table_1_track:  # a recorded track covers the run: checked with its recording
             return self
         segs = self.trajectory.segments
         if segs[0].start_s != 0.0:

@@ -1,8 +1,8 @@
 """Config files: YAML read into validated run configs, with `extends:` and overrides.
 
 A config file may name another with `extends: other.yaml` (a path relative to it); its keys
-are deep-merged over the other's; `recording:` (a folder to replay) is relative to its file too, and so
-are the folders of a `sweep.grid.recording`.
+are deep-merged over the other's; `recording:` (a folder to replay) and `trajectory.recording:` (a
+recorded track) are relative to their file too, and so are the folders of a sweep over either.
 `--set a.b=value` overrides (value parsed as YAML, list items addressed by index:
 `trajectory.segments.1.end_s=700`) are applied before validation,
 by the same set_key that sets a sweep point's values (navbench.batch).
@@ -90,11 +90,14 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping of keys")
-    if isinstance(data.get("recording"), str):  # a recording folder is named relative to its file
-        data["recording"] = str(path.parent / data["recording"])
+    track = data.get("trajectory")
+    for section, key in ((data, "recording"), (track if isinstance(track, dict) else {}, "recording")):
+        if isinstance(section.get(key), str):  # a recording folder (replayed, or a track) is named relative to its file
+            section[key] = str(path.parent / section[key])
     grid = data.get("sweep", {}).get("grid") if isinstance(data.get("sweep"), dict) else None
-    if isinstance(grid, dict) and isinstance(grid.get("recording"), list):  # so is a sweep over recordings
-        grid["recording"] = [str(path.parent / r) if isinstance(r, str) else r for r in grid["recording"]]
+    for key in ("recording", "trajectory.recording"):
+        if isinstance(grid, dict) and isinstance(grid.get(key), list):  # so are those of a sweep over recordings
+            grid[key] = [str(path.parent / r) if isinstance(r, str) else r for r in grid[key]]
     parent = data.pop("extends", None)
     if parent is None:
         return data

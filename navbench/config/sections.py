@@ -43,18 +43,36 @@ class Segment(Section):
 
 
 class Trajectory(Section):
-    """Truth trajectory of the paper's section 4: start point, swings, Table 1 segments."""
+    """Truth trajectory: the paper's section 4 (start point, swings, Table 1 segments), or a
+    recorded track, `recording`: a recording folder whose reference.csv the truth follows
+    (navbench.tracks; docs/recordings.md), when the other keys are not used."""
 
-    start_lat_deg: Annotated[float, Field(gt=-MAX_ABS_LAT_DEG, lt=MAX_ABS_LAT_DEG)]
-    start_lon_deg: Annotated[float, Field(ge=-180.0, le=360.0)]
+    start_lat_deg: Optional[Annotated[float, Field(gt=-MAX_ABS_LAT_DEG, lt=MAX_ABS_LAT_DEG)]] = None
+    start_lon_deg: Optional[Annotated[float, Field(ge=-180.0, le=360.0)]] = None
     height_m: float = 0.0
-    pitch: Swing
-    roll: Swing
-    heading: Swing
-    segments: Annotated[list[Segment], Field(min_length=1)]
+    pitch: Optional[Swing] = None
+    roll: Optional[Swing] = None
+    heading: Optional[Swing] = None
+    segments: Optional[Annotated[list[Segment], Field(min_length=1)]] = None
+    recording: Optional[str] = None
+
+    def _unused(self, key: str, value) -> bool:
+        """A key at None is left out of a dump (a recorded track's Table 1 keys, or no recording)."""
+        return value is None
+
+    @model_validator(mode="after")
+    def _table_1_or_recorded(self):
+        table_1 = ("start_lat_deg", "start_lon_deg", "pitch", "roll", "heading", "segments")
+        for key in table_1 if self.recording is None else ():
+            if getattr(self, key) is None:
+                raise KeyedError(key, "required key is missing (or name a recording: folder whose reference.csv is "
+                                      "the track)")
+        return self
 
     @model_validator(mode="after")
     def _a_surface_vehicle(self):
+        if self.recording is not None:  # the track's speed and attitude are checked with its reference (tracks)
+            return self
         if abs(self.pitch.mean_deg) + abs(self.pitch.amplitude_deg) >= 90.0:
             raise KeyedError("pitch.amplitude_deg", "|mean_deg| + |amplitude_deg| must be below 90 deg (the Euler angles "
                                                      f"are singular at +-90 deg of pitch), got {self.pitch.mean_deg} and "
@@ -66,7 +84,6 @@ class Trajectory(Section):
                 raise KeyedError(f"segments.{i}", f"the speed reaches {np.hypot(*v):.4g} m/s at end_s ({s.end_s} s), "
                                                    f"above {MAX_SPEED_MPS:g} m/s (a surface vehicle)")
         return self
-
 
 
 class Imu(Section):
