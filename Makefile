@@ -106,7 +106,8 @@ real: $(STAMP)
 # The A-KIT AUV logs (docs/real-data.md, "A-KIT"; no licence, so fetched here, never committed):
 # a blob-less bare clone of github.com/ansfl/A-KIT, from which each trajectory's IMU of bfab8a0 (the
 # only IMU version there is) and GT and DVL of 42af1b1 (the corrected ones) are extracted and
-# imported into data/real/akit-trajN, then configs/real/akit_dvl.yaml run into runs/real/ with a
+# imported into data/real/akit-trajN, then configs/real/akit_dvl.yaml (the logs replayed) and
+# akit_track.yaml (the paper's sensors simulated along the tracks) run into runs/real/ with a
 # table and figures. Offline with a trajectory not yet imported, one line says the source is out
 # of reach and nothing is run.
 AKIT_GIT := $(REAL)/A-KIT.git
@@ -126,7 +127,7 @@ real-akit: $(STAMP)
 	fi
 
 real-akit-runs:
-	$(call run_and_report,configs/real/akit_dvl.yaml,runs/real)
+	$(call run_and_report,configs/real/akit_dvl.yaml configs/real/akit_track.yaml,runs/real)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
