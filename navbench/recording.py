@@ -105,9 +105,6 @@ class Recording(NamedTuple):
 
 
 def _check_meta(meta: Meta) -> None:
-    if any(meta.lever_arms_m.get("dvl", ())):
-        raise KeyedError("lever_arms_m.dvl", f"{meta.lever_arms_m['dvl']} m: the DVL's lever-arm compensation is not "
-                                              "supported yet (give [0, 0, 0])")
     r = meta.imu.mounting_rotation
     if r is not None and not (np.allclose(np.array(r) @ np.array(r).T, np.eye(3), atol=1e-9) and np.linalg.det(r) > 0):
         raise KeyedError("imu.mounting_rotation", f"must be a rotation matrix (orthonormal, determinant +1), got {r}")
@@ -265,11 +262,12 @@ def reference(rec: Recording, duration_s: float, use: str) -> tuple[np.ndarray, 
 
 def run_keys(meta: Meta) -> dict[str, Any]:
     """What a recording sets in the config of a run replaying it: imu.rate_hz, each stream's
-    sampling (interval_s, phase_s, latency_s; Beidou's satellites) and the fix antenna's lever arm
-    (lever_arms_m.gnss as bdfix.lever_arm_m), by key path."""
+    sampling (interval_s, phase_s, latency_s; Beidou's satellites) and the lever arms of the fix
+    antenna and the DVL (lever_arms_m.gnss as bdfix.lever_arm_m, .dvl as dvl.lever_arm_m), by key path."""
     out = {"imu.rate_hz": meta.imu.rate_hz}
-    if "bdfix" in meta.streams and "gnss" in meta.lever_arms_m:
-        out["bdfix.lever_arm_m"] = meta.lever_arms_m["gnss"]
+    for stream, device in (("bdfix", "gnss"), ("dvl", "dvl")):
+        if stream in meta.streams and device in meta.lever_arms_m:
+            out[f"{stream}.lever_arm_m"] = meta.lever_arms_m[device]
     for name, s in meta.streams.items():
         out |= {f"{name}.interval_s": s.interval_s, f"{name}.phase_s": s.phase_s, f"{name}.latency_s": s.latency_s}
         if s.satellites is not None:
@@ -289,7 +287,7 @@ def describe(exp: Experiment, streams: list[str], provenance: str, licence: str)
     """recording.yaml of a simulated run (its streams: the config sections of the aiding CSVs)."""
     imu = exp.imu.model_dump(mode="json")
     out = {"format": FORMAT, "time_origin": "t_s = 0 s at the start of the simulated run", "provenance": provenance,
-           "licence": licence, "lever_arms_m": {"gnss": list(exp.bdfix.lever_arm_m), "dvl": [0.0, 0.0, 0.0]},
+           "licence": licence, "lever_arms_m": {"gnss": list(exp.bdfix.lever_arm_m), "dvl": list(exp.dvl.lever_arm_m)},
            "imu": {"rate_hz": exp.imu.rate_hz, "axes": "RFU", "quantity": "increments",
                    "noise": {k: imu[k] for k in NOISE_KEYS["imu"]}}, "streams": {}}
     for name in streams:

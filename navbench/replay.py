@@ -13,6 +13,7 @@ from navbench import recording
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment
 from navbench.sensors import draws, noise, registry
 from navbench.sensors.aiding import MissingColumn, Table, column, rows
+from navbench import simulation
 from navbench.simulation import Streams
 from navbench.trajectory import Reference
 
@@ -85,5 +86,6 @@ def streams(exp: Experiment, run_index: int = 0) -> tuple[Reference, Streams]:
     ref, true_errors = _reference(rec, exp)
     t, dtheta, dv = _imu(rec, exp)
     unknown = np.full_like(dtheta, np.nan)
-    return ref, Streams(t, dtheta, dv, unknown, unknown, _records(rec, draws.apply(exp, run_index)), exp.imu_si,
-                        true_errors)
+    drawn = draws.apply(exp, run_index)
+    records = simulation.with_imu(drawn, _records(rec, drawn), t, dtheta, dv)
+    return ref, Streams(t, dtheta, dv, unknown, unknown, records, exp.imu_si, true_errors)

@@ -81,6 +81,14 @@ def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
     return {sensor.key: sensor.simulate(exp, motion, run_index) for sensor in registry.registered(exp)}
 
 
+def with_imu(exp: Experiment, records: dict, imu_t_s, dtheta_rad, dv_mps) -> dict:
+    """Each record given what the IMU measured, where its sensor takes it (an optional with_imu:
+    the DVL's, for its lever arm)."""
+    sensors = {sensor.key: sensor for sensor in registry.registered(exp)}
+    return {k: sensors[k].with_imu(r, imu_t_s, dtheta_rad, dv_mps) if hasattr(sensors[k], "with_imu") else r
+            for k, r in records.items()}
+
+
 def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None,
             source: str = "<config>") -> Streams:
     """All sensor records of Monte Carlo run `run_index` of an experiment, with the run's
@@ -94,7 +102,8 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
     t, dtheta, dv = ideal
     drawn = draws.apply(exp, run_index)
     dtheta_m, dv_m = corrupt_increments(drawn.imu_si, t, dtheta, dv, exp.seed, run_index)
-    return Streams(t, dtheta_m, dv_m, dtheta, dv, aiding_streams(drawn, motion, run_index), drawn.imu_si)
+    records = with_imu(drawn, aiding_streams(drawn, motion, run_index), t, dtheta_m, dv_m)
+    return Streams(t, dtheta_m, dv_m, dtheta, dv, records, drawn.imu_si)
 
 
 def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,

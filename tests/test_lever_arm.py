@@ -1,12 +1,15 @@
-"""The position fix's lever arm (bdfix.lever_arm_m, docs/sensors.md): a fix simulated at an
-antenna 1.4 m aft and 0.8 m up of the IMU scores as the fix at the IMU when the filter compensates
-it, and sits off by about the arm when it does not; zero keeps every number and the run's identity."""
+"""Lever arms (docs/sensors.md): the position fix's (bdfix.lever_arm_m) and the DVL's
+(dvl.lever_arm_m). A fix simulated at an antenna 1.4 m aft and 0.8 m up of the IMU scores as the
+fix at the IMU when the filter compensates it, and sits off by about the arm when it does not; a
+DVL 2 m forward, 0.5 m right and 1.5 m down of the IMU on the paper's swinging, moored ship
+likewise (its mount moves at up to 0.3 m/s as the hull turns); zero keeps every number and the
+run's identity, and a recording states the DVL's arm for its replay."""
 
 import numpy as np
 import yaml
 
 from conftest import PAPER_BASE
-from navbench import config, golden, runs, series, simulation
+from navbench import batch, config, execute, golden, recording, runs, series, simulation
 from navbench.integration import run_experiment
 from navbench.trajectory import Motion
 
@@ -17,13 +20,15 @@ RUN = ["duration_s=300", "metrics.eval_start_s=0", "sensors=[bdfix]", "bdfix.noi
        "filter.initial_sigma.position_floor_m=1.0"]
 
 
-def _scored(simulated_with, filtered_with):
+DVL_ARM = [0.5, 2.0, -1.5]
+DVL_RUN = ["sensors=[dvl]" if o == "sensors=[bdfix]" else o for o in RUN if not o.startswith(("bdfix.", "filter."))]
+
+
+def _scored(simulated_with, filtered_with, section="bdfix", run=RUN):
     """Run 0's scored metrics: the streams of one config through the filter of another."""
-    sim, flt = (config.load(PAPER_BASE, RUN + [f"bdfix.lever_arm_m={arm}"]) for arm in (simulated_with, filtered_with))
+    sim, flt = (config.load(PAPER_BASE, run + [f"{section}.lever_arm_m={arm}"]) for arm in (simulated_with, filtered_with))
     motion = Motion(sim.trajectory)
-    s = simulation.streams(sim, motion, 0)
-    r = run_experiment(flt, 0, motion, s)
-    return golden.scored(series.run_metrics(flt, r, series.series(flt, r, s))["metrics"])
+    return _metrics(flt, motion, simulation.streams(sim, motion, 0))
 
 
 def test_a_compensated_lever_arm_scores_as_no_arm_and_an_ignored_one_does_not():
@@ -33,11 +38,43 @@ def test_a_compensated_lever_arm_scores_as_no_arm_and_an_ignored_one_does_not():
     assert ignored["final_position_error_m"] > none["final_position_error_m"] + 1.0, (none, ignored)
 
 
+def test_a_compensated_dvl_lever_arm_scores_as_no_arm_and_an_ignored_one_does_not():
+    """Measured: final position 1.57 m with the arm compensated against 1.58 m without an arm, the
+    NEES-7 3.5 against 3.3; ignored, 4.6 m and a NEES-7 of 1e4."""
+    none, compensated, ignored = (_scored(a, b, "dvl", DVL_RUN) for a, b in
+                                  (([0, 0, 0], [0, 0, 0]), (DVL_ARM, DVL_ARM), (DVL_ARM, [0, 0, 0])))
+    lengths = [k for k in none if k.endswith("_m")]
+    assert max(abs(compensated[k] - none[k]) for k in lengths) < 0.1, {k: (none[k], compensated[k]) for k in lengths}
+    assert abs(compensated["mean_nees_7"] / none["mean_nees_7"] - 1.0) < 0.2 and compensated["mean_nis_dvl"] < 2.5
+    assert ignored["mean_nees_7"] > 100.0 * none["mean_nees_7"] and ignored["final_position_error_m"] > 2.0
+
+
+def test_a_recording_states_the_dvl_lever_arm_for_its_replay(tmp_path):
+    """navbench simulate writes lever_arms_m.dvl; the replay takes it as dvl.lever_arm_m and
+    scores as the run (the recorded streams are the run's)."""
+    exp = config.load(PAPER_BASE, DVL_RUN + [f"dvl.lever_arm_m={DVL_ARM}"])
+    recording.write(tmp_path / "rec", exp, simulation.simulate(exp), "tests/test_lever_arm.py")
+    assert yaml.safe_load((tmp_path / "rec" / "recording.yaml").read_text())["lever_arms_m"]["dvl"] == DVL_ARM
+    rexp = batch.load(PAPER_BASE, DVL_RUN + [f"recording={tmp_path / 'rec'}"])[0].exp
+    assert list(rexp.dvl.lever_arm_m) == DVL_ARM
+    motion = Motion(exp.trajectory)
+    direct = _metrics(exp, motion, simulation.streams(exp, motion, 0))
+    replayed = _metrics(rexp, *execute.simulate(rexp, 0))
+    d = golden.distance({"dvl": replayed}, {"dvl": direct})
+    assert d.within(1e-6), d.summary(1e-6)
+
+
+def _metrics(exp, motion, s):
+    r = run_experiment(exp, 0, motion, s)
+    return golden.scored(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"])
+
+
 def test_a_zero_lever_arm_stays_out_of_the_dump_and_the_run_identity():
     base = config.load(PAPER_BASE)
-    zero = config.load(PAPER_BASE, ["bdfix.lever_arm_m=[0, 0, 0]"])
-    assert "lever_arm_m" not in yaml.safe_load(config.dump(base))["bdfix"]
-    assert runs.config_key(zero) == runs.config_key(base)
+    for section in ("bdfix", "dvl"):
+        zero = config.load(PAPER_BASE, [f"{section}.lever_arm_m=[0, 0, 0]"])
+        assert "lever_arm_m" not in yaml.safe_load(config.dump(base))[section]
+        assert runs.config_key(zero) == runs.config_key(base)
     arm = config.load(PAPER_BASE, [f"bdfix.lever_arm_m={ARM}"])
     assert yaml.safe_load(config.dump(arm))["bdfix"]["lever_arm_m"] == ARM and runs.config_key(arm) != runs.config_key(base)
     assert config.validate(yaml.safe_load(config.dump(arm)), "config.yaml") == arm

@@ -150,6 +150,7 @@ class Dvl(Stream):
     # drift at low speed, and whose mean velocity the measurement form turns at rest: not the
     # sample's own, whose noise would bias the drift and read as heading (docs/model.md)
     reference_window_s: PositiveFloat = 1.0
+    lever_arm_m: Vec3 = [0.0, 0.0, 0.0]  # the DVL from the IMU, RFU body axes (m): compensated with the gyro's rate
 
     @property
     def drift_angle_sigma_rad(self) -> float:

@@ -93,16 +93,24 @@ def _dvl_terms(x, nom: Nominal, reference, measured):
     return v, a, w, dvl_direction(turn(a, v), reference, w)
 
 
-def dvl_predicted(x, nom: Nominal, reference, measured, recent=None):
+def dvl_predicted(x, nom: Nominal, reference, measured, recent=None, lever_b=None):
     """Predicted n' DVL velocity (eq. 10): the corrected velocity turned by the heading error
     (alpha_z) plus dDelta, plus dVd along that turned velocity (dvl_direction; the earlier samples'
     reference direction at low speed), all scaled by (1 + dC). measured: the DVL's n' velocity z;
-    recent (unused here): the earlier samples' mean n' velocity."""
+    recent (unused here): the earlier samples' mean n' velocity; lever_b: _at_mount."""
     v, a, _, d = _dvl_terms(x, nom, reference, measured)
-    return (1.0 + x[es.DVL_SCALE]) * (turn(a, v) + x[es.DVL_VELOCITY] * d)
+    return _at_mount(x, nom, (1.0 + x[es.DVL_SCALE]) * (turn(a, v) + x[es.DVL_VELOCITY] * d), lever_b)
 
 
-def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured, recent):
+def _at_mount(x, nom: Nominal, predicted, lever_b):
+    """A DVL at a lever arm (lever_b = w_eb^b x l, sensors.dvl) measures besides its mount's velocity
+    C_b^n lever_b, of the corrected attitude, resolved into n' with the SINS heading (turned by alpha_z)."""
+    if lever_b is None:
+        return predicted
+    return predicted + turn(heading_error(x, nom), (es.corrected_attitude(x, nom.c_bn) @ lever_b)[:2])
+
+
+def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured, recent, lever_b=None):
     """dvl_predicted with the heading error turning, at rest, the velocity the DVL measured, its own
     errors removed, instead of the corrected one: v + (R(a) - I) u with u = recent / (1 + dC) - dVd d,
     recent the mean n' velocity of the earlier samples (sensors.dvl._recent_mean), blended into the
@@ -115,4 +123,4 @@ def dvl_predicted_measured_heading(x, nom: Nominal, reference, measured, recent)
     the earlier samples' mean carries none of the sample's noise and a third of its spread."""
     v, a, w, d = _dvl_terms(x, nom, reference, measured)
     u = w * v + (1.0 - w) * (recent / (1.0 + x[es.DVL_SCALE]) - x[es.DVL_VELOCITY] * d)
-    return (1.0 + x[es.DVL_SCALE]) * (v + turn(a, u) - u + x[es.DVL_VELOCITY] * d)
+    return _at_mount(x, nom, (1.0 + x[es.DVL_SCALE]) * (v + turn(a, u) - u + x[es.DVL_VELOCITY] * d), lever_b)

@@ -11,18 +11,24 @@ constant (scale_factor_ppm), n_v, n_a white; with across_track_noise_mps a white
 across the measured direction is added (speed and angle of the sum). The measured speed is
 signed (noise at rest may make it negative). The level-frame components v_forward = speed
 cos(angle) and v_right = speed sin(angle) are eq. (10) resolved along and across the heading.
+
+A DVL at lever_arm_m l (RFU body axes) from the IMU measures, besides, the velocity its mount
+has from the turning of the hull, C_b^n (w_eb^b x l) with w_eb^b = w_ib^b - C_n^b w_ie^n: added
+to the vessel's velocity as measured with eq. (10)'s errors (the paper's DVL errors are those of
+the vessel's velocity), and taken off by the filters with the gyro's rate at the sample (the
+record's body_rate_radps, from the IMU) and the SINS attitude.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar, NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import schedule
+from navbench import attitude, earth, schedule
 from navbench.config import Dvl
 from navbench.models import measurements
 from navbench.sensors import noise
@@ -55,6 +61,8 @@ class DvlRecord:
     velocity_drift_mps: np.ndarray
     drift_angle_error_rad: np.ndarray
     scale_factor: float
+    body_rate_radps: np.ndarray | None = None  # (M, 3): the IMU's w_ib^b at each sample (DvlAiding.with_imu)
+    mount_level_mps: np.ndarray | None = None  # (M, 2): the mount's velocity, right and forward of the level heading
 
     columns = COLUMNS
 
@@ -82,8 +90,30 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     if cfg.across_track_noise_mps > 0.0:
         across = cfg.across_track_noise_mps * noise.rng(seed, run_index, noise.DVL, 3).standard_normal(n)
         speed_m, angle_m = _with_across_track(speed_m, angle_m, across)
+    if any(cfg.lever_arm_m):
+        speed_m, angle_m = _with_lever_arm(speed_m, angle_m, np.asarray(euler)[:, 2],
+                                           lever_arm_velocity_n(motion, t, cfg.lever_arm_m))
     keep = noise.outside_outages(t, cfg.outages_s)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
+
+
+def lever_arm_velocity_n(motion, t, arm) -> np.ndarray:
+    """C_b^n (w_eb^b x l): the velocity over ground (ENU, m/s, (N, 3)) of the point `arm` (RFU body
+    axes, m) from the IMU less the IMU's, along the truth at times t."""
+    from navbench.sensors.imu import body_rates
+
+    lat, _, _, _, euler, _ = (np.asarray(x) for x in motion.state_at(t))
+    c_bn = np.asarray(attitude.euler_to_dcm(euler[:, 0], euler[:, 1], euler[:, 2]))
+    w_eb = np.asarray(body_rates(motion, t)[0]) - np.einsum("nji,nj->ni", c_bn, np.asarray(earth.omega_ie_n(lat)))
+    return np.einsum("nij,nj->ni", c_bn, np.cross(w_eb, np.asarray(arm, dtype=float)))
+
+
+def _with_lever_arm(speed, angle, heading, lever_n):
+    """The speed and drift angle of the velocity `speed` along `angle` (from `heading`) plus the
+    lever arm's horizontal ENU velocity lever_n (N, 3)."""
+    course = heading + angle
+    east, north = speed * np.sin(course) + lever_n[:, 0], speed * np.cos(course) + lever_n[:, 1]
+    return np.hypot(east, north), np.angle(np.exp(1j * (np.arctan2(east, north) - heading)))
 
 
 def _window_sums(t_s, values, window_s: float):
@@ -149,10 +179,11 @@ class DvlAiding:
     dim: ClassVar[int] = 2
     measured_heading: bool = False  # dvl.heading_linearisation: measurement
     reference_window_s: float = 1.0  # dvl.reference_window_s
+    lever_arm: tuple[float, float, float] = (0.0, 0.0, 0.0)  # dvl.lever_arm_m: nonzero, z carries the body rate
 
     @classmethod
     def from_config(cls, exp) -> "DvlAiding":
-        return cls(exp.dvl.heading_linearisation == "measurement", exp.dvl.reference_window_s)
+        return cls(exp.dvl.heading_linearisation == "measurement", exp.dvl.reference_window_s, tuple(exp.dvl.lever_arm_m))
 
     def simulate(self, exp, motion, run_index: int) -> DvlRecord:
         return simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index)
@@ -161,9 +192,32 @@ class DvlAiding:
         """z: the measured speed and drift angle, the reference drift angle of the earlier samples
         (reference_angle_rad), the direction of the velocity drift at low speed, and their mean
         velocity (right, forward: _recent_mean), the velocity the measured-heading form turns at rest."""
-        window = (rec.t_s, rec.speed_mps, rec.drift_angle_rad, self.reference_window_s)
+        speed, angle, rate = rec.speed_mps, rec.drift_angle_rad, []
+        if any(self.lever_arm):  # z[5:8]: the gyro's rate (measurement); the windows: the vessel's velocity
+            rate = [rec.body_rate_radps]
+            right = speed * np.sin(angle) - rec.mount_level_mps[:, 0]
+            forward = speed * np.cos(angle) - rec.mount_level_mps[:, 1]
+            speed, angle = np.hypot(right, forward), np.arctan2(right, forward)
+        window = (rec.t_s, speed, angle, self.reference_window_s)
         return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad,
-                                                                reference_angle_rad(*window), _recent_mean(*window)]))
+                                                                reference_angle_rad(*window), _recent_mean(*window),
+                                                                *rate]))
+
+    def with_imu(self, rec: DvlRecord, imu_t_s, dtheta_rad, dv_mps) -> DvlRecord:
+        """The record with what the lever arm's compensation needs of the IMU at each sample: the
+        body rate (the increments' rates, linear between the intervals' midpoints) for the
+        filters, and for the samples' windows the mount's velocity in the level frame of the
+        heading, levelled by the specific force (the pitch and roll it gives at rest)."""
+        if not any(self.lever_arm):
+            return rec
+        dt = np.diff(np.concatenate([[2.0 * imu_t_s[0] - imu_t_s[1]], imu_t_s]))
+        mid = imu_t_s - 0.5 * dt
+        w, f = (np.column_stack([np.interp(rec.t_s, mid, inc[:, a] / dt) for a in range(3)]) for inc in (dtheta_rad, dv_mps))
+        up = f / np.linalg.norm(f, axis=1, keepdims=True)  # C_b^n's third row at rest: (-cos p sin r, sin p, cos p cos r)
+        level = np.asarray(attitude.euler_to_dcm(np.arcsin(np.clip(up[:, 1], -1.0, 1.0)), np.arctan2(-up[:, 0], up[:, 2]),
+                                                 np.zeros(len(up))))
+        mount = np.einsum("nij,nj->ni", level, np.cross(w, np.asarray(self.lever_arm)))[:, :2]
+        return replace(rec, body_rate_radps=w, mount_level_mps=mount)
 
     def params(self, exp) -> DvlParams:
         dvl = exp.dvl
@@ -200,14 +254,23 @@ class DvlAiding:
         """R as simulated: the speed noise along the measured direction d, the across-track noise
         and speed x the drift-angle noise across it, R = s_v^2 d d^T + max(s_c^2 + V^2 s_a^2,
         floor^2) d_perp d_perp^T; h's low-speed direction of the velocity drift: the reference
-        drift angle z[2], and the earlier samples' mean velocity z[3:5] (samples), both in n'."""
+        drift angle z[2], and the earlier samples' mean velocity z[3:5] (samples), both in n'.
+        With a lever arm, h adds the mount's velocity (measurements._at_mount: lever_b = w_eb^b x l,
+        w_eb^b from the gyro's rate z[5:8]), and d and V are those of the vessel's velocity, z less
+        the mount's (with the SINS attitude): the errors of eq. (10) are the vessel's (simulate)."""
         speed, angle, reference, (right, forward) = z[0], z[1], z[2], z[3:5]
         heading = jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1])
         direction = measurements.dvl_observed(1.0, angle, heading)
+        z_n, args = speed * direction, ()
+        if any(self.lever_arm):
+            lever_b = jnp.cross(z[5:8] - nom.c_bn.T @ earth.omega_ie_n(nom.lat), jnp.asarray(self.lever_arm))
+            vessel = z_n - (nom.c_bn @ lever_b)[:2]
+            speed = jnp.sqrt(vessel @ vessel + 1e-24)
+            direction, args = vessel / speed, (lever_b,)
         across = jnp.array([direction[1], -direction[0]])
         across_var = jnp.maximum(p.across_var + speed**2 * p.angle_var, p.across_floor_var)
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
-        z = speed * direction
         h = measurements.dvl_predicted_measured_heading if self.measured_heading else measurements.dvl_predicted
         recent = measurements.turn(heading, jnp.array([right, forward]))  # the body's level frame into n'
-        return Measurement(z, h, r, (measurements.dvl_observed(1.0, reference, heading), z, recent))
+        return Measurement(z_n, h, r, (measurements.dvl_observed(1.0, reference, heading), speed * direction, recent,
+                                       *args))
