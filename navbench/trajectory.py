@@ -231,8 +231,7 @@ class Motion:
 
 def _latlon_rate(latlon, v_n, h, xp):
     """[lat', lon'] of eq. (7)'s kinematics: vN/(R_M+h), vE/((R_N+h) cos lat)."""
-    w2 = 1.0 - earth.E2 * xp.sin(latlon[..., 0]) ** 2
-    r_m, r_n = earth.A_M * (1.0 - earth.E2) / w2**1.5, earth.A_M / xp.sqrt(w2)
+    r_m, r_n = earth.radii(latlon[..., 0], xp)
     return xp.stack([v_n[..., 1] / (r_m + h), v_n[..., 0] / ((r_n + h) * xp.cos(latlon[..., 0]))], -1)
 
 
