@@ -1,14 +1,14 @@
+"""The suite's fixtures (what the test files share besides them is in helpers.py)."""
+
 import copy
 import os
 import signal
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 import yaml
 
 import navbench as _navbench_package  # noqa: F401  (importing navbench turns on JAX float64)
+from helpers import PAPER_BASE
 
 # A suite started as an asynchronous command of a non-interactive shell (`make test &`, nohup)
 # inherits SIGINT ignored, and so would every driver the interrupt tests start; a handler here
@@ -16,38 +16,11 @@ import navbench as _navbench_package  # noqa: F401  (importing navbench turns on
 if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER_BASE = ROOT / "configs" / "paper" / "base.yaml"
-
 
 @pytest.fixture
 def base_raw():
     """The paper's base config as a raw mapping (a fresh copy per test)."""
     return copy.deepcopy(yaml.safe_load(PAPER_BASE.read_text()))
-
-
-def write_yaml(path: Path, data) -> Path:
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
-
-
-def navbench(*args, env=None, timeout=300, cwd=None):
-    """The CLI in a subprocess (python -m navbench ARGS), its output captured."""
-    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
-                          env=env, timeout=timeout, cwd=cwd)
-
-
-def assert_import_refused(source: str, folder: Path, out: Path, words) -> None:
-    """`navbench import SOURCE FOLDER --out OUT` fails in one error line holding every word, exit 2,
-    no traceback, and leaves neither OUT nor a hidden folder beside it."""
-    from typer.testing import CliRunner
-
-    from navbench import cli
-
-    res = CliRunner().invoke(cli.app, ["import", source, str(folder), "--out", str(out)])
-    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
-    assert all(w in res.output for w in words) and "Traceback" not in res.output, res.output
-    assert not out.exists() and not list(out.parent.glob(".*"))
 
 
 @pytest.fixture(scope="session")

@@ -6,7 +6,7 @@ the one that does not)."""
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import alignment, attitude, config, earth, simulation
 from navbench.integration import initial_carry, initial_covariance, initial_sigma, run_experiment, setup
 from navbench.sensors import registry

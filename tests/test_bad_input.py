@@ -14,7 +14,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import cli
 
 SHORT = {"extends": str(PAPER_BASE), "name": "bad", "duration_s": 120.0,

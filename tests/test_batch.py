@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE, write_yaml
+from helpers import PAPER_BASE, write_yaml
 from navbench import batch, config, execute, executors, runs, simulation
 from navbench.integration import run_experiment, run_experiments
 from navbench.trajectory import Motion

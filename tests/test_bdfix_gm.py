@@ -5,7 +5,7 @@ unset one leaving every number and the run's identity as they were."""
 import numpy as np
 import yaml
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import config, runs
 from navbench.sensors import bdfix
 from navbench.trajectory import Motion

@@ -16,12 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE, ROOT, navbench, write_yaml
+from helpers import PAPER_BASE, ROOT, SHORT_RUN, navbench, write_yaml
 from navbench import batch, earth, figures, results, runs
 from navbench.progress import counts_text, eta_text
 
-SHORT = {"extends": str(PAPER_BASE), "name": "short", "duration_s": 120.0, "sensors": ["bd", "dvl"],
-         "filter": {"kind": "ckf"}, "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "monte_carlo": 2}
+SHORT = {**SHORT_RUN, "name": "short", "monte_carlo": 2}
 NOISE_A, NOISE_B = "beidou.pseudorange_noise_m=4", "beidou.pseudorange_noise_m=6"
 
 

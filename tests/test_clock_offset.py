@@ -5,9 +5,9 @@ its sample and arrival times before the fusion; zero keeps every number and the 
 import numpy as np
 import yaml
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE, scored
 from navbench import batch, config, execute, golden, recording, runs, store
-from test_recording import _scored, _yaml, recorded, small  # noqa: F401 (fixtures)
+from test_recording import _yaml, recorded, small  # noqa: F401 (fixtures)
 
 OFFSET_S = 0.5
 
@@ -23,7 +23,7 @@ def _late_beidou(folder):
 
 def _score(cfg, *overrides):
     exp = batch.load(cfg, list(overrides))[0].exp
-    return _scored(exp, 0, *execute.simulate(exp, 0))
+    return scored(exp, 0, *execute.simulate(exp, 0))
 
 
 def test_a_stated_or_configured_clock_offset_puts_the_stream_back_on_the_imu_clock(small):

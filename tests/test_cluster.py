@@ -19,12 +19,11 @@ from pathlib import Path
 
 import yaml
 
-from conftest import PAPER_BASE
+from helpers import SHORT_RUN
 from navbench import batch, runs
 
 N = 4
-SHORT = {"extends": str(PAPER_BASE), "name": "cluster", "duration_s": 120.0, "sensors": ["bd", "dvl"],
-         "filter": {"kind": "ckf"}, "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "monte_carlo": N}
+SHORT = {**SHORT_RUN, "name": "cluster", "monte_carlo": N}
 RUN_FILES = {"metrics.json", "series.npz", "log.mcap", "log.rrd", "config.yaml", "error.txt", "experiment.json",
              "results.parquet", "results.csv", ".metrics.json.pending"}
 

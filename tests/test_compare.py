@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, navbench
+from helpers import ROOT, navbench
 from navbench import batch, compare, config, results
 from navbench.sensors import draws
 

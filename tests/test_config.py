@@ -8,7 +8,7 @@ import sys
 import pytest
 import yaml
 
-from conftest import PAPER_BASE, write_yaml
+from helpers import PAPER_BASE, write_yaml
 from navbench import config
 
 

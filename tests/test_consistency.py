@@ -6,7 +6,7 @@ passes the configured bounds are flagged diverged with the time and the reason."
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import attitude, config, earth, metrics, series, simulation
 from navbench.integration import run_experiment
 from navbench.models import error_state as es

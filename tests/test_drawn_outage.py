@@ -8,7 +8,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import cli, config, replay, simulation
 from navbench.sensors import draws
 from test_recording import recorded, small  # noqa: F401 (fixtures)

@@ -5,7 +5,7 @@ run's start."""
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import config, simulation
 from navbench.integration import initial_sigma
 from navbench.sensors import draws
@@ -120,7 +120,7 @@ def test_every_state_with_an_initial_sigma_is_drawn_by_one_kind_or_random_in_eve
 
 
 def test_the_paper_tables_draw_every_kind_of_error():
-    from conftest import ROOT
+    from helpers import ROOT
     from navbench import batch
     from navbench.config.experiment import DRAWS
 

@@ -6,7 +6,6 @@ measurably in open loop at the paper's initial errors with 30 deg azimuth, where
 is large.
 """
 
-import sys
 
 import jax.numpy as jnp
 import numpy as np
@@ -19,8 +18,7 @@ from navbench.integration import run_experiment
 from navbench.models import error_state as es
 from navbench.models.measurements import dvl_predicted
 
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).parent))
-from test_latency import _exp  # noqa: E402
+from test_latency import _exp
 
 NOM = es.Nominal(jnp.float64(0.799), jnp.float64(2.211), jnp.float64(0.0), jnp.array([6.0, 9.0, 0.0]),
                  attitude.euler_to_dcm(0.05, -0.03, 0.6), jnp.array([0.2, 0.1, 9.78]))

@@ -24,16 +24,12 @@ import psutil
 import pytest
 import yaml
 
-from conftest import PAPER_BASE, navbench
+from helpers import SHORT_RUN, navbench
 from navbench import batch, runs, store
-
-SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
-         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
-
 
 def config(path: Path, name: str, n: int, **keys) -> Path:
     path = path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump({**SHORT, "name": name, "monte_carlo": n, **keys}, sort_keys=False))
+    path.write_text(yaml.safe_dump({**SHORT_RUN, "name": name, "monte_carlo": n, **keys}, sort_keys=False))
     return path
 
 

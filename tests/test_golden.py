@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import config, golden, series
 from navbench.integration import run_experiment
 from navbench.simulation import streams

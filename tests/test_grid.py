@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from conftest import PAPER_BASE, navbench, write_yaml
+from helpers import PAPER_BASE, navbench, write_yaml
 from navbench import runs
 
 TINY = {"extends": str(PAPER_BASE), "name": "tiny", "duration_s": 20.0,

@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import PAPER_BASE, assert_import_refused, navbench
+from helpers import PAPER_BASE, assert_import_refused, navbench, scored
 from navbench import attitude, batch, config, execute, recording, simulation, store
 from navbench.imports import akit
-from test_recording import _scored
 
 MOVING = ["duration_s=61", "metrics.eval_start_s=0", "dvl.interval_s=1.0",  # from rest, a new acceleration every 10 s
           "trajectory.segments=[{start_s: 0, end_s: 10, accel_east_mps2: 0.1, accel_north_mps2: 0.1},"
@@ -90,7 +89,7 @@ def _replay(folder):
     over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[dvl]", "monte_carlo_draws=[initial_errors]",
             f"recording={folder}", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"]
     exp = batch.load(PAPER_BASE, over)[0].exp
-    return _scored(exp, 0, *execute.simulate(exp, 0))
+    return scored(exp, 0, *execute.simulate(exp, 0))
 
 
 def test_an_imported_trajectory_replays_as_the_recording_it_was_made_from(simulated, tmp_path, no_jax):

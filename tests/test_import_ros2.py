@@ -17,7 +17,7 @@ import yaml
 from mcap_ros2.writer import Writer
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE, navbench, write_yaml
+from helpers import PAPER_BASE, navbench, write_yaml
 from test_irregular_imu import _jitter
 from navbench import attitude, batch, cli, config, execute, golden, recording, series, simulation, viewer
 from navbench.imports import ros2, ros2_frames as frames, ros2_msgs as msgs

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from conftest import PAPER_BASE, ROOT
+from helpers import PAPER_BASE, ROOT
 from navbench import attitude, batch, config, metrics, sins
 from navbench.filters import combine, make_filter
 from navbench.integration import initial_carry, run_experiment, setup

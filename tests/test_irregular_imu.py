@@ -5,8 +5,9 @@ refused (test_recording's bad-recording classes)."""
 
 import numpy as np
 
+from helpers import scored
 from navbench import batch, execute, recording, replay, store
-from test_recording import _scored, recorded, small  # noqa: F401 (fixtures)
+from test_recording import recorded, small  # noqa: F401 (fixtures)
 
 
 def test_a_constant_rate_sampled_at_any_intervals_gives_the_same_grid_increments():
@@ -36,10 +37,10 @@ def _jitter(folder, rng):
 def test_a_jittered_recording_replays_within_half_a_metre_of_its_regular_twin(small):
     folder, cfg = small
     exp = batch.load(cfg)[0].exp
-    regular = _scored(exp, 0, *execute.simulate(exp, 0))
+    regular = scored(exp, 0, *execute.simulate(exp, 0))
     steps = _jitter(folder, np.random.default_rng(2))
     assert steps.min() < 0.005 and steps.max() > 0.0155 and not recording.regular(np.cumsum(steps), 100.0)
-    jittered = _scored(exp, 0, *execute.simulate(exp, 0))
+    jittered = scored(exp, 0, *execute.simulate(exp, 0))
     lengths = [k for k in regular if k.endswith("_m")]
     assert set(jittered) == set(regular) and len(lengths) >= 4
     worst = max(abs(jittered[k] - regular[k]) for k in lengths)

@@ -11,7 +11,7 @@ import jax
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE, ROOT
+from helpers import PAPER_BASE, ROOT
 from navbench import batch, config, delayed, fusion, metrics
 from navbench.integration import prepare, run_experiment
 from navbench.simulation import streams

@@ -12,7 +12,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE, navbench, write_yaml
+from helpers import PAPER_BASE, navbench, write_yaml
 from navbench import results, series, store
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},

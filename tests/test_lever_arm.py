@@ -8,9 +8,8 @@ run's identity, and a recording states the DVL's arm for its replay."""
 import numpy as np
 import yaml
 
-from conftest import PAPER_BASE
-from navbench import batch, config, execute, golden, recording, runs, series, simulation
-from navbench.integration import run_experiment
+from helpers import PAPER_BASE, scored
+from navbench import batch, config, execute, golden, recording, runs, simulation
 from navbench.trajectory import Motion
 
 ARM = [0.0, -1.4, 0.8]
@@ -28,7 +27,7 @@ def _scored(simulated_with, filtered_with, section="bdfix", run=RUN):
     """Run 0's scored metrics: the streams of one config through the filter of another."""
     sim, flt = (config.load(PAPER_BASE, run + [f"{section}.lever_arm_m={arm}"]) for arm in (simulated_with, filtered_with))
     motion = Motion(sim.trajectory)
-    return _metrics(flt, motion, simulation.streams(sim, motion, 0))
+    return scored(flt, 0, motion, simulation.streams(sim, motion, 0))
 
 
 def test_a_compensated_lever_arm_scores_as_no_arm_and_an_ignored_one_does_not():
@@ -58,15 +57,10 @@ def test_a_recording_states_the_dvl_lever_arm_for_its_replay(tmp_path):
     rexp = batch.load(PAPER_BASE, DVL_RUN + [f"recording={tmp_path / 'rec'}"])[0].exp
     assert list(rexp.dvl.lever_arm_m) == DVL_ARM
     motion = Motion(exp.trajectory)
-    direct = _metrics(exp, motion, simulation.streams(exp, motion, 0))
-    replayed = _metrics(rexp, *execute.simulate(rexp, 0))
+    direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))
+    replayed = scored(rexp, 0, *execute.simulate(rexp, 0))
     d = golden.distance({"dvl": replayed}, {"dvl": direct})
     assert d.within(1e-6), d.summary(1e-6)
-
-
-def _metrics(exp, motion, s):
-    r = run_experiment(exp, 0, motion, s)
-    return golden.scored(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"])
 
 
 def test_a_zero_lever_arm_stays_out_of_the_dump_and_the_run_identity():

@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import config, metrics
 from navbench.integration import run_experiment
 from navbench.trajectory import Motion

@@ -4,10 +4,10 @@ max_rejections samples were not; unset, it leaves every number and the run's ide
 
 import yaml
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE, scored
 from navbench import batch, config, execute, recording, runs, store
 from test_import_onavdata import SMALL_ERRORS
-from test_recording import _scored, recorded, small  # noqa: F401 (fixtures)
+from test_recording import recorded, small  # noqa: F401 (fixtures)
 
 OUTLIERS = (20, 21, 22)  # fix rows 2 km north of the truth
 GATE = "fusion.nis_gate_probability=0.9999"
@@ -15,7 +15,7 @@ GATE = "fusion.nis_gate_probability=0.9999"
 
 def _score(cfg, *overrides):
     exp = batch.load(cfg, ["sensors=[bdfix]", *SMALL_ERRORS, *overrides])[0].exp
-    return _scored(exp, 0, *execute.simulate(exp, 0)) | {"updates": _updates(exp)}
+    return scored(exp, 0, *execute.simulate(exp, 0)) | {"updates": _updates(exp)}
 
 
 def _updates(exp):

@@ -19,7 +19,7 @@ import numpy as np
 import psutil
 import pytest
 
-from conftest import PAPER_BASE, navbench, write_yaml
+from helpers import PAPER_BASE, navbench, write_yaml
 from navbench import batch, config, results, runs, tables
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},

@@ -9,7 +9,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE, write_yaml
+from helpers import PAPER_BASE, write_yaml
 from navbench import batch, cli, config, recording, simulation
 from navbench.config import Experiment
 

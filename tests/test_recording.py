@@ -10,9 +10,8 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE, scored
 from navbench import batch, cli, config, execute, golden, recording, recording_csv, replay, series, simulation
-from navbench.integration import run_experiment
 from navbench.trajectory import Motion
 from test_golden import CASES, RUNS, SHORT
 
@@ -209,11 +208,6 @@ def test_a_simulated_run_keeps_its_config_dump_and_identity(small):
     assert config.validate(yaml.safe_load(config.dump(replayed)), "config.yaml") == replayed
 
 
-def _scored(exp, k, motion, s):
-    r = run_experiment(exp, k, motion, s)
-    return golden.scored(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"])
-
-
 ROUND_TRIP = [c for c in CASES if c not in ("bd", "dvl", "bdfix")]  # every kind, rule and latency mode; the fix
 
 
@@ -226,9 +220,9 @@ def test_a_simulated_run_replayed_from_its_recording_scores_as_the_run(recorded,
     exp = config.load(PAPER_BASE, SHORT + CASES[case])
     motion = Motion(exp.trajectory)
     for k in RUNS:
-        direct = _scored(exp, k, motion, simulation.streams(exp, motion, k))
+        direct = scored(exp, k, motion, simulation.streams(exp, motion, k))
         rexp = batch.load(PAPER_BASE, REPLAY + CASES[case] + [f"recording={recorded(CASES[case], k)}"])[0].exp
-        replayed = _scored(rexp, k, *execute.simulate(rexp, k))
+        replayed = scored(rexp, k, *execute.simulate(rexp, k))
         assert set(replayed) == set(direct) and len(direct) >= 8
         d = golden.distance({case: replayed}, {case: direct})
         assert d.within(1e-6), d.summary(1e-6)
@@ -245,9 +239,9 @@ def test_a_recording_in_degrees_without_true_errors_replays_within_rounding(reco
             [[v for c, v in zip(head, r) if not (c.endswith("_rad") or c.startswith("true_"))] for r in rows]))
     exp = config.load(PAPER_BASE, SHORT)
     motion = Motion(exp.trajectory)
-    direct = _scored(exp, 0, motion, simulation.streams(exp, motion, 0))
+    direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))
     rexp = batch.load(PAPER_BASE, REPLAY + [f"recording={folder}"])[0].exp
-    replayed = _scored(rexp, 0, *execute.simulate(rexp, 0))
+    replayed = scored(rexp, 0, *execute.simulate(rexp, 0))
     assert set(direct) - set(replayed) == {"mean_nees_17"} and set(replayed) < set(direct)
     d = golden.distance({"r": replayed}, {"r": {k: v for k, v in direct.items() if k in replayed}})
     assert d.within(1e-6, 1e-12), d.summary(1e-6)  # measured: lengths equal, NEES 7 within 4e-16 relative

@@ -4,7 +4,7 @@ coarse alignment of the recording's own IMU (navbench.alignment), which replaces
 
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import batch, config, execute, recording, series, simulation
 from navbench.integration import run_experiment
 

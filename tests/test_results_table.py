@@ -26,7 +26,7 @@ import yaml
 from typer.testing import CliRunner
 
 import navbench
-from conftest import PAPER_BASE, ROOT, write_yaml
+from helpers import PAPER_BASE, ROOT, write_yaml
 from navbench import batch, cli, execute, results, results_table, runs
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},

@@ -5,7 +5,7 @@ fused run with it beats SINS/DVL alone."""
 import numpy as np
 import pytest
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import config, earth
 from navbench.gnss import receiver_ecef
 from navbench.integration import run_experiment

@@ -15,7 +15,7 @@ import yaml
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import cli, config
 from navbench.config.base import NonNegFloat, PositiveFloat
 from navbench.sensors import registry

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import config, earth, gnss, simulation, visibility
 from navbench.sensors import beidou, dvl, noise
 from navbench.sensors.imu import corrupt_increments

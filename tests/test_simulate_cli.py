@@ -5,7 +5,7 @@ import sys
 
 import numpy as np
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE
 from navbench import recording
 
 

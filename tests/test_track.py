@@ -9,12 +9,11 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from conftest import PAPER_BASE
+from helpers import PAPER_BASE, scored
 from navbench import attitude, batch, cli, config, earth, execute, golden, recording, simulation, sins, store
 from navbench.sensors.imu import ideal_increments
 from navbench.trajectory import Motion, Track
 from test_golden import SHORT
-from test_recording import _scored
 
 MOVING = ["trajectory.segments=[{start_s: 0.0, end_s: 60.0, accel_east_mps2: 0.1, accel_north_mps2: 0.05}, "
           "{start_s: 60.0, end_s: 11000.0}]"]  # under way from the start
@@ -85,11 +84,11 @@ def test_a_run_along_its_own_recorded_track_scores_as_the_run(moving_recording):
     ticks) with the run's seed: every scored metric within 1e-5 m of the run along Table 1's
     segments (measured over 1200 s of the paper's run: 5e-8 m on position, 5e-6 on the NEES)."""
     folder, exp = moving_recording
-    direct = _scored(exp, 0, *execute.simulate(exp, 0))
+    direct = scored(exp, 0, *execute.simulate(exp, 0))
     along = batch.load(PAPER_BASE, SHORT + [f"trajectory.recording={folder}"])[0].exp
     motion, s = execute.simulate(along, 0)
     assert isinstance(motion, Track) and along.unused()["trajectory.segments"].startswith("trajectory.recording is set")
-    d = golden.distance({"track": _scored(along, 0, motion, s)}, {"track": direct})
+    d = golden.distance({"track": scored(along, 0, motion, s)}, {"track": direct})
     assert d.within(1e-5), d.summary(1e-5)
 
 

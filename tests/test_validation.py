@@ -3,7 +3,7 @@ trajectory) is checked by `navbench validate` and by `navbench run` while the ba
 one line on stderr naming the file and the satellite, exit code 2."""
 
 
-from conftest import PAPER_BASE, navbench, write_yaml
+from helpers import PAPER_BASE, navbench, write_yaml
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "metrics": {"eval_start_s": 0.0}}
 MASKED = "beidou.elevation_mask_deg=80"  # the paper's GEOs and IGSOs are all lower
