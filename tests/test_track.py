@@ -56,8 +56,8 @@ def _turning_ship(duration_s=600.0, rate_hz=10.0):
 
 def test_error_free_increments_along_a_recorded_track_reproduce_it():
     """The ideal IMU of a turning ship's track through the SINS follows the track over 600 s
-    (0.05 m, 1e-4 m/s, 1e-6 rad): the track's position, velocity, acceleration, attitude and
-    rates are one motion, as Table 1's are (tests/test_strapdown.py)."""
+    (measured: 1.8 mm, 1.0e-5 m/s, 5e-9 rad): the track's position, velocity, acceleration,
+    attitude and rates are one motion, as Table 1's are (tests/test_strapdown.py)."""
     track = Track(*_turning_ship())
     t, dtheta, dv = ideal_increments(track, 100.0, 600.0)
     t0 = track.truth(np.array([0.0]))
@@ -65,9 +65,9 @@ def test_error_free_increments_along_a_recorded_track_reproduce_it():
     truth = track.truth(t)
     dn, de = earth.north_east_error_m(states.lat, states.lon, truth.lat, truth.lon)
     euler = np.stack(attitude.dcm_to_euler(attitude.quat_to_dcm(states.q)), -1)
-    assert np.hypot(dn, de).max() < 0.05
-    assert np.abs(np.asarray(states.v) - truth.v_n).max() < 1e-4
-    assert np.abs(np.mod(euler - truth.euler + np.pi, 2 * np.pi) - np.pi).max() < 1e-6
+    assert np.hypot(dn, de).max() < 0.01
+    assert np.abs(np.asarray(states.v) - truth.v_n).max() < 5e-5
+    assert np.abs(np.mod(euler - truth.euler + np.pi, 2 * np.pi) - np.pi).max() < 1e-7
 
 
 @pytest.fixture(scope="module")
