@@ -15,8 +15,9 @@ cos(angle) and v_right = speed sin(angle) are eq. (10) resolved along and across
 A DVL at lever_arm_m l (RFU body axes) from the IMU measures, besides, the velocity its mount
 has from the turning of the hull, C_b^n (w_eb^b x l) with w_eb^b = w_ib^b - C_n^b w_ie^n: added
 to the vessel's velocity as measured with eq. (10)'s errors (the paper's DVL errors are those of
-the vessel's velocity), and taken off by the filters with the gyro's rate at the sample (the
-record's body_rate_radps, from the IMU) and the SINS attitude.
+the vessel's velocity). The filters predict the DVL at its mount (measurements._at_mount) with
+the gyro's rate at the sample (the record's body_rate_radps, from the IMU) and the corrected
+attitude.
 """
 
 from __future__ import annotations
