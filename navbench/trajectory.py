@@ -251,12 +251,6 @@ def _state_at(p, t, xp):
     arg = t[..., None] * p["omega"] + p["phase"]
     euler = p["mean"] + p["amp"] * xp.sin(arg)
     rate = p["amp"] * p["omega"] * xp.cos(arg)
-    knots = p["knots"]
-    i = xp.clip(xp.floor(t / KNOT_S).astype(xp.int32), 0, len(knots) - 2)
-    dt = xp.full_like(t, KNOT_S)
-    s = ((t - knots[i]) / KNOT_S)[..., None]
-    h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
-    h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
-    y0, y1, d0, d1 = p["latlon"][i], p["latlon"][i + 1], p["dlatlon"][i], p["dlatlon"][i + 1]
-    latlon = h00 * y0 + h10 * dt[..., None] * d0 + h01 * y1 + h11 * dt[..., None] * d1
+    i = xp.clip(xp.floor(t / KNOT_S).astype(xp.int32), 0, len(p["knots"]) - 2)  # the knot grid: no search
+    latlon = _hermite(p["knots"], p["latlon"], p["dlatlon"], i, t, xp)
     return latlon[..., 0], latlon[..., 1], v, a, euler, rate

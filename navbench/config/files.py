@@ -91,9 +91,9 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict:
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: the top level must be a mapping of keys")
     track = data.get("trajectory")
-    for section, key in ((data, "recording"), (track if isinstance(track, dict) else {}, "recording")):
-        if isinstance(section.get(key), str):  # a recording folder (replayed, or a track) is named relative to its file
-            section[key] = str(path.parent / section[key])
+    for section in (data, track if isinstance(track, dict) else {}):
+        if isinstance(section.get("recording"), str):  # a recording folder (replayed, or a track) is relative to its file
+            section["recording"] = str(path.parent / section["recording"])
     grid = data.get("sweep", {}).get("grid") if isinstance(data.get("sweep"), dict) else None
     for key in ("recording", "trajectory.recording"):
         if isinstance(grid, dict) and isinstance(grid.get(key), list):  # so are those of a sweep over recordings

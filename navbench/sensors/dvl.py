@@ -110,11 +110,11 @@ def lever_arm_velocity_n(motion, t, arm) -> np.ndarray:
 
 
 def _with_lever_arm(speed, angle, heading, lever_n):
-    """The speed and drift angle of the velocity `speed` along `angle` (from `heading`) plus the
-    lever arm's horizontal ENU velocity lever_n (N, 3)."""
+    """The speed and drift angle (truth_speed_drift_angle, with no speed below which it is 0) of
+    the velocity `speed` along `angle` (from `heading`) plus the lever arm's ENU velocity lever_n."""
     course = heading + angle
-    east, north = speed * np.sin(course) + lever_n[:, 0], speed * np.cos(course) + lever_n[:, 1]
-    return np.hypot(east, north), np.angle(np.exp(1j * (np.arctan2(east, north) - heading)))
+    v_n = np.column_stack([speed * np.sin(course), speed * np.cos(course)]) + lever_n[:, :2]
+    return truth_speed_drift_angle(v_n, heading, 0.0)
 
 
 def _window_sums(t_s, values, window_s: float):
@@ -263,6 +263,7 @@ class DvlAiding:
         heading = jnp.arctan2(nom.c_bn[0, 1], nom.c_bn[1, 1])
         direction = measurements.dvl_observed(1.0, angle, heading)
         z_n, args = speed * direction, ()
+        vessel = z_n
         if any(self.lever_arm):
             lever_b = jnp.cross(z[5:8] - nom.c_bn.T @ earth.omega_ie_n(nom.lat), jnp.asarray(self.lever_arm))
             vessel = z_n - (nom.c_bn @ lever_b)[:2]
@@ -273,5 +274,4 @@ class DvlAiding:
         r = p.speed_var * jnp.outer(direction, direction) + across_var * jnp.outer(across, across)
         h = measurements.dvl_predicted_measured_heading if self.measured_heading else measurements.dvl_predicted
         recent = measurements.turn(heading, jnp.array([right, forward]))  # the body's level frame into n'
-        return Measurement(z_n, h, r, (measurements.dvl_observed(1.0, reference, heading), speed * direction, recent,
-                                       *args))
+        return Measurement(z_n, h, r, (measurements.dvl_observed(1.0, reference, heading), vessel, recent, *args))
