@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from navbench import recording
+from navbench.recordings import recording
 
 METRICS = ("max_position_error_m", "rmse_position_m", "final_position_error_m")
 

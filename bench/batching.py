@@ -1,4 +1,4 @@
-"""Batched Monte Carlo (navbench.batched) on whatever device JAX sees: a batch-size sweep of the
+"""Batched Monte Carlo (navbench.fusion.vmapped) on whatever device JAX sees: a batch-size sweep of the
 fused loop (runs per second, memory per run), and the issue's rows for the paper scenario: 8
 Monte Carlo runs on one worker (serial executor: simulate, fuse, series, logs) with the default
 batch against --batch 1, and how far a batched run's numbers are from the single run's.
@@ -21,8 +21,11 @@ import jax
 import numpy as np
 
 from bench.timing import median_time
-from navbench import batch, batched, config, executors, integration, runs, simulation
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.fusion import runner, vmapped
+from navbench.pipeline import batch_file, executors, runs
+from navbench.sensors import simulation
+from navbench.physics.trajectory import Motion
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
@@ -43,20 +46,20 @@ def _memory_per_run(preps, n: int) -> float:
     stats = jax.devices()[0].memory_stats() or {}
     if "peak_bytes_in_use" in stats:
         return stats["peak_bytes_in_use"] / n / 1e6
-    m = batched.compiled(preps).memory_analysis()
+    m = vmapped.compiled(preps).memory_analysis()
     return (m.argument_size_in_bytes + m.output_size_in_bytes + m.temp_size_in_bytes) / n / 1e6
 
 
 def sweep() -> list[dict]:
-    exp = batch.rows(TABLE2, [f"duration_s={SWEEP_DURATION_S}", "metrics.eval_start_s=0", "alignment.duration_s=60"])[2]  # SINS/BD/DVL
+    exp = batch_file.rows(TABLE2, [f"duration_s={SWEEP_DURATION_S}", "metrics.eval_start_s=0", "alignment.duration_s=60"])[2]  # SINS/BD/DVL
     motion = Motion(exp.trajectory)
-    base = [integration.prepare(exp, motion, simulation.streams(exp, motion, k), None, k) for k in range(4)]
+    base = [runner.prepare(exp, motion, simulation.streams(exp, motion, k), None, k) for k in range(4)]
     ticks = round(exp.duration_s / float(exp.fusion_tick()))
     rows = []
     for n in SWEEP_SIZES:
         preps = [base[k % len(base)] for k in range(n)]  # runs differ per slot; reuse 4 simulations
-        call = (lambda: jax.block_until_ready(integration._fuse_one(exp, preps[0]))) if n == 1 else \
-            (lambda: batched.run(preps))
+        call = (lambda: jax.block_until_ready(runner._fuse_one(exp, preps[0]))) if n == 1 else \
+            (lambda: vmapped.run(preps))
         t0 = time.perf_counter()
         call()
         first = time.perf_counter() - t0
@@ -73,7 +76,7 @@ def sweep() -> list[dict]:
 def _mc_batch(batch_size: int, out: Path) -> tuple[float, dict]:
     raw = config.load_raw(TABLE2, [f"monte_carlo={MC_RUNS}"])
     raw["rows"] = [r for r in raw["rows"] if r["name"] == "SINS/BD/DVL"]
-    tasks = runs.plan(batch.expand(raw, str(TABLE2)), out)
+    tasks = runs.plan(batch_file.expand(raw, str(TABLE2)), out)
     t0 = time.perf_counter()
     result = executors.run_batch(tasks, "serial", reuse=False, batch=batch_size)
     wall = time.perf_counter() - t0

@@ -8,9 +8,10 @@ import jax
 import numpy as np
 
 from bench.timing import first_call_time, median_time
-from navbench import config, sins
+from navbench import config
+from navbench.physics import sins
 from navbench.sensors.imu import ideal_increments
-from navbench.trajectory import Motion
+from navbench.physics.trajectory import Motion
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 

@@ -4,7 +4,7 @@
 #include "xla/ffi/api/ffi.h"
 namespace ffi = xla::ffi;
 
-// The Earth model constants come from navbench.earth (par[5..7]), not copied here.
+// The Earth model constants come from navbench.physics.earth (par[5..7]), not copied here.
 struct Earth { double a_m, e2, wie; };
 
 struct Nom { double lat, lon, h, v[3], c[3][3], f[3]; };

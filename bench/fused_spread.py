@@ -22,10 +22,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from bench.timing import median_time
-from navbench import batch, earth, fusion, integration, simulation
+from navbench.fusion import loop, runner
+from navbench.physics import earth
+from navbench.pipeline import batch_file
+from navbench.sensors import simulation
 from navbench.filters import sigma
 from navbench.models import error_state as es
-from navbench.trajectory import Motion
+from navbench.physics.trajectory import Motion
 
 HERE = Path(__file__).resolve().parent
 TABLE2 = HERE.parent / "configs" / "paper" / "table2.yaml"
@@ -74,18 +77,18 @@ def fused_spread():
 def run(duration_s: float = 10_800.0) -> list[dict]:
     if shutil.which("g++") is None:
         return [{"benchmark": "paper run fusion loop, fused FFI spread", "note": "not measured: no g++ here"}]
-    exp = batch.rows(TABLE2)[2].model_copy(update={"duration_s": duration_s})  # SINS/BD/DVL, CKF
+    exp = batch_file.rows(TABLE2)[2].model_copy(update={"duration_s": duration_s})  # SINS/BD/DVL, CKF
     motion = Motion(exp.trajectory)
-    st, num, carry0, inputs = integration.prepare(exp, motion, simulation.streams(exp, motion, 0))
-    loop = lambda: jax.block_until_ready(fusion.run(st, num, carry0, inputs))  # noqa: E731
+    st, num, carry0, inputs = runner.prepare(exp, motion, simulation.streams(exp, motion, 0))
+    fused = lambda: jax.block_until_ready(loop.run(st, num, carry0, inputs))  # noqa: E731
     rows, tracks = [], {}
     with tempfile.TemporaryDirectory(prefix="navbench-fused-") as tmp:
         _build(Path(tmp))
         for name, ctx in (("JAX spread (navbench)", contextlib.nullcontext), ("fused FFI spread", fused_spread)):
             with ctx():
-                tracks[name] = np.stack([np.asarray(a) for a in loop()[1]])
+                tracks[name] = np.stack([np.asarray(a) for a in fused()[1]])
                 rows.append({"benchmark": f"paper run fusion loop, {duration_s:,.0f} s, {name}",
-                             "median_s": median_time(loop, repeat=3)})
+                             "median_s": median_time(fused, repeat=3)})
     a, b = tracks.values()
     rows[-1]["note"] = (f"{rows[1]['median_s'] / rows[0]['median_s']:.2f}x; positions differ by up to "
                         f"{np.abs(a - b).max() * R_EARTH_M:.1e} m")

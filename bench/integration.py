@@ -12,9 +12,11 @@ import jax
 import jax.numpy as jnp
 
 from bench.timing import first_call_time, median_time
-from navbench import batch, fusion, integration, simulation
-from navbench.integration import run_experiment
-from navbench.trajectory import Motion
+from navbench.fusion import loop, runner
+from navbench.pipeline import batch_file
+from navbench.sensors import simulation
+from navbench.fusion.runner import run_experiment
+from navbench.physics.trajectory import Motion
 
 TABLE2 = Path(__file__).resolve().parents[1] / "configs" / "paper" / "table2.yaml"
 STEP_REPEATS = 2000
@@ -26,16 +28,16 @@ def _step_costs(exp, motion) -> list[dict]:
     the paper run weight them into the run's time)."""
     exp = exp.model_copy(update={"duration_s": 60.0})
     s = simulation.streams(exp, motion, 0)
-    st, num, carry0, inputs = integration.prepare(exp, motion, s)
-    carry, _, _ = fusion.run(st, num, carry0, inputs)
-    sins_tick, filter_step = fusion.make_steps(st, num)
+    st, num, carry0, inputs = runner.prepare(exp, motion, s)
+    carry, _, _ = loop.run(st, num, carry0, inputs)
+    sins_tick, filter_step = loop.make_steps(st, num)
     inp = jax.tree.map(lambda a: a[9], inputs)  # a tick two DVL samples after the last one
     carry = sins_tick(carry, inp)
 
     def repeated(step):
-        loop = jax.jit(lambda c0: jax.lax.fori_loop(0, STEP_REPEATS, lambda i, c: step(c), c0))
-        loop(carry)
-        return lambda: jax.block_until_ready(loop(carry))
+        repeats = jax.jit(lambda c0: jax.lax.fori_loop(0, STEP_REPEATS, lambda i, c: step(c), c0))
+        repeats(carry)
+        return lambda: jax.block_until_ready(repeats(carry))
 
     loops = {}
     for case, bd, dvl in (("(d) none: time update only", False, False), ("(b) DVL only", False, True),
@@ -48,15 +50,15 @@ def _step_costs(exp, motion) -> list[dict]:
     loops["SINS tick (5 IMU samples)"] = repeated(lambda c: sins_tick(c, inp))
     times = {name: [] for name in loops}
     for _ in range(STEP_ROUNDS):  # round-robin, so that a slow spell of the machine hits every row
-        for name, loop in loops.items():
-            times[name].append(median_time(loop, repeat=1))
+        for name, timed in loops.items():
+            times[name].append(median_time(timed, repeat=1))
     return [{"benchmark": name, "us_per_step": statistics.median(t) / STEP_REPEATS * 1e6} for name, t in times.items()]
 
 
 def latency_rows(exp, motion, latency_s: float = 1.0, repeat: int = 3) -> list[dict]:
     """The paper run with Beidou latency `latency_s`: fusion.latency ignore (the plain loop,
     the sample applied on arrival) against compensate (re-filtering from the sample tick on
-    every arrival, navbench.delayed); the issue's budget is 2x."""
+    every arrival, navbench.fusion.latency); the issue's budget is 2x."""
     exp = exp.model_copy(update={"beidou": exp.beidou.model_copy(update={"latency_s": latency_s})})
     s = simulation.streams(exp, motion, 0)
     rows, medians = [], {}
@@ -72,7 +74,7 @@ def latency_rows(exp, motion, latency_s: float = 1.0, repeat: int = 3) -> list[d
 
 
 def run() -> list[dict]:
-    exp = batch.rows(TABLE2)[2]  # SINS/BD/DVL, CKF
+    exp = batch_file.rows(TABLE2)[2]  # SINS/BD/DVL, CKF
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
 

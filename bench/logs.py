@@ -25,8 +25,10 @@ import time
 from pathlib import Path
 
 from bench.timing import median_time
-from navbench import config, execute, series, store
-from navbench.integration import run_experiments
+from navbench import config, store
+from navbench.pipeline import execute
+from navbench.scoring import series
+from navbench.fusion.runner import run_experiments
 from navbench.logs import decimated, mcap, raw_decimated, write_logs
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,7 +9,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from navbench import batch, config, executors, runs
+from navbench import config
+from navbench.pipeline import batch_file, executors, runs
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE3 = ROOT / "configs" / "paper" / "table3.yaml"
@@ -25,7 +26,7 @@ def _throughput(size: int) -> dict:
     os.sched_setaffinity(0, set(sorted(cores)[:WORKERS]))  # make bench pins one core; the workers get 2
     try:
         with tempfile.TemporaryDirectory() as out:
-            tasks = runs.plan(batch.expand(raw, str(TABLE3)), Path(out))
+            tasks = runs.plan(batch_file.expand(raw, str(TABLE3)), Path(out))
             t0 = time.perf_counter()
             result = executors.run_batch(tasks, "local", workers=WORKERS, reuse=False, batch=size)
             wall = time.perf_counter() - t0

@@ -10,9 +10,12 @@ import tempfile
 from pathlib import Path
 
 from bench.timing import first_call_time, median_time
-from navbench import batch, config, execute, recording, simulation
+from navbench import config
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording
+from navbench.sensors import simulation
 from navbench.imports import ros2, ros2_export
-from navbench.integration import run_experiment
+from navbench.fusion.runner import run_experiment
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 RUN = ["duration_s=2700", "metrics.eval_start_s=0", "sensors=[bdfix]", "monte_carlo_draws=[initial_errors]"]
@@ -23,7 +26,7 @@ def run() -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
         rec, bag = Path(tmp) / "rec", Path(tmp) / "run.mcap"
         recording.write(rec, exp, simulation.simulate(exp), "bench/replay.py")
-        rexp = batch.load(BASE, RUN + [f"recording={rec}"])[0].exp
+        rexp = batch_file.load(BASE, RUN + [f"recording={rec}"])[0].exp
         first_call_time(lambda: run_experiment(exp, 0, *execute.simulate(exp, 0)))  # one compile for both
         rows, medians = [], {}
         for first in (True, False):

@@ -12,7 +12,9 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from bench.timing import median_time
-from navbench import config, results, results_table, store
+from navbench import config, store
+from navbench.pipeline import results_table
+from navbench.report import results
 
 METRICS = {"max_north_error_m": -1.6, "max_east_error_m": 1.76, "max_position_error_m": 1.9, "rmse_position_m": 0.64,
            "final_position_error_m": 1.27, "mean_nees_7": 7.19, "mean_nees_7_band": [5.3, 8.93], "mean_nees_17": 361.1,

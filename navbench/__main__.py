@@ -1,3 +1,3 @@
-from navbench.cli import app
+from navbench.cli.main import app
 
 app(prog_name="navbench")

@@ -47,6 +47,6 @@ def _compiled_code_released():
     mapped, and past vm.max_map_count the next compile crashed the suite (a segfault in XLA near
     89 %). After each test, the executors' own rule frees them (execute.release_compiled_code)."""
     yield
-    from navbench import execute
+    from navbench.pipeline import execute
 
     execute.release_compiled_code()

@@ -30,7 +30,7 @@ def assert_import_refused(source: str, folder: Path, out: Path, words) -> None:
     no traceback, and leaves neither OUT nor a hidden folder beside it."""
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     res = CliRunner().invoke(cli.app, ["import", source, str(folder), "--out", str(out)])
     assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
@@ -39,9 +39,9 @@ def assert_import_refused(source: str, folder: Path, out: Path, words) -> None:
 
 
 def scored(exp, run_index, motion, streams) -> dict:
-    """The golden-scored metrics (navbench.golden.scored) of one run of exp on the given streams."""
-    from navbench import golden, series
-    from navbench.integration import run_experiment
+    """The golden-scored metrics (navbench.scoring.golden.scored) of one run of exp on the given streams."""
+    from navbench.scoring import golden, series
+    from navbench.fusion.runner import run_experiment
 
     r = run_experiment(exp, run_index, motion, streams)
     return golden.scored(series.run_metrics(exp, r, series.series(exp, r, streams))["metrics"])

@@ -1,4 +1,4 @@
-"""Coarse alignment on the swinging mooring (navbench.alignment, alignment: kind coarse): exact
+"""Coarse alignment on the swinging mooring (navbench.models.alignment, alignment: kind coarse): exact
 from error-free increments, its error the IMU biases' J b plus the gyro noise's part, the filters'
 P0 correlating the two, and a 10 deg initial azimuth error gone from the run that aligns (not from
 the one that does not)."""
@@ -7,11 +7,14 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE
-from navbench import alignment, attitude, config, earth, simulation
-from navbench.integration import initial_carry, initial_covariance, initial_sigma, run_experiment, setup
+from navbench import config
+from navbench.models import alignment
+from navbench.physics import attitude, earth
+from navbench.sensors import simulation
+from navbench.fusion.runner import initial_carry, initial_covariance, initial_sigma, run_experiment, setup
 from navbench.sensors import registry
 from navbench.models import error_state as es
-from navbench.trajectory import Motion
+from navbench.physics.trajectory import Motion
 
 MOORING = ["duration_s=300", "metrics.eval_start_s=0"]
 ERROR_FREE = ["imu.gyro_bias_deg_per_h=[0,0,0]", "imu.arw_deg_per_sqrt_h=[0,0,0]", "imu.accel_bias_g0=[0,0,0]",

@@ -143,7 +143,7 @@ def cycles(edges):
 
 
 def test_importing_the_integration_does_not_import_filterpy():
-    for module in ("navbench.integration", "navbench.filters"):
+    for module in ("navbench.fusion.runner", "navbench.filters"):
         code = f"import sys, {module}; assert 'filterpy' not in sys.modules, '{module} imported filterpy'"
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300)
         assert proc.returncode == 0, proc.stderr
@@ -151,11 +151,11 @@ def test_importing_the_integration_does_not_import_filterpy():
 
 def test_the_import_graph_is_read_from_the_source():
     top, lazy = import_graph()
-    assert ("navbench.models.measurements", "navbench.gnss") in top  # from navbench import gnss
+    assert ("navbench.models.measurements", "navbench.physics.gnss") in top  # from navbench import gnss
     assert ("navbench.filters.factory", "navbench.filters.ckf") in top  # from . import ckf
     assert ("navbench.filters.sequence", "navbench.filters.state") in top  # from .state import Track
-    assert ("navbench.integration", "navbench.filters.reference") in lazy  # the oracle, when asked for
-    assert ("navbench.integration", "navbench.filters.reference") not in top
+    assert ("navbench.fusion.runner", "navbench.filters.reference") in lazy  # the oracle, when asked for
+    assert ("navbench.fusion.runner", "navbench.filters.reference") not in top
     for m, t in top:  # importing a module runs the packages above it, other than the importer's own
         for p in _ancestors(t) - _ancestors(m) - {m}:
             assert (m, p) in top, (m, t, p)
@@ -163,7 +163,7 @@ def test_the_import_graph_is_read_from_the_source():
 
 def test_the_filters_model_and_gnss_geometry_do_not_import_the_simulator():
     top, lazy = import_graph()
-    for m in ("navbench.gnss", "navbench.models.measurements"):
+    for m in ("navbench.physics.gnss", "navbench.models.measurements"):
         assert not [(a, b) for a, b in {**top, **lazy} if a == m and b.startswith("navbench.sensors")], m
 
 
@@ -184,6 +184,55 @@ def test_cycle_finder(edges, expect):
     assert len(found) == expect
     for c in found:  # each a closed walk along given edges
         assert c[0][0] == c[-1][1] and all(e in edges for e in c)
+
+
+LAYERS = (  # lowest first: a package imports only from packages of lower layers (docs/architecture.md)
+    ("navbench.lazy_jax", "navbench.store"),
+    ("navbench.physics",),
+    ("navbench.config",),
+    ("navbench.models", "navbench.filters"),
+    ("navbench.sensors",),
+    ("navbench.fusion", "navbench.recordings", "navbench.logs"),
+    ("navbench.scoring", "navbench.imports"),
+    ("navbench.pipeline",),
+    ("navbench.report",),
+    ("navbench.cli",),
+    ("navbench.__main__",),
+)
+LAYER = {package: i for i, packages in enumerate(LAYERS) for package in packages}
+
+
+def package_of(module: str) -> str:
+    """The layer package a navbench module belongs to (navbench.a.b -> navbench.a)."""
+    return ".".join(module.split(".")[:2])
+
+
+def layer_violations(edges):
+    """The imports (module, target) that go from a package to one of its own layer or a higher one;
+    the package `navbench` itself (its __init__ sets float64 and the version) is below every layer."""
+    return sorted((m, t) for m, t in edges if t != "navbench" and package_of(m) != package_of(t)
+                  and LAYER[package_of(m)] <= LAYER[package_of(t)])
+
+
+def test_every_module_is_in_a_layer():
+    assert not {package_of(m) for m in MODULES if m != "navbench"} - set(LAYER)
+
+
+def test_packages_import_only_from_lower_layers():
+    top, lazy = import_graph()
+    edges = {**top, **lazy}
+    bad = layer_violations(edges)
+    assert not bad, "imports against the layers:\n" + "\n".join(f"{m} -> {t}  [{edges[(m, t)]}]" for m, t in bad)
+
+
+@pytest.mark.parametrize("edge, bad", [
+    (("navbench.physics.sins", "navbench.config.base"), True),  # up a layer
+    (("navbench.fusion.loop", "navbench.recordings.replay"), True),  # across one layer
+    (("navbench.fusion.loop", "navbench.fusion.latency"), False),  # inside a package
+    (("navbench.report.tables", "navbench.physics.earth"), False),  # down
+])
+def test_the_layer_check_finds_an_import_against_the_layers(edge, bad):
+    assert bool(layer_violations({edge})) is bad
 
 
 def test_no_module_is_longer_than_350_lines():

@@ -15,7 +15,7 @@ import yaml
 from typer.testing import CliRunner
 
 from helpers import PAPER_BASE
-from navbench import cli
+from navbench.cli import main as cli
 
 SHORT = {"extends": str(PAPER_BASE), "name": "bad", "duration_s": 120.0,
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
@@ -480,7 +480,8 @@ def _plottable(folder: Path, series: bytes | None = None, listed: bool = True) -
 
     import numpy as np
 
-    from navbench import results, store
+    from navbench import store
+    from navbench.report import results
 
     if series is None:
         buf = io.BytesIO()

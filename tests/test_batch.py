@@ -1,4 +1,4 @@
-"""Batched Monte Carlo (navbench.batched, execute.run_tasks, executors.chunks, --batch): a batch
+"""Batched Monte Carlo (navbench.fusion.vmapped, execute.run_tasks, executors.chunks, --batch): a batch
 of runs against the same runs one at a time, for every filter kind and fusion rule and with
 latency compensation; the serial and the dask executor; a run that fails inside a batch.
 
@@ -16,9 +16,11 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE, write_yaml
-from navbench import batch, config, execute, executors, runs, simulation
-from navbench.integration import run_experiment, run_experiments
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.pipeline import batch_file, execute, executors, runs
+from navbench.sensors import simulation
+from navbench.fusion.runner import run_experiment, run_experiments
+from navbench.physics.trajectory import Motion
 
 TOL_M = 1e-4
 R_EARTH_M = 6.4e6
@@ -55,7 +57,7 @@ def _short_tasks(tmp_path, name: str, n_runs: int = 3):
     tmp_path.mkdir(parents=True, exist_ok=True)
     cfg = write_yaml(tmp_path / f"{name}.yaml", {"extends": str(PAPER_BASE), "name": name, "duration_s": 60.0,
                                                  "monte_carlo": n_runs, "metrics": {"eval_start_s": 0.0}})
-    return runs.plan(batch.load(cfg), tmp_path / "runs")
+    return runs.plan(batch_file.load(cfg), tmp_path / "runs")
 
 
 def _metrics(tasks):

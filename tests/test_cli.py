@@ -17,8 +17,10 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE, ROOT, SHORT_RUN, navbench, write_yaml
-from navbench import batch, earth, figures, results, runs
-from navbench.progress import counts_text, eta_text
+from navbench.physics import earth
+from navbench.pipeline import batch_file, runs
+from navbench.report import figures, results
+from navbench.cli.progress import counts_text, eta_text
 
 SHORT = {**SHORT_RUN, "name": "short", "monte_carlo": 2}
 NOISE_A, NOISE_B = "beidou.pseudorange_noise_m=4", "beidou.pseudorange_noise_m=6"
@@ -185,7 +187,7 @@ def fake_runs(folder: Path, point_sets, runs_per_line=1, config=None) -> Path:
 
 
 def test_sweep_columns_and_run_ids_carry_the_full_key_path(tmp_path, env):
-    jobs = batch.load(ROOT / "configs" / "sweeps" / "intervals.yaml")
+    jobs = batch_file.load(ROOT / "configs" / "sweeps" / "intervals.yaml")
     ids = [t.folder.name for t in runs.plan(jobs, tmp_path)]
     assert len(set(ids)) == len(ids)
     assert "beidou-interval-s-0-5-dvl-interval-s-0-1-" in ids[0]  # both keys named apart
@@ -233,7 +235,7 @@ def test_validate_prints_the_resolved_defaults(env):
     proc = navbench("validate", ROOT / "configs" / "paper" / "table3.yaml", env=env)
     assert proc.returncode == 0, proc.stderr
     resolved = next(ln for ln in proc.stdout.splitlines() if ln.startswith("# resolved:"))
-    tick = float(batch.load(ROOT / "configs" / "paper" / "table3.yaml")[0].exp.fusion_tick())
+    tick = float(batch_file.load(ROOT / "configs" / "paper" / "table3.yaml")[0].exp.fusion_tick())
     assert "fusion.rule: paper_exact" in resolved and f"fusion.tick_s: {tick:g} (the GCD tick" in resolved
 
 
@@ -422,7 +424,7 @@ def test_every_readme_command_exists_and_its_configs_validate():
     from typer.main import get_command
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     app = get_command(cli.app)
     validated = 0

@@ -6,7 +6,10 @@ import numpy as np
 import yaml
 
 from helpers import PAPER_BASE, scored
-from navbench import batch, config, execute, golden, recording, runs, store
+from navbench import config, store
+from navbench.pipeline import batch_file, execute, runs
+from navbench.recordings import recording
+from navbench.scoring import golden
 from test_recording import _yaml, recorded, small  # noqa: F401 (fixtures)
 
 OFFSET_S = 0.5
@@ -22,7 +25,7 @@ def _late_beidou(folder):
 
 
 def _score(cfg, *overrides):
-    exp = batch.load(cfg, list(overrides))[0].exp
+    exp = batch_file.load(cfg, list(overrides))[0].exp
     return scored(exp, 0, *execute.simulate(exp, 0))
 
 

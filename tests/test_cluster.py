@@ -20,7 +20,7 @@ from pathlib import Path
 import yaml
 
 from helpers import SHORT_RUN
-from navbench import batch, runs
+from navbench.pipeline import batch_file, runs
 
 N = 4
 SHORT = {**SHORT_RUN, "name": "cluster", "monte_carlo": N}
@@ -72,7 +72,7 @@ def _scheduler_lost(driver_dir: Path, address: str, sched, started: list) -> Non
     """The scheduler killed mid-batch: one line, exit 3, the complete runs stay untouched, and a
     serial rerun does exactly the rest."""
     (driver_dir / "lost.yaml").write_text(yaml.safe_dump({**SHORT, "name": "lost", "monte_carlo": 5, "seed": 7}))
-    tasks = runs.plan(batch.load(driver_dir / "lost.yaml"), driver_dir / "runs")
+    tasks = runs.plan(batch_file.load(driver_dir / "lost.yaml"), driver_dir / "runs")
     driver = subprocess.Popen(_command("lost.yaml", "--scheduler", address), cwd=driver_dir, env=DRIVER_ENV,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     started.append(driver)
@@ -117,7 +117,7 @@ def test_a_standalone_cluster_returns_every_run_to_the_driver(tmp_path):
         assert f"{N} done" in proc.stderr, proc.stderr
 
         # every run complete (checksums) under the driver's relative --out, and the results table beside them
-        tasks = runs.plan(batch.load(driver_dir / "cluster.yaml"), driver_dir / "runs")
+        tasks = runs.plan(batch_file.load(driver_dir / "cluster.yaml"), driver_dir / "runs")
         assert len(tasks) == N and all(runs.is_complete(t, checksums=True) for t in tasks)
         exp_dir = driver_dir / "runs" / "cluster"
         assert sorted(p.name for p in exp_dir.iterdir() if p.is_dir()) == sorted(t.folder.name for t in tasks)

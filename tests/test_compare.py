@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from helpers import ROOT, navbench
-from navbench import batch, compare, config, results
+from navbench import config
+from navbench.pipeline import batch_file
+from navbench.report import compare, results
 from navbench.sensors import draws
 
 KEYS = results.METRIC_KEYS
@@ -157,7 +159,7 @@ def test_the_command_prints_md_and_csv(tmp_path):
 def test_strata_split_each_line_by_the_drawn_magnitude_of_a_key(tmp_path):
     """Table 3's EKF config (azimuth error drawn from N(0, 30 deg^2)): B is 5 m better only where
     the run drew |phi_z0| >= 30 deg; each stratum holds the runs that drew it."""
-    exp = batch.load(ROOT / "configs" / "paper" / "table3.yaml", ["initial_errors.phi_z_deg=30"])[0].exp
+    exp = batch_file.load(ROOT / "configs" / "paper" / "table3.yaml", ["initial_errors.phi_z_deg=30"])[0].exp
     phi = {k: draws.apply(exp, k).initial_errors.phi_z_deg for k in range(30)}
     rng = np.random.default_rng(5)
     a = {k: 50.0 + rng.normal(0, 3) for k in range(30)}

@@ -116,7 +116,8 @@ CONFIGS = sorted(CONFIGS_DIR.rglob("*.yaml"))
 def stand_in_data(tmp_path_factory):
     """configs/ beside a data/real/ whose every recording a config names (configs/real/: logs that
     make real downloads) is one simulated 600 s recording, so that those configs load anywhere."""
-    from navbench import recording, simulation
+    from navbench.recordings import recording
+    from navbench.sensors import simulation
 
     root = tmp_path_factory.mktemp("repo")
     shutil.copytree(CONFIGS_DIR, root / "configs")
@@ -135,7 +136,7 @@ def test_every_run_config_navbench_writes_loads_back(path, stand_in_data):
     then refuses: every row and point of every shipped config, dumped, validates to the same run
     (a one-sensor row's dump holds the two-share default of fusion.federated_betas); configs/real/
     on a stand-in recording."""
-    from navbench import batch
+    from navbench.pipeline import batch_file
 
-    for exp in batch.rows(stand_in_data / "configs" / path.relative_to(CONFIGS_DIR)):
+    for exp in batch_file.rows(stand_in_data / "configs" / path.relative_to(CONFIGS_DIR)):
         assert config.validate(yaml.safe_load(config.dump(exp)), "config.yaml") == exp

@@ -7,11 +7,14 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE
-from navbench import attitude, config, earth, metrics, series, simulation
-from navbench.integration import run_experiment
+from navbench import config
+from navbench.physics import attitude, earth
+from navbench.scoring import metrics, series
+from navbench.sensors import simulation
+from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
 from navbench.sensors import dvl
-from navbench.trajectory import Motion
+from navbench.physics.trajectory import Motion
 
 
 def _linear_run(r_filter: float, n: int = 4000, seed: int = 0):
@@ -275,7 +278,7 @@ def _records_with_estimation_error(e: np.ndarray, p: np.ndarray, seed: int = 0):
     estimate x_hat = (SINS - truth) + e for the navigation states and truth + e for the sensors."""
     from types import SimpleNamespace
 
-    from navbench import attitude
+    from navbench.physics import attitude
 
     rng = np.random.default_rng(seed)
     n = len(e)
@@ -323,7 +326,7 @@ def test_the_ensemble_nees_of_a_linear_gaussian_model_is_in_its_band_and_leaves_
     """30 Monte Carlo runs of the linear model: the ensemble NEES (Bar-Shalom 5.4.2) inside its band
     for 30 runs at about 95 % of the times, ANEES about 1; with R a quarter of the truth the filter is
     optimistic: ANEES well above 1 and the ensemble outside its band at most times (flagged)."""
-    from navbench import consistency
+    from navbench.scoring import consistency
 
     n = 400
     scored = np.arange(n) >= 50
@@ -339,7 +342,7 @@ def test_the_ensemble_nis_pools_every_update_of_a_record_interval():
     """NIS values drawn from chi-square(3), a varying number of updates per interval and run: the
     pooled NIS is the sum over the runs' updates over their count, in its band at about 95 % of the
     intervals; scaled by 2 (R too small) outside at most of them; intervals without updates are NaN."""
-    from navbench import consistency
+    from navbench.scoring import consistency
 
     rng = np.random.default_rng(4)
     updates = rng.integers(0, 4, (10, 2000)).astype(float)

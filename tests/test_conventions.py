@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from navbench import attitude, earth
+from navbench.physics import attitude, earth
 
 ANGLES = [(0.1, -0.3, 2.5), (-0.7, 1.2, 5.9), (0.0, 0.0, 0.0), (1.4, -2.9, 0.3), (-1.5, 3.0, 3.1)]
 

@@ -9,7 +9,10 @@ import yaml
 from typer.testing import CliRunner
 
 from helpers import PAPER_BASE
-from navbench import cli, config, replay, simulation
+from navbench import config
+from navbench.cli import main as cli
+from navbench.recordings import replay
+from navbench.sensors import simulation
 from navbench.sensors import draws
 from test_recording import recorded, small  # noqa: F401 (fixtures)
 

@@ -11,10 +11,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from navbench import attitude, metrics
+from navbench.physics import attitude
+from navbench.scoring import metrics
 from navbench.filters import make_filter
 from navbench.filters.sequence import run_sequence
-from navbench.integration import run_experiment
+from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
 from navbench.models.measurements import dvl_predicted
 

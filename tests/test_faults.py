@@ -25,7 +25,8 @@ import pytest
 import yaml
 
 from helpers import SHORT_RUN, navbench
-from navbench import batch, runs, store
+from navbench import store
+from navbench.pipeline import batch_file, runs
 
 def config(path: Path, name: str, n: int, **keys) -> Path:
     path = path / f"{name}.yaml"
@@ -86,7 +87,7 @@ def procs():
 
 
 def tasks_of(cfg: Path, out: Path):
-    return runs.plan(batch.load(cfg), out)
+    return runs.plan(batch_file.load(cfg), out)
 
 
 def complete(tasks) -> list:
@@ -402,9 +403,9 @@ def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, 
     an OSError fetching a result that was done, a future cancelled under a client still running, a
     closed client), the batch stops with BatchStopped and its one line; a chunk finished before it
     is kept."""
-    from navbench import dask_batch, executors
+    from navbench.pipeline import dask_batch, executors
 
-    tasks = runs.plan(batch.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
+    tasks = runs.plan(batch_file.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
     got = []
     with pytest.raises(dask_batch.BatchStopped) as stopped:
         dask_batch.run(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s["status"])),
@@ -445,9 +446,9 @@ def test_a_chunk_dask_cancels_under_a_live_scheduler_is_submitted_again(tmp_path
     made test_worker_killed_after_completion_and_during_a_run fail now and then: its runs were
     reported failed) is submitted again under a new key, up to dask_batch.RESUBMITS times; after
     that its runs fail with dask's reason, and the other chunks complete either way."""
-    from navbench import dask_batch, executors
+    from navbench.pipeline import dask_batch, executors
 
-    tasks = runs.plan(batch.load(config(tmp_path, "forgot", 3)), tmp_path / "runs")
+    tasks = runs.plan(batch_file.load(config(tmp_path, "forgot", 3)), tmp_path / "runs")
     got, client = [], _ForgettingClient(forgets)
     dask_batch.run(
         executors.chunks(tasks, 1),
@@ -483,7 +484,7 @@ def test_the_local_clusters_workers_write_no_dask_log_lines(monkeypatch, capfd):
     seen at the file descriptor the workers inherit."""
     import logging
 
-    from navbench import dask_batch
+    from navbench.pipeline import dask_batch
 
     monkeypatch.delenv("DASK_LOGGING", raising=False)
     connection = dask_batch.connect(None, 1, 10.0)
@@ -514,7 +515,7 @@ def test_a_run_that_cannot_be_written_is_named_and_the_serial_batch_goes_on(tmp_
     with the next run, exit status 1, and a rerun does only that run."""
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     n, out = 3, tmp_path / "runs"
     cfg = config(tmp_path, "wr", n)
@@ -543,7 +544,7 @@ def test_a_run_that_cannot_be_written_is_named_and_the_serial_batch_goes_on(tmp_
 # ------------------------------------------------------------------------------------ the viewer
 
 def test_view_binds_loopback_in_both_modes():
-    from navbench import viewer
+    from navbench.cli import viewer
 
     for web in (False, True):
         cmd = viewer.command(Path("x.rrd"), web, 9090, 9876)

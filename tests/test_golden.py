@@ -14,10 +14,11 @@ from pathlib import Path
 import pytest
 
 from helpers import PAPER_BASE
-from navbench import config, golden, series
-from navbench.integration import run_experiment
-from navbench.simulation import streams
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.scoring import golden, series
+from navbench.fusion.runner import run_experiment
+from navbench.sensors.simulation import streams
+from navbench.physics.trajectory import Motion
 
 GOLDEN = Path(__file__).parent / "golden" / "short.json"
 UPDATE = os.environ.get("NAVBENCH_UPDATE_GOLDEN") == "1"
@@ -91,7 +92,7 @@ def test_the_golden_command_compares_writes_and_refuses_bad_input_in_one_line(tm
     a folder without runs, a golden file that is a folder, not JSON or not a golden file."""
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     exp = tmp_path / "table3"
     for k in range(2):

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from helpers import PAPER_BASE, navbench, write_yaml
-from navbench import runs
+from navbench.pipeline import runs
 
 TINY = {"extends": str(PAPER_BASE), "name": "tiny", "duration_s": 20.0,
         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "monte_carlo": 1}

@@ -10,7 +10,11 @@ import pytest
 import yaml
 
 from helpers import PAPER_BASE, assert_import_refused, navbench, scored
-from navbench import attitude, batch, config, execute, recording, simulation, store
+from navbench import config, store
+from navbench.physics import attitude
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording
+from navbench.sensors import simulation
 from navbench.imports import akit
 
 MOVING = ["duration_s=61", "metrics.eval_start_s=0", "dvl.interval_s=1.0",  # from rest, a new acceleration every 10 s
@@ -88,7 +92,7 @@ def _akit(rec, folder, imu_lag_s=0.0, dvl_lag_samples=0):
 def _replay(folder):
     over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[dvl]", "monte_carlo_draws=[initial_errors]",
             f"recording={folder}", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"]
-    exp = batch.load(PAPER_BASE, over)[0].exp
+    exp = batch_file.load(PAPER_BASE, over)[0].exp
     return scored(exp, 0, *execute.simulate(exp, 0))
 
 
@@ -181,12 +185,12 @@ def test_a_sweep_over_recordings_names_them_relative_to_its_file(simulated, tmp_
                                    "monte_carlo_draws": ["initial_errors"], "metrics": {"eval_start_s": 0.0},
                                    "sweep": {"grid": {"recording": [f"../{simulated.name}"]}}}))
     (tmp_path / simulated.name).symlink_to(simulated)
-    runs = batch.load(cfg, [])
+    runs = batch_file.load(cfg, [])
     assert [r.exp.recording for r in runs] == [str(tmp_path / "configs" / f"../{simulated.name}")]
 
 
 def test_a_sweep_over_recordings_is_plotted_by_their_folder_names():
-    from navbench import figures
+    from navbench.report import figures
 
     stats = {"mean": 1.0, "std": 0.0, "worst": 1.0}
     groups = [{"point": {"recording": f"/x/configs/real/../../data/real/akit-traj{n}"}, "row": "EKF",

@@ -9,7 +9,8 @@ import pytest
 import yaml
 
 from helpers import PAPER_BASE, assert_import_refused, navbench, scored
-from navbench import batch, execute, recording
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording
 from navbench.imports import onavdata
 from test_recording import recorded  # noqa: F401 (fixture)
 
@@ -65,7 +66,7 @@ def drive(recorded, tmp_path):
 def _replay(folder, tmp_path):
     over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[bdfix]", "monte_carlo_draws=[initial_errors]",
             f"recording={folder}", *SMALL_ERRORS]
-    exp = batch.load(PAPER_BASE, over)[0].exp
+    exp = batch_file.load(PAPER_BASE, over)[0].exp
     return scored(exp, 0, *execute.simulate(exp, 0))
 
 

@@ -19,9 +19,15 @@ from typer.testing import CliRunner
 
 from helpers import PAPER_BASE, navbench, write_yaml
 from test_irregular_imu import _jitter
-from navbench import attitude, batch, cli, config, execute, golden, recording, series, simulation, viewer
+from navbench import config
+from navbench.cli import main as cli, viewer
+from navbench.physics import attitude
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording
+from navbench.scoring import golden, series
+from navbench.sensors import simulation
 from navbench.imports import ros2, ros2_frames as frames, ros2_msgs as msgs
-from navbench.integration import run_experiment
+from navbench.fusion.runner import run_experiment
 from navbench.sensors import bdfix, dvl
 from navbench.sensors.aiding import column
 
@@ -110,7 +116,7 @@ def test_the_imported_recording_scores_as_the_recording(round_trip):
     (the bag's nanosecond stamps and degrees move the numbers by rounding only)."""
     scored = {}
     for folder in round_trip[::2]:
-        exp = batch.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0", "monte_carlo_draws=[initial_errors]",
+        exp = batch_file.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0", "monte_carlo_draws=[initial_errors]",
                                       "sensors=[bdfix, dvl]", f"recording={folder}"])[0].exp
         motion, s = execute.simulate(exp, 0)
         r = run_experiment(exp, 0, motion, s)

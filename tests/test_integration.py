@@ -11,13 +11,16 @@ import pytest
 from scipy.stats import chi2
 
 from helpers import PAPER_BASE, ROOT
-from navbench import attitude, batch, config, metrics, sins
+from navbench import config
+from navbench.physics import attitude, sins
+from navbench.pipeline import batch_file
+from navbench.scoring import metrics
 from navbench.filters import combine, make_filter
-from navbench.integration import initial_carry, run_experiment, setup
+from navbench.fusion.runner import initial_carry, run_experiment, setup
 from navbench.sensors.registry import aiding
 from navbench.models import error_state as es
 from navbench.sensors.imu import ideal_increments
-from navbench.trajectory import Motion
+from navbench.physics.trajectory import Motion
 
 TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
 
@@ -120,7 +123,7 @@ def test_every_sampling_case_is_reached_and_counted(base_raw):
 @pytest.fixture(scope="module")
 def table2_short():
     """Table 2's rows over 1,800 s (scored from 900 s) for three Monte Carlo runs."""
-    rows = batch.rows(TABLE2, ["duration_s=1800"])
+    rows = batch_file.rows(TABLE2, ["duration_s=1800"])
     out = {}
     for exp in rows:
         motion = Motion(exp.trajectory)

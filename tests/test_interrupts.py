@@ -1,4 +1,4 @@
-"""navbench.interrupts (issue 23 item 6): the first SIGINT / SIGTERM raises KeyboardInterrupt,
+"""navbench.pipeline.interrupts (issue 23 item 6): the first SIGINT / SIGTERM raises KeyboardInterrupt,
 later ones wait for the stop it began, and one that lands in a garbage-collection callback (where
 CPython would print and drop the exception, and the batch go on) is kept for `check()`. The
 command-line test of interrupts at random moments is in test_faults.py."""
@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from navbench import interrupts
+from navbench.pipeline import interrupts
 
 
 def _signal_self(signum) -> None:

@@ -6,7 +6,9 @@ refused (test_recording's bad-recording classes)."""
 import numpy as np
 
 from helpers import scored
-from navbench import batch, execute, recording, replay, store
+from navbench import store
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording, replay
 from test_recording import recorded, small  # noqa: F401 (fixtures)
 
 
@@ -36,7 +38,7 @@ def _jitter(folder, rng):
 
 def test_a_jittered_recording_replays_within_half_a_metre_of_its_regular_twin(small):
     folder, cfg = small
-    exp = batch.load(cfg)[0].exp
+    exp = batch_file.load(cfg)[0].exp
     regular = scored(exp, 0, *execute.simulate(exp, 0))
     steps = _jitter(folder, np.random.default_rng(2))
     assert steps.min() < 0.005 and steps.max() > 0.0155 and not recording.regular(np.cumsum(steps), 100.0)

@@ -1,6 +1,6 @@
 """Latency compensation (issue 12, item 1): a late sample applied at its own sample time.
 
-`fusion.latency: compensate` re-runs the loop from the sample tick on arrival (navbench.delayed);
+`fusion.latency: compensate` re-runs the loop from the sample tick on arrival (navbench.fusion.latency);
 `ignore` applies the sample at its arrival tick as if taken then (the behaviour before).
 """
 
@@ -12,17 +12,20 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE, ROOT
-from navbench import batch, config, delayed, fusion, metrics
-from navbench.integration import prepare, run_experiment
-from navbench.simulation import streams
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.fusion import latency, loop
+from navbench.pipeline import batch_file
+from navbench.scoring import metrics
+from navbench.fusion.runner import prepare, run_experiment
+from navbench.sensors.simulation import streams
+from navbench.physics.trajectory import Motion
 
 TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
 
 
 def _exp(duration_s, **sets):
     """Table 2's SINS/BD/DVL row (CKF), shortened, scored from 60 s, with `key=value` overrides."""
-    exp = batch.rows(TABLE2)[2]
+    exp = batch_file.rows(TABLE2)[2]
     raw = exp.model_dump()
     raw.update(duration_s=duration_s)
     raw["metrics"]["eval_start_s"] = min(900.0, duration_s / 2)
@@ -40,7 +43,7 @@ def _on_time_inputs(inputs):
     that never arrive within the run dropped (the filter that had each sample on time)."""
     n = inputs.record_flag.shape[0]
     return inputs._replace(rewind=None, aiding=tuple(
-        fusion.SensorTicks(t.flag & (t.arrive <= n - 1), t.t, t.z) for t in inputs.aiding))
+        loop.SensorTicks(t.flag & (t.arrive <= n - 1), t.t, t.z) for t in inputs.aiding))
 
 
 @pytest.mark.parametrize("kind, rule, feedback", [
@@ -56,8 +59,8 @@ def test_compensated_filter_equals_the_filter_with_the_samples_on_time(kind, rul
     motion = Motion(exp.trajectory)
     st, num, c0, inputs = prepare(exp, motion, streams(exp, motion, 0))
     assert inputs.rewind is not None and int(inputs.rewind.max()) == 24  # 1.2 s / 0.05 s
-    late, (lat, _), _ = delayed.run(st, int(inputs.rewind.max()), num, c0, inputs)
-    on_time, (lat_ref, _), _ = fusion.run(st, num, c0, _on_time_inputs(inputs))
+    late, (lat, _), _ = latency.run(st, int(inputs.rewind.max()), num, c0, inputs)
+    on_time, (lat_ref, _), _ = loop.run(st, num, c0, _on_time_inputs(inputs))
     for a, b in zip(jax.tree.leaves(late), jax.tree.leaves(on_time)):
         a, b = np.asarray(a), np.asarray(b)
         np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * max(1.0, float(np.max(np.abs(b), initial=0))))

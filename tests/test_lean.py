@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE, navbench, write_yaml
-from navbench import results, series, store
+from navbench import store
+from navbench.report import results
+from navbench.scoring import series
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
          "metrics": {"eval_start_s": 0.0}}

@@ -9,8 +9,12 @@ import numpy as np
 import yaml
 
 from helpers import PAPER_BASE, scored
-from navbench import batch, config, execute, golden, recording, runs, simulation
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.pipeline import batch_file, execute, runs
+from navbench.recordings import recording
+from navbench.scoring import golden
+from navbench.sensors import simulation
+from navbench.physics.trajectory import Motion
 
 ARM = [0.0, -1.4, 0.8]
 RUN = ["duration_s=300", "metrics.eval_start_s=0", "sensors=[bdfix]", "bdfix.noise_m=0.3", "initial_errors.lat_deg=1.0e-5",
@@ -54,7 +58,7 @@ def test_a_recording_states_the_dvl_lever_arm_for_its_replay(tmp_path):
     exp = config.load(PAPER_BASE, DVL_RUN + [f"dvl.lever_arm_m={DVL_ARM}"])
     recording.write(tmp_path / "rec", exp, simulation.simulate(exp), "tests/test_lever_arm.py")
     assert yaml.safe_load((tmp_path / "rec" / "recording.yaml").read_text())["lever_arms_m"]["dvl"] == DVL_ARM
-    rexp = batch.load(PAPER_BASE, DVL_RUN + [f"recording={tmp_path / 'rec'}"])[0].exp
+    rexp = batch_file.load(PAPER_BASE, DVL_RUN + [f"recording={tmp_path / 'rec'}"])[0].exp
     assert list(rexp.dvl.lever_arm_m) == DVL_ARM
     motion = Motion(exp.trajectory)
     direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))

@@ -26,8 +26,11 @@ from mcap.reader import make_reader
 from rerun.chunk import RrdReader
 from typer.testing import CliRunner
 
-from navbench import batch, cli, config, logs, simulation, store, viewer
-from navbench.execute import execute
+from navbench import config, logs, store
+from navbench.cli import main as cli, viewer
+from navbench.pipeline import batch_file
+from navbench.sensors import simulation
+from navbench.pipeline.execute import execute
 from navbench.logs import mcap as nb_mcap
 from navbench.logs import rerun as nb_rerun
 from navbench.models.error_state import STATE_NAMES
@@ -43,7 +46,7 @@ JS_PACKAGES = ("@mcap/core", "@mcap/nodejs", "@mcap/support")
 def short_exp():
     """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file), logged
     at the record rate (so that the metrics can be recomputed from the logs); raw at the default."""
-    return batch.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0",
+    return batch_file.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0",
                                                            "alignment.duration_s=60", "log.rate_hz=1"])[2]
 
 

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE
-from navbench import config, metrics
-from navbench.integration import run_experiment
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.scoring import metrics
+from navbench.fusion.runner import run_experiment
+from navbench.physics.trajectory import Motion
 from test_sensor_interface import VelocityLog
 
 

@@ -5,7 +5,9 @@ max_rejections samples were not; unset, it leaves every number and the run's ide
 import yaml
 
 from helpers import PAPER_BASE, scored
-from navbench import batch, config, execute, recording, runs, store
+from navbench import config, store
+from navbench.pipeline import batch_file, execute, runs
+from navbench.recordings import recording
 from test_import_onavdata import SMALL_ERRORS
 from test_recording import recorded, small  # noqa: F401 (fixtures)
 
@@ -14,13 +16,13 @@ GATE = "fusion.nis_gate_probability=0.9999"
 
 
 def _score(cfg, *overrides):
-    exp = batch.load(cfg, ["sensors=[bdfix]", *SMALL_ERRORS, *overrides])[0].exp
+    exp = batch_file.load(cfg, ["sensors=[bdfix]", *SMALL_ERRORS, *overrides])[0].exp
     return scored(exp, 0, *execute.simulate(exp, 0)) | {"updates": _updates(exp)}
 
 
 def _updates(exp):
-    from navbench import series
-    from navbench.integration import run_experiment
+    from navbench.scoring import series
+    from navbench.fusion.runner import run_experiment
 
     r = run_experiment(exp, 0, *execute.simulate(exp, 0))
     return series.mean_nis(exp, r, 0.0)["nis_updates_bdfix"]

@@ -20,7 +20,9 @@ import psutil
 import pytest
 
 from helpers import PAPER_BASE, navbench, write_yaml
-from navbench import batch, config, results, runs, tables
+from navbench import config
+from navbench.pipeline import batch_file, runs
+from navbench.report import results, tables
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
@@ -41,7 +43,7 @@ def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path)
            "rows": [{"name": "EKF", "filter": {"kind": "ekf"}}, {"name": "CKF", "filter": {"kind": "ckf"}}],
            "sweep": {"grid": {"initial_errors.phi_z_deg": [1.0, 5.0, 30.0]},
                      "zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1, 0.2]}}}
-    jobs = batch.expand(raw, "exp.yaml")
+    jobs = batch_file.expand(raw, "exp.yaml")
     assert len(jobs) == 2 * 3 * 2
     assert [job.exp.row for job in jobs] == ["EKF"] * 6 + ["CKF"] * 6
     for exp, point, *_ in jobs:  # every point's values are in the experiment it stands for
@@ -54,27 +56,27 @@ def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path)
     ids = [t.folder.name for t in tasks]
     assert len(tasks) == 24 and len(set(ids)) == 24
     assert all(t.folder.parent == tmp_path / "exp" for t in tasks)
-    assert ids == [t.folder.name for t in runs.plan(batch.expand(raw, "exp.yaml"), tmp_path)]  # stable
+    assert ids == [t.folder.name for t in runs.plan(batch_file.expand(raw, "exp.yaml"), tmp_path)]  # stable
     assert ids[0].startswith("ekf_") and ids[0].endswith("_r000") and ids[1].endswith("_r001")
     assert "phi-z-deg-1-0" in ids[0]
     # a run id depends on its row, point and index only, not on the other points of the sweep
     raw2 = {**raw, "sweep": {"grid": {"initial_errors.phi_z_deg": [30.0]},
                              "zip": {"beidou.interval_s": [1.0], "dvl.interval_s": [0.2]}}}
-    ids2 = {t.folder.name for t in runs.plan(batch.expand(raw2, "exp.yaml"), tmp_path)}
+    ids2 = {t.folder.name for t in runs.plan(batch_file.expand(raw2, "exp.yaml"), tmp_path)}
     assert ids2 < set(ids)
     # no sweep, no rows: one experiment, <name>_r<k>
-    plain = runs.plan(batch.expand({**base_raw, "name": "plain", "monte_carlo": 3}, "plain.yaml"), tmp_path)
+    plain = runs.plan(batch_file.expand({**base_raw, "name": "plain", "monte_carlo": 3}, "plain.yaml"), tmp_path)
     assert [t.folder.name for t in plain] == ["plain_r000", "plain_r001", "plain_r002"]
 
 
 def test_bad_sweeps_are_one_line_config_errors(base_raw, tmp_path, env):
     bad = {**base_raw, "name": "x", "sweep": {"zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1]}}}
     with pytest.raises(config.ConfigError, match=r"x.yaml: sweep.zip: lists must have one length"):
-        batch.expand(bad, "x.yaml")
+        batch_file.expand(bad, "x.yaml")
     with pytest.raises(config.ConfigError, match=r"sweep.grid.monte_carlo: cannot be swept"):
-        batch.expand({**base_raw, "sweep": {"grid": {"monte_carlo": [1, 2]}}}, "x.yaml")
+        batch_file.expand({**base_raw, "sweep": {"grid": {"monte_carlo": [1, 2]}}}, "x.yaml")
     with pytest.raises(config.ConfigError, match=r"sweep point filter.knd=ekf: filter.knd: unknown key"):
-        batch.expand({**base_raw, "sweep": {"grid": {"filter.knd": ["ekf"]}}}, "x.yaml")
+        batch_file.expand({**base_raw, "sweep": {"grid": {"filter.knd": ["ekf"]}}}, "x.yaml")
     proc = navbench("run", write_yaml(tmp_path / "bad.yaml", bad), "--out", tmp_path, env=env)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
     assert "sweep.zip" in proc.stderr
@@ -84,20 +86,20 @@ def test_batch_keys_in_a_row_and_too_many_runs_are_refused(base_raw, tmp_path, m
     for key, value in (("monte_carlo", 2), ("sweep", {"grid": {"beidou.latency_s": [0.0, 0.5]}})):
         raw = {**base_raw, "name": "x", "rows": [{"name": "A", key: value}]}
         with pytest.raises(config.ConfigError, match=rf"^x.yaml: rows.0.{key}: ") as err:
-            batch.expand(raw, "x.yaml")
+            batch_file.expand(raw, "x.yaml")
         assert "\n" not in str(err.value)
-    # more than batch.MAX_RUNS runs: refused when the file is read, before any run is planned
+    # more than batch_file.MAX_RUNS runs: refused when the file is read, before any run is planned
     huge = {**base_raw, "name": "x", "monte_carlo": 2_000_000}
-    assert huge["monte_carlo"] > batch.MAX_RUNS
-    many = {**base_raw, "name": "x", "monte_carlo": batch.MAX_RUNS // 2 + 1, "rows": [{"name": "A"}, {"name": "B"}]}
+    assert huge["monte_carlo"] > batch_file.MAX_RUNS
+    many = {**base_raw, "name": "x", "monte_carlo": batch_file.MAX_RUNS // 2 + 1, "rows": [{"name": "A"}, {"name": "B"}]}
     for raw in (huge, many):
         with pytest.raises(config.ConfigError, match=r"^x.yaml: monte_carlo: ") as err:
-            batch.expand(raw, "x.yaml")
+            batch_file.expand(raw, "x.yaml")
         assert "\n" not in str(err.value)
 
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     def no_plan(*args, **kwargs):
         raise AssertionError("planned")
@@ -161,7 +163,7 @@ def test_an_edited_config_keeps_the_earlier_runs_which_ls_and_prune_call_stale(t
     over a failed run of the edit too."""
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     def invoke(*args):
         return CliRunner().invoke(cli.app, [str(a) for a in args])
@@ -208,7 +210,8 @@ def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, monkeypat
     # cannot be written: tests/test_faults.py)
     from typer.testing import CliRunner
 
-    from navbench import cli, execute
+    from navbench.cli import main as cli
+    from navbench.pipeline import execute
 
     cfg = short_config(tmp_path, "fails", monte_carlo=2,
                        rows=[{"name": "good"}, {"name": "blocked", "beidou": {"pseudorange_noise_m": 6.0}}])
@@ -276,7 +279,7 @@ def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
         log.close()
     assert rc == 130, (tmp_path / "driver.log").read_text()
 
-    tasks = runs.plan(batch.load(cfg), out)
+    tasks = runs.plan(batch_file.load(cfg), out)
     complete = [t for t in tasks if runs.is_complete(t)]
     assert 4 <= len(complete) < n, "interrupted too late to test a resume"
     assert not [p for p in folder.rglob("*") if p.name.endswith(".tmp")], "a partial file was left behind"

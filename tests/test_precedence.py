@@ -10,7 +10,11 @@ import yaml
 from typer.testing import CliRunner
 
 from helpers import PAPER_BASE, write_yaml
-from navbench import batch, cli, config, recording, simulation
+from navbench import config
+from navbench.cli import main as cli
+from navbench.pipeline import batch_file
+from navbench.recordings import recording
+from navbench.sensors import simulation
 from navbench.config import Experiment
 
 SHORT = {"extends": str(PAPER_BASE), "name": "prec", "duration_s": 120.0,
@@ -144,7 +148,7 @@ def test_validate_says_where_the_command_line_wins():
     assert res.exit_code == 0, res.stderr
     [line] = [ln for ln in res.stdout.splitlines() if ln.startswith("# the command line wins")]
     assert line.endswith(": --set initial_errors.lat_deg=0.1 (over row 'SINS/DVL')"), line  # duration_s: no row sets it
-    dvl = batch.rows(table2, ["initial_errors.lat_deg=0.1"])[1]
+    dvl = batch_file.rows(table2, ["initial_errors.lat_deg=0.1"])[1]
     assert dvl.row == "SINS/DVL" and dvl.initial_errors.lat_deg == 0.1 and dvl.initial_errors.lon_deg == 0.0
 
 

@@ -11,8 +11,13 @@ import yaml
 from typer.testing import CliRunner
 
 from helpers import PAPER_BASE, scored
-from navbench import batch, cli, config, execute, golden, recording, recording_csv, replay, series, simulation
-from navbench.trajectory import Motion
+from navbench import config
+from navbench.cli import main as cli
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording, recording_csv, replay
+from navbench.scoring import golden, series
+from navbench.sensors import simulation
+from navbench.physics.trajectory import Motion
 from test_golden import CASES, RUNS, SHORT
 
 REPLAY = [o for o in SHORT if not o.startswith("monte_carlo_draws")] + ["monte_carlo_draws=[initial_errors]"]
@@ -158,7 +163,7 @@ def test_both_readers_read_the_same_floats(small, monkeypatch):
 
 def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
     folder, cfg = small
-    exp = batch.load(cfg)[0].exp
+    exp = batch_file.load(cfg)[0].exp
     _, rfu = replay.streams(exp)
     frd = {"x": "y", "y": "x"}  # FRD: x forward, y right, z down
 
@@ -183,12 +188,12 @@ def test_the_recording_sets_the_sampling_and_its_stated_noise_where_the_config_d
     _yaml(lambda m: (m["streams"]["beidou"]["noise"].update(pseudorange_noise_m=7.0),
                      m["streams"]["dvl"].update(interval_s=0.2)))(folder)
     _edit(folder / "dvl.csv", _rows(lambda r: r[::2]))
-    exp = batch.load(cfg)[0].exp  # extends the paper's base, which sets the noise
+    exp = batch_file.load(cfg)[0].exp  # extends the paper's base, which sets the noise
     assert exp.beidou.pseudorange_noise_m == 5.0 and exp.dvl.interval_s == 0.2 and exp.trajectory is not None
     bare = tmp_path / "bare.yaml"  # no trajectory, no noise keys: the recording's
     bare.write_text(yaml.safe_dump({"name": "bare", "recording": "rec", "duration_s": 60.0,
                                     "metrics": {"eval_start_s": 0.0}}))
-    exp = batch.load(bare)[0].exp
+    exp = batch_file.load(bare)[0].exp
     assert exp.beidou.pseudorange_noise_m == 7.0 and exp.dvl.interval_s == 0.2 and exp.trajectory is None
     assert CliRunner().invoke(cli.app, ["validate", str(bare)]).exit_code == 0
     for args, words in ((["--set", "monte_carlo_draws=[imu_biases]"], "only initial_errors and outage_start can be drawn"),
@@ -203,7 +208,7 @@ def test_a_simulated_run_keeps_its_config_dump_and_identity(small):
     paper base's key 31ca9e88ddefdd7f at a434f3d and after); a replay's config.yaml reads back."""
     exp = config.load(PAPER_BASE)
     assert "recording" not in exp.model_dump() and "recording" not in exp.model_dump_json()
-    replayed = batch.load(small[1])[0].exp
+    replayed = batch_file.load(small[1])[0].exp
     assert replayed.model_dump()["recording"] == str(small[0])
     assert config.validate(yaml.safe_load(config.dump(replayed)), "config.yaml") == replayed
 
@@ -221,7 +226,7 @@ def test_a_simulated_run_replayed_from_its_recording_scores_as_the_run(recorded,
     motion = Motion(exp.trajectory)
     for k in RUNS:
         direct = scored(exp, k, motion, simulation.streams(exp, motion, k))
-        rexp = batch.load(PAPER_BASE, REPLAY + CASES[case] + [f"recording={recorded(CASES[case], k)}"])[0].exp
+        rexp = batch_file.load(PAPER_BASE, REPLAY + CASES[case] + [f"recording={recorded(CASES[case], k)}"])[0].exp
         replayed = scored(rexp, k, *execute.simulate(rexp, k))
         assert set(replayed) == set(direct) and len(direct) >= 8
         d = golden.distance({case: replayed}, {case: direct})
@@ -240,7 +245,7 @@ def test_a_recording_in_degrees_without_true_errors_replays_within_rounding(reco
     exp = config.load(PAPER_BASE, SHORT)
     motion = Motion(exp.trajectory)
     direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))
-    rexp = batch.load(PAPER_BASE, REPLAY + [f"recording={folder}"])[0].exp
+    rexp = batch_file.load(PAPER_BASE, REPLAY + [f"recording={folder}"])[0].exp
     replayed = scored(rexp, 0, *execute.simulate(rexp, 0))
     assert set(direct) - set(replayed) == {"mean_nees_17"} and set(replayed) < set(direct)
     d = golden.distance({"r": replayed}, {"r": {k: v for k, v in direct.items() if k in replayed}})

@@ -1,12 +1,16 @@
 """How a replay starts (issue 21 item 3, docs/recordings.md): from the reference at t = 0 plus
 the configured initial errors, or, where the experiment configures an alignment stage, from the
-coarse alignment of the recording's own IMU (navbench.alignment), which replaces a drawn attitude."""
+coarse alignment of the recording's own IMU (navbench.models.alignment), which replaces a drawn attitude."""
 
 import pytest
 
 from helpers import PAPER_BASE
-from navbench import batch, config, execute, recording, series, simulation
-from navbench.integration import run_experiment
+from navbench import config
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording
+from navbench.scoring import series
+from navbench.sensors import simulation
+from navbench.fusion.runner import run_experiment
 
 START = ["duration_s=120", "metrics.eval_start_s=0", "sensors=[dvl]", "initial_errors.lat_deg=0.0",
          "initial_errors.lon_deg=0.0", "initial_errors.phi_z_deg=5.0"]
@@ -22,7 +26,7 @@ def moored(tmp_path_factory):
 
 
 def _heading_error_deg(folder, *overrides):
-    exp = batch.load(PAPER_BASE, START + [f"recording={folder}", *overrides])[0].exp
+    exp = batch_file.load(PAPER_BASE, START + [f"recording={folder}", *overrides])[0].exp
     motion, s = execute.simulate(exp, 0)
     r = run_experiment(exp, 0, motion, s)
     return abs(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"]["max_heading_error_deg"])

@@ -10,7 +10,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from navbench import figures, results, tables
+from navbench.report import figures, results, tables
 
 NOTE = "The CKF row is the configuration of Table 2's SINS/BD/DVL row (so are the paper's figures)."
 TABLE3_PAPER = {"table": "Table 3", "figure": "Figure 6", "note": NOTE,
@@ -134,7 +134,7 @@ def nees_metrics(row: str, k: int) -> dict:
 def test_nees_outside_its_band_is_flagged_by_line_in_every_format(tmp_path):
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     folder = fake_experiment(tmp_path / "table3", False, extra=nees_metrics)
     flag = "EKF: 1 of 2 runs: mean_nees_17 outside its 95 % band [14.5, 19.5] (mean 189)"
@@ -205,7 +205,7 @@ def _ensemble_experiment(folder: Path, inflate: dict, full: bool = True) -> Path
 def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_bands(tmp_path):
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     folder = _ensemble_experiment(tmp_path / "table3", {"EKF": 1.6, "CKF": 1.0})
     res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
@@ -235,7 +235,7 @@ def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_ba
 def test_a_replay_without_true_sensor_errors_gets_its_7_state_ensemble_nees(tmp_path):
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     folder = _ensemble_experiment(tmp_path / "table3", {"EKF": 1.0, "CKF": 1.0}, full=False)
     res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])
@@ -249,7 +249,7 @@ def test_a_replay_without_true_sensor_errors_gets_its_7_state_ensemble_nees(tmp_
 def test_table_consistency_names_the_lines_without_series(tmp_path):
     from typer.testing import CliRunner
 
-    from navbench import cli
+    from navbench.cli import main as cli
 
     folder = fake_experiment(tmp_path / "table3", False, extra=nees_metrics)
     res = CliRunner().invoke(cli.app, ["table", str(folder), "--consistency"])

@@ -27,7 +27,9 @@ from typer.testing import CliRunner
 
 import navbench
 from helpers import PAPER_BASE, ROOT, write_yaml
-from navbench import batch, cli, execute, results, results_table, runs
+from navbench.cli import main as cli
+from navbench.pipeline import batch_file, execute, results_table, runs
+from navbench.report import results
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "log": {"mcap": False, "rerun": False},
@@ -93,7 +95,7 @@ def assert_table_equals_folders(rundir: Path, status: dict | None = None) -> lis
 def test_results_table_follows_the_runs_resume_failures_and_reuse(tmp_path, monkeypatch):
     cfg, out = config(tmp_path, "tab"), tmp_path / "runs"
     rundir = out / "tab"
-    tasks = runs.plan(batch.load(cfg), out)
+    tasks = runs.plan(batch_file.load(cfg), out)
     failing = next(t for t in tasks if (t.point[KEY], t.run_index) == FAILING)
     real, seen = execute.compute, []
 
@@ -266,7 +268,7 @@ def test_every_run_records_its_provenance_apart_from_its_identity(tmp_path, monk
     CPU, the date, the executor and batch layout; outside a git checkout the commit is None with
     no git call. Provenance is no part of a run's identity: a rerun from another layout finds
     the runs complete."""
-    from navbench import provenance
+    from navbench.pipeline import provenance
 
     cfg, out = config(tmp_path, "prov"), tmp_path / "runs"
     assert run(cfg, out).exit_code == 0

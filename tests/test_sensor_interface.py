@@ -16,13 +16,14 @@ from mcap.reader import make_reader
 from typer.testing import CliRunner
 
 from helpers import PAPER_BASE
-from navbench import cli, config
+from navbench import config
+from navbench.cli import main as cli
 from navbench.config.base import NonNegFloat, PositiveFloat
 from navbench.sensors import registry
-from navbench.integration import run_experiment
+from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
-from navbench.trajectory import Motion
+from navbench.physics.trajectory import Motion
 
 
 def velocity_predicted(x, nom):

@@ -6,7 +6,7 @@ import sys
 import numpy as np
 
 from helpers import PAPER_BASE
-from navbench import recording
+from navbench.recordings import recording
 
 
 def test_simulate_writes_truth_imu_and_track(tmp_path):

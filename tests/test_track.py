@@ -10,9 +10,15 @@ import yaml
 from typer.testing import CliRunner
 
 from helpers import PAPER_BASE, scored
-from navbench import attitude, batch, cli, config, earth, execute, golden, recording, simulation, sins, store
+from navbench import config, store
+from navbench.cli import main as cli
+from navbench.physics import attitude, earth, sins
+from navbench.pipeline import batch_file, execute
+from navbench.recordings import recording
+from navbench.scoring import golden
+from navbench.sensors import simulation
 from navbench.sensors.imu import ideal_increments
-from navbench.trajectory import Motion, Track
+from navbench.physics.trajectory import Motion, Track
 from test_golden import SHORT
 
 MOVING = ["trajectory.segments=[{start_s: 0.0, end_s: 60.0, accel_east_mps2: 0.1, accel_north_mps2: 0.05}, "
@@ -85,7 +91,7 @@ def test_a_run_along_its_own_recorded_track_scores_as_the_run(moving_recording):
     segments (measured over 1200 s of the paper's run: 5e-8 m on position, 5e-6 on the NEES)."""
     folder, exp = moving_recording
     direct = scored(exp, 0, *execute.simulate(exp, 0))
-    along = batch.load(PAPER_BASE, SHORT + [f"trajectory.recording={folder}"])[0].exp
+    along = batch_file.load(PAPER_BASE, SHORT + [f"trajectory.recording={folder}"])[0].exp
     motion, s = execute.simulate(along, 0)
     assert isinstance(motion, Track) and along.unused()["trajectory.segments"].startswith("trajectory.recording is set")
     d = golden.distance({"track": scored(along, 0, motion, s)}, {"track": direct})
@@ -152,5 +158,5 @@ def test_a_trajectory_without_a_recording_needs_its_table_1_keys(tmp_path):
     cfg.write_text(yaml.safe_dump(raw))
     result = CliRunner().invoke(cli.app, ["validate", str(cfg)])
     assert result.exit_code == 2 and "trajectory.pitch: required key is missing (or name a recording:" in result.output
-    with pytest.raises(ValueError, match="navbench.tracks.motion"):
+    with pytest.raises(ValueError, match="navbench.recordings.tracks.motion"):
         Motion(config.load(PAPER_BASE, ["trajectory.recording=somewhere"]).trajectory)

@@ -1,4 +1,4 @@
-# Fusion rules (navbench.fusion): paper (the printed information sum; it collapses within
+# Fusion rules (navbench.fusion.loop): paper (the printed information sum; it collapses within
 # minutes, a finding), paper_exact (the same cases, the shared prior counted once; the
 # default), federated, centralized. SINS/BD/DVL with the CKF.
 # Short by default: 3600 s runs, 3 Monte Carlo runs: 4 points x 3 = 12 runs, about 1-2 min on

@@ -2,7 +2,7 @@
 
 base (shared types, ConfigError), sections (vehicle, IMU, filters, scoring), aiding (the aiding
 sensors' sections), experiment (one run's config), files (YAML, extends, overrides, errors).
-The batch around runs (rows, sweeps, Monte Carlo) is navbench.batch.
+The batch around runs (rows, sweeps, Monte Carlo) is navbench.pipeline.batch_file.
 """
 
 from navbench.config.aiding import Beidou, Clock, Dvl, Satellite, Stream

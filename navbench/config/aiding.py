@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, KeyedError
-from navbench.earth import A_M
+from navbench.physics.earth import A_M
 
 
 class DrawnOutage(Section):

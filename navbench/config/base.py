@@ -6,6 +6,8 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, model_serializer
 
+from navbench.physics.earth import MAX_ABS_LAT_DEG  # noqa: F401 (the bounds' one place, used by the sections)
+
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -19,7 +21,6 @@ DEG = 3.141592653589793 / 180.0  # rad per deg, the one conversion factor of the
 MAX_ACCEL_MPS2 = 10.0  # about 1 g, per axis of a Table 1 segment
 MAX_SPEED_MPS = 300.0  # horizontal speed of the truth (the paper's ship: 17.7 m/s at most)
 MAX_TRAJECTORY_S = 1.0e6  # the last segment's end: the truth is integrated on a 1 s grid to it
-MAX_ABS_LAT_DEG = 89.0  # the start, the SINS's start and the whole track (the navigation frame is singular at the poles)
 Angle = Annotated[float, Field(ge=-360.0, le=360.0)]  # a mean, phase, longitude or orbital angle (deg)
 
 

@@ -1,6 +1,6 @@
 """The resolved config of one run: what is simulated, for how long, from which seed.
 
-A batch (rows, sweep points, Monte Carlo runs: navbench.batch) expands into these.
+A batch (rows, sweep points, Monte Carlo runs: navbench.pipeline.batch_file) expands into these.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import AfterValidator, Field, ValidationInfo, field_validator, model_validator
 from pydantic.fields import FieldInfo
 
-from navbench import fusion_rules, schedule
+from navbench.config import fusion_rules, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
 from navbench.config.base import MAX_ABS_LAT_DEG, PositiveFloat, Section, KeyedError
 from navbench.config.sections import (Alignment, Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
@@ -87,7 +87,7 @@ class Experiment(Section):
 
     def fusion_tick(self) -> Fraction:
         """The exact fusion tick: the GCD rule of section 3.2 over the sensors in use
-        (navbench.schedule), or fusion.tick_s."""
+        (navbench.config.schedule), or fusion.tick_s."""
         streams = {SENSOR_SECTIONS[key]: (self.stream(key).interval_s, self.stream(key).phase_s) for key in self.sensors}
         return schedule.fusion_tick(self.fusion.sins_interval_s, schedule.exact(1.0 / self.imu.rate_hz, "imu.rate_hz"),
                                     streams, self.fusion.tick_s)

@@ -5,7 +5,7 @@ are deep-merged over the other's; `recording:` (a folder to replay) and `traject
 recorded track) are relative to their file too, and so are the folders of a sweep over either.
 `--set a.b=value` overrides (value parsed as YAML, list items addressed by index:
 `trajectory.segments.1.end_s=700`) are applied before validation,
-by the same set_key that sets a sweep point's values (navbench.batch).
+by the same set_key that sets a sweep point's values (navbench.pipeline.batch_file).
 Every problem is reported as one ConfigError line naming the file and the key path.
 """
 
@@ -221,7 +221,7 @@ def load_raw(path: str | Path, overrides: list[str] = ()) -> dict:
 
 
 def load(path: str | Path, overrides: list[str] = ()) -> Experiment:
-    """Read, merge, override and validate the config of one run (a batch file: navbench.batch)."""
+    """Read, merge, override and validate the config of one run (a batch file: navbench.pipeline.batch_file)."""
     keys = [parse_override(o)[0] for o in overrides]
     return validate(load_raw(path, overrides), str(path), {k: f"--set {k}" for k in keys})
 

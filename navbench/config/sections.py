@@ -13,9 +13,9 @@ from pydantic import Field, model_validator
 
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, KeyedError)
-from navbench.earth import G0_MPS2
-from navbench.filter_kinds import KINDS, ZERO_ERROR_KINDS
-from navbench.fusion_rules import RULES
+from navbench.physics.earth import G0_MPS2
+from navbench.config.filter_kinds import KINDS, ZERO_ERROR_KINDS
+from navbench.config.fusion_rules import RULES
 
 
 class Swing(Section):
@@ -45,7 +45,7 @@ class Segment(Section):
 class Trajectory(Section):
     """Truth trajectory: the paper's section 4 (start point, swings, Table 1 segments), or a
     recorded track, `recording`: a recording folder whose reference.csv the truth follows
-    (navbench.tracks; docs/recordings.md), when the other keys are not used."""
+    (navbench.recordings.tracks; docs/recordings.md), when the other keys are not used."""
 
     start_lat_deg: Optional[Annotated[float, Field(gt=-MAX_ABS_LAT_DEG, lt=MAX_ABS_LAT_DEG)]] = None
     start_lon_deg: Optional[Annotated[float, Field(ge=-180.0, le=360.0)]] = None
@@ -165,7 +165,7 @@ class InitialErrors(Section):
 class Alignment(Section):
     """Alignment on the mooring (docs/model.md, "Alignment"). none: the SINS starts from the truth
     plus initial_errors. coarse: its attitude from the inertial-frame analytic alignment of the
-    IMU's first duration_s (navbench.alignment; the ship at rest, swinging), its velocity zero
+    IMU's first duration_s (navbench.models.alignment; the ship at rest, swinging), its velocity zero
     (moored, known), the filters' initial attitude sigma the alignment's expected error; the
     filter's fine alignment follows. The position keeps initial_errors."""
 
@@ -224,7 +224,7 @@ class Fusion(Section):
     """Asynchronous fusion (section 3.2): the SINS solution interval T1, the fusion rule, and
     optionally a fusion tick coarser than the GCD (the conventional subdivision).
 
-    Rules (navbench.fusion): paper (the printed information sum), paper_exact (the same cases,
+    Rules (navbench.fusion.loop): paper (the printed information sum), paper_exact (the same cases,
     the shared prior counted once; the default with two sensors), federated, centralized.
     With one sensor the run is a single filter."""
 
@@ -232,7 +232,7 @@ class Fusion(Section):
     sins_interval_s: PositiveFloat = 0.05
     tick_s: Optional[PositiveFloat] = None
     federated_betas: Annotated[list[PositiveFloat], Field(min_length=1)] = [0.5, 0.5]  # one per sensor
-    # a late sample (latency_s > 0): compensate applies it at its sample time (navbench.delayed),
+    # a late sample (latency_s > 0): compensate applies it at its sample time (navbench.fusion.latency),
     # ignore at its arrival tick as if taken then; the loop keeps at most latency_buffer_s of states
     latency: Literal["compensate", "ignore"] = "compensate"
     latency_buffer_s: PositiveFloat = 10.0
@@ -253,7 +253,7 @@ class Metrics(Section):
 
     eval_start_s: NonNegFloat = 900.0
     record_interval_s: PositiveFloat = 1.0
-    # divergence (navbench.metrics.divergence), from eval_start_s: an error above divergence_error_m,
+    # divergence (navbench.scoring.metrics.divergence), from eval_start_s: an error above divergence_error_m,
     # or the navigation NEES above divergence_nees for divergence_window_s, the NEES counted only
     # from divergence_nees_from_s (a filter converging from the paper's 55 km initial error has a
     # NEES in the thousands for minutes: inconsistent, not diverged)

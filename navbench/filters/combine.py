@@ -1,5 +1,5 @@
 """Filter states combined (section 3.2 (c)) and a state given by its moments: the information
-sums of the fusion rules (navbench.fusion_rules), for any filter kind's state."""
+sums of the fusion rules (navbench.config.fusion_rules), for any filter kind's state."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 from dataclasses import dataclass
 from typing import Callable
 
-from navbench.filter_kinds import KINDS, ZERO_ERROR_KINDS
+from navbench.config.filter_kinds import KINDS, ZERO_ERROR_KINDS
 
 from . import ckf, ekf, ekf_linear, srckf, ukf
 from .state import gauss_init, sqrt_init

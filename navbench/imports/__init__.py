@@ -1,5 +1,5 @@
 """Importers (docs/recordings.md): logged data in other formats converted into navbench
-recordings (navbench.recording), one module per source format. Pipeline layer: files in, a
+recordings (navbench.recordings.recording), one module per source format. Pipeline layer: files in, a
 recording folder out; no JAX. `write_recording` writes each importer's result whole or not at all."""
 
 from __future__ import annotations
@@ -10,7 +10,8 @@ from pathlib import Path
 
 import yaml
 
-from navbench import recording, store
+from navbench import store
+from navbench.recordings import recording
 from navbench.config import ConfigError
 from navbench.sensors.aiding import Table
 

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench import earth, recording, recording_csv
+from navbench.physics import earth
+from navbench.recordings import recording, recording_csv
 from navbench.config import ConfigError
 from navbench.imports import write_recording
 

@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench import earth, recording
+from navbench.physics import earth
+from navbench.recordings import recording
 from navbench.config import ConfigError
 from navbench.imports import write_recording
 from navbench.sensors.aiding import column

@@ -16,7 +16,8 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from pydantic import Field, ValidationError
 
-from navbench import earth, recording
+from navbench.physics import earth
+from navbench.recordings import recording
 from navbench.config import ConfigError, Section
 from navbench.config.base import NonNegFloat, PositiveFloat
 from navbench.config.files import parse_yaml, validation_message

@@ -9,19 +9,19 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from navbench import earth
-from navbench.recording import AXES
+from navbench.physics import earth
+from navbench.recordings.recording import AXES
 
 FLU = AXES["FLU"]  # RFU = FLU @ (a vector in FLU axes)
 
 
 def euler_to_dcm(pitch, roll, heading) -> np.ndarray:
-    """C_b^n (N, 3, 3), b = RFU, n = ENU, as navbench.attitude.euler_to_dcm."""
+    """C_b^n (N, 3, 3), b = RFU, n = ENU, as navbench.physics.attitude.euler_to_dcm."""
     return Rotation.from_euler("ZXY", np.column_stack([-np.asarray(heading), pitch, roll])).as_matrix()
 
 
 def dcm_to_euler(c: np.ndarray):
-    """(pitch, roll, heading in [0, 2 pi)) of C_b^n (N, 3, 3), as navbench.attitude.dcm_to_euler."""
+    """(pitch, roll, heading in [0, 2 pi)) of C_b^n (N, 3, 3), as navbench.physics.attitude.dcm_to_euler."""
     pitch = np.arcsin(np.clip(c[:, 2, 1], -1.0, 1.0))
     return pitch, np.arctan2(-c[:, 2, 0], c[:, 2, 2]), np.mod(np.arctan2(c[:, 0, 1], c[:, 1, 1]), 2.0 * np.pi)
 

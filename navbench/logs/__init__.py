@@ -14,7 +14,7 @@ import numpy as np
 
 from navbench.config import Experiment
 from navbench.sensors.aiding import rows
-from navbench.simulation import Streams
+from navbench.sensors.simulation import Streams
 
 MCAP_NAME = "log.mcap"
 RRD_NAME = "log.rrd"

@@ -29,7 +29,7 @@ from navbench.sensors import registry
 from navbench.config import Experiment
 from navbench.models.error_state import STATE_NAMES
 from navbench.sensors.aiding import LogTopic, Samples
-from navbench.simulation import Streams
+from navbench.sensors.simulation import Streams
 
 PROFILE = ""  # no ROS profile: plain JSON channels
 METADATA_NAME = "navbench"

@@ -19,7 +19,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from navbench import earth
+from navbench.physics import earth
 
 STATE_NAMES = (
     "dlat_rad", "dlon_rad", "dvE_mps", "dvN_mps", "phi_x_rad", "phi_y_rad", "phi_z_rad",

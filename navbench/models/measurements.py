@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from navbench import earth, gnss
+from navbench.physics import earth, gnss
 from navbench.models import error_state as es
 from navbench.models.error_state import Nominal
 

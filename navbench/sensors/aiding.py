@@ -24,13 +24,13 @@ An aiding sensor is a small hashable object (part of the compiled structure of a
     table(exp, motion, record) -> Table   its record as the columns of `navbench simulate`'s CSV
     from_table(exp, table) -> record      (optional) its record read back from such a table, the
                                           true errors unknown (NaN): a replayed recording
-                                          (navbench.recording, docs/recordings.md)
+                                          (navbench.recordings.recording, docs/recordings.md)
     log_topic(record) -> LogTopic         its raw measurements as an MCAP topic
 
 The error states a sensor's h reads are those of the paper's 17-state model
 (navbench.models.error_state); a sensor adds no states. The fusion loop flags each sensor's
-samples by the tick at which they arrive (navbench.integration) and applies them through the
-fusion rule (navbench.fusion).
+samples by the tick at which they arrive (navbench.fusion.runner) and applies them through the
+fusion rule (navbench.fusion.loop).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """The Beidou receiver's pseudo-range / pseudo-range-rate stream (the elevation-mask check is
-navbench.visibility).
+navbench.sensors.visibility).
 
-The geometry (orbits, ECEF, light time, Sagnac, elevation) is navbench.gnss, the same pure
+The geometry (orbits, ECEF, light time, Sagnac, elevation) is navbench.physics.gnss, the same pure
 JAX functions the filters' measurement models call: pseudo-ranges are the geometric ranges
 (with the light time unless `beidou.light_time: false`) plus the receiver clock bias and white
 noise, pseudo-range rates the range rates plus the clock drift and white noise. Optional, off
@@ -20,9 +20,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import schedule
+from navbench.config import schedule
 from navbench.config import Beidou
-from navbench.gnss import (Constellation, constellation, emission_state, geometric_range, geometric_range_instant,
+from navbench.physics.gnss import (Constellation, constellation, emission_state, geometric_range, geometric_range_instant,
                            light_time, receiver_ecef, satellite_ecef)
 from navbench.models import measurements
 from navbench.sensors import noise
@@ -172,7 +172,7 @@ class BeidouAiding:
 
     def from_table(self, exp, table: Table) -> BeidouRecord:
         """The pseudo-ranges and rates of beidou.csv (satellite i: rho_i_m, rhodot_i_mps), the
-        satellites those of exp.beidou (the recording's, navbench.recording)."""
+        satellites those of exp.beidou (the recording's, navbench.recordings.recording)."""
         t, n = column(table, "t_s"), self.n_satellites
         rho, rhodot = (np.column_stack([column(table, f"{q}_{i}_{u}") for i in range(n)])
                        for q, u in (("rho", "m"), ("rhodot", "mps")))

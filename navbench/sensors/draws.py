@@ -14,7 +14,7 @@ run k, by a draw from N(0, value^2), independently per component:
 Each has its own stream (navbench.sensors.noise.DRAWS, component = its index in
 config.experiment.DRAWS), from (seed, run index) only: run k's draws are the same whatever
 the batch size and executor, and choosing one draw does not change another. The filters'
-initial sigma stays the configured value (navbench.integration.initial_sigma), which is then
+initial sigma stays the configured value (navbench.fusion.runner.initial_sigma), which is then
 the true 1-sigma of the error the run starts from.
 """
 

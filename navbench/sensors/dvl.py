@@ -29,7 +29,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import attitude, earth, schedule
+from navbench.config import schedule
+from navbench.physics import attitude, earth
 from navbench.config import Dvl
 from navbench.models import measurements
 from navbench.sensors import noise

@@ -12,8 +12,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench import attitude, earth
-from navbench.trajectory import Motion
+from navbench.physics import attitude, earth
+from navbench.physics.trajectory import Motion
 
 _GL_NODES = np.array([0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0)])
 
