@@ -43,7 +43,7 @@ def _timed(fn):
 
 
 def _phases(exp, tmp: Path) -> tuple[dict, dict]:
-    (motion, s), t_sim = _timed(lambda: execute.simulate(exp, 0))
+    (motion, s), t_sim = _timed(lambda: execute.run_inputs(exp, 0))
     result, t_fuse = _timed(lambda: run_experiments([(exp, 0, motion, s)])[0])
     ser, t_ser = _timed(lambda: series.series(exp, result, s))
     _, t_met = _timed(lambda: series.run_metrics(exp, result, ser))
@@ -117,7 +117,7 @@ def _location_fix(m: dict, messages):
 def _logged_run():
     """The paper run's config, its series at log.rate_hz and its streams at log.raw_rate_hz."""
     exp = config.load(BASE)
-    motion, s = execute.simulate(exp, 0)
+    motion, s = execute.run_inputs(exp, 0)
     kept = series.stored(series.series(exp, run_experiments([(exp, 0, motion, s)])[0], s))
     return exp, decimated(kept, exp.log.rate_hz), raw_decimated(s, exp.log.raw_rate_hz)
 

@@ -25,16 +25,16 @@ def run() -> list[dict]:
     exp = config.load(BASE, RUN)
     with tempfile.TemporaryDirectory() as tmp:
         rec, bag = Path(tmp) / "rec", Path(tmp) / "run.mcap"
-        recording.write(rec, exp, simulation.simulate(exp), "bench/replay.py")
+        recording.write(rec, exp, simulation.recording_tables(exp), "bench/replay.py")
         rexp = batch_file.load(BASE, RUN + [f"recording={rec}"])[0].exp
-        first_call_time(lambda: run_experiment(exp, 0, *execute.simulate(exp, 0)))  # one compile for both
+        first_call_time(lambda: run_experiment(exp, 0, *execute.run_inputs(exp, 0)))  # one compile for both
         rows, medians = [], {}
         for first in (True, False):
             for name, e, cache in (("simulated", exp, execute._ideal), ("replayed", rexp, recording._read)):
                 def once(e=e, cache=cache):
                     if first:
                         cache.cache_clear()
-                    run_experiment(e, 0, *execute.simulate(e, 0))
+                    run_experiment(e, 0, *execute.run_inputs(e, 0))
                 medians[name] = median_time(once, repeat=3)
                 rows.append({"benchmark": f"2,700 s SINS/GNSS-fix run {name}, {'first' if first else 'later'} run "
                                           "of a process", "median_s": medians[name]})

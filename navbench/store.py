@@ -253,7 +253,8 @@ def write_error(folder: Path, text: str) -> None:
         _raise_store_error(exc, Path(folder) / ERROR)
 
 
-def read_series(path: Path) -> dict:
+def read_npz(path: Path) -> dict:
+    """Every named array of an .npz file (a run's series.npz whole; report.results.read_series reads some)."""
     with np.load(path) as data:
         return {k: data[k] for k in data.files}
 

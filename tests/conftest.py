@@ -2,13 +2,14 @@
 
 import copy
 import os
+import shutil
 import signal
 
 import pytest
 import yaml
 
 import navbench as _navbench_package  # noqa: F401  (importing navbench turns on JAX float64)
-from helpers import PAPER_BASE
+from helpers import GOLDEN_SHORT, PAPER_BASE, STREAM_KEYS, simulate_recording
 
 # A suite started as an asynchronous command of a non-interactive shell (`make test &`, nohup)
 # inherits SIGINT ignored, and so would every driver the interrupt tests start; a handler here
@@ -50,3 +51,26 @@ def _compiled_code_released():
     from navbench.pipeline import execute
 
     execute.release_compiled_code()
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """A recording of each (stream overrides, run index) of the golden short run, made once per test module."""
+    made = {}
+
+    def get(overrides, run_index=0):
+        key = (tuple(o for o in overrides if o.startswith(STREAM_KEYS)), run_index)
+        if key not in made:
+            made[key] = simulate_recording(tmp_path_factory.mktemp("rec"), GOLDEN_SHORT + list(key[0]), run_index)
+        return made[key]
+    return get
+
+
+@pytest.fixture
+def small(recorded, tmp_path):
+    """A copy of a 60 s recording to damage, and a config replaying it."""
+    folder = shutil.copytree(recorded([]), tmp_path / "rec")
+    cfg = tmp_path / "replay.yaml"
+    cfg.write_text(yaml.safe_dump({"extends": str(PAPER_BASE), "name": "replay", "recording": "rec",
+                                   "duration_s": 60.0, "metrics": {"eval_start_s": 0.0}}))
+    return folder, cfg

@@ -5,12 +5,11 @@ its sample and arrival times before the fusion; zero keeps every number and the 
 import numpy as np
 import yaml
 
-from helpers import PAPER_BASE, scored
+from helpers import PAPER_BASE, edit_recording_yaml, scored
 from navbench import config, store
 from navbench.pipeline import batch_file, execute, runs
 from navbench.recordings import recording
 from navbench.scoring import golden
-from test_recording import _yaml, recorded, small  # noqa: F401 (fixtures)
 
 OFFSET_S = 0.5
 
@@ -26,7 +25,7 @@ def _late_beidou(folder):
 
 def _score(cfg, *overrides):
     exp = batch_file.load(cfg, list(overrides))[0].exp
-    return scored(exp, 0, *execute.simulate(exp, 0))
+    return scored(exp, 0, *execute.run_inputs(exp, 0))
 
 
 def test_a_stated_or_configured_clock_offset_puts_the_stream_back_on_the_imu_clock(small):
@@ -34,9 +33,9 @@ def test_a_stated_or_configured_clock_offset_puts_the_stream_back_on_the_imu_clo
     on_time = _score(cfg)
     _late_beidou(folder)
     late = _score(cfg)
-    _yaml(lambda m: m["streams"]["beidou"].update(clock_offset_s=OFFSET_S))(folder)
+    edit_recording_yaml(lambda m: m["streams"]["beidou"].update(clock_offset_s=OFFSET_S))(folder)
     stated = _score(cfg)
-    _yaml(lambda m: m["streams"]["beidou"].pop("clock_offset_s"))(folder)
+    edit_recording_yaml(lambda m: m["streams"]["beidou"].pop("clock_offset_s"))(folder)
     configured = _score(cfg, f"beidou.clock_offset_s={OFFSET_S}")
     lengths = [k for k in on_time if k.endswith("_m")]
     for corrected in (stated, configured):

@@ -123,7 +123,7 @@ def stand_in_data(tmp_path_factory):
     shutil.copytree(CONFIGS_DIR, root / "configs")
     rec = root / "stand-in"
     exp = config.load(PAPER_BASE, ["duration_s=600", "metrics.eval_start_s=0"])
-    recording.write(rec, exp, simulation.simulate(exp), "tests/test_config.py: a stand-in for data/real/")
+    recording.write(rec, exp, simulation.recording_tables(exp), "tests/test_config.py: a stand-in for data/real/")
     for name in {m for p in CONFIGS for m in re.findall(r"data/real/([\w.-]+)", p.read_text())}:
         (root / "data" / "real").mkdir(parents=True, exist_ok=True)
         (root / "data" / "real" / name).symlink_to(rec)

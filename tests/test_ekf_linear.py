@@ -11,6 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
+from helpers import table2_run
 from navbench.physics import attitude
 from navbench.scoring import metrics
 from navbench.filters import make_filter
@@ -19,7 +20,6 @@ from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
 from navbench.models.measurements import dvl_predicted
 
-from test_latency import _exp
 
 NOM = es.Nominal(jnp.float64(0.799), jnp.float64(2.211), jnp.float64(0.0), jnp.array([6.0, 9.0, 0.0]),
                  attitude.euler_to_dcm(0.05, -0.03, 0.6), jnp.array([0.2, 0.1, 9.78]))
@@ -77,7 +77,7 @@ def test_ekf_linear_matches_its_filterpy_reference():
 
 
 def _max_error(**sets):
-    exp = _exp(600.0, metrics__eval_start_s=60.0, **sets)
+    exp = table2_run(600.0, metrics__eval_start_s=60.0, **sets)
     r = run_experiment(exp, 0)
     assert r.failure == ""
     return metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, 60.0)["max_position_error_m"]

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers import PAPER_BASE
+from helpers import GOLDEN_CASES, GOLDEN_RUNS, GOLDEN_SHORT, PAPER_BASE
 from navbench import config
 from navbench.scoring import golden, series
 from navbench.fusion.runner import run_experiment
@@ -22,22 +22,13 @@ from navbench.physics.trajectory import Motion
 
 GOLDEN = Path(__file__).parent / "golden" / "short.json"
 UPDATE = os.environ.get("NAVBENCH_UPDATE_GOLDEN") == "1"
-SHORT = ["duration_s=60", "metrics.eval_start_s=0", "monte_carlo_draws=[imu_biases, initial_errors]"]
-CASES = {  # id: overrides (each compiles its own loop, about 15-30 s here, shared with test_batch's)
-    **{k: [f"filter.kind={k}"] for k in ("ckf", "ekf", "srckf", "ukf", "ekf_linear")},
-    **{r: [f"fusion.rule={r}"] for r in ("paper", "federated", "centralized")},
-    "bd": ["sensors=[bd]"], "dvl": ["sensors=[dvl]"], "bdfix": ["sensors=[bdfix]"], "bdfix-dvl": ["sensors=[bdfix, dvl]"],
-    "latency-compensate": ["beidou.latency_s=0.2", "fusion.latency=compensate"],
-    "latency-ignore": ["beidou.latency_s=0.2", "fusion.latency=ignore"],
-}
-RUNS = (0, 1)
 
 
 def _scored(case: str) -> dict[str, dict]:
-    exp = config.load(PAPER_BASE, SHORT + CASES[case])
+    exp = config.load(PAPER_BASE, GOLDEN_SHORT + GOLDEN_CASES[case])
     motion = Motion(exp.trajectory)
     out = {}
-    for k in RUNS:
+    for k in GOLDEN_RUNS:
         s = streams(exp, motion, k)
         r = run_experiment(exp, k, motion, s)
         assert r.failure == "" or case == "paper", r.failure  # the printed rule's collapse is part of its numbers
@@ -47,13 +38,13 @@ def _scored(case: str) -> dict[str, dict]:
 
 def _write(runs: dict[str, dict]) -> None:
     kept = golden.loads(GOLDEN.read_text()) if GOLDEN.exists() else {}
-    kept = {k: v for k, v in kept.items() if k.split("/")[0] in CASES}
+    kept = {k: v for k, v in kept.items() if k.split("/")[0] in GOLDEN_CASES}
     GOLDEN.parent.mkdir(exist_ok=True)
     GOLDEN.write_text(golden.dumps({**kept, **runs}, "short runs of tests/test_golden.py (60 s of the paper "
                                    "scenario from a 55 km initial error, scored from 0 s), run indices 0 and 1"))
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=[] if c in ("ckf", "bd") else [pytest.mark.slow]) for c in CASES])
+@pytest.mark.parametrize("case", [pytest.param(c, marks=[] if c in ("ckf", "bd") else [pytest.mark.slow]) for c in GOLDEN_CASES])
 def test_short_runs_keep_their_golden_numbers(case):
     runs = _scored(case)
     if UPDATE:
@@ -67,8 +58,8 @@ def test_short_runs_keep_their_golden_numbers(case):
 
 def test_the_golden_file_covers_every_case_and_nothing_else():
     keys = golden.loads(GOLDEN.read_text())
-    assert {k.split("/")[0] for k in keys} == set(CASES)
-    assert {k.split("/")[1] for k in keys} == {f"r{k}" for k in RUNS}
+    assert {k.split("/")[0] for k in keys} == set(GOLDEN_CASES)
+    assert {k.split("/")[1] for k in keys} == {f"r{k}" for k in GOLDEN_RUNS}
 
 
 def test_distance_finds_a_moved_metric_a_missing_run_and_a_nan():

@@ -32,7 +32,7 @@ def simulated(tmp_path_factory):
     """A 61 s recording whose reference is cut to A-KIT's whole seconds (the epochs an import has)."""
     folder = tmp_path_factory.mktemp("rec")
     exp = config.load(PAPER_BASE, MOVING)
-    recording.write(folder, exp, simulation.simulate(exp), "tests/test_import_akit.py")
+    recording.write(folder, exp, simulation.recording_tables(exp), "tests/test_import_akit.py")
     ref = recording.read_csv(folder / "reference.csv")
     keep = np.flatnonzero(np.abs(ref.data[:, 0] - np.round(ref.data[:, 0])) < 1e-9)
     data = ref.data[keep]
@@ -93,7 +93,7 @@ def _replay(folder):
     over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[dvl]", "monte_carlo_draws=[initial_errors]",
             f"recording={folder}", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"]
     exp = batch_file.load(PAPER_BASE, over)[0].exp
-    return scored(exp, 0, *execute.simulate(exp, 0))
+    return scored(exp, 0, *execute.run_inputs(exp, 0))
 
 
 def test_an_imported_trajectory_replays_as_the_recording_it_was_made_from(simulated, tmp_path, no_jax):

@@ -8,15 +8,13 @@ import numpy as np
 import pytest
 import yaml
 
-from helpers import PAPER_BASE, assert_import_refused, navbench, scored
+from helpers import PAPER_BASE, SMALL_ERRORS, assert_import_refused, navbench, scored
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.imports import onavdata
-from test_recording import recorded  # noqa: F401 (fixture)
 
 T0 = 100.0  # the synthetic drive's SystemTov at the recording's t = 0
-SMALL_ERRORS = [f"initial_errors.{k}" for k in ("lat_deg=1.0e-5", "lon_deg=1.0e-5", "vE_mps=0.1", "vN_mps=0.1", "phi_x_deg=0.1",
-                                                "phi_y_deg=0.1", "phi_z_deg=0.5")]
+
 HEAD = {"attitude": "SystemTov,GpsTov,EulerAttitude[0],EulerAttitude[1],EulerAttitude[2],EulerAttitudeStdv[0],"
                     "EulerAttitudeStdv[1],EulerAttitudeStdv[2],\t\t\t\tInsGnssBIT.InsMode",
         "position": "SystemTov,GpsTov,Latitude,Longitude,AltitudeAboveEllipsoid,InsGnssBIT.InsMode, StdvNED[0],StdvNED[1]",
@@ -67,7 +65,7 @@ def _replay(folder, tmp_path):
     over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[bdfix]", "monte_carlo_draws=[initial_errors]",
             f"recording={folder}", *SMALL_ERRORS]
     exp = batch_file.load(PAPER_BASE, over)[0].exp
-    return scored(exp, 0, *execute.simulate(exp, 0))
+    return scored(exp, 0, *execute.run_inputs(exp, 0))
 
 
 def test_an_imported_drive_replays_as_the_recording_it_was_made_from(drive, tmp_path, no_jax):

@@ -17,8 +17,7 @@ import yaml
 from mcap_ros2.writer import Writer
 from typer.testing import CliRunner
 
-from helpers import PAPER_BASE, navbench, write_yaml
-from test_irregular_imu import _jitter
+from helpers import PAPER_BASE, jitter_imu, navbench, write_yaml
 from navbench import config
 from navbench.cli import main as cli, viewer
 from navbench.physics import attitude
@@ -47,7 +46,7 @@ def round_trip(tmp_path_factory):
     """A 20 s simulated recording, exported as a bag and imported back: (sim, bag, rec folders)."""
     root = tmp_path_factory.mktemp("ros2")
     exp = config.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0"])
-    recording.write(root / "sim", exp, simulation.simulate(exp), "tests/test_import_ros2.py")
+    recording.write(root / "sim", exp, simulation.recording_tables(exp), "tests/test_import_ros2.py")
     exported = invoke("export", "ros2", root / "sim", "--out", root / "sim.mcap")
     assert exported.exit_code == 0, exported.output
     assert "beidou.csv left out: Beidou pseudo-ranges have no standard ROS 2 message" in exported.output
@@ -118,7 +117,7 @@ def test_the_imported_recording_scores_as_the_recording(round_trip):
     for folder in round_trip[::2]:
         exp = batch_file.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0", "monte_carlo_draws=[initial_errors]",
                                       "sensors=[bdfix, dvl]", f"recording={folder}"])[0].exp
-        motion, s = execute.simulate(exp, 0)
+        motion, s = execute.run_inputs(exp, 0)
         r = run_experiment(exp, 0, motion, s)
         scored[folder.name] = golden.scored(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"])
     assert set(scored["sim"]) - set(scored["rec"]) == {"mean_nees_17"}  # no true error states in a bag
@@ -236,7 +235,7 @@ def test_irregular_imu_stamps_import_and_export_back(round_trip, tmp_path):
     t = column(recording.read(tmp_path / "rec").tables["imu"], "t_s")
     assert not recording.regular(t, 100.0) and t[0] == 0.01
     jittered = shutil.copytree(round_trip[0], tmp_path / "jittered")
-    _jitter(jittered, np.random.default_rng(2))
+    jitter_imu(jittered, np.random.default_rng(2))
     a = recording.read(jittered)
     assert invoke("export", "ros2", jittered, "--out", tmp_path / "j.mcap").exit_code == 0
     res = invoke("import", "ros2", tmp_path / "j.mcap", "--topics", tmp_path / "j.topics.yaml", "--out", tmp_path / "back")

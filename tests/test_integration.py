@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from helpers import PAPER_BASE, ROOT
+from helpers import PAPER_BASE, TABLE2
 from navbench import config
 from navbench.physics import attitude, sins
 from navbench.pipeline import batch_file
@@ -22,7 +22,6 @@ from navbench.models import error_state as es
 from navbench.sensors.imu import ideal_increments
 from navbench.physics.trajectory import Motion
 
-TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
 
 
 def test_exact_information_sum_is_the_centralized_update():

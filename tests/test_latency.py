@@ -11,31 +11,16 @@ import jax
 import numpy as np
 import pytest
 
-from helpers import PAPER_BASE, ROOT
+from helpers import PAPER_BASE, table2_run
 from navbench import config
 from navbench.fusion import latency, loop
-from navbench.pipeline import batch_file
 from navbench.scoring import metrics
 from navbench.fusion.runner import prepare, run_experiment
 from navbench.sensors.simulation import streams
 from navbench.physics.trajectory import Motion
 
-TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
 
 
-def _exp(duration_s, **sets):
-    """Table 2's SINS/BD/DVL row (CKF), shortened, scored from 60 s, with `key=value` overrides."""
-    exp = batch_file.rows(TABLE2)[2]
-    raw = exp.model_dump()
-    raw.update(duration_s=duration_s)
-    raw["metrics"]["eval_start_s"] = min(900.0, duration_s / 2)
-    for key, value in sets.items():
-        node = raw
-        *path, last = key.split("__")
-        for k in path:
-            node = node[k]
-        node[last] = value
-    return config.Experiment.model_validate(raw)
 
 
 def _on_time_inputs(inputs):
@@ -54,7 +39,7 @@ def test_compensated_filter_equals_the_filter_with_the_samples_on_time(kind, rul
     ticks): after the run, every filter and the SINS equal those of the plain loop given each
     sample at its sample tick, for each filter kind, fusion rule and feedback, on the paper's
     nonlinear model (the re-filtering is exact, so no linear model is needed for equality)."""
-    exp = _exp(30.0, filter__kind=kind, fusion__rule=rule, filter__feedback=feedback,
+    exp = table2_run(30.0, filter__kind=kind, fusion__rule=rule, filter__feedback=feedback,
                beidou__latency_s=1.2, dvl__latency_s=0.3)
     motion = Motion(exp.trajectory)
     st, num, c0, inputs = prepare(exp, motion, streams(exp, motion, 0))
@@ -81,7 +66,7 @@ def test_beidou_latency_2s_compensated_matches_zero_latency_and_ignore_is_worse(
     """1,800 s of the paper run (SINS/BD/DVL, CKF), seeds 0 and 1, scored from 900 s: Beidou
     latency 2 s compensated is within 10 % of no latency; ignored, the stale pseudo-ranges of a
     ship at up to 16 m/s pull the estimate back by metres."""
-    zero, comp, ign = ([_max_position_error(_exp(1800.0, **sets), k) for k in (0, 1)] for sets in (
+    zero, comp, ign = ([_max_position_error(table2_run(1800.0, **sets), k) for k in (0, 1)] for sets in (
         {}, {"beidou__latency_s": 2.0}, {"beidou__latency_s": 2.0, "fusion__latency": "ignore"}))
     zero, comp, ign = np.mean(zero), np.mean(comp), np.mean(ign)
     assert abs(comp - zero) <= 0.10 * zero, (zero, comp, ign)
@@ -90,7 +75,7 @@ def test_beidou_latency_2s_compensated_matches_zero_latency_and_ignore_is_worse(
 
 def test_zero_latency_runs_the_plain_loop():
     """With no late sample, compensate builds exactly the inputs of ignore (the plain loop)."""
-    a, b = _exp(20.0), _exp(20.0, fusion__latency="ignore")
+    a, b = table2_run(20.0), table2_run(20.0, fusion__latency="ignore")
     motion = Motion(a.trajectory)
     s = streams(a, motion, 0)
     ia, ib = prepare(a, motion, s)[3], prepare(b, motion, s)[3]

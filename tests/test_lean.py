@@ -92,7 +92,7 @@ def test_a_refused_link_falls_back_to_a_copy(tmp_path, monkeypatch):
 
 
 def test_series_npz_dtypes_as_docs_series_md_says(out):
-    ser = store.read_series(out / "la" / "la_r000" / "series.npz")
+    ser = store.read_npz(out / "la" / "la_r000" / "series.npz")
     doubles = {k for k, v in ser.items() if v.dtype == np.float64}
     assert doubles == series.FLOAT64_KEYS
     assert all(v.dtype == np.float32 for k, v in ser.items() if k not in doubles)

@@ -56,13 +56,13 @@ def test_a_recording_states_the_dvl_lever_arm_for_its_replay(tmp_path):
     """navbench simulate writes lever_arms_m.dvl; the replay takes it as dvl.lever_arm_m and
     scores as the run (the recorded streams are the run's)."""
     exp = config.load(PAPER_BASE, DVL_RUN + [f"dvl.lever_arm_m={DVL_ARM}"])
-    recording.write(tmp_path / "rec", exp, simulation.simulate(exp), "tests/test_lever_arm.py")
+    recording.write(tmp_path / "rec", exp, simulation.recording_tables(exp), "tests/test_lever_arm.py")
     assert yaml.safe_load((tmp_path / "rec" / "recording.yaml").read_text())["lever_arms_m"]["dvl"] == DVL_ARM
     rexp = batch_file.load(PAPER_BASE, DVL_RUN + [f"recording={tmp_path / 'rec'}"])[0].exp
     assert list(rexp.dvl.lever_arm_m) == DVL_ARM
     motion = Motion(exp.trajectory)
     direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))
-    replayed = scored(rexp, 0, *execute.simulate(rexp, 0))
+    replayed = scored(rexp, 0, *execute.run_inputs(rexp, 0))
     d = golden.distance({"dvl": replayed}, {"dvl": direct})
     assert d.within(1e-6), d.summary(1e-6)
 

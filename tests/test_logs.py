@@ -56,7 +56,7 @@ def run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("run") / "sins-bd-dvl_r000"
     metrics = execute(exp, 0, folder)
     streams = simulation.streams(exp, run_index=0)
-    return {"exp": exp, "dir": folder, "metrics": metrics, "ser": store.read_series(folder / "series.npz"),
+    return {"exp": exp, "dir": folder, "metrics": metrics, "ser": store.read_npz(folder / "series.npz"),
             "streams": streams, "raw": logs.raw_decimated(streams, exp.log.raw_rate_hz)}
 
 
@@ -340,7 +340,7 @@ def test_two_runs_logged_in_parallel_give_two_clean_recordings(run, tmp_path):
     assert not errors
     seen = {}
     for k, folder in folders.items():
-        ser = store.read_series(folder / "series.npz")
+        ser = store.read_npz(folder / "series.npz")
         recordings, _, data, static = read_rrd(folder / "log.rrd")
         assert [r.recording_id for r in recordings] == [nb_rerun.recording_id(exp, k)]
         t, north = data[("/errors/north", "Scalars:scalars")]

@@ -9,12 +9,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from helpers import PAPER_BASE
+from helpers import PAPER_BASE, VelocityLog
 from navbench import config
 from navbench.scoring import metrics
 from navbench.fusion.runner import run_experiment
 from navbench.physics.trajectory import Motion
-from test_sensor_interface import VelocityLog
 
 
 @dataclass(frozen=True)

@@ -4,12 +4,10 @@ max_rejections samples were not; unset, it leaves every number and the run's ide
 
 import yaml
 
-from helpers import PAPER_BASE, scored
+from helpers import PAPER_BASE, SMALL_ERRORS, scored
 from navbench import config, store
 from navbench.pipeline import batch_file, execute, runs
 from navbench.recordings import recording
-from test_import_onavdata import SMALL_ERRORS
-from test_recording import recorded, small  # noqa: F401 (fixtures)
 
 OUTLIERS = (20, 21, 22)  # fix rows 2 km north of the truth
 GATE = "fusion.nis_gate_probability=0.9999"
@@ -17,14 +15,14 @@ GATE = "fusion.nis_gate_probability=0.9999"
 
 def _score(cfg, *overrides):
     exp = batch_file.load(cfg, ["sensors=[bdfix]", *SMALL_ERRORS, *overrides])[0].exp
-    return scored(exp, 0, *execute.simulate(exp, 0)) | {"updates": _updates(exp)}
+    return scored(exp, 0, *execute.run_inputs(exp, 0)) | {"updates": _updates(exp)}
 
 
 def _updates(exp):
     from navbench.scoring import series
     from navbench.fusion.runner import run_experiment
 
-    r = run_experiment(exp, 0, *execute.simulate(exp, 0))
+    r = run_experiment(exp, 0, *execute.run_inputs(exp, 0))
     return series.mean_nis(exp, r, 0.0)["nis_updates_bdfix"]
 
 

@@ -174,7 +174,7 @@ def two_recordings(tmp_path_factory):
     folders = []
     for k in (0, 1):
         folder = tmp_path_factory.mktemp(f"rec{k}")
-        recording.write(folder, exp, simulation.simulate(exp, run_index=k), "tests/test_precedence.py")
+        recording.write(folder, exp, simulation.recording_tables(exp, run_index=k), "tests/test_precedence.py")
         folders.append(str(folder))
     return folders
 

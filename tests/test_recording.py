@@ -10,47 +10,19 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from helpers import PAPER_BASE, scored
+from helpers import GOLDEN_CASES, GOLDEN_RUNS, GOLDEN_SHORT, PAPER_BASE, edit_recording_yaml, scored
 from navbench import config
 from navbench.cli import main as cli
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording, recording_csv, replay
-from navbench.scoring import golden, series
+from navbench.scoring import golden
 from navbench.sensors import simulation
 from navbench.physics.trajectory import Motion
-from test_golden import CASES, RUNS, SHORT
 
-REPLAY = [o for o in SHORT if not o.startswith("monte_carlo_draws")] + ["monte_carlo_draws=[initial_errors]"]
-STREAM_KEYS = ("beidou.", "dvl.", "bdfix.", "imu.")  # the overrides that change the recorded streams
+REPLAY = [o for o in GOLDEN_SHORT if not o.startswith("monte_carlo_draws")] + ["monte_carlo_draws=[initial_errors]"]
 
 
-def _simulate(folder, overrides, run_index=0):
-    exp = config.load(PAPER_BASE, overrides)
-    recording.write(folder, exp, simulation.simulate(exp, run_index=run_index), "tests/test_recording.py")
-    return folder
 
-
-@pytest.fixture(scope="module")
-def recorded(tmp_path_factory):
-    """A recording of each (stream overrides, run index), made once."""
-    made = {}
-
-    def get(overrides, run_index=0):
-        key = (tuple(o for o in overrides if o.startswith(STREAM_KEYS)), run_index)
-        if key not in made:
-            made[key] = _simulate(tmp_path_factory.mktemp("rec"), SHORT + list(key[0]), run_index)
-        return made[key]
-    return get
-
-
-@pytest.fixture
-def small(recorded, tmp_path):
-    """A copy of a 60 s recording to damage, and a config replaying it."""
-    folder = shutil.copytree(recorded([]), tmp_path / "rec")
-    cfg = tmp_path / "replay.yaml"
-    cfg.write_text(yaml.safe_dump({"extends": str(PAPER_BASE), "name": "replay", "recording": "rec",
-                                   "duration_s": 60.0, "metrics": {"eval_start_s": 0.0}}))
-    return folder, cfg
 
 
 def _edit(path, change):
@@ -79,16 +51,10 @@ def _rows(fn):
     return lambda head, rows: (head, fn(rows))
 
 
-def _yaml(change):
-    def edit(folder):
-        meta = yaml.safe_load((folder / "recording.yaml").read_text())
-        change(meta)
-        (folder / "recording.yaml").write_text(yaml.safe_dump(meta))
-    return edit
 
 
 def _rates(folder):  # increments declared as rates: the columns renamed, not converted
-    _yaml(lambda m: m["imu"].update(quantity="rates"))(folder)
+    edit_recording_yaml(lambda m: m["imu"].update(quantity="rates"))(folder)
     _edit(folder / "imu.csv", lambda h, r: ([c.replace("dtheta", "omega").replace("_rad", "_radps")
                                              .replace("dv", "f").replace("_mps", "_mps2") for c in h], r))
 
@@ -114,18 +80,18 @@ BAD = {  # class: (damage to the folder, words of the one line)
     "increments as rates": (_rates, ["imu.csv", "columns f_*_mps2", "mean specific force"]),
     "IMU gap": (lambda f: _edit(f / "imu.csv", _rows(lambda r: r[:99] + r[102:])),
                 ["imu.csv", "column t_s, row 100", "a gap of 0.04 s", "longer than imu.max_interval_s, 0.025 s"]),
-    "IMU gap beyond a set bound": (lambda f: (_yaml(lambda m: m["imu"].update(max_interval_s=0.015))(f),
+    "IMU gap beyond a set bound": (lambda f: (edit_recording_yaml(lambda m: m["imu"].update(max_interval_s=0.015))(f),
                                               _edit(f / "imu.csv", _rows(lambda r: r[:99] + r[100:]))),
                                    ["imu.csv", "column t_s, row 100", "a gap of 0.02 s", "imu.max_interval_s, 0.015 s"]),
     "IMU starting late": (lambda f: _edit(f / "imu.csv", _rows(lambda r: r[2:])),
                           ["imu.csv", "column t_s, row 1", "0.03 s", "must start by t = 0 s"]),
     "arrival before sample": (lambda f: _edit(f / "dvl.csv", _cell("arrival_s", 2, lambda v: "0.0")),
                               ["dvl.csv", "column arrival_s, row 2", "before its sample time"]),
-    "DVL lever arm of two numbers": (_yaml(lambda m: m["lever_arms_m"].update(dvl=[0.5, 1.2])),
+    "DVL lever arm of two numbers": (edit_recording_yaml(lambda m: m["lever_arms_m"].update(dvl=[0.5, 1.2])),
                                      ["recording.yaml", "lever_arms_m.dvl"]),
-    "unknown key": (_yaml(lambda m: m.update(colour="red")), ["recording.yaml", "colour", "unknown key"]),
+    "unknown key": (edit_recording_yaml(lambda m: m.update(colour="red")), ["recording.yaml", "colour", "unknown key"]),
     "missing stream file": (lambda f: (f / "dvl.csv").unlink(), ["dvl.csv", "file not found"]),
-    "unlisted stream": (_yaml(lambda m: m["streams"].pop("dvl")), ["dvl.csv", "not in recording.yaml's streams"]),
+    "unlisted stream": (edit_recording_yaml(lambda m: m["streams"].pop("dvl")), ["dvl.csv", "not in recording.yaml's streams"]),
     "a sensor's column": (lambda f: _edit(f / "beidou.csv", _drop("rho_3_m")), ["beidou.csv", "column rho_3_m", "missing"]),
     "short reference": (lambda f: _edit(f / "reference.csv", _rows(lambda r: r[:600])), ["reference.csv", "ends at t = 29.95 s"]),
     "reference after t = 0": (lambda f: _edit(f / "reference.csv", _rows(lambda r: r[1:])),
@@ -177,7 +143,7 @@ def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
     _edit(folder / "imu.csv", to_frd)
     for change in (lambda m: m["imu"].update(axes="FRD"),
                    lambda m: m["imu"].update(axes="RFU", mounting_rotation=recording.AXES["FRD"].tolist())):
-        _yaml(change)(folder)
+        edit_recording_yaml(change)(folder)
         _, twin = replay.streams(exp)
         np.testing.assert_array_equal(twin.dtheta_rad, rfu.dtheta_rad)
         np.testing.assert_array_equal(twin.dv_mps, rfu.dv_mps)
@@ -185,7 +151,7 @@ def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
 
 def test_the_recording_sets_the_sampling_and_its_stated_noise_where_the_config_does_not(small, tmp_path):
     folder, cfg = small
-    _yaml(lambda m: (m["streams"]["beidou"]["noise"].update(pseudorange_noise_m=7.0),
+    edit_recording_yaml(lambda m: (m["streams"]["beidou"]["noise"].update(pseudorange_noise_m=7.0),
                      m["streams"]["dvl"].update(interval_s=0.2)))(folder)
     _edit(folder / "dvl.csv", _rows(lambda r: r[::2]))
     exp = batch_file.load(cfg)[0].exp  # extends the paper's base, which sets the noise
@@ -213,7 +179,7 @@ def test_a_simulated_run_keeps_its_config_dump_and_identity(small):
     assert config.validate(yaml.safe_load(config.dump(replayed)), "config.yaml") == replayed
 
 
-ROUND_TRIP = [c for c in CASES if c not in ("bd", "dvl", "bdfix")]  # every kind, rule and latency mode; the fix
+ROUND_TRIP = [c for c in GOLDEN_CASES if c not in ("bd", "dvl", "bdfix")]  # every kind, rule and latency mode; the fix
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, marks=[] if c in ("ckf", "latency-compensate") else [pytest.mark.slow])
@@ -222,12 +188,12 @@ def test_a_simulated_run_replayed_from_its_recording_scores_as_the_run(recorded,
     """The direct run and its replay (one compiled loop for both), both Monte Carlo runs of the
     golden cases (but the single-sensor rows bdfix-dvl covers): every scored metric within 1e-6 m
     (measured: equal, docs/recordings.md)."""
-    exp = config.load(PAPER_BASE, SHORT + CASES[case])
+    exp = config.load(PAPER_BASE, GOLDEN_SHORT + GOLDEN_CASES[case])
     motion = Motion(exp.trajectory)
-    for k in RUNS:
+    for k in GOLDEN_RUNS:
         direct = scored(exp, k, motion, simulation.streams(exp, motion, k))
-        rexp = batch_file.load(PAPER_BASE, REPLAY + CASES[case] + [f"recording={recorded(CASES[case], k)}"])[0].exp
-        replayed = scored(rexp, k, *execute.simulate(rexp, k))
+        rexp = batch_file.load(PAPER_BASE, REPLAY + GOLDEN_CASES[case] + [f"recording={recorded(GOLDEN_CASES[case], k)}"])[0].exp
+        replayed = scored(rexp, k, *execute.run_inputs(rexp, k))
         assert set(replayed) == set(direct) and len(direct) >= 8
         d = golden.distance({case: replayed}, {case: direct})
         assert d.within(1e-6), d.summary(1e-6)
@@ -242,11 +208,11 @@ def test_a_recording_in_degrees_without_true_errors_replays_within_rounding(reco
         _edit(folder / f"{name}.csv", lambda head, rows: (
             [c for c in head if not (c.endswith("_rad") or c.startswith("true_"))],
             [[v for c, v in zip(head, r) if not (c.endswith("_rad") or c.startswith("true_"))] for r in rows]))
-    exp = config.load(PAPER_BASE, SHORT)
+    exp = config.load(PAPER_BASE, GOLDEN_SHORT)
     motion = Motion(exp.trajectory)
     direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))
     rexp = batch_file.load(PAPER_BASE, REPLAY + [f"recording={folder}"])[0].exp
-    replayed = scored(rexp, 0, *execute.simulate(rexp, 0))
+    replayed = scored(rexp, 0, *execute.run_inputs(rexp, 0))
     assert set(direct) - set(replayed) == {"mean_nees_17"} and set(replayed) < set(direct)
     d = golden.distance({"r": replayed}, {"r": {k: v for k, v in direct.items() if k in replayed}})
     assert d.within(1e-6, 1e-12), d.summary(1e-6)  # measured: lengths equal, NEES 7 within 4e-16 relative

@@ -21,13 +21,13 @@ def moored(tmp_path_factory):
     """A 120 s recording of the paper's mooring (the ship at rest, swinging)."""
     folder = tmp_path_factory.mktemp("moored")
     exp = config.load(PAPER_BASE, ["duration_s=120", "metrics.eval_start_s=0"])
-    recording.write(folder, exp, simulation.simulate(exp), "tests/test_replay_start.py")
+    recording.write(folder, exp, simulation.recording_tables(exp), "tests/test_replay_start.py")
     return folder
 
 
 def _heading_error_deg(folder, *overrides):
     exp = batch_file.load(PAPER_BASE, START + [f"recording={folder}", *overrides])[0].exp
-    motion, s = execute.simulate(exp, 0)
+    motion, s = execute.run_inputs(exp, 0)
     r = run_experiment(exp, 0, motion, s)
     return abs(series.run_metrics(exp, r, series.series(exp, r, s))["metrics"]["max_heading_error_deg"])
 

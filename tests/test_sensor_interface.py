@@ -15,7 +15,7 @@ import yaml
 from mcap.reader import make_reader
 from typer.testing import CliRunner
 
-from helpers import PAPER_BASE
+from helpers import PAPER_BASE, VelocityLog
 from navbench import config
 from navbench.cli import main as cli
 from navbench.config.base import NonNegFloat, PositiveFloat
@@ -26,32 +26,6 @@ from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 from navbench.physics.trajectory import Motion
 
 
-def velocity_predicted(x, nom):
-    """h(x): the corrected horizontal velocity (module level, as the filterpy backend needs)."""
-    return es.corrected(x, nom.lat, nom.lon, nom.v)[2][:2]
-
-
-@dataclass(frozen=True)
-class VelocityLog:
-    interval_s: float = 1.0
-    noise_mps: float = 0.02
-    key: ClassVar[str] = "vel"
-    dim: ClassVar[int] = 2
-
-    def simulate(self, exp, motion, run_index):
-        t = np.arange(1, int(exp.duration_s / self.interval_s) + 1) * self.interval_s
-        _, _, v_n, *_ = motion.state_at(t)
-        noise = np.random.default_rng([exp.seed, run_index, 99]).standard_normal((len(t), 2)) * self.noise_mps
-        return Samples(t, t, np.asarray(v_n)[:, :2] + noise)
-
-    def samples(self, record):
-        return record
-
-    def params(self, exp):
-        return jnp.eye(2) * self.noise_mps**2
-
-    def measurement(self, r, nom, t, z):
-        return Measurement(z, velocity_predicted, r, ())
 
 
 def _velocity_rms(exp, result, motion):

@@ -9,7 +9,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from helpers import PAPER_BASE, scored
+from helpers import GOLDEN_SHORT, PAPER_BASE, scored
 from navbench import config, store
 from navbench.cli import main as cli
 from navbench.physics import attitude, earth, sins
@@ -19,7 +19,6 @@ from navbench.scoring import golden
 from navbench.sensors import simulation
 from navbench.sensors.imu import ideal_increments
 from navbench.physics.trajectory import Motion, Track
-from test_golden import SHORT
 
 MOVING = ["trajectory.segments=[{start_s: 0.0, end_s: 60.0, accel_east_mps2: 0.1, accel_north_mps2: 0.05}, "
           "{start_s: 60.0, end_s: 11000.0}]"]  # under way from the start
@@ -78,10 +77,10 @@ def test_error_free_increments_along_a_recorded_track_reproduce_it():
 
 @pytest.fixture(scope="module")
 def moving_recording(tmp_path_factory):
-    """A 60 s recording of a ship under way (SHORT's draws), and the run config it was made with."""
-    exp = config.load(PAPER_BASE, SHORT + MOVING)
+    """A 60 s recording of a ship under way (GOLDEN_SHORT's draws), and the run config it was made with."""
+    exp = config.load(PAPER_BASE, GOLDEN_SHORT + MOVING)
     folder = tmp_path_factory.mktemp("track")
-    recording.write(folder, exp, simulation.simulate(exp), "tests/test_track.py")
+    recording.write(folder, exp, simulation.recording_tables(exp), "tests/test_track.py")
     return folder, exp
 
 
@@ -90,9 +89,9 @@ def test_a_run_along_its_own_recorded_track_scores_as_the_run(moving_recording):
     ticks) with the run's seed: every scored metric within 1e-5 m of the run along Table 1's
     segments (measured over 1200 s of the paper's run: 5e-8 m on position, 5e-6 on the NEES)."""
     folder, exp = moving_recording
-    direct = scored(exp, 0, *execute.simulate(exp, 0))
-    along = batch_file.load(PAPER_BASE, SHORT + [f"trajectory.recording={folder}"])[0].exp
-    motion, s = execute.simulate(along, 0)
+    direct = scored(exp, 0, *execute.run_inputs(exp, 0))
+    along = batch_file.load(PAPER_BASE, GOLDEN_SHORT + [f"trajectory.recording={folder}"])[0].exp
+    motion, s = execute.run_inputs(along, 0)
     assert isinstance(motion, Track) and along.unused()["trajectory.segments"].startswith("trajectory.recording is set")
     d = golden.distance({"track": scored(along, 0, motion, s)}, {"track": direct})
     assert d.within(1e-5), d.summary(1e-5)

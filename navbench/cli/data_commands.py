@@ -31,7 +31,7 @@ def simulate(
 
     check_out(out)
     try:
-        exp = batch_file.load(cfg, set_ or [])[0].exp  # simulation.simulate checks its mask
+        exp = batch_file.load(cfg, set_ or [])[0].exp  # simulation.recording_tables checks its mask
     except config.ConfigError as exc:
         fail(str(exc))
     if not 0 < truth_rate_hz < float("inf"):  # refuses NaN too
@@ -39,7 +39,7 @@ def simulate(
     if run_index < 0:
         fail(f"--run-index: must be >= 0, got {run_index}")
     try:
-        tables = simulation.simulate(exp, truth_rate_hz, run_index=run_index, source=str(cfg),
+        tables = simulation.recording_tables(exp, truth_rate_hz, run_index=run_index, source=str(cfg),
                                      motion=tracks.motion(exp, source=str(cfg)))
     except config.ConfigError as exc:
         fail(str(exc))

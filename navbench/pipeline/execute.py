@@ -63,7 +63,7 @@ def ideal_increments(exp: Experiment, motion: Motion):
     return _ideal(IdealInputs.of(exp, motion))
 
 
-def simulate(exp: Experiment, run_index: int) -> tuple[Motion, simulation.Streams]:
+def run_inputs(exp: Experiment, run_index: int) -> tuple[Motion, simulation.Streams]:
     """The trajectory and the sensor streams of one run (the ideal IMU increments cached), or the
     reference and the recorded streams of a run replaying a recording (navbench.recordings.replay)."""
     if exp.recording is not None:
@@ -78,7 +78,7 @@ def compute(exp: Experiment, run_index: int, point: dict | None = None, fused=No
     fused: (streams, RunResult, seconds spent on them) of a run simulated and fused in a batch."""
     t0 = time.perf_counter()
     if fused is None:
-        motion, s = simulate(exp, run_index)
+        motion, s = run_inputs(exp, run_index)
         fused = (s, run_experiment(exp, run_index, motion, s), 0.0)
     s, result, t_fused = fused
     t0 -= t_fused
@@ -189,7 +189,7 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict
     for i, t in enumerate(tasks):
         t0 = time.perf_counter()
         try:
-            sims[i] = (*simulate(t.exp, t.run_index), time.perf_counter() - t0)
+            sims[i] = (*run_inputs(t.exp, t.run_index), time.perf_counter() - t0)
         except Exception:  # noqa: BLE001  (recorded by _status, which raises it again)
             statuses[i] = _status(t, t0)
     t0 = time.perf_counter()

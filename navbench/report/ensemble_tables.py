@@ -18,7 +18,7 @@ def _cell(e: consistency.Ensemble | None) -> str:
     return f"{fixed(e.average, 2)} ({fixed(100 * e.inside_share, 0)} %){' !' if e.flagged else ''}"
 
 
-def ensemble_md(exp: results.Experiment) -> str:
+def ensemble_md(exp: results.ExperimentRuns) -> str:
     """Two markdown tables with their notes: the ensemble NEES / NIS of every line, and the
     normalised squared errors of every state by line."""
     lines, without = [], []

@@ -294,7 +294,7 @@ def _save_all(figs: dict, out_dir: Path) -> list[str]:
 
 
 def _series_groups(exp, prefix: str = "") -> list[tuple[str, list[dict]]]:
-    """(label, series of its runs) per table line of a loaded experiment (results.Experiment)."""
+    """(label, series of its runs) per table line of a loaded experiment (results.ExperimentRuns)."""
     keys = ("t_s",) + tuple(k for k, _ in ERROR_KEYS)
     return [(prefix + row + (f" {pt}" if pt else ""), [results.read_series(r["_folder"], keys) for r in rs])
             for (row, pt), rs in results.group_runs(exp.results).items()]

@@ -281,7 +281,7 @@ def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> 
 
 
 @dataclass
-class Experiment:
+class ExperimentRuns:
     """An experiment folder read back: its name, complete runs, groups and paper block."""
 
     name: str
@@ -309,7 +309,7 @@ def _not_an_experiment(rundir: Path, manifest: dict | None) -> str:
     return f"{rundir}: no complete runs ({f'0 of {planned} done' if planned else 'no */metrics.json'})"
 
 
-def load_experiment(rundir, extra_keys=()) -> Experiment:
+def load_experiment(rundir, extra_keys=()) -> ExperimentRuns:
     """Read and aggregate runs/<experiment>, with the lines of its batch that have runs not
     done; FileNotFoundError (a one-line message saying that the folder does not exist, listing
     the experiments inside a parent folder, or how many runs are done) when no run is complete."""
@@ -323,7 +323,7 @@ def load_experiment(rundir, extra_keys=()) -> Experiment:
     overrides = tuple((manifest or {}).get("overrides") or ())
     for g in groups:
         g["overrides"] = overrides
-    return Experiment(groups[0]["experiment"], results, groups, paper, overrides,
+    return ExperimentRuns(groups[0]["experiment"], results, groups, paper, overrides,
                       tuple(incomplete_lines(manifest, groups)))
 
 

@@ -19,7 +19,7 @@ SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))
 LARGE, LARGE_TEXT = 1e6, "1e6"  # a figure beyond +-LARGE is printed '> 1e6' / '< -1e6' in tables and notes (fixed)
 
 
-def consistency_keys(groups: list[dict]) -> list[str]:
+def consistency_columns(groups: list[dict]) -> list[str]:
     """The NEES / NIS keys of the groups (results.consistency_keys): the --consistency columns."""
     return list(dict.fromkeys(k for g in groups for k in g.get("consistency") or {}))
 
@@ -43,7 +43,7 @@ def table_columns(groups: list[dict], consistency: bool = False) -> list[tuple[s
     if with_paper:
         cols.append(("paper_position_m", "Position paper"))
     cols += [("rmse_mean_m", "RMSE mean")]
-    for key in consistency_keys(groups) if consistency else ():
+    for key in consistency_columns(groups) if consistency else ():
         label = _consistency_label(key)
         cols += [(key, f"{label} mean"), (f"{key}_band_lo", f"{label} band lo"), (f"{key}_band_hi", f"{label} band hi"),
                  (f"{key}_outside_band_runs", f"{label} runs outside band")]
@@ -147,7 +147,7 @@ def _nees_flags(groups: list[dict]) -> list[str]:
 
 
 def _consistency_definition(groups: list[dict]) -> list[str]:
-    labels = " / ".join(_consistency_label(k) for k in consistency_keys(groups))
+    labels = " / ".join(_consistency_label(k) for k in consistency_columns(groups))
     return [f"{labels}: the mean over the line's runs of each run's mean NEES of the 7 navigation states and of all 17 "
             f"states over {_window(groups)}, and of the NIS of each sensor's updates; [lo, hi]: the mean of the runs' "
             "95 % chi-square bands for their lengths (docs/series.md). A consistent filter gives 7, 17 and each "
@@ -223,7 +223,7 @@ def _heads(groups: list[dict], consistency: bool = False) -> list[str]:
         heads += [f"{name.title()} mean ± std", f"{name.title()} mean abs", f"{name.title()} worst"]
         heads += [f"{name.title()} paper"] if paper else []
     heads += ["Position mean ± std", "Position worst"] + (["Position paper"] if paper else []) + ["RMSE mean"]
-    heads += [f"{_consistency_label(k)} [95 % band]" for k in (consistency_keys(groups) if consistency else ())]
+    heads += [f"{_consistency_label(k)} [95 % band]" for k in (consistency_columns(groups) if consistency else ())]
     return heads + [f"{k} mean ± std" for k in extra_keys(groups)]
 
 
@@ -246,7 +246,7 @@ def _cells(groups: list[dict], pm: str, dagger: bool, consistency: bool = False)
         cells += [_pm(v["position_mean_m"], v["position_std_m"], pm), fixed(v["position_worst_m"])]
         cells += [fixed(v["paper_position_m"])] if paper else []
         cells.append(fixed(v["rmse_mean_m"]))
-        for key in consistency_keys(groups) if consistency else ():
+        for key in consistency_columns(groups) if consistency else ():
             c = (g.get("consistency") or {}).get(key)
             cells.append(f"{_sig(c['mean'])} [{_sig(c['band'][0])}, {_sig(c['band'][1])}]" if c else "")
         for key in extra_keys(groups):

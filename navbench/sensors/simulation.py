@@ -106,8 +106,8 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
     return Streams(t, dtheta_m, dv_m, dtheta, dv, records, drawn.imu_si)
 
 
-def simulate(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
-             source: str = "<config>", motion: Motion | None = None) -> dict[str, Table]:
+def recording_tables(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
+                     source: str = "<config>", motion: Motion | None = None) -> dict[str, Table]:
     """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
     as "imu_ideal" if asked), the record of every registered aiding sensor of Monte Carlo
     run `run_index` under its config section's name ("beidou", "dvl", ...: its table()) and the
