@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from scipy.stats import chi2
 
-from navbench.filters import KINDS, failure_message, make_filter, nis, run_sequence
+from navbench.filters import KINDS, UkfParams, failure_message, make_filter, nis, run_sequence
 
-UKF_PARAMS = [{}, dict(alpha=0.5, beta=2.0, kappa=1.0)]
-CASES = [("ekf", {}), ("ckf", {}), ("srckf", {})] + [("ukf", p) for p in UKF_PARAMS]
+UKF_PARAMS = [None, UkfParams(alpha=0.5, beta=2.0, kappa=1.0)]  # None: the UKF's defaults
+CASES = [("ekf", None), ("ckf", None), ("srckf", None)] + [("ukf", p) for p in UKF_PARAMS]
 IDS = ["ekf", "ckf", "srckf", "ukf-default", "ukf-0.5"]
-TINY_ALPHA = dict(alpha=1e-3, beta=2.0, kappa=0.0)
+TINY_ALPHA = UkfParams(alpha=1e-3, beta=2.0, kappa=0.0)
 
 
 # ---- linear-Gaussian: constant velocity, position measured -------------------------------
@@ -49,7 +49,7 @@ def test_linear_model_equals_exact_kalman_filter(kind, params):
     x0, P0 = np.array([0.0, 0.0, 1.0, -1.0]), np.diag([1.0, 1.0, 4.0, 4.0])
     xs, Ps = exact_kalman(x0, P0, zs, masks)
     track = run_sequence(kind, x0, P0, lambda x: F_CV @ x, lambda x: H_CV @ x,
-                         Q_CV, R_CV, zs, masks, **params)
+                         Q_CV, R_CV, zs, masks, params=params)
     assert np.abs(track.x - xs).max() < 1e-9
     assert np.abs(track.P - Ps).max() < 1e-9
 
@@ -59,7 +59,7 @@ def test_linear_model_tiny_alpha_ukf():
     x0, P0 = np.array([0.0, 0.0, 1.0, -1.0]), np.diag([1.0, 1.0, 4.0, 4.0])
     xs, Ps = exact_kalman(x0, P0, zs, masks)
     track = run_sequence("ukf", x0, P0, lambda x: F_CV @ x, lambda x: H_CV @ x,
-                         Q_CV, R_CV, zs, masks, **TINY_ALPHA)
+                         Q_CV, R_CV, zs, masks, params=TINY_ALPHA)
     assert np.abs(track.x - xs).max() < 1e-6
     assert np.abs(track.P - Ps).max() < 1e-6
 
@@ -124,8 +124,8 @@ def nonlinear():
 @pytest.mark.parametrize("kind,params", [c for c in CASES if c[0] != "srckf"],
                          ids=[i for i in IDS if i != "srckf"])
 def test_nonlinear_model_equals_filterpy(nonlinear, kind, params):
-    ours = run_sequence(kind, **nonlinear, **params)
-    ref = run_sequence(kind, **nonlinear, backend="filterpy", **params)
+    ours = run_sequence(kind, **nonlinear, params=params)
+    ref = run_sequence(kind, **nonlinear, backend="filterpy", params=params)
     assert bool(ours.ok) and bool(ref.ok)
     assert np.abs(ours.x - ref.x).max() < 1e-9
     assert np.abs(ours.P - ref.P).max() < 1e-9
@@ -133,8 +133,8 @@ def test_nonlinear_model_equals_filterpy(nonlinear, kind, params):
 
 def test_tiny_alpha_ukf_equals_filterpy_to_its_conditioning(nonlinear):
     """alpha = 1e-3 gives weights ~ -1/alpha^2: rounding grows 1e6-fold in both codes."""
-    ours = run_sequence("ukf", **nonlinear, **TINY_ALPHA)
-    ref = run_sequence("ukf", **nonlinear, backend="filterpy", **TINY_ALPHA)
+    ours = run_sequence("ukf", **nonlinear, params=TINY_ALPHA)
+    ref = run_sequence("ukf", **nonlinear, backend="filterpy", params=TINY_ALPHA)
     assert np.abs(ours.x - ref.x).max() < 1e-6
     assert np.abs(ours.P - ref.P).max() < 1e-6
 
@@ -179,7 +179,7 @@ def three_outputs(x, sensor):
 
 @pytest.mark.parametrize("kind,params", CASES, ids=IDS)
 def test_all_false_mask_leaves_state_unchanged(prior, kind, params):
-    flt = make_filter(kind, **params)
+    flt = make_filter(kind, params)
     state = flt.init(*prior)
     z = jnp.array([jnp.nan, 1.0, 2.0])
     new, innov = flt.update(state, z, three_outputs, jnp.eye(3), jnp.zeros(3, bool), jnp.zeros(2))
@@ -189,7 +189,7 @@ def test_all_false_mask_leaves_state_unchanged(prior, kind, params):
 
 @pytest.mark.parametrize("kind,params", CASES, ids=IDS)
 def test_partial_mask_equals_update_with_present_rows(prior, kind, params):
-    flt = make_filter(kind, **params)
+    flt = make_filter(kind, params)
     state = flt.init(*prior)
     sensor = jnp.array([-5.0, 2.0])
     z = jnp.array([16.0, jnp.nan, -0.4])
@@ -244,5 +244,7 @@ def test_indefinite_process_noise_is_reported(nonlinear, kind, backend):
 def test_unknown_kind_and_stray_parameters_are_refused():
     with pytest.raises(ValueError, match="unknown filter kind"):
         make_filter("pf")
-    with pytest.raises(TypeError):
-        make_filter("ckf", alpha=1.0)
+    with pytest.raises(TypeError, match="takes no parameters"):
+        make_filter("ckf", UkfParams())
+    with pytest.raises(TypeError, match="takes a UkfParams"):
+        make_filter("ukf", {"alpha": 1.0})

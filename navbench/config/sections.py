@@ -9,12 +9,13 @@ from __future__ import annotations
 from typing import Annotated, Literal, NamedTuple, Optional
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, KeyedError)
 from navbench.physics.earth import G0_MPS2
-from navbench.config.filter_kinds import KINDS, ZERO_ERROR_KINDS
+from navbench.config import filter_kinds
+from navbench.config.filter_kinds import UkfParams
 from navbench.config.fusion_rules import RULES
 
 
@@ -211,13 +212,25 @@ class InitialSigma(Section):
 class Filter(Section):
     """The local filters: kind (paper: ckf; its baseline: ekf), UKF parameters, feedback."""
 
-    kind: Literal[KINDS + ZERO_ERROR_KINDS] = "ckf"  # ekf_linear: the traditional EKF (docs/filters.md)
+    kind: str = "ckf"  # one of config.filter_kinds.names(); ekf_linear: the traditional EKF (docs/filters.md)
     backend: Literal["jax", "filterpy"] = "jax"  # filterpy: the reference oracle, eager and slow
-    ukf_alpha: PositiveFloat = 1.0
-    ukf_beta: float = 2.0
-    ukf_kappa: float = 0.0
+    ukf_alpha: PositiveFloat = UkfParams.alpha
+    ukf_beta: float = UkfParams.beta
+    ukf_kappa: float = UkfParams.kappa
     feedback: Literal["closed", "open"] = "closed"
     initial_sigma: InitialSigma = InitialSigma()
+
+    @field_validator("kind")
+    @classmethod
+    def _known_kind(cls, kind: str) -> str:
+        if kind not in filter_kinds.names():
+            raise ValueError(f"unknown filter kind {kind!r}; expected one of {', '.join(filter_kinds.names())}")
+        return kind
+
+    @property
+    def params(self) -> UkfParams | None:
+        """The parameter record of the kind (the UKF's), None for a kind without parameters."""
+        return UkfParams(self.ukf_alpha, self.ukf_beta, self.ukf_kappa) if self.kind == "ukf" else None
 
 
 class Fusion(Section):

@@ -37,7 +37,7 @@ def information_sum_exact(x1, P1, x0, P0, innov2: Innovation):
     P_2^-1 X_2 - P_0^-1 X_0 = H^T R'^-1 (y + H X_0). X_f, P_f are therefore update 1 followed
     by that linear measurement, of innovation y - H (X_1 - X_0): no inverse of the ill-scaled
     covariances (1e-13 to 1e3), and m x m algebra for update 2's m rows."""
-    y, S, Pxz = innov2.y, innov2.S, innov2.Pxz
+    y, S, Pxz = innov2.y, innov2.cov, innov2.Pxz
     H = cho_solve((jnp.linalg.cholesky(P0), True), Pxz).T
     PHt = P1 @ H.T
     S_f = H @ PHt + symmetrize(S - H @ Pxz)

@@ -29,7 +29,7 @@ def correct(state, z, z_pred, H, R, mask):
     """The Kalman update of the (masked) z predicted as z_pred with sensitivity H, Joseph form."""
     Pxz = state.P @ H.T
     innov = Innovation(z - z_pred, H @ Pxz + R, Pxz, mask)
-    K = gain(Pxz, jnp.linalg.cholesky(innov.S))
+    K = gain(Pxz, jnp.linalg.cholesky(innov.cov))
     A = jnp.eye(state.x.shape[0]) - K @ H
     P = symmetrize(A @ state.P @ A.T + K @ R @ K.T)
     return advance(state, state._replace(x=state.x + K @ innov.y, P=P), innov, jnp.any(mask))

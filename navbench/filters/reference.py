@@ -14,11 +14,10 @@ import jax.numpy as jnp
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter, MerweScaledSigmaPoints, UnscentedKalmanFilter
 
-from .factory import KINDS, ZERO_ERROR_KINDS, Filter
+from navbench.config.filter_kinds import CUBATURE_POINTS, UkfParams
+
+from .factory import Filter
 from .state import Innovation, Track, gauss_init, no_innovation
-
-UKF_DEFAULTS = dict(alpha=1.0, beta=2.0, kappa=0.0)
-
 
 class NonlinearEKF(ExtendedKalmanFilter):
     """filterpy's EKF predicting x = fx(x) (set fx, and F = df/dx, before predict)."""
@@ -27,47 +26,40 @@ class NonlinearEKF(ExtendedKalmanFilter):
         self.x = self.fx(self.x)
 
 
-def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
-    """filterpy object and its predict(fa) / update(z, R, sel, ha) steps. The EKF's
-    Jacobians default to jax.jit(jax.jacfwd(f)) and of h (f or h may be None if unused)."""
-    if kind == "ekf":
-        kf = NonlinearEKF(n, m)
-        Jf = jac_f or (f and jax.jit(jax.jacfwd(f)))
-        Jh = jac_h or (h and jax.jit(jax.jacfwd(h)))
+def _extended(at_zero, n, m, f, h, params, jac_f=None, jac_h=None):
+    """filterpy's EKF and its predict(fa) / update(z, R, sel, ha) steps; at_zero: linearised at
+    zero error (F, H and f(0), h(0) only: ekf_linear). The Jacobians default to
+    jax.jit(jax.jacfwd(f)) and of h (f or h may be None if unused)."""
+    kf = NonlinearEKF(n, m)
+    Jf = jac_f or (f and jax.jit(jax.jacfwd(f)))
+    Jh = jac_h or (h and jax.jit(jax.jacfwd(h)))
 
-        def predict(fa):
-            kf.F = np.asarray(Jf(kf.x, *fa))
-            kf.fx = lambda x: np.asarray(f(x, *fa))
-            kf.predict()
-
-        def update(z, R, sel, ha):
-            kf.update(z, lambda x: np.asarray(Jh(x, *ha))[sel],
-                      lambda x: np.asarray(h(x, *ha))[sel], R=R)
-        return kf, predict, update
-    if kind == "ekf_linear":  # linearised at zero error: F, H and f(0), h(0) only
-        kf = NonlinearEKF(n, m)
-        Jf = jac_f or (f and jax.jit(jax.jacfwd(f)))
-        Jh = jac_h or (h and jax.jit(jax.jacfwd(h)))
-
-        def predict(fa):
+    def predict(fa):
+        if at_zero:
             zero = np.zeros(n)
             kf.F = np.asarray(Jf(zero, *fa))
             kf.fx = lambda x: np.asarray(f(zero, *fa)) + kf.F @ x
-            kf.predict()
+        else:
+            kf.F = np.asarray(Jf(kf.x, *fa))
+            kf.fx = lambda x: np.asarray(f(x, *fa))
+        kf.predict()
 
-        def update(z, R, sel, ha):
+    def update(z, R, sel, ha):
+        if at_zero:
             zero = np.zeros(n)
             H = np.asarray(Jh(zero, *ha))[sel]
             kf.update(z, lambda x: H, lambda x: np.asarray(h(zero, *ha))[sel] + H @ x, R=R)
-        return kf, predict, update
-    if kind in ("ckf", "srckf"):
-        params = dict(alpha=1.0, beta=0.0, kappa=0.0)
-    elif kind == "ukf":
-        params = {**UKF_DEFAULTS, **params}
-    else:
-        raise ValueError(f"no filterpy reference for filter kind {kind!r}")
+        else:
+            kf.update(z, lambda x: np.asarray(Jh(x, *ha))[sel], lambda x: np.asarray(h(x, *ha))[sel], R=R)
+    return kf, predict, update
+
+
+def _unscented(points, n, m, f, h, params, jac_f=None, jac_h=None):
+    """filterpy's UKF with MerweScaledSigmaPoints of `points` (params: the UKF's own, UkfParams,
+    where points is None) and its predict(fa) / update(z, R, sel, ha) steps."""
+    p = points or params or UkfParams()
     kf = UnscentedKalmanFilter(n, m, 0.0, hx=None, fx=None,
-                               points=MerweScaledSigmaPoints(n, **params))
+                               points=MerweScaledSigmaPoints(n, alpha=p.alpha, beta=p.beta, kappa=p.kappa))
 
     def predict(fa):
         kf.predict(fx=lambda x, dt: np.asarray(f(x, *fa)))
@@ -75,6 +67,22 @@ def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
     def update(z, R, sel, ha):
         kf.update(z, R, hx=lambda x: np.asarray(h(x, *ha))[sel])
     return kf, predict, update
+
+
+REFERENCES = {  # filterpy's counterpart of each filter kind that has one
+    "ekf": functools.partial(_extended, False),
+    "ekf_linear": functools.partial(_extended, True),
+    "ckf": functools.partial(_unscented, CUBATURE_POINTS),
+    "srckf": functools.partial(_unscented, CUBATURE_POINTS),
+    "ukf": functools.partial(_unscented, None),
+}
+
+
+def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
+    """filterpy object and its predict(fa) / update(z, R, sel, ha) steps (REFERENCES)."""
+    if kind not in REFERENCES:
+        raise ValueError(f"no filterpy reference for filter kind {kind!r}")
+    return REFERENCES[kind](n, m, f, h, params, jac_f, jac_h)
 
 
 def _guarded(kf, op):
@@ -92,7 +100,7 @@ def _guarded(kf, op):
     return False
 
 
-def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), **params):
+def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), params=None):
     """Same contract as run_sequence(backend="jax"); returns a Track of numpy arrays."""
     zs, masks, R = np.asarray(zs, float), np.asarray(masks, bool), np.asarray(R, float)
     n, (T, m) = len(x0), zs.shape
@@ -124,12 +132,12 @@ def _compiled(fn, jacobian: bool):
     return call
 
 
-def reference_filter(kind, **params):
+def reference_filter(kind, params=None):
     """The filterpy backend as a Filter(init, predict, update) with the JAX filters' contract,
     for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
     each step calls filterpy with the same f and h, which stay compiled. f and h must be
     module-level functions taking their data as extra arguments, so they compile once."""
-    if kind not in KINDS + ZERO_ERROR_KINDS:
+    if kind not in REFERENCES:
         raise ValueError(f"no filterpy reference for filter kind {kind!r}")
 
     def _result(state, kf, ok):

@@ -55,10 +55,11 @@ def sqrt_init(x, P):
 
 
 class Innovation(NamedTuple):
-    """Innovation `y` = z - z_pred, its covariance `S` and the state-measurement cross-covariance
-    `Pxz` (n, m) of the update (its gain is K = Pxz S^-1); masked rows are y = 0, S = I, Pxz = 0."""
+    """Innovation `y` = z - z_pred (m,), its covariance `cov` (S in the literature, (m, m); not
+    SqrtGaussState.S, a Cholesky factor) and the state-measurement cross-covariance `Pxz` (n, m) of
+    the update (its gain is K = Pxz cov^-1); masked rows are y = 0, cov = I, Pxz = 0."""
     y: jax.Array
-    S: jax.Array
+    cov: jax.Array
     Pxz: jax.Array
     mask: jax.Array
 
@@ -70,7 +71,7 @@ def no_innovation(n, m):
 
 def nis(innov):
     """Normalised innovation squared y^T S^-1 y; its dof is `innov.mask.sum()`."""
-    return innov.y @ jnp.linalg.solve(innov.S, innov.y)
+    return innov.y @ jnp.linalg.solve(innov.cov, innov.y)
 
 
 def advance(old, new, innov=None, apply=True):
@@ -90,7 +91,7 @@ def advance(old, new, innov=None, apply=True):
         return state
     m = innov.y.shape[0]
     return state, Innovation(jnp.where(take, innov.y, 0.0),
-                             jnp.where(take, innov.S, jnp.eye(m)),
+                             jnp.where(take, innov.cov, jnp.eye(m)),
                              jnp.where(take, innov.Pxz, 0.0),
                              innov.mask & take)
 

@@ -8,17 +8,20 @@ from functools import partial
 
 import jax.numpy as jnp
 
+from navbench.config.filter_kinds import UkfParams
+
 from . import sigma
 
 
-def rule(n, alpha=1.0, beta=2.0, kappa=0.0):
-    lam = alpha**2 * (n + kappa) - n
+def rule(n, p: UkfParams):
+    """The sigma-point rule (scale sqrt(n + lambda), mean and covariance weights) of n states."""
+    lam = p.alpha**2 * (n + p.kappa) - n
     c = n + lam
     w = jnp.full(2 * n + 1, 0.5 / c)
-    return sigma.Rule(jnp.sqrt(c), w.at[0].set(lam / c), w.at[0].set(lam / c + 1 - alpha**2 + beta))
+    return sigma.Rule(jnp.sqrt(c), w.at[0].set(lam / c), w.at[0].set(lam / c + 1 - p.alpha**2 + p.beta))
 
 
-def make(alpha=1.0, beta=2.0, kappa=0.0):
+def make(p: UkfParams = UkfParams()):
     """(predict, update) of the UKF with these sigma-point parameters."""
-    r = partial(rule, alpha=alpha, beta=beta, kappa=kappa)
+    r = partial(rule, p=p)
     return partial(sigma.predict, r), partial(sigma.update, r)

@@ -110,12 +110,11 @@ def tick_inputs(exp: Experiment, s: Streams, aiding: tuple, tick: Fraction, reco
 
 def _filter(exp: Experiment):
     f = exp.filter
-    params = dict(alpha=f.ukf_alpha, beta=f.ukf_beta, kappa=f.ukf_kappa) if f.kind == "ukf" else {}
     if f.backend == "filterpy":  # the oracle (a test dependency): imported only when asked for
         from navbench.filters.reference import reference_filter
 
-        return reference_filter(f.kind, **params)
-    return make_filter(f.kind, **params)
+        return reference_filter(f.kind, f.params)
+    return make_filter(f.kind, f.params)
 
 
 def numbers(exp: Experiment, aiding: tuple) -> Numbers:
