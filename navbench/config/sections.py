@@ -14,9 +14,8 @@ from pydantic import Field, field_validator, model_validator
 from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
                                   PositiveFloat, Section, Vec3, KeyedError)
 from navbench.physics.earth import G0_MPS2
-from navbench.config import filter_kinds
+from navbench.config import filter_kinds, fusion_rules
 from navbench.config.filter_kinds import UkfParams
-from navbench.config.fusion_rules import RULES
 
 
 class Swing(Section):
@@ -241,7 +240,7 @@ class Fusion(Section):
     the shared prior counted once; the default with two sensors), federated, centralized.
     With one sensor the run is a single filter."""
 
-    rule: Optional[Literal[RULES]] = None  # None: paper_exact with two sensors
+    rule: Optional[str] = None  # one of config.fusion_rules.RULES; None: paper_exact with two sensors
     sins_interval_s: PositiveFloat = 0.05
     tick_s: Optional[PositiveFloat] = None
     federated_betas: Annotated[list[PositiveFloat], Field(min_length=1)] = [0.5, 0.5]  # one per sensor
@@ -254,6 +253,13 @@ class Fusion(Section):
     # (a filter that has lost track would never take a sample again); None: every sample applied
     nis_gate_probability: Optional[Annotated[float, Field(gt=0.0, lt=1.0)]] = None
     nis_gate_max_rejections: Annotated[int, Field(ge=1)] = 5
+
+    @field_validator("rule")
+    @classmethod
+    def _known_rule(cls, rule: str | None) -> str | None:
+        if rule is not None and rule not in fusion_rules.RULES:
+            raise ValueError(f"unknown fusion rule {rule!r}; expected one of {', '.join(fusion_rules.RULES)}")
+        return rule
 
     def _unused(self, key: str, value) -> bool:
         """An unset gate (config.base.Section._unused)."""

@@ -28,11 +28,13 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-from navbench.physics import attitude, sins
+
+from navbench.config import fusion_rules
 from navbench.filters import Filter
 from navbench.filters.combine import fuse_all, information_sum, information_sum_exact, with_moments
 from navbench.filters.state import nis, no_innovation
 from navbench.models import error_state as es
+from navbench.physics import attitude, sins
 
 
 class SensorTicks(NamedTuple):
@@ -63,7 +65,7 @@ class Setup(NamedTuple):
     filter: Filter
     aiding: tuple  # the aiding sensors (navbench.sensors.aiding), in the row's order
     local_filters: tuple[tuple[int, ...], ...]  # indices into aiding of each local filter's sensors
-    rule: str  # "single", "paper", "paper_exact" or "federated" (navbench.config.fusion_rules)
+    rule: str  # "single", "paper", "paper_exact", "federated" or a registered one: its step is RULES[rule]
     closed_loop: bool
     imu_dt: float
     tick_s: float
@@ -134,18 +136,18 @@ def _feedback(carry: Carry, delta) -> Carry:
         fused=carry.fused._replace(x=carry.fused.x - shift))
 
 
-def _fuse_cases(rule: str, prior, inp: TickInputs, update_if_sampled):
+def _fuse_cases(exact: bool, prior, inp: TickInputs, update_if_sampled):
     """Section 3.2's cases over the sensors, every local filter starting from the fusion
     centre's prediction `prior`: (d) no sample, X_f = prior; (a), (b) one sensor's sample,
     X_f = its update; (c) several, each further update combined into X_f by the rule
-    (paper: the information sum of the updates; paper_exact: that sum with the shared prior
-    counted once, from each further update's innovation)."""
+    (paper: the information sum of the updates; paper_exact, exact: that sum with the shared
+    prior counted once, from each further update's innovation)."""
     fused, started = prior, jnp.bool_(False)
     for i, ticks in enumerate(inp.aiding):
         updated, innov = update_if_sampled(i, prior)
 
         def combine(f, updated=updated, innov=innov):
-            if rule == "paper_exact":
+            if exact:
                 return with_moments(prior, *information_sum_exact(f.x, f.P, prior.x, prior.P, innov))
             return with_moments(prior, *information_sum(f.x, f.P, updated.x, updated.P))
 
@@ -153,6 +155,49 @@ def _fuse_cases(rule: str, prior, inp: TickInputs, update_if_sampled):
         fused = jax.lax.switch(branch, [lambda f: f, lambda f, u=updated: u, combine], fused)
         started = started | ticks.flag
     return fused
+
+
+def _cases(exact: bool):
+    """The paper's rules: no local filter kept, the cases fused from the centre's prediction."""
+    def fuse(setup, num, carry, inp, predict, update_if_sampled):
+        return _fuse_cases(exact, predict(carry.fused, 1.0), inp, update_if_sampled), []
+    return fuse
+
+
+def local_filters(setup, num, carry, predict, update_if_sampled) -> list:
+    """Each local filter predicted (process noise / its beta) and updated with its sensors' samples."""
+    out = []
+    for j, sensors in enumerate(setup.local_filters):
+        state = predict(carry.locals[j], num.betas[j])
+        for i in sensors:
+            state = update_if_sampled(i, state)[0]
+        out.append(state)
+    return out
+
+
+def _federated(setup, num, carry, inp, predict, update_if_sampled):
+    """Carlson's federated filter: the local filters' information summed, each reset to the sum / beta."""
+    locals_ = local_filters(setup, num, carry, predict, update_if_sampled)
+    x_f, P_f = fuse_all(locals_)
+    return with_moments(carry.fused, x_f, P_f), [with_moments(s, x_f, P_f / num.betas[j]) for j, s in enumerate(locals_)]
+
+
+def _single(setup, num, carry, inp, predict, update_if_sampled):
+    """One filter of every sensor (centralized, or a row of one sensor): the centre is that filter."""
+    locals_ = local_filters(setup, num, carry, predict, update_if_sampled)
+    return with_moments(carry.fused, locals_[0].x, locals_[0].P), locals_
+
+
+RULES = {"paper": _cases(False), "paper_exact": _cases(True), "federated": _federated, "single": _single}
+
+
+def register_rule(name: str, fuse, keeps_local_filters: bool = True) -> None:
+    """Add a fusion rule: `fusion.rule: name` is then accepted by the config (config.fusion_rules)
+    and run by the loop. fuse(setup, num, carry, inp, predict, update_if_sampled) -> (fused state,
+    list of the local filters' states), at every filter step; with keeps_local_filters the run has
+    one local filter per sensor (carry.locals, local_filters), else none (as the paper's rules)."""
+    fusion_rules.register(name, keeps_local_filters)
+    RULES[name] = fuse
 
 
 def make_steps(setup: Setup, num: Numbers):
@@ -210,21 +255,7 @@ def make_steps(setup: Setup, num: Numbers):
             nis_of[i] = jnp.stack([jnp.where(applied, nis(out[1]), 0.0), applied.astype(jnp.float64)])
             return out
 
-        locals_ = []  # the paper rules keep no local filter state between ticks
-        if setup.rule in ("paper", "paper_exact"):
-            fused = _fuse_cases(setup.rule, predict(carry.fused, 1.0), inp, update_if_sampled)
-        else:
-            for j, sensors in enumerate(setup.local_filters):
-                state = predict(carry.locals[j], num.betas[j])
-                for i in sensors:
-                    state = update_if_sampled(i, state)[0]
-                locals_.append(state)
-            if setup.rule == "federated":
-                x_f, P_f = fuse_all(locals_)
-                fused = with_moments(carry.fused, x_f, P_f)
-                locals_ = [with_moments(s, x_f, P_f / num.betas[j]) for j, s in enumerate(locals_)]
-            else:
-                fused = with_moments(carry.fused, locals_[0].x, locals_[0].P)
+        fused, locals_ = RULES[setup.rule](setup, num, carry, inp, predict, update_if_sampled)
         carry = carry._replace(locals=tuple(locals_), fused=fused)
         if rejected:
             carry = carry._replace(rejected=jnp.stack([rejected[i] for i in range(len(setup.aiding))]))
