@@ -27,6 +27,7 @@ import yaml
 from helpers import SHORT_RUN, navbench
 from navbench import store
 from navbench.pipeline import batch_file, runs
+from navbench.pipeline.execute import RunStatus
 
 def config(path: Path, name: str, n: int, **keys) -> Path:
     path = path / f"{name}.yaml"
@@ -371,7 +372,7 @@ class _Client:
             raise ClosedClientError("Client is closed. Can't send update-graph message.")
         self.submitted += 1
         if self.submitted == 1:
-            return _Future(key, chunk, "finished", lambda: [{"status": "ok-marker"}] * len(chunk))
+            return _Future(key, chunk, "finished", lambda: [RunStatus(True, marker={"ok": "marker"})] * len(chunk))
         if self.loss == "gather":  # done on the scheduler, then lost while the driver fetches the result
             from distributed.comm.core import CommClosedError
 
@@ -408,12 +409,12 @@ def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, 
     tasks = runs.plan(batch_file.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
     got = []
     with pytest.raises(dask_batch.BatchStopped) as stopped:
-        dask_batch.run(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s["status"])),
+        dask_batch.run(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s.done)),
                        {"done": 0, "failed": 0, "running": 0}, executors.NoProgress(), (None, _Client(loss)),
                        "tcp://127.0.0.1:1", None)
     message = str(stopped.value)
     assert "\n" not in message and message.startswith("lost the dask scheduler at tcp://127.0.0.1:1"), message
-    first = [] if loss == "before-submission" else [(0, "ok-marker")]
+    first = [] if loss == "before-submission" else [(0, True)]
     assert message.endswith(f" {3 - len(first)} run(s) left not done"), message
     assert got == first
 
@@ -437,7 +438,7 @@ class _ForgettingClient(_Client):
                 raise FutureCancelledError(key, "already forgotten")
 
             return _Future(key, chunk, "cancelled", fetch)
-        return _Future(key, chunk, "finished", lambda: [{"status": "ok-marker"}] * len(chunk))
+        return _Future(key, chunk, "finished", lambda: [RunStatus(True, marker={"ok": "marker"})] * len(chunk))
 
 
 @pytest.mark.parametrize("forgets", [1, 4])
@@ -452,7 +453,7 @@ def test_a_chunk_dask_cancels_under_a_live_scheduler_is_submitted_again(tmp_path
     got, client = [], _ForgettingClient(forgets)
     dask_batch.run(
         executors.chunks(tasks, 1),
-        lambda t, s: got.append((t.run_index, s["status"], s.get("error", ""))),
+        lambda t, s: got.append((t.run_index, s.done, s.error)),
         {"done": 0, "failed": 0, "running": 0},
         executors.NoProgress(),
         (None, client),
@@ -462,10 +463,10 @@ def test_a_chunk_dask_cancels_under_a_live_scheduler_is_submitted_again(tmp_path
     again = min(forgets, dask_batch.RESUBMITS)
     assert len(client.keys) == 3 + again and len(set(client.keys)) == len(client.keys)
     if forgets <= dask_batch.RESUBMITS:
-        assert sorted(got) == [(k, "ok-marker", "") for k in range(3)]
+        assert sorted(got) == [(k, True, "") for k in range(3)]
     else:
         failed = "cancelled by dask (already forgotten), 4 times"
-        assert sorted(got) == [(0, "ok-marker", ""), (1, "failed", failed), (2, "ok-marker", "")]
+        assert sorted(got) == [(0, True, ""), (1, False, failed), (2, True, "")]
 
 
 def _log_errors() -> int:

@@ -78,7 +78,7 @@ def test_zero_latency_runs_the_plain_loop():
     a, b = table2_run(20.0), table2_run(20.0, fusion__latency="ignore")
     motion = Motion(a.trajectory)
     s = streams(a, motion, 0)
-    ia, ib = prepare(a, motion, s)[3], prepare(b, motion, s)[3]
+    ia, ib = prepare(a, motion, s).inputs, prepare(b, motion, s).inputs
     assert ia.rewind is None and ib.rewind is None
     for x, y in zip(jax.tree.leaves(ia), jax.tree.leaves(ib)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))

@@ -101,6 +101,16 @@ class Carry(NamedTuple):
     rejected: jax.Array | None = None  # (sensors,): the samples in a row each sensor's NIS gate refused
 
 
+class Prepared(NamedTuple):
+    """What the loop runs one run on (navbench.fusion.runner.prepare): its Setup, Numbers, initial
+    Carry and per-tick inputs."""
+
+    setup: Setup
+    numbers: Numbers
+    carry0: Carry
+    inputs: TickInputs
+
+
 class Record(NamedTuple):
     """What is kept at every record time (the end of each block of record_ticks ticks)."""
 

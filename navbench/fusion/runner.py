@@ -20,7 +20,7 @@ from navbench.models import alignment
 from navbench.physics import attitude, earth, sins
 from navbench.config import SENSOR_SECTIONS, Experiment
 from navbench.filters import make_filter
-from navbench.fusion.loop import Carry, Numbers, SensorTicks, Setup, TickInputs, run, run_reference
+from navbench.fusion.loop import Carry, Numbers, Prepared, SensorTicks, Setup, TickInputs, run, run_reference
 from navbench.models import error_state as es
 from navbench.sensors import draws, registry
 from navbench.sensors.aiding import Samples
@@ -197,8 +197,9 @@ def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0
     p0 = jnp.asarray(initial_covariance(exp, s, float(t0.lat[0]), float(t0.lat[0] + dlat)))
     state = st.filter.init(jnp.zeros(es.N), p0)
     locals_ = tuple([state] * len(st.local_filters))
-    return Carry(nav, jnp.zeros(3), jnp.zeros(3), locals_, state, nav, jnp.zeros(3), jnp.zeros(()),
-                 jnp.zeros((len(st.aiding), 2)), jnp.zeros(len(st.aiding), jnp.int32) if st.nis_gates else None)
+    return Carry(nav=nav, bias_a=jnp.zeros(3), bias_g=jnp.zeros(3), locals=locals_, fused=state, nav_start=nav,
+                 f_sum=jnp.zeros(3), pending_s=jnp.zeros(()), nis=jnp.zeros((len(st.aiding), 2)),
+                 rejected=jnp.zeros(len(st.aiding), jnp.int32) if st.nis_gates else None)
 
 
 def setup(exp: Experiment, aiding: tuple) -> Setup:
@@ -230,8 +231,8 @@ def _failure(st: Setup, carry, records, t, t_rec) -> str:
             f"before t = {when:g} s (the run is marked diverged; the filter froze there)")
 
 
-def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = None, run_index: int = 0):
-    """What the jitted loop runs on: (Setup, Numbers, initial Carry, TickInputs as JAX arrays),
+def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = None, run_index: int = 0) -> Prepared:
+    """What the jitted loop runs on: Prepared(Setup, Numbers, initial Carry, TickInputs as JAX arrays),
     with the row's aiding sensors (navbench.sensors.registry.aiding(exp), unless given; a sensor whose
     record the streams lack is simulated by its own simulate)."""
     aiding = registry.aiding(exp) if aiding is None else tuple(aiding)
@@ -240,7 +241,7 @@ def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = 
         s = dataclasses.replace(s, aiding={**s.aiding, **missing})
     st = setup(exp, aiding)
     inputs = tick_inputs(exp, s, aiding, exp.fusion_tick(), st.record_ticks)
-    return st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index, s), jax.tree.map(jnp.asarray, inputs)
+    return Prepared(st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index, s), jax.tree.map(jnp.asarray, inputs))
 
 
 def _depth(inputs: TickInputs) -> int | None:
@@ -248,7 +249,7 @@ def _depth(inputs: TickInputs) -> int | None:
     return None if inputs.rewind is None else int(np.asarray(inputs.rewind).max())
 
 
-def _fuse_one(exp: Experiment, prep):
+def _fuse_one(exp: Experiment, prep: Prepared):
     st, num, carry0, inputs = prep
     depth = _depth(inputs)
     if depth is not None:  # compensated latency (the config refuses it with filterpy)
@@ -257,8 +258,8 @@ def _fuse_one(exp: Experiment, prep):
     return jax.device_get(loop(st, num, carry0, inputs))
 
 
-def _result(motion: Motion, prep, out) -> RunResult:
-    st, _, _, inputs = prep
+def _result(motion: Motion, prep: Prepared, out) -> RunResult:
+    st, inputs = prep.setup, prep.inputs
     carry, (lat, lon), rec = out
     tick = st.tick_s
     t = np.arange(1, len(lat) + 1) * tick
@@ -280,7 +281,7 @@ def run_experiments(runs: list[tuple], aiding: tuple | None = None) -> list[RunR
         if len(group) == 1:
             outs[group[0]] = _fuse_one(runs[group[0]][0], preps[group[0]])
             continue
-        depths = [_depth(preps[i][3]) for i in group]
+        depths = [_depth(preps[i].inputs) for i in group]
         for i, out in zip(group, vmapped.run([preps[i] for i in group], None if depths[0] is None else max(depths))):
             outs[i] = out
     return [_result(motion, prep, out) for (_, _, motion, _), prep, out in zip(runs, preps, outs)]

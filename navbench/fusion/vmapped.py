@@ -76,13 +76,13 @@ def _run(setup: loop.Setup, depth: int | None, axes, size: int, num, carry0, inp
 
 
 def _arguments(preps: list, depth: int | None) -> tuple:
-    axes, values = zip(*(_split([p[j] for p in preps]) for j in (1, 2, 3)))
-    return (preps[0][0], depth, tuple(axes), len(preps), *values)
+    axes, values = zip(*(_split([getattr(p, field) for p in preps]) for field in ("numbers", "carry0", "inputs")))
+    return (preps[0].setup, depth, tuple(axes), len(preps), *values)
 
 
 def run(preps: list, depth: int | None = None) -> list:
-    """The loop's outputs (carry, (lat, lon), records) of each prepared run (Setup, Numbers,
-    Carry, TickInputs), all of one signature, as numpy, from one vmapped call. depth: the ring
+    """The loop's outputs (carry, (lat, lon), records) of each prepared run (loop.Prepared), all
+    of one signature, as numpy, from one vmapped call. depth: the ring
     depth of latency compensation (navbench.fusion.latency; the largest of the batch), None without."""
     out = jax.device_get(_run(*_arguments(preps, depth)))
     return [jax.tree.map(lambda a, k=k: a[k], out) for k in range(len(preps))]

@@ -11,7 +11,7 @@ import time
 from concurrent.futures import CancelledError
 
 from navbench.pipeline import interrupts
-from navbench.pipeline.execute import run_tasks
+from navbench.pipeline.execute import failed, run_tasks
 
 
 class BatchStopped(RuntimeError):
@@ -66,13 +66,13 @@ def _scheduler_lost(where: str, left: int, exc: BaseException | None = None) -> 
     return BatchStopped(f"lost the dask scheduler at {where}{why}: {left} run(s) left not done")
 
 
-def _statuses(fut, n_runs: int) -> list[dict]:
+def _statuses(fut, n_runs: int) -> list:
     """The statuses of a done chunk's runs: its result, or its error for each run when the worker
     died (KilledWorker after the scheduler's retries). Fetching either talks to the scheduler."""
     if fut.status == "finished":
         return fut.result()
     exc = fut.exception()
-    return [{"status": "failed", "error": f"{type(exc).__name__}: {exc}"}] * n_runs
+    return [failed(f"{type(exc).__name__}: {exc}")] * n_runs
 
 
 SCHEDULER_GONE = ("scheduler-connection-lost", "scheduler-restart")  # dask's reasons for a cancel by a lost scheduler
@@ -132,7 +132,7 @@ def run(chunked, finished, state, progress, connection, scheduler, cache_dir, no
                 if reason and attempt < RESUBMITS:
                     submit(i, attempt + 1, left)
                     continue
-                cancelled = {"status": "failed", "error": f"cancelled by dask ({reason}), {attempt + 1} times"}
+                cancelled = failed(f"cancelled by dask ({reason}), {attempt + 1} times")
                 for task, status in zip(chunk, statuses or [cancelled] * len(chunk)):
                     finished(task, status)
             if _lost(client):

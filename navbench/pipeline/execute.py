@@ -32,6 +32,29 @@ from navbench.pipeline.runs import Task, config_key, run_config, run_id
 from navbench.physics.trajectory import Motion
 
 
+@dataclass
+class RunStatus:
+    """One run's outcome for the driver (run_tasks): done, with metrics.json's content (marker) and
+    its other files ({name: bytes}), or failed, with its error (one line) and traceback; its wall
+    time and process, the worker's host part (provenance.host) and its place in its vmapped call
+    (chunk: chunk_runs, chunk_position)."""
+
+    done: bool
+    marker: dict | None = None
+    files: dict | None = None
+    error: str = ""
+    traceback: str = ""
+    wall_s: float | None = None
+    pid: int | None = None
+    host: dict = field(default_factory=dict)
+    chunk: dict = field(default_factory=dict)
+
+
+def failed(error: str, traceback_text: str = "", **more) -> RunStatus:
+    """The status of a run that did not complete: its one-line error (and traceback)."""
+    return RunStatus(False, error=error, traceback=traceback_text, **more)
+
+
 @dataclass(frozen=True)
 class IdealInputs:
     """What the ideal IMU increments depend on, hashable: the trajectory config (as JSON), the
@@ -103,7 +126,8 @@ def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None =
     """compute() one run and write its folder (replacing whatever is there), with its provenance
     (in this process, alone); returns metrics.json."""
     marker, files = compute(exp, run_index, point)
-    marker["provenance"] = provenance.of_run(provenance.batch("serial", 1, 1), _placed([{}])[0])
+    marker["provenance"] = provenance.of_run(provenance.batch("serial", 1, 1), provenance.host(),
+                                             {"chunk_runs": 1, "chunk_position": 0})
     store.write_run(Path(out_dir), files, marker, is_complete=lambda folder: False)
     return json.loads((Path(out_dir) / store.MARKER).read_text())
 
@@ -161,19 +185,16 @@ def one_line(exc: BaseException) -> str:
     return (text.strip().splitlines() or [type(exc).__name__])[0]
 
 
-def _status(task: Task, t0: float, fused=None) -> dict:
-    """compute() one run as its status for the driver: {"status": "done", "marker", "files", ...}
-    or, for a run that raised, {"status": "failed", "error" (one line), "traceback"}."""
+def _status(task: Task, t0: float, fused=None) -> RunStatus:
+    """compute() one run as its status for the driver (RunStatus: done, or failed if it raised)."""
     try:
         marker, files = compute(task.exp, task.run_index, task.point, fused)
-        return {"status": "done", "wall_s": marker["wall_s"], "diverged": marker["diverged"], "pid": os.getpid(),
-                "marker": marker, "files": files}
+        return RunStatus(True, marker=marker, files=files, wall_s=marker["wall_s"], pid=os.getpid())
     except Exception as exc:  # noqa: BLE001  (any failure of one run is recorded, the batch goes on)
-        return {"status": "failed", "error": one_line(exc), "traceback": traceback.format_exc(),
-                "wall_s": time.perf_counter() - t0, "pid": os.getpid()}
+        return failed(one_line(exc), traceback.format_exc(), wall_s=time.perf_counter() - t0, pid=os.getpid())
 
 
-def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict]:
+def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[RunStatus]:
     """Execute runs (on a worker or in-process), their fusion as one vmapped batch
     (navbench.fusion.vmapped): each run simulated alone (a run whose simulation raises is failed
     alone), the rest fused together (if the batch raises, each run is redone alone, so that its
@@ -204,9 +225,9 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[dict
     return _placed([statuses[i] for i in range(len(tasks))])
 
 
-def _placed(statuses: list[dict]) -> list[dict]:
+def _placed(statuses: list[RunStatus]) -> list[RunStatus]:
     """The statuses with what provenance.of_run takes from the worker: this process's host part
     and each run's place in its vmapped call (a batched run's rounding depends on it)."""
     for i, status in enumerate(statuses):
-        status.update(host=provenance.host(), chunk={"chunk_runs": len(statuses), "chunk_position": i})
+        status.host, status.chunk = provenance.host(), {"chunk_runs": len(statuses), "chunk_position": i}
     return statuses

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from navbench import store
 from navbench.pipeline import dask_batch, interrupts, provenance, results_table
 from navbench.pipeline.dask_batch import BatchStopped
-from navbench.pipeline.execute import run_tasks
+from navbench.pipeline.execute import RunStatus, failed, run_tasks
 from navbench.pipeline.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, make_way, structure, write_manifests
 
 
@@ -133,16 +133,16 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
             pass  # already in the message of a write failure, or the run's own error
         progress.message(f"[red]failed[/] {t.label}: {error}")
 
-    def finished(task: Task, status: dict) -> None:
+    def finished(task: Task, status: RunStatus) -> None:
         followers = aliases.get((config_key(task.exp), task.run_index), [])
-        if status["status"] == "done":
-            status["marker"]["provenance"] = provenance.of_run(made, status)
+        if status.done:
+            status.marker["provenance"] = provenance.of_run(made, status.host, status.chunk)
             try:
-                store.write_run(task.folder, status["files"], status["marker"],
+                store.write_run(task.folder, status.files, status.marker,
                                 lambda folder: folder_complete(folder, task.exp, checksums=True))
             except store.StoreError as exc:
-                status = {"status": "failed", "error": str(exc), "traceback": f"{exc}\n"}
-        if status["status"] == "done":
+                status = failed(str(exc), f"{exc}\n")
+        if status.done:
             result.done.append(task)
             state["done"] += 1
             for alias in followers:
@@ -158,8 +158,8 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
                     fail(alias, f"{task.label} did not verify for copying", "")
         else:
             for t in [task] + followers:
-                error = status["error"] if t is task else f"same config as {task.label}: {status['error']}"
-                fail(t, error, status.get("traceback") or f"{error}\n")
+                error = status.error if t is task else f"same config as {task.label}: {status.error}"
+                fail(t, error, status.traceback or f"{error}\n")
         progress.update(state["done"], state["failed"], state["running"])
         table.record([task] + followers, result.failed)
 

@@ -68,8 +68,7 @@ def host() -> dict:
             "numpy": _version("numpy"), "cpu": _cpu(), "cpu_count": os.cpu_count()}
 
 
-def of_run(batch_part: dict, status: dict) -> dict:
-    """One run's provenance: the batch's part, the host's (status["host"]), when the driver wrote
-    it (UTC, ISO 8601) and its place in its vmapped call (status["chunk"]: runs, position)."""
-    return {**batch_part, **status.get("host", {}), "date_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-            **status.get("chunk", {})}
+def of_run(batch_part: dict, host_part: dict, chunk: dict) -> dict:
+    """One run's provenance: the batch's part, the host's (host()), when the driver wrote it (UTC,
+    ISO 8601) and its place in its vmapped call (chunk: chunk_runs, chunk_position)."""
+    return {**batch_part, **host_part, "date_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **chunk}
