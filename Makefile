@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup mcap-js test paper paper-timing sweeps hypotheses real real-akit real-akit-runs bench clean
+.PHONY: setup mcap-js lint test paper paper-timing sweeps hypotheses real real-akit real-akit-runs bench clean
 
 setup: $(STAMP)
 
@@ -31,8 +31,12 @@ mcap-js:
 # The suite on TEST_WORKERS processes (pytest-xdist; default: the cores, at most 4: a worker holds
 # some 3 GB of compiled loops), each test file on one worker (its module fixtures run once).
 TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(min(4, len(os.sched_getaffinity(0))))')
-test: $(STAMP) mcap-js
+test: $(STAMP) mcap-js lint
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+
+# ruff's checks of pyproject.toml ([tool.ruff]) on the package, the tests and the benches.
+lint: $(STAMP)
+	$(BIN)/python -m ruff check --no-cache navbench tests bench
 
 # Tables 2 and 3 (10 Monte Carlo runs each; table3's CKF row is table2's SINS/BD/DVL row, run
 # once) and Figures 4-6 under runs/paper/, then how far they are from the golden numbers

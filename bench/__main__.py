@@ -6,8 +6,19 @@ os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: filterpy's timings swing 3x without it
 
-from bench import (batching, filters, foundation, fused_spread, integration, logs, pipeline, replay,  # noqa: E402
-                   results_table, sensors, startup)
+from bench import (  # noqa: E402
+    batching,
+    filters,
+    foundation,
+    fused_spread,
+    integration,
+    logs,
+    pipeline,
+    replay,
+    results_table,
+    sensors,
+    startup,
+)
 
 
 def print_table(title: str, rows: list[dict]) -> None:

@@ -23,9 +23,9 @@ import numpy as np
 from bench.timing import median_time
 from navbench import config
 from navbench.fusion import runner, vmapped
+from navbench.physics.trajectory import Motion
 from navbench.pipeline import batch_file, executors, runs
 from navbench.sensors import simulation
-from navbench.physics.trajectory import Motion
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"

@@ -10,8 +10,8 @@ import numpy as np
 from bench.timing import first_call_time, median_time
 from navbench import config
 from navbench.physics import sins
-from navbench.sensors.imu import ideal_increments
 from navbench.physics.trajectory import Motion
+from navbench.sensors.imu import ideal_increments
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 

@@ -22,13 +22,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from bench.timing import median_time
+from navbench.filters import sigma
 from navbench.fusion import loop, runner
+from navbench.models import error_state as es
 from navbench.physics import earth
+from navbench.physics.trajectory import Motion
 from navbench.pipeline import batch_file
 from navbench.sensors import simulation
-from navbench.filters import sigma
-from navbench.models import error_state as es
-from navbench.physics.trajectory import Motion
 
 HERE = Path(__file__).resolve().parent
 TABLE2 = HERE.parent / "configs" / "paper" / "table2.yaml"

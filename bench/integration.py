@@ -13,10 +13,10 @@ import jax.numpy as jnp
 
 from bench.timing import first_call_time, median_time
 from navbench.fusion import loop, runner
-from navbench.pipeline import batch_file
-from navbench.sensors import simulation
 from navbench.fusion.runner import run_experiment
 from navbench.physics.trajectory import Motion
+from navbench.pipeline import batch_file
+from navbench.sensors import simulation
 
 TABLE2 = Path(__file__).resolve().parents[1] / "configs" / "paper" / "table2.yaml"
 STEP_REPEATS = 2000

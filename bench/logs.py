@@ -26,10 +26,10 @@ from pathlib import Path
 
 from bench.timing import median_time
 from navbench import config, store
-from navbench.pipeline import execute
-from navbench.scoring import series
 from navbench.fusion.runner import run_experiments
 from navbench.logs import decimated, mcap, raw_decimated, write_logs
+from navbench.pipeline import execute
+from navbench.scoring import series
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "configs" / "paper" / "base.yaml"

@@ -11,11 +11,11 @@ from pathlib import Path
 
 from bench.timing import first_call_time, median_time
 from navbench import config
+from navbench.fusion.runner import run_experiment
+from navbench.imports import ros2, ros2_export
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.sensors import simulation
-from navbench.imports import ros2, ros2_export
-from navbench.fusion.runner import run_experiment
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 RUN = ["duration_s=2700", "metrics.eval_start_s=0", "sensors=[bdfix]", "monte_carlo_draws=[initial_errors]"]

@@ -7,9 +7,9 @@ from pathlib import Path
 
 from bench.timing import first_call_time, median_time
 from navbench import config
+from navbench.physics.trajectory import Motion
 from navbench.sensors import simulation
 from navbench.sensors.imu import ideal_increments
-from navbench.physics.trajectory import Motion
 
 BASE = Path(__file__).resolve().parents[1] / "configs" / "paper" / "base.yaml"
 

@@ -51,8 +51,8 @@ def assert_import_refused(source: str, folder: Path, out: Path, words) -> None:
 
 def scored(exp, run_index, motion, streams) -> dict:
     """The golden-scored metrics (navbench.scoring.golden.scored) of one run of exp on the given streams."""
-    from navbench.scoring import golden, series
     from navbench.fusion.runner import run_experiment
+    from navbench.scoring import golden, series
 
     r = run_experiment(exp, run_index, motion, streams)
     return golden.scored(series.run_metrics(exp, r, series.series(exp, r, streams))["metrics"])

@@ -8,13 +8,12 @@ import pytest
 
 from helpers import PAPER_BASE
 from navbench import config
-from navbench.models import alignment
-from navbench.physics import attitude, earth
-from navbench.sensors import simulation
 from navbench.fusion.runner import initial_carry, initial_covariance, initial_sigma, run_experiment, setup
-from navbench.sensors import registry
+from navbench.models import alignment
 from navbench.models import error_state as es
+from navbench.physics import attitude, earth
 from navbench.physics.trajectory import Motion
+from navbench.sensors import registry, simulation
 
 MOORING = ["duration_s=300", "metrics.eval_start_s=0"]
 ERROR_FREE = ["imu.gyro_bias_deg_per_h=[0,0,0]", "imu.arw_deg_per_sqrt_h=[0,0,0]", "imu.accel_bias_g0=[0,0,0]",

@@ -17,10 +17,10 @@ import pytest
 
 from helpers import PAPER_BASE, write_yaml
 from navbench import config
-from navbench.pipeline import batch_file, execute, executors, runs
-from navbench.sensors import simulation
 from navbench.fusion.runner import run_experiment, run_experiments
 from navbench.physics.trajectory import Motion
+from navbench.pipeline import batch_file, execute, executors, runs
+from navbench.sensors import simulation
 
 TOL_M = 1e-4
 R_EARTH_M = 6.4e6

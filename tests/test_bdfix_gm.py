@@ -7,9 +7,9 @@ import yaml
 
 from helpers import PAPER_BASE
 from navbench import config
+from navbench.physics.trajectory import Motion
 from navbench.pipeline import runs
 from navbench.sensors import bdfix
-from navbench.physics.trajectory import Motion
 
 RUN = ["duration_s=20000", "metrics.eval_start_s=0", "trajectory.segments.8.end_s=20000", "bdfix.noise_m=5"]
 

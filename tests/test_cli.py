@@ -17,10 +17,10 @@ import numpy as np
 import pytest
 
 from helpers import PAPER_BASE, ROOT, SHORT_RUN, navbench, write_yaml
+from navbench.cli.progress import counts_text, eta_text
 from navbench.physics import earth
 from navbench.pipeline import batch_file, runs
 from navbench.report import figures, results
-from navbench.cli.progress import counts_text, eta_text
 
 SHORT = {**SHORT_RUN, "name": "short", "monte_carlo": 2}
 NOISE_A, NOISE_B = "beidou.pseudorange_noise_m=4", "beidou.pseudorange_noise_m=6"

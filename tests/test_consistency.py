@@ -8,13 +8,12 @@ import pytest
 
 from helpers import PAPER_BASE
 from navbench import config
-from navbench.physics import attitude, earth
-from navbench.scoring import metrics, series
-from navbench.sensors import simulation
 from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
-from navbench.sensors import dvl
+from navbench.physics import attitude, earth
 from navbench.physics.trajectory import Motion
+from navbench.scoring import metrics, series
+from navbench.sensors import dvl, simulation
 
 
 def _linear_run(r_filter: float, n: int = 4000, seed: int = 0):

@@ -12,8 +12,7 @@ from helpers import PAPER_BASE
 from navbench import config
 from navbench.cli import main as cli
 from navbench.recordings import replay
-from navbench.sensors import simulation
-from navbench.sensors import draws
+from navbench.sensors import draws, simulation
 
 OUTAGE = {"duration_s": 10.0, "start_from_s": 5.0, "start_to_s": 40.0}
 DRAWN = ["duration_s=60", "metrics.eval_start_s=0", "monte_carlo_draws=[initial_errors, outage_start]",

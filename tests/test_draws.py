@@ -7,10 +7,9 @@ import pytest
 
 from helpers import PAPER_BASE
 from navbench import config
-from navbench.sensors import simulation
 from navbench.fusion.runner import initial_sigma
-from navbench.sensors import draws
 from navbench.physics.trajectory import Motion
+from navbench.sensors import draws, simulation
 
 SHORT = ["duration_s=120", "metrics.eval_start_s=60", "trajectory.segments=[{start_s: 0, end_s: 120, accel_east_mps2: 0.02}]"]
 ALL = "monte_carlo_draws=[imu_biases, dvl_scale_factor, clock_bias, initial_errors, clock_drift]"
@@ -80,9 +79,9 @@ def test_the_draws_reach_the_run_s_start():
     SINS/DVL runs of 120 s spread twice as wide with draws as without: that held only while the
     DVL model's low-speed bias made those errors follow the start; with the bias gone, the DVL's
     own drift, random in both, sets them: std 1.68 and 1.98 m.)"""
-    from navbench.physics import attitude
     from navbench.fusion.runner import initial_carry, setup
     from navbench.models import error_state as es
+    from navbench.physics import attitude
     from navbench.sensors import registry
 
     starts = {}
@@ -122,8 +121,8 @@ def test_every_state_with_an_initial_sigma_is_drawn_by_one_kind_or_random_in_eve
 
 def test_the_paper_tables_draw_every_kind_of_error():
     from helpers import ROOT
-    from navbench.pipeline import batch_file
     from navbench.config.experiment import DRAWS
+    from navbench.pipeline import batch_file
 
     for name in ("table2", "table3"):
         for job in batch_file.load(ROOT / "configs" / "paper" / f"{name}.yaml"):

@@ -12,14 +12,13 @@ import numpy as np
 import pytest
 
 from helpers import table2_run
-from navbench.physics import attitude
-from navbench.scoring import metrics
 from navbench.filters import make_filter
 from navbench.filters.sequence import run_sequence
 from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
 from navbench.models.measurements import dvl_predicted
-
+from navbench.physics import attitude
+from navbench.scoring import metrics
 
 NOM = es.Nominal(jnp.float64(0.799), jnp.float64(2.211), jnp.float64(0.0), jnp.array([6.0, 9.0, 0.0]),
                  attitude.euler_to_dcm(0.05, -0.03, 0.6), jnp.array([0.2, 0.1, 9.78]))

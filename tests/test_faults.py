@@ -29,6 +29,7 @@ from navbench import store
 from navbench.pipeline import batch_file, runs
 from navbench.pipeline.execute import RunStatus
 
+
 def config(path: Path, name: str, n: int, **keys) -> Path:
     path = path / f"{name}.yaml"
     path.write_text(yaml.safe_dump({**SHORT_RUN, "name": name, "monte_carlo": n, **keys}, sort_keys=False))

@@ -15,10 +15,10 @@ import pytest
 
 from helpers import GOLDEN_CASES, GOLDEN_RUNS, GOLDEN_SHORT, PAPER_BASE
 from navbench import config
-from navbench.scoring import golden, series
 from navbench.fusion.runner import run_experiment
-from navbench.sensors.simulation import streams
 from navbench.physics.trajectory import Motion
+from navbench.scoring import golden, series
+from navbench.sensors.simulation import streams
 
 GOLDEN = Path(__file__).parent / "golden" / "short.json"
 UPDATE = os.environ.get("NAVBENCH_UPDATE_GOLDEN") == "1"

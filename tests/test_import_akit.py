@@ -11,11 +11,11 @@ import yaml
 
 from helpers import PAPER_BASE, assert_import_refused, navbench, scored
 from navbench import config, store
+from navbench.imports import akit
 from navbench.physics import attitude
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.sensors import simulation
-from navbench.imports import akit
 
 MOVING = ["duration_s=61", "metrics.eval_start_s=0", "dvl.interval_s=1.0",  # from rest, a new acceleration every 10 s
           "trajectory.segments=[{start_s: 0, end_s: 10, accel_east_mps2: 0.1, accel_north_mps2: 0.1},"

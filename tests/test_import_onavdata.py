@@ -9,9 +9,9 @@ import pytest
 import yaml
 
 from helpers import PAPER_BASE, SMALL_ERRORS, assert_import_refused, navbench, scored
+from navbench.imports import onavdata
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
-from navbench.imports import onavdata
 
 T0 = 100.0  # the synthetic drive's SystemTov at the recording's t = 0
 

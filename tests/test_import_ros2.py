@@ -19,15 +19,17 @@ from typer.testing import CliRunner
 
 from helpers import PAPER_BASE, jitter_imu, navbench, write_yaml
 from navbench import config
-from navbench.cli import main as cli, viewer
+from navbench.cli import main as cli
+from navbench.cli import viewer
+from navbench.fusion.runner import run_experiment
+from navbench.imports import ros2
+from navbench.imports import ros2_frames as frames
+from navbench.imports import ros2_msgs as msgs
 from navbench.physics import attitude
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.scoring import golden, series
-from navbench.sensors import simulation
-from navbench.imports import ros2, ros2_frames as frames, ros2_msgs as msgs
-from navbench.fusion.runner import run_experiment
-from navbench.sensors import bdfix, dvl
+from navbench.sensors import bdfix, dvl, simulation
 from navbench.sensors.aiding import column
 
 NS = 10**9

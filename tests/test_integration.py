@@ -12,16 +12,15 @@ from scipy.stats import chi2
 
 from helpers import PAPER_BASE, TABLE2
 from navbench import config
-from navbench.physics import attitude, sins
-from navbench.pipeline import batch_file
-from navbench.scoring import metrics
 from navbench.filters import combine, make_filter
 from navbench.fusion.runner import initial_carry, run_experiment, setup
-from navbench.sensors.registry import aiding
 from navbench.models import error_state as es
-from navbench.sensors.imu import ideal_increments
+from navbench.physics import attitude, sins
 from navbench.physics.trajectory import Motion
-
+from navbench.pipeline import batch_file
+from navbench.scoring import metrics
+from navbench.sensors.imu import ideal_increments
+from navbench.sensors.registry import aiding
 
 
 def test_exact_information_sum_is_the_centralized_update():

@@ -14,13 +14,10 @@ import pytest
 from helpers import PAPER_BASE, table2_run
 from navbench import config
 from navbench.fusion import latency, loop
-from navbench.scoring import metrics
 from navbench.fusion.runner import prepare, run_experiment
-from navbench.sensors.simulation import streams
 from navbench.physics.trajectory import Motion
-
-
-
+from navbench.scoring import metrics
+from navbench.sensors.simulation import streams
 
 
 def _on_time_inputs(inputs):

@@ -10,11 +10,11 @@ import yaml
 
 from helpers import PAPER_BASE, scored
 from navbench import config
+from navbench.physics.trajectory import Motion
 from navbench.pipeline import batch_file, execute, runs
 from navbench.recordings import recording
 from navbench.scoring import golden
 from navbench.sensors import simulation
-from navbench.physics.trajectory import Motion
 
 ARM = [0.0, -1.4, 0.8]
 RUN = ["duration_s=300", "metrics.eval_start_s=0", "sensors=[bdfix]", "bdfix.noise_m=0.3", "initial_errors.lat_deg=1.0e-5",

@@ -27,13 +27,14 @@ from rerun.chunk import RrdReader
 from typer.testing import CliRunner
 
 from navbench import config, logs, store
-from navbench.cli import main as cli, viewer
-from navbench.pipeline import batch_file
-from navbench.sensors import simulation
-from navbench.pipeline.execute import execute
+from navbench.cli import main as cli
+from navbench.cli import viewer
 from navbench.logs import mcap as nb_mcap
 from navbench.logs import rerun as nb_rerun
 from navbench.models.error_state import STATE_NAMES
+from navbench.pipeline import batch_file
+from navbench.pipeline.execute import execute
+from navbench.sensors import simulation
 
 ROOT = Path(__file__).resolve().parents[1]
 RERUN = [viewer.rerun_executable()]

@@ -11,9 +11,9 @@ import pytest
 
 from helpers import PAPER_BASE, VelocityLog
 from navbench import config
-from navbench.scoring import metrics
 from navbench.fusion.runner import run_experiment
 from navbench.physics.trajectory import Motion
+from navbench.scoring import metrics
 
 
 @dataclass(frozen=True)

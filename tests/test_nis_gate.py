@@ -19,8 +19,8 @@ def _score(cfg, *overrides):
 
 
 def _updates(exp):
-    from navbench.scoring import series
     from navbench.fusion.runner import run_experiment
+    from navbench.scoring import series
 
     r = run_experiment(exp, 0, *execute.run_inputs(exp, 0))
     return series.mean_nis(exp, r, 0.0)["nis_updates_bdfix"]

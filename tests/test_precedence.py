@@ -12,10 +12,10 @@ from typer.testing import CliRunner
 from helpers import PAPER_BASE, write_yaml
 from navbench import config
 from navbench.cli import main as cli
+from navbench.config import Experiment
 from navbench.pipeline import batch_file
 from navbench.recordings import recording
 from navbench.sensors import simulation
-from navbench.config import Experiment
 
 SHORT = {"extends": str(PAPER_BASE), "name": "prec", "duration_s": 120.0,
          "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}

@@ -13,11 +13,11 @@ from typer.testing import CliRunner
 from helpers import GOLDEN_CASES, GOLDEN_RUNS, GOLDEN_SHORT, PAPER_BASE, edit_recording_yaml, scored
 from navbench import config
 from navbench.cli import main as cli
+from navbench.physics.trajectory import Motion
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording, recording_csv, replay
 from navbench.scoring import golden
 from navbench.sensors import simulation
-from navbench.physics.trajectory import Motion
 
 REPLAY = [o for o in GOLDEN_SHORT if not o.startswith("monte_carlo_draws")] + ["monte_carlo_draws=[initial_errors]"]
 

@@ -6,11 +6,11 @@ import pytest
 
 from helpers import PAPER_BASE
 from navbench import config
+from navbench.fusion.runner import run_experiment
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.scoring import series
 from navbench.sensors import simulation
-from navbench.fusion.runner import run_experiment
 
 START = ["duration_s=120", "metrics.eval_start_s=0", "sensors=[dvl]", "initial_errors.lat_deg=0.0",
          "initial_errors.lon_deg=0.0", "initial_errors.phi_z_deg=5.0"]

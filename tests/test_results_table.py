@@ -275,7 +275,8 @@ def test_every_run_records_its_provenance_apart_from_its_identity(tmp_path, monk
     rundir = out / "prov"
     commit, dirty = None, None  # the suite run from an unpacked archive: no checkout
     if (ROOT / ".git").exists():
-        git = lambda *a: subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True, check=True).stdout
+        def git(*a):
+            return subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True, check=True).stdout
         commit, dirty = git("rev-parse", "HEAD").strip(), bool(git("status", "--porcelain", "--untracked-files=no").strip())
     df = pd.read_parquet(rundir / results_table.TABLE)
     for run_id in df["run_id"]:

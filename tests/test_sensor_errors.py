@@ -7,12 +7,12 @@ import pytest
 
 from helpers import PAPER_BASE
 from navbench import config
-from navbench.physics import earth
-from navbench.physics.gnss import receiver_ecef
 from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
-from navbench.sensors import bdfix, beidou
+from navbench.physics import earth
+from navbench.physics.gnss import receiver_ecef
 from navbench.physics.trajectory import Motion
+from navbench.sensors import bdfix, beidou
 
 SHORT = ["duration_s=300", "metrics.eval_start_s=200",
          "trajectory.segments=[{start_s: 0, end_s: 100}, {start_s: 100, end_s: 300, accel_east_mps2: 0.025, accel_north_mps2: 0.035}]"]

@@ -19,13 +19,11 @@ from helpers import PAPER_BASE, VelocityLog
 from navbench import config
 from navbench.cli import main as cli
 from navbench.config.base import NonNegFloat, PositiveFloat
-from navbench.sensors import registry
 from navbench.fusion.runner import run_experiment
 from navbench.models import error_state as es
-from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 from navbench.physics.trajectory import Motion
-
-
+from navbench.sensors import registry
+from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table
 
 
 def _velocity_rms(exp, result, motion):

@@ -9,10 +9,9 @@ from scipy import stats
 from helpers import PAPER_BASE
 from navbench import config
 from navbench.physics import earth, gnss
-from navbench.sensors import simulation, visibility
-from navbench.sensors import beidou, dvl, noise
-from navbench.sensors.imu import corrupt_increments
 from navbench.physics.trajectory import Motion
+from navbench.sensors import beidou, dvl, noise, simulation, visibility
+from navbench.sensors.imu import corrupt_increments
 
 SHORT = {
     "duration_s": 1000.0,  # past the 900 s evaluation start of other sections
@@ -381,8 +380,8 @@ def test_a_sensor_out_over_the_whole_run_leaves_a_free_inertial_run(key):
     """The class of a record with no samples (its outage covers the run): the run goes free
     inertial and is scored, the record's true errors are not known (NaN), never a traceback
     (np.interp of an empty record failed the run)."""
-    from navbench.scoring import series
     from navbench.fusion.runner import run_experiment
+    from navbench.scoring import series
     from navbench.sensors import registry
 
     section = config.SENSOR_SECTIONS[key]

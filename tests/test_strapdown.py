@@ -5,8 +5,8 @@ import pytest
 
 from navbench import config
 from navbench.physics import attitude, earth, sins
-from navbench.sensors.imu import ideal_increments
 from navbench.physics.trajectory import Motion
+from navbench.sensors.imu import ideal_increments
 
 
 def _still(base_raw, duration_s, pitch_deg=2.0, roll_deg=-3.0, heading_deg=30.0):

@@ -13,12 +13,12 @@ from helpers import GOLDEN_SHORT, PAPER_BASE, scored
 from navbench import config, store
 from navbench.cli import main as cli
 from navbench.physics import attitude, earth, sins
+from navbench.physics.trajectory import Motion, Track
 from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.scoring import golden
 from navbench.sensors import simulation
 from navbench.sensors.imu import ideal_increments
-from navbench.physics.trajectory import Motion, Track
 
 MOVING = ["trajectory.segments=[{start_s: 0.0, end_s: 60.0, accel_east_mps2: 0.1, accel_north_mps2: 0.05}, "
           "{start_s: 60.0, end_s: 11000.0}]"]  # under way from the start

@@ -156,9 +156,9 @@ def golden(
     """How far the complete runs of RUNDIRs are from their golden numbers (the numbers policy):
     the largest difference of a scored length and of a mean NEES/NIS, and the runs missing. Exit
     status 1 when outside the tolerance or a golden run is missing, 2 for bad input."""
-    from navbench.scoring import golden as gold
     from navbench import store
     from navbench.report import results
+    from navbench.scoring import golden as gold
 
     if not tolerance_m >= 0:
         fail(f"--tolerance-m: must be a number >= 0, got {tolerance_m}")

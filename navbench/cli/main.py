@@ -8,8 +8,17 @@ from typing import Annotated, Optional
 import typer
 
 from navbench.cli import data_commands, import_commands
-from navbench.cli.args import (ConfigArg, GridOpt, RundirArg, SetOpt, check_out, checked_jobs, exit_now, fail,
-                               print_version)
+from navbench.cli.args import (
+    ConfigArg,
+    GridOpt,
+    RundirArg,
+    SetOpt,
+    check_out,
+    checked_jobs,
+    exit_now,
+    fail,
+    print_version,
+)
 
 app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]})
@@ -108,8 +117,8 @@ def run(
         _print_plan(tasks, runs.plan_status(tasks, reuse))
         return
     from navbench import store
-    from navbench.pipeline import dask_batch, executors, interrupts
     from navbench.cli.progress import RichProgress
+    from navbench.pipeline import dask_batch, executors, interrupts
 
     with interrupts.handled():  # the first SIGINT / SIGTERM stops the batch; later ones wait for its line
         try:
@@ -257,7 +266,8 @@ app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim
 app.command("ls", epilog="Example: navbench ls runs/paper")(data_commands.ls)
 app.command(epilog="Example: navbench prune runs (then navbench prune runs --yes)")(data_commands.prune)
 app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/table3::CKF")(data_commands.compare)
-app.add_typer(import_commands.import_app, name="import"); app.add_typer(import_commands.export_app, name="export")
+app.add_typer(import_commands.import_app, name="import")
+app.add_typer(import_commands.export_app, name="export")
 app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(data_commands.golden)
 
 

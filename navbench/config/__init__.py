@@ -8,9 +8,31 @@ The batch around runs (rows, sweeps, Monte Carlo) is navbench.pipeline.batch_fil
 from navbench.config.aiding import Beidou, Clock, Dvl, Satellite, Stream
 from navbench.config.base import ConfigError, Section
 from navbench.config.experiment import SENSOR_SECTIONS, Experiment
-from navbench.config.files import apply_override, deep_merge, dump, load, load_raw, set_key, validate, validation_message
-from navbench.config.sections import (Alignment, Earth, Filter, Fusion, Imu, ImuSI, InitialErrors, InitialSigma, Log, Metrics,
-                                      Segment, Swing, Trajectory)
+from navbench.config.files import (
+                                      apply_override,
+                                      deep_merge,
+                                      dump,
+                                      load,
+                                      load_raw,
+                                      set_key,
+                                      validate,
+                                      validation_message,
+)
+from navbench.config.sections import (
+                                      Alignment,
+                                      Earth,
+                                      Filter,
+                                      Fusion,
+                                      Imu,
+                                      ImuSI,
+                                      InitialErrors,
+                                      InitialSigma,
+                                      Log,
+                                      Metrics,
+                                      Segment,
+                                      Swing,
+                                      Trajectory,
+)
 
 __all__ = ["SENSOR_SECTIONS", "Alignment", "Beidou", "Clock", "ConfigError", "Dvl", "Earth", "Experiment", "Filter", "Fusion", "Imu",
            "ImuSI", "InitialErrors", "InitialSigma", "Log", "Metrics", "Satellite", "Section", "Segment", "Stream",

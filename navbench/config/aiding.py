@@ -7,7 +7,7 @@ from typing import Annotated, Literal, Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from navbench.config.base import DEG, Angle, NonNegFloat, PositiveFloat, Section, Vec3, Window, KeyedError
+from navbench.config.base import DEG, Angle, KeyedError, NonNegFloat, PositiveFloat, Section, Vec3, Window
 from navbench.physics.earth import A_M
 
 

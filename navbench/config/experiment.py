@@ -13,9 +13,19 @@ from pydantic.fields import FieldInfo
 
 from navbench.config import fusion_rules, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
-from navbench.config.base import MAX_ABS_LAT_DEG, PositiveFloat, Section, KeyedError
-from navbench.config.sections import (Alignment, Earth, Filter, Fusion, ImuSI, InitialErrors, Log, Metrics, Imu,
-                                      Trajectory)
+from navbench.config.base import MAX_ABS_LAT_DEG, KeyedError, PositiveFloat, Section
+from navbench.config.sections import (
+    Alignment,
+    Earth,
+    Filter,
+    Fusion,
+    Imu,
+    ImuSI,
+    InitialErrors,
+    Log,
+    Metrics,
+    Trajectory,
+)
 
 MAX_SEED = 2**63 - 1  # Rerun's metadata holds a signed 64-bit integer (a larger seed is dropped with a warning)
 MAX_SAMPLES = 10**9  # IMU samples (duration_s x imu.rate_hz) and sensor samples a run may have

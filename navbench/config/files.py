@@ -20,7 +20,6 @@ from pydantic import ValidationError
 from navbench.config.base import ConfigError, KeyedError
 from navbench.config.experiment import Experiment
 
-
 MAX_DEPTH = 32  # nesting of mappings and lists a config may have (the paper's needs 5)
 
 

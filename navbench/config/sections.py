@@ -11,11 +11,23 @@ from typing import Annotated, Literal, NamedTuple, Optional
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from navbench.config.base import (DEG, MAX_ABS_LAT_DEG, MAX_ACCEL_MPS2, MAX_SPEED_MPS, MAX_TRAJECTORY_S, Angle, NonNegFloat, NonNegVec3,
-                                  PositiveFloat, Section, Vec3, KeyedError)
-from navbench.physics.earth import G0_MPS2
 from navbench.config import filter_kinds, fusion_rules
+from navbench.config.base import (
+    DEG,
+    MAX_ABS_LAT_DEG,
+    MAX_ACCEL_MPS2,
+    MAX_SPEED_MPS,
+    MAX_TRAJECTORY_S,
+    Angle,
+    KeyedError,
+    NonNegFloat,
+    NonNegVec3,
+    PositiveFloat,
+    Section,
+    Vec3,
+)
 from navbench.config.filter_kinds import UkfParams
+from navbench.physics.earth import G0_MPS2
 
 
 class Swing(Section):

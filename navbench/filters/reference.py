@@ -19,6 +19,7 @@ from navbench.config.filter_kinds import CUBATURE_POINTS, UkfParams
 from .factory import Filter
 from .state import Innovation, Track, gauss_init, no_innovation
 
+
 class NonlinearEKF(ExtendedKalmanFilter):
     """filterpy's EKF predicting x = fx(x) (set fx, and F = df/dx, before predict)."""
 

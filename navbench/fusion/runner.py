@@ -14,18 +14,17 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench.config import fusion_rules, schedule
-from navbench.fusion import latency, vmapped
-from navbench.models import alignment
-from navbench.physics import attitude, earth, sins
-from navbench.config import SENSOR_SECTIONS, Experiment
+from navbench.config import SENSOR_SECTIONS, Experiment, fusion_rules, schedule
 from navbench.filters import make_filter
+from navbench.fusion import latency, vmapped
 from navbench.fusion.loop import Carry, Numbers, Prepared, SensorTicks, Setup, TickInputs, run, run_reference
+from navbench.models import alignment
 from navbench.models import error_state as es
+from navbench.physics import attitude, earth, sins
+from navbench.physics.trajectory import Motion
 from navbench.sensors import draws, registry
 from navbench.sensors.aiding import Samples
 from navbench.sensors.simulation import Streams, streams
-from navbench.physics.trajectory import Motion
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ from pathlib import Path
 import yaml
 
 from navbench import store
-from navbench.recordings import recording
 from navbench.config import ConfigError
+from navbench.recordings import recording
 from navbench.sensors.aiding import Table
 
 

@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench.physics import earth
-from navbench.recordings import recording, recording_csv
 from navbench.config import ConfigError
 from navbench.imports import write_recording
+from navbench.physics import earth
+from navbench.recordings import recording, recording_csv
 
 IMU_RATE_HZ, GT_INTERVAL_S = 100.0, 1.0
 IMU_COLUMNS = ("Time [s]", "ACC X [m/s^2]", "ACC Y [m/s^2]", "ACC Z [m/s^2]", "GYRO X [rad/s]", "GYRO Y [rad/s]",

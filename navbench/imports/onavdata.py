@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from navbench.physics import earth
-from navbench.recordings import recording
 from navbench.config import ConfigError
 from navbench.imports import write_recording
+from navbench.physics import earth
+from navbench.recordings import recording
 from navbench.sensors.aiding import column
 
 FILES = ("imu-nav", "gnss-pvt", "position", "velocity", "attitude")

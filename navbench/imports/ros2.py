@@ -16,14 +16,14 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from pydantic import Field, ValidationError
 
-from navbench.physics import earth
-from navbench.recordings import recording
 from navbench.config import ConfigError, Section
 from navbench.config.base import NonNegFloat, PositiveFloat
 from navbench.config.files import parse_yaml, validation_message
 from navbench.imports import ros2_frames as frames
-from navbench.imports import write_recording
 from navbench.imports import ros2_msgs as msgs
+from navbench.imports import write_recording
+from navbench.physics import earth
+from navbench.recordings import recording
 from navbench.sensors.aiding import Table
 
 # the columns of navbench.sensors.bdfix and .dvl (COLUMNS; those modules import JAX)

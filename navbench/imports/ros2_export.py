@@ -14,11 +14,11 @@ import yaml
 from mcap_ros2.writer import Writer
 
 from navbench import store
-from navbench.physics import earth
-from navbench.recordings import recording
 from navbench.imports import ros2_frames as frames
 from navbench.imports import ros2_msgs as msgs
 from navbench.imports.ros2 import DEG, DIAGONAL_KNOWN, NS, SERVICE_COMPASS, TOPICS, TYPES, Origin, plane_of
+from navbench.physics import earth
+from navbench.recordings import recording
 from navbench.sensors.aiding import column
 
 BODY, WORLD = "base_link", "odom"  # the frame ids (REP-105)

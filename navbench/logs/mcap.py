@@ -25,9 +25,9 @@ import numpy as np
 from mcap.writer import CompressionType, IndexType, Writer
 
 from navbench import config, store
-from navbench.sensors import registry
 from navbench.config import Experiment
 from navbench.models.error_state import STATE_NAMES
+from navbench.sensors import registry
 from navbench.sensors.aiding import LogTopic, Samples
 from navbench.sensors.simulation import Streams
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.physics import attitude, earth
-from navbench.models import error_state
 from navbench.lazy_jax import jax, jnp
+from navbench.models import error_state
+from navbench.physics import attitude, earth
 
 
 def _body_turns(dtheta):

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-from navbench.physics import earth, gnss
 from navbench.models import error_state as es
 from navbench.models.error_state import Nominal
+from navbench.physics import earth, gnss
 
 
 def _beidou(x, nom: Nominal, ranges):

@@ -24,8 +24,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from navbench.physics import earth
 from navbench.lazy_jax import jax, jit, jnp
+from navbench.physics import earth
 
 MU_M3PS2 = 3.986004418e14  # CGCS2000 / WGS-84 gravitational constant
 R_GEO_M = (MU_M3PS2 / earth.OMEGA_IE_RADPS**2) ** (1.0 / 3.0)
@@ -114,8 +114,9 @@ def _no_light_time(const, t):
 
 def _range_and_rate(const, t, r_rx, v_rx, tau, iterations):
     """_range and its time derivative for a receiver moving at v_rx (forward mode); t a float64 array."""
-    f = lambda s: _range(const, t + s, r_rx + v_rx * s[..., None], tau, iterations)
-    return jax.jvp(f, (jnp.zeros_like(t),), (jnp.ones_like(t),))
+    def moved(s):
+        return _range(const, t + s, r_rx + v_rx * s[..., None], tau, iterations)
+    return jax.jvp(moved, (jnp.zeros_like(t),), (jnp.ones_like(t),))
 
 
 @jit

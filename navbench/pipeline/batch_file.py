@@ -1,12 +1,11 @@
 """A batch: the runs an experiment file describes, apart from the config of each run.
 
-Batch keys (BATCH_KEYS) sit at the top level of an experiment file beside the run's keys:
-`rows` (named table rows, each a mapping of run keys merged over the rest of the file),
-`sweep` (points over any run key path: `grid` crossed with `zip`), `monte_carlo` (runs per row
-and point, run indices 0 .. N - 1) and `paper` (the paper's printed results, shown beside ours).
-A row may carry `paper_max_error_m: {north, east, position}`, its line of the paper's table.
-Expanding a batch gives Jobs: one resolved run config (navbench.config.Experiment) per row and
-sweep point, with its number of Monte Carlo runs.
+Batch keys (BATCH_KEYS) sit at the top level of an experiment file beside the run's keys: `rows` (named
+table rows, each a mapping of run keys merged over the rest of the file), `sweep` (points over any run
+key path: `grid` crossed with `zip`), `monte_carlo` (runs per row and point, run indices 0 .. N - 1)
+and `paper` (the paper's printed results, shown beside ours). A row may carry `paper_max_error_m:
+{north, east, position}`, its line of the paper's table. Expanding a batch gives Jobs: one resolved
+run config (navbench.config.Experiment) per row and sweep point, with its number of Monte Carlo runs.
 """
 
 from __future__ import annotations
@@ -18,11 +17,10 @@ from typing import Annotated, Any, NamedTuple, Optional
 
 from pydantic import Field, ValidationError, model_validator
 
+from navbench.config import ConfigError, Experiment, Section, files
+from navbench.config.base import KeyedError
 from navbench.pipeline import sweep_points
 from navbench.recordings import recording
-from navbench.config import ConfigError, Experiment, Section, deep_merge, load_raw, set_key, validate, validation_message
-from navbench.config.files import named_key, parse_override, parse_yaml, split_assignment
-from navbench.config.base import KeyedError
 
 BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
 ROW_KEYS = ("name", "paper_max_error_m")  # a row's own keys; the rest are run keys
@@ -109,12 +107,12 @@ def grid_override(assignment: str) -> tuple[str, list, str]:
     """One --grid KEY=V1,V2,... (Hydra's multirun form) as the sweep.grid override it is:
     (sweep.grid.KEY, its values each parsed as YAML like a --set value, and the --set that does
     the same, `sweep.grid.KEY=[V1,V2,...]`, which the run's variant and experiment.json record)."""
-    path, raw = split_assignment(assignment, "--grid", "V1,V2,...")
+    path, raw = files.split_assignment(assignment, "--grid", "V1,V2,...")
     items = [item.strip() for item in raw.split(",")]
     if not all(items):
         raise ConfigError(f"--grid {assignment}: {'no values' if items == [''] else 'an empty value'} "
                           f"(expected KEY=V1,V2,...)")
-    return f"sweep.grid.{path}", [parse_yaml(item, f"--grid {path}") for item in items], f"sweep.grid.{path}=[{','.join(items)}]"
+    return f"sweep.grid.{path}", [files.parse_yaml(item, f"--grid {path}") for item in items], f"sweep.grid.{path}=[{','.join(items)}]"
 
 
 def command_line(overrides=(), grid=()) -> list[str]:
@@ -134,7 +132,7 @@ def _set_batch_key(data: dict, path: str, value: Any, where: str) -> dict:
     (a `sweep: null` is no sweep)."""
     swept = sweep_key(path)
     if swept is None:
-        return set_key(data, path, value, where)
+        return files.set_key(data, path, value, where)
     part, key = swept
     sweep = {} if data.get("sweep") is None else data["sweep"]
     keys = sweep.get(part) if isinstance(sweep, dict) else None
@@ -147,8 +145,8 @@ def _batch(data: dict, source: str, named: dict[str, str]) -> Batch:
     try:
         return Batch.model_validate({k: data[k] for k in BATCH_KEYS if k in data})
     except ValidationError as exc:
-        path, msg = validation_message(exc)
-        raise ConfigError(f"{source}: {named_key(path, named)}: {msg}") from None
+        path, msg = files.validation_message(exc)
+        raise ConfigError(f"{source}: {files.named_key(path, named)}: {msg}") from None
 
 
 def _rows(batch: Batch, source: str) -> list[tuple[str, dict, Optional[PaperErrors]]]:
@@ -168,7 +166,7 @@ def _rows(batch: Batch, source: str) -> list[tuple[str, dict, Optional[PaperErro
         try:
             paper = PaperErrors.model_validate(row["paper_max_error_m"]) if "paper_max_error_m" in row else None
         except ValidationError as exc:
-            path, msg = validation_message(exc)
+            path, msg = files.validation_message(exc)
             raise ConfigError(f"{source}: rows.{i}.paper_max_error_m.{path}: {msg}") from None
         out.append((row["name"], {k: v for k, v in row.items() if k not in ROW_KEYS}, paper))
     return out
@@ -204,7 +202,7 @@ def _identity(run: Experiment | dict) -> str | None:
     (None for one that is not valid). Two (row, point)s one run only after the --set overrides
     have the same identity after, and none or different ones before."""
     try:
-        exp = run if isinstance(run, Experiment) else validate(run, "")
+        exp = run if isinstance(run, Experiment) else files.validate(run, "")
     except ConfigError:
         return None
     return exp.model_dump_json(exclude={"name", "row"})
@@ -232,7 +230,7 @@ def _split(data: dict, source: str, overrides, grid=()) -> tuple[dict, list[tupl
     overrides) applied; the other --set overrides as (key path, value, the KEY=VALUE text), for
     each row and point; how the command line names its keys (path -> `--set KEY`, `--grid KEY`).
     A --grid key that a --set or another --grid sets too is refused (a --set wins over every point)."""
-    sets = [(*parse_override(o), o) for o in overrides]
+    sets = [(*files.parse_override(o), o) for o in overrides]
     named = {}
     for path, value, _ in sets:
         named[path] = f"--set {path}"
@@ -274,9 +272,9 @@ def _replayed(run: dict, where: str) -> dict:
         return run
     meta = recording.read_meta(Path(path))
     for key, value in recording.run_keys(meta).items():
-        run = set_key(run, key, value, where)
+        run = files.set_key(run, key, value, where)
     for key, value in recording.stated_noise(meta).items():
-        run = run if _sets(run, key) else set_key(run, key, value, where)
+        run = run if _sets(run, key) else files.set_key(run, key, value, where)
     return run
 
 
@@ -303,18 +301,18 @@ def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] =
         paper = {**batch.paper.model_dump(), "rows": {n: p.model_dump() for n, _, p in rows if p is not None}}
     jobs, seen = [], {}
     for i, (name, keys, _) in enumerate(rows):
-        merged = deep_merge(base, keys)
+        merged = files.deep_merge(base, keys)
         for point in points:
             where = f"{source}: sweep point {sweep_points.label(point)}" if point else source
             run = merged
             for path, value in point.items():
-                run = set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)
+                run = files.set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)
             before = run
             try:
                 for path, value, _ in sets:
-                    run = set_key(run, path, value, f"{where}: --set {path}")
+                    run = files.set_key(run, path, value, f"{where}: --set {path}")
                 run = _replayed(run, where)
-                exp = validate({**run, "row": name} if name else run, where, named)
+                exp = files.validate({**run, "row": name} if name else run, where, named)
             except ConfigError as exc:
                 if not name:
                     raise
@@ -336,7 +334,7 @@ def unused(jobs: list[Job]) -> dict[str, str]:
 
 def load(path: str | Path, overrides: list[str] = (), grid: list[str] = ()) -> list[Job]:
     """Read an experiment file (extends) and expand it into Jobs with the --set and --grid options."""
-    return expand(load_raw(path), str(path), overrides, grid)
+    return expand(files.load_raw(path), str(path), overrides, grid)
 
 
 def rows(path: str | Path, overrides: list[str] = ()) -> list[Experiment]:

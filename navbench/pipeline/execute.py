@@ -22,14 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from navbench import store
+from navbench.config import ConfigError, Experiment
+from navbench.fusion.runner import run_experiment, run_experiments
+from navbench.physics.trajectory import Motion
 from navbench.pipeline import provenance
+from navbench.pipeline.runs import Task, config_key, run_config, run_id
 from navbench.recordings import replay, tracks
 from navbench.scoring import series
 from navbench.sensors import simulation
-from navbench.config import ConfigError, Experiment
-from navbench.fusion.runner import run_experiment, run_experiments
-from navbench.pipeline.runs import Task, config_key, run_config, run_id
-from navbench.physics.trajectory import Motion
 
 
 @dataclass

@@ -18,7 +18,17 @@ from navbench import store
 from navbench.pipeline import dask_batch, interrupts, provenance, results_table
 from navbench.pipeline.dask_batch import BatchStopped
 from navbench.pipeline.execute import RunStatus, failed, run_tasks
-from navbench.pipeline.runs import Task, completed_index, config_key, copy_run, folder_complete, is_complete, make_way, structure, write_manifests
+from navbench.pipeline.runs import (
+    Task,
+    completed_index,
+    config_key,
+    copy_run,
+    folder_complete,
+    is_complete,
+    make_way,
+    structure,
+    write_manifests,
+)
 
 
 class NoProgress:

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from navbench import store
-from navbench.pipeline.batch_file import Job, sweep_key
 from navbench.config import ConfigError, Experiment, dump
+from navbench.pipeline.batch_file import Job, sweep_key
 
 
 def run_config(exp: Experiment) -> str:

@@ -20,11 +20,13 @@ from pydantic import Field, ValidationError
 
 from navbench import store
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment, Section, validation_message
-from navbench.config.base import NonNegFloat, PositiveFloat, Vec3, KeyedError
+from navbench.config.base import KeyedError, NonNegFloat, PositiveFloat, Vec3
 from navbench.config.files import parse_yaml
+from navbench.config.schedule import (
+    TIME_TOLERANCE_S,  # also how far a regular IMU's sample time may be from k / imu.rate_hz
+)
 from navbench.recordings.recording_csv import fail as _fail
 from navbench.recordings.recording_csv import read_csv
-from navbench.config.schedule import TIME_TOLERANCE_S  # also how far a regular IMU's sample time may be from k / imu.rate_hz
 from navbench.sensors.aiding import MissingColumn, Table, column
 
 META = "recording.yaml"

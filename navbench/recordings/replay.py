@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.recordings import recording
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment
-from navbench.sensors import draws, noise, registry
-from navbench.sensors.aiding import MissingColumn, Table, column, rows
-from navbench.sensors import simulation
-from navbench.sensors.simulation import Streams
 from navbench.physics.trajectory import Reference
+from navbench.recordings import recording
+from navbench.sensors import draws, noise, registry, simulation
+from navbench.sensors.aiding import MissingColumn, Table, column, rows
+from navbench.sensors.simulation import Streams
 
 
 def on_the_grid(t: np.ndarray, inc: np.ndarray, rate_hz: float, n: int) -> np.ndarray:

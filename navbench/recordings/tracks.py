@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.recordings import recording
 from navbench.config import ConfigError, Experiment
 from navbench.config.base import MAX_ABS_LAT_DEG, MAX_SPEED_MPS
-from navbench.recordings.recording_csv import fail
 from navbench.physics.trajectory import Motion, PolarTrack, Track
+from navbench.recordings import recording
+from navbench.recordings.recording_csv import fail
 
 AT_REST_MPS = 0.05  # the largest speed of a track over an alignment stage, which needs the ship moored
 

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 from navbench.pipeline import sweep_points
 from navbench.report import results
-from navbench.scoring import consistency
 from navbench.report.table_lines import line_label
 from navbench.report.tables import fixed
+from navbench.scoring import consistency
 
 
 def _cell(e: consistency.Ensemble | None) -> str:

@@ -10,9 +10,9 @@ import csv
 import io
 import math
 
+from navbench.config.experiment import DRAWS
 from navbench.pipeline import sweep_points
 from navbench.report import results
-from navbench.config.experiment import DRAWS
 from navbench.report.table_lines import incomplete_note, line_label, runs_cell, with_missing
 
 SIGNED = (("north", "max_north_error_m"), ("east", "max_east_error_m"))

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import chi2
 
-from navbench.physics import attitude, earth
 from navbench.models import error_state as es
+from navbench.physics import attitude, earth
 
 
 def signed_max(x: np.ndarray) -> float:

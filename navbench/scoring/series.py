@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.physics import attitude, earth
-from navbench.scoring import metrics
 from navbench.config import Experiment
 from navbench.fusion.runner import RunResult
 from navbench.models import error_state as es
+from navbench.physics import attitude, earth
+from navbench.scoring import metrics
 from navbench.sensors.simulation import Streams, true_error_states
 
 # stored as float64 (docs/series.md): the record times and the absolute latitudes and longitudes,

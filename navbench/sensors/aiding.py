@@ -36,7 +36,6 @@ fusion rule (navbench.fusion.loop).
 from __future__ import annotations
 
 import dataclasses
-
 from typing import Any, Callable, NamedTuple, Optional, Protocol
 
 import numpy as np

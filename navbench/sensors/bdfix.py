@@ -21,8 +21,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from navbench.config import schedule
-from navbench.physics import attitude, earth
 from navbench.models import error_state as es
+from navbench.physics import attitude, earth
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, unknown
 

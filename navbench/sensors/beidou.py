@@ -20,11 +20,18 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench.config import schedule
-from navbench.config import Beidou
-from navbench.physics.gnss import (Constellation, constellation, emission_state, geometric_range, geometric_range_instant,
-                           light_time, receiver_ecef, satellite_ecef)
+from navbench.config import Beidou, schedule
 from navbench.models import measurements
+from navbench.physics.gnss import (
+    Constellation,
+    constellation,
+    emission_state,
+    geometric_range,
+    geometric_range_instant,
+    light_time,
+    receiver_ecef,
+    satellite_ecef,
+)
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, true_at, unknown
 

@@ -29,10 +29,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from navbench.config import schedule
-from navbench.physics import attitude, earth
-from navbench.config import Dvl
+from navbench.config import Dvl, schedule
 from navbench.models import measurements
+from navbench.physics import attitude, earth
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, true_at, unknown
 

@@ -8,11 +8,10 @@ from typing import Optional
 import numpy as np
 
 from navbench.config import SENSOR_SECTIONS, Experiment, ImuSI
-from navbench.sensors import visibility
-from navbench.sensors import draws, registry
+from navbench.physics.trajectory import Motion, Truth
+from navbench.sensors import draws, registry, visibility
 from navbench.sensors.aiding import Table
 from navbench.sensors.imu import corrupt_increments, ideal_increments
-from navbench.physics.trajectory import Motion, Truth
 
 TRUTH_COLUMNS = ("t_s", "lat_deg", "lon_deg", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_deg", "roll_deg", "heading_deg")
 REFERENCE_RAD = ("lat_rad", "lon_rad", "pitch_rad", "roll_rad", "heading_rad")  # reference.csv's exact angles

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from navbench.config import schedule
+from navbench.config import Beidou, ConfigError, Experiment, schedule
 from navbench.physics import gnss
-from navbench.config import Beidou, ConfigError, Experiment
 from navbench.physics.trajectory import Motion
 
 
