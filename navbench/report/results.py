@@ -341,8 +341,8 @@ def experiment_status(rundir) -> dict:
     rundir = Path(rundir)
     manifest = read_manifest(rundir) or {}
     runs = manifest.get("runs", [])
-    done = sum((rundir / r / "metrics.json").is_file() for r in runs)
-    failed = sum((rundir / r / "error.txt").is_file() and not (rundir / r / "metrics.json").is_file() for r in runs)
+    done = sum((rundir / r / store.MARKER).is_file() for r in runs)
+    failed = sum((rundir / r / store.ERROR).is_file() and not (rundir / r / store.MARKER).is_file() for r in runs)
     return {"experiment": manifest.get("experiment", rundir.name), "rows": [r or "" for r in manifest.get("rows", [])],
             "points": len(manifest.get("points", [])), "runs": len(runs), "done": done, "failed": failed,
             "missing": len(runs) - done - failed, "overrides": manifest.get("overrides") or [],
