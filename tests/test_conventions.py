@@ -110,7 +110,7 @@ def test_earth_and_transport_rates():
 
 def test_enu_basis_in_ecef():
     lat, lon = np.deg2rad(45.7796), np.deg2rad(126.6705)
-    c = np.asarray(earth.c_n_e(lat, lon))
+    c = np.asarray(earth.c_ne(lat, lon))
     np.testing.assert_allclose(c.T @ c, np.eye(3), atol=1e-15)
     d = 1e-7
     up_dir = np.asarray(earth.geodetic_to_ecef(lat, lon, 1.0)) - np.asarray(earth.geodetic_to_ecef(lat, lon, 0.0))
@@ -120,10 +120,10 @@ def test_enu_basis_in_ecef():
 
 
 def test_the_numpy_earth_functions_agree_with_the_jax_ones():
-    """radii, c_n_e and geodetic_to_ecef with xp=np (the checks and figures that run without
+    """radii, c_ne and geodetic_to_ecef with xp=np (the checks and figures that run without
     JAX) are the JAX functions to rounding, and return numpy arrays."""
     lat, lon, h = np.deg2rad([-60.0, 0.0, 45.7796, 89.0]), np.deg2rad([-170.0, 0.0, 126.6705, 10.0]), np.array([0.0, 5.0, -3.0, 1e3])
-    for f, args in ((earth.radii, (lat,)), (earth.c_n_e, (lat, lon)), (earth.geodetic_to_ecef, (lat, lon, h))):
+    for f, args in ((earth.radii, (lat,)), (earth.c_ne, (lat, lon)), (earth.geodetic_to_ecef, (lat, lon, h))):
         out_np, out_jax = f(*args, xp=np), f(*args)
         for a, b in zip(out_np if isinstance(out_np, tuple) else [out_np], out_jax if isinstance(out_jax, tuple) else [out_jax]):
             assert type(a) is np.ndarray

@@ -25,4 +25,5 @@ def gain(Pxz, L):
 
 
 def symmetrize(P):
+    """(P + P^T) / 2: a covariance made exactly symmetric after rounding."""
     return 0.5 * (P + P.T)

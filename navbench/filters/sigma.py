@@ -15,6 +15,9 @@ from .state import Innovation, advance
 
 
 class Rule(NamedTuple):
+    """A sigma-point rule: points x +/- c S_i (and x itself where the weights have a centre), mean
+    weights wm and covariance weights wc (2n or 2n + 1,)."""
+
     c: float
     wm: jax.Array
     wc: jax.Array

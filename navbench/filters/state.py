@@ -46,6 +46,7 @@ class SqrtGaussState(NamedTuple):
 
 
 def gauss_init(x, P):
+    """The covariance filters' (EKF) initial GaussState of mean x (n,) and covariance P (n, n)."""
     return GaussState(jnp.asarray(x, float), jnp.asarray(P, float))
 
 

@@ -45,19 +45,19 @@ class TangentPlane:
 
     def __init__(self, lat: float, lon: float, h: float):
         self.origin = earth.geodetic_to_ecef(lat, lon, h, xp=np)
-        self.c_n0_e = earth.c_n_e(lat, lon, xp=np)
+        self.c_n0e = earth.c_ne(lat, lon, xp=np)
 
     def to_enu(self, lat, lon, h) -> np.ndarray:
         """ENU coordinates (N, 3) in the plane of geodetic points."""
-        return (earth.geodetic_to_ecef(lat, lon, h, xp=np) - self.origin) @ self.c_n0_e
+        return (earth.geodetic_to_ecef(lat, lon, h, xp=np) - self.origin) @ self.c_n0e
 
     def to_geodetic(self, enu: np.ndarray):
         """(lat, lon, h) of points at ENU coordinates (N, 3) in the plane."""
-        return ecef_to_geodetic(self.origin + enu @ self.c_n0_e.T)
+        return ecef_to_geodetic(self.origin + enu @ self.c_n0e.T)
 
     def level_to_plane(self, lat, lon) -> np.ndarray:
         """R (N, 3, 3): vectors in the local-level ENU at (lat, lon) into the plane's axes."""
-        return np.einsum("ji,njk->nik", self.c_n0_e, earth.c_n_e(np.asarray(lat), np.asarray(lon), xp=np))
+        return np.einsum("ji,njk->nik", self.c_n0e, earth.c_ne(np.asarray(lat), np.asarray(lon), xp=np))
 
 
 def body_to_plane(plane: TangentPlane, lat, lon, pitch, roll, heading) -> np.ndarray:

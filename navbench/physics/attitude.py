@@ -64,6 +64,7 @@ def quat_mul(p, q):
 
 
 def quat_normalize(q):
+    """q (..., 4) scaled to unit norm."""
     return q / jnp.linalg.norm(q, axis=-1, keepdims=True)
 
 
@@ -109,4 +110,5 @@ def dcm_to_quat(c):
 
 
 def euler_to_quat(pitch, roll, heading):
+    """The quaternion of C_b^n for these Euler angles (rad; euler_to_dcm)."""
     return dcm_to_quat(euler_to_dcm(pitch, roll, heading))

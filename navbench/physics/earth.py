@@ -53,7 +53,7 @@ def omega_en_n(lat, h, v_n):
     return jnp.stack([-vn / (r_m + h), ve / (r_n + h), ve * jnp.tan(lat) / (r_n + h)], axis=-1)
 
 
-def c_n_e(lat, lon, xp=jnp):
+def c_ne(lat, lon, xp=jnp):
     """DCM from n (ENU) to e (ECEF): columns are the East, North and Up unit vectors in e."""
     sl, cl = xp.sin(lat), xp.cos(lat)
     so, co = xp.sin(lon), xp.cos(lon)

@@ -152,12 +152,12 @@ def geometric_range_instant(const: Constellation, t, r_rx, v_rx):
 def receiver_ecef(lat, lon, h, v_n):
     """ECEF position (m) and velocity (m/s) of a receiver at geodetic (lat, lon, h) moving at
     v_n (ENU, m/s): shapes (..., 3)."""
-    return earth.geodetic_to_ecef(lat, lon, h), jnp.einsum("...ij,...j->...i", earth.c_n_e(lat, lon), v_n)
+    return earth.geodetic_to_ecef(lat, lon, h), jnp.einsum("...ij,...j->...i", earth.c_ne(lat, lon), v_n)
 
 
 def elevation(const: Constellation, t, lat, lon, h, xp=jnp):
     """Elevation (rad, (..., S)) of every satellite at times t above the geodetic horizon."""
     pos, _ = _orbit(const, xp.asarray(t, dtype=xp.float64)[..., None], xp)
     d = pos - earth.geodetic_to_ecef(lat, lon, h, xp)[..., None, :]
-    up = earth.c_n_e(lat, lon, xp)[..., :, 2]
+    up = earth.c_ne(lat, lon, xp)[..., :, 2]
     return xp.arcsin(xp.einsum("...sk,...k->...s", d, up) / xp.linalg.norm(d, axis=-1))

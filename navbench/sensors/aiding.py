@@ -117,6 +117,8 @@ class LogTopic(NamedTuple):
 
 
 class Aiding(Protocol):
+    """The aiding-sensor interface; each method's contract is in this module's docstring."""
+
     key: str
     dim: int
 

@@ -40,6 +40,7 @@ PSEUDORANGE_RATE_SIGMA_FLOOR_MPS = 1e-4  # the least pseudorange-rate noise std 
 
 
 def names(cfg: Beidou) -> list[str]:
+    """The satellites' names, in the order of the pseudo-range rows."""
     return [s.name for s in cfg.satellites]
 
 

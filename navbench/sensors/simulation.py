@@ -37,6 +37,8 @@ class Streams:
 
 
 def truth_table(truth: Truth) -> Table:
+    """truth.csv of navbench simulate: time, position (deg, m), ENU velocity and Euler angles (deg,
+    heading in [0, 360))."""
     euler = np.rad2deg(truth.euler)
     euler[:, 2] = np.mod(euler[:, 2], 360.0)
     cols = [truth.t_s, np.rad2deg(truth.lat), np.rad2deg(truth.lon), truth.h, *truth.v_n.T, *euler.T]
