@@ -109,6 +109,37 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         raise
     for parent in dict.fromkeys(t.folder.parent for t in tasks):
         store.remove_stale(parent)
+    primaries, aliases = _triage(tasks, result, reuse)
+    n_alias = sum(len(v) for v in aliases.values())
+    recorder = _Recorder(result, aliases, made, progress, results_table.Writer(tasks))
+    if primaries and executor == "local":
+        connection = dask_batch.connect(None, local_workers, connect_timeout_s)
+    elif not primaries:
+        dask_batch.close(connection)
+    progress.start(len(primaries) + n_alias, _note(tasks, result, len(primaries), n_alias))
+    try:
+        if not primaries:
+            pass
+        elif executor == "serial":
+            _run_serial(chunks(primaries, batch), recorder.finished, recorder.state, progress, cache_dir)
+        else:
+            dask_batch.run(chunks(primaries, batch), recorder.finished, recorder.state, progress, connection, scheduler,
+                           cache_dir, no_worker_timeout_s)
+    except KeyboardInterrupt:
+        result.interrupted = True
+    except BatchStopped as exc:
+        result.stopped = str(exc)
+    finally:
+        progress.stop()
+        recorder.table.close(result.failed)  # every run of the batch, re-read from its folder
+    return result
+
+
+def _triage(tasks: list[Task], result: BatchResult, reuse: bool) -> tuple[list[Task], dict]:
+    """The runs to do, in the order of their compile structure (primaries), and for each
+    (config key, run index) the other tasks of the same run that will copy it (aliases). Into
+    result: the complete runs (skipped), the damaged ones (redone), and the runs copied now from an
+    identical complete run elsewhere (reused, where reuse)."""
     todo = []
     for t in tasks:
         if is_complete(t, checksums=True):
@@ -130,76 +161,73 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
             aliases[key] = []
             primaries.append(t)
     primaries.sort(key=lambda t: structure(t.exp))
-    n_alias = sum(len(v) for v in aliases.values())
-    state = {"done": 0, "failed": 0, "running": 0}
-    table = results_table.Writer(tasks)  # runs/<experiment>/results.parquet and .csv, kept as runs finish
+    return primaries, aliases
 
-    def fail(t: Task, error: str, text: str) -> None:
-        result.failed[t.label] = error
-        state["failed"] += 1
+
+def _note(tasks: list[Task], result: BatchResult, n_primaries: int, n_alias: int) -> str:
+    """The progress line's note: how many runs there are, complete, copied and to do."""
+    if not n_primaries:
+        return f"nothing to do: {len(tasks)} runs complete" + (
+            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
+    return (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
+            f"runs, {n_primaries + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else ""))
+
+
+@dataclass
+class _Recorder:
+    """The driver's side of a batch: each finished run written (with its provenance) or failed,
+    the identical runs that follow it copied, the counts (state: done, failed, running, which the
+    executors update too), the progress and the results table kept up to date."""
+
+    result: BatchResult
+    aliases: dict
+    made: dict  # the batch's part of every run's provenance
+    progress: NoProgress
+    table: results_table.Writer
+    state: dict = field(default_factory=lambda: {"done": 0, "failed": 0, "running": 0})
+
+    def fail(self, t: Task, error: str, text: str) -> None:
+        self.result.failed[t.label] = error
+        self.state["failed"] += 1
         try:
             store.write_error(t.folder, text)
         except store.StoreError:
             pass  # already in the message of a write failure, or the run's own error
-        progress.message(f"[red]failed[/] {t.label}: {error}")
+        self.progress.message(f"[red]failed[/] {t.label}: {error}")
 
-    def finished(task: Task, status: RunStatus) -> None:
-        followers = aliases.get((config_key(task.exp), task.run_index), [])
+    def finished(self, task: Task, status: RunStatus) -> None:
+        followers = self.aliases.get((config_key(task.exp), task.run_index), [])
         if status.done:
-            status.marker["provenance"] = provenance.of_run(made, status.host, status.chunk)
+            status.marker["provenance"] = provenance.of_run(self.made, status.host, status.chunk)
             try:
                 store.write_run(task.folder, status.files, status.marker,
                                 lambda folder: folder_complete(folder, task.exp, checksums=True))
             except store.StoreError as exc:
                 status = failed(str(exc), f"{exc}\n")
         if status.done:
-            result.done.append(task)
-            state["done"] += 1
-            for alias in followers:
-                try:
-                    copied = copy_run(task.folder, alias)
-                except store.StoreError as exc:
-                    fail(alias, str(exc), f"{exc}\n")
-                    continue
-                if copied:
-                    result.done.append(alias)
-                    state["done"] += 1
-                else:
-                    fail(alias, f"{task.label} did not verify for copying", "")
+            self._done(task, followers)
         else:
             for t in [task] + followers:
                 error = status.error if t is task else f"same config as {task.label}: {status.error}"
-                fail(t, error, status.traceback or f"{error}\n")
-        progress.update(state["done"], state["failed"], state["running"])
-        table.record([task] + followers, result.failed)
+                self.fail(t, error, status.traceback or f"{error}\n")
+        self.progress.update(self.state["done"], self.state["failed"], self.state["running"])
+        self.table.record([task] + followers, self.result.failed)
 
-    if primaries:
-        note = (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
-                f"runs, {len(primaries) + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else ""))
-    else:
-        note = f"nothing to do: {len(tasks)} runs complete" + (
-            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
-    if primaries and executor == "local":
-        connection = dask_batch.connect(None, local_workers, connect_timeout_s)
-    elif not primaries:
-        dask_batch.close(connection)
-    progress.start(len(primaries) + n_alias, note)
-    try:
-        if not primaries:
-            pass
-        elif executor == "serial":
-            _run_serial(chunks(primaries, batch), finished, state, progress, cache_dir)
-        else:
-            dask_batch.run(chunks(primaries, batch), finished, state, progress, connection, scheduler, cache_dir,
-                           no_worker_timeout_s)
-    except KeyboardInterrupt:
-        result.interrupted = True
-    except BatchStopped as exc:
-        result.stopped = str(exc)
-    finally:
-        progress.stop()
-        table.close(result.failed)  # every run of the batch, re-read from its folder
-    return result
+    def _done(self, task: Task, followers: list[Task]) -> None:
+        """A run written: it and the identical runs copied from it are done."""
+        self.result.done.append(task)
+        self.state["done"] += 1
+        for alias in followers:
+            try:
+                copied = copy_run(task.folder, alias)
+            except store.StoreError as exc:
+                self.fail(alias, str(exc), f"{exc}\n")
+                continue
+            if copied:
+                self.result.done.append(alias)
+                self.state["done"] += 1
+            else:
+                self.fail(alias, f"{task.label} did not verify for copying", "")
 
 
 def _copied(src, task: Task) -> bool:
