@@ -88,12 +88,31 @@ def run(
     """Run every row x sweep point x Monte Carlo run not yet complete, then print the tables.
     Exit status: 0 all complete, 1 some run failed, 2 bad input (config, option, scheduler),
     3 batch stopped (scheduler lost, no workers, store not writable), 130 SIGINT, 143 SIGTERM."""
-    import math
-    import re
-
     from navbench import config
     from navbench.pipeline import runs
     from navbench.pipeline.batch_file import command_line
+
+    _check_run_options(executor, workers, batch, no_worker_timeout_s, scheduler)
+    check_out(out)
+    jobs = [job for file_jobs in checked_jobs(cfgs, set_, grid) for job in file_jobs]
+    overrides = command_line(set_ or [], grid or [])
+    try:
+        tasks = runs.plan(jobs, out, overrides)
+    except config.ConfigError as exc:
+        fail(str(exc))
+    if plan:
+        _print_plan(tasks, runs.plan_status(tasks, reuse))
+        return
+    result = _run_batch(tasks, out, "dask" if scheduler else executor, workers, scheduler, reuse,
+                        no_worker_timeout_s, batch)
+    if result.failed:
+        raise typer.Exit(1)
+
+
+def _check_run_options(executor: str, workers, batch, no_worker_timeout_s: float, scheduler) -> None:
+    """A one-line error (exit 2) for an option of `run` out of its range."""
+    import math
+    import re
 
     if executor not in ("local", "serial"):
         fail(f"--executor: must be local or serial, got {executor!r}")
@@ -106,24 +125,19 @@ def run(
     if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
                                                   scheduler):
         fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
-    check_out(out)
-    jobs = [job for file_jobs in checked_jobs(cfgs, set_, grid) for job in file_jobs]
-    overrides = command_line(set_ or [], grid or [])
-    try:
-        tasks = runs.plan(jobs, out, overrides)
-    except config.ConfigError as exc:
-        fail(str(exc))
-    if plan:
-        _print_plan(tasks, runs.plan_status(tasks, reuse))
-        return
+
+
+def _run_batch(tasks, out: Path, executor: str, workers, scheduler, reuse: bool, no_worker_timeout_s: float, batch):
+    """The batch run with its progress bar and the interrupt rules of pipeline.interrupts, then its
+    report; the exit for a batch stopped (3) or interrupted (130, 143). Returns the BatchResult."""
     from navbench import store
     from navbench.cli.progress import RichProgress
     from navbench.pipeline import dask_batch, executors, interrupts
 
     with interrupts.handled():  # the first SIGINT / SIGTERM stops the batch; later ones wait for its line
         try:
-            result = executors.run_batch(tasks, "dask" if scheduler else executor, workers, scheduler, RichProgress(),
-                                         reuse, no_worker_timeout_s=no_worker_timeout_s, batch=batch)
+            result = executors.run_batch(tasks, executor, workers, scheduler, RichProgress(), reuse,
+                                         no_worker_timeout_s=no_worker_timeout_s, batch=batch)
         except dask_batch.SchedulerUnreachable as exc:
             fail(str(exc))
         except store.StoreError as exc:
@@ -140,8 +154,7 @@ def run(
         typer.echo(result.summary(), err=True)
         if result.interrupted:
             exit_now(interrupts.exit_code())
-    if result.failed:
-        raise typer.Exit(1)
+    return result
 
 
 def _report(result, tasks, out: Path) -> None:
