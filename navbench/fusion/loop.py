@@ -4,17 +4,15 @@ Every fusion tick: the SINS integrates the IMU increments of the tick (IMU biase
 with their fed-back estimates); each local filter makes its time update with the error model
 (eq. 16) about the SINS solution; a local filter whose aiding sensor (navbench.sensors.aiding)
 has a sample at this tick makes its measurement update (eq. 17 for Beidou, eq. 18 for the DVL);
-the fusion rule (navbench.config.fusion_rules) combines them:
-
-  paper       (a) BD only: X_f = X_1; (b) DVL only: X_f = X_2; (c) both: P_f^-1 = P_1^-1 + P_2^-1,
-              X_f = P_f (P_1^-1 X_1 + P_2^-1 X_2); (d) none: X_f = X_f(k|k-1), the fusion centre's
-              time update with the same filter. Both local filters then take X_f as their
-              estimate and keep their own covariance (docs/model.md: without this reset, case
-              (b) feeds SINS/DVL's estimate of the position it cannot observe into the SINS).
-  federated   the same information sum every tick, then reset X_i = X_f, P_i = P_f / beta_i, with
-              process noise Q / beta_i in each local filter (Carlson's information sharing).
-  single      one filter (one sensor, or "centralized": both sensors, each sample applied at
-              its own tick), X_f = X_1.
+the fusion rule (RULES; names in navbench.config.fusion_rules) combines them. paper: (a) BD only:
+X_f = X_1; (b) DVL only: X_f = X_2; (c) both: P_f^-1 = P_1^-1 + P_2^-1, X_f = P_f (P_1^-1 X_1 +
+P_2^-1 X_2); (d) none: X_f = X_f(k|k-1), the fusion centre's time update with the same filter. Both
+local filters then take X_f as their estimate and keep their own covariance (docs/model.md: without
+this reset, case (b) feeds SINS/DVL's estimate of the position it cannot observe into the SINS);
+paper_exact counts their shared prior once. federated: the same information sum every tick, then
+X_i = X_f, P_i = P_f / beta_i, with process noise Q / beta_i in each local filter (Carlson's
+information sharing). single: one filter (one sensor, or "centralized": both sensors, each sample
+applied at its own tick), X_f = X_1.
 
 Closed loop (default): X_f's position, velocity, attitude and IMU-bias parts are corrected into
 the SINS and the bias compensation, and removed from every filter's estimate (each local filter
@@ -202,12 +200,24 @@ RULES = {"paper": _cases(False), "paper_exact": _cases(True), "federated": _fede
 
 
 def register_rule(name: str, fuse, keeps_local_filters: bool = True) -> None:
-    """Add a fusion rule: `fusion.rule: name` is then accepted by the config (config.fusion_rules)
-    and run by the loop. fuse(setup, num, carry, inp, predict, update_if_sampled) -> (fused state,
-    list of the local filters' states), at every filter step; with keeps_local_filters the run has
-    one local filter per sensor (carry.locals, local_filters), else none (as the paper's rules)."""
+    """Add a fusion rule, accepted by the config (config.fusion_rules) and run by the loop: fuse(setup,
+    num, carry, inp, predict, update_if_sampled) -> (fused state, the local filters' states) at every
+    filter step, with one local filter per sensor (keeps_local_filters) or none (as the paper's)."""
     fusion_rules.register(name, keeps_local_filters)
     RULES[name] = fuse
+
+
+def _sins_tick(setup: Setup, num: Numbers):
+    """The SINS step of a tick: the IMU samples (unrolled), fed-back biases removed, summing C_b^n' dv (eq. 5)."""
+    def sins_tick(carry: Carry, inp: TickInputs):
+        dth = inp.dtheta - carry.bias_g * setup.imu_dt
+        dvel = inp.dv - carry.bias_a * setup.imu_dt
+        nav, f_sum = carry.nav, carry.f_sum
+        for j in range(dth.shape[0]):
+            f_sum = f_sum + attitude.quat_to_dcm(nav.q) @ dvel[j]
+            nav = sins.step(nav, dth[j], dvel[j], setup.imu_dt, num.g0)
+        return carry._replace(nav=nav, f_sum=f_sum, pending_s=carry.pending_s + setup.tick_s)
+    return sins_tick
 
 
 def make_steps(setup: Setup, num: Numbers):
@@ -222,16 +232,6 @@ def make_steps(setup: Setup, num: Numbers):
     states' scales) and halves the cost of the paper's schedule.
     """
     flt = setup.filter
-
-    def sins_tick(carry: Carry, inp: TickInputs):
-        """The SINS over the tick's IMU samples (unrolled), summing C_b^n' dv for eq. (5)."""
-        dth = inp.dtheta - carry.bias_g * setup.imu_dt
-        dvel = inp.dv - carry.bias_a * setup.imu_dt
-        nav, f_sum = carry.nav, carry.f_sum
-        for j in range(dth.shape[0]):
-            f_sum = f_sum + attitude.quat_to_dcm(nav.q) @ dvel[j]
-            nav = sins.step(nav, dth[j], dvel[j], setup.imu_dt, num.g0)
-        return carry._replace(nav=nav, f_sum=f_sum, pending_s=carry.pending_s + setup.tick_s)
 
     def filter_step(carry: Carry, inp: TickInputs) -> Carry:
         dt = carry.pending_s
@@ -275,7 +275,7 @@ def make_steps(setup: Setup, num: Numbers):
             carry = _feedback(carry, fused.x[es.FED_BACK])
         return carry._replace(nav_start=carry.nav, f_sum=jnp.zeros(3), pending_s=jnp.zeros(()))
 
-    return sins_tick, filter_step
+    return _sins_tick(setup, num), filter_step
 
 
 def _needs_filter(inp: TickInputs):
