@@ -79,11 +79,16 @@ REFERENCES = {  # filterpy's counterpart of each filter kind that has one
 }
 
 
-def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
-    """filterpy object and its predict(fa) / update(z, R, sel, ha) steps (REFERENCES)."""
+def _reference(kind):
+    """The REFERENCES builder of a kind; ValueError for a kind filterpy has no counterpart of."""
     if kind not in REFERENCES:
         raise ValueError(f"no filterpy reference for filter kind {kind!r}")
-    return REFERENCES[kind](n, m, f, h, params, jac_f, jac_h)
+    return REFERENCES[kind]
+
+
+def _backend(kind, n, m, f, h, params, jac_f=None, jac_h=None):
+    """filterpy object and its predict(fa) / update(z, R, sel, ha) steps (REFERENCES)."""
+    return _reference(kind)(n, m, f, h, params, jac_f, jac_h)
 
 
 def _guarded(kf, op):
@@ -138,8 +143,7 @@ def reference_filter(kind, params=None):
     for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
     each step calls filterpy with the same f and h, which stay compiled. f and h must be
     module-level functions taking their data as extra arguments, so they compile once."""
-    if kind not in REFERENCES:
-        raise ValueError(f"no filterpy reference for filter kind {kind!r}")
+    _reference(kind)  # refused now, not at the first step
 
     def _result(state, kf, ok):
         if ok:
@@ -162,7 +166,7 @@ def reference_filter(kind, params=None):
             return state._replace(step=state.step + 1), no_innovation(n, len(sel))
         kf, _, upd = _backend(kind, n, m, None, _compiled(h, False), params, jac_h=_compiled(h, True))
         kf.x, kf.P = np.array(state.x), np.array(state.P)
-        if kind not in ("ekf", "ekf_linear"):  # points drawn from the current P (filterpy draws them at the end of predict)
+        if isinstance(kf, UnscentedKalmanFilter):  # points from the current P (filterpy draws them at the end of predict)
             kf.sigmas_f = kf.points_fn.sigma_points(kf.x, kf.P)
         z, R = np.asarray(z, float), np.asarray(R, float)
         ok = _guarded(kf, lambda: upd(z[sel], R[np.ix_(sel, sel)], sel, args))
