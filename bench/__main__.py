@@ -38,12 +38,16 @@ def main() -> None:
     print_table("Start-up of the commands that run nothing (subprocesses, one core)", startup.run())
     print_table("Truth, IMU and SINS (one core)", foundation.run())
     print_table("Sensor streams (one core)", sensors.run())
-    print_table(f"Filters: one predict + update, {filters.N} states, {filters.M} measurements (one core)", filters.run())
+    print_table(
+        f"Filters: one predict + update, {filters.N} states, {filters.M} measurements (one core)", filters.run()
+    )
     print_table("Integrated navigation (one core)", integration.run())
     print_table("Fused time-update spread: issue 14 item 2, not used by navbench (one core)", fused_spread.run())
     print_table("Run logs (one core)", logs.run())
     print_table("Recorded data: replay and import (one core)", replay.run())
-    print_table("Batched Monte Carlo (batch-size sweep on the device JAX sees; 8 paper runs on one worker)", batching.run())
+    print_table(
+        "Batched Monte Carlo (batch-size sweep on the device JAX sees; 8 paper runs on one worker)", batching.run()
+    )
     print_table("Results table (2,000 synthetic runs, one core)", results_table.run())
     print_table("Pipeline (2 dask workers)", pipeline.run())
 

@@ -29,15 +29,19 @@ def main(runs: Path) -> None:
     res = pd.read_csv(runs / "results.csv")
     duration = float(res["config.duration_s"].iloc[0])
     mean = res.groupby(["recording", "row"])[[*METRICS, "diverged"]].mean()
-    print("| trajectory | distance (m) | row | max (m) | RMSE (m) | final (m) | max / distance | final / distance | diverged |")
+    print(
+        "| trajectory | distance (m) | row | max (m) | RMSE (m) | final (m) | max / distance | final / distance | diverged |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for rec in sorted(res["recording"].unique(), key=lambda r: int(r.rsplit("traj", 1)[1])):
         d = distance_m(rec, duration)
         for row in ("EKF", "CKF"):
             m = mean.loc[(rec, row)]
-            print(f"| {rec.rsplit('akit-', 1)[1]} | {d:.0f} | {row} | {m[METRICS[0]]:.1f} | {m[METRICS[1]]:.1f} | "
-                  f"{m[METRICS[2]]:.1f} | {100 * m[METRICS[0]] / d:.2f} % | {100 * m[METRICS[2]] / d:.2f} % | "
-                  f"{m['diverged']:.0%} |")
+            print(
+                f"| {rec.rsplit('akit-', 1)[1]} | {d:.0f} | {row} | {m[METRICS[0]]:.1f} | {m[METRICS[1]]:.1f} | "
+                f"{m[METRICS[2]]:.1f} | {100 * m[METRICS[0]] / d:.2f} % | {100 * m[METRICS[2]] / d:.2f} % | "
+                f"{m['diverged']:.0%} |"
+            )
 
 
 if __name__ == "__main__":

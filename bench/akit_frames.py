@@ -22,8 +22,12 @@ GRAVITY = np.array([0.0, 0.0, 9.7946])  # NED, at the A-KIT site (32.8 N, depth 
 
 
 def load(git: str, n: int, commit: str, kind: str) -> np.ndarray:
-    text = subprocess.run(["git", "-C", git, "show", f"{commit}:Data/Trajectory{n}/{kind}_trajectory{n}.csv"],
-                          check=True, capture_output=True, text=True).stdout
+    text = subprocess.run(
+        ["git", "-C", git, "show", f"{commit}:Data/Trajectory{n}/{kind}_trajectory{n}.csv"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     return np.loadtxt(io.StringIO(text.partition("\n")[2]), delimiter=",", ndmin=2)
 
 
@@ -47,8 +51,11 @@ def trajectory(git: str, n: int) -> dict:
     t, ti = np.arange(len(gt[NEW])) * 1.0, np.arange(len(imu)) / 100.0
     r, p, y = gt[NEW][:, 7:10].T
     rates, c_bn = akit.body_rates(t, r, p, y), akit.dcm(r, p, y)
-    out = {"n": n, "rows": (len(imu), len(gt[NEW]), len(dvl[NEW])),
-           "csv_step": (imu[1, 0] - imu[0, 0], gt[NEW][1, 0] - gt[NEW][0, 0])}
+    out = {
+        "n": n,
+        "rows": (len(imu), len(gt[NEW]), len(dvl[NEW])),
+        "csv_step": (imu[1, 0] - imu[0, 0], gt[NEW][1, 0] - gt[NEW][0, 0]),
+    }
     # the IMU's lag in the first, middle and last third: with the CSV times, and re-timed
     thirds = [(3, 130), (135, 265), (270, 396)]
     out["lag_csv"] = [imu_lag(gt[NEW][:, 0], rates, imu[:, 0], imu[:, 6], w) for w in thirds]
@@ -74,7 +81,9 @@ def trajectory(git: str, n: int) -> dict:
     f_gt = np.einsum("kji,kj->ki", c_bn, np.gradient(gt[NEW][:, 4:7], t, axis=0) - GRAVITY)
     out["imu_from_gt"] = arm_fit(f_c - f_gt, skew(np.gradient(w, t, axis=0)) + skew(w) @ skew(w), m)
     v_b = np.einsum("kji,kj->ki", c_bn, gt[NEW][:, 4:7])
-    a = np.column_stack([-GRAVITY[2] * np.sin(r) * np.cos(p), w[:, 2] * v_b[:, 0], np.gradient(v_b[:, 1], t), 1 + 0 * t])
+    a = np.column_stack(
+        [-GRAVITY[2] * np.sin(r) * np.cos(p), w[:, 2] * v_b[:, 0], np.gradient(v_b[:, 1], t), 1 + 0 * t]
+    )
     out["centripetal"] = np.linalg.lstsq(a[m], f_c[m, 1], rcond=None)[0][1]
     # the DVL: its lag (forward velocity at the IMU), axes (turned by the GT's attitude, against the GT's
     # NED velocity), lever arm from the IMU, lateral residual (raw against the GT's point; corrected)
@@ -96,8 +105,12 @@ def trajectory(git: str, n: int) -> dict:
     rot = np.linalg.lstsq(dvl[OLD][:, 1:4], dvl[NEW][:, 1:4], rcond=None)[0].T
     out["dvl_old_new_deg"] = np.rad2deg([rot[2, 1], rot[0, 2], rot[1, 0]])  # about x, y, z
     d = gt[NEW] - gt[OLD]
-    out["gt_old_new"] = (np.abs(gt[NEW][:, 1] - gt[OLD][:, 2]).max(), np.abs(gt[NEW][:, 8] + gt[OLD][:, 8]).max(),
-                         np.abs(np.angle(np.exp(1j * d[:, 9]))).max(), np.abs(d[:, [3, 4, 5, 6, 7]]).max())
+    out["gt_old_new"] = (
+        np.abs(gt[NEW][:, 1] - gt[OLD][:, 2]).max(),
+        np.abs(gt[NEW][:, 8] + gt[OLD][:, 8]).max(),
+        np.abs(np.angle(np.exp(1j * d[:, 9]))).max(),
+        np.abs(d[:, [3, 4, 5, 6, 7]]).max(),
+    )
     noise = np.std(np.diff(imu[:, 1:7], axis=0), axis=0) / np.sqrt(2) * np.sqrt(0.01)
     out["arw"], out["vrw"] = np.rad2deg(noise[3:]) * 60, noise[:3] / 9.80665
     return out
@@ -133,29 +146,51 @@ def main(git: str, ns: list[int]) -> None:
     print(_row("traj", "CSV times", "re-timed", "whole run")), print(_row(*["---"] * 4))
     for o in rows:
         print(_row(str(o["n"]), fmt(o["lag_csv"]), fmt(o["lag_retimed"]), f"{o['imu_lag']:+.2f}"))
-    print(f"\n## The raw IMU axes (x, y, z) against the GT's specific force and body rates: correlation, "
-          f"GT of {NEW} and of {OLD}\n")
+    print(
+        f"\n## The raw IMU axes (x, y, z) against the GT's specific force and body rates: correlation, "
+        f"GT of {NEW} and of {OLD}\n"
+    )
     print(_row("traj", f"acc {NEW}", f"gyro {NEW}", f"acc {OLD}", f"gyro {OLD}")), print(_row(*["---"] * 5))
     for o in rows:
         print(_row(str(o["n"]), *(fmt(o[k]) for k in (f"acc_{NEW}", f"gyro_{NEW}", f"acc_{OLD}", f"gyro_{OLD}"))))
-    print("\n## Where the IMU is: its offset from the GT's point (m, FRD) from the accelerometers' rotational "
-          "terms; the corrected y accelerometer's coefficient on the centripetal acceleration w_z v_x (1: right)\n")
+    print(
+        "\n## Where the IMU is: its offset from the GT's point (m, FRD) from the accelerometers' rotational "
+        "terms; the corrected y accelerometer's coefficient on the centripetal acceleration w_z v_x (1: right)\n"
+    )
     print(_row("traj", "IMU from GT", "centripetal")), print(_row(*["---"] * 3))
     for o in rows:
         print(_row(str(o["n"]), fmt(o["imu_from_gt"]), f"{o['centripetal']:+.2f}"))
-    print(f"\n## The DVL ({NEW}): lag (s), its velocity turned by the GT's attitude against the GT's NED velocity, "
-          "its lever arm from the IMU (m, FRD), the lateral residual (m/s rms): raw against the GT's point, "
-          "corrected (at the IMU) against the reference at the IMU\n")
+    print(
+        f"\n## The DVL ({NEW}): lag (s), its velocity turned by the GT's attitude against the GT's NED velocity, "
+        "its lever arm from the IMU (m, FRD), the lateral residual (m/s rms): raw against the GT's point, "
+        "corrected (at the IMU) against the reference at the IMU\n"
+    )
     print(_row("traj", "lag", "corr N E D", "DVL from IMU", "lateral rms")), print(_row(*["---"] * 5))
     for o in rows:
-        print(_row(str(o["n"]), f"{o['dvl_lag']:+.2f}", fmt(o["dvl_ned"], "{:.3f}"), fmt(o["dvl_from_imu"]),
-                   fmt(o["lateral_rms"], "{:.3f}")))
-    print(f"\n## {OLD} against {NEW}: GT (max |lon_new - lat_old| rad, |pitch_new + pitch_old|, |yaw difference|, "
-          "other columns), DVL (the rotation old -> new, deg about x, y, z); IMU noise (ARW deg/sqrt h, VRW g0/sqrt Hz)\n")
+        print(
+            _row(
+                str(o["n"]),
+                f"{o['dvl_lag']:+.2f}",
+                fmt(o["dvl_ned"], "{:.3f}"),
+                fmt(o["dvl_from_imu"]),
+                fmt(o["lateral_rms"], "{:.3f}"),
+            )
+        )
+    print(
+        f"\n## {OLD} against {NEW}: GT (max |lon_new - lat_old| rad, |pitch_new + pitch_old|, |yaw difference|, "
+        "other columns), DVL (the rotation old -> new, deg about x, y, z); IMU noise (ARW deg/sqrt h, VRW g0/sqrt Hz)\n"
+    )
     print(_row("traj", "GT", "DVL rotation", "ARW x y z", "VRW x y z")), print(_row(*["---"] * 5))
     for o in rows:
-        print(_row(str(o["n"]), fmt(o["gt_old_new"], "{:.1e}"), fmt(o["dvl_old_new_deg"], "{:+.3f}"),
-                   fmt(o["arw"], "{:.3f}"), fmt(o["vrw"], "{:.1e}")))
+        print(
+            _row(
+                str(o["n"]),
+                fmt(o["gt_old_new"], "{:.1e}"),
+                fmt(o["dvl_old_new_deg"], "{:+.3f}"),
+                fmt(o["arw"], "{:.3f}"),
+                fmt(o["vrw"], "{:.1e}"),
+            )
+        )
 
 
 if __name__ == "__main__":

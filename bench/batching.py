@@ -51,22 +51,32 @@ def _memory_per_run(preps, n: int) -> float:
 
 
 def sweep() -> list[dict]:
-    exp = batch_file.rows(TABLE2, [f"duration_s={SWEEP_DURATION_S}", "metrics.eval_start_s=0", "alignment.duration_s=60"])[2]  # SINS/BD/DVL
+    exp = batch_file.rows(
+        TABLE2, [f"duration_s={SWEEP_DURATION_S}", "metrics.eval_start_s=0", "alignment.duration_s=60"]
+    )[2]  # SINS/BD/DVL
     motion = Motion(exp.trajectory)
     base = [runner.prepare(exp, motion, simulation.streams(exp, motion, k), None, k) for k in range(4)]
     ticks = round(exp.duration_s / float(exp.fusion_tick()))
     rows = []
     for n in SWEEP_SIZES:
         preps = [base[k % len(base)] for k in range(n)]  # runs differ per slot; reuse 4 simulations
-        call = (lambda: jax.block_until_ready(runner._fuse_one(exp, preps[0]))) if n == 1 else \
-            (lambda: vmapped.run(preps))
+        call = (
+            (lambda: jax.block_until_ready(runner._fuse_one(exp, preps[0]))) if n == 1 else (lambda: vmapped.run(preps))
+        )
         t0 = time.perf_counter()
         call()
         first = time.perf_counter() - t0
         t = median_time(call, repeat=3 if first < 20 else 1)
-        rows.append({"benchmark": f"fused loop, batch {n} ({SWEEP_DURATION_S:g} s SINS/BD/DVL CKF)", "device": _device(),
-                     "runs_per_s": n / t, "us_per_run_tick": t / n / ticks * 1e6, "compile_s": max(first - t, 0.0),
-                     "mem_per_run_MB": _memory_per_run(preps, n)})
+        rows.append(
+            {
+                "benchmark": f"fused loop, batch {n} ({SWEEP_DURATION_S:g} s SINS/BD/DVL CKF)",
+                "device": _device(),
+                "runs_per_s": n / t,
+                "us_per_run_tick": t / n / ticks * 1e6,
+                "compile_s": max(first - t, 0.0),
+                "mem_per_run_MB": _memory_per_run(preps, n),
+            }
+        )
         if t > SWEEP_BUDGET_S:
             rows[-1]["note"] = f"stopped: one call over {SWEEP_BUDGET_S:g} s"
             break
@@ -92,16 +102,22 @@ def paper() -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
         one, m1 = _mc_batch(1, Path(tmp) / "one")
         many, mn = _mc_batch(executors.FAST_BATCH, Path(tmp) / "many")
-    print(f"# {MC_RUNS} paper runs on one worker: --batch 1 {one:.1f} s, --batch {executors.FAST_BATCH} {many:.1f} s",
-          file=sys.stderr)
+    print(
+        f"# {MC_RUNS} paper runs on one worker: --batch 1 {one:.1f} s, --batch {executors.FAST_BATCH} {many:.1f} s",
+        file=sys.stderr,
+    )
     keys = [k for k, v in m1[0].items() if k.startswith("max_") and isinstance(v, (int, float))]
     diff = max(abs(m1[i][k] - mn[i][k]) for i in m1 for k in keys)
     spread = float(np.std([m1[i]["max_position_error_m"] for i in m1], ddof=1))
     return [
         {"benchmark": f"{MC_RUNS} paper runs, one worker, --batch 1", "wall_s": one, "per_run_s": one / MC_RUNS},
-        {"benchmark": f"{MC_RUNS} paper runs, one worker, --batch {executors.FAST_BATCH}", "wall_s": many,
-         "per_run_s": many / MC_RUNS, "note": f"{many / one:.2f}x --batch 1 (budget 0.6x, goal 0.3x); metrics differ "
-                                               f"by at most {diff:.1e} m (Monte Carlo std {spread:.2f} m)"},
+        {
+            "benchmark": f"{MC_RUNS} paper runs, one worker, --batch {executors.FAST_BATCH}",
+            "wall_s": many,
+            "per_run_s": many / MC_RUNS,
+            "note": f"{many / one:.2f}x --batch 1 (budget 0.6x, goal 0.3x); metrics differ "
+            f"by at most {diff:.1e} m (Monte Carlo std {spread:.2f} m)",
+        },
     ]
 
 

@@ -26,12 +26,14 @@ Q, R = 1e-6 * np.eye(N), 1e-2 * np.eye(M)
 
 def model(xp):
     """Smooth nonlinear f, h in the array module xp (jax.numpy or numpy)."""
+
     def f(x):
         return x + DT * (A @ x + 0.01 * xp.sin(x))
 
     def h(x):
         y = C @ x
         return y + 0.1 * xp.sin(y)
+
     return f, h
 
 
@@ -45,6 +47,7 @@ def _ours(kind, batch):
         def step(state, inputs):
             state = flt.predict(state, f, Q)
             return flt.update(state, *inputs[:1], h, R, inputs[1])[0], None
+
         return jax.lax.scan(step, flt.init(jnp.ones(N), jnp.eye(N)), (z, masks))[0].x
 
     fn = jax.jit(jax.vmap(run)) if batch else jax.jit(lambda z: run(z[0]))
@@ -57,8 +60,9 @@ def _filterpy(kind):
     """Seconds per step of filterpy's UKF(1, 0, 0) or EKF on numpy f, h."""
     f, h = model(np)
     if kind == "ukf":
-        kf = UnscentedKalmanFilter(N, M, DT, hx=h, fx=lambda x, dt: f(x),
-                                   points=MerweScaledSigmaPoints(N, 1.0, 0.0, 0.0))
+        kf = UnscentedKalmanFilter(
+            N, M, DT, hx=h, fx=lambda x, dt: f(x), points=MerweScaledSigmaPoints(N, 1.0, 0.0, 0.0)
+        )
 
         def step(z):
             kf.predict()
@@ -71,6 +75,7 @@ def _filterpy(kind):
             kf.F = np.eye(N) + DT * (A + 0.01 * np.diag(np.cos(kf.x)))
             kf.predict()
             kf.update(z, lambda x: (1 + 0.1 * np.cos(C @ x))[:, None] * C, h)
+
     kf.Q, kf.R = Q, R
     zs = _rng.normal(size=(STEPS_FILTERPY, M))
 
@@ -78,6 +83,7 @@ def _filterpy(kind):
         kf.x, kf.P = np.ones(N), np.eye(N)
         for z in zs:
             step(z)
+
     return median_time(loop) / STEPS_FILTERPY
 
 
@@ -90,8 +96,9 @@ def run() -> list[dict]:
     for kind in ("ckf", "srckf", "ekf"):
         for batch in (None, BATCH):
             t, first = _ours(kind, batch)
-            rows.append({"filter": f"ours {kind}", "runs": batch or 1,
-                         "us_per_run_step": t * 1e6, "first_call_s": first})
+            rows.append(
+                {"filter": f"ours {kind}", "runs": batch or 1, "us_per_run_step": t * 1e6, "first_call_s": first}
+            )
     for row in rows:
         row["speedup_vs_filterpy_ukf"] = ukf_ref / (row["us_per_run_step"] * 1e-6)
     return rows

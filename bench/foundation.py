@@ -36,7 +36,17 @@ def run() -> list[dict]:
     run_sins = median_time(strapdown)
     n = len(t)
     return [
-        {"benchmark": "truth + ideal IMU, 10,800 s at 100 Hz", "median_s": gen, "first_call_s": compile_gen, "target_s": 2.0},
-        {"benchmark": "error-free SINS, 10,800 s at 100 Hz", "median_s": run_sins, "first_call_s": compile_sins, "target_s": 2.0,
-         "note": f"{run_sins / n * 1e6:.2f} us/step"},
+        {
+            "benchmark": "truth + ideal IMU, 10,800 s at 100 Hz",
+            "median_s": gen,
+            "first_call_s": compile_gen,
+            "target_s": 2.0,
+        },
+        {
+            "benchmark": "error-free SINS, 10,800 s at 100 Hz",
+            "median_s": run_sins,
+            "first_call_s": compile_sins,
+            "target_s": 2.0,
+            "note": f"{run_sins / n * 1e6:.2f} us/step",
+        },
     ]

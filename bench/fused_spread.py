@@ -37,10 +37,25 @@ R_EARTH_M = 6.4e6
 
 def _build(tmp: Path) -> None:
     lib = tmp / "libfused_spread.so"
-    subprocess.run(["g++", "-O3", "-march=native", "-std=c++17", "-shared", "-fPIC", "-w", f"-I{jax.ffi.include_dir()}",
-                    str(HERE / "fused_spread.cc"), "-o", str(lib)], check=True)
-    jax.ffi.register_ffi_target("fused_spread", jax.ffi.pycapsule(ctypes.cdll.LoadLibrary(str(lib)).CkfSpread),
-                                platform="cpu")
+    subprocess.run(
+        [
+            "g++",
+            "-O3",
+            "-march=native",
+            "-std=c++17",
+            "-shared",
+            "-fPIC",
+            "-w",
+            f"-I{jax.ffi.include_dir()}",
+            str(HERE / "fused_spread.cc"),
+            "-o",
+            str(lib),
+        ],
+        check=True,
+    )
+    jax.ffi.register_ffi_target(
+        "fused_spread", jax.ffi.pycapsule(ctypes.cdll.LoadLibrary(str(lib)).CkfSpread), platform="cpu"
+    )
 
 
 def _nominal(n: es.Nominal):
@@ -52,13 +67,27 @@ def _fused(jax_spread):
         if g is not es.transition or rule.wm.shape[0] != 2 * x.shape[0]:
             return jax_spread(g, x, S, rule, *args)
         nom0, nom1, p, dt = args
-        par = jnp.stack([jnp.asarray(v, jnp.float64)
-                         for v in (p.clock_tau_s, p.dvl_velocity_tau_s, p.dvl_angle_tau_s, dt, rule.c,
-                                   earth.A_M, earth.E2, earth.OMEGA_IE_RADPS)])
+        par = jnp.stack(
+            [
+                jnp.asarray(v, jnp.float64)
+                for v in (
+                    p.clock_tau_s,
+                    p.dvl_velocity_tau_s,
+                    p.dvl_angle_tau_s,
+                    dt,
+                    rule.c,
+                    earth.A_M,
+                    earth.E2,
+                    earth.OMEGA_IE_RADPS,
+                )
+            ]
+        )
         Y = jax.ffi.ffi_call("fused_spread", jax.ShapeDtypeStruct((x.shape[0], 2 * x.shape[0]), jnp.float64))(
-            x, S, _nominal(nom0), _nominal(nom1), par)
+            x, S, _nominal(nom0), _nominal(nom1), par
+        )
         y = Y @ rule.wm
         return y, rule.c * jnp.hstack([S, -S]), Y - y[:, None]
+
     return spread
 
 
@@ -87,11 +116,17 @@ def run(duration_s: float = 10_800.0) -> list[dict]:
         for name, ctx in (("JAX spread (navbench)", contextlib.nullcontext), ("fused FFI spread", fused_spread)):
             with ctx():
                 tracks[name] = np.stack([np.asarray(a) for a in fused()[1]])
-                rows.append({"benchmark": f"paper run fusion loop, {duration_s:,.0f} s, {name}",
-                             "median_s": median_time(fused, repeat=3)})
+                rows.append(
+                    {
+                        "benchmark": f"paper run fusion loop, {duration_s:,.0f} s, {name}",
+                        "median_s": median_time(fused, repeat=3),
+                    }
+                )
     a, b = tracks.values()
-    rows[-1]["note"] = (f"{rows[1]['median_s'] / rows[0]['median_s']:.2f}x; positions differ by up to "
-                        f"{np.abs(a - b).max() * R_EARTH_M:.1e} m")
+    rows[-1]["note"] = (
+        f"{rows[1]['median_s'] / rows[0]['median_s']:.2f}x; positions differ by up to "
+        f"{np.abs(a - b).max() * R_EARTH_M:.1e} m"
+    )
     return rows
 
 

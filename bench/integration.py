@@ -40,13 +40,20 @@ def _step_costs(exp, motion) -> list[dict]:
         return lambda: jax.block_until_ready(repeats(carry))
 
     loops = {}
-    for case, bd, dvl in (("(d) none: time update only", False, False), ("(b) DVL only", False, True),
-                          ("(a) BD only", True, False), ("(c) both", True, True)):
+    for case, bd, dvl in (
+        ("(d) none: time update only", False, False),
+        ("(b) DVL only", False, True),
+        ("(a) BD only", True, False),
+        ("(c) both", True, True),
+    ):
         flags = {"bd": bd, "dvl": dvl}
         i = inp._replace(aiding=tuple(t._replace(flag=jnp.bool_(flags[a.key])) for a, t in zip(st.aiding, inp.aiding)))
         # the same SINS interval every time: only the filters' state moves on
-        loops[f"filter step, case {case}"] = repeated(lambda c, i=i: filter_step(c, i)._replace(
-            nav=carry.nav, nav_start=carry.nav_start, f_sum=carry.f_sum, pending_s=carry.pending_s))
+        loops[f"filter step, case {case}"] = repeated(
+            lambda c, i=i: filter_step(c, i)._replace(
+                nav=carry.nav, nav_start=carry.nav_start, f_sum=carry.f_sum, pending_s=carry.pending_s
+            )
+        )
     loops["SINS tick (5 IMU samples)"] = repeated(lambda c: sins_tick(c, inp))
     times = {name: [] for name in loops}
     for _ in range(STEP_ROUNDS):  # round-robin, so that a slow spell of the machine hits every row
@@ -67,8 +74,13 @@ def latency_rows(exp, motion, latency_s: float = 1.0, repeat: int = 3) -> list[d
         run_once = lambda e=e: run_experiment(e, 0, motion, s)  # noqa: E731
         first = first_call_time(run_once)
         medians[mode] = median_time(run_once, repeat=repeat)
-        rows.append({"benchmark": f"paper run, Beidou latency {latency_s:g} s, fusion.latency {mode}",
-                     "median_s": medians[mode], "first_call_s": first})
+        rows.append(
+            {
+                "benchmark": f"paper run, Beidou latency {latency_s:g} s, fusion.latency {mode}",
+                "median_s": medians[mode],
+                "first_call_s": first,
+            }
+        )
     rows[-1]["note"] = f"{medians['compensate'] / medians['ignore']:.2f}x ignore (budget 2x)"
     return rows
 
@@ -84,8 +96,16 @@ def run() -> list[dict]:
     first = first_call_time(fusion_run)
     median = median_time(fusion_run, repeat=3)
     ticks = round(exp.duration_s / float(exp.fusion_tick()))
-    return [{
-        "benchmark": "paper run, CKF SINS/BD/DVL, 10,800 s (fusion loop)", "median_s": median,
-        "first_call_s": first, "target_s": 5.0,
-        "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick (issue #14: at most 5 s, goal 2 s)",
-    }] + latency_rows(exp, motion) + _step_costs(exp, motion)
+    return (
+        [
+            {
+                "benchmark": "paper run, CKF SINS/BD/DVL, 10,800 s (fusion loop)",
+                "median_s": median,
+                "first_call_s": first,
+                "target_s": 5.0,
+                "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick (issue #14: at most 5 s, goal 2 s)",
+            }
+        ]
+        + latency_rows(exp, motion)
+        + _step_costs(exp, motion)
+    )

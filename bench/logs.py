@@ -63,11 +63,17 @@ def run(repeat: int = 3) -> list[dict]:
     total = sum(med.values())
     sizes = runs[-1][1]
     logs_bytes = sizes.get("log.mcap", 0) + sizes.get("log.rrd", 0)
-    return [{
-        "benchmark": "paper run (10,800 s), default log section", **med, "logs_share": med["logs_s"] / total,
-        "target_share": 0.05, "logs_MB": logs_bytes / 1e6, "target_MB": 3.0,
-        "note": ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sizes.items()) + f"; medians of {repeat}",
-    }]
+    return [
+        {
+            "benchmark": "paper run (10,800 s), default log section",
+            **med,
+            "logs_share": med["logs_s"] / total,
+            "target_share": 0.05,
+            "logs_MB": logs_bytes / 1e6,
+            "target_MB": 3.0,
+            "note": ", ".join(f"{k} {v / 1e6:.2f} MB" for k, v in sizes.items()) + f"; medians of {repeat}",
+        }
+    ]
 
 
 def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -> None:
@@ -81,8 +87,13 @@ def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -
     from foxglove.mcap import MCAPCompression, MCAPWriteOptions
 
     ctx = foxglove.Context()
-    opts = MCAPWriteOptions(compression=MCAPCompression.Zstd, compression_level=3, chunk_size=mcap.CHUNK_BYTES,
-                            emit_message_indexes=True, compression_threads=0)
+    opts = MCAPWriteOptions(
+        compression=MCAPCompression.Zstd,
+        compression_level=3,
+        chunk_size=mcap.CHUNK_BYTES,
+        emit_message_indexes=True,
+        compression_threads=0,
+    )
     with foxglove.open_mcap(path, allow_overwrite=True, context=ctx, writer_options=opts) as writer:
         logs = []
         for topic, (schema, log_ns, _, msgs) in tops.items():
@@ -90,9 +101,12 @@ def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -
                 ch = channels.LocationFixChannel(topic, context=ctx)
                 msgs = [_location_fix(json.loads(m), messages) for m in msgs]
             else:
-                ch = foxglove.Channel(topic, schema=foxglove.Schema(name=schema["title"], encoding="jsonschema",
-                                                                    data=mcap._dumps(schema)),
-                                      message_encoding="json", context=ctx)
+                ch = foxglove.Channel(
+                    topic,
+                    schema=foxglove.Schema(name=schema["title"], encoding="jsonschema", data=mcap._dumps(schema)),
+                    message_encoding="json",
+                    context=ctx,
+                )
             logs += [(int(t), i, ch, m) for i, (t, m) in enumerate(zip(log_ns.tolist(), msgs))]
         logs.sort(key=lambda x: (x[0], id(x[2]), x[1]))
         for t, _, ch, m in logs:
@@ -100,18 +114,25 @@ def _sdk_write(path: Path, exp, tops: dict, run_index: int, typed_fixes: bool) -
         writer.write_metadata(mcap.METADATA_NAME, mcap.metadata(exp, run_index))
 
 
-_COV_TYPES = [lambda ms, n=n: getattr(ms.LocationFixPositionCovarianceType, n)
-              for n in ("Unknown", "Approximated", "DiagonalKnown", "Known")]
+_COV_TYPES = [
+    lambda ms, n=n: getattr(ms.LocationFixPositionCovarianceType, n)
+    for n in ("Unknown", "Approximated", "DiagonalKnown", "Known")
+]
 
 
 def _location_fix(m: dict, messages):
     v = m.get("velocity", {})
     return messages.LocationFix(
-        timestamp=messages.Timestamp(m["timestamp"]["sec"], m["timestamp"]["nsec"]), frame_id=m["frame_id"],
-        latitude=m["latitude"], longitude=m["longitude"], altitude=m["altitude"],
+        timestamp=messages.Timestamp(m["timestamp"]["sec"], m["timestamp"]["nsec"]),
+        frame_id=m["frame_id"],
+        latitude=m["latitude"],
+        longitude=m["longitude"],
+        altitude=m["altitude"],
         position_covariance=[float(c) for c in m["position_covariance"]],
         position_covariance_type=_COV_TYPES[m["position_covariance_type"]](messages),
-        heading=m.get("heading"), velocity=messages.Vector3(x=v.get("x", 0.0), y=v.get("y", 0.0), z=v.get("z", 0.0)))
+        heading=m.get("heading"),
+        velocity=messages.Vector3(x=v.get("x", 0.0), y=v.get("y", 0.0), z=v.get("z", 0.0)),
+    )
 
 
 def _logged_run():
@@ -141,9 +162,15 @@ def writers(repeat: int = 3) -> list[dict]:
             path = tmp / f"{len(rows)}.mcap"
             t = median_time(lambda: fn(path), repeat=repeat)
             sdk = name.startswith("foxglove")
-            rows.append({"writer": name, "write_s": t + (render if sdk else 0.0), "render_s": render,
-                         "size_MB": path.stat().st_size / 1e6,
-                         "note": f"median of {repeat}" + ("; render_s included in write_s" if sdk else "")})
+            rows.append(
+                {
+                    "writer": name,
+                    "write_s": t + (render if sdk else 0.0),
+                    "render_s": render,
+                    "size_MB": path.stat().st_size / 1e6,
+                    "note": f"median of {repeat}" + ("; render_s included in write_s" if sdk else ""),
+                }
+            )
     return rows
 
 
@@ -163,8 +190,10 @@ def index_cost() -> list[dict]:
     exp, small, raw = _logged_run()
     rows, default = [], mcap.INDEXES
     with tempfile.TemporaryDirectory(prefix="navbench-bench-mcap-") as tmp:
-        for name, index_types in (("no message indexes", default & ~IndexType.MESSAGE),
-                                  ("message indexes (mcap.INDEXES)", default | IndexType.MESSAGE)):
+        for name, index_types in (
+            ("no message indexes", default & ~IndexType.MESSAGE),
+            ("message indexes (mcap.INDEXES)", default | IndexType.MESSAGE),
+        ):
             path = Path(tmp) / "log.mcap"
             try:
                 mcap.INDEXES = index_types
@@ -173,8 +202,14 @@ def index_cost() -> list[dict]:
                 mcap.INDEXES = default
             with open(path, "rb") as fh:
                 n_py = sum(1 for _ in make_reader(fh, validate_crcs=True).iter_messages())
-            rows.append({"log.mcap": name, "bytes": path.stat().st_size, "python_reader": n_py,
-                         "indexed_reader": _indexed_reader_messages(path)})
+            rows.append(
+                {
+                    "log.mcap": name,
+                    "bytes": path.stat().st_size,
+                    "python_reader": n_py,
+                    "indexed_reader": _indexed_reader_messages(path),
+                }
+            )
     rows[1]["note"] = f"+{rows[1]['bytes'] - rows[0]['bytes']} B (x{rows[1]['bytes'] / rows[0]['bytes']:.3f})"
     return rows
 

@@ -36,8 +36,11 @@ def _throughput(size: int) -> dict:
     assert not result.failed, result.failed
     return {
         "benchmark": f"Monte Carlo throughput: {N_RUNS} paper runs (10,800 s, SINS/BD/DVL CKF), LocalCluster {WORKERS} workers",
-        "runs_per_min": N_RUNS / wall * 60.0, "wall_s": wall, "median_run_s": sorted(per_run)[len(per_run) // 2],
-        "cores": min(WORKERS, len(cores)), "batch": size,
+        "runs_per_min": N_RUNS / wall * 60.0,
+        "wall_s": wall,
+        "median_run_s": sorted(per_run)[len(per_run) // 2],
+        "cores": min(WORKERS, len(cores)),
+        "batch": size,
         "note": "cluster start, JIT (from the persistent cache when warm) and writes included (issue #14: >= 30 runs/min)",
     }
 
@@ -48,8 +51,11 @@ def _make_paper() -> dict:
     if not path.is_file():
         return {**row, "wall_s": float("nan"), "note": "not measured here: run `make paper` first"}
     m = json.loads(path.read_text())
-    return {**row, "wall_s": float(m["wall_s"]),
-            "note": f"last make paper ({m.get('date', '?')}), venv set-up excluded (a rerun skips complete runs)"}
+    return {
+        **row,
+        "wall_s": float(m["wall_s"]),
+        "note": f"last make paper ({m.get('date', '?')}), venv set-up excluded (a rerun skips complete runs)",
+    }
 
 
 def run() -> list[dict]:

@@ -31,15 +31,29 @@ def run() -> list[dict]:
         rows, medians = [], {}
         for first in (True, False):
             for name, e, cache in (("simulated", exp, execute._ideal), ("replayed", rexp, recording._read)):
+
                 def once(e=e, cache=cache):
                     if first:
                         cache.cache_clear()
                     run_experiment(e, 0, *execute.run_inputs(e, 0))
+
                 medians[name] = median_time(once, repeat=3)
-                rows.append({"benchmark": f"2,700 s SINS/GNSS-fix run {name}, {'first' if first else 'later'} run "
-                                          "of a process", "median_s": medians[name]})
+                rows.append(
+                    {
+                        "benchmark": f"2,700 s SINS/GNSS-fix run {name}, {'first' if first else 'later'} run "
+                        "of a process",
+                        "median_s": medians[name],
+                    }
+                )
             rows[-1]["note"] = f"{medians['replayed'] / medians['simulated']:.2f}x simulated (budget 1x)"
         ros2_export.export(rec, bag, 1_000_000_000)
-        imported = first_call_time(lambda: ros2.import_bag(bag, bag.with_suffix(".topics.yaml"), Path(tmp) / "imported"))
-    return rows + [{"benchmark": "navbench import ros2 of its 2,700 s bag (270,000 IMU messages)", "median_s": imported,
-                    "note": "one call (budget 30 s)"}]
+        imported = first_call_time(
+            lambda: ros2.import_bag(bag, bag.with_suffix(".topics.yaml"), Path(tmp) / "imported")
+        )
+    return rows + [
+        {
+            "benchmark": "navbench import ros2 of its 2,700 s bag (270,000 IMU messages)",
+            "median_s": imported,
+            "note": "one call (budget 30 s)",
+        }
+    ]

@@ -16,11 +16,25 @@ from navbench import config, store
 from navbench.pipeline import results_table
 from navbench.report import results
 
-METRICS = {"max_north_error_m": -1.6, "max_east_error_m": 1.76, "max_position_error_m": 1.9, "rmse_position_m": 0.64,
-           "final_position_error_m": 1.27, "mean_nees_7": 7.19, "mean_nees_7_band": [5.3, 8.93], "mean_nees_17": 361.1,
-           "mean_nees_17_band": [14.6, 19.58], "mean_nees": 7.19, "mean_nis_bd": 8.01, "mean_nis_bd_band": [7.94, 8.06],
-           "nis_updates_bd": 19802, "mean_nis_dvl": 1.0, "mean_nis_dvl_band": [1.99, 2.01], "nis_updates_dvl": 99010,
-           "nees_in_band": True}
+METRICS = {
+    "max_north_error_m": -1.6,
+    "max_east_error_m": 1.76,
+    "max_position_error_m": 1.9,
+    "rmse_position_m": 0.64,
+    "final_position_error_m": 1.27,
+    "mean_nees_7": 7.19,
+    "mean_nees_7_band": [5.3, 8.93],
+    "mean_nees_17": 361.1,
+    "mean_nees_17_band": [14.6, 19.58],
+    "mean_nees": 7.19,
+    "mean_nis_bd": 8.01,
+    "mean_nis_bd_band": [7.94, 8.06],
+    "nis_updates_bd": 19802,
+    "mean_nis_dvl": 1.0,
+    "mean_nis_dvl_band": [1.99, 2.01],
+    "nis_updates_dvl": 99010,
+    "nees_in_band": True,
+}
 
 
 def make_experiment(root: Path, n: int) -> tuple[Path, list]:
@@ -31,14 +45,35 @@ def make_experiment(root: Path, n: int) -> tuple[Path, list]:
     for i in range(n):
         point = {"initial_errors.phi_z_deg": float(i % 10)}
         run_id = f"exp_p{i % 10}_r{i // 10:04d}"
-        marker = {"experiment": "exp", "row": None, "run_index": i // 10, "seed": 2014, "run_id": run_id, "point": point,
-                  "config_key": "0123456789abcdef", "metrics": dict(METRICS), "cases": {"c_both": 21600},
-                  "fusion_tick_s": 0.05, "diverged": False, "failure": "", "diverged_at_s": None, "wall_s": 10.0}
+        marker = {
+            "experiment": "exp",
+            "row": None,
+            "run_index": i // 10,
+            "seed": 2014,
+            "run_id": run_id,
+            "point": point,
+            "config_key": "0123456789abcdef",
+            "metrics": dict(METRICS),
+            "cases": {"c_both": 21600},
+            "fusion_tick_s": 0.05,
+            "diverged": False,
+            "failure": "",
+            "diverged_at_s": None,
+            "wall_s": 10.0,
+        }
         store.write_run(rundir / run_id, {"config.yaml": b"{}\n", "series.npz": b"x" * 64}, marker, lambda f: False)
-        tasks.append(SimpleNamespace(folder=rundir / run_id, exp=exp,
-                                     run_index=i // 10, point=point, label=f"exp/{run_id}"))
-    store.write_json(rundir / "experiment.json", {"experiment": "exp", "rows": [None], "runs": [t.folder.name for t in tasks],
-                                                  "points": [{"initial_errors.phi_z_deg": float(p)} for p in range(10)]})
+        tasks.append(
+            SimpleNamespace(folder=rundir / run_id, exp=exp, run_index=i // 10, point=point, label=f"exp/{run_id}")
+        )
+    store.write_json(
+        rundir / "experiment.json",
+        {
+            "experiment": "exp",
+            "rows": [None],
+            "runs": [t.folder.name for t in tasks],
+            "points": [{"initial_errors.phi_z_deg": float(p)} for p in range(10)],
+        },
+    )
     return rundir, tasks
 
 
@@ -55,9 +90,16 @@ def run(n: int = 2000) -> list[dict]:
         (rundir / results_table.TABLE).unlink()
         from_folders = median_time(lambda: results.load_results(rundir, manifest), repeat=5)
         size = (rundir / results_table.CSV).stat().st_size
-    return [{"runs": n, "rebuild from folders (s)": rebuild, "write parquet+csv (s)": write,
-             "load_results from table (s)": from_table, "load_results from folders (s)": from_folders,
-             "results.csv (kB)": size / 1e3}]
+    return [
+        {
+            "runs": n,
+            "rebuild from folders (s)": rebuild,
+            "write parquet+csv (s)": write,
+            "load_results from table (s)": from_table,
+            "load_results from folders (s)": from_folders,
+            "results.csv (kB)": size / 1e3,
+        }
+    ]
 
 
 if __name__ == "__main__":

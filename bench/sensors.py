@@ -25,8 +25,12 @@ def run() -> list[dict]:
 
     first = first_call_time(sensors)
     median = median_time(sensors)
-    return [{
-        "benchmark": "all sensor streams (IMU errors, Beidou, DVL, mask check), 10,800 s",
-        "median_s": median, "first_call_s": first, "target_s": 1.0,
-        "note": "given the truth and the ideal increments",
-    }]
+    return [
+        {
+            "benchmark": "all sensor streams (IMU errors, Beidou, DVL, mask check), 10,800 s",
+            "median_s": median,
+            "first_call_s": first,
+            "target_s": 1.0,
+            "note": "given the truth and the ideal increments",
+        }
+    ]

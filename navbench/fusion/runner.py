@@ -97,8 +97,12 @@ def tick_inputs(exp: Experiment, s: Streams, aiding: tuple, tick: Fraction, reco
     dtheta = s.dtheta_rad[: n_ticks * m].reshape(n_ticks, m, 3)
     dv = s.dv_mps[: n_ticks * m].reshape(n_ticks, m, 3)
     on_time = exp.fusion.latency == "compensate"
-    ticks = tuple(sensor_ticks(on_imu_clock(sensor.samples(s.aiding[sensor.key]), _clock_offset_s(exp, sensor.key)),
-                               tick, n_ticks, on_time) for sensor in aiding)
+    ticks = tuple(
+        sensor_ticks(
+            on_imu_clock(sensor.samples(s.aiding[sensor.key]), _clock_offset_s(exp, sensor.key)), tick, n_ticks, on_time
+        )
+        for sensor in aiding
+    )
     record_flag = np.zeros(n_ticks, bool)
     record_flag[record_ticks - 1 :: record_ticks] = True
     rewind = rewinds(ticks, n_ticks) if on_time else None
@@ -122,14 +126,21 @@ def numbers(exp: Experiment, aiding: tuple) -> Numbers:
     imu, states = exp.imu_si, {}
     for sensor in registry.registered(exp):
         states.update(sensor.error_model(exp))
-    noise = es.NoiseDensities(accel_m2ps3=jnp.asarray(imu.vrw_mps_per_sqrt_s ** 2),
-                              gyro_rad2ps=jnp.asarray(imu.arw_rad_per_sqrt_s ** 2),
-                              **{k: v for k, v in states.items() if k in es.NoiseDensities._fields})
+    noise = es.NoiseDensities(
+        accel_m2ps3=jnp.asarray(imu.vrw_mps_per_sqrt_s**2),
+        gyro_rad2ps=jnp.asarray(imu.arw_rad_per_sqrt_s**2),
+        **{k: v for k, v in states.items() if k in es.NoiseDensities._fields},
+    )
     model = es.Params(**{k: v for k, v in states.items() if k in es.Params._fields})
     rule, local_filters = fusion_rules.resolve(exp.fusion.rule, aiding)
     betas = exp.fusion.federated_betas if rule == "federated" else [1.0] * len(local_filters)
-    return Numbers(model, noise, tuple(sensor.params(exp) for sensor in aiding),
-                   jnp.asarray(betas, dtype=jnp.float64), jnp.float64(exp.earth.g0_mps2))
+    return Numbers(
+        model,
+        noise,
+        tuple(sensor.params(exp) for sensor in aiding),
+        jnp.asarray(betas, dtype=jnp.float64),
+        jnp.float64(exp.earth.g0_mps2),
+    )
 
 
 def initial_sigma(exp: Experiment, lat0: float) -> np.ndarray:
@@ -145,9 +156,14 @@ def initial_sigma(exp: Experiment, lat0: float) -> np.ndarray:
     phi = _alignment_sigma(exp, lat0) if aligned else np.abs(e.phi_rad)
     vel = [max(v, s.velocity_floor_mps) for v in vel]
     att = [max(a, s.attitude_floor_rad) for a in phi]
-    return np.array(pos + vel + att + [s.accel_bias_mps2(exp.earth.g0_mps2)] * 2 + [s.gyro_drift_radps] * 3
-                    + [s.clock_bias_m, s.clock_drift_mps, s.dvl_velocity_drift_mps, s.dvl_drift_angle_rad,
-                       s.dvl_scale_factor])
+    return np.array(
+        pos
+        + vel
+        + att
+        + [s.accel_bias_mps2(exp.earth.g0_mps2)] * 2
+        + [s.gyro_drift_radps] * 3
+        + [s.clock_bias_m, s.clock_drift_mps, s.dvl_velocity_drift_mps, s.dvl_drift_angle_rad, s.dvl_scale_factor]
+    )
 
 
 def _alignment_sigma(exp: Experiment, lat0: float) -> np.ndarray:
@@ -196,9 +212,18 @@ def initial_carry(exp: Experiment, motion: Motion, st: Setup, run_index: int = 0
     p0 = jnp.asarray(initial_covariance(exp, s, float(t0.lat[0]), float(t0.lat[0] + dlat)))
     state = st.filter.init(jnp.zeros(es.N), p0)
     locals_ = tuple([state] * len(st.local_filters))
-    return Carry(nav=nav, bias_a=jnp.zeros(3), bias_g=jnp.zeros(3), locals=locals_, fused=state, nav_start=nav,
-                 f_sum=jnp.zeros(3), pending_s=jnp.zeros(()), nis=jnp.zeros((len(st.aiding), 2)),
-                 rejected=jnp.zeros(len(st.aiding), jnp.int32) if st.nis_gates else None)
+    return Carry(
+        nav=nav,
+        bias_a=jnp.zeros(3),
+        bias_g=jnp.zeros(3),
+        locals=locals_,
+        fused=state,
+        nav_start=nav,
+        f_sum=jnp.zeros(3),
+        pending_s=jnp.zeros(()),
+        nis=jnp.zeros((len(st.aiding), 2)),
+        rejected=jnp.zeros(len(st.aiding), jnp.int32) if st.nis_gates else None,
+    )
 
 
 def setup(exp: Experiment, aiding: tuple) -> Setup:
@@ -208,9 +233,18 @@ def setup(exp: Experiment, aiding: tuple) -> Setup:
         from scipy.stats import chi2
 
         gates = tuple(float(chi2.ppf(p, sensor.dim)) for sensor in aiding)
-    return Setup(_filter(exp), aiding, local_filters, rule, exp.filter.feedback == "closed",
-                 1.0 / exp.imu.rate_hz, float(exp.fusion_tick()), exp.record_ticks(), gates,
-                 exp.fusion.nis_gate_max_rejections if gates else 0)
+    return Setup(
+        _filter(exp),
+        aiding,
+        local_filters,
+        rule,
+        exp.filter.feedback == "closed",
+        1.0 / exp.imu.rate_hz,
+        float(exp.fusion_tick()),
+        exp.record_ticks(),
+        gates,
+        exp.fusion.nis_gate_max_rejections if gates else 0,
+    )
 
 
 def _failure(st: Setup, carry, records, t, t_rec) -> str:
@@ -226,8 +260,10 @@ def _failure(st: Setup, carry, records, t, t_rec) -> str:
         who = "fusion centre"
     healthy = np.asarray(records.ok).all(axis=1)
     when = t_rec[np.argmin(healthy)] if not healthy.all() else t[-1]
-    return (f"{who}: covariance not positive definite at filter operation {int(states[i].fail_step)}, "
-            f"before t = {when:g} s (the run is marked diverged; the filter froze there)")
+    return (
+        f"{who}: covariance not positive definite at filter operation {int(states[i].fail_step)}, "
+        f"before t = {when:g} s (the run is marked diverged; the filter froze there)"
+    )
 
 
 def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = None, run_index: int = 0) -> Prepared:
@@ -240,7 +276,9 @@ def prepare(exp: Experiment, motion: Motion, s: Streams, aiding: tuple | None = 
         s = dataclasses.replace(s, aiding={**s.aiding, **missing})
     st = setup(exp, aiding)
     inputs = tick_inputs(exp, s, aiding, exp.fusion_tick(), st.record_ticks)
-    return Prepared(st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index, s), jax.tree.map(jnp.asarray, inputs))
+    return Prepared(
+        st, numbers(exp, aiding), initial_carry(exp, motion, st, run_index, s), jax.tree.map(jnp.asarray, inputs)
+    )
 
 
 def _depth(inputs: TickInputs) -> int | None:
@@ -265,9 +303,20 @@ def _result(motion: Motion, prep: Prepared, out) -> RunResult:
     t_rec = t[st.record_ticks - 1 :: st.record_ticks]
     truth = motion.truth(t)
     cases = schedule.case_counts({a.key: np.asarray(ticks.flag) for a, ticks in zip(st.aiding, inputs.aiding)}, len(t))
-    return RunResult(t, np.asarray(lat), np.asarray(lon), truth.lat, truth.lon, t_rec,
-                     {k: np.asarray(v) for k, v in rec._asdict().items()}, motion.truth(t_rec),
-                     cases, tick, _failure(st, carry, rec, t, t_rec), st.aiding)
+    return RunResult(
+        t,
+        np.asarray(lat),
+        np.asarray(lon),
+        truth.lat,
+        truth.lon,
+        t_rec,
+        {k: np.asarray(v) for k, v in rec._asdict().items()},
+        motion.truth(t_rec),
+        cases,
+        tick,
+        _failure(st, carry, rec, t, t_rec),
+        st.aiding,
+    )
 
 
 def run_experiments(runs: list[tuple], aiding: tuple | None = None) -> list[RunResult]:
@@ -286,8 +335,13 @@ def run_experiments(runs: list[tuple], aiding: tuple | None = None) -> list[RunR
     return [_result(motion, prep, out) for (_, _, motion, _), prep, out in zip(runs, preps, outs)]
 
 
-def run_experiment(exp: Experiment, run_index: int = 0, motion: Motion | None = None,
-                   sensor_streams: Streams | None = None, aiding: tuple | None = None) -> RunResult:
+def run_experiment(
+    exp: Experiment,
+    run_index: int = 0,
+    motion: Motion | None = None,
+    sensor_streams: Streams | None = None,
+    aiding: tuple | None = None,
+) -> RunResult:
     """Simulate the sensors of Monte Carlo run `run_index` (unless given) and run the fusion
     with the row's aiding sensors (see prepare): run_experiments of one run."""
     motion = Motion(exp.trajectory) if motion is None else motion

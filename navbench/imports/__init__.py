@@ -34,7 +34,9 @@ def write_recording(source: Path, out: Path, meta: dict, tables: dict[str, Table
         try:
             recording.read(tmp)
         except ConfigError as exc:
-            raise ConfigError(f"{source}: its recording is refused: {str(exc).replace(str(tmp.resolve()), str(out))}") from None
+            raise ConfigError(
+                f"{source}: its recording is refused: {str(exc).replace(str(tmp.resolve()), str(out))}"
+            ) from None
         if out.exists():
             out.rmdir()
         os.rename(tmp, out)

@@ -30,10 +30,27 @@ from navbench.physics import earth
 from navbench.recordings import recording, recording_csv
 
 IMU_RATE_HZ, GT_INTERVAL_S = 100.0, 1.0
-IMU_COLUMNS = ("Time [s]", "ACC X [m/s^2]", "ACC Y [m/s^2]", "ACC Z [m/s^2]", "GYRO X [rad/s]", "GYRO Y [rad/s]",
-               "GYRO Z [rad/s]")
-GT_COLUMNS = ("Time [s]", "Longitude [rad]", "Latitude [rad]", "Altitude [m]", "V North [m/s]", "V East [m/s]",
-              "V Down [m/s]", "Roll [rad]", "Pitch [rad]", "Yaw [rad]")
+IMU_COLUMNS = (
+    "Time [s]",
+    "ACC X [m/s^2]",
+    "ACC Y [m/s^2]",
+    "ACC Z [m/s^2]",
+    "GYRO X [rad/s]",
+    "GYRO Y [rad/s]",
+    "GYRO Z [rad/s]",
+)
+GT_COLUMNS = (
+    "Time [s]",
+    "Longitude [rad]",
+    "Latitude [rad]",
+    "Altitude [m]",
+    "V North [m/s]",
+    "V East [m/s]",
+    "V Down [m/s]",
+    "Roll [rad]",
+    "Pitch [rad]",
+    "Yaw [rad]",
+)
 DVL_COLUMNS = ("Time [s]", "DVL X [m/s]", "DVL Y [m/s]", "DVL Z [m/s]")
 AXIS_SIGNS = np.array([1.0, -1.0, 1.0])  # the IMU's (x, y, z) times these are FRD
 # measured (docs/real-data.md), FRD: the IMU from the GT's point (the accelerometers' rotational terms), and
@@ -61,28 +78,42 @@ def read_csv(path: Path, columns: tuple[str, ...]) -> np.ndarray:
     step = np.diff(data[:, 0])
     if (step <= 0).any():
         k = int(np.argmax(step <= 0))
-        raise ConfigError(f"{path}: column {columns[0]}, row {k + 2}: time goes back or repeats: "
-                          f"{data[k + 1, 0]!r} after {data[k, 0]!r}")
+        raise ConfigError(
+            f"{path}: column {columns[0]}, row {k + 2}: time goes back or repeats: "
+            f"{data[k + 1, 0]!r} after {data[k, 0]!r}"
+        )
     if np.ptp(step) > EVEN_TOLERANCE * np.mean(step):
         k = int(np.argmax(np.abs(step - np.mean(step))))
-        raise ConfigError(f"{path}: column {columns[0]}, row {k + 2}: not evenly spaced (A-KIT's times are "
-                          "linspace(0, T, rows), re-timed at the nominal rate)")
+        raise ConfigError(
+            f"{path}: column {columns[0]}, row {k + 2}: not evenly spaced (A-KIT's times are "
+            "linspace(0, T, rows), re-timed at the nominal rate)"
+        )
     return data
 
 
 def dcm(roll, pitch, yaw):
     """C_b^n (NED, FRD body) of the GT's Euler angles, (N, 3, 3)."""
     cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
-    return np.stack([np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-                     np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-                     np.stack([-sp, cp * sr, cp * cr], -1)], -2)
+    return np.stack(
+        [
+            np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+            np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+            np.stack([-sp, cp * sr, cp * cr], -1),
+        ],
+        -2,
+    )
 
 
 def body_rates(t, roll, pitch, yaw):
     """The GT's FRD body rates (rad/s, (N, 3)) from its Euler angles' rates (central differences)."""
     dr, dp, dy = (np.gradient(a, t) for a in (roll, pitch, np.unwrap(yaw)))
-    return np.column_stack([dr - dy * np.sin(pitch), dp * np.cos(roll) + dy * np.sin(roll) * np.cos(pitch),
-                            -dp * np.sin(roll) + dy * np.cos(roll) * np.cos(pitch)])
+    return np.column_stack(
+        [
+            dr - dy * np.sin(pitch),
+            dp * np.cos(roll) + dy * np.sin(roll) * np.cos(pitch),
+            -dp * np.sin(roll) + dy * np.cos(roll) * np.cos(pitch),
+        ]
+    )
 
 
 def window_mean(t, x, centres, width=GT_INTERVAL_S):
@@ -108,8 +139,9 @@ def imu_lag(gt_t, gt_rates, imu_t, imu_rates) -> tuple[float, float]:
     """l (s): the IMU sample stamped t + l is the GT's epoch t, by the correlation of the gyro's
     1 s means with the GT's z rate (the first and last 3 s left out); and that correlation."""
     inner = (gt_t > gt_t[0] + MAX_LAG_S) & (gt_t < gt_t[-1] - MAX_LAG_S)
-    return _best_lag(lambda lag: _corr(window_mean(imu_t, imu_rates[:, 2:], gt_t[inner] + lag)[:, 0],
-                                       gt_rates[inner, 2]))
+    return _best_lag(
+        lambda lag: _corr(window_mean(imu_t, imu_rates[:, 2:], gt_t[inner] + lag)[:, 0], gt_rates[inner, 2])
+    )
 
 
 def dvl_lag(gt_t, gt_forward, dvl_t, dvl_forward) -> tuple[float, float]:
@@ -132,8 +164,10 @@ def _check_axes(path: Path, gt_t, imu_t, acc, roll, pitch):
     for axis, want, column in ((0, G0 * np.sin(pitch), "ACC X"), (1, -G0 * np.sin(roll) * np.cos(pitch), "ACC Y")):
         c = _corr(f[:, axis], want)
         if not c > MIN_CORRELATION:
-            raise ConfigError(f"{path}: column {column} [m/s^2]: correlation {c:.2f} with gravity by the GT's attitude "
-                              "after the axis correction (expected bfab8a0's IMU with 42af1b1's GT)")
+            raise ConfigError(
+                f"{path}: column {column} [m/s^2]: correlation {c:.2f} with gravity by the GT's attitude "
+                "after the axis correction (expected bfab8a0's IMU with 42af1b1's GT)"
+            )
 
 
 def at_imu(lat, lon, h, v_ned, c_bn, rates):
@@ -145,15 +179,19 @@ def at_imu(lat, lon, h, v_ned, c_bn, rates):
     return lat + d_n[:, 0] / (r_m + h), lon + d_n[:, 1] / ((r_n + h) * np.cos(lat)), h - d_n[:, 2], v
 
 
-def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None
-            ) -> tuple[dict, dict[str, recording.Table]]:
+def convert(
+    folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None
+) -> tuple[dict, dict[str, recording.Table]]:
     """recording.yaml's content and the tables of the A-KIT trajectory folder (its files
     IMU_/GT_/DVL_trajectoryN.csv); the lags measured where not given."""
     folder = Path(folder)
     found = sorted(folder.glob("IMU_trajectory*.csv"))
     if len(found) != 1:
-        raise ConfigError(f"{folder}: IMU_trajectoryN.csv: file not found (an A-KIT trajectory folder)"
-                          if not found else f"{folder}: more than one IMU_trajectory*.csv")
+        raise ConfigError(
+            f"{folder}: IMU_trajectoryN.csv: file not found (an A-KIT trajectory folder)"
+            if not found
+            else f"{folder}: more than one IMU_trajectory*.csv"
+        )
     name = found[0].stem.removeprefix("IMU_")
     paths = {k: folder / f"{k}_{name}.csv" for k in ("IMU", "GT", "DVL")}
     imu = read_csv(paths["IMU"], IMU_COLUMNS)
@@ -171,22 +209,34 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
         imu_lag_s, measured["imu"] = imu_lag(gt_t, rates, imu_t0, gyro)
     imu_t = imu_t0 - imu_lag_s  # on the GT's clock
     if dvl_lag_s is None:
-        dvl_lag_s, measured["dvl"] = dvl_lag(gt_t, np.einsum("kji,kj->ki", c_bn, v_ned)[:, 0], dvl_t0,
-                                             lambda lag: at_the_imu(dvl[:, 1:4], imu_t, gyro, dvl_t0 + lag)[:, 0])
+        dvl_lag_s, measured["dvl"] = dvl_lag(
+            gt_t,
+            np.einsum("kji,kj->ki", c_bn, v_ned)[:, 0],
+            dvl_t0,
+            lambda lag: at_the_imu(dvl[:, 1:4], imu_t, gyro, dvl_t0 + lag)[:, 0],
+        )
     for stream, c in measured.items():
         if not c > MIN_CORRELATION:
-            raise ConfigError(f"{paths[stream.upper()]}: its lag against the GT is not measurable (best correlation "
-                              f"{c:.2f}): give --{stream}-lag-s")
+            raise ConfigError(
+                f"{paths[stream.upper()]}: its lag against the GT is not measurable (best correlation "
+                f"{c:.2f}): give --{stream}-lag-s"
+            )
     _check_axes(paths["IMU"], gt_t, imu_t, acc, roll, pitch)
     k0 = max(0, math.ceil(round(imu_t[0] - 1.0 / IMU_RATE_HZ, 9)))  # the first GT epoch the IMU covers
     t0 = k0 * GT_INTERVAL_S
     end = gt_t[-1] - t0
     keep = np.flatnonzero(np.round((imu_t - t0) * IMU_RATE_HZ) >= 1)
-    imu_table = recording.Table(("t_s", *(f"omega_{a}_radps" for a in "xyz"), *(f"f_{a}_mps2" for a in "xyz")),
-                                np.column_stack([np.arange(1, len(keep) + 1) / IMU_RATE_HZ, gyro[keep], acc[keep]]))
+    imu_table = recording.Table(
+        ("t_s", *(f"omega_{a}_radps" for a in "xyz"), *(f"f_{a}_mps2" for a in "xyz")),
+        np.column_stack([np.arange(1, len(keep) + 1) / IMU_RATE_HZ, gyro[keep], acc[keep]]),
+    )
     g = slice(k0, None)
-    reference = recording.Table(recording.REFERENCE_COLUMNS, np.column_stack(
-        [gt_t[g] - t0, lat[g], lon[g], h[g], v_ned[g, 1], v_ned[g, 0], -v_ned[g, 2], pitch[g], roll[g], yaw[g]]))
+    reference = recording.Table(
+        recording.REFERENCE_COLUMNS,
+        np.column_stack(
+            [gt_t[g] - t0, lat[g], lon[g], h[g], v_ned[g, 1], v_ned[g, 0], -v_ned[g, 2], pitch[g], roll[g], yaw[g]]
+        ),
+    )
     d_t = np.round((dvl_t0 + dvl_lag_s - t0) * IMU_RATE_HZ) / IMU_RATE_HZ
     on = (d_t >= 0.0) & (d_t <= end)
     if not on.any():
@@ -197,30 +247,34 @@ def convert(folder: Path, imu_lag_s: float | None = None, dvl_lag_s: float | Non
     forward = cp * vx + sp * sr * vy + sp * cr * vz  # the FRD velocity levelled: along and across the heading
     right = cr * vy - sr * vz
     speed, angle = np.hypot(forward, right), np.arctan2(right, forward)
-    dvl_table = recording.Table(("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps",
-                                 "drift_angle_rad"),
-                                np.column_stack([d_t[on], d_t[on], speed, np.rad2deg(angle), forward, right, angle]))
+    dvl_table = recording.Table(
+        ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps", "drift_angle_rad"),
+        np.column_stack([d_t[on], d_t[on], speed, np.rad2deg(angle), forward, right, angle]),
+    )
     phase = round(float(d_t[on][0] % GT_INTERVAL_S), 2) % GT_INTERVAL_S
     how = lambda s, v: f"{v:+.2f} s ({'measured, correlation %.3f' % measured[s] if s in measured else 'given'})"  # noqa: E731
-    meta = {"format": recording.FORMAT,
-            "time_origin": f"t_s = 0 at the GT's row {k0 + 1} (the rows re-timed at {GT_INTERVAL_S:g} s)",
-            "provenance": f"A-KIT (github.com/ansfl/A-KIT) {name}: IMU of commit bfab8a0, GT and DVL of 42af1b1 "
-                          "expected; imported by navbench import akit with the corrections of docs/real-data.md: rows "
-                          f"re-timed at {IMU_RATE_HZ:g} Hz and {1 / GT_INTERVAL_S:g} Hz (the Time columns are "
-                          "linspace(0, 400, rows)); the IMU's y axis negated (gyro and accelerometer); IMU lag "
-                          f"{how('imu', imu_lag_s)} and DVL lag {how('dvl', dvl_lag_s)} against the GT; the GT moved "
-                          f"to the IMU by {(0.0 - IMU_FROM_GT_M).tolist()} m and the DVL's velocity by the lever "
-                          f"arm {DVL_LEVER_ARM_M.tolist()} m (FRD), levelled with the GT's roll and pitch. Reference: "
-                          "the GT (a post-processed Delph INS of the same vehicle: not independent of the IMU and DVL)",
-            "licence": "A-KIT has no licence file: not redistributed by navbench (make real-akit fetches it)",
-            "lever_arms_m": {"dvl": [0.0, 0.0, 0.0]},
-            "imu": {"rate_hz": IMU_RATE_HZ, "axes": "FRD", "quantity": "rates"},
-            "streams": {"dvl": {"interval_s": GT_INTERVAL_S, "phase_s": phase, "latency_s": 0.0}}}
+    meta = {
+        "format": recording.FORMAT,
+        "time_origin": f"t_s = 0 at the GT's row {k0 + 1} (the rows re-timed at {GT_INTERVAL_S:g} s)",
+        "provenance": f"A-KIT (github.com/ansfl/A-KIT) {name}: IMU of commit bfab8a0, GT and DVL of 42af1b1 "
+        "expected; imported by navbench import akit with the corrections of docs/real-data.md: rows "
+        f"re-timed at {IMU_RATE_HZ:g} Hz and {1 / GT_INTERVAL_S:g} Hz (the Time columns are "
+        "linspace(0, 400, rows)); the IMU's y axis negated (gyro and accelerometer); IMU lag "
+        f"{how('imu', imu_lag_s)} and DVL lag {how('dvl', dvl_lag_s)} against the GT; the GT moved "
+        f"to the IMU by {(0.0 - IMU_FROM_GT_M).tolist()} m and the DVL's velocity by the lever "
+        f"arm {DVL_LEVER_ARM_M.tolist()} m (FRD), levelled with the GT's roll and pitch. Reference: "
+        "the GT (a post-processed Delph INS of the same vehicle: not independent of the IMU and DVL)",
+        "licence": "A-KIT has no licence file: not redistributed by navbench (make real-akit fetches it)",
+        "lever_arms_m": {"dvl": [0.0, 0.0, 0.0]},
+        "imu": {"rate_hz": IMU_RATE_HZ, "axes": "FRD", "quantity": "rates"},
+        "streams": {"dvl": {"interval_s": GT_INTERVAL_S, "phase_s": phase, "latency_s": 0.0}},
+    }
     return meta, {"imu": imu_table, "reference": reference, "dvl": dvl_table}
 
 
-def write(folder: Path, out: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None
-          ) -> tuple[list[Path], list[str]]:
+def write(
+    folder: Path, out: Path, imu_lag_s: float | None = None, dvl_lag_s: float | None = None
+) -> tuple[list[Path], list[str]]:
     """Import the trajectory in folder as the new recording folder out (imports.write_recording):
     the paths written, and nothing further measured to print."""
     meta, tables = convert(folder, imu_lag_s, dvl_lag_s)

@@ -66,8 +66,9 @@ def convert(folder: Path, max_heading_sigma_deg: float = 0.2) -> tuple[dict, dic
     folder = Path(folder)
     t = {name: read_table(folder, name) for name in FILES}
     sys_t, mode = _need(t["attitude"], "n380-attitude", "SystemTov", "InsGnssBIT.InsMode")
-    roll, pitch, heading, heading_sigma = _need(t["attitude"], "n380-attitude", *(f"EulerAttitude[{i}]" for i in range(3)),
-                                                "EulerAttitudeStdv[2]")
+    roll, pitch, heading, heading_sigma = _need(
+        t["attitude"], "n380-attitude", *(f"EulerAttitude[{i}]" for i in range(3)), "EulerAttitudeStdv[2]"
+    )
     lat, lon, h = _need(t["position"], "n380-position", "Latitude", "Longitude", "AltitudeAboveEllipsoid")
     v_ned = _need(t["velocity"], "n380-velocity", *(f"VelocityNED[{i}]" for i in range(3)))
     for name in ("position", "velocity"):
@@ -75,44 +76,77 @@ def convert(folder: Path, max_heading_sigma_deg: float = 0.2) -> tuple[dict, dic
             raise ConfigError(f"{folder / f'n380-{name}.csv'}: column SystemTov: not the attitude file's epochs")
     good = np.flatnonzero((mode == NAVIGATION_MODE) & (np.rad2deg(heading_sigma) <= max_heading_sigma_deg))
     if not len(good):
-        raise ConfigError(f"{folder}: no navigation epoch (InsMode {NAVIGATION_MODE}) with a heading sigma of at most "
-                          f"{max_heading_sigma_deg:g} deg")
+        raise ConfigError(
+            f"{folder}: no navigation epoch (InsMode {NAVIGATION_MODE}) with a heading sigma of at most "
+            f"{max_heading_sigma_deg:g} deg"
+        )
     keep = np.arange(good[0], len(sys_t))
     keep = keep[mode[keep] == NAVIGATION_MODE]
     keep = keep[np.concatenate([[True], np.diff(sys_t[keep]) > 0])]
     t0 = float(sys_t[keep[0]])
     reference = recording.Table(
         ("t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_rad", "roll_rad", "heading_rad"),
-        np.column_stack([sys_t[keep] - t0, lat[keep], lon[keep], h[keep], v_ned[1][keep], v_ned[0][keep],
-                         -v_ned[2][keep], pitch[keep], roll[keep], heading[keep]]))
-    it, *inc = _need(t["imu-nav"], "n380-imu-nav", "SystemTov", *(f"DeltaTheta[{i}]" for i in range(3)),
-                     *(f"DeltaVelocity[{i}]" for i in range(3)))
+        np.column_stack(
+            [
+                sys_t[keep] - t0,
+                lat[keep],
+                lon[keep],
+                h[keep],
+                v_ned[1][keep],
+                v_ned[0][keep],
+                -v_ned[2][keep],
+                pitch[keep],
+                roll[keep],
+                heading[keep],
+            ]
+        ),
+    )
+    it, *inc = _need(
+        t["imu-nav"],
+        "n380-imu-nav",
+        "SystemTov",
+        *(f"DeltaTheta[{i}]" for i in range(3)),
+        *(f"DeltaVelocity[{i}]" for i in range(3)),
+    )
     on = it - t0 > 0.0
-    imu = recording.Table(("t_s", *(f"dtheta_{a}_rad" for a in "xyz"), *(f"dv_{a}_mps" for a in "xyz")),
-                          np.column_stack([it[on] - t0, *(c[on] for c in inc)]))
-    gt, glat, glon, s_n, s_e = _need(t["gnss-pvt"], "n380-gnss-pvt", "SystemTov", "GnssLatitude", "GnssLongitude",
-                                     "GnssStdvLat", "GnssStdvLon")
+    imu = recording.Table(
+        ("t_s", *(f"dtheta_{a}_rad" for a in "xyz"), *(f"dv_{a}_mps" for a in "xyz")),
+        np.column_stack([it[on] - t0, *(c[on] for c in inc)]),
+    )
+    gt, glat, glon, s_n, s_e = _need(
+        t["gnss-pvt"], "n380-gnss-pvt", "SystemTov", "GnssLatitude", "GnssLongitude", "GnssStdvLat", "GnssStdvLon"
+    )
     on = (gt - t0 > 0.0) & (gt - t0 <= reference.data[-1, 0])
-    fixes = recording.Table(("t_s", "arrival_s", "lat_rad", "lon_rad", "lat_deg", "lon_deg", "sigma_north_m",
-                             "sigma_east_m"),
-                            np.column_stack([gt[on] - t0, gt[on] - t0, glat[on], glon[on], np.rad2deg(glat[on]),
-                                             np.rad2deg(glon[on]), s_n[on], s_e[on]]))
+    fixes = recording.Table(
+        ("t_s", "arrival_s", "lat_rad", "lon_rad", "lat_deg", "lon_deg", "sigma_north_m", "sigma_east_m"),
+        np.column_stack(
+            [gt[on] - t0, gt[on] - t0, glat[on], glon[on], np.rad2deg(glat[on]), np.rad2deg(glon[on]), s_n[on], s_e[on]]
+        ),
+    )
     arm, spread = lever_arm(reference, fixes)
     gps_t = float(t["attitude"].get("GpsTov", np.full_like(sys_t, np.nan))[keep[0]])
     phase = round(float(np.median(np.mod(fixes.data[:, 0], GNSS_INTERVAL_S))), 2) % GNSS_INTERVAL_S
-    meta = {"format": recording.FORMAT,
-            "time_origin": f"t_s = 0 at the n380's SystemTov {t0!r} s (GPS time of week {gps_t!r} s)",
-            "provenance": f"onavdata 0.2.5 (pip), HGuide n380 drive {folder.name}, imported by navbench import onavdata; "
-                          "reference: the n380's own INS/GNSS solution (it fuses the same GNSS fixes: not independent); "
-                          f"lever_arms_m.gnss measured by the import: the fixes' mean offset from the reference in the "
-                          f"body's right and forward axes (std {spread[0]:.2f}, {spread[1]:.2f} m over {len(fixes.data)} "
-                          "fixes; the height's part is not observed)",
-            "licence": "the onavdata package states no licence for its data: not redistributed by navbench "
-                       "(make real downloads it)",
-            "lever_arms_m": {"gnss": arm},
-            "imu": {"rate_hz": IMU_RATE_HZ, "mounting_rotation": MOUNTING, "quantity": "increments"},
-            "streams": {"bdfix": {"interval_s": GNSS_INTERVAL_S, "phase_s": phase, "latency_s": 0.0,
-                                  "noise": {"noise_m": round(float(np.median(np.hypot(s_n[on], s_e[on]) / np.sqrt(2))), 3)}}}}
+    meta = {
+        "format": recording.FORMAT,
+        "time_origin": f"t_s = 0 at the n380's SystemTov {t0!r} s (GPS time of week {gps_t!r} s)",
+        "provenance": f"onavdata 0.2.5 (pip), HGuide n380 drive {folder.name}, imported by navbench import onavdata; "
+        "reference: the n380's own INS/GNSS solution (it fuses the same GNSS fixes: not independent); "
+        f"lever_arms_m.gnss measured by the import: the fixes' mean offset from the reference in the "
+        f"body's right and forward axes (std {spread[0]:.2f}, {spread[1]:.2f} m over {len(fixes.data)} "
+        "fixes; the height's part is not observed)",
+        "licence": "the onavdata package states no licence for its data: not redistributed by navbench "
+        "(make real downloads it)",
+        "lever_arms_m": {"gnss": arm},
+        "imu": {"rate_hz": IMU_RATE_HZ, "mounting_rotation": MOUNTING, "quantity": "increments"},
+        "streams": {
+            "bdfix": {
+                "interval_s": GNSS_INTERVAL_S,
+                "phase_s": phase,
+                "latency_s": 0.0,
+                "noise": {"noise_m": round(float(np.median(np.hypot(s_n[on], s_e[on]) / np.sqrt(2))), 3)},
+            }
+        },
+    }
     return meta, {"imu": imu, "reference": reference, "bdfix": fixes}
 
 
@@ -149,11 +183,16 @@ def frame_checks(imu: recording.Table, reference: recording.Table) -> list[str]:
     right, fwd = _right_forward(v_e, v_n, heading)
     moving = speed > 3.0
     rate = np.gradient(heading, t)
-    corr = {lag: float(np.corrcoef(rate, -np.interp(t + lag, ti, rfu[:, 0, 2]))[0, 1]) for lag in (-0.05, 0.0, 0.01, 0.05)}
-    return [f"specific force at rest (RFU, {rest.sum()} samples): {np.round(rfu[rest, 1].mean(axis=0), 3).tolist()} m/s^2",
-            f"velocity when driving (body right, forward; {moving.sum()} epochs): {np.mean(right[moving]):.2f}, "
-            f"{np.mean(fwd[moving]):.2f} m/s",
-            "heading rate against the up gyro: correlation " + ", ".join(f"{c:.5f} at {lag:+g} s" for lag, c in corr.items())]
+    corr = {
+        lag: float(np.corrcoef(rate, -np.interp(t + lag, ti, rfu[:, 0, 2]))[0, 1]) for lag in (-0.05, 0.0, 0.01, 0.05)
+    }
+    return [
+        f"specific force at rest (RFU, {rest.sum()} samples): {np.round(rfu[rest, 1].mean(axis=0), 3).tolist()} m/s^2",
+        f"velocity when driving (body right, forward; {moving.sum()} epochs): {np.mean(right[moving]):.2f}, "
+        f"{np.mean(fwd[moving]):.2f} m/s",
+        "heading rate against the up gyro: correlation "
+        + ", ".join(f"{c:.5f} at {lag:+g} s" for lag, c in corr.items()),
+    ]
 
 
 def write(folder: Path, out: Path, max_heading_sigma_deg: float = 0.2) -> tuple[list[Path], list[str]]:
@@ -163,4 +202,5 @@ def write(folder: Path, out: Path, max_heading_sigma_deg: float = 0.2) -> tuple[
     paths = write_recording(folder, out, meta, tables)
     return paths, frame_checks(tables["imu"], tables["reference"]) + [
         f"the fixes' mean offset from the reference (body right, forward, up): {meta['lever_arms_m']['gnss']} m, "
-        "written as lever_arms_m.gnss"]
+        "written as lever_arms_m.gnss"
+    ]

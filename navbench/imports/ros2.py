@@ -111,17 +111,23 @@ def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[
                 if channel.id not in decoders:
                     want = topics[name][1]
                     if schema is None or not msgs.same_type(schema.name, want):
-                        raise ConfigError(f"{bag}: topic {channel.topic}: {schema.name if schema else 'no schema'}, "
-                                          f"not {want} ({name})")
+                        raise ConfigError(
+                            f"{bag}: topic {channel.topic}: {schema.name if schema else 'no schema'}, "
+                            f"not {want} ({name})"
+                        )
                     decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
                     if decoders[channel.id] is None:
-                        raise ConfigError(f"{bag}: topic {channel.topic}: {channel.message_encoding} messages with a "
-                                          f"{schema.encoding} schema, not cdr with ros2msg")
+                        raise ConfigError(
+                            f"{bag}: topic {channel.topic}: {channel.message_encoding} messages with a "
+                            f"{schema.encoding} schema, not cdr with ros2msg"
+                        )
                 try:
                     got[name].append(decoders[channel.id](message.data))
                 except Exception as exc:  # the decoder's errors on bad bytes are of many kinds
-                    raise ConfigError(f"{bag}: topic {channel.topic}, message {len(got[name]) + 1}: cannot decode "
-                                      f"as {schema.name} ({exc})") from None
+                    raise ConfigError(
+                        f"{bag}: topic {channel.topic}, message {len(got[name]) + 1}: cannot decode "
+                        f"as {schema.name} ({exc})"
+                    ) from None
     except ConfigError:
         raise
     except OSError as exc:
@@ -129,8 +135,9 @@ def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[
     except InvalidMagic:
         raise ConfigError(f"{bag}: not an MCAP file (it does not start with the MCAP magic bytes)") from None
     except (McapError, struct.error, EOFError, ValueError, KeyError, IndexError) as exc:
-        raise ConfigError(f"{bag}: not a readable MCAP file (damaged or cut short: {type(exc).__name__}: "
-                          f"{exc})") from None
+        raise ConfigError(
+            f"{bag}: not a readable MCAP file (damaged or cut short: {type(exc).__name__}: {exc})"
+        ) from None
     out = {}
     for name, found in got.items():
         topic = topics[name][0]
@@ -140,18 +147,22 @@ def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[
         back = np.diff(ns) <= 0
         if back.any():
             k = int(np.argmax(back))
-            raise ConfigError(f"{bag}: topic {topic}, message {k + 2}: stamp {_seconds(int(ns[k + 1]))} s is not after "
-                              f"the one before ({_seconds(int(ns[k]))} s): stamps must increase")
+            raise ConfigError(
+                f"{bag}: topic {topic}, message {k + 2}: stamp {_seconds(int(ns[k + 1]))} s is not after "
+                f"the one before ({_seconds(int(ns[k]))} s): stamps must increase"
+            )
         out[name] = ns, found
     return out
 
 
 def _vec(items, path: str) -> np.ndarray:
     """The x, y, z (N, 3) of the field at `path` (a.b.c) of each message."""
+
     def field(msg):
         for part in path.split("."):
             msg = getattr(msg, part)
         return msg
+
     return np.array([[getattr(v, a) for a in "xyz"] for v in map(field, items)], dtype=float).reshape(-1, 3)
 
 
@@ -178,12 +189,16 @@ def _imu(bag: Path, tmap: TopicMap, ns, found, origin: int, first: int) -> tuple
     step = recording.intervals(t, tmap.imu.rate_hz)
     if (step > longest + recording.TIME_TOLERANCE_S).any():
         i = int(np.argmax(step > longest + recording.TIME_TOLERANCE_S))
-        raise ConfigError(f"{bag}: topic {tmap.imu.topic}, message {first + i + 1}: a gap of {step[i]:.6g} s "
-                          f"before it (longer than imu.max_interval_s, {longest:g} s)")
+        raise ConfigError(
+            f"{bag}: topic {tmap.imu.topic}, message {first + i + 1}: a gap of {step[i]:.6g} s "
+            f"before it (longer than imu.max_interval_s, {longest:g} s)"
+        )
     omega, force = _vec(found, "angular_velocity"), _vec(found, "linear_acceleration")
     noise = {}
-    for key, field, per_s in (("arw_deg_per_sqrt_h", "angular_velocity_covariance", 60.0 / DEG),
-                              ("vrw_g0_per_sqrt_hz", "linear_acceleration_covariance", 1.0 / earth.G0_MPS2)):
+    for key, field, per_s in (
+        ("arw_deg_per_sqrt_h", "angular_velocity_covariance", 60.0 / DEG),
+        ("vrw_g0_per_sqrt_hz", "linear_acceleration_covariance", 1.0 / earth.G0_MPS2),
+    ):
         var = np.asarray(getattr(found[0], field), dtype=float)[[4, 0, 8]]  # FLU y, x, z: RFU x, y, z
         if var.min() >= 0 and np.isfinite(var).all():  # orientation-style -1: not given
             noise[key] = (np.sqrt(var / tmap.imu.rate_hz) * per_s).tolist()
@@ -230,13 +245,19 @@ def plane_of(origin: Origin) -> frames.TangentPlane:
 def _reference(bag: Path, cfg: ReferenceTopic, ns, found, origin: int) -> Table:
     """reference.csv from Odometry messages (position from the origin, orientation and the body
     twist in its ENU axes), the first row at t = 0 (interpolated between the messages about it)."""
-    q = np.array([[m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z,
-                   m.pose.pose.orientation.w] for m in found])
+    q = np.array(
+        [
+            [m.pose.pose.orientation.x, m.pose.pose.orientation.y, m.pose.pose.orientation.z, m.pose.pose.orientation.w]
+            for m in found
+        ]
+    )
     bad = np.abs(np.linalg.norm(q, axis=1) - 1.0) > 1e-3
     if bad.any():
         k = int(np.argmax(bad))
-        raise ConfigError(f"{bag}: topic {cfg.topic}, message {k + 1}: pose.orientation is not a unit quaternion "
-                          f"(norm {np.linalg.norm(q[k]):.6g})")
+        raise ConfigError(
+            f"{bag}: topic {cfg.topic}, message {k + 1}: pose.orientation is not a unit quaternion "
+            f"(norm {np.linalg.norm(q[k]):.6g})"
+        )
     plane = plane_of(cfg.origin)
     lat, lon, h = plane.to_geodetic(_vec(found, "pose.pose.position"))
     c = frames.rotation(q)
@@ -275,15 +296,20 @@ def import_bag(bag: Path, topic_map: Path, out: Path) -> list[Path]:
     for name, convert in (("bdfix", _bdfix), ("dvl", _dvl)):
         if name in data:
             tables[name], noise = convert(*data[name], origin)
-            streams[name] = _sampling(bag, name, getattr(tmap, name), data[name][0][data[name][0] >= origin],
-                                      origin) | {"noise": noise}
+            streams[name] = _sampling(
+                bag, name, getattr(tmap, name), data[name][0][data[name][0] >= origin], origin
+            ) | {"noise": noise}
     if "reference" in data:
         tables[recording.REFERENCE] = _reference(bag, tmap.reference, *data["reference"], origin)
-    meta = {"format": recording.FORMAT,
-            "time_origin": f"t_s = 0 s at ROS time {_seconds(origin)} s" + (f" ({tmap.time_origin})" if tmap.time_origin else ""),
-            "provenance": f"navbench import ros2 {bag}" + (f": {tmap.provenance}" if tmap.provenance else ""),
-            "licence": tmap.licence, "lever_arms_m": {"gnss": [0.0, 0.0, 0.0], "dvl": [0.0, 0.0, 0.0]},
-            "imu": {"rate_hz": tmap.imu.rate_hz, "axes": "FLU", "quantity": "rates", "noise": imu_noise}
-            | ({"max_interval_s": tmap.imu.max_interval_s} if tmap.imu.max_interval_s else {}),
-            "streams": streams}
+    meta = {
+        "format": recording.FORMAT,
+        "time_origin": f"t_s = 0 s at ROS time {_seconds(origin)} s"
+        + (f" ({tmap.time_origin})" if tmap.time_origin else ""),
+        "provenance": f"navbench import ros2 {bag}" + (f": {tmap.provenance}" if tmap.provenance else ""),
+        "licence": tmap.licence,
+        "lever_arms_m": {"gnss": [0.0, 0.0, 0.0], "dvl": [0.0, 0.0, 0.0]},
+        "imu": {"rate_hz": tmap.imu.rate_hz, "axes": "FLU", "quantity": "rates", "noise": imu_noise}
+        | ({"max_interval_s": tmap.imu.max_interval_s} if tmap.imu.max_interval_s else {}),
+        "streams": streams,
+    }
     return write_recording(bag, out, meta, tables)

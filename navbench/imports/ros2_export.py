@@ -44,29 +44,55 @@ def _imu(rec: recording.Recording, stamps):
     imu, table = rec.meta.imu, rec.tables[recording.IMU]
     axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
     t = column(table, "t_s")
-    scale = 1.0 if imu.quantity == "rates" else (imu.rate_hz if recording.regular(t, imu.rate_hz) else
-                                                 1.0 / recording.intervals(t, imu.rate_hz)[:, None])
-    rot, force = ((np.column_stack([column(table, q.format(a)) for a in "xyz"]) * scale) @ axes.T @ frames.FLU
-                  for q in recording.IMU_COLUMNS[imu.quantity])
+    scale = (
+        1.0
+        if imu.quantity == "rates"
+        else (imu.rate_hz if recording.regular(t, imu.rate_hz) else 1.0 / recording.intervals(t, imu.rate_hz)[:, None])
+    )
+    rot, force = (
+        (np.column_stack([column(table, q.format(a)) for a in "xyz"]) * scale) @ axes.T @ frames.FLU
+        for q in recording.IMU_COLUMNS[imu.quantity]
+    )
     cov = {}
-    for key, field, per_s in (("arw_deg_per_sqrt_h", "angular_velocity_covariance", DEG / 60.0),
-                              ("vrw_g0_per_sqrt_hz", "linear_acceleration_covariance", earth.G0_MPS2)):
+    for key, field, per_s in (
+        ("arw_deg_per_sqrt_h", "angular_velocity_covariance", DEG / 60.0),
+        ("vrw_g0_per_sqrt_hz", "linear_acceleration_covariance", earth.G0_MPS2),
+    ):
         sigma = np.asarray(imu.noise[key]) * per_s if key in imu.noise else None  # RFU axes
         cov[field] = [-1.0] + [0.0] * 8 if sigma is None else _diag((sigma[[1, 0, 2]] ** 2 * imu.rate_hz).tolist())
     for ns, w, f in zip(stamps(t), rot.tolist(), force.tolist()):
-        yield ns, {"header": _header(ns, BODY), "orientation": {**ZERO3, "w": 1.0},
-                   "orientation_covariance": [-1.0] + [0.0] * 8, "angular_velocity": _xyz(w),
-                   "linear_acceleration": _xyz(f), **cov}
+        yield (
+            ns,
+            {
+                "header": _header(ns, BODY),
+                "orientation": {**ZERO3, "w": 1.0},
+                "orientation_covariance": [-1.0] + [0.0] * 8,
+                "angular_velocity": _xyz(w),
+                "linear_acceleration": _xyz(f),
+                **cov,
+            },
+        )
 
 
 def _bdfix(rec: recording.Recording, stamps):
     """NavSatFix messages (altitude unknown: NaN, its variance infinite)."""
     table, noise = rec.tables["bdfix"], rec.meta.streams["bdfix"].noise
     cov = _diag([noise["noise_m"] ** 2] * 2 + [np.inf]) if "noise_m" in noise else [0.0] * 9
-    for ns, lat, lon in zip(stamps(column(table, "t_s")), *(np.rad2deg(column(table, c)).tolist() for c in ("lat_rad", "lon_rad"))):
-        yield ns, {"header": _header(ns, BODY), "status": {"status": 0, "service": SERVICE_COMPASS},
-                   "latitude": lat, "longitude": lon, "altitude": float("nan"), "position_covariance": cov,
-                   "position_covariance_type": DIAGONAL_KNOWN if "noise_m" in noise else 0}
+    for ns, lat, lon in zip(
+        stamps(column(table, "t_s")), *(np.rad2deg(column(table, c)).tolist() for c in ("lat_rad", "lon_rad"))
+    ):
+        yield (
+            ns,
+            {
+                "header": _header(ns, BODY),
+                "status": {"status": 0, "service": SERVICE_COMPASS},
+                "latitude": lat,
+                "longitude": lon,
+                "altitude": float("nan"),
+                "position_covariance": cov,
+                "position_covariance_type": DIAGONAL_KNOWN if "noise_m" in noise else 0,
+            },
+        )
 
 
 def _dvl(rec: recording.Recording, stamps):
@@ -77,23 +103,37 @@ def _dvl(rec: recording.Recording, stamps):
     var = noise.get("speed_noise_mps", 0.0) ** 2
     cov = _diag([var, var] + [0.0] * 4)
     for ns, lin in zip(stamps(column(table, "t_s")), v.tolist()):
-        yield ns, {"header": _header(ns, BODY), "twist": {"twist": {"linear": _xyz(lin), "angular": ZERO3},
-                                                          "covariance": cov}}
+        yield (
+            ns,
+            {
+                "header": _header(ns, BODY),
+                "twist": {"twist": {"linear": _xyz(lin), "angular": ZERO3}, "covariance": cov},
+            },
+        )
 
 
 def _reference(rec: recording.Recording, stamps, origin: Origin):
     """Odometry messages: position and orientation in the tangent plane at `origin`, the velocity
     in the body's FLU axes (the angular velocity is not recorded: zero)."""
-    t, lat, lon, h, ve, vn, vu, pitch, roll, heading = (column(rec.tables[recording.REFERENCE], c)
-                                                        for c in recording.REFERENCE_COLUMNS)
+    t, lat, lon, h, ve, vn, vu, pitch, roll, heading = (
+        column(rec.tables[recording.REFERENCE], c) for c in recording.REFERENCE_COLUMNS
+    )
     plane = plane_of(origin)
     c = frames.body_to_plane(plane, lat, lon, pitch, roll, heading)
     v_flu = np.einsum("nji,njk,nk->ni", c, plane.level_to_plane(lat, lon), np.column_stack([ve, vn, vu]))
     zero = [0.0] * 36
-    for ns, p, q, v in zip(stamps(t), plane.to_enu(lat, lon, h).tolist(), frames.quaternion(c).tolist(), v_flu.tolist()):
-        yield ns, {"header": _header(ns, WORLD), "child_frame_id": BODY,
-                   "pose": {"pose": {"position": _xyz(p), "orientation": dict(zip("xyzw", q))}, "covariance": zero},
-                   "twist": {"twist": {"linear": _xyz(v), "angular": ZERO3}, "covariance": zero}}
+    for ns, p, q, v in zip(
+        stamps(t), plane.to_enu(lat, lon, h).tolist(), frames.quaternion(c).tolist(), v_flu.tolist()
+    ):
+        yield (
+            ns,
+            {
+                "header": _header(ns, WORLD),
+                "child_frame_id": BODY,
+                "pose": {"pose": {"position": _xyz(p), "orientation": dict(zip("xyzw", q))}, "covariance": zero},
+                "twist": {"twist": {"linear": _xyz(v), "angular": ZERO3}, "covariance": zero},
+            },
+        )
 
 
 def _tagged(name: str, messages):
@@ -109,11 +149,17 @@ def export(folder: Path, out: Path, time_origin_s: int) -> tuple[list[Path], lis
     def stamps(t):  # the ns stamps of times t_s
         return (time_origin_s * NS + np.rint(np.asarray(t) * NS).astype(np.int64)).tolist()
 
-    tmap = {"imu": {"topic": TOPICS["imu"], "rate_hz": rec.meta.imu.rate_hz}
-            | ({"max_interval_s": rec.meta.imu.max_interval_s} if rec.meta.imu.max_interval_s else {})}
+    tmap = {
+        "imu": {"topic": TOPICS["imu"], "rate_hz": rec.meta.imu.rate_hz}
+        | ({"max_interval_s": rec.meta.imu.max_interval_s} if rec.meta.imu.max_interval_s else {})
+    }
     streams = {"imu": _imu(rec, stamps)}
-    notes = [f"{name}.csv left out: " + ("Beidou pseudo-ranges have no standard ROS 2 message" if name == "beidou" else
-                                         "no ROS 2 message for it") for name in rec.meta.streams if name not in TYPES]
+    notes = [
+        f"{name}.csv left out: "
+        + ("Beidou pseudo-ranges have no standard ROS 2 message" if name == "beidou" else "no ROS 2 message for it")
+        for name in rec.meta.streams
+        if name not in TYPES
+    ]
     for name, make in (("bdfix", _bdfix), ("dvl", _dvl)):
         if name in rec.meta.streams:
             s = rec.meta.streams[name]
@@ -123,8 +169,11 @@ def export(folder: Path, out: Path, time_origin_s: int) -> tuple[list[Path], lis
                 notes.append(f"{name}.csv: arrival_s left out (a ROS message has its sample stamp only)")
     if recording.REFERENCE in rec.tables:
         ref = rec.tables[recording.REFERENCE]
-        origin = Origin(lat_deg=float(np.rad2deg(column(ref, "lat_rad")[0])),
-                        lon_deg=float(np.rad2deg(column(ref, "lon_rad")[0])), h_m=float(column(ref, "h_m")[0]))
+        origin = Origin(
+            lat_deg=float(np.rad2deg(column(ref, "lat_rad")[0])),
+            lon_deg=float(np.rad2deg(column(ref, "lon_rad")[0])),
+            h_m=float(column(ref, "h_m")[0]),
+        )
         tmap["reference"] = {"topic": TOPICS["reference"], "origin": origin.model_dump()}
         streams["reference"] = _reference(rec, stamps, origin)
         if any(c.startswith("true_") for c in ref.columns):

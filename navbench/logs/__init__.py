@@ -40,8 +40,9 @@ def raw_decimated(streams: Streams, rate_hz: float | None) -> Streams:
     """The streams with every aiding record decimated to rate_hz by sample time (None: as is)."""
     if rate_hz is None:
         return streams
-    return dataclasses.replace(streams, aiding={k: rows(r, decimate(r.t_s, rate_hz))
-                                                for k, r in streams.aiding.items()})
+    return dataclasses.replace(
+        streams, aiding={k: rows(r, decimate(r.t_s, rate_hz)) for k, r in streams.aiding.items()}
+    )
 
 
 def logged(exp: Experiment, run_index: int | None) -> bool:

@@ -42,8 +42,12 @@ STATE_SERIES = (("estimate", "truth", "+3 sigma", "-3 sigma"), (EST_COLOR, TRUTH
 
 def recording_id(exp: Experiment, run_index: int | None) -> str:
     """A recording id that names the run: experiment, row, seed, run index."""
-    parts = [store.slug(exp.name), store.slug(exp.row) if exp.row else "", f"seed{exp.seed}",
-             "" if run_index is None else f"r{run_index:03d}"]
+    parts = [
+        store.slug(exp.name),
+        store.slug(exp.row) if exp.row else "",
+        f"seed{exp.seed}",
+        "" if run_index is None else f"r{run_index:03d}",
+    ]
     return "-".join(p for p in parts if p)
 
 
@@ -72,8 +76,12 @@ def state_columns(ser: dict, name: str) -> np.ndarray:
 def _plot(origin: str, name: str) -> rrb.TimeSeriesView:
     """A time series over the whole run (not the viewer's default window around the cursor)."""
     whole = rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
-    return rrb.TimeSeriesView(origin=origin, name=name, axis_x=rrb.TimeAxis(view_range=whole),
-                              time_ranges=rrb.VisibleTimeRange(TIMELINE, range=whole))
+    return rrb.TimeSeriesView(
+        origin=origin,
+        name=name,
+        axis_x=rrb.TimeAxis(view_range=whole),
+        time_ranges=rrb.VisibleTimeRange(TIMELINE, range=whole),
+    )
 
 
 def map_zoom(lat_deg: np.ndarray, lon_deg: np.ndarray, pixels: float = 300.0) -> float:
@@ -96,13 +104,17 @@ def blueprint(states: list[str], zoom: float = 10.0) -> rrb.Blueprint:
         _plot("/errors/east", "East error (m) with 3 sigma"),
         _plot("/errors/position", "Position error (m)"),
     )
-    top = rrb.Horizontal(rrb.MapView(origin="/map", name="Track: truth (green), estimate (red)", zoom=zoom), errors,
-                         column_shares=[1, 1])
+    top = rrb.Horizontal(
+        rrb.MapView(origin="/map", name="Track: truth (green), estimate (red)", zoom=zoom), errors, column_shares=[1, 1]
+    )
     tabs = [_plot(f"/error_states/{n}", n) for n in states]
     tabs.append(_plot("/errors/nees", "NEES"))
-    return rrb.Blueprint(rrb.Vertical(top, rrb.Tabs(*tabs), row_shares=[3, 2]),
-                         rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
-                         rrb.TimePanel(timeline=TIMELINE, state="collapsed"))
+    return rrb.Blueprint(
+        rrb.Vertical(top, rrb.Tabs(*tabs), row_shares=[3, 2]),
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline=TIMELINE, state="collapsed"),
+    )
 
 
 def _series_style(rec: rr.RecordingStream, path: str, names, colors) -> None:
@@ -114,8 +126,9 @@ def write(path: Path, exp: Experiment, ser: dict, run_index: int | None = None) 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     states = sensor_states(ser)
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id(exp, run_index),
-                             make_default=False, make_thread_default=False)
+    rec = rr.RecordingStream(
+        APPLICATION_ID, recording_id=recording_id(exp, run_index), make_default=False, make_thread_default=False
+    )
     with store.atomic_path(path) as tmp:
         _write(rec, tmp, exp, ser, run_index, states)
     return path
@@ -125,30 +138,42 @@ def _write(rec: rr.RecordingStream, tmp: Path, exp: Experiment, ser: dict, run_i
     try:
         rec.save(str(tmp), default_blueprint=blueprint(states, map_zoom(ser["truth_lat_deg"], ser["truth_lon_deg"])))
         rec.send_recording_name(f"{exp.name} {exp.row} run {run_index}".replace("  ", " ").strip())
-        rec.send_property("navbench", rr.AnyValues(
-            config_yaml=config.dump(exp), experiment=exp.name, row=exp.row, seed=exp.seed,
-            run_index=-1 if run_index is None else run_index))
+        rec.send_property(
+            "navbench",
+            rr.AnyValues(
+                config_yaml=config.dump(exp),
+                experiment=exp.name,
+                row=exp.row,
+                seed=exp.seed,
+                run_index=-1 if run_index is None else run_index,
+            ),
+        )
         times = [rr.TimeColumn(TIMELINE, duration=np.asarray(ser["t_s"], dtype=np.float64))]
 
         for who, color in (("truth", TRUTH_COLOR), ("estimate", EST_COLOR)):
             key = "truth" if who == "truth" else "est"
             ll = np.column_stack([ser[f"{key}_lat_deg"], ser[f"{key}_lon_deg"]])
             rec.send_columns(f"/map/{who}", indexes=times, columns=rr.GeoPoints.columns(positions=ll))
-            rec.log(f"/map/{who}", rr.GeoPoints.from_fields(colors=[color], radii=[rr.Radius.ui_points(6.0)]),
-                    static=True)
+            rec.log(
+                f"/map/{who}", rr.GeoPoints.from_fields(colors=[color], radii=[rr.Radius.ui_points(6.0)]), static=True
+            )
             track = ll[np.isfinite(ll).all(axis=1)]
             if len(track) < 2:
                 continue
             width = 1.5 if who == "truth" else 4.0  # the truth, drawn last, thin over the wider estimate
-            rec.log(f"/map/{who}_track", rr.GeoLineStrings(lat_lon=[track], colors=[color],
-                                                           radii=[rr.Radius.ui_points(width)]), static=True)
+            rec.log(
+                f"/map/{who}_track",
+                rr.GeoLineStrings(lat_lon=[track], colors=[color], radii=[rr.Radius.ui_points(width)]),
+                static=True,
+            )
 
         for name, block in error_columns(ser).items():
             rec.send_columns(f"/errors/{name}", indexes=times, columns=rr.Scalars.columns(scalars=block))
             _series_style(rec, f"/errors/{name}", *ERROR_SERIES[name])
         for name in states:
-            rec.send_columns(f"/error_states/{name}", indexes=times,
-                             columns=rr.Scalars.columns(scalars=state_columns(ser, name)))
+            rec.send_columns(
+                f"/error_states/{name}", indexes=times, columns=rr.Scalars.columns(scalars=state_columns(ser, name))
+            )
             _series_style(rec, f"/error_states/{name}", *STATE_SERIES)
         rec.flush()
     finally:

@@ -34,15 +34,22 @@ def _imu(rec: recording.Recording, exp: Experiment):
     n = int(round(exp.duration_s * imu.rate_hz))
     t = column(table, "t_s")
     if t[-1] < n / imu.rate_hz - recording.TIME_TOLERANCE_S:
-        raise ConfigError(f"{rec.folder / 'imu.csv'}: {len(table.data)} samples ({t[-1]:g} s), fewer than "
-                          f"duration_s ({exp.duration_s:g} s) needs")
+        raise ConfigError(
+            f"{rec.folder / 'imu.csv'}: {len(table.data)} samples ({t[-1]:g} s), fewer than "
+            f"duration_s ({exp.duration_s:g} s) needs"
+        )
     rot, force = recording.IMU_COLUMNS[imu.quantity]
     axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
     regular = recording.regular(t, imu.rate_hz)
-    scale = 1.0 if imu.quantity == "increments" else (1.0 / imu.rate_hz if regular else
-                                                      recording.intervals(t, imu.rate_hz)[:, None])
+    scale = (
+        1.0
+        if imu.quantity == "increments"
+        else (1.0 / imu.rate_hz if regular else recording.intervals(t, imu.rate_hz)[:, None])
+    )
     rows = slice(n) if regular else slice(None)
-    dtheta, dv = (np.column_stack([column(table, q.format(a)) for a in "xyz"])[rows] * scale @ axes.T for q in (rot, force))
+    dtheta, dv = (
+        np.column_stack([column(table, q.format(a)) for a in "xyz"])[rows] * scale @ axes.T for q in (rot, force)
+    )
     if regular:
         return t[:n], dtheta, dv
     return np.arange(1, n + 1) / imu.rate_hz, *(on_the_grid(t, inc, imu.rate_hz, n) for inc in (dtheta, dv))
@@ -51,8 +58,11 @@ def _imu(rec: recording.Recording, exp: Experiment):
 def _reference(rec: recording.Recording, exp: Experiment) -> tuple[Reference, Table]:
     """The reference trajectory, and its true error states (t_s, true_<state>...: only t_s where
     it has none)."""
-    ref = Reference(*recording.reference(rec, exp.duration_s, "a replay starts from the reference at t = 0 and is "
-                                                               "scored against it"))
+    ref = Reference(
+        *recording.reference(
+            rec, exp.duration_s, "a replay starts from the reference at t = 0 and is scored against it"
+        )
+    )
     table = rec.tables[recording.REFERENCE]
     true = [j for j, c in enumerate(table.columns) if c.startswith("true_")]
     return ref, Table(("t_s",) + tuple(table.columns[j] for j in true), table.data[:, [0] + true])
@@ -66,8 +76,10 @@ def _records(rec: recording.Recording, exp: Experiment) -> dict:
         path = rec.folder / f"{section}.csv"
         if section not in rec.tables:
             what = "not in recording.yaml's streams" if path.is_file() else "file not found"
-            raise ConfigError(f"{path}: {what} (the row's sensors list {sensor.key}; recording.yaml streams: "
-                              f"{', '.join(rec.meta.streams) or 'none'})")
+            raise ConfigError(
+                f"{path}: {what} (the row's sensors list {sensor.key}; recording.yaml streams: "
+                f"{', '.join(rec.meta.streams) or 'none'})"
+            )
         if not hasattr(sensor, "from_table"):
             raise ConfigError(f"{path}: the sensor {sensor.key} cannot be replayed (it has no from_table)")
         try:

@@ -28,8 +28,9 @@ def motion(exp: Experiment, xp=None, source: str = "<config>"):
         except PolarTrack as exc:
             raise ConfigError(f"{source}: trajectory.segments: {exc}") from None
     rec = recording.read(exp.trajectory.recording)
-    t, lat, lon, h, v_n, euler = recording.reference(rec, exp.duration_s, "trajectory.recording: the track is the "
-                                                                            "recording's reference")
+    t, lat, lon, h, v_n, euler = recording.reference(
+        rec, exp.duration_s, "trajectory.recording: the track is the recording's reference"
+    )
     _check(rec.folder / f"{recording.REFERENCE}.csv", exp, t, lat, v_n, euler)
     return Track(t, lat, lon, h, v_n, euler, **kw)
 
@@ -41,16 +42,27 @@ def _check(path, exp: Experiment, t, lat, v_n, euler) -> None:
     run = t <= exp.duration_s + 1e-9
     speed = np.hypot(v_n[:, 0], v_n[:, 1])
     checks = [
-        (np.abs(np.rad2deg(lat)) >= MAX_ABS_LAT_DEG, "lat_rad", f"the latitude reaches {MAX_ABS_LAT_DEG:g} deg (the "
-                                                                "navigation frame is singular at the poles)"),
+        (
+            np.abs(np.rad2deg(lat)) >= MAX_ABS_LAT_DEG,
+            "lat_rad",
+            f"the latitude reaches {MAX_ABS_LAT_DEG:g} deg (the navigation frame is singular at the poles)",
+        ),
         (speed > MAX_SPEED_MPS, "vE_mps", f"the speed exceeds {MAX_SPEED_MPS:g} m/s (a surface vehicle)"),
-        (np.abs(np.rad2deg(euler[:, 0])) >= 89.0, "pitch_rad",
-         "the pitch reaches 89 deg (the Euler angles are singular at 90 deg)"),
+        (
+            np.abs(np.rad2deg(euler[:, 0])) >= 89.0,
+            "pitch_rad",
+            "the pitch reaches 89 deg (the Euler angles are singular at 90 deg)",
+        ),
     ]
     if exp.alignment.kind != "none":
-        checks.append((speed * (t <= exp.alignment.duration_s) > AT_REST_MPS, "vE_mps",
-                       f"the track moves faster than {AT_REST_MPS:g} m/s within alignment.duration_s "
-                       f"({exp.alignment.duration_s:g} s), which needs the ship at rest"))
+        checks.append(
+            (
+                speed * (t <= exp.alignment.duration_s) > AT_REST_MPS,
+                "vE_mps",
+                f"the track moves faster than {AT_REST_MPS:g} m/s within alignment.duration_s "
+                f"({exp.alignment.duration_s:g} s), which needs the ship at rest",
+            )
+        )
     for bad, name, why in checks:
         if (bad & run).any():
             k = int(np.argmax(bad & run))

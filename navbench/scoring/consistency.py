@@ -49,7 +49,9 @@ def _band(dim: int, samples: np.ndarray, level: float = LEVEL) -> tuple[np.ndarr
 def _summarise(dim, runs, value, lo, hi, scored, weights) -> Ensemble:
     ok = scored & np.isfinite(value)
     inside = float(np.mean((value[ok] >= lo[ok]) & (value[ok] <= hi[ok]))) if ok.any() else float("nan")
-    average = float(np.average(value[ok], weights=weights[ok]) / dim) if ok.any() and weights[ok].sum() > 0 else float("nan")
+    average = (
+        float(np.average(value[ok], weights=weights[ok]) / dim) if ok.any() and weights[ok].sum() > 0 else float("nan")
+    )
     return Ensemble(dim, runs, value, lo, hi, inside, average)
 
 

@@ -11,8 +11,13 @@ import json
 import math
 from dataclasses import dataclass
 
-LENGTH_KEYS = ("max_north_error_m", "max_east_error_m", "max_position_error_m", "rmse_position_m",
-               "final_position_error_m")
+LENGTH_KEYS = (
+    "max_north_error_m",
+    "max_east_error_m",
+    "max_position_error_m",
+    "rmse_position_m",
+    "final_position_error_m",
+)
 RATIO_PREFIXES = ("mean_nees_7", "mean_nees_17", "mean_nis_")
 TOLERANCE_M = 1e-6  # the paper's configs, scored after the transient
 TRANSIENT_TOLERANCE_M = 1e-4  # configs scored from inside the convergence transient
@@ -20,9 +25,13 @@ TRANSIENT_TOLERANCE_M = 1e-4  # configs scored from inside the convergence trans
 
 def scored(metrics: dict) -> dict[str, float]:
     """The golden part of a run's metrics.json "metrics": its lengths and its mean NEES/NIS."""
-    return {k: float(v) for k, v in metrics.items()
-            if (k in LENGTH_KEYS or (k.startswith(RATIO_PREFIXES) and not k.endswith("_band")))
-            and isinstance(v, (int, float)) and not isinstance(v, bool)}
+    return {
+        k: float(v)
+        for k, v in metrics.items()
+        if (k in LENGTH_KEYS or (k.startswith(RATIO_PREFIXES) and not k.endswith("_band")))
+        and isinstance(v, (int, float))
+        and not isinstance(v, bool)
+    }
 
 
 def run_key(marker: dict) -> str:
@@ -48,9 +57,11 @@ class Distance:
 
     def summary(self, tolerance_m: float) -> str:
         verdict = "within" if self.within(tolerance_m) else "OUTSIDE"
-        text = (f"{self.runs} run(s) against the golden numbers: lengths within {self.length_m:.3g} m"
-                f"{f' ({self.length_at})' if self.length_at else ''}, NEES/NIS within {self.ratio:.3g} relative"
-                f"{f' ({self.ratio_at})' if self.ratio_at else ''}; {verdict} the tolerance of {tolerance_m:g} m")
+        text = (
+            f"{self.runs} run(s) against the golden numbers: lengths within {self.length_m:.3g} m"
+            f"{f' ({self.length_at})' if self.length_at else ''}, NEES/NIS within {self.ratio:.3g} relative"
+            f"{f' ({self.ratio_at})' if self.ratio_at else ''}; {verdict} the tolerance of {tolerance_m:g} m"
+        )
         if self.missing:
             text += f"; missing: {', '.join(self.missing[:5])}{' ...' if len(self.missing) > 5 else ''}"
         return text

@@ -48,8 +48,12 @@ def state_metrics(ser: dict, eval_start_s: float) -> dict:
 def _state_metrics(ser: dict, w: np.ndarray) -> dict:
     dv = np.hypot(ser["est_vE_mps"] - ser["truth_vE_mps"], ser["est_vN_mps"] - ser["truth_vN_mps"])[w]
     heading = (np.asarray(ser["est_heading_deg"] - ser["truth_heading_deg"])[w] + 180.0) % 360.0 - 180.0
-    out = {"max_velocity_error_mps": float(np.max(dv)), "rmse_velocity_mps": float(np.sqrt(np.mean(dv**2))),
-           "max_heading_error_deg": signed_max(heading), "rmse_heading_deg": float(np.sqrt(np.mean(heading**2)))}
+    out = {
+        "max_velocity_error_mps": float(np.max(dv)),
+        "rmse_velocity_mps": float(np.sqrt(np.mean(dv**2))),
+        "max_heading_error_deg": signed_max(heading),
+        "rmse_heading_deg": float(np.sqrt(np.mean(heading**2))),
+    }
     for key in ser:
         if key.startswith("true_"):
             name = key.removeprefix("true_")
@@ -64,7 +68,9 @@ def nav_estimation_error(records: dict, truth) -> np.ndarray:
     eq. 1). The one sign convention of every NEES (docs/model.md, "Consistency")."""
     x = records["x"]
     c_bn = np.asarray(attitude.quat_to_dcm(records["q"]))
-    c_nb_true = np.swapaxes(np.asarray(attitude.euler_to_dcm(truth.euler[:, 0], truth.euler[:, 1], truth.euler[:, 2])), -1, -2)
+    c_nb_true = np.swapaxes(
+        np.asarray(attitude.euler_to_dcm(truth.euler[:, 0], truth.euler[:, 1], truth.euler[:, 2])), -1, -2
+    )
     phi = np.asarray(es.error_angles(c_bn @ c_nb_true))
     dlat = records["lat"] - truth.lat
     dlon = np.mod(records["lon"] - truth.lon + np.pi, 2 * np.pi) - np.pi
@@ -114,8 +120,16 @@ def chi2_band(dim: int, samples: float, level: float = 0.95) -> list[float]:
     return [float(chi2.ppf((1.0 - level) / 2.0, dim * n) / n), float(chi2.ppf((1.0 + level) / 2.0, dim * n) / n)]
 
 
-def divergence(t_s, position_error_m, nees_7, start_s: float, max_error_m: float, max_nees: float,
-               window_s: float, nees_start_s: float = 0.0) -> tuple[float | None, str]:
+def divergence(
+    t_s,
+    position_error_m,
+    nees_7,
+    start_s: float,
+    max_error_m: float,
+    max_nees: float,
+    window_s: float,
+    nees_start_s: float = 0.0,
+) -> tuple[float | None, str]:
     """The first time from start_s at which the position error exceeds max_error_m, or (from
     max(start_s, nees_start_s): after the convergence transient) the NEES of the navigation
     states stays above max_nees for window_s (records t_s), with the reason; (None, "") when
@@ -127,7 +141,9 @@ def divergence(t_s, position_error_m, nees_7, start_s: float, max_error_m: float
     found = []
     if np.any(err > max_error_m):
         k = int(np.argmax(err > max_error_m))
-        found.append((t[k], f"position error {err[k]:.4g} m above divergence_error_m ({max_error_m:g}) at t = {t[k]:g} s"))
+        found.append(
+            (t[k], f"position error {err[k]:.4g} m above divergence_error_m ({max_error_m:g}) at t = {t[k]:g} s")
+        )
     high = ~(nees_ <= max_nees)  # NaN counts as high
     start = None
     for k in range(len(t)):
@@ -136,8 +152,13 @@ def divergence(t_s, position_error_m, nees_7, start_s: float, max_error_m: float
             continue
         start = t[k] if start is None else start
         if t[k] - start >= window_s - 1e-9:
-            found.append((start, f"NEES of the navigation states above divergence_nees ({max_nees:g}) for "
-                                 f"{window_s:g} s from t = {start:g} s"))
+            found.append(
+                (
+                    start,
+                    f"NEES of the navigation states above divergence_nees ({max_nees:g}) for "
+                    f"{window_s:g} s from t = {start:g} s",
+                )
+            )
             break
     if not found:
         return None, ""

@@ -46,19 +46,27 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
     r_m, r_n = (np.asarray(a) for a in earth.radii(truth.lat))
     out = {
         "t_s": t,
-        "truth_lat_deg": np.rad2deg(truth.lat), "truth_lon_deg": np.rad2deg(truth.lon),
-        "truth_vE_mps": truth.v_n[:, 0], "truth_vN_mps": truth.v_n[:, 1],
+        "truth_lat_deg": np.rad2deg(truth.lat),
+        "truth_lon_deg": np.rad2deg(truth.lon),
+        "truth_vE_mps": truth.v_n[:, 0],
+        "truth_vN_mps": truth.v_n[:, 1],
         "truth_heading_deg": np.mod(np.rad2deg(truth.euler[:, 2]), 360.0),
-        "est_lat_deg": np.rad2deg(lat), "est_lon_deg": np.rad2deg(lon),
-        "est_vE_mps": v[:, 0], "est_vN_mps": v[:, 1],
+        "est_lat_deg": np.rad2deg(lat),
+        "est_lon_deg": np.rad2deg(lon),
+        "est_vE_mps": v[:, 0],
+        "est_vN_mps": v[:, 1],
         "est_heading_deg": _heading_deg(x, rec["q"]),
-        "north_error_m": north, "east_error_m": east, "position_error_m": pos,
+        "north_error_m": north,
+        "east_error_m": east,
+        "position_error_m": pos,
         "north_sigma_m": np.sqrt(P[:, es.DLAT, es.DLAT]) * r_m,
         "east_sigma_m": np.sqrt(P[:, es.DLON, es.DLON]) * r_n * np.cos(truth.lat),
         "nees": metrics.nees(rec, truth),
     }
     estimate = x.copy()
-    estimate[:, es.ACC] += rec["bias_a"][:, : es.ACC.stop - es.ACC.start]  # fed-back IMU biases: compensation + residual
+    estimate[:, es.ACC] += rec["bias_a"][
+        :, : es.ACC.stop - es.ACC.start
+    ]  # fed-back IMU biases: compensation + residual
     estimate[:, es.GYRO] += rec["bias_g"]
     sigma = np.sqrt(np.diagonal(P, axis1=1, axis2=2))
     truths = true_error_states(exp, s, t)
@@ -68,15 +76,18 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
         if name in truths:
             out[f"true_{name}"] = truths[name]
     cum = rec.get("nis")
-    if cum is not None and cum.ndim == 3:  # each record interval's NIS sum and update count (navbench.scoring.consistency)
+    if (
+        cum is not None and cum.ndim == 3
+    ):  # each record interval's NIS sum and update count (navbench.scoring.consistency)
         per = np.diff(cum, axis=0, prepend=np.zeros((1,) + cum.shape[1:]))
         for j, sensor in enumerate(r.aiding):
             out[f"nis_{sensor.key}"], out[f"nis_updates_{sensor.key}"] = per[:, j, 0], per[:, j, 1]
-    sensor_names = es.STATE_NAMES[es.NAV.stop:]
+    sensor_names = es.STATE_NAMES[es.NAV.stop :]
     # a replay's reference, or a sensor out over the whole run, may not know them
     if all(n in truths and np.isfinite(truths[n]).all() for n in sensor_names):
-        out["nees_17"] = metrics.nees_all(rec, truth, np.column_stack([truths[n] for n in sensor_names]),
-                                          estimate[:, es.NAV.stop:])
+        out["nees_17"] = metrics.nees_all(
+            rec, truth, np.column_stack([truths[n] for n in sensor_names]), estimate[:, es.NAV.stop :]
+        )
     return out
 
 
@@ -118,10 +129,23 @@ def run_metrics(exp: Experiment, r: RunResult, ser: dict) -> dict:
     m["mean_nees"] = m["mean_nees_7"]
     m.update(mean_nis(exp, r, cfg.eval_start_s))
     m["nees_in_band"] = bool(m["mean_nees_7_band"][0] <= m["mean_nees_7"] <= m["mean_nees_7_band"][1])
-    when, reason = metrics.divergence(ser["t_s"], ser["position_error_m"], ser["nees"], cfg.eval_start_s,
-                                      cfg.divergence_error_m, cfg.divergence_nees, cfg.divergence_window_s,
-                                      cfg.divergence_nees_from_s)
+    when, reason = metrics.divergence(
+        ser["t_s"],
+        ser["position_error_m"],
+        ser["nees"],
+        cfg.eval_start_s,
+        cfg.divergence_error_m,
+        cfg.divergence_nees,
+        cfg.divergence_window_s,
+        cfg.divergence_nees_from_s,
+    )
     failure = r.failure or reason
     diverged_at = when if not r.failure else None
-    return {"metrics": m, "cases": r.cases, "fusion_tick_s": r.tick_s, "diverged": bool(failure),
-            "failure": failure, "diverged_at_s": diverged_at}
+    return {
+        "metrics": m,
+        "cases": r.cases,
+        "fusion_tick_s": r.tick_s,
+        "diverged": bool(failure),
+        "failure": failure,
+        "diverged_at_s": diverged_at,
+    }
