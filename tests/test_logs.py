@@ -78,43 +78,66 @@ def assert_printed(actual, expected, fmt: str = nb_mcap.NUM):
 _TYPES = {"object": dict, "array": list, "string": str, "boolean": bool, "null": type(None)}
 
 
-def schema_errors(value, schema: dict, where: str = "$") -> list[str]:
+def _is_kind(value, kind: str) -> bool:
+    if kind == "number":
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind == "integer":
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, _TYPES[kind])
+
+
+def _choice_errors(value, schema: dict, where: str) -> list[str]:
+    """oneOf and const."""
     errs = []
     if "oneOf" in schema:
         if sum(not schema_errors(value, s, where) for s in schema["oneOf"]) != 1:
             errs.append(f"{where}: matches not exactly one of oneOf")
     if "const" in schema and not (value == schema["const"] and type(value) is type(schema["const"])):
         errs.append(f"{where}: {value!r} != const {schema['const']!r}")
+    return errs
+
+
+def _object_errors(value: dict, schema: dict, where: str) -> list[str]:
+    props = schema.get("properties", {})
+    errs = [f"{where}: missing {k}" for k in schema.get("required", []) if k not in value]
+    if schema.get("additionalProperties") is False:
+        errs += [f"{where}: unexpected {k}" for k in value if k not in props]
+    for k, v in value.items():
+        if k in props:
+            errs += schema_errors(v, props[k], f"{where}.{k}")
+    return errs
+
+
+def _array_errors(value: list, schema: dict, where: str) -> list[str]:
+    errs = []
+    if len(value) < schema.get("minItems", 0) or len(value) > schema.get("maxItems", 1 << 60):
+        errs.append(f"{where}: {len(value)} items")
+    for i, v in enumerate(value):
+        errs += schema_errors(v, schema.get("items", {}), f"{where}[{i}]")
+    return errs
+
+
+def _bound_errors(value, schema: dict, where: str) -> list[str]:
+    errs = []
+    if "minimum" in schema and value < schema["minimum"]:
+        errs.append(f"{where}: {value} < {schema['minimum']}")
+    if "maximum" in schema and value > schema["maximum"]:
+        errs.append(f"{where}: {value} > {schema['maximum']}")
+    return errs
+
+
+def schema_errors(value, schema: dict, where: str = "$") -> list[str]:
+    errs = _choice_errors(value, schema, where)
     if "type" in schema:
         kinds = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
-
-        def is_kind(k):
-            if k == "number":
-                return isinstance(value, (int, float)) and not isinstance(value, bool)
-            if k == "integer":
-                return isinstance(value, int) and not isinstance(value, bool)
-            return isinstance(value, _TYPES[k])
-
-        if not any(is_kind(k) for k in kinds):
+        if not any(_is_kind(value, k) for k in kinds):
             return errs + [f"{where}: {value!r} is not of type {kinds}"]
     if isinstance(value, dict):
-        props = schema.get("properties", {})
-        errs += [f"{where}: missing {k}" for k in schema.get("required", []) if k not in value]
-        if schema.get("additionalProperties") is False:
-            errs += [f"{where}: unexpected {k}" for k in value if k not in props]
-        for k, v in value.items():
-            if k in props:
-                errs += schema_errors(v, props[k], f"{where}.{k}")
+        errs += _object_errors(value, schema, where)
     if isinstance(value, list):
-        if len(value) < schema.get("minItems", 0) or len(value) > schema.get("maxItems", 1 << 60):
-            errs.append(f"{where}: {len(value)} items")
-        for i, v in enumerate(value):
-            errs += schema_errors(v, schema.get("items", {}), f"{where}[{i}]")
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        if "minimum" in schema and value < schema["minimum"]:
-            errs.append(f"{where}: {value} < {schema['minimum']}")
-        if "maximum" in schema and value > schema["maximum"]:
-            errs.append(f"{where}: {value} > {schema['maximum']}")
+        errs += _array_errors(value, schema, where)
+    if _is_kind(value, "number"):
+        errs += _bound_errors(value, schema, where)
     return errs
 
 

@@ -1,4 +1,4 @@
-"""A run as MCAP (Foxglove): JSON messages, each topic with its JSON schema, zstd chunks.
+"""A run as MCAP (Foxglove): JSON messages, each topic with its JSON schema (mcap_schemas), zstd chunks.
 
 Numbers are written with the precision they carry (docs/logs.md, Size and cost): DIGITS
 significant digits, latitude/longitude to 1e-9 deg (0.1 mm), pseudo-ranges to 1 mm, times to
@@ -26,6 +26,13 @@ from mcap.writer import CompressionType, IndexType, Writer
 
 from navbench import config, store
 from navbench.config import Experiment
+from navbench.logs.mcap_schemas import (
+    LOCATION_FIX,
+    POSITION_ERROR_KEYS,
+    POSITION_ERRORS,
+    error_states_schema,
+    raw_schema,
+)
 from navbench.models.error_state import STATE_NAMES
 from navbench.sensors import registry
 from navbench.sensors.aiding import LogTopic, Samples
@@ -39,97 +46,6 @@ PRECISION = {"num": NUM, "lat_lon": LAT_LON, "range": RANGE, "time": TIME}  # of
 
 CHUNK_BYTES = 1 << 20  # uncompressed bytes per chunk (larger ones measured no smaller)
 INDEXES = IndexType.ALL  # MessageIndex records too (16 B a message): @mcap/core's McapIndexedReader needs them
-
-_TIME = {
-    "type": "object", "title": "time",
-    "properties": {"sec": {"type": "integer", "minimum": 0},
-                   "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999}},
-    "required": ["sec", "nsec"],
-}
-_NUM = {"type": ["number", "null"]}  # null where the value is not finite
-
-# foxglove.LocationFix as Foxglove publishes it (schemas/jsonschema/LocationFix.json), less
-# its optional metadata field.
-LOCATION_FIX = {
-    "title": "foxglove.LocationFix",
-    "description": "A navigation satellite fix for any Global Navigation Satellite System",
-    "type": "object",
-    "properties": {
-        "timestamp": _TIME,
-        "frame_id": {"type": "string"},
-        "latitude": {"type": "number", "description": "Latitude in degrees"},
-        "longitude": {"type": "number", "description": "Longitude in degrees"},
-        "altitude": {"type": "number", "description": "Altitude in meters"},
-        "position_covariance": {"type": "array", "items": {"type": "number"}, "minItems": 9, "maxItems": 9,
-                                "description": "ENU covariance (m^2), row-major"},
-        "position_covariance_type": {"title": "foxglove.PositionCovarianceType",
-                                     "oneOf": [{"title": "UNKNOWN", "const": 0}, {"title": "APPROXIMATED", "const": 1},
-                                               {"title": "DIAGONAL_KNOWN", "const": 2}, {"title": "KNOWN", "const": 3}]},
-        "heading": {"type": "number", "description": "Heading (yaw angle), in radians, measured clockwise from north"},
-        "velocity": {"title": "foxglove.Vector3", "type": "object",
-                     "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}},
-                     "required": ["x", "y", "z"], "description": "Velocity in local ENU frame in m/s"},
-        "color": {"title": "foxglove.Color", "type": "object",
-                  "properties": {c: {"type": "number"} for c in "rgba"}, "required": list("rgba")},
-    },
-    "required": ["timestamp", "frame_id", "latitude", "longitude", "altitude", "position_covariance",
-                 "position_covariance_type"],
-}
-
-POSITION_ERROR_KEYS = ("north_m", "east_m", "position_m", "north_3sigma_m", "east_3sigma_m", "position_3sigma_m", "nees")
-POSITION_ERRORS = {
-    "title": "navbench.PositionErrors",
-    "description": "Position errors (estimate minus truth) with 3-sigma bounds from the fused covariance; "
-                   "position_3sigma_m = 3 sqrt(sigma_N^2 + sigma_E^2); NEES of the 7 navigation states",
-    "type": "object",
-    "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, **{k: _NUM for k in POSITION_ERROR_KEYS}},
-    "required": ["timestamp", "t_s", *POSITION_ERROR_KEYS],
-    "additionalProperties": False,
-}
-
-_STATE = {
-    "type": "object",
-    "properties": {"estimate": _NUM, "sigma": _NUM, "truth": _NUM},
-    "required": ["estimate", "sigma"],
-    "additionalProperties": False,
-}
-
-
-def error_states_schema(truth_names) -> dict:
-    props = {}
-    for name in STATE_NAMES:
-        state = dict(_STATE)
-        if name in truth_names:
-            state["required"] = ["estimate", "sigma", "truth"]
-        props[name] = state
-    return {
-        "title": "navbench.ErrorStates",
-        "description": "The 17 error states (docs/series.md): fed-back estimate, its 1-sigma, and the true value where known",
-        "type": "object",
-        "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, **props},
-        "required": ["timestamp", "t_s", *STATE_NAMES],
-        "additionalProperties": False,
-    }
-
-
-def raw_schema(raw: LogTopic) -> dict:
-    """The JSON schema of a sensor's raw topic (navbench.sensors.aiding.LogTopic)."""
-    props = {}
-    for name, values, *_ in raw.fields:
-        if isinstance(values, tuple):
-            props[name] = {"type": "array", "items": {"type": "string"}, "minItems": len(values), "maxItems": len(values)}
-        elif np.ndim(values) == 2:
-            props[name] = {"type": "array", "items": _NUM, "minItems": np.shape(values)[1], "maxItems": np.shape(values)[1]}
-        else:
-            props[name] = _NUM
-    return {
-        "title": raw.title,
-        "description": raw.description,
-        "type": "object",
-        "properties": {"timestamp": _TIME, "t_s": {"type": "number"}, "arrival_s": {"type": "number"}, **props},
-        "required": ["timestamp", "t_s", "arrival_s", *props],
-        "additionalProperties": False,
-    }
 
 
 def _ns(t_s: np.ndarray) -> np.ndarray:
@@ -204,11 +120,14 @@ def _fixes(ser: dict, who: str, height_m: float, color: dict) -> tuple[np.ndarra
     cov = _json_arrays(np.column_stack([cols[:, 5], z, z, z, cols[:, 6], z, z, z, z]))
     fields = [
         ("frame_id", _const(json.dumps("truth" if who == "truth" else "estimate"), n)),
-        ("latitude", _json_numbers(cols[:, 0], LAT_LON)), ("longitude", _json_numbers(cols[:, 1], LAT_LON)),
+        ("latitude", _json_numbers(cols[:, 0], LAT_LON)),
+        ("longitude", _json_numbers(cols[:, 1], LAT_LON)),
         ("altitude", _const(repr(float(height_m)), n)),
-        ("position_covariance", cov), ("position_covariance_type", _const(str(cov_type), n)),
+        ("position_covariance", cov),
+        ("position_covariance_type", _const(str(cov_type), n)),
         ("heading", _json_numbers(cols[:, 2])),
-        ("velocity.x", _json_numbers(cols[:, 3])), ("velocity.y", _json_numbers(cols[:, 4])),
+        ("velocity.x", _json_numbers(cols[:, 3])),
+        ("velocity.y", _json_numbers(cols[:, 4])),
         ("velocity.z", _const("0.0", n)),
         ("color", _const(json.dumps(color, separators=(",", ":")), n)),
     ]
@@ -218,8 +137,12 @@ def _fixes(ser: dict, who: str, height_m: float, color: dict) -> tuple[np.ndarra
 def _position_errors(ser: dict) -> list[bytes]:
     sn, se = ser["north_sigma_m"], ser["east_sigma_m"]
     cols = {
-        "north_m": ser["north_error_m"], "east_m": ser["east_error_m"], "position_m": ser["position_error_m"],
-        "north_3sigma_m": 3.0 * sn, "east_3sigma_m": 3.0 * se, "position_3sigma_m": 3.0 * np.hypot(sn, se),
+        "north_m": ser["north_error_m"],
+        "east_m": ser["east_error_m"],
+        "position_m": ser["position_error_m"],
+        "north_3sigma_m": 3.0 * sn,
+        "east_3sigma_m": 3.0 * se,
+        "position_3sigma_m": 3.0 * np.hypot(sn, se),
         "nees": ser["nees"],
     }
     fields = [("t_s", _json_numbers(ser["t_s"], TIME))] + [(k, _json_numbers(cols[k])) for k in POSITION_ERROR_KEYS]
@@ -251,8 +174,10 @@ def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict
     """Every topic as (schema, log_time ns, publish_time ns, encoded messages); ser already decimated."""
     out = {}
     height = float(exp.trajectory.height_m) if exp.recording is None else 0.0  # a replay: height is item 3 of issue 21
-    for topic, who, color in (("/truth/fix", "truth", {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}),
-                              ("/estimate/fix", "est", {"r": 0.9, "g": 0.2, "b": 0.1, "a": 1.0})):
+    for topic, who, color in (
+        ("/truth/fix", "truth", {"r": 0.1, "g": 0.7, "b": 0.2, "a": 1.0}),
+        ("/estimate/fix", "est", {"r": 0.9, "g": 0.2, "b": 0.1, "a": 1.0}),
+    ):
         ns, msgs = _fixes(ser, who, height, color)
         out[topic] = (LOCATION_FIX, ns, ns, msgs)
     ns = _ns(ser["t_s"])
@@ -272,8 +197,13 @@ def topics(exp: Experiment, ser: dict, streams: Streams) -> dict[str, tuple[dict
 
 def metadata(exp: Experiment, run_index: int | None) -> dict[str, str]:
     """The "navbench" metadata record (MCAP metadata values are strings)."""
-    return {"config_yaml": config.dump(exp), "experiment": exp.name, "row": exp.row, "seed": str(exp.seed),
-            "run_index": "" if run_index is None else str(run_index)}
+    return {
+        "config_yaml": config.dump(exp),
+        "experiment": exp.name,
+        "row": exp.row,
+        "seed": str(exp.seed),
+        "run_index": "" if run_index is None else str(run_index),
+    }
 
 
 def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: int | None = None) -> Path:
@@ -283,8 +213,9 @@ def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: i
     tops = topics(exp, ser, streams)
     with store.atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            w = Writer(fh, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD, index_types=INDEXES,
-                       enable_data_crcs=True)
+            w = Writer(
+                fh, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD, index_types=INDEXES, enable_data_crcs=True
+            )
             w.start(profile=PROFILE, library="navbench")
             chan_ids, times, pubs, chans, datas = [], [], [], [], []
             for topic, (schema, log_ns, pub_ns, msgs) in tops.items():
@@ -300,8 +231,9 @@ def write(path: Path, exp: Experiment, ser: dict, streams: Streams, run_index: i
             seq = {cid: 0 for cid in chan_ids}
             for i in order.tolist():
                 c = int(chan[i])
-                w.add_message(channel_id=c, log_time=int(log_ns[i]), publish_time=int(pub_ns[i]), data=datas[i],
-                              sequence=seq[c])
+                w.add_message(
+                    channel_id=c, log_time=int(log_ns[i]), publish_time=int(pub_ns[i]), data=datas[i], sequence=seq[c]
+                )
                 seq[c] += 1
             w.add_metadata(METADATA_NAME, metadata(exp, run_index))
             w.finish()
