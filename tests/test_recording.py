@@ -15,7 +15,7 @@ from navbench import config
 from navbench.cli import main as cli
 from navbench.physics.trajectory import Motion
 from navbench.pipeline import batch_file, execute
-from navbench.recordings import recording, recording_csv, replay
+from navbench.recordings import recording, recording_csv, recording_meta, replay
 from navbench.scoring import golden
 from navbench.sensors import simulation
 
@@ -142,7 +142,7 @@ def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
         return head, [[cols[c][i] for c in head] for i in range(len(rows))]
     _edit(folder / "imu.csv", to_frd)
     for change in (lambda m: m["imu"].update(axes="FRD"),
-                   lambda m: m["imu"].update(axes="RFU", mounting_rotation=recording.AXES["FRD"].tolist())):
+                   lambda m: m["imu"].update(axes="RFU", mounting_rotation=recording_meta.AXES["FRD"].tolist())):
         edit_recording_yaml(change)(folder)
         _, twin = replay.streams(exp)
         np.testing.assert_array_equal(twin.dtheta_rad, rfu.dtheta_rad)

@@ -18,7 +18,7 @@ from navbench.imports import ros2_frames as frames
 from navbench.imports import ros2_msgs as msgs
 from navbench.imports.ros2 import DEG, DIAGONAL_KNOWN, NS, SERVICE_COMPASS, TOPICS, TYPES, Origin, plane_of
 from navbench.physics import earth
-from navbench.recordings import recording
+from navbench.recordings import recording, recording_meta
 from navbench.sensors.aiding import column
 
 BODY, WORLD = "base_link", "odom"  # the frame ids (REP-105)
@@ -42,7 +42,7 @@ def _imu(rec: recording.Recording, stamps):
     """The IMU's Imu messages: rates in FLU axes (an irregular IMU's increments over their own
     intervals), the stated noise as covariances (no orientation)."""
     imu, table = rec.meta.imu, rec.tables[recording.IMU]
-    axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
+    axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording_meta.AXES[imu.axes])
     t = column(table, "t_s")
     scale = (
         1.0
@@ -51,7 +51,7 @@ def _imu(rec: recording.Recording, stamps):
     )
     rot, force = (
         (np.column_stack([column(table, q.format(a)) for a in "xyz"]) * scale) @ axes.T @ frames.FLU
-        for q in recording.IMU_COLUMNS[imu.quantity]
+        for q in recording_meta.IMU_COLUMNS[imu.quantity]
     )
     cov = {}
     for key, field, per_s in (

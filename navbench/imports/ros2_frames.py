@@ -10,7 +10,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from navbench.physics import earth
-from navbench.recordings.recording import AXES
+from navbench.recordings.recording_meta import AXES
 
 FLU = AXES["FLU"]  # RFU = FLU @ (a vector in FLU axes)
 

@@ -2,8 +2,9 @@
 reference.csv, and <section>.csv of each aiding sensor: beidou.csv, dvl.csv, bdfix.csv), the
 format `navbench simulate` writes and a run config's `recording:` replays (navbench.recordings.replay).
 
-Every file is checked when read; a bad one is one ConfigError line naming the file, the column
-and the data row (1 = the first line after the header). JAX-free: `validate` reads recordings.
+Every file is checked when read (recording.yaml by navbench.recordings.recording_meta); a bad one
+is one ConfigError line naming the file, the column and the data row (1 = the first line after the
+header). JAX-free: `validate` reads recordings.
 """
 
 from __future__ import annotations
@@ -12,46 +13,47 @@ import functools
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal, NamedTuple, Optional
+from typing import Any, NamedTuple
 
 import numpy as np
 import yaml
-from pydantic import Field, ValidationError
 
 from navbench import store
-from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment, Section, validation_message
-from navbench.config.base import KeyedError, NonNegFloat, PositiveFloat, Vec3
-from navbench.config.files import parse_yaml
+from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment
 from navbench.config.schedule import (
     TIME_TOLERANCE_S,  # also how far a regular IMU's sample time may be from k / imu.rate_hz
 )
 from navbench.recordings.recording_csv import fail as _fail
 from navbench.recordings.recording_csv import read_csv
+from navbench.recordings.recording_meta import FORMAT, IMU_COLUMNS, META, NOISE_KEYS, ImuMeta, Meta, read_meta
 from navbench.sensors.aiding import MissingColumn, Table, column
 
-META = "recording.yaml"
-FORMAT = "navbench-recording-1"
 IMU, REFERENCE = "imu", "reference"  # imu.csv, reference.csv
 MAX_INTERVAL_SAMPLES = 2.5  # the longest IMU interval accepted, in nominal intervals (imu.max_interval_s unset)
-REFERENCE_COLUMNS = ("t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_rad", "roll_rad",
-                     "heading_rad")  # each angle as _rad or _deg (truth.csv's layout)
-IMU_COLUMNS = {"increments": ("dtheta_{}_rad", "dv_{}_mps"), "rates": ("omega_{}_radps", "f_{}_mps2")}
-AXES = {"RFU": np.eye(3), "FRD": np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]]),
-        "FLU": np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]])}  # RFU body axes = AXES[name] @ the IMU's axes
-# the stated noise a recording may carry, by config section (the keys the replayed run takes where its config
-# does not set them)
-NOISE_KEYS = {"imu": ("arw_deg_per_sqrt_h", "vrw_g0_per_sqrt_hz"),
-              "beidou": ("pseudorange_noise_m", "pseudorange_rate_noise_mps"),
-              "dvl": ("speed_noise_mps", "drift_angle_noise_deg"), "bdfix": ("noise_m",)}
+REFERENCE_COLUMNS = (
+    "t_s",
+    "lat_rad",
+    "lon_rad",
+    "h_m",
+    "vE_mps",
+    "vN_mps",
+    "vU_mps",
+    "pitch_rad",
+    "roll_rad",
+    "heading_rad",
+)  # each angle as _rad or _deg (truth.csv's layout)
 MAX_RATE_RADPS, MAX_FORCE_MPS2 = 35.0, 500.0  # a 2000 deg/s gyro, a 50 g accelerometer
 # (column name pattern, lowest, highest, what): values outside cannot be right (wrong units, or garbage)
 PLAUSIBLE = (
     (r"t_s|arrival_s", 0.0, math.inf, "a time since the time origin"),
-    (r"lat_deg", -90.0, 90.0, "a latitude in degrees"), (r"lat_rad", -math.pi / 2, math.pi / 2, "a latitude in radians"),
-    (r"lon_deg", -180.0, 360.0, "a longitude in degrees"), (r"lon_rad", -math.pi, 2 * math.pi, "a longitude in radians"),
+    (r"lat_deg", -90.0, 90.0, "a latitude in degrees"),
+    (r"lat_rad", -math.pi / 2, math.pi / 2, "a latitude in radians"),
+    (r"lon_deg", -180.0, 360.0, "a longitude in degrees"),
+    (r"lon_rad", -math.pi, 2 * math.pi, "a longitude in radians"),
     (r"h_m", -12_000.0, 100_000.0, "a height in metres"),
     (r"v[ENU]_mps|speed_mps|v_forward_mps|v_right_mps", -300.0, 300.0, "a vehicle's speed in m/s"),
-    (r"pitch_deg", -90.0, 90.0, "a pitch in degrees"), (r"pitch_rad", -math.pi / 2, math.pi / 2, "a pitch in radians"),
+    (r"pitch_deg", -90.0, 90.0, "a pitch in degrees"),
+    (r"pitch_rad", -math.pi / 2, math.pi / 2, "a pitch in radians"),
     (r"roll_deg|drift_angle_deg", -180.0, 180.0, "an angle in degrees"),
     (r"roll_rad|drift_angle_rad", -math.pi, math.pi, "an angle in radians"),
     (r"heading_deg", -360.0, 360.0, "a heading in degrees"),
@@ -62,82 +64,12 @@ PLAUSIBLE = (
 )
 
 
-class ImuMeta(Section):
-    """The IMU of a recording: its nominal rate, the longest interval between samples that is not
-    a gap (default 2.5 / rate_hz), axes (or a mounting rotation), increments or rates, noise."""
-
-    rate_hz: PositiveFloat
-    max_interval_s: Optional[PositiveFloat] = None
-    axes: Literal[tuple(AXES)] = "RFU"
-    mounting_rotation: Optional[Annotated[list[Vec3], Field(min_length=3, max_length=3)]] = None
-    quantity: Literal[tuple(IMU_COLUMNS)] = "increments"
-    noise: dict[str, Any] = {}
-
-
-class StreamMeta(Section):
-    """An aiding stream's nominal sampling (its rows are the samples), its clock's offset from the
-    IMU's, its stated noise, and for Beidou the satellites its pseudo-ranges are of."""
-
-    interval_s: PositiveFloat
-    phase_s: NonNegFloat = 0.0
-    latency_s: NonNegFloat = 0.0
-    clock_offset_s: float = 0.0  # the stream's time stamps minus the IMU's clock
-    noise: dict[str, Any] = {}
-    satellites: Optional[list[dict[str, Any]]] = None
-
-
-class Meta(Section):
-    """recording.yaml."""
-
-    format: Literal[FORMAT]
-    time_origin: str
-    provenance: str = ""
-    licence: str = ""
-    lever_arms_m: dict[Literal["gnss", "dvl"], Vec3] = {}
-    imu: ImuMeta
-    streams: dict[str, StreamMeta] = {}
-
-
 class Recording(NamedTuple):
     """A checked recording: its folder, recording.yaml and every CSV by name (imu, reference, beidou, ...)."""
 
     folder: Path
     meta: Meta
     tables: dict[str, Table]
-
-
-def _check_meta(meta: Meta) -> None:
-    r = meta.imu.mounting_rotation
-    if r is not None and not (np.allclose(np.array(r) @ np.array(r).T, np.eye(3), atol=1e-9) and np.linalg.det(r) > 0):
-        raise KeyedError("imu.mounting_rotation", f"must be a rotation matrix (orthonormal, determinant +1), got {r}")
-    sections = {"imu": Experiment.model_fields["imu"].annotation,
-                **{s: Experiment.model_fields[s].annotation for s in SENSOR_SECTIONS.values()}}
-    for name, noise in [("imu", meta.imu.noise)] + [(s, m.noise) for s, m in meta.streams.items()]:
-        if name not in sections:
-            raise KeyedError(f"streams.{name}", f"no such aiding sensor section (one of {', '.join(SENSOR_SECTIONS.values())})")
-        for key in noise:
-            if key not in NOISE_KEYS.get(name, ()):
-                raise KeyedError(f"{'imu' if name == 'imu' else 'streams.' + name}.noise.{key}",
-                                  f"not a stated noise of {name} ({', '.join(NOISE_KEYS.get(name, ())) or 'none'})")
-
-
-def read_meta(folder: Path) -> Meta:
-    """recording.yaml of a recording folder, checked (one ConfigError line naming the file and key)."""
-    path = Path(folder) / META
-    if not Path(folder).is_dir():
-        raise ConfigError(f"{folder}: recording: not a folder")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
-    try:
-        meta = Meta.model_validate(parse_yaml(text, str(path)) or {})
-        _check_meta(meta)
-    except ValidationError as exc:
-        raise ConfigError(f"{path}: {': '.join(validation_message(exc))}") from None
-    except KeyedError as exc:
-        raise ConfigError(f"{path}: {exc.key}: {exc.msg}") from None
-    return meta
 
 
 def _check_times(path: Path, table: Table) -> None:
@@ -158,7 +90,12 @@ def _check_times(path: Path, table: Table) -> None:
                 out = (table.data[:, j] < lo) | (table.data[:, j] > hi)
                 if out.any():
                     k = int(np.argmax(out))
-                    _fail(path, name, k + 1, f"{float(table.data[k, j])!r} cannot be {what} ([{lo:g}, {hi:g}]): wrong units?")
+                    _fail(
+                        path,
+                        name,
+                        k + 1,
+                        f"{float(table.data[k, j])!r} cannot be {what} ([{lo:g}, {hi:g}]): wrong units?",
+                    )
     if "arrival_s" in table.columns:
         late = table.data[:, table.columns.index("arrival_s")] < t
         if late.any():
@@ -188,12 +125,22 @@ def _check_imu(path: Path, table: Table, imu: ImuMeta) -> None:
     if not regular(t, imu.rate_hz):
         longest = imu.max_interval_s or MAX_INTERVAL_SAMPLES * dt
         if t[0] > dt + TIME_TOLERANCE_S:
-            _fail(path, "t_s", 1, f"the first sample at t = {float(t[0])!r} s covers the {dt:g} s (1 / imu.rate_hz) "
-                                  "before it, which must start by t = 0 s")
+            _fail(
+                path,
+                "t_s",
+                1,
+                f"the first sample at t = {float(t[0])!r} s covers the {dt:g} s (1 / imu.rate_hz) "
+                "before it, which must start by t = 0 s",
+            )
         if (step > longest + TIME_TOLERANCE_S).any():
             k = int(np.argmax(step > longest + TIME_TOLERANCE_S))
-            _fail(path, "t_s", k + 1, f"a gap of {step[k]:.6g} s before t = {float(t[k])!r} s (longer than "
-                                      f"imu.max_interval_s, {longest:g} s)")
+            _fail(
+                path,
+                "t_s",
+                k + 1,
+                f"a gap of {step[k]:.6g} s before t = {float(t[k])!r} s (longer than "
+                f"imu.max_interval_s, {longest:g} s)",
+            )
     scale = step if imu.quantity == "increments" else np.ones_like(t)
     for kind, bound in ((rot, MAX_RATE_RADPS), (force, MAX_FORCE_MPS2)):
         for a in "xyz":
@@ -201,13 +148,20 @@ def _check_imu(path: Path, table: Table, imu: ImuMeta) -> None:
             v = table.data[:, table.columns.index(name)] / scale
             if (np.abs(v) > bound).any():
                 k = int(np.argmax(np.abs(v) > bound))
-                _fail(path, name, k + 1, f"{v[k]:.6g} per second exceeds {bound:g} ({'rad/s' if kind == rot else 'm/s^2'}): "
-                                         f"wrong units, or not imu.quantity {imu.quantity}?")
+                _fail(
+                    path,
+                    name,
+                    k + 1,
+                    f"{v[k]:.6g} per second exceeds {bound:g} ({'rad/s' if kind == rot else 'm/s^2'}): "
+                    f"wrong units, or not imu.quantity {imu.quantity}?",
+                )
     f = np.linalg.norm(table.data[:, [table.columns.index(force.format(a)) for a in "xyz"]], axis=1) / scale
     if not 5.0 <= float(np.mean(f)) <= 15.0:
         name = force.format("x").replace("_x_", "_*_")
-        raise ConfigError(f"{path}: columns {name}: the mean specific force is {np.mean(f):.4g} m/s^2, not gravity's "
-                          f"(about 9.8): wrong units, or not imu.quantity {imu.quantity}?")
+        raise ConfigError(
+            f"{path}: columns {name}: the mean specific force is {np.mean(f):.4g} m/s^2, not gravity's "
+            f"(about 9.8): wrong units, or not imu.quantity {imu.quantity}?"
+        )
 
 
 def read(folder) -> Recording:
@@ -215,7 +169,11 @@ def read(folder) -> Recording:
     the streams recording.yaml lists (each with its <section>.csv); kept for the next read while
     its files are unchanged."""
     folder = Path(folder).resolve()
-    stamp = tuple((p.name, p.stat().st_mtime_ns, p.stat().st_size) for p in sorted(folder.glob("*"))) if folder.is_dir() else ()
+    stamp = (
+        tuple((p.name, p.stat().st_mtime_ns, p.stat().st_size) for p in sorted(folder.glob("*")))
+        if folder.is_dir()
+        else ()
+    )
     return _read(folder, stamp)
 
 
@@ -228,7 +186,9 @@ def _read(folder: Path, stamp: tuple) -> Recording:
         if not path.is_file():
             if name == REFERENCE:
                 continue
-            raise ConfigError(f"{path}: file not found" + (f" (recording.yaml lists streams.{name})" if name != IMU else ""))
+            raise ConfigError(
+                f"{path}: file not found" + (f" (recording.yaml lists streams.{name})" if name != IMU else "")
+            )
         tables[name] = read_csv(path)
         _check_times(path, tables[name])
     _check_imu(folder / f"{IMU}.csv", tables[IMU], meta.imu)
@@ -242,8 +202,10 @@ def _check_reference(path: Path, table: Table) -> None:
         try:
             column(table, name)
         except MissingColumn:
-            raise ConfigError(f"{path}: column {name}: missing" + (" (or give it as "
-                              f"{name.removesuffix('_rad')}_deg)" if name.endswith("_rad") else "")) from None
+            raise ConfigError(
+                f"{path}: column {name}: missing"
+                + (f" (or give it as {name.removesuffix('_rad')}_deg)" if name.endswith("_rad") else "")
+            ) from None
     if table.data[0, table.columns.index("t_s")] != 0.0:
         _fail(path, "t_s", 1, "the reference must start at t = 0 s (a replay starts from it)")
 
@@ -280,18 +242,30 @@ def run_keys(meta: Meta) -> dict[str, Any]:
 def stated_noise(meta: Meta) -> dict[str, Any]:
     """The recording's stated noise and its streams' clock offsets by key path (a run takes each
     where its config does not set it: a sweep of clock_offset_s can look for the right one)."""
-    return {f"imu.{k}": v for k, v in meta.imu.noise.items()} | {
-        f"{name}.{k}": v for name, s in meta.streams.items() for k, v in s.noise.items()} | {
-        f"{name}.clock_offset_s": s.clock_offset_s for name, s in meta.streams.items() if s.clock_offset_s}
+    return (
+        {f"imu.{k}": v for k, v in meta.imu.noise.items()}
+        | {f"{name}.{k}": v for name, s in meta.streams.items() for k, v in s.noise.items()}
+        | {f"{name}.clock_offset_s": s.clock_offset_s for name, s in meta.streams.items() if s.clock_offset_s}
+    )
 
 
 def describe(exp: Experiment, streams: list[str], provenance: str, licence: str) -> dict:
     """recording.yaml of a simulated run (its streams: the config sections of the aiding CSVs)."""
     imu = exp.imu.model_dump(mode="json")
-    out = {"format": FORMAT, "time_origin": "t_s = 0 s at the start of the simulated run", "provenance": provenance,
-           "licence": licence, "lever_arms_m": {"gnss": list(exp.bdfix.lever_arm_m), "dvl": list(exp.dvl.lever_arm_m)},
-           "imu": {"rate_hz": exp.imu.rate_hz, "axes": "RFU", "quantity": "increments",
-                   "noise": {k: imu[k] for k in NOISE_KEYS["imu"]}}, "streams": {}}
+    out = {
+        "format": FORMAT,
+        "time_origin": "t_s = 0 s at the start of the simulated run",
+        "provenance": provenance,
+        "licence": licence,
+        "lever_arms_m": {"gnss": list(exp.bdfix.lever_arm_m), "dvl": list(exp.dvl.lever_arm_m)},
+        "imu": {
+            "rate_hz": exp.imu.rate_hz,
+            "axes": "RFU",
+            "quantity": "increments",
+            "noise": {k: imu[k] for k in NOISE_KEYS["imu"]},
+        },
+        "streams": {},
+    }
     for name in streams:
         cfg = getattr(exp, name).model_dump(mode="json", exclude_none=True)
         s = {k: cfg[k] for k in ("interval_s", "phase_s", "latency_s")}
@@ -311,6 +285,7 @@ def write(folder: Path, exp: Experiment, tables: dict[str, Table], provenance: s
         store.write_csv(folder / f"{name}.csv", table.columns, table.data)
         paths.append(folder / f"{name}.csv")
     aiding = [n for n in tables if n in SENSOR_SECTIONS.values()]
-    store.atomic_write_bytes(folder / META, yaml.safe_dump(describe(exp, aiding, provenance, licence),
-                                                           sort_keys=False).encode())
+    store.atomic_write_bytes(
+        folder / META, yaml.safe_dump(describe(exp, aiding, provenance, licence), sort_keys=False).encode()
+    )
     return paths + [folder / META]

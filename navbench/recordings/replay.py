@@ -11,7 +11,7 @@ import numpy as np
 
 from navbench.config import SENSOR_SECTIONS, ConfigError, Experiment
 from navbench.physics.trajectory import Reference
-from navbench.recordings import recording
+from navbench.recordings import recording, recording_meta
 from navbench.sensors import draws, noise, registry, simulation
 from navbench.sensors.aiding import MissingColumn, Table, column, rows
 from navbench.sensors.simulation import Streams
@@ -38,8 +38,8 @@ def _imu(rec: recording.Recording, exp: Experiment):
             f"{rec.folder / 'imu.csv'}: {len(table.data)} samples ({t[-1]:g} s), fewer than "
             f"duration_s ({exp.duration_s:g} s) needs"
         )
-    rot, force = recording.IMU_COLUMNS[imu.quantity]
-    axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording.AXES[imu.axes])
+    rot, force = recording_meta.IMU_COLUMNS[imu.quantity]
+    axes = np.asarray(imu.mounting_rotation if imu.mounting_rotation is not None else recording_meta.AXES[imu.axes])
     regular = recording.regular(t, imu.rate_hz)
     scale = (
         1.0
