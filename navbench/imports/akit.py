@@ -184,16 +184,7 @@ def convert(
 ) -> tuple[dict, dict[str, recording.Table]]:
     """recording.yaml's content and the tables of the A-KIT trajectory folder (its files
     IMU_/GT_/DVL_trajectoryN.csv); the lags measured where not given."""
-    folder = Path(folder)
-    found = sorted(folder.glob("IMU_trajectory*.csv"))
-    if len(found) != 1:
-        raise ConfigError(
-            f"{folder}: IMU_trajectoryN.csv: file not found (an A-KIT trajectory folder)"
-            if not found
-            else f"{folder}: more than one IMU_trajectory*.csv"
-        )
-    name = found[0].stem.removeprefix("IMU_")
-    paths = {k: folder / f"{k}_{name}.csv" for k in ("IMU", "GT", "DVL")}
+    name, paths = _files(Path(folder))
     imu = read_csv(paths["IMU"], IMU_COLUMNS)
     gt = read_csv(paths["GT"], GT_COLUMNS)
     dvl = read_csv(paths["DVL"], DVL_COLUMNS)
@@ -241,19 +232,44 @@ def convert(
     on = (d_t >= 0.0) & (d_t <= end)
     if not on.any():
         raise ConfigError(f"{paths['DVL']}: no sample within the GT's span after the lag of {dvl_lag_s:+.2f} s")
-    at = lambda x: np.interp(d_t[on] + t0, gt_t, x)  # noqa: E731  the GT's roll and pitch at the DVL's times
+    dvl_table = _dvl_table(dvl[on, 1:4], d_t[on], t0, imu_t, gyro, gt_t, roll, pitch)
+    phase = round(float(d_t[on][0] % GT_INTERVAL_S), 2) % GT_INTERVAL_S
+    meta = _meta(name, k0, imu_lag_s, dvl_lag_s, measured, phase)
+    return meta, {"imu": imu_table, "reference": reference, "dvl": dvl_table}
+
+
+def _files(folder: Path) -> tuple[str, dict[str, Path]]:
+    """The trajectory's name (trajectoryN) and its IMU, GT and DVL files."""
+    found = sorted(folder.glob("IMU_trajectory*.csv"))
+    if len(found) != 1:
+        raise ConfigError(
+            f"{folder}: IMU_trajectoryN.csv: file not found (an A-KIT trajectory folder)"
+            if not found
+            else f"{folder}: more than one IMU_trajectory*.csv"
+        )
+    name = found[0].stem.removeprefix("IMU_")
+    return name, {k: folder / f"{k}_{name}.csv" for k in ("IMU", "GT", "DVL")}
+
+
+def _dvl_table(v_frd, d_t, t0, imu_t, gyro, gt_t, roll, pitch) -> recording.Table:
+    """dvl.csv: the DVL's velocities (FRD) at its times d_t (from t0 on the GT's clock) moved to the
+    IMU's point and levelled with the GT's roll and pitch into speed and drift angle."""
+    at = lambda x: np.interp(d_t + t0, gt_t, x)  # noqa: E731  the GT's roll and pitch at the DVL's times
     sp, cp, sr, cr = np.sin(at(pitch)), np.cos(at(pitch)), np.sin(at(roll)), np.cos(at(roll))
-    vx, vy, vz = at_the_imu(dvl[on, 1:4], imu_t, gyro, d_t[on] + t0).T
+    vx, vy, vz = at_the_imu(v_frd, imu_t, gyro, d_t + t0).T
     forward = cp * vx + sp * sr * vy + sp * cr * vz  # the FRD velocity levelled: along and across the heading
     right = cr * vy - sr * vz
     speed, angle = np.hypot(forward, right), np.arctan2(right, forward)
-    dvl_table = recording.Table(
+    return recording.Table(
         ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps", "drift_angle_rad"),
-        np.column_stack([d_t[on], d_t[on], speed, np.rad2deg(angle), forward, right, angle]),
+        np.column_stack([d_t, d_t, speed, np.rad2deg(angle), forward, right, angle]),
     )
-    phase = round(float(d_t[on][0] % GT_INTERVAL_S), 2) % GT_INTERVAL_S
+
+
+def _meta(name: str, k0: int, imu_lag_s: float, dvl_lag_s: float, measured: dict, phase: float) -> dict:
+    """recording.yaml's content: the corrections applied, the lags (given or measured), the streams."""
     how = lambda s, v: f"{v:+.2f} s ({'measured, correlation %.3f' % measured[s] if s in measured else 'given'})"  # noqa: E731
-    meta = {
+    return {
         "format": recording.FORMAT,
         "time_origin": f"t_s = 0 at the GT's row {k0 + 1} (the rows re-timed at {GT_INTERVAL_S:g} s)",
         "provenance": f"A-KIT (github.com/ansfl/A-KIT) {name}: IMU of commit bfab8a0, GT and DVL of 42af1b1 "
@@ -269,7 +285,6 @@ def convert(
         "imu": {"rate_hz": IMU_RATE_HZ, "axes": "FRD", "quantity": "rates"},
         "streams": {"dvl": {"interval_s": GT_INTERVAL_S, "phase_s": phase, "latency_s": 0.0}},
     }
-    return meta, {"imu": imu_table, "reference": reference, "dvl": dvl_table}
 
 
 def write(

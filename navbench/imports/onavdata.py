@@ -74,15 +74,7 @@ def convert(folder: Path, max_heading_sigma_deg: float = 0.2) -> tuple[dict, dic
     for name in ("position", "velocity"):
         if not np.array_equal(t[name]["SystemTov"], sys_t):
             raise ConfigError(f"{folder / f'n380-{name}.csv'}: column SystemTov: not the attitude file's epochs")
-    good = np.flatnonzero((mode == NAVIGATION_MODE) & (np.rad2deg(heading_sigma) <= max_heading_sigma_deg))
-    if not len(good):
-        raise ConfigError(
-            f"{folder}: no navigation epoch (InsMode {NAVIGATION_MODE}) with a heading sigma of at most "
-            f"{max_heading_sigma_deg:g} deg"
-        )
-    keep = np.arange(good[0], len(sys_t))
-    keep = keep[mode[keep] == NAVIGATION_MODE]
-    keep = keep[np.concatenate([[True], np.diff(sys_t[keep]) > 0])]
+    keep = _navigation_epochs(folder, sys_t, mode, heading_sigma, max_heading_sigma_deg)
     t0 = float(sys_t[keep[0]])
     reference = recording.Table(
         ("t_s", "lat_rad", "lon_rad", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_rad", "roll_rad", "heading_rad"),
@@ -101,38 +93,69 @@ def convert(folder: Path, max_heading_sigma_deg: float = 0.2) -> tuple[dict, dic
             ]
         ),
     )
+    imu = _imu(t["imu-nav"], t0)
+    fixes, noise_m = _fixes(t["gnss-pvt"], t0, reference.data[-1, 0])
+    arm, spread = lever_arm(reference, fixes)
+    gps_t = float(t["attitude"].get("GpsTov", np.full_like(sys_t, np.nan))[keep[0]])
+    phase = round(float(np.median(np.mod(fixes.data[:, 0], GNSS_INTERVAL_S))), 2) % GNSS_INTERVAL_S
+    meta = _meta(folder, t0, gps_t, arm, spread, len(fixes.data), phase, noise_m)
+    return meta, {"imu": imu, "reference": reference, "bdfix": fixes}
+
+
+def _navigation_epochs(folder: Path, sys_t, mode, heading_sigma, max_heading_sigma_deg: float) -> np.ndarray:
+    """The epochs kept: in navigation mode, from the first with a heading sigma of at most
+    max_heading_sigma_deg on, each after the one before."""
+    good = np.flatnonzero((mode == NAVIGATION_MODE) & (np.rad2deg(heading_sigma) <= max_heading_sigma_deg))
+    if not len(good):
+        raise ConfigError(
+            f"{folder}: no navigation epoch (InsMode {NAVIGATION_MODE}) with a heading sigma of at most "
+            f"{max_heading_sigma_deg:g} deg"
+        )
+    keep = np.arange(good[0], len(sys_t))
+    keep = keep[mode[keep] == NAVIGATION_MODE]
+    return keep[np.concatenate([[True], np.diff(sys_t[keep]) > 0])]
+
+
+def _imu(table: dict, t0: float) -> recording.Table:
+    """imu.csv: the increments after t0."""
     it, *inc = _need(
-        t["imu-nav"],
+        table,
         "n380-imu-nav",
         "SystemTov",
         *(f"DeltaTheta[{i}]" for i in range(3)),
         *(f"DeltaVelocity[{i}]" for i in range(3)),
     )
     on = it - t0 > 0.0
-    imu = recording.Table(
+    return recording.Table(
         ("t_s", *(f"dtheta_{a}_rad" for a in "xyz"), *(f"dv_{a}_mps" for a in "xyz")),
         np.column_stack([it[on] - t0, *(c[on] for c in inc)]),
     )
+
+
+def _fixes(table: dict, t0: float, end_s: float) -> tuple[recording.Table, float]:
+    """bdfix.csv (the GNSS fixes after t0, up to end_s) and the fixes' median stated noise (m)."""
     gt, glat, glon, s_n, s_e = _need(
-        t["gnss-pvt"], "n380-gnss-pvt", "SystemTov", "GnssLatitude", "GnssLongitude", "GnssStdvLat", "GnssStdvLon"
+        table, "n380-gnss-pvt", "SystemTov", "GnssLatitude", "GnssLongitude", "GnssStdvLat", "GnssStdvLon"
     )
-    on = (gt - t0 > 0.0) & (gt - t0 <= reference.data[-1, 0])
+    on = (gt - t0 > 0.0) & (gt - t0 <= end_s)
     fixes = recording.Table(
         ("t_s", "arrival_s", "lat_rad", "lon_rad", "lat_deg", "lon_deg", "sigma_north_m", "sigma_east_m"),
         np.column_stack(
             [gt[on] - t0, gt[on] - t0, glat[on], glon[on], np.rad2deg(glat[on]), np.rad2deg(glon[on]), s_n[on], s_e[on]]
         ),
     )
-    arm, spread = lever_arm(reference, fixes)
-    gps_t = float(t["attitude"].get("GpsTov", np.full_like(sys_t, np.nan))[keep[0]])
-    phase = round(float(np.median(np.mod(fixes.data[:, 0], GNSS_INTERVAL_S))), 2) % GNSS_INTERVAL_S
-    meta = {
+    return fixes, round(float(np.median(np.hypot(s_n[on], s_e[on]) / np.sqrt(2))), 3)
+
+
+def _meta(folder: Path, t0: float, gps_t: float, arm, spread, n_fixes: int, phase: float, noise_m: float) -> dict:
+    """recording.yaml's content: the time origin, the provenance with the lever arm measured, the fix stream."""
+    return {
         "format": recording.FORMAT,
         "time_origin": f"t_s = 0 at the n380's SystemTov {t0!r} s (GPS time of week {gps_t!r} s)",
         "provenance": f"onavdata 0.2.5 (pip), HGuide n380 drive {folder.name}, imported by navbench import onavdata; "
         "reference: the n380's own INS/GNSS solution (it fuses the same GNSS fixes: not independent); "
         f"lever_arms_m.gnss measured by the import: the fixes' mean offset from the reference in the "
-        f"body's right and forward axes (std {spread[0]:.2f}, {spread[1]:.2f} m over {len(fixes.data)} "
+        f"body's right and forward axes (std {spread[0]:.2f}, {spread[1]:.2f} m over {n_fixes} "
         "fixes; the height's part is not observed)",
         "licence": "the onavdata package states no licence for its data: not redistributed by navbench "
         "(make real downloads it)",
@@ -143,11 +166,10 @@ def convert(folder: Path, max_heading_sigma_deg: float = 0.2) -> tuple[dict, dic
                 "interval_s": GNSS_INTERVAL_S,
                 "phase_s": phase,
                 "latency_s": 0.0,
-                "noise": {"noise_m": round(float(np.median(np.hypot(s_n[on], s_e[on]) / np.sqrt(2))), 3)},
+                "noise": {"noise_m": noise_m},
             }
         },
     }
-    return meta, {"imu": imu, "reference": reference, "bdfix": fixes}
 
 
 def _right_forward(east, north, heading):

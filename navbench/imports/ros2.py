@@ -99,9 +99,24 @@ def _stamp_ns(msg) -> int:
     return msg.header.stamp.sec * NS + msg.header.stamp.nanosec
 
 
-def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[np.ndarray, list]]:
-    """{name: (header stamps in ns, decoded messages)} of the bag's topics {name: (topic, type)},
-    in log-time order; the stamps checked to increase."""
+def _decoder(bag: Path, factory: DecoderFactory, schema, channel, name: str, want: str):
+    """The decoder of a channel's messages, which must be of the ros2msg type `want`, in cdr."""
+    if schema is None or not msgs.same_type(schema.name, want):
+        raise ConfigError(
+            f"{bag}: topic {channel.topic}: {schema.name if schema else 'no schema'}, not {want} ({name})"
+        )
+    decoder = factory.decoder_for(channel.message_encoding, schema)
+    if decoder is None:
+        raise ConfigError(
+            f"{bag}: topic {channel.topic}: {channel.message_encoding} messages with a "
+            f"{schema.encoding} schema, not cdr with ros2msg"
+        )
+    return decoder
+
+
+def _decoded(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, list]:
+    """{name: decoded messages} of the bag's topics {name: (topic, type)}, in log-time order; a bag
+    that cannot be read is one ConfigError line."""
     by_topic = {topic: name for name, (topic, _) in topics.items()}
     got, decoders, factory = {name: [] for name in topics}, {}, DecoderFactory()
     try:
@@ -109,18 +124,7 @@ def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[
             for schema, channel, message in make_reader(fh).iter_messages(topics=list(by_topic)):
                 name = by_topic[channel.topic]
                 if channel.id not in decoders:
-                    want = topics[name][1]
-                    if schema is None or not msgs.same_type(schema.name, want):
-                        raise ConfigError(
-                            f"{bag}: topic {channel.topic}: {schema.name if schema else 'no schema'}, "
-                            f"not {want} ({name})"
-                        )
-                    decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
-                    if decoders[channel.id] is None:
-                        raise ConfigError(
-                            f"{bag}: topic {channel.topic}: {channel.message_encoding} messages with a "
-                            f"{schema.encoding} schema, not cdr with ros2msg"
-                        )
+                    decoders[channel.id] = _decoder(bag, factory, schema, channel, name, topics[name][1])
                 try:
                     got[name].append(decoders[channel.id](message.data))
                 except Exception as exc:  # the decoder's errors on bad bytes are of many kinds
@@ -138,21 +142,28 @@ def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[
         raise ConfigError(
             f"{bag}: not a readable MCAP file (damaged or cut short: {type(exc).__name__}: {exc})"
         ) from None
-    out = {}
-    for name, found in got.items():
-        topic = topics[name][0]
-        if not found:
-            raise ConfigError(f"{bag}: topic {topic}: not in the bag (or no messages), mapped as {name}")
-        ns = np.array([_stamp_ns(m) for m in found], dtype=np.int64)
-        back = np.diff(ns) <= 0
-        if back.any():
-            k = int(np.argmax(back))
-            raise ConfigError(
-                f"{bag}: topic {topic}, message {k + 2}: stamp {_seconds(int(ns[k + 1]))} s is not after "
-                f"the one before ({_seconds(int(ns[k]))} s): stamps must increase"
-            )
-        out[name] = ns, found
-    return out
+    return got
+
+
+def _stamps(bag: Path, topic: str, name: str, found: list) -> np.ndarray:
+    """The header stamps (ns) of a topic's messages, which must be there and increase."""
+    if not found:
+        raise ConfigError(f"{bag}: topic {topic}: not in the bag (or no messages), mapped as {name}")
+    ns = np.array([_stamp_ns(m) for m in found], dtype=np.int64)
+    back = np.diff(ns) <= 0
+    if back.any():
+        k = int(np.argmax(back))
+        raise ConfigError(
+            f"{bag}: topic {topic}, message {k + 2}: stamp {_seconds(int(ns[k + 1]))} s is not after "
+            f"the one before ({_seconds(int(ns[k]))} s): stamps must increase"
+        )
+    return ns
+
+
+def _read_bag(bag: Path, topics: dict[str, tuple[str, str]]) -> dict[str, tuple[np.ndarray, list]]:
+    """{name: (header stamps in ns, decoded messages)} of the bag's topics {name: (topic, type)},
+    in log-time order; the stamps checked to increase."""
+    return {name: (_stamps(bag, topics[name][0], name, found), found) for name, found in _decoded(bag, topics).items()}
 
 
 def _vec(items, path: str) -> np.ndarray:
