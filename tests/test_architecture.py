@@ -48,39 +48,47 @@ def _is_type_checking(test: ast.expr) -> bool:
         isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
+def _targets(node, package: str):
+    """The navbench modules an import statement of a module in `package` names (None: not navbench)."""
+    if isinstance(node, ast.Import):
+        return [_known(a.name) for a in node.names]
+    if node.level:
+        base_parts = package.split(".")
+        base = ".".join(base_parts[: len(base_parts) - (node.level - 1)])
+        base = f"{base}.{node.module}" if node.module else base
+    else:
+        base = node.module
+    return [_known(f"{base}.{a.name}") if f"{base}.{a.name}" in MODULES else _known(base) for a in node.names]
+
+
+def _bodies(node):
+    """The statement lists inside a compound statement (body, orelse, finalbody, handlers, cases)."""
+    for field in ("body", "orelse", "finalbody", "handlers", "cases"):
+        inner = getattr(node, field, None)
+        if isinstance(inner, list) and inner and isinstance(inner[0], ast.AST):
+            yield inner
+
+
+def _walk(body, lazy: bool, package: str):
+    for node in body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            for t in _targets(node, package):
+                if t is not None:
+                    yield t, node.lineno, lazy
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            yield from _walk(node.body, True, package)
+        elif isinstance(node, ast.If) and _is_type_checking(node.test):
+            yield from _walk(node.orelse, lazy, package)  # the body runs for type checkers only
+        else:
+            for inner in _bodies(node):
+                yield from _walk(inner, lazy, package)
+
+
 def _imports(module: str):
     """(target module names, line, lazy) for every import statement of `module`."""
     tree = ast.parse(MODULES[module].read_text(), str(MODULES[module]))
     package = module if _is_package(module) else module.rpartition(".")[0]
-
-    def targets(node):
-        if isinstance(node, ast.Import):
-            return [_known(a.name) for a in node.names]
-        if node.level:
-            base_parts = package.split(".")
-            base = ".".join(base_parts[: len(base_parts) - (node.level - 1)])
-            base = f"{base}.{node.module}" if node.module else base
-        else:
-            base = node.module
-        return [_known(f"{base}.{a.name}") if f"{base}.{a.name}" in MODULES else _known(base) for a in node.names]
-
-    def walk(body, lazy):
-        for node in body:
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
-                for t in targets(node):
-                    if t is not None:
-                        yield t, node.lineno, lazy
-            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                yield from walk(node.body, True)
-            elif isinstance(node, ast.If) and _is_type_checking(node.test):
-                yield from walk(node.orelse, lazy)  # the body runs for type checkers only
-            else:
-                for field in ("body", "orelse", "finalbody", "handlers", "cases"):
-                    inner = getattr(node, field, None)
-                    if isinstance(inner, list) and inner and isinstance(inner[0], ast.AST):
-                        yield from walk(inner, lazy)
-
-    yield from walk(tree.body, False)
+    yield from _walk(tree.body, False, package)
 
 
 def import_graph():
@@ -95,12 +103,19 @@ def import_graph():
     return top, lazy
 
 
-def cycles(edges):
-    """The strongly connected components of more than one module (Tarjan), each as one cycle
-    through it: a list of (module, next module) edges."""
-    succ = {}
-    for a, b in edges:
-        succ.setdefault(a, []).append(b)
+def _pop_component(stack: list, on: set, root) -> set:
+    """The modules on the stack down to the component's root, popped."""
+    comp = set()
+    while True:
+        w = stack.pop()
+        on.discard(w)
+        comp.add(w)
+        if w == root:
+            return comp
+
+
+def _strong_components(succ: dict) -> list[set]:
+    """The strongly connected components of more than one module (Tarjan)."""
     index, low, stack, on, comps = {}, {}, [], set(), []
 
     def visit(v):
@@ -114,32 +129,36 @@ def cycles(edges):
             elif w in on:
                 low[v] = min(low[v], index[w])
         if low[v] == index[v]:
-            comp = set()
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                comp.add(w)
-                if w == v:
-                    break
+            comp = _pop_component(stack, on, v)
             if len(comp) > 1:
                 comps.append(comp)
 
     for v in sorted(succ):
         if v not in index:
             visit(v)
-    out = []
-    for comp in comps:  # one cycle through the component: walk inside it until a module repeats
-        start = min(comp)
-        path, seen = [start], {start}
-        while True:
-            nxt = min(w for w in succ[path[-1]] if w in comp)
-            if nxt in seen:
-                path = path[path.index(nxt):] + [nxt]
-                break
-            path.append(nxt)
-            seen.add(nxt)
-        out.append(list(zip(path, path[1:])))
-    return out
+    return comps
+
+
+def _cycle_through(comp: set, succ: dict) -> list:
+    """One cycle through a component: walk inside it until a module repeats."""
+    start = min(comp)
+    path, seen = [start], {start}
+    while True:
+        nxt = min(w for w in succ[path[-1]] if w in comp)
+        if nxt in seen:
+            path = path[path.index(nxt):] + [nxt]
+            return list(zip(path, path[1:]))
+        path.append(nxt)
+        seen.add(nxt)
+
+
+def cycles(edges):
+    """The strongly connected components of more than one module (Tarjan), each as one cycle
+    through it: a list of (module, next module) edges."""
+    succ = {}
+    for a, b in edges:
+        succ.setdefault(a, []).append(b)
+    return [_cycle_through(comp, succ) for comp in _strong_components(succ)]
 
 
 def test_importing_the_integration_does_not_import_filterpy():
