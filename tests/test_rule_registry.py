@@ -1,4 +1,4 @@
-"""Fusion rules added from this file alone (navbench.fusion.loop.register_rule): the config
+"""Fusion rules added from this file alone (navbench.fusion.rules.register_rule): the config
 accepts the name, the batch structure carries it, and the loop runs the registered step, with
 or without local filters kept between ticks."""
 
@@ -9,7 +9,7 @@ from helpers import GOLDEN_SHORT, PAPER_BASE
 from navbench import config
 from navbench.config import ConfigError, fusion_rules
 from navbench.filters.combine import fuse_all, with_moments
-from navbench.fusion import loop
+from navbench.fusion import rules as rule_steps
 from navbench.fusion.runner import run_experiment
 from navbench.physics.trajectory import Motion
 from navbench.scoring import golden, series
@@ -21,14 +21,14 @@ def rules(monkeypatch):
     """register_rule for one test: the registries restored after it; returns the calls of each step."""
     for name in ("RULES", "FUSING", "CASE_RULES"):
         monkeypatch.setattr(fusion_rules, name, list(getattr(fusion_rules, name)))
-    monkeypatch.setattr(loop, "RULES", dict(loop.RULES))
+    monkeypatch.setattr(rule_steps, "RULES", dict(rule_steps.RULES))
     calls = []
 
     def register(name, fuse, keeps_local_filters):
         def counted(*args):
             calls.append(name)
             return fuse(*args)
-        loop.register_rule(name, counted, keeps_local_filters)
+        rule_steps.register_rule(name, counted, keeps_local_filters)
     return register, calls
 
 
@@ -43,7 +43,7 @@ def _run(rule):
 
 def _unshared(setup, num, carry, inp, predict, update_if_sampled):
     """The local filters' information summed, but not shared back: each local filter runs on alone."""
-    locals_ = loop.local_filters(setup, num, carry, predict, update_if_sampled)
+    locals_ = rule_steps.local_filters(setup, num, carry, predict, update_if_sampled)
     return with_moments(carry.fused, *fuse_all(locals_)), locals_
 
 
@@ -51,7 +51,7 @@ def test_a_registered_rule_without_local_filters_runs_as_the_papers(rules):
     register, calls = rules
     with pytest.raises(ConfigError, match="fusion.rule.*unknown fusion rule 'exact_again'"):
         config.load(PAPER_BASE, ["fusion.rule=exact_again"])
-    register("exact_again", loop._cases(True), keeps_local_filters=False)
+    register("exact_again", rule_steps._cases(True), keeps_local_filters=False)
     assert fusion_rules.resolve("exact_again", ("bd", "dvl")) == ("exact_again", ())
     again, scored = _run("exact_again")
     assert calls  # traced through the registered step
@@ -73,4 +73,4 @@ def test_a_registered_rule_with_local_filters_keeps_one_per_sensor(rules):
     # the same local filters, their information not shared back: another estimate than federated's
     assert unshared["max_position_error_m"] != federated["max_position_error_m"]
     with pytest.raises(ValueError, match="already registered"):
-        loop.register_rule("federated", _unshared)
+        rule_steps.register_rule("federated", _unshared)

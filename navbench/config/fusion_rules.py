@@ -5,7 +5,7 @@ paper_exact  the same cases, the local filters' shared prior counted once (the d
 federated    Carlson's federated filter: one local filter per sensor, information shared
 centralized  one filter applying every sensor's samples at its own tick
 
-A rule added from outside the package (navbench.fusion.loop.register_rule) joins RULES and
+A rule added from outside the package (navbench.fusion.rules.register_rule) joins RULES and
 FUSING here, and CASE_RULES if it fuses from the fusion centre's prediction.
 """
 
@@ -17,7 +17,7 @@ CASE_RULES = ["paper", "paper_exact"]  # rules that keep no local filter: every 
 
 
 def register(name: str, keeps_local_filters: bool) -> None:
-    """A new fusing rule's name (navbench.fusion.loop.register_rule registers its step): with
+    """A new fusing rule's name (navbench.fusion.rules.register_rule registers its step): with
     keeps_local_filters one local filter per sensor (as federated), else none (as the paper's)."""
     if name in RULES:
         raise ValueError(f"fusion rule {name!r} is already registered")

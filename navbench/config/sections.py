@@ -248,7 +248,7 @@ class Fusion(Section):
     """Asynchronous fusion (section 3.2): the SINS solution interval T1, the fusion rule, and
     optionally a fusion tick coarser than the GCD (the conventional subdivision).
 
-    Rules (navbench.fusion.loop): paper (the printed information sum), paper_exact (the same cases,
+    Rules (navbench.fusion.rules): paper (the printed information sum), paper_exact (the same cases,
     the shared prior counted once; the default with two sensors), federated, centralized.
     With one sensor the run is a single filter."""
 

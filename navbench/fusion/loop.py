@@ -4,15 +4,7 @@ Every fusion tick: the SINS integrates the IMU increments of the tick (IMU biase
 with their fed-back estimates); each local filter makes its time update with the error model
 (eq. 16) about the SINS solution; a local filter whose aiding sensor (navbench.sensors.aiding)
 has a sample at this tick makes its measurement update (eq. 17 for Beidou, eq. 18 for the DVL);
-the fusion rule (RULES; names in navbench.config.fusion_rules) combines them. paper: (a) BD only:
-X_f = X_1; (b) DVL only: X_f = X_2; (c) both: P_f^-1 = P_1^-1 + P_2^-1, X_f = P_f (P_1^-1 X_1 +
-P_2^-1 X_2); (d) none: X_f = X_f(k|k-1), the fusion centre's time update with the same filter. Both
-local filters then take X_f as their estimate and keep their own covariance (docs/model.md: without
-this reset, case (b) feeds SINS/DVL's estimate of the position it cannot observe into the SINS);
-paper_exact counts their shared prior once. federated: the same information sum every tick, then
-X_i = X_f, P_i = P_f / beta_i, with process noise Q / beta_i in each local filter (Carlson's
-information sharing). single: one filter (one sensor, or "centralized": both sensors, each sample
-applied at its own tick), X_f = X_1.
+the fusion rule (navbench.fusion.rules: paper, paper_exact, federated, single) combines them.
 
 Closed loop (default): X_f's position, velocity, attitude and IMU-bias parts are corrected into
 the SINS and the bias compensation, and removed from every filter's estimate (each local filter
@@ -27,10 +19,9 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
-from navbench.config import fusion_rules
 from navbench.filters import Filter
-from navbench.filters.combine import fuse_all, information_sum, information_sum_exact, with_moments
 from navbench.filters.state import nis, no_innovation
+from navbench.fusion import rules
 from navbench.models import error_state as es
 from navbench.physics import attitude, sins
 
@@ -63,7 +54,7 @@ class Setup(NamedTuple):
     filter: Filter
     aiding: tuple  # the aiding sensors (navbench.sensors.aiding), in the row's order
     local_filters: tuple[tuple[int, ...], ...]  # indices into aiding of each local filter's sensors
-    rule: str  # "single", "paper", "paper_exact", "federated" or a registered one: its step is RULES[rule]
+    rule: str  # "single", "paper", "paper_exact", "federated" or a registered one: its step is rules.RULES[rule]
     closed_loop: bool
     imu_dt: float
     tick_s: float
@@ -141,74 +132,13 @@ def _feedback(carry: Carry, delta) -> Carry:
         bias_a=carry.bias_a + jnp.concatenate([delta[es.ACC], jnp.zeros(1)]),
         bias_g=carry.bias_g + delta[es.GYRO],
         locals=tuple(s._replace(x=s.x - shift) for s in carry.locals),
-        fused=carry.fused._replace(x=carry.fused.x - shift))
-
-
-def _fuse_cases(exact: bool, prior, inp: TickInputs, update_if_sampled):
-    """Section 3.2's cases over the sensors, every local filter starting from the fusion
-    centre's prediction `prior`: (d) no sample, X_f = prior; (a), (b) one sensor's sample,
-    X_f = its update; (c) several, each further update combined into X_f by the rule
-    (paper: the information sum of the updates; paper_exact, exact: that sum with the shared
-    prior counted once, from each further update's innovation)."""
-    fused, started = prior, jnp.bool_(False)
-    for i, ticks in enumerate(inp.aiding):
-        updated, innov = update_if_sampled(i, prior)
-
-        def combine(f, updated=updated, innov=innov):
-            if exact:
-                return with_moments(prior, *information_sum_exact(f.x, f.P, prior.x, prior.P, innov))
-            return with_moments(prior, *information_sum(f.x, f.P, updated.x, updated.P))
-
-        branch = jnp.where(ticks.flag, jnp.where(started, 2, 1), 0)
-        fused = jax.lax.switch(branch, [lambda f: f, lambda f, u=updated: u, combine], fused)
-        started = started | ticks.flag
-    return fused
-
-
-def _cases(exact: bool):
-    """The paper's rules: no local filter kept, the cases fused from the centre's prediction."""
-    def fuse(setup, num, carry, inp, predict, update_if_sampled):
-        return _fuse_cases(exact, predict(carry.fused, 1.0), inp, update_if_sampled), []
-    return fuse
-
-
-def local_filters(setup, num, carry, predict, update_if_sampled) -> list:
-    """Each local filter predicted (process noise / its beta) and updated with its sensors' samples."""
-    out = []
-    for j, sensors in enumerate(setup.local_filters):
-        state = predict(carry.locals[j], num.betas[j])
-        for i in sensors:
-            state = update_if_sampled(i, state)[0]
-        out.append(state)
-    return out
-
-
-def _federated(setup, num, carry, inp, predict, update_if_sampled):
-    """Carlson's federated filter: the local filters' information summed, each reset to the sum / beta."""
-    locals_ = local_filters(setup, num, carry, predict, update_if_sampled)
-    x_f, P_f = fuse_all(locals_)
-    return with_moments(carry.fused, x_f, P_f), [with_moments(s, x_f, P_f / num.betas[j]) for j, s in enumerate(locals_)]
-
-
-def _single(setup, num, carry, inp, predict, update_if_sampled):
-    """One filter of every sensor (centralized, or a row of one sensor): the centre is that filter."""
-    locals_ = local_filters(setup, num, carry, predict, update_if_sampled)
-    return with_moments(carry.fused, locals_[0].x, locals_[0].P), locals_
-
-
-RULES = {"paper": _cases(False), "paper_exact": _cases(True), "federated": _federated, "single": _single}
-
-
-def register_rule(name: str, fuse, keeps_local_filters: bool = True) -> None:
-    """Add a fusion rule, accepted by the config (config.fusion_rules) and run by the loop: fuse(setup,
-    num, carry, inp, predict, update_if_sampled) -> (fused state, the local filters' states) at every
-    filter step, with one local filter per sensor (keeps_local_filters) or none (as the paper's)."""
-    fusion_rules.register(name, keeps_local_filters)
-    RULES[name] = fuse
+        fused=carry.fused._replace(x=carry.fused.x - shift),
+    )
 
 
 def _sins_tick(setup: Setup, num: Numbers):
     """The SINS step of a tick: the IMU samples (unrolled), fed-back biases removed, summing C_b^n' dv (eq. 5)."""
+
     def sins_tick(carry: Carry, inp: TickInputs):
         dth = inp.dtheta - carry.bias_g * setup.imu_dt
         dvel = inp.dv - carry.bias_a * setup.imu_dt
@@ -217,6 +147,7 @@ def _sins_tick(setup: Setup, num: Numbers):
             f_sum = f_sum + attitude.quat_to_dcm(nav.q) @ dvel[j]
             nav = sins.step(nav, dth[j], dvel[j], setup.imu_dt, num.g0)
         return carry._replace(nav=nav, f_sum=f_sum, pending_s=carry.pending_s + setup.tick_s)
+
     return sins_tick
 
 
@@ -243,10 +174,15 @@ def make_steps(setup: Setup, num: Numbers):
             return flt.predict(state, es.transition, q, nom0, nom1, num.model, dt)
 
         # each sensor's measurement of its latest sample; the update runs only at a new one
-        measured = [sensor.measurement(p, nom1, ticks.t, ticks.z)
-                    for sensor, p, ticks in zip(setup.aiding, num.aiding, inp.aiding)]
+        measured = [
+            sensor.measurement(p, nom1, ticks.t, ticks.z)
+            for sensor, p, ticks in zip(setup.aiding, num.aiding, inp.aiding)
+        ]
 
-        nis_of, rejected = {}, {}  # sensor index -> [NIS, 1] of its update at this step ([0, 0] without one); the gate's streak
+        nis_of, rejected = (
+            {},
+            {},
+        )  # sensor index -> [NIS, 1] of its update at this step ([0, 0] without one); the gate's streak
 
         def update_if_sampled(i, state):
             """Sensor i's measurement update of state if it has a sample at this tick: (state, Innovation)."""
@@ -260,12 +196,14 @@ def make_steps(setup: Setup, num: Numbers):
             if setup.nis_gates:  # fusion.nis_gate_*: an outlier is not applied, unless the last few were not
                 keep = (nis(out[1]) <= setup.nis_gates[i]) | (carry.rejected[i] >= setup.nis_gate_max_rejections)
                 out = jax.tree.map(lambda u, s: jnp.where(keep, u, s), out, (state, no_innovation(es.N, m)))
-                rejected[i] = jnp.where(inp.aiding[i].flag, jnp.where(keep, 0, carry.rejected[i] + 1), carry.rejected[i])
+                rejected[i] = jnp.where(
+                    inp.aiding[i].flag, jnp.where(keep, 0, carry.rejected[i] + 1), carry.rejected[i]
+                )
             applied = inp.aiding[i].flag & out[1].mask.any()  # a refused update leaves its rows masked
             nis_of[i] = jnp.stack([jnp.where(applied, nis(out[1]), 0.0), applied.astype(jnp.float64)])
             return out
 
-        fused, locals_ = RULES[setup.rule](setup, num, carry, inp, predict, update_if_sampled)
+        fused, locals_ = rules.RULES[setup.rule](setup, num, carry, inp, predict, update_if_sampled)
         carry = carry._replace(locals=tuple(locals_), fused=fused)
         if rejected:
             carry = carry._replace(rejected=jnp.stack([rejected[i] for i in range(len(setup.aiding))]))
