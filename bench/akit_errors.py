@@ -30,7 +30,8 @@ def main(runs: Path) -> None:
     duration = float(res["config.duration_s"].iloc[0])
     mean = res.groupby(["recording", "row"])[[*METRICS, "diverged"]].mean()
     print(
-        "| trajectory | distance (m) | row | max (m) | RMSE (m) | final (m) | max / distance | final / distance | diverged |"
+        "| trajectory | distance (m) | row | max (m) | RMSE (m) | final (m) "
+        "| max / distance | final / distance | diverged |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
     for rec in sorted(res["recording"].unique(), key=lambda r: int(r.rsplit("traj", 1)[1])):

@@ -85,8 +85,19 @@ def trajectory(git: str, n: int) -> dict:
         [-GRAVITY[2] * np.sin(r) * np.cos(p), w[:, 2] * v_b[:, 0], np.gradient(v_b[:, 1], t), 1 + 0 * t]
     )
     out["centripetal"] = np.linalg.lstsq(a[m], f_c[m, 1], rcond=None)[0][1]
-    # the DVL: its lag (forward velocity at the IMU), axes (turned by the GT's attitude, against the GT's
-    # NED velocity), lever arm from the IMU, lateral residual (raw against the GT's point; corrected)
+    out |= _dvl(imu, gt, dvl, t, ti, lag_i, m, c_bn, rates)
+    out |= _versions(gt, dvl)
+    noise = np.std(np.diff(imu[:, 1:7], axis=0), axis=0) / np.sqrt(2) * np.sqrt(0.01)
+    out["arw"], out["vrw"] = np.rad2deg(noise[3:]) * 60, noise[:3] / 9.80665
+    return out
+
+
+def _dvl(imu, gt, dvl, t, ti, lag_i, m, c_bn, rates) -> dict:
+    """The DVL: its lag (forward velocity at the IMU), axes (turned by the GT's attitude, against the
+    GT's NED velocity), lever arm from the IMU, lateral residual (raw against the GT's point; corrected)."""
+    r, p, y = gt[NEW][:, 7:10].T
+    v_b = np.einsum("kji,kj->ki", c_bn, gt[NEW][:, 4:7])
+    out = {}
     lat, lon, h, v_imu = akit.at_imu(gt[NEW][:, 2], gt[NEW][:, 1], gt[NEW][:, 3], gt[NEW][:, 4:7], c_bn, rates)
     vb_imu = np.einsum("kji,kj->ki", c_bn, v_imu)
     fwd = lambda x: akit.at_the_imu(dvl[NEW][:, 1:4], ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, t + x)[:, 0]  # noqa: E731
@@ -102,6 +113,12 @@ def trajectory(git: str, n: int) -> dict:
     out["dvl_from_imu"] = arm_fit(dvl[NEW][:, 1:4] - at(vb_imu), skew(w_d), m)
     corrected = akit.at_the_imu(dvl[NEW][:, 1:4], ti - lag_i, imu[:, 4:7] * akit.AXIS_SIGNS, td) - at(vb_imu)
     out["lateral_rms"] = ((dvl[NEW][:, 1:4] - at(v_b))[m, 1].std(), corrected[m, 1].std())
+    return out
+
+
+def _versions(gt, dvl) -> dict:
+    """How the two versions of the DVL (a rotation) and of the GT differ."""
+    out = {}
     rot = np.linalg.lstsq(dvl[OLD][:, 1:4], dvl[NEW][:, 1:4], rcond=None)[0].T
     out["dvl_old_new_deg"] = np.rad2deg([rot[2, 1], rot[0, 2], rot[1, 0]])  # about x, y, z
     d = gt[NEW] - gt[OLD]
@@ -111,8 +128,6 @@ def trajectory(git: str, n: int) -> dict:
         np.abs(np.angle(np.exp(1j * d[:, 9]))).max(),
         np.abs(d[:, [3, 4, 5, 6, 7]]).max(),
     )
-    noise = np.std(np.diff(imu[:, 1:7], axis=0), axis=0) / np.sqrt(2) * np.sqrt(0.01)
-    out["arw"], out["vrw"] = np.rad2deg(noise[3:]) * 60, noise[:3] / 9.80665
     return out
 
 

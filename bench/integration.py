@@ -103,7 +103,8 @@ def run() -> list[dict]:
                 "median_s": median,
                 "first_call_s": first,
                 "target_s": 5.0,
-                "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick (issue #14: at most 5 s, goal 2 s)",
+                "note": f"compile ~{first - median:.1f} s; {median / ticks * 1e6:.1f} us/tick "
+                "(issue #14: at most 5 s, goal 2 s)",
             }
         ]
         + latency_rows(exp, motion)

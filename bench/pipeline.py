@@ -35,13 +35,15 @@ def _throughput(size: int) -> dict:
         os.sched_setaffinity(0, affinity)
     assert not result.failed, result.failed
     return {
-        "benchmark": f"Monte Carlo throughput: {N_RUNS} paper runs (10,800 s, SINS/BD/DVL CKF), LocalCluster {WORKERS} workers",
+        "benchmark": f"Monte Carlo throughput: {N_RUNS} paper runs (10,800 s, SINS/BD/DVL CKF), "
+        f"LocalCluster {WORKERS} workers",
         "runs_per_min": N_RUNS / wall * 60.0,
         "wall_s": wall,
         "median_run_s": sorted(per_run)[len(per_run) // 2],
         "cores": min(WORKERS, len(cores)),
         "batch": size,
-        "note": "cluster start, JIT (from the persistent cache when warm) and writes included (issue #14: >= 30 runs/min)",
+        "note": "cluster start, JIT (from the persistent cache when warm) and writes included "
+        "(issue #14: >= 30 runs/min)",
     }
 
 

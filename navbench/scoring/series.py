@@ -92,9 +92,9 @@ def series(exp: Experiment, r: RunResult, s: Streams) -> dict[str, np.ndarray]:
 
 
 def mean_nis(exp: Experiment, r: RunResult, start_s: float) -> dict:
-    """mean_nis_<sensor> of the updates of each aiding sensor that ran (RunResult.aiding) from start_s (the records' cumulative
-    sums), with the 95 % chi-square band of that many independent updates of its dim rows, and
-    the count (nis_updates_<sensor>)."""
+    """mean_nis_<sensor> of the updates of each aiding sensor that ran (RunResult.aiding) from
+    start_s (the records' cumulative sums), with the 95 % chi-square band of that many independent
+    updates of its dim rows, and the count (nis_updates_<sensor>)."""
     out = {}
     cum = r.records.get("nis")
     if cum is None or cum.ndim != 3:
