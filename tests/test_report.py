@@ -13,9 +13,15 @@ import pytest
 from navbench.report import figures, results, tables
 
 NOTE = "The CKF row is the configuration of Table 2's SINS/BD/DVL row (so are the paper's figures)."
-TABLE3_PAPER = {"table": "Table 3", "figure": "Figure 6", "note": NOTE,
-                "rows": {"EKF": {"north": -384.4, "east": -255.0, "position": 284.5},
-                         "CKF": {"north": -118.6, "east": -98.7, "position": 109.1}}}
+TABLE3_PAPER = {
+    "table": "Table 3",
+    "figure": "Figure 6",
+    "note": NOTE,
+    "rows": {
+        "EKF": {"north": -384.4, "east": -255.0, "position": 284.5},
+        "CKF": {"north": -118.6, "east": -98.7, "position": 109.1},
+    },
+}
 PAPER_COLUMNS = ["paper_north_m", "paper_east_m", "paper_position_m"]
 
 
@@ -29,17 +35,42 @@ def fake_experiment(folder: Path, paper, points=({},), runs_per_line=2, series=F
                 d = folder / f"{row.lower()}{f'_p{j}' if point else ''}_r{k:03d}"
                 d.mkdir(parents=True)
                 runs.append(d.name)
-                (d / "config.yaml").write_text(json.dumps({"sensors": ["bd", "dvl"], "metrics": {"eval_start_s": 900.0}}))
-                m = {"max_north_error_m": rng.normal(0, 3), "max_east_error_m": rng.normal(0, 3),
-                     "max_position_error_m": rng.uniform(1, 5), "rmse_position_m": 1.0, "final_position_error_m": 1.0}
+                (d / "config.yaml").write_text(
+                    json.dumps({"sensors": ["bd", "dvl"], "metrics": {"eval_start_s": 900.0}})
+                )
+                m = {
+                    "max_north_error_m": rng.normal(0, 3),
+                    "max_east_error_m": rng.normal(0, 3),
+                    "max_position_error_m": rng.uniform(1, 5),
+                    "rmse_position_m": 1.0,
+                    "final_position_error_m": 1.0,
+                }
                 m.update(extra(row, k) if extra else {})
-                (d / "metrics.json").write_text(json.dumps({"experiment": "table3", "row": row, "run_index": k,
-                                                             "point": point, "metrics": m, "diverged": False}))
+                (d / "metrics.json").write_text(
+                    json.dumps(
+                        {
+                            "experiment": "table3",
+                            "row": row,
+                            "run_index": k,
+                            "point": point,
+                            "metrics": m,
+                            "diverged": False,
+                        }
+                    )
+                )
                 if series:
                     t = np.arange(0.0, 2000.0, 10.0)
-                    np.savez(d / "series.npz", t_s=t, north_error_m=t * 0, east_error_m=t * 0, position_error_m=t * 0 + 1,
-                             truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6,
-                             est_lat_deg=45.0 + t * 1e-6, est_lon_deg=126.0 + t * 1e-6)
+                    np.savez(
+                        d / "series.npz",
+                        t_s=t,
+                        north_error_m=t * 0,
+                        east_error_m=t * 0,
+                        position_error_m=t * 0 + 1,
+                        truth_lat_deg=45.0 + t * 1e-6,
+                        truth_lon_deg=126.0 + t * 1e-6,
+                        est_lat_deg=45.0 + t * 1e-6,
+                        est_lon_deg=126.0 + t * 1e-6,
+                    )
     manifest = {"experiment": "table3", "rows": ["EKF", "CKF"], "points": list(points), "runs": runs}
     if paper is not False:
         manifest["paper"] = paper
@@ -96,34 +127,50 @@ def test_the_note_of_the_manifest_appears_under_the_table(tmp_path):
     assert NOTE.replace("_", r"\_") + r"\par" in tables.experiment_table(folder, "latex")
     assert NOTE not in tables.experiment_table(folder, "csv")
     other = fake_experiment(tmp_path / "other", {**TABLE3_PAPER, "note": "Another note."})
-    assert "- Another note.\n" in tables.experiment_table(other, "md") and NOTE not in tables.experiment_table(other, "md")
+    assert "- Another note.\n" in tables.experiment_table(other, "md") and NOTE not in tables.experiment_table(
+        other, "md"
+    )
 
 
 def test_sweep_points_get_no_paper_values(tmp_path):
-    folder = fake_experiment(tmp_path / "table3", TABLE3_PAPER, points=({"initial_errors.phi_z_deg": 1.0},
-                                                                       {"initial_errors.phi_z_deg": 30.0}))
+    folder = fake_experiment(
+        tmp_path / "table3",
+        TABLE3_PAPER,
+        points=({"initial_errors.phi_z_deg": 1.0}, {"initial_errors.phi_z_deg": 30.0}),
+    )
     assert all(g["paper"] is None for g in results.load_experiment(folder).groups)
     assert "paper_north_m" not in tables.experiment_table(folder, "csv")
     assert NOTE not in tables.experiment_table(folder, "md")
 
 
-@pytest.mark.parametrize("paper, title", [(TABLE3_PAPER, "table3: position errors (paper Figure 6)"),
-                                          (False, "table3: position errors")])
+@pytest.mark.parametrize(
+    "paper, title", [(TABLE3_PAPER, "table3: position errors (paper Figure 6)"), (False, "table3: position errors")]
+)
 def test_error_figure_title_from_the_manifest(tmp_path, monkeypatch, paper, title):
     folder = fake_experiment(tmp_path / "table3", paper, series=True)
     seen = {}
     monkeypatch.setattr(figures, "save_figure", lambda fig, stem: [str(stem)])
     monkeypatch.setattr(figures, "track_figure", lambda lat, lon, *estimates_and_title: None)
-    monkeypatch.setattr(figures, "error_figure", lambda groups, t_from, t: seen.update(title=t, t_from=t_from,
-                                                                                       labels=[g[0] for g in groups]))
+    monkeypatch.setattr(
+        figures,
+        "error_figure",
+        lambda groups, t_from, t: seen.update(title=t, t_from=t_from, labels=[g[0] for g in groups]),
+    )
     assert figures.plot_experiment(folder, tmp_path / "fig") == [str(tmp_path / "fig" / s) for s in ("track", "errors")]
     assert seen == {"title": title, "t_from": 900.0, "labels": ["EKF", "CKF"]}
 
 
 def nees_metrics(row: str, k: int) -> dict:
     """CKF consistent; EKF's run 1 with its 17-state NEES far above the band (and no DVL NIS)."""
-    out = {"mean_nees_7": 7.1, "mean_nees_7_band": [5.5, 8.7], "mean_nees_17": 17.2 + k, "mean_nees_17_band": [14.5, 19.5],
-           "mean_nis_bd": 8.0, "mean_nis_bd_band": [7.9, 8.1], "nis_updates_bd": 100}
+    out = {
+        "mean_nees_7": 7.1,
+        "mean_nees_7_band": [5.5, 8.7],
+        "mean_nees_17": 17.2 + k,
+        "mean_nees_17_band": [14.5, 19.5],
+        "mean_nis_bd": 8.0,
+        "mean_nis_bd_band": [7.9, 8.1],
+        "nis_updates_bd": 100,
+    }
     if row == "EKF" and k == 1:
         out["mean_nees_17"] = 361.0
     if row == "CKF":
@@ -151,10 +198,16 @@ def test_nees_outside_its_band_is_flagged_by_line_in_every_format(tmp_path):
     assert ekf.endswith("| 7.10 [5.50, 8.70] | 189 [14.5, 19.5] | 8.00 [7.90, 8.10] |  |"), ekf
     assert ckf.endswith("| 7.10 [5.50, 8.70] | 17.7 [14.5, 19.5] | 8.00 [7.90, 8.10] | 2.00 [1.98, 2.02] |"), ckf
     assert flag in res.output and "a consistent filter gives 7, 17" in res.output.lower()
-    rows = list(csv.DictReader(io.StringIO(CliRunner().invoke(cli.app, ["table", str(folder), "--format", "csv",
-                                                                        "--consistency"]).output)))
+    rows = list(
+        csv.DictReader(
+            io.StringIO(CliRunner().invoke(cli.app, ["table", str(folder), "--format", "csv", "--consistency"]).output)
+        )
+    )
     by_row = {r["row"]: r for r in rows}
-    assert by_row["EKF"]["mean_nees_17_outside_band_runs"] == "1" and by_row["CKF"]["mean_nees_17_outside_band_runs"] == "0"
+    assert (
+        by_row["EKF"]["mean_nees_17_outside_band_runs"] == "1"
+        and by_row["CKF"]["mean_nees_17_outside_band_runs"] == "0"
+    )
     assert float(by_row["EKF"]["mean_nees_17"]) == (17.2 + 361.0) / 2 and by_row["EKF"]["mean_nis_dvl"] == ""
     assert [float(by_row["CKF"][f"mean_nis_dvl_band_{e}"]) for e in ("lo", "hi")] == [1.98, 2.02]
     assert "mean_nees_7" not in csv_rows(folder)[0]  # the plain CSV keeps its columns
@@ -179,26 +232,52 @@ def _ensemble_experiment(folder: Path, inflate: dict, full: bool = True) -> Path
             d.mkdir(parents=True)
             runs.append(d.name)
             (d / "config.yaml").write_text(json.dumps({"sensors": ["bd"], "metrics": {"eval_start_s": 100.0}}))
-            m = {"max_north_error_m": 1.0, "max_east_error_m": 1.0, "max_position_error_m": 1.0, "rmse_position_m": 1.0,
-                 "final_position_error_m": 1.0, "nis_dim_bd": 8}
-            (d / "metrics.json").write_text(json.dumps({"experiment": "table3", "row": row, "run_index": k, "point": {},
-                                                         "metrics": m, "diverged": False}))
+            m = {
+                "max_north_error_m": 1.0,
+                "max_east_error_m": 1.0,
+                "max_position_error_m": 1.0,
+                "rmse_position_m": 1.0,
+                "final_position_error_m": 1.0,
+                "nis_dim_bd": 8,
+            }
+            (d / "metrics.json").write_text(
+                json.dumps(
+                    {"experiment": "table3", "row": row, "run_index": k, "point": {}, "metrics": m, "diverged": False}
+                )
+            )
             updates = rng.integers(1, 3, len(t)).astype(float)
-            np.savez(d / "series.npz", t_s=t, nees=inflate[row] * rng.chisquare(7, len(t)),
-                     **({"nees_17": rng.chisquare(17, len(t))} if full else {}), nis_bd=inflate[row] * np.array([rng.chisquare(8, int(u)).sum() for u in updates]),
-                     nis_updates_bd=updates, north_error_m=rng.normal(0, 2, len(t)), north_sigma_m=np.full(len(t), 2.0),
-                     east_error_m=rng.normal(0, 1, len(t)), east_sigma_m=np.full(len(t), 2.0),
-                     est_clock_bias_m=rng.normal(0, 3, len(t)), true_clock_bias_m=np.zeros(len(t)), sigma_clock_bias_m=np.full(len(t), 3.0),
-                     position_error_m=np.ones(len(t)), truth_lat_deg=45.0 + t * 1e-6, truth_lon_deg=126.0 + t * 1e-6,
-                     est_lat_deg=45.0 + t * 1e-6, est_lon_deg=126.0 + t * 1e-6,
-                     truth_vE_mps=np.full(len(t), 3.0), est_vE_mps=3.0 + rng.normal(0, 0.5, len(t)),
-                     sigma_dvE_mps=np.full(len(t), 0.5), truth_vN_mps=np.zeros(len(t)),
-                     est_vN_mps=rng.normal(0, 0.5, len(t)), sigma_dvN_mps=np.ones(len(t)),
-                     truth_heading_deg=np.full(len(t), 359.95),  # the error wraps through North
-                     est_heading_deg=(359.95 + rng.normal(0, 0.1, len(t))) % 360.0,
-                     sigma_phi_z_rad=np.full(len(t), np.deg2rad(0.1)))
-    (folder / "experiment.json").write_text(json.dumps({"experiment": "table3", "rows": ["EKF", "CKF"], "points": [{}],
-                                                        "runs": runs}))
+            np.savez(
+                d / "series.npz",
+                t_s=t,
+                nees=inflate[row] * rng.chisquare(7, len(t)),
+                **({"nees_17": rng.chisquare(17, len(t))} if full else {}),
+                nis_bd=inflate[row] * np.array([rng.chisquare(8, int(u)).sum() for u in updates]),
+                nis_updates_bd=updates,
+                north_error_m=rng.normal(0, 2, len(t)),
+                north_sigma_m=np.full(len(t), 2.0),
+                east_error_m=rng.normal(0, 1, len(t)),
+                east_sigma_m=np.full(len(t), 2.0),
+                est_clock_bias_m=rng.normal(0, 3, len(t)),
+                true_clock_bias_m=np.zeros(len(t)),
+                sigma_clock_bias_m=np.full(len(t), 3.0),
+                position_error_m=np.ones(len(t)),
+                truth_lat_deg=45.0 + t * 1e-6,
+                truth_lon_deg=126.0 + t * 1e-6,
+                est_lat_deg=45.0 + t * 1e-6,
+                est_lon_deg=126.0 + t * 1e-6,
+                truth_vE_mps=np.full(len(t), 3.0),
+                est_vE_mps=3.0 + rng.normal(0, 0.5, len(t)),
+                sigma_dvE_mps=np.full(len(t), 0.5),
+                truth_vN_mps=np.zeros(len(t)),
+                est_vN_mps=rng.normal(0, 0.5, len(t)),
+                sigma_dvN_mps=np.ones(len(t)),
+                truth_heading_deg=np.full(len(t), 359.95),  # the error wraps through North
+                est_heading_deg=(359.95 + rng.normal(0, 0.1, len(t))) % 360.0,
+                sigma_phi_z_rad=np.full(len(t), np.deg2rad(0.1)),
+            )
+    (folder / "experiment.json").write_text(
+        json.dumps({"experiment": "table3", "rows": ["EKF", "CKF"], "points": [{}], "runs": runs})
+    )
     return folder
 
 
@@ -259,11 +338,16 @@ def test_table_consistency_names_the_lines_without_series(tmp_path):
 
 def test_table_columns_adds_named_metrics_in_every_format_and_refuses_unknown_ones(tmp_path):
     """`navbench table --columns KEY,...`: each metrics.json key as its mean and std over a line's runs."""
-    folder = fake_experiment(tmp_path / "table3", TABLE3_PAPER, extra=lambda row, k: {
-        "cep95_m": 2.0 + k, "max_heading_error_deg": -0.5 if row == "EKF" else 0.25})
+    folder = fake_experiment(
+        tmp_path / "table3",
+        TABLE3_PAPER,
+        extra=lambda row, k: {"cep95_m": 2.0 + k, "max_heading_error_deg": -0.5 if row == "EKF" else 0.25},
+    )
     csv_text = tables.experiment_table(folder, "csv", "cep95_m,max_heading_error_deg")
     rows = {r["row"]: r for r in csv.DictReader(io.StringIO(csv_text))}
-    assert float(rows["EKF"]["cep95_m_mean"]) == 2.5 and float(rows["EKF"]["cep95_m_std"]) == pytest.approx(np.sqrt(0.5))
+    assert float(rows["EKF"]["cep95_m_mean"]) == 2.5 and float(rows["EKF"]["cep95_m_std"]) == pytest.approx(
+        np.sqrt(0.5)
+    )
     assert float(rows["CKF"]["max_heading_error_deg_mean"]) == 0.25
     md = tables.experiment_table(folder, "md", "cep95_m")
     assert "cep95_m mean ± std" in md and "| 2.50 ± 0.707 |" in md
@@ -276,8 +360,14 @@ def test_table_columns_adds_named_metrics_in_every_format_and_refuses_unknown_on
 
 def _series(n_runs, t_end_s, rng):
     t = np.linspace(0.0, t_end_s, 200)
-    return [{"t_s": t, **{k: rng.normal(0, 1, len(t)) for k in ("north_error_m", "east_error_m")},
-             "position_error_m": np.abs(rng.normal(0, 1, len(t)))} for _ in range(n_runs)]
+    return [
+        {
+            "t_s": t,
+            **{k: rng.normal(0, 1, len(t)) for k in ("north_error_m", "east_error_m")},
+            "position_error_m": np.abs(rng.normal(0, 1, len(t))),
+        }
+        for _ in range(n_runs)
+    ]
 
 
 @pytest.mark.parametrize("n_runs", [3, figures.FEW_RUNS + 1])
@@ -309,17 +399,44 @@ def _labelled_ticks(ax) -> list[str]:
 
 def _figures(span: float, rng) -> list:
     """An error, a consistency and a sweep figure of 3 runs a line, their second line `span` times the first."""
-    errors = [("EKF", _series(3, 600.0, rng)), ("CKF", [{k: v * (span if k != "t_s" else 1.0) for k, v in r.items()}
-                                                        for r in _series(3, 600.0, rng)])]
+    errors = [
+        ("EKF", _series(3, 600.0, rng)),
+        ("CKF", [{k: v * (span if k != "t_s" else 1.0) for k, v in r.items()} for r in _series(3, 600.0, rng)]),
+    ]
     t = np.linspace(0.0, 600.0, 100)
-    ensemble = [(label, {"nees_7": SimpleNamespace(value=m * (6.0 + np.sin(t / 50.0)), lo=np.full(100, 4.4 * m),
-                                                   hi=np.full(100, 10.2 * m), dim=7, runs=3)}, t)
-                for label, m in (("SINS/DVL", 1.0), ("SINS/BD", span))]
-    points = [{"row": row, "point": {"dvl.interval_s": x},
-               **{k: {"mean": m * x, "std": 0.1 * m * x, "worst": 1.3 * m * x} for k in ("max_position_error_m", "rmse_position_m")}}
-              for row, m in (("a", 10.0), ("b", 10.0 * span)) for x in (1.0, 1.5, 2.0)]
-    return [figures.error_figure(errors, t_from_s=60.0), figures.consistency_figure(ensemble),
-            figures.sweep_figure(points)]
+    ensemble = [
+        (
+            label,
+            {
+                "nees_7": SimpleNamespace(
+                    value=m * (6.0 + np.sin(t / 50.0)),
+                    lo=np.full(100, 4.4 * m),
+                    hi=np.full(100, 10.2 * m),
+                    dim=7,
+                    runs=3,
+                )
+            },
+            t,
+        )
+        for label, m in (("SINS/DVL", 1.0), ("SINS/BD", span))
+    ]
+    points = [
+        {
+            "row": row,
+            "point": {"dvl.interval_s": x},
+            **{
+                k: {"mean": m * x, "std": 0.1 * m * x, "worst": 1.3 * m * x}
+                for k in ("max_position_error_m", "rmse_position_m")
+            },
+        }
+        for row, m in (("a", 10.0), ("b", 10.0 * span))
+        for x in (1.0, 1.5, 2.0)
+    ]
+    return [
+        figures.error_figure(errors, t_from_s=60.0),
+        figures.consistency_figure(ensemble),
+        figures.sweep_figure(points),
+    ]
 
 
 @pytest.mark.parametrize("span", [2.0, 300.0], ids=["alike", "apart"])
@@ -329,8 +446,11 @@ def test_an_axis_is_logarithmic_only_where_its_lines_are_far_apart_and_always_ha
     linear one would flatten the smaller, while the difference panel, without a transient that
     dwarfs its scored window, stays linear; every y axis shows at least two labelled ticks."""
     apart = span > figures.WIDE
-    expected = [["symlog", "symlog", "log", "linear"], ["log"], ["log", "log"]] if apart else [
-        ["linear"] * 4, ["linear"], ["linear"] * 2]
+    expected = (
+        [["symlog", "symlog", "log", "linear"], ["log"], ["log", "log"]]
+        if apart
+        else [["linear"] * 4, ["linear"], ["linear"] * 2]
+    )
     for fig, scales in zip(_figures(span, np.random.default_rng(1)), expected):
         assert [ax.get_yscale() for ax in fig.axes] == scales
         for ax in fig.axes:

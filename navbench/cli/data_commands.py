@@ -17,7 +17,9 @@ def simulate(
     out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Output folder.")],
     set_: SetOpt = None,
     truth_rate_hz: Annotated[float, typer.Option(metavar="HZ", help="Truth sampling rate of truth.csv.")] = 10.0,
-    run_index: Annotated[int, typer.Option(metavar="K", help="The Monte Carlo run (its random streams) to simulate.")] = 0,
+    run_index: Annotated[
+        int, typer.Option(metavar="K", help="The Monte Carlo run (its random streams) to simulate.")
+    ] = 0,
 ):
     """Simulate the truth and the sensors (of the first run of a batch file) as a recording
     (docs/recordings.md: recording.yaml, one CSV per stream with unit-named columns and shortest
@@ -39,15 +41,21 @@ def simulate(
     if run_index < 0:
         fail(f"--run-index: must be >= 0, got {run_index}")
     try:
-        tables = simulation.recording_tables(exp, truth_rate_hz, run_index=run_index, source=str(cfg),
-                                     motion=tracks.motion(exp, source=str(cfg)))
+        tables = simulation.recording_tables(
+            exp, truth_rate_hz, run_index=run_index, source=str(cfg), motion=tracks.motion(exp, source=str(cfg))
+        )
     except config.ConfigError as exc:
         fail(str(exc))
     out.mkdir(parents=True, exist_ok=True)
     store.atomic_write_bytes(out / "config.yaml", config.dump(exp).encode())
     about = " ".join(["navbench simulate", str(cfg), *(f"--set {s}" for s in set_ or []), f"--run-index {run_index}"])
-    for path in recording.write(out, exp, tables, f"{about} (navbench {__version__}, seed {exp.seed})",
-                                "navbench's own simulation: no third-party data"):
+    for path in recording.write(
+        out,
+        exp,
+        tables,
+        f"{about} (navbench {__version__}, seed {exp.seed})",
+        "navbench's own simulation: no third-party data",
+    ):
         rows = len(tables[path.stem].data) if path.stem in tables else None
         typer.echo(f"wrote {path}" + (f" ({rows} rows)" if rows is not None else ""))
     truth = tables["truth"]
@@ -88,16 +96,26 @@ def ls(runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs fol
     for folder in found:
         st, n_stale = results.experiment_status(folder), len(runs.stale_runs(folder))
         stale += n_stale
-        typer.echo(f"| {folder.relative_to(runs_dir) if folder != runs_dir else folder} | "
-                   f"{', '.join(st['rows']) or '-'} | {st['points']} | {st['runs']} | {st['done']} | {st['failed']} | "
-                   f"{st['missing']} | {n_stale} | {_size(st['bytes'])} | {' '.join(st['overrides']) or '-'} |")
-    typer.echo(f"\n{len(found)} experiment(s), {_size(results.folder_bytes(runs_dir))} in {runs_dir}"
-               + (f"; {stale} stale run(s) of configs no longer current (navbench prune {runs_dir} lists them)" if stale else ""))
+        typer.echo(
+            f"| {folder.relative_to(runs_dir) if folder != runs_dir else folder} | "
+            f"{', '.join(st['rows']) or '-'} | {st['points']} | {st['runs']} | {st['done']} | {st['failed']} | "
+            f"{st['missing']} | {n_stale} | {_size(st['bytes'])} | {' '.join(st['overrides']) or '-'} |"
+        )
+    typer.echo(
+        f"\n{len(found)} experiment(s), {_size(results.folder_bytes(runs_dir))} in {runs_dir}"
+        + (
+            f"; {stale} stale run(s) of configs no longer current (navbench prune {runs_dir} lists them)"
+            if stale
+            else ""
+        )
+    )
 
 
 def prune(
     runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs folder.")] = Path("runs"),
-    dry_run: Annotated[bool, typer.Option("--dry-run/--yes", help="List the stale runs (default), or remove them (--yes).")] = True,
+    dry_run: Annotated[
+        bool, typer.Option("--dry-run/--yes", help="List the stale runs (default), or remove them (--yes).")
+    ] = True,
 ):
     """The stale runs under RUNS: complete runs whose config is no longer their line's in the
     latest batch of their experiment (an edited config's earlier runs, <run-id>@<config key>, and
@@ -116,18 +134,28 @@ def prune(
                 fail(f"cannot remove {folder}: {exc.strerror or exc}", 3)
         typer.echo(f"{'stale' if dry_run else 'removed'}: {folder}")
     if dry_run:
-        typer.echo(f"{len(stale)} stale run(s), {_size(size)}" + (f": navbench prune {runs_dir} --yes removes them" if stale else ""))
+        typer.echo(
+            f"{len(stale)} stale run(s), {_size(size)}"
+            + (f": navbench prune {runs_dir} --yes removes them" if stale else "")
+        )
     else:
         typer.echo(f"removed {len(stale)} stale run(s), {_size(size)}")
 
 
 def compare(
-    a: Annotated[str, typer.Argument(metavar="RUNDIR_A", help="An experiment folder, or DIR::ROW for one row (or line).")],
+    a: Annotated[
+        str, typer.Argument(metavar="RUNDIR_A", help="An experiment folder, or DIR::ROW for one row (or line).")
+    ],
     b: Annotated[str, typer.Argument(metavar="RUNDIR_B", help="The same for the other side.")],
     fmt: Annotated[str, typer.Option("--format", metavar="md|csv", help="md or csv (full precision).")] = "md",
-    strata: Annotated[Optional[str], typer.Option(
-        metavar="KEY=E1,E2", help="Split each line by |KEY| of each run's drawn config at these edges, "
-                                  "e.g. initial_errors.phi_z_deg=10,30.")] = None,
+    strata: Annotated[
+        Optional[str],
+        typer.Option(
+            metavar="KEY=E1,E2",
+            help="Split each line by |KEY| of each run's drawn config at these edges, "
+            "e.g. initial_errors.phi_z_deg=10,30.",
+        ),
+    ] = None,
 ):
     """Metric differences B - A per table line (rows and sweep points both sides have, or the
     one line of each side): each side's Monte Carlo mean and spread, and over the runs paired by
@@ -147,11 +175,21 @@ def compare(
 
 
 def golden(
-    rundirs: Annotated[list[Path], typer.Argument(metavar="RUNDIR", help="Experiment runs folders, e.g. runs/paper/table2.")],
+    rundirs: Annotated[
+        list[Path], typer.Argument(metavar="RUNDIR", help="Experiment runs folders, e.g. runs/paper/table2.")
+    ],
     against: Annotated[Path, typer.Option("--against", metavar="FILE", help="The golden file (JSON).")],
-    write: Annotated[bool, typer.Option("--write", help="Write the runs' scored metrics to FILE instead of comparing.")] = False,
-    tolerance_m: Annotated[float, typer.Option(metavar="M", help="Largest difference of a length (m) and relative "
-                                               "difference of a NEES/NIS still within (docs/performance.md).")] = 1e-6,
+    write: Annotated[
+        bool, typer.Option("--write", help="Write the runs' scored metrics to FILE instead of comparing.")
+    ] = False,
+    tolerance_m: Annotated[
+        float,
+        typer.Option(
+            metavar="M",
+            help="Largest difference of a length (m) and relative "
+            "difference of a NEES/NIS still within (docs/performance.md).",
+        ),
+    ] = 1e-6,
 ):
     """How far the complete runs of RUNDIRs are from their golden numbers (the numbers policy):
     the largest difference of a scored length and of a mean NEES/NIS, and the runs missing. Exit

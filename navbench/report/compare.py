@@ -27,9 +27,13 @@ from scipy import stats
 from navbench.report import results
 from navbench.report.tables import fixed
 
-METRICS = (("max_north_error_m", "max north (m)", True), ("max_east_error_m", "max east (m)", True),
-           ("max_position_error_m", "max position (m)", False), ("rmse_position_m", "position RMSE (m)", False),
-           ("final_position_error_m", "final position (m)", False))  # (key, name, signed)
+METRICS = (
+    ("max_north_error_m", "max north (m)", True),
+    ("max_east_error_m", "max east (m)", True),
+    ("max_position_error_m", "max position (m)", False),
+    ("rmse_position_m", "position RMSE (m)", False),
+    ("final_position_error_m", "final position (m)", False),
+)  # (key, name, signed)
 SEP = "::"
 LEVEL = 0.95
 
@@ -60,8 +64,10 @@ def pairs(a: dict, b: dict) -> list[tuple]:
         return [(_line(ka) if ka == kb else f"{_line(ka)} -> {_line(kb)}", ra, rb)]
     common = [k for k in a if k in b]
     if not common:
-        raise FileNotFoundError("the two sides have no line in common (narrow each to one line with "
-                                f"DIR{SEP}ROW; A: {', '.join(map(_line, a))}; B: {', '.join(map(_line, b))})")
+        raise FileNotFoundError(
+            "the two sides have no line in common (narrow each to one line with "
+            f"DIR{SEP}ROW; A: {', '.join(map(_line, a))}; B: {', '.join(map(_line, b))})"
+        )
     return [(_line(k), a[k], b[k]) for k in common]
 
 
@@ -69,8 +75,11 @@ def match(ra: list[dict], rb: list[dict]) -> tuple[list[tuple[dict, dict]], list
     """The runs of A and B paired by Monte Carlo run index: ([(run of A, run of B)] in index
     order, the indices only A ran, the indices only B ran)."""
     ia, ib = {r["run_index"]: r for r in ra}, {r["run_index"]: r for r in rb}
-    return ([(ia[k], ib[k]) for k in sorted(ia.keys() & ib.keys())], sorted(ia.keys() - ib.keys()),
-            sorted(ib.keys() - ia.keys()))
+    return (
+        [(ia[k], ib[k]) for k in sorted(ia.keys() & ib.keys())],
+        sorted(ia.keys() - ib.keys()),
+        sorted(ib.keys() - ia.keys()),
+    )
 
 
 def parse_strata(spec: str) -> tuple[str, list[float]]:
@@ -145,10 +154,18 @@ def paired(d) -> dict:
     zero), and the verdict."""
     d = np.asarray(d, dtype=float)
     n = len(d)
-    out = {"pairs": n, "paired_diff": float(d.mean()) if n else None, "ci_lo": None, "ci_hi": None,
-           "paired_std": None, "b_wins": int(np.sum(d < 0)), "ties": int(np.sum(d == 0)),
-           "win_rate": float((np.sum(d < 0) + 0.5 * np.sum(d == 0)) / n) if n else None,
-           "p_t": None, "p_wilcoxon": float(stats.wilcoxon(d).pvalue) if np.any(d != 0) else None}
+    out = {
+        "pairs": n,
+        "paired_diff": float(d.mean()) if n else None,
+        "ci_lo": None,
+        "ci_hi": None,
+        "paired_std": None,
+        "b_wins": int(np.sum(d < 0)),
+        "ties": int(np.sum(d == 0)),
+        "win_rate": float((np.sum(d < 0) + 0.5 * np.sum(d == 0)) / n) if n else None,
+        "p_t": None,
+        "p_wilcoxon": float(stats.wilcoxon(d).pvalue) if np.any(d != 0) else None,
+    }
     if n >= 2:
         s = results.sample_std(d)
         out["paired_std"] = s
@@ -173,8 +190,13 @@ def _strata(lines: list[tuple]) -> list[tuple]:
     out = []
     for label, ra, rb in lines:
         for key in sorted({r.get("stratum") for r in ra + rb}, key=lambda k: k or (0, "")):
-            out.append((f"{label} {key[1]}" if key else label, [r for r in ra if r.get("stratum") == key],
-                        [r for r in rb if r.get("stratum") == key]))
+            out.append(
+                (
+                    f"{label} {key[1]}" if key else label,
+                    [r for r in ra if r.get("stratum") == key],
+                    [r for r in rb if r.get("stratum") == key],
+                )
+            )
     return out
 
 
@@ -196,14 +218,30 @@ def differences(a: dict, b: dict) -> list[dict]:
             finite = np.isfinite(d)  # a NaN error (a filter that blew up) has no size to compare
             with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN
                 (ma, sa), (mb, sb) = _mean(va), _mean(vb)
-            out.append({"line": label, "metric": key, "name": name, "signed": signed, "runs_a": len(va),
-                        "runs_b": len(vb), "a_mean": ma, "a_std": sa, "b_mean": mb, "b_std": sb,
-                        "diff": None if ma is None or mb is None else mb - ma,
-                        "diff_se": None if sa is None or sb is None else
-                        float(np.sqrt(np.float64(sa) ** 2 / len(va) + np.float64(sb) ** 2 / len(vb))),
-                        **paired(d[finite]), "only_a": only_a, "only_b": only_b,
-                        "non_finite": [x["run_index"] for (x, _), ok in zip(matched, finite) if not ok],
-                        "seeds_a": seeds[0], "seeds_b": seeds[1]})
+            out.append(
+                {
+                    "line": label,
+                    "metric": key,
+                    "name": name,
+                    "signed": signed,
+                    "runs_a": len(va),
+                    "runs_b": len(vb),
+                    "a_mean": ma,
+                    "a_std": sa,
+                    "b_mean": mb,
+                    "b_std": sb,
+                    "diff": None if ma is None or mb is None else mb - ma,
+                    "diff_se": None
+                    if sa is None or sb is None
+                    else float(np.sqrt(np.float64(sa) ** 2 / len(va) + np.float64(sb) ** 2 / len(vb))),
+                    **paired(d[finite]),
+                    "only_a": only_a,
+                    "only_b": only_b,
+                    "non_finite": [x["run_index"] for (x, _), ok in zip(matched, finite) if not ok],
+                    "seeds_a": seeds[0],
+                    "seeds_b": seeds[1],
+                }
+            )
     return out
 
 
@@ -216,9 +254,35 @@ def _p(x) -> str:
     return "-" if x is None else f"{x:.2g}"
 
 
-CSV_KEYS = ("line", "metric", "signed", "runs_a", "runs_b", "a_mean", "a_std", "b_mean", "b_std", "diff", "diff_se",
-            "pairs", "paired_diff", "ci_lo", "ci_hi", "paired_std", "b_wins", "ties", "win_rate", "p_t", "p_wilcoxon",
-            "verdict", "only_a", "only_b", "non_finite", "seeds_a", "seeds_b")
+CSV_KEYS = (
+    "line",
+    "metric",
+    "signed",
+    "runs_a",
+    "runs_b",
+    "a_mean",
+    "a_std",
+    "b_mean",
+    "b_std",
+    "diff",
+    "diff_se",
+    "pairs",
+    "paired_diff",
+    "ci_lo",
+    "ci_hi",
+    "paired_std",
+    "b_wins",
+    "ties",
+    "win_rate",
+    "p_t",
+    "p_wilcoxon",
+    "verdict",
+    "only_a",
+    "only_b",
+    "non_finite",
+    "seeds_a",
+    "seeds_b",
+)
 
 
 def _csv_cell(x) -> str:
@@ -232,15 +296,21 @@ def _csv_cell(x) -> str:
 def _notes(rows: list[dict]) -> list[str]:
     """Per line: the runs left out of the pairs (of every metric, or of one for a non-finite
     value), and seeds that differ between the pairs' sides."""
-    notes = [f"- {r['line']}, {r['name']}: run indices {', '.join(map(str, r['non_finite']))} non-finite on a side: "
-             "left out of its pairs." for r in rows if r["non_finite"]]
+    notes = [
+        f"- {r['line']}, {r['name']}: run indices {', '.join(map(str, r['non_finite']))} non-finite on a side: "
+        "left out of its pairs."
+        for r in rows
+        if r["non_finite"]
+    ]
     for r in {r["line"]: r for r in rows}.values():
         left = [f"{', '.join(map(str, r[k]))} only in {side}" for k, side in (("only_a", "A"), ("only_b", "B")) if r[k]]
         if left:
             notes.append(f"- {r['line']}: run indices {'; '.join(left)}: left out of the pairs.")
         if r["seeds_a"] != r["seeds_b"]:
-            notes.append(f"- {r['line']}: A ran seed {', '.join(r['seeds_a'])}, B seed {', '.join(r['seeds_b'])}: "
-                         "the pairs share run indices, not random draws.")
+            notes.append(
+                f"- {r['line']}: A ran seed {', '.join(r['seeds_a'])}, B seed {', '.join(r['seeds_b'])}: "
+                "the pairs share run indices, not random draws."
+            )
     return notes
 
 
@@ -255,21 +325,30 @@ def format_differences(rows: list[dict], a: str, b: str, fmt: str = "md") -> str
             w.writerow([_csv_cell(r[k]) for k in CSV_KEYS])
         return buf.getvalue()
     pct = int(round(100 * LEVEL))
-    out = [f"**B - A: B = {b}, A = {a}**", "",
-           f"| Line | Metric | A mean ± std | B mean ± std | Pairs | B - A [{pct} % CI] | B better in | p (t) | "
-           "p (Wilcoxon) | Verdict |", "|" + "---|" * 10]
+    out = [
+        f"**B - A: B = {b}, A = {a}**",
+        "",
+        f"| Line | Metric | A mean ± std | B mean ± std | Pairs | B - A [{pct} % CI] | B better in | p (t) | "
+        "p (Wilcoxon) | Verdict |",
+        "|" + "---|" * 10,
+    ]
     for r in rows:
         ci = "" if r["ci_lo"] is None else f" [{_f(r['ci_lo'])}, {_f(r['ci_hi'])}]"
         win = "-" if r["win_rate"] is None else f"{100 * r['win_rate']:.0f} %"
-        out.append(f"| {r['line']} | {r['name']}{' †' if r['signed'] else ''} | {_f(r['a_mean'])} ± {_f(r['a_std'])} | "
-                   f"{_f(r['b_mean'])} ± {_f(r['b_std'])} | {r['pairs']} | {_f(r['paired_diff'])}{ci} | {win} | "
-                   f"{_p(r['p_t'])} | {_p(r['p_wilcoxon'])} | {r['verdict']} |")
-    out += ["", "- Means and sample standard deviations over each side's Monte Carlo runs. Pairs: the runs both "
-            "sides ran, by run index (with one seed, the same random streams); B - A: the mean of the paired "
-            f"differences with its {pct} % Student-t interval; B better in: the share of pairs where B's error is "
-            "smaller (ties count half); p: two-sided, paired t-test and Wilcoxon signed-rank test (exact up to "
-            "50 pairs). Verdict: B or A better where the interval excludes 0 and Wilcoxon's p is below "
-            f"{1 - LEVEL:.2g} (which takes at least 6 pairs).",
-            "- † signed (the paper's maximal error, sign kept in the means): paired by magnitude, |B| - |A|.",
-            "- The CSV (--format csv) adds the difference of the means B - A with its unpaired standard error."]
+        out.append(
+            f"| {r['line']} | {r['name']}{' †' if r['signed'] else ''} | {_f(r['a_mean'])} ± {_f(r['a_std'])} | "
+            f"{_f(r['b_mean'])} ± {_f(r['b_std'])} | {r['pairs']} | {_f(r['paired_diff'])}{ci} | {win} | "
+            f"{_p(r['p_t'])} | {_p(r['p_wilcoxon'])} | {r['verdict']} |"
+        )
+    out += [
+        "",
+        "- Means and sample standard deviations over each side's Monte Carlo runs. Pairs: the runs both "
+        "sides ran, by run index (with one seed, the same random streams); B - A: the mean of the paired "
+        f"differences with its {pct} % Student-t interval; B better in: the share of pairs where B's error is "
+        "smaller (ties count half); p: two-sided, paired t-test and Wilcoxon signed-rank test (exact up to "
+        "50 pairs). Verdict: B or A better where the interval excludes 0 and Wilcoxon's p is below "
+        f"{1 - LEVEL:.2g} (which takes at least 6 pairs).",
+        "- † signed (the paper's maximal error, sign kept in the means): paired by magnitude, |B| - |A|.",
+        "- The CSV (--format csv) adds the difference of the means B - A with its unpaired standard error.",
+    ]
     return "\n".join(out + _notes(rows)) + "\n"

@@ -36,26 +36,38 @@ def ensemble_md(exp: results.ExperimentRuns) -> str:
         return "\n".join(["**Ensemble consistency**", "", *gap]) + "\n"
     stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
     heads = ["Line", "Runs", *(k.replace("nees_", "NEES ").replace("nis_", "NIS ") for k in stats)]
-    out = ["**Ensemble consistency: ANEES / ANIS (share of records inside the 95 % band)**", "",
-           "| " + " | ".join(heads) + " |", "|" + "---|" * len(heads)]
+    out = [
+        "**Ensemble consistency: ANEES / ANIS (share of records inside the 95 % band)**",
+        "",
+        "| " + " | ".join(heads) + " |",
+        "|" + "---|" * len(heads),
+    ]
     for g, c, _ in lines:
         out.append("| " + " | ".join([line_label(g), str(g["runs"]), *(_cell(c.get(k)) for k in stats)]) + " |")
     flagged = [f"{line_label(g)} {k}" for g, c, _ in lines for k in stats if c.get(k) is not None and c[k].flagged]
     starts = sorted({s for _, _, s in lines})
-    out += ["", f"- At every record time t >= {'/'.join(f'{s:g}' for s in starts)} s the ensemble NEES (NIS) is the mean "
-            "over the line's N runs of each run's NEES (the NIS summed over all runs' updates in the record interval, "
-            "divided by their number), tested against the two-sided 95 % chi-square band of N runs (of that many "
-            "updates): Bar-Shalom, Li and Kirubarajan, section 5.4. ANEES / ANIS: its average over the records "
-            "divided by the dimension, 1 for a consistent filter; in brackets the share of records inside the band, "
-            f"95 % for a consistent filter. '!': outside the band at more than {100 * consistency.FLAG_OUTSIDE_SHARE:.0f} "
-            "% of the records."]
+    out += [
+        "",
+        f"- At every record time t >= {'/'.join(f'{s:g}' for s in starts)} s the ensemble NEES (NIS) is the mean "
+        "over the line's N runs of each run's NEES (the NIS summed over all runs' updates in the record interval, "
+        "divided by their number), tested against the two-sided 95 % chi-square band of N runs (of that many "
+        "updates): Bar-Shalom, Li and Kirubarajan, section 5.4. ANEES / ANIS: its average over the records "
+        "divided by the dimension, 1 for a consistent filter; in brackets the share of records inside the band, "
+        f"95 % for a consistent filter. '!': outside the band at more than {100 * consistency.FLAG_OUTSIDE_SHARE:.0f} "
+        "% of the records.",
+    ]
     if flagged:
         out.append("- Outside their band: " + "; ".join(flagged) + ".")
     out += gap
     states = list(dict.fromkeys(s for _, c, _ in lines for s in c["normalised"]))
-    out += ["", "**Normalised squared errors (e / sigma)^2, mean over runs and records (1: the filter's variance "
-            "is right; below 1: pessimistic, above: optimistic)**", "",
-            "| State | " + " | ".join(line_label(g) for g, _, _ in lines) + " |", "|" + "---|" * (len(lines) + 1)]
+    out += [
+        "",
+        "**Normalised squared errors (e / sigma)^2, mean over runs and records (1: the filter's variance "
+        "is right; below 1: pessimistic, above: optimistic)**",
+        "",
+        "| State | " + " | ".join(line_label(g) for g, _, _ in lines) + " |",
+        "|" + "---|" * (len(lines) + 1),
+    ]
     for s in states:
         out.append(f"| {s} | " + " | ".join(fixed(c["normalised"].get(s, float("nan")), 2) for _, c, _ in lines) + " |")
     return "\n".join(out) + "\n"

@@ -20,8 +20,9 @@ from navbench.pipeline import sweep_points
 from navbench.report import results  # noqa: E402
 
 
-def track_figure(lat_deg, lon_deg, estimates: dict | None = None,
-                 title: str = "Sailing track of the vehicle (paper Figure 4)"):
+def track_figure(
+    lat_deg, lon_deg, estimates: dict | None = None, title: str = "Sailing track of the vehicle (paper Figure 4)"
+):
     """The track (the paper's Figure 4): East and North displacement from the start, km; with
     estimates ({label: (lat_deg, lon_deg)}), each drawn dashed over it."""
     lat0 = np.deg2rad(lat_deg[0])
@@ -29,6 +30,7 @@ def track_figure(lat_deg, lon_deg, estimates: dict | None = None,
 
     def km(lat, lon):
         return np.deg2rad(lon - lon_deg[0]) * r_n * np.cos(lat0) / 1e3, np.deg2rad(lat - lat_deg[0]) * r_m / 1e3
+
     east, north = km(lat_deg, lon_deg)
     fig, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)
     ax.plot(east, north, lw=1.5, label="reference" if estimates else None)
@@ -54,8 +56,11 @@ def save_figure(fig, stem) -> list[str]:
     return paths
 
 
-ERROR_KEYS = (("north_error_m", "North error (m)"), ("east_error_m", "East error (m)"),
-              ("position_error_m", "Position error (m)"))
+ERROR_KEYS = (
+    ("north_error_m", "North error (m)"),
+    ("east_error_m", "East error (m)"),
+    ("position_error_m", "Position error (m)"),
+)
 
 
 def _plain_ticks(ax) -> None:
@@ -99,9 +104,17 @@ def _band(ax, t, y, colour, style, label) -> bool:
     many = len(y) > FEW_RUNS
     lines = [np.median(y, axis=0)] if many else list(y)
     for k, line in enumerate(lines):
-        ax.plot(t, line, color=colour, ls=style, lw=1.2 if many or len(y) == 1 else 0.9, rasterized=len(t) > 2000,
-                label=(f"{label} (median of {len(y)})" if many else label if len(y) == 1 else f"{label} ({len(y)} runs)")
-                if k == 0 else None)
+        ax.plot(
+            t,
+            line,
+            color=colour,
+            ls=style,
+            lw=1.2 if many or len(y) == 1 else 0.9,
+            rasterized=len(t) > 2000,
+            label=(f"{label} (median of {len(y)})" if many else label if len(y) == 1 else f"{label} ({len(y)} runs)")
+            if k == 0
+            else None,
+        )
     if many:
         lo, hi = np.percentile(y, [5, 95], axis=0)
         ax.fill_between(t, lo, hi, color=colour, alpha=0.15, lw=0, rasterized=True)
@@ -158,8 +171,11 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
             _plain_ticks(ax)
         axes[2].set_yscale("log")
         _plain_ticks(axes[2])
-        axes[0].set_title(f"(rows differ by more than {WIDE:g} times: linear within ±{min(scale):.3g} m, "
-                          "logarithmic beyond; position logarithmic)", fontsize=8)
+        axes[0].set_title(
+            f"(rows differ by more than {WIDE:g} times: linear within ±{min(scale):.3g} m, "
+            "logarithmic beyond; position logarithmic)",
+            fontsize=8,
+        )
     if two:
         shaded |= _difference_panel(axes[3], groups, t_from_s)
     for ax, tag in zip(axes, ("(a) north", "(b) east", "(c) position", "(d) difference")):
@@ -169,7 +185,9 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
     for ax in axes[:2]:
         ax.tick_params(labelbottom=False)
     axes[0].legend(loc="upper right", fontsize=8)
-    axes[2].set_xlabel(f"Time ({unit}), from t = {t_from_s:g} s" + ("; shaded: 5-95 % of the Monte Carlo runs" if shaded else ""))
+    axes[2].set_xlabel(
+        f"Time ({unit}), from t = {t_from_s:g} s" + ("; shaded: 5-95 % of the Monte Carlo runs" if shaded else "")
+    )
     if title:
         fig.suptitle(title)
     return fig
@@ -197,9 +215,28 @@ def sweep_figure(groups: list[dict], title: str = ""):
             mean = np.array([g[key]["mean"] for g in gs])
             std = np.array([g[key]["std"] or 0.0 for g in gs])  # None: one run
             worst = np.array([g[key]["worst"] for g in gs])
-            ax.errorbar(x, mean, yerr=std, color=f"C{i}", marker="o", ms=4, capsize=3, lw=1.2,
-                        ls="-" if numeric else "none", label=f"{label}: mean ± std")
-            ax.plot(x, worst, color=f"C{i}", marker="v", ms=4, ls=":" if numeric else "none", lw=1, label=f"{label}: worst run")
+            ax.errorbar(
+                x,
+                mean,
+                yerr=std,
+                color=f"C{i}",
+                marker="o",
+                ms=4,
+                capsize=3,
+                lw=1.2,
+                ls="-" if numeric else "none",
+                label=f"{label}: mean ± std",
+            )
+            ax.plot(
+                x,
+                worst,
+                color=f"C{i}",
+                marker="v",
+                ms=4,
+                ls=":" if numeric else "none",
+                lw=1,
+                label=f"{label}: worst run",
+            )
     for ax, ylabel in zip(axes, ("Maximal position error (m)", "Position RMSE (m)")):
         ax.set_xlabel(xkey)
         ax.set_ylabel(ylabel)
@@ -215,7 +252,6 @@ def sweep_figure(groups: list[dict], title: str = ""):
     return fig
 
 
-
 def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = ""):
     """The ensemble NEES of 7 and 17 states and the ensemble NIS of each sensor against time (in
     s, min or h by the window: time_unit), one colour per table line (label,
@@ -224,8 +260,9 @@ def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = "
     where its values span more than WIDE times."""
     stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
     unit, per = time_unit(max(float(t[-1] - t[0]) for _, _, t in lines))
-    fig, axes = plt.subplots(len(stats), 1, figsize=(8, 2.4 * len(stats) + 0.8), sharex=True, constrained_layout=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(stats), 1, figsize=(8, 2.4 * len(stats) + 0.8), sharex=True, constrained_layout=True, squeeze=False
+    )
     for ax, key in zip(axes[:, 0], stats):
         drawn = [c[key] for _, c, _ in lines if c.get(key) is not None]
         for i, (label, c, t_s) in enumerate(lines):
@@ -241,7 +278,9 @@ def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = "
         ax.set_ylabel(key.replace("nees_", "NEES ").replace("nis_", "NIS "))
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(loc="upper right", fontsize=8)
-    axes[-1, 0].set_xlabel(f"Time ({unit}); dashed: the 95 % chi-square band of the ensemble mean, thin black: the dimension")
+    axes[-1, 0].set_xlabel(
+        f"Time ({unit}); dashed: the 95 % chi-square band of the ensemble mean, thin black: the dimension"
+    )
     if title:
         fig.suptitle(title)
     return fig
@@ -264,9 +303,17 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool
         for (row, pt), rs in list(results.group_runs(exp.results).items())[:max_groups]:
             est = results.read_series(rs[0]["_folder"], ("est_lat_deg", "est_lon_deg"))
             estimates[" ".join(filter(None, (row, pt))) + f" (run {rs[0]['run_index']})"] = (
-                est["est_lat_deg"], est["est_lon_deg"])
-        figs = {"track": track_figure(first["truth_lat_deg"], first["truth_lon_deg"], estimates,
-                                      f"{exp.name}: the track and each line's estimate")}
+                est["est_lat_deg"],
+                est["est_lon_deg"],
+            )
+        figs = {
+            "track": track_figure(
+                first["truth_lat_deg"],
+                first["truth_lon_deg"],
+                estimates,
+                f"{exp.name}: the track and each line's estimate",
+            )
+        }
     if len(groups) <= max_groups:
         series_groups = _series_groups(exp)
         t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in groups)
@@ -296,8 +343,10 @@ def _save_all(figs: dict, out_dir: Path) -> list[str]:
 def _series_groups(exp, prefix: str = "") -> list[tuple[str, list[dict]]]:
     """(label, series of its runs) per table line of a loaded experiment (results.ExperimentRuns)."""
     keys = ("t_s",) + tuple(k for k, _ in ERROR_KEYS)
-    return [(prefix + row + (f" {pt}" if pt else ""), [results.read_series(r["_folder"], keys) for r in rs])
-            for (row, pt), rs in results.group_runs(exp.results).items()]
+    return [
+        (prefix + row + (f" {pt}" if pt else ""), [results.read_series(r["_folder"], keys) for r in rs])
+        for (row, pt), rs in results.group_runs(exp.results).items()
+    ]
 
 
 def plot_compare(rundir_a, rundir_b, out_dir=None) -> list[str]:
@@ -307,4 +356,6 @@ def plot_compare(rundir_a, rundir_b, out_dir=None) -> list[str]:
     t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in a.groups + b.groups)
     groups = _series_groups(a, "A: ") + _series_groups(b, "B: ")
     title = f"A = {Path(rundir_a).name} against B = {Path(rundir_b).name}"
-    return _save_all({"compare": error_figure(groups, t_from, title)}, Path(out_dir) if out_dir else Path(rundir_a) / "figures")
+    return _save_all(
+        {"compare": error_figure(groups, t_from, title)}, Path(out_dir) if out_dir else Path(rundir_a) / "figures"
+    )

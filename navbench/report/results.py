@@ -20,8 +20,13 @@ import yaml
 from navbench import store
 from navbench.pipeline import results_table, sweep_points
 
-METRIC_KEYS = ("max_north_error_m", "max_east_error_m", "max_position_error_m", "rmse_position_m",
-               "final_position_error_m")
+METRIC_KEYS = (
+    "max_north_error_m",
+    "max_east_error_m",
+    "max_position_error_m",
+    "rmse_position_m",
+    "final_position_error_m",
+)
 PAPER_KEYS = ("north", "east", "position")
 
 
@@ -93,8 +98,10 @@ def _open_series(folder):
     except FileNotFoundError:
         raise ValueError(f"{path}: missing; `navbench run` redoes the run") from None
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-        raise ValueError(f"{path}: unreadable ({' '.join(str(exc).split()).split('. ')[0] or type(exc).__name__}); "
-                         "`navbench verify` checks it, `navbench run` redoes damaged runs") from None
+        raise ValueError(
+            f"{path}: unreadable ({' '.join(str(exc).split()).split('. ')[0] or type(exc).__name__}); "
+            "`navbench verify` checks it, `navbench run` redoes damaged runs"
+        ) from None
 
 
 def read_series(folder, keys) -> dict:
@@ -126,10 +133,19 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
     states = [k.removeprefix("true_") for k in names if k.startswith("true_")]
     full = "nees_17" in names  # a replay without the true sensor errors has the 7-state NEES only
     navigation = consistency.NAVIGATION_KEYS if set(consistency.NAVIGATION_KEYS) <= set(names) else ()
-    keys = ["t_s", "nees", *(["nees_17"] if full else []), "north_error_m", "north_sigma_m", "east_error_m", "east_sigma_m",
-            *navigation,
-            *(f"nis_{s}" for s in sensors), *(f"nis_updates_{s}" for s in sensors),
-            *(f"{p}_{s}" for s in states for p in ("est", "true", "sigma"))]
+    keys = [
+        "t_s",
+        "nees",
+        *(["nees_17"] if full else []),
+        "north_error_m",
+        "north_sigma_m",
+        "east_error_m",
+        "east_sigma_m",
+        *navigation,
+        *(f"nis_{s}" for s in sensors),
+        *(f"nis_updates_{s}" for s in sensors),
+        *(f"{p}_{s}" for s in states for p in ("est", "true", "sigma")),
+    ]
     ser = [read_series(r["_folder"], keys) for r in rs]
     n = min(len(x["t_s"]) for x in ser)
     stack = {k: np.stack([x[k][:n] for x in ser]).astype(float) for k in keys}
@@ -141,12 +157,22 @@ def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
         dims = {r["metrics"].get(f"nis_dim_{s}") for r in rs} - {None}
         if len(dims) == 1:
             out[f"nis_{s}"] = consistency.ensemble_nis(stack[f"nis_{s}"], stack[f"nis_updates_{s}"], dims.pop(), scored)
-    norm = {f"{axis}_position": consistency.normalised_squared_errors(stack[f"{axis}_error_m"], stack[f"{axis}_sigma_m"],
-                                                                      scored) for axis in ("north", "east")}
+    norm = {
+        f"{axis}_position": consistency.normalised_squared_errors(
+            stack[f"{axis}_error_m"], stack[f"{axis}_sigma_m"], scored
+        )
+        for axis in ("north", "east")
+    }
     if navigation:
         norm.update(consistency.navigation_normalised(stack, scored))
-    norm.update({s: consistency.normalised_squared_errors(stack[f"est_{s}"] - stack[f"true_{s}"], stack[f"sigma_{s}"],
-                                                          scored) for s in states})
+    norm.update(
+        {
+            s: consistency.normalised_squared_errors(
+                stack[f"est_{s}"] - stack[f"true_{s}"], stack[f"sigma_{s}"], scored
+            )
+            for s in states
+        }
+    )
     out["normalised"] = norm
     return out
 
@@ -167,14 +193,20 @@ def sample_std(v: np.ndarray) -> float | None:
 def _stats(values) -> dict:
     v = np.asarray(values, dtype=float)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN, no warning
-        return {"mean": float(np.mean(v)), "std": sample_std(v),
-                "mean_abs": float(np.mean(np.abs(v))), "worst": float(v[np.argmax(np.abs(v))])}
+        return {
+            "mean": float(np.mean(v)),
+            "std": sample_std(v),
+            "mean_abs": float(np.mean(np.abs(v))),
+            "worst": float(v[np.argmax(np.abs(v))]),
+        }
 
 
 def _metric_values(rs: list[dict], key: str) -> list[float]:
     values = [r["metrics"].get(key) for r in rs]
     if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
-        known = sorted(k for k, v in rs[0]["metrics"].items() if isinstance(v, (int, float)) and not isinstance(v, bool))
+        known = sorted(
+            k for k, v in rs[0]["metrics"].items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+        )
         raise ValueError(f"--columns: {key!r} is not a metric of every run (the metrics: {', '.join(known)})")
     return values
 
@@ -221,14 +253,21 @@ def _consistency(rs: list[dict], keys: list[str]) -> dict:
     chi-square bands [lo, hi] (each for its run's length), and how many runs lie outside their own."""
     out = {}
     for key in keys:
-        have = [(r["metrics"][key], r["metrics"][f"{key}_band"]) for r in rs
-                if r["metrics"].get(key) is not None and r["metrics"].get(f"{key}_band")]
+        have = [
+            (r["metrics"][key], r["metrics"][f"{key}_band"])
+            for r in rs
+            if r["metrics"].get(key) is not None and r["metrics"].get(f"{key}_band")
+        ]
         if have:
             bands = np.array([b for _, b in have], dtype=float)
             with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's NEES of 1e300: inf, no warning
                 mean = float(np.mean([v for v, _ in have]))
-            out[key] = {"mean": mean, "band": [float(x) for x in bands.mean(axis=0)],
-                        "outside": sum(not lo <= v <= hi for v, (lo, hi) in have), "runs": len(have)}
+            out[key] = {
+                "mean": mean,
+                "band": [float(x) for x in bands.mean(axis=0)],
+                "outside": sum(not lo <= v <= hi for v, (lo, hi) in have),
+                "runs": len(have),
+            }
     return out
 
 
@@ -241,7 +280,7 @@ def planned_lines(manifest: dict) -> list[dict]:
     for row in manifest.get("rows") or [None]:
         for point in manifest.get("points") or [{}]:
             prefix = line_id(row, manifest["experiment"], point) + "_r"
-            planned = sum(r.startswith(prefix) and r[len(prefix):].isdigit() for r in ids)
+            planned = sum(r.startswith(prefix) and r[len(prefix) :].isdigit() for r in ids)
             if planned:
                 out.append({"row": row or manifest["experiment"], "point": point, "planned": planned})
     return out
@@ -252,7 +291,11 @@ def incomplete_lines(manifest: dict | None, groups: list[dict]) -> list[dict]:
     (done 0: a line the groups lack); [] without a manifest."""
     done = {(g["row"], sweep_points.label(g["point"])): g["runs"] for g in groups}
     lines = planned_lines(manifest) if manifest else []
-    return [{**ln, "done": d} for ln in lines if (d := done.get((ln["row"], sweep_points.label(ln["point"])), 0)) < ln["planned"]]
+    return [
+        {**ln, "done": d}
+        for ln in lines
+        if (d := done.get((ln["row"], sweep_points.label(ln["point"])), 0)) < ln["planned"]
+    ]
 
 
 def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> list[dict]:
@@ -266,9 +309,15 @@ def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> 
     out, keys = [], consistency_keys(results)
     for (row, _), rs in group_runs(results).items():
         point = rs[0].get("point") or {}
-        g = {"experiment": rs[0]["experiment"], "row": row, "point": point, "runs": len(rs),
-             "diverged": sum(bool(r.get("diverged")) for r in rs), "config": _config(rs),
-             "run_indices": sorted(r["run_index"] for r in rs)}
+        g = {
+            "experiment": rs[0]["experiment"],
+            "row": row,
+            "point": point,
+            "runs": len(rs),
+            "diverged": sum(bool(r.get("diverged")) for r in rs),
+            "config": _config(rs),
+            "run_indices": sorted(r["run_index"] for r in rs),
+        }
         for key in METRIC_KEYS:
             g[key] = _stats([r["metrics"][key] for r in rs])
         g["consistency"] = _consistency(rs, keys)
@@ -303,8 +352,10 @@ def _not_an_experiment(rundir: Path, manifest: dict | None) -> str:
         return f"{rundir}: no such folder"
     inside = [str(p.relative_to(rundir)) for p in find_experiments(rundir) if p != rundir]
     if inside:
-        return (f"{rundir}: a folder of experiments, not one: {', '.join(inside)} "
-                f"(navbench table {rundir / inside[0]}; navbench ls {rundir})")
+        return (
+            f"{rundir}: a folder of experiments, not one: {', '.join(inside)} "
+            f"(navbench table {rundir / inside[0]}; navbench ls {rundir})"
+        )
     planned = len((manifest or {}).get("runs") or [])
     return f"{rundir}: no complete runs ({f'0 of {planned} done' if planned else 'no */metrics.json'})"
 
@@ -323,8 +374,9 @@ def load_experiment(rundir, extra_keys=()) -> ExperimentRuns:
     overrides = tuple((manifest or {}).get("overrides") or ())
     for g in groups:
         g["overrides"] = overrides
-    return ExperimentRuns(groups[0]["experiment"], results, groups, paper, overrides,
-                      tuple(incomplete_lines(manifest, groups)))
+    return ExperimentRuns(
+        groups[0]["experiment"], results, groups, paper, overrides, tuple(incomplete_lines(manifest, groups))
+    )
 
 
 def folder_bytes(folder) -> int:
@@ -343,7 +395,14 @@ def experiment_status(rundir) -> dict:
     runs = manifest.get("runs", [])
     done = sum((rundir / r / store.MARKER).is_file() for r in runs)
     failed = sum((rundir / r / store.ERROR).is_file() and not (rundir / r / store.MARKER).is_file() for r in runs)
-    return {"experiment": manifest.get("experiment", rundir.name), "rows": [r or "" for r in manifest.get("rows", [])],
-            "points": len(manifest.get("points", [])), "runs": len(runs), "done": done, "failed": failed,
-            "missing": len(runs) - done - failed, "overrides": manifest.get("overrides") or [],
-            "bytes": folder_bytes(rundir)}
+    return {
+        "experiment": manifest.get("experiment", rundir.name),
+        "rows": [r or "" for r in manifest.get("rows", [])],
+        "points": len(manifest.get("points", [])),
+        "runs": len(runs),
+        "done": done,
+        "failed": failed,
+        "missing": len(runs) - done - failed,
+        "overrides": manifest.get("overrides") or [],
+        "bytes": folder_bytes(rundir),
+    }

@@ -21,8 +21,19 @@ def with_missing(groups: list[dict], incomplete=()) -> list[dict]:
     planned = {(ln["row"], sweep_points.label(ln["point"])): ln["planned"] for ln in incomplete}
     out = [{**g, "planned": planned.pop((g["row"], sweep_points.label(g["point"])), g["runs"])} for g in groups]
     overrides = groups[0].get("overrides", ()) if groups else ()
-    return out + [{"row": ln["row"], "point": ln["point"], "runs": 0, "planned": ln["planned"], "diverged": 0,
-                   "paper": None, "overrides": overrides} for ln in incomplete if (ln["row"], sweep_points.label(ln["point"])) in planned]
+    return out + [
+        {
+            "row": ln["row"],
+            "point": ln["point"],
+            "runs": 0,
+            "planned": ln["planned"],
+            "diverged": 0,
+            "paper": None,
+            "overrides": overrides,
+        }
+        for ln in incomplete
+        if (ln["row"], sweep_points.label(ln["point"])) in planned
+    ]
 
 
 def runs_cell(g: dict) -> str:
@@ -34,5 +45,8 @@ def incomplete_note(incomplete) -> list[str]:
     """The note naming the lines with runs not done, 'SINS/BD: 1 of 2 done; SINS/DVL: 0 of 2 done'."""
     if not incomplete:
         return []
-    return ["Lines with runs not done (navbench ls; navbench run does them): " + "; ".join(
-        f"{line_label(ln)}: {ln['done']} of {ln['planned']} done" for ln in incomplete) + "."]
+    return [
+        "Lines with runs not done (navbench ls; navbench run does them): "
+        + "; ".join(f"{line_label(ln)}: {ln['done']} of {ln['planned']} done" for ln in incomplete)
+        + "."
+    ]
