@@ -191,9 +191,10 @@ def test_a_sweep_over_recordings_names_them_relative_to_its_file(simulated, tmp_
 
 def test_a_sweep_over_recordings_is_plotted_by_their_folder_names():
     from navbench.report import figures
+    from navbench.report.records import AggregatedLine, MetricStatistics
 
-    stats = {"mean": 1.0, "std": 0.0, "worst": 1.0}
-    groups = [{"point": {"recording": f"/x/configs/real/../../data/real/akit-traj{n}"}, "row": "EKF",
-               "max_position_error_m": stats, "rmse_position_m": stats} for n in (1, 2)]
+    metrics = dict.fromkeys(figures.SWEPT, MetricStatistics(1.0, 0.0, 1.0, 1.0))
+    groups = [AggregatedLine("s", "EKF", {"recording": f"/x/configs/real/../../data/real/akit-traj{n}"}, runs=1,
+                             diverged=0, metrics=metrics) for n in (1, 2)]
     fig = figures.sweep_figure(groups)
     assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["akit-traj1", "akit-traj2"]

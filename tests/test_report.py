@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from navbench.report import figures, results, tables
+from navbench.report.records import AggregatedLine, EnsembleConsistency, MetricStatistics
 
 NOTE = "The CKF row is the configuration of Table 2's SINS/BD/DVL row (so are the paper's figures)."
 TABLE3_PAPER = {
@@ -116,7 +117,7 @@ def test_no_paper_block_no_paper_columns(tmp_path, paper):
     assert "paper" not in md_head and "paper" not in tex_head and md_head.count("|") == 12  # 11 columns
     for text in (md, tex):
         assert NOTE not in text and "not self-consistent" not in text
-    assert all(g["paper"] is None for g in results.load_experiment(folder).groups)
+    assert all(g.paper is None for g in results.load_experiment(folder).groups)
 
 
 def test_the_note_of_the_manifest_appears_under_the_table(tmp_path):
@@ -138,7 +139,7 @@ def test_sweep_points_get_no_paper_values(tmp_path):
         TABLE3_PAPER,
         points=({"initial_errors.phi_z_deg": 1.0}, {"initial_errors.phi_z_deg": 30.0}),
     )
-    assert all(g["paper"] is None for g in results.load_experiment(folder).groups)
+    assert all(g.paper is None for g in results.load_experiment(folder).groups)
     assert "paper_north_m" not in tables.experiment_table(folder, "csv")
     assert NOTE not in tables.experiment_table(folder, "md")
 
@@ -217,7 +218,7 @@ def test_a_consistent_experiment_gets_no_flag(tmp_path):
     folder = fake_experiment(tmp_path / "table3", False, extra=lambda row, k: {**nees_metrics("CKF", k)})
     for fmt in ("md", "latex"):
         assert "NEES outside" not in tables.experiment_table(folder, fmt)
-    assert all(g["consistency"]["mean_nees_17"]["outside"] == 0 for g in results.load_experiment(folder).groups)
+    assert all(g.consistency["mean_nees_17"].runs_outside == 0 for g in results.load_experiment(folder).groups)
 
 
 def _ensemble_experiment(folder: Path, inflate: dict, full: bool = True) -> Path:
@@ -407,28 +408,31 @@ def _figures(span: float, rng) -> list:
     ensemble = [
         (
             label,
-            {
-                "nees_7": SimpleNamespace(
-                    value=m * (6.0 + np.sin(t / 50.0)),
-                    lo=np.full(100, 4.4 * m),
-                    hi=np.full(100, 10.2 * m),
-                    dim=7,
-                    runs=3,
-                )
-            },
+            EnsembleConsistency(
+                {
+                    "nees_7": SimpleNamespace(
+                        value=m * (6.0 + np.sin(t / 50.0)),
+                        lo=np.full(100, 4.4 * m),
+                        hi=np.full(100, 10.2 * m),
+                        dim=7,
+                        runs=3,
+                    )
+                },
+                {},
+            ),
             t,
         )
         for label, m in (("SINS/DVL", 1.0), ("SINS/BD", span))
     ]
     points = [
-        {
-            "row": row,
-            "point": {"dvl.interval_s": x},
-            **{
-                k: {"mean": m * x, "std": 0.1 * m * x, "worst": 1.3 * m * x}
-                for k in ("max_position_error_m", "rmse_position_m")
-            },
-        }
+        AggregatedLine(
+            "e",
+            row,
+            {"dvl.interval_s": x},
+            runs=3,
+            diverged=0,
+            metrics=dict.fromkeys(figures.SWEPT, MetricStatistics(m * x, 0.1 * m * x, m * x, 1.3 * m * x)),
+        )
         for row, m in (("a", 10.0), ("b", 10.0 * span))
         for x in (1.0, 1.5, 2.0)
     ]

@@ -98,8 +98,8 @@ def ls(runs_dir: Annotated[Path, typer.Argument(metavar="RUNS", help="A runs fol
         stale += n_stale
         typer.echo(
             f"| {folder.relative_to(runs_dir) if folder != runs_dir else folder} | "
-            f"{', '.join(st['rows']) or '-'} | {st['points']} | {st['runs']} | {st['done']} | {st['failed']} | "
-            f"{st['missing']} | {n_stale} | {_size(st['bytes'])} | {' '.join(st['overrides']) or '-'} |"
+            f"{', '.join(st.rows) or '-'} | {st.points} | {st.runs} | {st.done} | {st.failed} | "
+            f"{st.missing} | {n_stale} | {_size(st.disk_bytes)} | {' '.join(st.overrides) or '-'} |"
         )
     typer.echo(
         f"\n{len(found)} experiment(s), {_size(results.folder_bytes(runs_dir))} in {runs_dir}"
@@ -174,6 +174,26 @@ def compare(
     typer.echo(cmp.format_differences(rows, a, b, fmt), nl=False)
 
 
+def _scored_runs(rundirs: list[Path]) -> dict:
+    """The scored metrics (navbench.scoring.golden.scored) of the complete runs of the folders, by
+    golden run key; a one-line error (exit 2) for a folder that is not one or has no complete run."""
+    from navbench.report import results
+    from navbench.scoring import golden as gold
+
+    current = {}
+    for rundir in rundirs:
+        if not rundir.is_dir():
+            fail(f"{rundir}: not a folder")
+        try:
+            found = results.load_results(rundir)
+        except ValueError as exc:  # a damaged run (store.DamagedRun) or a damaged experiment.json
+            fail(f"{rundir}: {exc}")
+        if not found:
+            fail(f"{rundir}: no complete runs (no */metrics.json)")
+        current.update({gold.run_key(m): gold.scored(m["metrics"]) for m in found})
+    return current
+
+
 def golden(
     rundirs: Annotated[
         list[Path], typer.Argument(metavar="RUNDIR", help="Experiment runs folders, e.g. runs/paper/table2.")
@@ -195,24 +215,13 @@ def golden(
     the largest difference of a scored length and of a mean NEES/NIS, and the runs missing. Exit
     status 1 when outside the tolerance or a golden run is missing, 2 for bad input."""
     from navbench import store
-    from navbench.report import results
     from navbench.scoring import golden as gold
 
     if not tolerance_m >= 0:
         fail(f"--tolerance-m: must be a number >= 0, got {tolerance_m}")
     if against.is_dir():
         fail(f"--against {against}: is a folder, not a golden file")
-    current = {}
-    for rundir in rundirs:
-        if not rundir.is_dir():
-            fail(f"{rundir}: not a folder")
-        try:
-            found = results.load_results(rundir)
-        except ValueError as exc:  # a damaged run (store.DamagedRun) or a damaged experiment.json
-            fail(f"{rundir}: {exc}")
-        if not found:
-            fail(f"{rundir}: no complete runs (no */metrics.json)")
-        current.update({gold.run_key(m): gold.scored(m["metrics"]) for m in found})
+    current = _scored_runs(rundirs)
     if write:
         about = f"navbench golden --write of {', '.join(map(str, rundirs))}"
         try:

@@ -25,7 +25,7 @@ import numpy as np
 from scipy import stats
 
 from navbench.report import results
-from navbench.report.tables import fixed
+from navbench.report.numbers import fixed
 
 METRICS = (
     ("max_north_error_m", "max north (m)", True),
@@ -246,7 +246,7 @@ def differences(a: dict, b: dict) -> list[dict]:
 
 
 def _f(x, digits=2) -> str:
-    """x to `digits` decimals, '-' for none, '> 1e6' beyond +-1e6 (tables.fixed)."""
+    """x to `digits` decimals, '-' for none, '> 1e6' beyond +-1e6 (numbers.fixed)."""
     return fixed(x, digits, "-")
 
 
@@ -254,34 +254,9 @@ def _p(x) -> str:
     return "-" if x is None else f"{x:.2g}"
 
 
-CSV_KEYS = (
-    "line",
-    "metric",
-    "signed",
-    "runs_a",
-    "runs_b",
-    "a_mean",
-    "a_std",
-    "b_mean",
-    "b_std",
-    "diff",
-    "diff_se",
-    "pairs",
-    "paired_diff",
-    "ci_lo",
-    "ci_hi",
-    "paired_std",
-    "b_wins",
-    "ties",
-    "win_rate",
-    "p_t",
-    "p_wilcoxon",
-    "verdict",
-    "only_a",
-    "only_b",
-    "non_finite",
-    "seeds_a",
-    "seeds_b",
+CSV_KEYS = tuple(
+    "line metric signed runs_a runs_b a_mean a_std b_mean b_std diff diff_se pairs paired_diff ci_lo ci_hi paired_std "
+    "b_wins ties win_rate p_t p_wilcoxon verdict only_a only_b non_finite seeds_a seeds_b".split()
 )
 
 

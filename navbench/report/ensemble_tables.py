@@ -7,9 +7,13 @@ from __future__ import annotations
 
 from navbench.pipeline import sweep_points
 from navbench.report import results
+from navbench.report.ensembles import ensemble_consistency
+from navbench.report.numbers import fixed
+from navbench.report.records import AggregatedLine, EnsembleConsistency
 from navbench.report.table_lines import line_label
-from navbench.report.tables import fixed
 from navbench.scoring import consistency
+
+Scored = tuple[AggregatedLine, EnsembleConsistency, float]  # a line, its consistency, its scoring start (s)
 
 
 def _cell(e: consistency.Ensemble | None) -> str:
@@ -18,23 +22,9 @@ def _cell(e: consistency.Ensemble | None) -> str:
     return f"{fixed(e.average, 2)} ({fixed(100 * e.inside_share, 0)} %){' !' if e.flagged else ''}"
 
 
-def ensemble_md(exp: results.ExperimentRuns) -> str:
-    """Two markdown tables with their notes: the ensemble NEES / NIS of every line, and the
-    normalised squared errors of every state by line."""
-    lines, without = [], []
-    by_line = results.group_runs(exp.results)  # keyed as the groups are: a run without a row is its experiment's line
-    for g in exp.groups:
-        runs = by_line[(g["row"], sweep_points.label(g["point"]))]
-        start = float(g["config"].get("metrics", {}).get("eval_start_s", 0.0))
-        c = results.ensemble_consistency(runs, start)
-        if c is None:
-            without.append(line_label(g))
-        else:
-            lines.append((g, c, start))
-    gap = [f"- Left out (a run without the NEES series of series.npz): {', '.join(without)}."] if without else []
-    if not lines:
-        return "\n".join(["**Ensemble consistency**", "", *gap]) + "\n"
-    stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
+def _ensemble_table(lines: list[Scored]) -> list[str]:
+    """The ANEES / ANIS of every line, with what they are and the lines outside their band."""
+    stats = list(dict.fromkeys(k for _, c, _ in lines for k in c.ensembles))
     heads = ["Line", "Runs", *(k.replace("nees_", "NEES ").replace("nis_", "NIS ") for k in stats)]
     out = [
         "**Ensemble consistency: ANEES / ANIS (share of records inside the 95 % band)**",
@@ -43,8 +33,10 @@ def ensemble_md(exp: results.ExperimentRuns) -> str:
         "|" + "---|" * len(heads),
     ]
     for g, c, _ in lines:
-        out.append("| " + " | ".join([line_label(g), str(g["runs"]), *(_cell(c.get(k)) for k in stats)]) + " |")
-    flagged = [f"{line_label(g)} {k}" for g, c, _ in lines for k in stats if c.get(k) is not None and c[k].flagged]
+        out.append("| " + " | ".join([line_label(g), str(g.runs), *(_cell(c.ensembles.get(k)) for k in stats)]) + " |")
+    flagged = [
+        f"{line_label(g)} {k}" for g, c, _ in lines for k in stats if k in c.ensembles and c.ensembles[k].flagged
+    ]
     starts = sorted({s for _, _, s in lines})
     out += [
         "",
@@ -53,14 +45,16 @@ def ensemble_md(exp: results.ExperimentRuns) -> str:
         "divided by their number), tested against the two-sided 95 % chi-square band of N runs (of that many "
         "updates): Bar-Shalom, Li and Kirubarajan, section 5.4. ANEES / ANIS: its average over the records "
         "divided by the dimension, 1 for a consistent filter; in brackets the share of records inside the band, "
-        f"95 % for a consistent filter. '!': outside the band at more than {100 * consistency.FLAG_OUTSIDE_SHARE:.0f} "
-        "% of the records.",
+        "95 % for a consistent filter. '!': outside the band at more than "
+        f"{100 * consistency.FLAG_OUTSIDE_SHARE:.0f} % of the records.",
     ]
-    if flagged:
-        out.append("- Outside their band: " + "; ".join(flagged) + ".")
-    out += gap
-    states = list(dict.fromkeys(s for _, c, _ in lines for s in c["normalised"]))
-    out += [
+    return out + (["- Outside their band: " + "; ".join(flagged) + "."] if flagged else [])
+
+
+def _normalised_table(lines: list[Scored]) -> list[str]:
+    """The normalised squared error of every state by line."""
+    states = list(dict.fromkeys(s for _, c, _ in lines for s in c.normalised))
+    out = [
         "",
         "**Normalised squared errors (e / sigma)^2, mean over runs and records (1: the filter's variance "
         "is right; below 1: pessimistic, above: optimistic)**",
@@ -69,5 +63,23 @@ def ensemble_md(exp: results.ExperimentRuns) -> str:
         "|" + "---|" * (len(lines) + 1),
     ]
     for s in states:
-        out.append(f"| {s} | " + " | ".join(fixed(c["normalised"].get(s, float("nan")), 2) for _, c, _ in lines) + " |")
-    return "\n".join(out) + "\n"
+        out.append(f"| {s} | " + " | ".join(fixed(c.normalised.get(s, float("nan")), 2) for _, c, _ in lines) + " |")
+    return out
+
+
+def ensemble_md(exp: results.ExperimentRuns) -> str:
+    """Two markdown tables with their notes: the ensemble NEES / NIS of every line, and the
+    normalised squared errors of every state by line."""
+    lines, without = [], []
+    by_line = results.group_runs(exp.results)  # keyed as the groups are: a run without a row is its experiment's line
+    for g in exp.groups:
+        start = float(g.config.get("metrics", {}).get("eval_start_s", 0.0))
+        c = ensemble_consistency(by_line[(g.row, sweep_points.label(g.point))], start)
+        if c is None:
+            without.append(line_label(g))
+        else:
+            lines.append((g, c, start))
+    gap = [f"- Left out (a run without the NEES series of series.npz): {', '.join(without)}."] if without else []
+    if not lines:
+        return "\n".join(["**Ensemble consistency**", "", *gap]) + "\n"
+    return "\n".join(_ensemble_table(lines) + gap + _normalised_table(lines)) + "\n"

@@ -18,6 +18,8 @@ import numpy as np  # noqa: E402
 from navbench.physics import earth
 from navbench.pipeline import sweep_points
 from navbench.report import results  # noqa: E402
+from navbench.report.ensembles import ensemble_consistency
+from navbench.report.records import AggregatedLine, EnsembleConsistency
 
 
 def track_figure(
@@ -56,6 +58,7 @@ def save_figure(fig, stem) -> list[str]:
     return paths
 
 
+SWEPT = ("max_position_error_m", "rmse_position_m")  # the metrics of the sweep figure's two panels
 ERROR_KEYS = (
     ("north_error_m", "North error (m)"),
     ("east_error_m", "East error (m)"),
@@ -103,18 +106,10 @@ def _band(ax, t, y, colour, style, label) -> bool:
     the SVG (as vectors they are megabytes; the text and axes stay vectors)."""
     many = len(y) > FEW_RUNS
     lines = [np.median(y, axis=0)] if many else list(y)
+    name = f"{label} (median of {len(y)})" if many else label if len(y) == 1 else f"{label} ({len(y)} runs)"
     for k, line in enumerate(lines):
-        ax.plot(
-            t,
-            line,
-            color=colour,
-            ls=style,
-            lw=1.2 if many or len(y) == 1 else 0.9,
-            rasterized=len(t) > 2000,
-            label=(f"{label} (median of {len(y)})" if many else label if len(y) == 1 else f"{label} ({len(y)} runs)")
-            if k == 0
-            else None,
-        )
+        width = 1.2 if many or len(y) == 1 else 0.9
+        ax.plot(t, line, color=colour, ls=style, lw=width, rasterized=len(t) > 2000, label=name if k == 0 else None)
     if many:
         lo, hi = np.percentile(y, [5, 95], axis=0)
         ax.fill_between(t, lo, hi, color=colour, alpha=0.15, lw=0, rasterized=True)
@@ -193,80 +188,68 @@ def error_figure(groups: list[tuple[str, list[dict]]], t_from_s: float = 0.0, ti
     return fig
 
 
-def sweep_figure(groups: list[dict], title: str = ""):
-    """Maximal position error (mean ± std over the runs, and the worst run) against the first
-    swept key, one line per row and combination of the other swept keys."""
-    keys = sweep_points.keys(g["point"] for g in groups)
-    xkey = keys[0]
+def _sweep_lines(groups: list[AggregatedLine], keys: list[str]) -> dict[str, list[AggregatedLine]]:
+    """The groups by line of the sweep figure: the row and the values of the swept keys after the first."""
     lines: dict = {}
     for g in groups:
-        rest = ", ".join(f"{k.split('.')[-1]}={g['point'].get(k)}" for k in keys[1:])
-        lines.setdefault(g["row"] + (f" ({rest})" if rest else ""), []).append(g)
-    xs = [g["point"][xkey] for g in groups]
+        rest = ", ".join(f"{k.split('.')[-1]}={g.point.get(k)}" for k in keys[1:])
+        lines.setdefault(g.row + (f" ({rest})" if rest else ""), []).append(g)
+    return lines
+
+
+def sweep_figure(groups: list[AggregatedLine], title: str = ""):
+    """Maximal position error (mean ± std over the runs, and the worst run) against the first
+    swept key, one line per row and combination of the other swept keys."""
+    keys = sweep_points.keys(g.point for g in groups)
+    xkey, lines = keys[0], _sweep_lines(groups, keys)
+    xs = [g.point[xkey] for g in groups]
     numeric = all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in xs)
     cats = list(dict.fromkeys(map(str, xs)))
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
     for i, (label, gs) in enumerate(lines.items()):
         if numeric:
-            gs = sorted(gs, key=lambda g: g["point"][xkey])
-        x = np.array([g["point"][xkey] if numeric else cats.index(str(g["point"][xkey])) for g in gs], dtype=float)
+            gs = sorted(gs, key=lambda g: g.point[xkey])
+        x = np.array([g.point[xkey] if numeric else cats.index(str(g.point[xkey])) for g in gs], dtype=float)
         x = x + (0 if numeric else 0.08 * (i - (len(lines) - 1) / 2))
-        for ax, key in zip(axes, ("max_position_error_m", "rmse_position_m")):
-            mean = np.array([g[key]["mean"] for g in gs])
-            std = np.array([g[key]["std"] or 0.0 for g in gs])  # None: one run
-            worst = np.array([g[key]["worst"] for g in gs])
+        for ax, key in zip(axes, SWEPT):
+            mean = np.array([g.metrics[key].mean for g in gs])
+            std = np.array([g.metrics[key].std or 0.0 for g in gs])  # None: one run
+            worst = np.array([g.metrics[key].worst for g in gs])
+            style = {"color": f"C{i}", "ms": 4}
+            line_style = "-" if numeric else "none"
             ax.errorbar(
-                x,
-                mean,
-                yerr=std,
-                color=f"C{i}",
-                marker="o",
-                ms=4,
-                capsize=3,
-                lw=1.2,
-                ls="-" if numeric else "none",
-                label=f"{label}: mean ± std",
+                x, mean, yerr=std, marker="o", capsize=3, lw=1.2, ls=line_style, label=f"{label}: mean ± std", **style
             )
-            ax.plot(
-                x,
-                worst,
-                color=f"C{i}",
-                marker="v",
-                ms=4,
-                ls=":" if numeric else "none",
-                lw=1,
-                label=f"{label}: worst run",
-            )
-    for ax, ylabel in zip(axes, ("Maximal position error (m)", "Position RMSE (m)")):
+            ax.plot(x, worst, marker="v", ls=":" if numeric else "none", lw=1, label=f"{label}: worst run", **style)
+    for ax, key, ylabel in zip(axes, SWEPT, ("Maximal position error (m)", "Position RMSE (m)")):
         ax.set_xlabel(xkey)
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         if not numeric:  # a recording by its folder's name (the run config holds its whole path)
             names = [Path(c).name for c in cats] if xkey.endswith("recording") else cats
             ax.set_xticks(range(len(cats)), names, rotation=45 if sum(map(len, names)) > 60 else 0)
-        key = "max_position_error_m" if "Maximal" in ylabel else "rmse_position_m"
-        _log_if_wide(ax, [[g[key]["worst"], g[key]["mean"] - (g[key]["std"] or 0.0)] for g in groups])
+        _log_if_wide(ax, [[st.worst, st.mean - (st.std or 0.0)] for st in (g.metrics[key] for g in groups)])
     axes[0].legend(fontsize=7)
     if title:
         fig.suptitle(title)
     return fig
 
 
-def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = ""):
+def consistency_figure(lines: list[tuple[str, EnsembleConsistency, np.ndarray]], title: str = ""):
     """The ensemble NEES of 7 and 17 states and the ensemble NIS of each sensor against time (in
     s, min or h by the window: time_unit), one colour per table line (label,
-    results.ensemble_consistency, record times in s), each with its 95 % band for the line's runs
+    ensembles.ensemble_consistency, record times in s), each with its 95 % band for the line's runs
     (dashed; the NIS band follows the updates pooled in each interval); a panel logarithmic only
     where its values span more than WIDE times."""
-    stats = list(dict.fromkeys(k for _, c, _ in lines for k in c if k != "normalised"))
+    stats = list(dict.fromkeys(k for _, c, _ in lines for k in c.ensembles))
     unit, per = time_unit(max(float(t[-1] - t[0]) for _, _, t in lines))
     fig, axes = plt.subplots(
         len(stats), 1, figsize=(8, 2.4 * len(stats) + 0.8), sharex=True, constrained_layout=True, squeeze=False
     )
     for ax, key in zip(axes[:, 0], stats):
-        drawn = [c[key] for _, c, _ in lines if c.get(key) is not None]
+        drawn = [c.ensembles[key] for _, c, _ in lines if key in c.ensembles]
         for i, (label, c, t_s) in enumerate(lines):
-            e = c.get(key)
+            e = c.ensembles.get(key)
             if e is None:
                 continue
             t = t_s / per
@@ -286,6 +269,37 @@ def consistency_figure(lines: list[tuple[str, dict, np.ndarray]], title: str = "
     return fig
 
 
+def _track(exp: results.ExperimentRuns, max_groups: int):
+    """The paper's Figure 4 (its track alone), or for any other experiment (a replay) the track with
+    the estimate of each line's first run over it."""
+    first = results.read_series(exp.results[0]["_folder"], ("truth_lat_deg", "truth_lon_deg"))
+    if exp.paper:
+        return track_figure(first["truth_lat_deg"], first["truth_lon_deg"])
+    estimates = {}
+    for (row, pt), rs in list(results.group_runs(exp.results).items())[:max_groups]:
+        est = results.read_series(rs[0]["_folder"], ("est_lat_deg", "est_lon_deg"))
+        label = " ".join(filter(None, (row, pt))) + f" (run {rs[0]['run_index']})"
+        estimates[label] = (est["est_lat_deg"], est["est_lon_deg"])
+    title = f"{exp.name}: the track and each line's estimate"
+    return track_figure(first["truth_lat_deg"], first["truth_lon_deg"], estimates, title)
+
+
+def _consistency_lines(exp: results.ExperimentRuns) -> list[tuple[str, EnsembleConsistency, np.ndarray]]:
+    """(label, ensemble consistency over the whole run, record times in s) of each line with the series."""
+    lines = []
+    for (row, pt), rs in results.group_runs(exp.results).items():
+        c = ensemble_consistency(rs, 0.0)
+        if c is not None:
+            t_s = results.read_series(rs[0]["_folder"], ("t_s",))["t_s"][: len(c.ensembles["nees_7"].value)]
+            lines.append((row + (f" {pt}" if pt else ""), c, t_s))
+    return lines
+
+
+def _scored_from_s(groups: list[AggregatedLine]) -> float:
+    """The earliest start of the groups' scoring windows (0 where a config sets none)."""
+    return min(g.config.get("metrics", {}).get("eval_start_s", 0.0) for g in groups)
+
+
 def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool = False) -> list[str]:
     """The figures of an experiment folder into out_dir (default rundir/figures): track.png/svg
     (Figure 4), errors.png/svg (errors over time per row; Figures 5 and 6) when it has at most
@@ -295,41 +309,15 @@ def plot_experiment(rundir, out_dir=None, max_groups: int = 8, consistency: bool
     rundir = Path(rundir)
     exp = results.load_experiment(rundir)
     groups, figure = exp.groups, (exp.paper or {}).get("figure")
-    first = results.read_series(exp.results[0]["_folder"], ("truth_lat_deg", "truth_lon_deg"))
-    if exp.paper:  # the paper's Figure 4: its track alone
-        figs = {"track": track_figure(first["truth_lat_deg"], first["truth_lon_deg"])}
-    else:  # a replay or any other experiment: each line's first run's estimate over the reference
-        estimates = {}
-        for (row, pt), rs in list(results.group_runs(exp.results).items())[:max_groups]:
-            est = results.read_series(rs[0]["_folder"], ("est_lat_deg", "est_lon_deg"))
-            estimates[" ".join(filter(None, (row, pt))) + f" (run {rs[0]['run_index']})"] = (
-                est["est_lat_deg"],
-                est["est_lon_deg"],
-            )
-        figs = {
-            "track": track_figure(
-                first["truth_lat_deg"],
-                first["truth_lon_deg"],
-                estimates,
-                f"{exp.name}: the track and each line's estimate",
-            )
-        }
+    figs = {"track": _track(exp, max_groups)}
     if len(groups) <= max_groups:
-        series_groups = _series_groups(exp)
-        t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in groups)
         title = f"{exp.name}: position errors" + (f" (paper {figure})" if figure else "")
-        figs["errors"] = error_figure(series_groups, t_from, title)
-    if consistency and len(groups) <= max_groups:
-        lines = []
-        for (row, pt), rs in results.group_runs(exp.results).items():
-            c = results.ensemble_consistency(rs, 0.0)
-            if c is not None:
-                t_s = results.read_series(rs[0]["_folder"], ("t_s",))["t_s"][: len(c["nees_7"].value)]
-                lines.append((row + (f" {pt}" if pt else ""), c, t_s))
-        if lines:
-            figs["consistency"] = consistency_figure(lines, f"{exp.name}: ensemble NEES and NIS")
-    if any(g["point"] for g in groups):
-        xkey = next(k for g in groups for k in g["point"])
+        figs["errors"] = error_figure(_series_groups(exp), _scored_from_s(groups), title)
+    lines = _consistency_lines(exp) if consistency and len(groups) <= max_groups else []
+    if lines:
+        figs["consistency"] = consistency_figure(lines, f"{exp.name}: ensemble NEES and NIS")
+    if any(g.point for g in groups):
+        xkey = next(k for g in groups for k in g.point)
         figs["sweep"] = sweep_figure(groups, f"{exp.name}: maximal position error and RMSE against {xkey}")
     return _save_all(figs, Path(out_dir) if out_dir else rundir / "figures")
 
@@ -353,9 +341,9 @@ def plot_compare(rundir_a, rundir_b, out_dir=None) -> list[str]:
     """compare.png/svg in out_dir (default rundir_a/figures): the errors of both experiments'
     lines overlaid (labelled A: and B:), with the difference panel when each has one line."""
     a, b = results.load_experiment(rundir_a), results.load_experiment(rundir_b)
-    t_from = min(g["config"].get("metrics", {}).get("eval_start_s", 0.0) for g in a.groups + b.groups)
     groups = _series_groups(a, "A: ") + _series_groups(b, "B: ")
     title = f"A = {Path(rundir_a).name} against B = {Path(rundir_b).name}"
     return _save_all(
-        {"compare": error_figure(groups, t_from, title)}, Path(out_dir) if out_dir else Path(rundir_a) / "figures"
+        {"compare": error_figure(groups, _scored_from_s(a.groups + b.groups), title)},
+        Path(out_dir) if out_dir else Path(rundir_a) / "figures",
     )

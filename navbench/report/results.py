@@ -19,6 +19,14 @@ import yaml
 
 from navbench import store
 from navbench.pipeline import results_table, sweep_points
+from navbench.report.records import (
+    AggregatedLine,
+    ConsistencyMean,
+    ExperimentStatus,
+    IncompleteLine,
+    MetricStatistics,
+    PaperErrors,
+)
 
 METRIC_KEYS = (
     "max_north_error_m",
@@ -88,7 +96,7 @@ def load_results(rundir, manifest: dict | None = None) -> list[dict]:
 
 
 @contextmanager
-def _open_series(folder):
+def open_series(folder):
     """A run's series.npz opened (numpy's NpzFile); one that is missing or cannot be read, or
     lacks a key read from it, is a one-line ValueError naming it."""
     path = Path(folder) / "series.npz"
@@ -105,76 +113,9 @@ def _open_series(folder):
 
 
 def read_series(folder, keys) -> dict:
-    """The named arrays of a run's series.npz (docs/series.md); problems as _open_series."""
-    with _open_series(folder) as data:
+    """The named arrays of a run's series.npz (docs/series.md); problems as open_series."""
+    with open_series(folder) as data:
         return {k: data[k] for k in keys}
-
-
-def ensemble_consistency(rs: list[dict], start_s: float) -> dict:
-    """The consistency of one table line across its runs (navbench.scoring.consistency), from their
-    series.npz: "nees_7", "nees_17" (where the series hold it: not a replay without true sensor
-    errors) and "nis_<sensor>" as consistency.Ensemble (scored over t >= start_s), and
-    "normalised": each state's mean normalised squared error (the north and east position and
-    velocity, the heading against phi_z's sigma, and the sensor states whose truth the series
-    holds). None when a run has no series.npz or its series lack the 7-state NEES."""
-    from navbench.scoring import consistency
-
-    names = None
-    for r in rs:  # the keys every run's series has (None: a run without series.npz)
-        path = Path(r["_folder"]) / "series.npz"
-        if not path.is_file():
-            return None
-        with _open_series(r["_folder"]) as data:
-            names = set(data.files) if names is None else names & set(data.files)
-    if not {"t_s", "nees"} <= names:
-        return None
-    names = sorted(names)
-    sensors = [k.removeprefix("nis_updates_") for k in names if k.startswith("nis_updates_")]
-    states = [k.removeprefix("true_") for k in names if k.startswith("true_")]
-    full = "nees_17" in names  # a replay without the true sensor errors has the 7-state NEES only
-    navigation = consistency.NAVIGATION_KEYS if set(consistency.NAVIGATION_KEYS) <= set(names) else ()
-    keys = [
-        "t_s",
-        "nees",
-        *(["nees_17"] if full else []),
-        "north_error_m",
-        "north_sigma_m",
-        "east_error_m",
-        "east_sigma_m",
-        *navigation,
-        *(f"nis_{s}" for s in sensors),
-        *(f"nis_updates_{s}" for s in sensors),
-        *(f"{p}_{s}" for s in states for p in ("est", "true", "sigma")),
-    ]
-    ser = [read_series(r["_folder"], keys) for r in rs]
-    n = min(len(x["t_s"]) for x in ser)
-    stack = {k: np.stack([x[k][:n] for x in ser]).astype(float) for k in keys}
-    scored = stack["t_s"][0] >= start_s - 1e-9
-    out = {"nees_7": consistency.ensemble_nees(stack["nees"], 7, scored)}
-    if full:
-        out["nees_17"] = consistency.ensemble_nees(stack["nees_17"], 17, scored)
-    for s in sensors:
-        dims = {r["metrics"].get(f"nis_dim_{s}") for r in rs} - {None}
-        if len(dims) == 1:
-            out[f"nis_{s}"] = consistency.ensemble_nis(stack[f"nis_{s}"], stack[f"nis_updates_{s}"], dims.pop(), scored)
-    norm = {
-        f"{axis}_position": consistency.normalised_squared_errors(
-            stack[f"{axis}_error_m"], stack[f"{axis}_sigma_m"], scored
-        )
-        for axis in ("north", "east")
-    }
-    if navigation:
-        norm.update(consistency.navigation_normalised(stack, scored))
-    norm.update(
-        {
-            s: consistency.normalised_squared_errors(
-                stack[f"est_{s}"] - stack[f"true_{s}"], stack[f"sigma_{s}"], scored
-            )
-            for s in states
-        }
-    )
-    out["normalised"] = norm
-    return out
 
 
 def group_runs(results: list[dict]) -> dict:
@@ -190,15 +131,12 @@ def sample_std(v: np.ndarray) -> float | None:
     return float(np.std(v, ddof=1)) if len(v) > 1 else None
 
 
-def _stats(values) -> dict:
+def _stats(values) -> MetricStatistics:
     v = np.asarray(values, dtype=float)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300 or inf: inf or NaN, no warning
-        return {
-            "mean": float(np.mean(v)),
-            "std": sample_std(v),
-            "mean_abs": float(np.mean(np.abs(v))),
-            "worst": float(v[np.argmax(np.abs(v))]),
-        }
+        return MetricStatistics(
+            float(np.mean(v)), sample_std(v), float(np.mean(np.abs(v))), float(v[np.argmax(np.abs(v))])
+        )
 
 
 def _metric_values(rs: list[dict], key: str) -> list[float]:
@@ -218,9 +156,9 @@ def _config(rs: list[dict]) -> dict:
     return yaml.load(path.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
 
 
-def _paper_values(paper: dict | None, row: str) -> dict | None:
+def _paper_values(paper: dict | None, row: str) -> PaperErrors | None:
     values = ((paper or {}).get("rows") or {}).get(row)
-    return {k: float(values[k]) for k in PAPER_KEYS} if values else None
+    return PaperErrors(*(float(values[k]) for k in PAPER_KEYS)) if values else None
 
 
 PAPER_DURATION_S, PAPER_EVAL_START_S = 10800.0, 900.0  # the paper's runs: 3 h, scored after the 15 min alignment
@@ -248,9 +186,8 @@ def consistency_keys(results: list[dict]) -> list[str]:
     return [k for k in NEES_KEYS if k in seen] + nis
 
 
-def _consistency(rs: list[dict], keys: list[str]) -> dict:
-    """Per key: the mean over the runs that have it and its band, the mean of their 95 %
-    chi-square bands [lo, hi] (each for its run's length), and how many runs lie outside their own."""
+def _consistency(rs: list[dict], keys: list[str]) -> dict[str, ConsistencyMean]:
+    """Per key: its ConsistencyMean over the runs that have it and its band."""
     out = {}
     for key in keys:
         have = [
@@ -262,17 +199,14 @@ def _consistency(rs: list[dict], keys: list[str]) -> dict:
             bands = np.array([b for _, b in have], dtype=float)
             with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's NEES of 1e300: inf, no warning
                 mean = float(np.mean([v for v, _ in have]))
-            out[key] = {
-                "mean": mean,
-                "band": [float(x) for x in bands.mean(axis=0)],
-                "outside": sum(not lo <= v <= hi for v, (lo, hi) in have),
-                "runs": len(have),
-            }
+            band_lo, band_hi = (float(x) for x in bands.mean(axis=0))
+            outside = sum(not lo <= v <= hi for v, (lo, hi) in have)
+            out[key] = ConsistencyMean(mean, band_lo, band_hi, outside, len(have))
     return out
 
 
-def planned_lines(manifest: dict) -> list[dict]:
-    """The table lines of the manifest's batch, in its order: {row, point, planned}, planned the
+def planned_lines(manifest: dict) -> list[tuple[str, dict, int]]:
+    """The table lines of the manifest's batch, in its order: (row, point, planned), planned the
     number of its run ids (navbench.pipeline.runs.line_id); lines without one are left out."""
     from navbench.pipeline.runs import line_id
 
@@ -282,63 +216,62 @@ def planned_lines(manifest: dict) -> list[dict]:
             prefix = line_id(row, manifest["experiment"], point) + "_r"
             planned = sum(r.startswith(prefix) and r[len(prefix) :].isdigit() for r in ids)
             if planned:
-                out.append({"row": row or manifest["experiment"], "point": point, "planned": planned})
+                out.append((row or manifest["experiment"], point, planned))
     return out
 
 
-def incomplete_lines(manifest: dict | None, groups: list[dict]) -> list[dict]:
-    """The manifest's lines with fewer complete runs than planned: {row, point, done, planned}
-    (done 0: a line the groups lack); [] without a manifest."""
-    done = {(g["row"], sweep_points.label(g["point"])): g["runs"] for g in groups}
+def incomplete_lines(manifest: dict | None, groups: list[AggregatedLine]) -> list[IncompleteLine]:
+    """The manifest's lines with fewer complete runs than planned (done 0: a line the groups
+    lack); [] without a manifest."""
+    done = {(g.row, sweep_points.label(g.point)): g.runs for g in groups}
     lines = planned_lines(manifest) if manifest else []
     return [
-        {**ln, "done": d}
-        for ln in lines
-        if (d := done.get((ln["row"], sweep_points.label(ln["point"])), 0)) < ln["planned"]
+        IncompleteLine(row, point, d, planned)
+        for row, point, planned in lines
+        if (d := done.get((row, sweep_points.label(point)), 0)) < planned
     ]
 
 
-def aggregate(results: list[dict], paper: dict | None = None, extra_keys=()) -> list[dict]:
-    """One group per (row, sweep point) in order of first appearance: the number of runs, how
-    many diverged, and per metric mean, sample std (None for one run), mean magnitude and worst
-    run (sign kept); "paper": the paper block's north/east/position of the row, for a line
-    without a sweep point whose duration and scoring window are the paper's ("paper_left_out"
-    says why they are not shown otherwise); "consistency": the NEES and NIS means (_consistency);
-    "extra": the statistics of each of extra_keys (other metrics.json metrics; ValueError naming
-    a key that is not a number in the runs)."""
+def aggregate(results: list[dict], paper: dict | None = None, extra_keys=(), overrides=()) -> list[AggregatedLine]:
+    """One line per (row, sweep point) in order of first appearance (records.AggregatedLine):
+    the statistics of each of METRIC_KEYS and of extra_keys (other metrics.json metrics;
+    ValueError naming a key that is not a number in the runs), the NEES and NIS means
+    (_consistency), the paper block's errors of the row where they may stand beside the line's
+    (paper_mismatch), and overrides, the batch's --set."""
     out, keys = [], consistency_keys(results)
     for (row, _), rs in group_runs(results).items():
-        point = rs[0].get("point") or {}
-        g = {
-            "experiment": rs[0]["experiment"],
-            "row": row,
-            "point": point,
-            "runs": len(rs),
-            "diverged": sum(bool(r.get("diverged")) for r in rs),
-            "config": _config(rs),
-            "run_indices": sorted(r["run_index"] for r in rs),
-        }
-        for key in METRIC_KEYS:
-            g[key] = _stats([r["metrics"][key] for r in rs])
-        g["consistency"] = _consistency(rs, keys)
-        g["extra"] = {key: _stats(_metric_values(rs, key)) for key in extra_keys}
+        point, config = rs[0].get("point") or {}, _config(rs)
         printed = None if point else _paper_values(paper, row)
-        g["paper_left_out"] = paper_mismatch(g["config"]) if printed else ""
-        g["paper"] = None if g["paper_left_out"] else printed
-        out.append(g)
+        left_out = paper_mismatch(config) if printed else ""
+        out.append(
+            AggregatedLine(
+                experiment=rs[0]["experiment"],
+                row=row,
+                point=point,
+                runs=len(rs),
+                diverged=sum(bool(r.get("diverged")) for r in rs),
+                config=config,
+                metrics={key: _stats([r["metrics"][key] for r in rs]) for key in METRIC_KEYS},
+                consistency=_consistency(rs, keys),
+                extra={key: _stats(_metric_values(rs, key)) for key in extra_keys},
+                paper=None if left_out else printed,
+                paper_left_out=left_out,
+                overrides=tuple(overrides),
+            )
+        )
     return out
 
 
-@dataclass
+@dataclass(frozen=True)
 class ExperimentRuns:
-    """An experiment folder read back: its name, complete runs, groups and paper block."""
+    """An experiment folder read back: its name, complete runs (metrics.json), lines and paper block."""
 
     name: str
     results: list[dict]
-    groups: list[dict]
+    groups: list[AggregatedLine]
     paper: dict | None
-    overrides: tuple = ()  # the --set KEY=VALUE of the batch (navbench.pipeline.runs.variant)
-    incomplete: tuple = ()  # the batch's lines with runs not done (incomplete_lines)
+    overrides: tuple[str, ...] = ()  # the --set KEY=VALUE of the batch (navbench.pipeline.runs.variant)
+    incomplete: tuple[IncompleteLine, ...] = ()  # the batch's lines with runs not done (incomplete_lines)
 
 
 def find_experiments(root) -> list[Path]:
@@ -370,12 +303,10 @@ def load_experiment(rundir, extra_keys=()) -> ExperimentRuns:
     if not results:
         raise FileNotFoundError(_not_an_experiment(rundir, manifest))
     paper = paper_block(manifest)
-    groups = aggregate(results, paper, extra_keys)
     overrides = tuple((manifest or {}).get("overrides") or ())
-    for g in groups:
-        g["overrides"] = overrides
+    groups = aggregate(results, paper, extra_keys, overrides)
     return ExperimentRuns(
-        groups[0]["experiment"], results, groups, paper, overrides, tuple(incomplete_lines(manifest, groups))
+        groups[0].experiment, results, groups, paper, overrides, tuple(incomplete_lines(manifest, groups))
     )
 
 
@@ -386,23 +317,21 @@ def folder_bytes(folder) -> int:
     return sum(stats.values())
 
 
-def experiment_status(rundir) -> dict:
-    """What `navbench ls` shows of one experiment folder: its rows, sweep points, the runs of
-    its latest batch done / failed (error.txt, no metrics.json) / missing, its --set overrides
-    and its disk use in bytes."""
+def experiment_status(rundir) -> ExperimentStatus:
+    """What `navbench ls` shows of one experiment folder (records.ExperimentStatus)."""
     rundir = Path(rundir)
     manifest = read_manifest(rundir) or {}
     runs = manifest.get("runs", [])
     done = sum((rundir / r / store.MARKER).is_file() for r in runs)
     failed = sum((rundir / r / store.ERROR).is_file() and not (rundir / r / store.MARKER).is_file() for r in runs)
-    return {
-        "experiment": manifest.get("experiment", rundir.name),
-        "rows": [r or "" for r in manifest.get("rows", [])],
-        "points": len(manifest.get("points", [])),
-        "runs": len(runs),
-        "done": done,
-        "failed": failed,
-        "missing": len(runs) - done - failed,
-        "overrides": manifest.get("overrides") or [],
-        "bytes": folder_bytes(rundir),
-    }
+    return ExperimentStatus(
+        experiment=manifest.get("experiment", rundir.name),
+        rows=[r or "" for r in manifest.get("rows", [])],
+        points=len(manifest.get("points", [])),
+        runs=len(runs),
+        done=done,
+        failed=failed,
+        missing=len(runs) - done - failed,
+        overrides=manifest.get("overrides") or [],
+        disk_bytes=folder_bytes(rundir),
+    )
