@@ -105,7 +105,7 @@ class ExperimentStatus:
 
 @dataclass(frozen=True)
 class EnsembleConsistency:
-    """A table line's consistency across its runs (results.ensemble_consistency): the ensemble
+    """A table line's consistency across its runs (ensembles.ensemble_consistency): the ensemble
     statistics by name ("nees_7", "nees_17", "nis_<sensor>") and each state's mean normalised
     squared error by state."""
 

@@ -93,6 +93,22 @@ def _consistency_definition(groups: list[AggregatedLine]) -> list[str]:
     ]
 
 
+def _drawn_note(groups: list[AggregatedLine]) -> list[str]:
+    """What the Monte Carlo runs draw (monte_carlo_draws) and what every run keeps at its configured value."""
+    drawn = dict.fromkeys(d for g in groups for d in g.config.get("monte_carlo_draws") or ())
+    if not drawn:
+        return []
+    kept = [d for d in DRAWS if d not in drawn and d != "outage_start"]  # no outage start without a drawn outage
+    normal = [d for d in drawn if d != "outage_start"]
+    return [
+        "Drawn per Monte Carlo run from N(0, configured value^2) (monte_carlo_draws, docs/sensors.md): "
+        + ", ".join(normal or ["none"])
+        + ("; uniform in [start_from_s, start_to_s]: the start of each drawn_outage" if "outage_start" in drawn else "")
+        + (f"; at their configured value in every run: {', '.join(kept)}" if kept else "")
+        + "; the filters' initial sigma is the configured value."
+    ]
+
+
 def table_notes(
     groups: list[AggregatedLine],
     paper: dict | None = None,
@@ -131,20 +147,4 @@ def table_notes(
             + "; ".join(div)
             + "."
         )
-    notes += _nees_flags(groups)
-    drawn = dict.fromkeys(d for g in groups for d in g.config.get("monte_carlo_draws") or ())
-    if drawn:
-        fixed = [d for d in DRAWS if d not in drawn and d != "outage_start"]  # no outage start without a drawn outage
-        normal = [d for d in drawn if d != "outage_start"]
-        notes.append(
-            "Drawn per Monte Carlo run from N(0, configured value^2) (monte_carlo_draws, docs/sensors.md): "
-            + ", ".join(normal or ["none"])
-            + (
-                "; uniform in [start_from_s, start_to_s]: the start of each drawn_outage"
-                if "outage_start" in drawn
-                else ""
-            )
-            + (f"; at their configured value in every run: {', '.join(fixed)}" if fixed else "")
-            + "; the filters' initial sigma is the configured value."
-        )
-    return notes
+    return notes + _nees_flags(groups) + _drawn_note(groups)
