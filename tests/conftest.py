@@ -1,21 +1,34 @@
-"""The suite's fixtures (what the test files share besides them is in helpers.py)."""
+"""The suite's fixtures (what the test files share besides them is in helpers.py), and each test's
+marks of what it starts: `subprocess`, `cluster` (layout.py reads them from the source)."""
 
 import copy
 import os
 import shutil
 import signal
+from pathlib import Path
 
 import pytest
 import yaml
 
 import navbench as _navbench_package  # noqa: F401  (importing navbench turns on JAX float64)
 from helpers import GOLDEN_SHORT, PAPER_BASE, STREAM_KEYS, simulate_recording
+from layout import suite
 
 # A suite started as an asynchronous command of a non-interactive shell (`make test &`, nohup)
 # inherits SIGINT ignored, and so would every driver the interrupt tests start; a handler here
 # is reset to the default in each child at exec, so that their SIGINT arrives.
 if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+@pytest.hookimpl(tryfirst=True)  # before -m deselects by the marks
+def pytest_collection_modifyitems(items):
+    """Each test marked with what it starts, a process or a dask cluster, read from its source
+    (layout.py): `make test-unit` (-m "not subprocess and not cluster") runs the others."""
+    started = suite(Path(__file__).parent)
+    for item in items:
+        for kind in sorted(started.kinds(item.path.stem, getattr(item, "originalname", item.name))):
+            item.add_marker(kind)
 
 
 @pytest.fixture
