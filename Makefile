@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup mcap-js lint test paper paper-timing sweeps hypotheses real real-akit real-akit-runs bench clean
+.PHONY: setup mcap-js lint test test-unit paper paper-timing sweeps hypotheses real real-akit real-akit-runs bench clean
 
 setup: $(STAMP)
 
@@ -33,6 +33,12 @@ mcap-js:
 TEST_WORKERS ?= $(shell $(PYTHON) -c 'import os; print(min(4, len(os.sched_getaffinity(0))))')
 test: $(STAMP) mcap-js lint
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+
+# The unit tests alone, without the lint: the suite less the tests that start a process (mark
+# `subprocess`) or a dask cluster (`cluster`), marks set on each test from its source
+# (tests/conftest.py, tests/layout.py).
+test-unit: $(STAMP)
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not subprocess and not cluster"
 
 # ruff's checks of pyproject.toml ([tool.ruff]) on the package, the tests and the benches.
 lint: $(STAMP)
