@@ -405,3 +405,44 @@ def test_a_moored_filter_learns_nothing_the_mooring_cannot_tell(linearisation, m
         monkeypatch.setattr(dvl, "_recent_mean", lambda t, speed, angle, window: np.column_stack(
             [speed * np.sin(angle), speed * np.cos(angle)]))
         assert _moored_east_gyro_share(linearisation) < 0.9
+
+
+def _drifting_ensemble(runs: int, seed: int, sigma_scale: float = 1.0, records: int = 500, dim: int = 7):
+    """The NEES of `runs` runs of a consistent filter of an unobserved constant (dim states): each
+    run's error drawn once from N(0, I) and kept for every record, its sigma sigma_scale."""
+    e = np.random.default_rng(seed).standard_normal((runs, dim))
+    return np.repeat((np.sum(e**2, axis=1) / sigma_scale**2)[:, None], records, axis=1)
+
+
+def test_a_consistent_filter_whose_errors_last_is_not_flagged_however_far_its_share_falls():
+    """Errors that last the whole run (a heading error lasts hours): the ensemble is inside its band
+    at every record or at none, so the share of records in band says little; the interval of the
+    ANEES over resampled runs covers 1 for about 95 % of the seeds, the chance share falls to 0
+    where the ensemble leaves the band, and a filter whose sigma is half the truth's is flagged."""
+    from navbench.scoring import consistency
+
+    scored = np.ones(500, bool)
+    ensembles = [consistency.ensemble_nees(_drifting_ensemble(30, seed), 7, scored) for seed in range(200)]
+    shares = np.array([e.inside_share for e in ensembles])
+    assert set(np.unique(shares)) <= {0.0, 1.0} and 0.85 < shares.mean() < 0.99, shares.mean()
+    covered = np.mean([e.average_ci[0] <= 1.0 <= e.average_ci[1] for e in ensembles])
+    assert 0.88 < covered < 0.99, covered
+    outside = [e for e in ensembles if e.inside_share == 0.0]
+    assert outside and all(e.chance_share == 0.0 for e in outside)
+    assert np.mean([e.flagged for e in ensembles]) < 0.12
+    optimistic = [consistency.ensemble_nees(_drifting_ensemble(30, seed, 0.5), 7, scored) for seed in range(20)]
+    assert all(e.flagged and e.average_ci[0] > 1.0 for e in optimistic)
+
+
+def test_a_normalised_error_comes_with_its_interval_over_resampled_runs():
+    """The normalised squared error of a lasting error: the mean of each run's (e / sigma)^2 with an
+    interval that covers 1 when the sigma is right and excludes it when the sigma is half the truth."""
+    from navbench.scoring import consistency
+
+    e = np.repeat(np.random.default_rng(3).standard_normal((40, 1)), 300, axis=1)
+    scored = np.ones(300, bool)
+    right = consistency.normalised_squared_errors(e, np.ones_like(e), scored)
+    assert right.lo <= 1.0 <= right.hi and right.lo < right.mean < right.hi
+    np.testing.assert_allclose(right.mean, np.mean(e**2))
+    assert consistency.normalised_squared_errors(e, 0.5 * np.ones_like(e), scored).lo > 1.0
+    assert consistency.normalised_squared_errors(e, np.ones_like(e), scored) == right  # seeded: the same interval

@@ -19,7 +19,13 @@ Scored = tuple[AggregatedLine, EnsembleConsistency, float]  # a line, its consis
 def _cell(e: consistency.Ensemble | None) -> str:
     if e is None:
         return ""
-    return f"{fixed(e.average, 2)} ({fixed(100 * e.inside_share, 0)} %){' !' if e.flagged else ''}"
+    lo, hi = e.average_ci
+    share = f"{fixed(100 * e.inside_share, 0)} %, chance >= {fixed(100 * e.chance_share, 0)} %"
+    return f"{fixed(e.average, 2)} [{fixed(lo, 2)}, {fixed(hi, 2)}] ({share}){' !' if e.flagged else ''}"
+
+
+def _normalised_cell(n: consistency.Normalised | None) -> str:
+    return "" if n is None else f"{fixed(n.mean, 2)} [{fixed(n.lo, 2)}, {fixed(n.hi, 2)}]"
 
 
 def _ensemble_table(lines: list[Scored]) -> list[str]:
@@ -27,7 +33,7 @@ def _ensemble_table(lines: list[Scored]) -> list[str]:
     stats = list(dict.fromkeys(k for _, c, _ in lines for k in c.ensembles))
     heads = ["Line", "Runs", *(k.replace("nees_", "NEES ").replace("nis_", "NIS ") for k in stats)]
     out = [
-        "**Ensemble consistency: ANEES / ANIS (share of records inside the 95 % band)**",
+        "**Ensemble consistency: ANEES / ANIS [95 % interval over resampled runs] (share of records inside the 95 % band)**",
         "",
         "| " + " | ".join(heads) + " |",
         "|" + "---|" * len(heads),
@@ -44,9 +50,11 @@ def _ensemble_table(lines: list[Scored]) -> list[str]:
         "over the line's N runs of each run's NEES (the NIS summed over all runs' updates in the record interval, "
         "divided by their number), tested against the two-sided 95 % chi-square band of N runs (of that many "
         "updates): Bar-Shalom, Li and Kirubarajan, section 5.4. ANEES / ANIS: its average over the records "
-        "divided by the dimension, 1 for a consistent filter; in brackets the share of records inside the band, "
-        "95 % for a consistent filter. '!': outside the band at more than "
-        f"{100 * consistency.FLAG_OUTSIDE_SHARE:.0f} % of the records.",
+        "divided by the dimension, 1 for a consistent filter, with its 95 % interval from the runs resampled "
+        "(the runs are independent, a run's records are not); in brackets the share of records inside the band, "
+        "95 % on average for a consistent filter, and 'chance': the share a consistent filter whose runs drift "
+        "over time as these do stays above in 95 % of its ensembles (each record scaled to the band's centre, "
+        "the runs resampled). '!': the interval excludes 1 or the share is below chance.",
     ]
     return out + (["- Outside their band: " + "; ".join(flagged) + "."] if flagged else [])
 
@@ -56,14 +64,14 @@ def _normalised_table(lines: list[Scored]) -> list[str]:
     states = list(dict.fromkeys(s for _, c, _ in lines for s in c.normalised))
     out = [
         "",
-        "**Normalised squared errors (e / sigma)^2, mean over runs and records (1: the filter's variance "
-        "is right; below 1: pessimistic, above: optimistic)**",
+        "**Normalised squared errors (e / sigma)^2, mean over runs and records [95 % interval over resampled "
+        "runs] (1: the filter's variance is right; below 1: pessimistic, above: optimistic)**",
         "",
         "| State | " + " | ".join(line_label(g) for g, _, _ in lines) + " |",
         "|" + "---|" * (len(lines) + 1),
     ]
     for s in states:
-        out.append(f"| {s} | " + " | ".join(fixed(c.normalised.get(s, float("nan")), 2) for _, c, _ in lines) + " |")
+        out.append(f"| {s} | " + " | ".join(_normalised_cell(c.normalised.get(s)) for _, c, _ in lines) + " |")
     return out
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from navbench.scoring.consistency import Ensemble
+    from navbench.scoring.consistency import Ensemble, Normalised
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ class ExperimentStatus:
 class EnsembleConsistency:
     """A table line's consistency across its runs (ensembles.ensemble_consistency): the ensemble
     statistics by name ("nees_7", "nees_17", "nis_<sensor>") and each state's mean normalised
-    squared error by state."""
+    squared error by state, with its interval."""
 
     ensembles: dict[str, Ensemble]
-    normalised: dict[str, float]
+    normalised: dict[str, Normalised]
