@@ -15,8 +15,11 @@ MODULES = sorted(p for pkg in PACKAGES for p in (ROOT / "navbench" / pkg).glob("
 
 def undocumented(source: str) -> list[str]:
     """The public module-level functions and classes of `source` without a docstring."""
-    return [n.name for n in ast.parse(source).body if isinstance(n, (ast.FunctionDef, ast.ClassDef))
-            and not n.name.startswith("_") and not ast.get_docstring(n)]
+    return [
+        n.name
+        for n in ast.parse(source).body
+        if isinstance(n, (ast.FunctionDef, ast.ClassDef)) and not n.name.startswith("_") and not ast.get_docstring(n)
+    ]
 
 
 @pytest.mark.parametrize("path", MODULES, ids=[str(p.relative_to(ROOT)) for p in MODULES])

@@ -5,6 +5,7 @@ points are x +/- sqrt(n) S_i, with equal weights 1/(2n), drawn from P = S S^T
 (Cholesky) before the time update and redrawn from the predicted covariance
 before the measurement update.
 """
+
 from functools import partial
 
 import jax.numpy as jnp

@@ -1,4 +1,5 @@
 """Extended Kalman filter; Jacobians by jax.jacfwd of the same f and h as the other filters."""
+
 import jax
 import jax.numpy as jnp
 

@@ -6,6 +6,7 @@ estimate, where `ekf` relinearises f and h at the current estimate. The matrices
 exact derivatives at zero error (jax.jacfwd), not retyped by hand. Same covariance algebra as
 `ekf` (Joseph form).
 """
+
 import jax
 import jax.numpy as jnp
 

@@ -1,5 +1,6 @@
 """One interface for every filter kind: Filter(init, predict, update) from make_filter, built
 from the registry of kinds (REGISTRY; register adds one, docs/architecture.md)."""
+
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -14,6 +15,7 @@ from .state import gauss_init, sqrt_init
 class Filter:
     """init(x, P) -> state; predict(state, f, Q, *args) -> state;
     update(state, z, h, R, mask, *args) -> (state, Innovation). All pure and jit/vmap-able."""
+
     kind: str
     init: Callable
     predict: Callable
@@ -25,6 +27,7 @@ class FilterKind:
     """A kind of filter: its initial state (state.gauss_init for covariance filters, sqrt_init for
     square-root ones) and steps(params) -> (predict, update) for its parameter record of type
     `params` (None: it takes none, and steps gets None)."""
+
     init: Callable
     steps: Callable
     params: Optional[type] = None

@@ -1,4 +1,5 @@
 """Kalman-update algebra shared by all filters: masking, gain, symmetry."""
+
 import jax.numpy as jnp
 from jax.scipy.linalg import cho_solve
 
@@ -11,9 +12,11 @@ def masked(z, h, R, mask):
     exactly no effect on the state (NaN in a masked z is harmless).
     """
     pair = mask[:, None] & mask[None, :]
-    return (jnp.where(mask, z, 0.0),
-            lambda x, *args: jnp.where(mask, h(x, *args), 0.0),
-            jnp.where(pair, R, jnp.eye(mask.shape[0])))
+    return (
+        jnp.where(mask, z, 0.0),
+        lambda x, *args: jnp.where(mask, h(x, *args), 0.0),
+        jnp.where(pair, R, jnp.eye(mask.shape[0])),
+    )
 
 
 def gain(Pxz, L):

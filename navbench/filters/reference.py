@@ -7,6 +7,7 @@ jax.jacfwd Jacobians is our EKF (at zero error: ekf_linear). filterpy's Cubature
 not redraw the points after predict (docs/filters.md). Masked rows are dropped from z,
 R and h; a step with no rows skips the update.
 """
+
 import functools
 
 import jax
@@ -52,6 +53,7 @@ def _extended(at_zero, n, m, f, h, params, jac_f=None, jac_h=None):
             kf.update(z, lambda x: H, lambda x: np.asarray(h(zero, *ha))[sel] + H @ x, R=R)
         else:
             kf.update(z, lambda x: np.asarray(Jh(x, *ha))[sel], lambda x: np.asarray(h(x, *ha))[sel], R=R)
+
     return kf, predict, update
 
 
@@ -59,14 +61,16 @@ def _unscented(points, n, m, f, h, params, jac_f=None, jac_h=None):
     """filterpy's UKF with MerweScaledSigmaPoints of `points` (params: the UKF's own, UkfParams,
     where points is None) and its predict(fa) / update(z, R, sel, ha) steps."""
     p = points or params or UkfParams()
-    kf = UnscentedKalmanFilter(n, m, 0.0, hx=None, fx=None,
-                               points=MerweScaledSigmaPoints(n, alpha=p.alpha, beta=p.beta, kappa=p.kappa))
+    kf = UnscentedKalmanFilter(
+        n, m, 0.0, hx=None, fx=None, points=MerweScaledSigmaPoints(n, alpha=p.alpha, beta=p.beta, kappa=p.kappa)
+    )
 
     def predict(fa):
         kf.predict(fx=lambda x, dt: np.asarray(f(x, *fa)))
 
     def update(z, R, sel, ha):
         kf.update(z, R, hx=lambda x: np.asarray(h(x, *ha))[sel])
+
     return kf, predict, update
 
 
@@ -119,8 +123,7 @@ def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), para
         sel = masks[k]
         if fail_step < 0 and not _guarded(kf, lambda: predict(fa)):
             fail_step = 2 * k
-        if fail_step < 0 and sel.any() and not _guarded(
-                kf, lambda: update(zs[k, sel], R[np.ix_(sel, sel)], sel, ha)):
+        if fail_step < 0 and sel.any() and not _guarded(kf, lambda: update(zs[k, sel], R[np.ix_(sel, sel)], sel, ha)):
             fail_step = 2 * k + 1
         xs[k], Ps[k] = kf.x, kf.P
     return Track(xs, Ps, np.bool_(fail_step < 0), np.int32(fail_step))
@@ -135,6 +138,7 @@ def _compiled(fn, jacobian: bool):
     def call(*args):
         with jax.disable_jit(False):
             return np.asarray(jitted(*args))
+
     return call
 
 
@@ -148,8 +152,9 @@ def reference_filter(kind, params=None):
     def _result(state, kf, ok):
         if ok:
             return state._replace(x=jnp.asarray(kf.x), P=jnp.asarray(kf.P), step=state.step + 1)
-        return state._replace(ok=np.bool_(False), fail_step=np.where(state.ok, state.step, state.fail_step),
-                              step=state.step + 1)
+        return state._replace(
+            ok=np.bool_(False), fail_step=np.where(state.ok, state.step, state.fail_step), step=state.step + 1
+        )
 
     def predict(state, f, Q, *args):
         if not bool(state.ok):
@@ -166,7 +171,9 @@ def reference_filter(kind, params=None):
             return state._replace(step=state.step + 1), no_innovation(n, len(sel))
         kf, _, upd = _backend(kind, n, m, None, _compiled(h, False), params, jac_h=_compiled(h, True))
         kf.x, kf.P = np.array(state.x), np.array(state.P)
-        if isinstance(kf, UnscentedKalmanFilter):  # points from the current P (filterpy draws them at the end of predict)
+        if isinstance(
+            kf, UnscentedKalmanFilter
+        ):  # points from the current P (filterpy draws them at the end of predict)
             kf.sigmas_f = kf.points_fn.sigma_points(kf.x, kf.P)
         z, R = np.asarray(z, float), np.asarray(R, float)
         ok = _guarded(kf, lambda: upd(z[sel], R[np.ix_(sel, sel)], sel, args))

@@ -1,12 +1,12 @@
 """Run a filter over a whole measurement sequence, with the JAX or the filterpy backend."""
+
 import jax
 
 from .factory import make_filter
 from .state import Track
 
 
-def run_sequence(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(),
-                 backend="jax", params=None):
+def run_sequence(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), backend="jax", params=None):
     """predict then update at each of T steps; zs (T, m), masks (T, m) bool.
 
     f_args, h_args: tuples of arrays with a leading T axis, the per-step extra
@@ -17,6 +17,7 @@ def run_sequence(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(),
     """
     if backend == "filterpy":
         from .reference import run_filterpy
+
         return run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args, h_args, params)
     if backend != "jax":
         raise ValueError(f"unknown backend {backend!r}; expected 'jax' or 'filterpy'")
@@ -28,6 +29,5 @@ def run_sequence(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(),
         state, _ = flt.update(state, z, h, R, mask, *ha)
         return state, (state.x, state.P)
 
-    final, (xs, Ps) = jax.lax.scan(step, flt.init(x0, P0),
-                                   (zs, masks, tuple(f_args), tuple(h_args)))
+    final, (xs, Ps) = jax.lax.scan(step, flt.init(x0, P0), (zs, masks, tuple(f_args), tuple(h_args)))
     return Track(xs, Ps, final.ok, final.fail_step)

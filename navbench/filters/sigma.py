@@ -5,6 +5,7 @@ the points of N(x, P) are x, x + c S_i and x - c S_i (i = 1..n; the centre x onl
 for rules of 2n + 1 points), with mean weights `wm` and covariance weights `wc`.
 Each new covariance is factored once, when it is made, which is also its check.
 """
+
 from typing import NamedTuple
 
 import jax

@@ -5,6 +5,7 @@ every new square root is Tria(A) = R^T from the QR factorisation of A^T, so
 Tria(A) Tria(A)^T = A A^T. Same points and weights as the CKF (paper eq. 15);
 equal to the CKF up to rounding.
 """
+
 import jax.numpy as jnp
 
 from . import ckf

@@ -5,6 +5,7 @@ Every predict/update goes through `advance`: a result with a non-finite mean or 
 covariance that is not positive definite is refused, the state stays frozen at its
 last good value, `ok` becomes False and `fail_step` records the operation's index.
 """
+
 from typing import NamedTuple
 
 import jax
@@ -16,6 +17,7 @@ from .kalman import symmetrize
 
 class GaussState(NamedTuple):
     """Mean `x` (n,), covariance `P` (n, n), health flag and operation counter."""
+
     x: jax.Array
     P: jax.Array
     ok: jax.Array = np.bool_(True)
@@ -29,6 +31,7 @@ class GaussState(NamedTuple):
 
 class SqrtGaussState(NamedTuple):
     """Mean `x` and a square root `S` of the covariance, P = S S^T (sigma-point filters)."""
+
     x: jax.Array
     S: jax.Array
     ok: jax.Array = np.bool_(True)
@@ -41,8 +44,7 @@ class SqrtGaussState(NamedTuple):
 
     def healthy(self):
         """True when x and S are finite and S is non-singular (P > 0)."""
-        return (jnp.all(jnp.isfinite(self.x)) & jnp.all(jnp.isfinite(self.S))
-                & jnp.all(jnp.diagonal(self.S) != 0))
+        return jnp.all(jnp.isfinite(self.x)) & jnp.all(jnp.isfinite(self.S)) & jnp.all(jnp.diagonal(self.S) != 0)
 
 
 def gauss_init(x, P):
@@ -59,6 +61,7 @@ class Innovation(NamedTuple):
     """Innovation `y` = z - z_pred (m,), its covariance `cov` (S in the literature, (m, m); not
     SqrtGaussState.S, a Cholesky factor) and the state-measurement cross-covariance `Pxz` (n, m) of
     the update (its gain is K = Pxz cov^-1); masked rows are y = 0, cov = I, Pxz = 0."""
+
     y: jax.Array
     cov: jax.Array
     Pxz: jax.Array
@@ -87,20 +90,24 @@ def advance(old, new, innov=None, apply=True):
     state = state._replace(
         ok=old.ok & (good | ~apply),
         fail_step=jnp.where(old.ok & ~good & apply, old.step, old.fail_step),
-        step=old.step + 1)
+        step=old.step + 1,
+    )
     if innov is None:
         return state
     m = innov.y.shape[0]
-    return state, Innovation(jnp.where(take, innov.y, 0.0),
-                             jnp.where(take, innov.cov, jnp.eye(m)),
-                             jnp.where(take, innov.Pxz, 0.0),
-                             innov.mask & take)
+    return state, Innovation(
+        jnp.where(take, innov.y, 0.0),
+        jnp.where(take, innov.cov, jnp.eye(m)),
+        jnp.where(take, innov.Pxz, 0.0),
+        innov.mask & take,
+    )
 
 
 class Track(NamedTuple):
     """The result of a filter run over a sequence (sequence.run_sequence, the filterpy
     reference run_filterpy): posterior means (T, n) and covariances (T, n, n) after each
     step; final health."""
+
     x: jax.Array
     P: jax.Array
     ok: jax.Array
@@ -111,5 +118,4 @@ def failure_message(state):
     """'ok', or the reason and operation index of the failure (one unbatched state)."""
     if bool(state.ok):
         return "ok"
-    return ("covariance not positive definite (or state not finite) "
-            f"at step {int(state.fail_step)}")
+    return f"covariance not positive definite (or state not finite) at step {int(state.fail_step)}"

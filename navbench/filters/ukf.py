@@ -4,6 +4,7 @@ lambda = alpha^2 (n + kappa) - n; points x, x +/- sqrt(n + lambda) S_i; weights
 Wm_0 = lambda / (n + lambda), Wc_0 = Wm_0 + 1 - alpha^2 + beta, Wm_i = Wc_i = 1 / (2 (n + lambda)),
 as filterpy's MerweScaledSigmaPoints. alpha = 1, beta = 0, kappa = 0 is the CKF.
 """
+
 from functools import partial
 
 import jax.numpy as jnp

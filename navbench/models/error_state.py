@@ -22,15 +22,34 @@ import jax.numpy as jnp
 from navbench.physics import earth
 
 STATE_NAMES = (
-    "dlat_rad", "dlon_rad", "dvE_mps", "dvN_mps", "phi_x_rad", "phi_y_rad", "phi_z_rad",
-    "accel_bias_x_mps2", "accel_bias_y_mps2", "gyro_drift_x_radps", "gyro_drift_y_radps", "gyro_drift_z_radps",
-    "clock_bias_m", "clock_drift_mps", "dvl_velocity_drift_mps", "dvl_drift_angle_rad", "dvl_scale_factor",
+    "dlat_rad",
+    "dlon_rad",
+    "dvE_mps",
+    "dvN_mps",
+    "phi_x_rad",
+    "phi_y_rad",
+    "phi_z_rad",
+    "accel_bias_x_mps2",
+    "accel_bias_y_mps2",
+    "gyro_drift_x_radps",
+    "gyro_drift_y_radps",
+    "gyro_drift_z_radps",
+    "clock_bias_m",
+    "clock_drift_mps",
+    "dvl_velocity_drift_mps",
+    "dvl_drift_angle_rad",
+    "dvl_scale_factor",
 )
 N = len(STATE_NAMES)
 DLAT, DLON, DVE, DVN = 0, 1, 2, 3
 CLOCK_BIAS, CLOCK_DRIFT, DVL_VELOCITY, DVL_ANGLE, DVL_SCALE = 12, 13, 14, 15, 16
 POS, VEL, ATT = slice(DLAT, DLON + 1), slice(DVE, DVN + 1), slice(4, 7)
-ACC, GYRO, CLOCK, DVL = slice(7, 9), slice(9, 12), slice(CLOCK_BIAS, CLOCK_DRIFT + 1), slice(DVL_VELOCITY, DVL_SCALE + 1)
+ACC, GYRO, CLOCK, DVL = (
+    slice(7, 9),
+    slice(9, 12),
+    slice(CLOCK_BIAS, CLOCK_DRIFT + 1),
+    slice(DVL_VELOCITY, DVL_SCALE + 1),
+)
 NAV = slice(0, 7)
 FED_BACK = slice(0, 12)  # corrected into the SINS in closed loop: position, velocity, attitude, IMU biases
 
@@ -73,18 +92,25 @@ def error_dcm(phi):
     sx, cx = jnp.sin(phi[0]), jnp.cos(phi[0])
     sy, cy = jnp.sin(phi[1]), jnp.cos(phi[1])
     sz, cz = jnp.sin(phi[2]), jnp.cos(phi[2])
-    return jnp.array([
-        [cy * cz - sy * sx * sz, cy * sz + sy * sx * cz, -sy * cx],
-        [-cx * sz, cx * cz, sx],
-        [sy * cz + cy * sx * sz, sy * sz - cy * sx * cz, cy * cx],
-    ])
+    return jnp.array(
+        [
+            [cy * cz - sy * sx * sz, cy * sz + sy * sx * cz, -sy * cx],
+            [-cx * sz, cx * cz, sx],
+            [sy * cz + cy * sx * sz, sy * sz - cy * sx * cz, cy * cx],
+        ]
+    )
 
 
 def error_angles(c_nn):
     """The Euler error angles phi of a C_n^n' (inverse of eq. 1); broadcasts over leading axes."""
-    return jnp.stack([jnp.arcsin(jnp.clip(c_nn[..., 1, 2], -1.0, 1.0)),
-                      jnp.arctan2(-c_nn[..., 0, 2], c_nn[..., 2, 2]),
-                      jnp.arctan2(-c_nn[..., 1, 0], c_nn[..., 1, 1])], -1)
+    return jnp.stack(
+        [
+            jnp.arcsin(jnp.clip(c_nn[..., 1, 2], -1.0, 1.0)),
+            jnp.arctan2(-c_nn[..., 0, 2], c_nn[..., 2, 2]),
+            jnp.arctan2(-c_nn[..., 1, 0], c_nn[..., 1, 1]),
+        ],
+        -1,
+    )
 
 
 def c_omega_inv(phi):
@@ -114,9 +140,13 @@ def derivative(x, nom: Nominal, p: Params):
     phi_dot = c_omega_inv(phi) @ ((jnp.eye(3) - c_nn) @ w_in_c + c_nn @ dw_in - nom.c_bn @ x[GYRO])
     # eq. (5): velocity error
     acc_bias = jnp.concatenate([x[ACC], jnp.zeros(1)])
-    dv_dot = (nom.f_n - c_nn.T @ nom.f_n + c_bn_t @ acc_bias
-              - jnp.cross(2.0 * (w_ie_c - w_ie_t) + (w_en_c - w_en_t), v_t)
-              - jnp.cross(2.0 * w_ie_c + w_en_c, dv))
+    dv_dot = (
+        nom.f_n
+        - c_nn.T @ nom.f_n
+        + c_bn_t @ acc_bias
+        - jnp.cross(2.0 * (w_ie_c - w_ie_t) + (w_en_c - w_en_t), v_t)
+        - jnp.cross(2.0 * w_ie_c + w_en_c, dv)
+    )
     # eq. (7), exact: lat' = vN / (R_M + h), lon' = vE / ((R_N + h) cos lat)
     r_m_c, r_n_c = earth.radii(nom.lat)
     r_m_t, r_n_t = earth.radii(lat_t)
@@ -155,6 +185,12 @@ def process_noise(x, nom: Nominal, q: NoiseDensities, dt):
     qd = jnp.zeros((N, N))
     qd = qd.at[VEL, VEL].set((c_bn_t[:2] * q.accel_m2ps3) @ c_bn_t[:2].T)
     qd = qd.at[ATT, ATT].set((g_att * q.gyro_rad2ps) @ g_att.T)
-    qd = (qd.at[CLOCK_DRIFT, CLOCK_DRIFT].set(q.clock_drift_m2ps3).at[DVL_VELOCITY, DVL_VELOCITY].set(q.dvl_velocity_m2ps3)
-          .at[DVL_ANGLE, DVL_ANGLE].set(q.dvl_angle_rad2ps))
+    qd = (
+        qd.at[CLOCK_DRIFT, CLOCK_DRIFT]
+        .set(q.clock_drift_m2ps3)
+        .at[DVL_VELOCITY, DVL_VELOCITY]
+        .set(q.dvl_velocity_m2ps3)
+        .at[DVL_ANGLE, DVL_ANGLE]
+        .set(q.dvl_angle_rad2ps)
+    )
     return qd * dt

@@ -13,7 +13,9 @@ E2 = FLATTENING * (2.0 - FLATTENING)  # first eccentricity squared
 OMEGA_IE_RADPS = 7.2921151467e-5  # Earth rotation rate
 G0_MPS2 = 9.7805  # equatorial normal gravity, the paper's g0 (section 4, item 3)
 C_MPS = 299792458.0  # speed of light
-MAX_ABS_LAT_DEG = 89.0  # the start, the SINS's start and the whole track (the navigation frame is singular at the poles)
+MAX_ABS_LAT_DEG = (
+    89.0  # the start, the SINS's start and the whole track (the navigation frame is singular at the poles)
+)
 
 
 def radii(lat, xp=jnp):
@@ -41,9 +43,7 @@ def gravity_n(lat, h, g0=G0_MPS2):
 
 def omega_ie_n(lat):
     """Earth rate in n: [0, w cos lat, w sin lat]."""
-    return jnp.stack(
-        [jnp.zeros_like(lat), OMEGA_IE_RADPS * jnp.cos(lat), OMEGA_IE_RADPS * jnp.sin(lat)], axis=-1
-    )
+    return jnp.stack([jnp.zeros_like(lat), OMEGA_IE_RADPS * jnp.cos(lat), OMEGA_IE_RADPS * jnp.sin(lat)], axis=-1)
 
 
 def omega_en_n(lat, h, v_n):

@@ -51,8 +51,15 @@ def constellation(cfg, xp=jnp) -> Constellation:
         if s.geo_lon_deg is not None:
             rows.append((R_GEO_M, 0.0, np.deg2rad(s.geo_lon_deg), 0.0, earth.OMEGA_IE_RADPS))
         else:
-            rows.append((s.radius_m, np.deg2rad(s.inclination_deg), np.deg2rad(s.raan_deg),
-                         np.deg2rad(s.arg_lat_deg), np.sqrt(MU_M3PS2 / s.radius_m**3)))
+            rows.append(
+                (
+                    s.radius_m,
+                    np.deg2rad(s.inclination_deg),
+                    np.deg2rad(s.raan_deg),
+                    np.deg2rad(s.arg_lat_deg),
+                    np.sqrt(MU_M3PS2 / s.radius_m**3),
+                )
+            )
     return Constellation(*(xp.asarray(c, dtype=xp.float64) for c in zip(*rows)))
 
 
@@ -114,8 +121,10 @@ def _no_light_time(const, t):
 
 def _range_and_rate(const, t, r_rx, v_rx, tau, iterations):
     """_range and its time derivative for a receiver moving at v_rx (forward mode); t a float64 array."""
+
     def moved(s):
         return _range(const, t + s, r_rx + v_rx * s[..., None], tau, iterations)
+
     return jax.jvp(moved, (jnp.zeros_like(t),), (jnp.ones_like(t),))
 
 

@@ -36,7 +36,9 @@ def initial_state(lat, lon, h, v_n, pitch, roll, heading) -> NavState:
     """A SINS state at the given position, ENU velocity and Euler angles (rad)."""
     z = jnp.zeros(3)
     v = jnp.asarray(v_n, dtype=jnp.float64).at[2].set(0.0)
-    return NavState(attitude.euler_to_quat(pitch, roll, heading), v, jnp.float64(lat), jnp.float64(lon), jnp.float64(h), z, z)
+    return NavState(
+        attitude.euler_to_quat(pitch, roll, heading), v, jnp.float64(lat), jnp.float64(lon), jnp.float64(h), z, z
+    )
 
 
 def step(s: NavState, dtheta, dv, dt, g0=earth.G0_MPS2) -> NavState:

@@ -24,6 +24,8 @@ if TYPE_CHECKING:
 
 
 KNOT_S = 1.0
+
+
 class PolarTrack(ValueError):
     """The trajectory's track reaches MAX_ABS_LAT_DEG of latitude."""
 
@@ -170,8 +172,10 @@ class Motion:
 
     def __init__(self, traj: Trajectory, xp=jnp):
         if traj.recording is not None:
-            raise ValueError("trajectory.recording: a recorded track is read by the pipeline (navbench.recordings.tracks.motion), "
-                             "which passes it to the simulator")
+            raise ValueError(
+                "trajectory.recording: a recorded track is read by the pipeline (navbench.recordings.tracks.motion), "
+                "which passes it to the simulator"
+            )
         self.height_m, self._numpy = traj.height_m, xp is np
         seg_t = np.array([s.start_s for s in traj.segments] + [traj.segments[-1].end_s])
         acc = np.array([[s.accel_east_mps2, s.accel_north_mps2, 0.0] for s in traj.segments])
@@ -209,11 +213,22 @@ class Motion:
         out, y = [latlon0], latlon0
         for t_a, t_b in zip(seg_t[:-1], np.append(seg_t[1:-1], knots[-1])):
             inside = knots[(knots > t_a) & (knots <= t_b)]
-            sol = solve_ivp(rhs, (t_a, t_b), y, method="DOP853", rtol=1e-13, atol=1e-15, t_eval=inside, dense_output=True,
-                            events=polar)
+            sol = solve_ivp(
+                rhs,
+                (t_a, t_b),
+                y,
+                method="DOP853",
+                rtol=1e-13,
+                atol=1e-15,
+                t_eval=inside,
+                dense_output=True,
+                events=polar,
+            )
             if sol.status == 1:
-                raise PolarTrack(f"the track reaches latitude {MAX_ABS_LAT_DEG:g} deg at t = {sol.t_events[0][0]:.6g} s "
-                                 "(the navigation frame is singular at the poles)")
+                raise PolarTrack(
+                    f"the track reaches latitude {MAX_ABS_LAT_DEG:g} deg at t = {sol.t_events[0][0]:.6g} s "
+                    "(the navigation frame is singular at the poles)"
+                )
             out.append(sol.y.T)
             y = sol.sol(t_b)
         return np.vstack(out)

@@ -87,9 +87,14 @@ def column(table: Table, name: str) -> np.ndarray:
 def rows(record, keep: np.ndarray):
     """A sensor record (a frozen dataclass with sample times t_s) with the samples `keep` only."""
     m = len(record.t_s)
-    return dataclasses.replace(record, **{
-        f.name: np.asarray(v)[keep] for f in dataclasses.fields(record)
-        if isinstance(v := getattr(record, f.name), np.ndarray) and v.ndim and len(v) == m})
+    return dataclasses.replace(
+        record,
+        **{
+            f.name: np.asarray(v)[keep]
+            for f in dataclasses.fields(record)
+            if isinstance(v := getattr(record, f.name), np.ndarray) and v.ndim and len(v) == m
+        },
+    )
 
 
 def unknown(n: int) -> np.ndarray:

@@ -45,8 +45,9 @@ class FixRecord:
     columns = COLUMNS
 
     def data(self):
-        return np.column_stack([self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad),
-                                self.lat_rad, self.lon_rad])
+        return np.column_stack(
+            [self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad), self.lat_rad, self.lon_rad]
+        )
 
 
 def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> FixRecord:
@@ -58,8 +59,9 @@ def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> F
     r_m, r_n = (np.asarray(r) + motion.height_m for r in earth.radii(lat))
     err = noise.rng(seed, run_index, noise.BDFIX, 0).standard_normal((len(t), 2)) * cfg.noise_m
     if cfg.gm_sigma_m:  # slow fix errors (their own stream: the white draws stay as they were)
-        err = err + noise.gauss_markov(noise.rng(seed, run_index, noise.BDFIX, 1), len(t), cfg.interval_s,
-                                       np.full(2, cfg.gm_sigma_m), cfg.gm_tau_s)
+        err = err + noise.gauss_markov(
+            noise.rng(seed, run_index, noise.BDFIX, 1), len(t), cfg.interval_s, np.full(2, cfg.gm_sigma_m), cfg.gm_tau_s
+        )
     keep = noise.outside_outages(t, cfg.outages_s)
     offset = err
     if any(cfg.lever_arm_m):
@@ -102,7 +104,9 @@ class BeidouFixAiding:
         return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.lat_rad, rec.lon_rad]))
 
     def params(self, exp) -> FixParams:
-        variance = max(exp.bdfix.noise_m, NOISE_SIGMA_FLOOR_M) ** 2 + exp.bdfix.gm_sigma_m ** 2  # the GM error's variance, not its correlation
+        variance = (
+            max(exp.bdfix.noise_m, NOISE_SIGMA_FLOOR_M) ** 2 + exp.bdfix.gm_sigma_m**2
+        )  # the GM error's variance, not its correlation
         return FixParams(jnp.eye(2) * variance, jnp.asarray(exp.bdfix.lever_arm_m, jnp.float64))
 
     def error_model(self, exp) -> dict:
@@ -116,12 +120,22 @@ class BeidouFixAiding:
 
     def from_table(self, exp, table: Table) -> FixRecord:
         t = column(table, "t_s")
-        return FixRecord(t, column(table, "arrival_s"), column(table, "lat_rad"), column(table, "lon_rad"),
-                         unknown(len(t)), unknown(len(t)))
+        return FixRecord(
+            t,
+            column(table, "arrival_s"),
+            column(table, "lat_rad"),
+            column(table, "lon_rad"),
+            unknown(len(t)),
+            unknown(len(t)),
+        )
 
     def log_topic(self, rec: FixRecord) -> LogTopic:
-        return LogTopic("/bdfix/raw", "navbench.BeidouFix", "A Beidou position fix (deg) of one sample",
-                        (("lat_deg", np.rad2deg(rec.lat_rad), "lat_lon"), ("lon_deg", np.rad2deg(rec.lon_rad), "lat_lon")))
+        return LogTopic(
+            "/bdfix/raw",
+            "navbench.BeidouFix",
+            "A Beidou position fix (deg) of one sample",
+            (("lat_deg", np.rad2deg(rec.lat_rad), "lat_lon"), ("lon_deg", np.rad2deg(rec.lon_rad), "lat_lon")),
+        )
 
     def measurement(self, p: FixParams, nom, t, z) -> Measurement:
         r_m, r_n = earth.radii(nom.lat)

@@ -82,15 +82,17 @@ def simulate(cfg: Beidou, motion, duration_s: float, seed: int, run_index: int =
     rng_fn = geometric_range if cfg.light_time else geometric_range_instant
     rho, rhodot = (np.asarray(x) for x in rng_fn(const, jnp.asarray(t), r, v))
     c = cfg.clock
-    bias, drift = noise.clock(noise.rng(seed, run_index, noise.BEIDOU, 0), t, c.bias_m, c.drift_mps,
-                              c.drift_sigma_mps, c.drift_tau_s)
+    bias, drift = noise.clock(
+        noise.rng(seed, run_index, noise.BEIDOU, 0), t, c.bias_m, c.drift_mps, c.drift_sigma_mps, c.drift_tau_s
+    )
     n_rho = noise.rng(seed, run_index, noise.BEIDOU, 1).standard_normal((n, s)) * cfg.pseudorange_noise_m
     n_rate = noise.rng(seed, run_index, noise.BEIDOU, 2).standard_normal((n, s)) * cfg.pseudorange_rate_noise_mps
     rho = rho + bias[:, None] + n_rho + correlated_errors(cfg, seed, run_index, t, r)
     rhodot = rhodot + drift[:, None] + n_rate
     keep = noise.outside_outages(t, cfg.outages_s)
-    return BeidouRecord(tuple(names(cfg)), t[keep], t[keep] + cfg.latency_s, rho[keep], rhodot[keep],
-                        bias[keep], drift[keep])
+    return BeidouRecord(
+        tuple(names(cfg)), t[keep], t[keep] + cfg.latency_s, rho[keep], rhodot[keep], bias[keep], drift[keep]
+    )
 
 
 def correlated_errors(cfg: Beidou, seed: int, run_index: int, t, r_rx) -> np.ndarray:
@@ -100,8 +102,13 @@ def correlated_errors(cfg: Beidou, seed: int, run_index: int, t, r_rx) -> np.nda
     n, s = len(t), len(cfg.satellites)
     out = np.zeros((n, s))
     if cfg.pseudorange_gm_sigma_m > 0.0:
-        out += noise.gauss_markov(noise.rng(seed, run_index, noise.BEIDOU, 3), n, cfg.interval_s,
-                                  np.full(s, cfg.pseudorange_gm_sigma_m), cfg.pseudorange_gm_tau_s)
+        out += noise.gauss_markov(
+            noise.rng(seed, run_index, noise.BEIDOU, 3),
+            n,
+            cfg.interval_s,
+            np.full(s, cfg.pseudorange_gm_sigma_m),
+            cfg.pseudorange_gm_tau_s,
+        )
     if cfg.ephemeris_error_sigma_m > 0.0:
         d_sat = noise.rng(seed, run_index, noise.BEIDOU, 4).standard_normal((s, 3)) * cfg.ephemeris_error_sigma_m
         los = np.asarray(satellite_ecef(constellation(cfg), jnp.asarray(t))[0]) - np.asarray(r_rx)[:, None, :]
@@ -120,8 +127,9 @@ def satellite_columns(cfg: Beidou, motion, t_s) -> tuple[tuple[str, ...], np.nda
     r_rx, _ = receiver_ecef(lat, lon, np.full_like(lat, motion.height_m), v_n)
     tau = light_time(const, t, r_rx) if cfg.light_time else np.zeros((len(t), len(cfg.satellites)))
     pos, vel = (np.asarray(v) for v in emission_state(const, t, tau))
-    cols = tuple(f"sat_{i}_{c}" for i in range(len(cfg.satellites))
-                 for c in ("x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps"))
+    cols = tuple(
+        f"sat_{i}_{c}" for i in range(len(cfg.satellites)) for c in ("x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps")
+    )
     return cols, np.concatenate([pos, vel], axis=-1).reshape(len(t), -1)
 
 
@@ -159,8 +167,10 @@ class BeidouAiding:
         bd, n = exp.beidou, self.n_satellites
         # the errors beyond white noise are not states: R takes their variance as if white
         rho_var = bd.pseudorange_noise_m**2 + bd.pseudorange_gm_sigma_m**2 + bd.ephemeris_error_sigma_m**2
-        r = np.diag([max(rho_var, PSEUDORANGE_VAR_FLOOR_M2)] * n
-                    + [max(bd.pseudorange_rate_noise_mps, PSEUDORANGE_RATE_SIGMA_FLOOR_MPS) ** 2] * n)
+        r = np.diag(
+            [max(rho_var, PSEUDORANGE_VAR_FLOOR_M2)] * n
+            + [max(bd.pseudorange_rate_noise_mps, PSEUDORANGE_RATE_SIGMA_FLOOR_MPS) ** 2] * n
+        )
         return BeidouParams(constellation(bd), jnp.asarray(r))
 
     def error_model(self, exp) -> dict:
@@ -169,8 +179,10 @@ class BeidouAiding:
         return {"clock_tau_s": c.drift_tau_s, "clock_drift_m2ps3": 2.0 * c.drift_sigma_mps**2 / c.drift_tau_s}
 
     def true_errors(self, rec: BeidouRecord, t) -> dict:
-        return {"clock_bias_m": true_at(t, rec.t_s, rec.clock_bias_m),
-                "clock_drift_mps": true_at(t, rec.t_s, rec.clock_drift_mps)}
+        return {
+            "clock_bias_m": true_at(t, rec.t_s, rec.clock_bias_m),
+            "clock_drift_mps": true_at(t, rec.t_s, rec.clock_drift_mps),
+        }
 
     def table(self, exp, motion, rec: BeidouRecord) -> Table:
         """beidou.csv: the pseudo-ranges and rates with each satellite's state at transmit time
@@ -182,15 +194,21 @@ class BeidouAiding:
         """The pseudo-ranges and rates of beidou.csv (satellite i: rho_i_m, rhodot_i_mps), the
         satellites those of exp.beidou (the recording's, navbench.recordings.recording)."""
         t, n = column(table, "t_s"), self.n_satellites
-        rho, rhodot = (np.column_stack([column(table, f"{q}_{i}_{u}") for i in range(n)])
-                       for q, u in (("rho", "m"), ("rhodot", "mps")))
-        return BeidouRecord(tuple(names(exp.beidou)), t, column(table, "arrival_s"), rho, rhodot, unknown(len(t)),
-                            unknown(len(t)))
+        rho, rhodot = (
+            np.column_stack([column(table, f"{q}_{i}_{u}") for i in range(n)])
+            for q, u in (("rho", "m"), ("rhodot", "mps"))
+        )
+        return BeidouRecord(
+            tuple(names(exp.beidou)), t, column(table, "arrival_s"), rho, rhodot, unknown(len(t)), unknown(len(t))
+        )
 
     def log_topic(self, rec: BeidouRecord) -> LogTopic:
-        return LogTopic("/beidou/raw", "navbench.BeidouMeasurement",
-                        "Pseudo-ranges and pseudo-range rates of one epoch, in satellite config order",
-                        (("satellites", rec.names), ("rho_m", rec.rho_m, "range"), ("rhodot_mps", rec.rhodot_mps)))
+        return LogTopic(
+            "/beidou/raw",
+            "navbench.BeidouMeasurement",
+            "Pseudo-ranges and pseudo-range rates of one epoch, in satellite config order",
+            (("satellites", rec.names), ("rho_m", rec.rho_m, "range"), ("rhodot_mps", rec.rhodot_mps)),
+        )
 
     def measurement(self, p: BeidouParams, nom, t, z) -> Measurement:
         if self.light_time:  # the light times seen from the SINS position, at a Beidou update only

@@ -31,9 +31,16 @@ from navbench.sensors import noise
 # stationary law in every run (navbench.sensors.dvl), drawn or not.
 DRAWN_STATES = {
     "initial_errors": ("dlat_rad", "dlon_rad", "dvE_mps", "dvN_mps", "phi_x_rad", "phi_y_rad", "phi_z_rad"),
-    "imu_biases": ("accel_bias_x_mps2", "accel_bias_y_mps2", "gyro_drift_x_radps", "gyro_drift_y_radps",
-                   "gyro_drift_z_radps"),
-    "clock_bias": ("clock_bias_m",), "clock_drift": ("clock_drift_mps",), "dvl_scale_factor": ("dvl_scale_factor",),
+    "imu_biases": (
+        "accel_bias_x_mps2",
+        "accel_bias_y_mps2",
+        "gyro_drift_x_radps",
+        "gyro_drift_y_radps",
+        "gyro_drift_z_radps",
+    ),
+    "clock_bias": ("clock_bias_m",),
+    "clock_drift": ("clock_drift_mps",),
+    "dvl_scale_factor": ("dvl_scale_factor",),
     "outage_start": (),  # an outage: no error state
 }
 ALWAYS_RANDOM_STATES = ("dvl_velocity_drift_mps", "dvl_drift_angle_rad")
@@ -75,13 +82,17 @@ def apply(exp: Experiment, run_index: int) -> Experiment:
     update = {}
     if "imu_biases" in exp.monte_carlo_draws:
         biases = _draw(exp, run_index, "imu_biases", exp.imu.gyro_bias_deg_per_h + exp.imu.accel_bias_g0)
-        update["imu"] = exp.imu.model_copy(update={"gyro_bias_deg_per_h": _floats(biases[:3]),
-                                                   "accel_bias_g0": _floats(biases[3:])})
+        update["imu"] = exp.imu.model_copy(
+            update={"gyro_bias_deg_per_h": _floats(biases[:3]), "accel_bias_g0": _floats(biases[3:])}
+        )
     if "dvl_scale_factor" in exp.monte_carlo_draws:
         ppm = float(_draw(exp, run_index, "dvl_scale_factor", exp.dvl.scale_factor_ppm))
         update["dvl"] = exp.dvl.model_copy(update={"scale_factor_ppm": ppm})
-    clock = {key: float(_draw(exp, run_index, what, getattr(exp.beidou.clock, key)))
-             for what, key in (("clock_bias", "bias_m"), ("clock_drift", "drift_mps")) if what in exp.monte_carlo_draws}
+    clock = {
+        key: float(_draw(exp, run_index, what, getattr(exp.beidou.clock, key)))
+        for what, key in (("clock_bias", "bias_m"), ("clock_drift", "drift_mps"))
+        if what in exp.monte_carlo_draws
+    }
     if clock:
         update["beidou"] = exp.beidou.model_copy(update={"clock": exp.beidou.clock.model_copy(update=clock)})
     if "outage_start" in exp.monte_carlo_draws:

@@ -61,12 +61,26 @@ def corrupt_increments(si, t, dtheta, dv, seed: int, run_index: int = 0):
     dt = si.dt_s
     n = len(t)
     out = []
-    for k, (inc, sf, bias, walk, gm_sigma, gm_tau) in enumerate([
-        (dtheta, si.gyro_scale_factor, si.gyro_bias_radps, si.arw_rad_per_sqrt_s, si.gyro_instability_radps,
-         si.gyro_instability_tau_s),
-        (dv, si.accel_scale_factor, si.accel_bias_mps2, si.vrw_mps_per_sqrt_s, si.accel_instability_mps2,
-         si.accel_instability_tau_s),
-    ]):
+    for k, (inc, sf, bias, walk, gm_sigma, gm_tau) in enumerate(
+        [
+            (
+                dtheta,
+                si.gyro_scale_factor,
+                si.gyro_bias_radps,
+                si.arw_rad_per_sqrt_s,
+                si.gyro_instability_radps,
+                si.gyro_instability_tau_s,
+            ),
+            (
+                dv,
+                si.accel_scale_factor,
+                si.accel_bias_mps2,
+                si.vrw_mps_per_sqrt_s,
+                si.accel_instability_mps2,
+                si.accel_instability_tau_s,
+            ),
+        ]
+    ):
         m = inc * (1.0 + sf) + bias * dt
         if np.any(walk > 0):
             m = m + noise.rng(seed, run_index, noise.IMU, k).standard_normal((n, 3)) * (walk * np.sqrt(dt))

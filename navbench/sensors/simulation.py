@@ -13,7 +13,18 @@ from navbench.sensors import draws, registry, visibility
 from navbench.sensors.aiding import Table
 from navbench.sensors.imu import corrupt_increments, ideal_increments
 
-TRUTH_COLUMNS = ("t_s", "lat_deg", "lon_deg", "h_m", "vE_mps", "vN_mps", "vU_mps", "pitch_deg", "roll_deg", "heading_deg")
+TRUTH_COLUMNS = (
+    "t_s",
+    "lat_deg",
+    "lon_deg",
+    "h_m",
+    "vE_mps",
+    "vN_mps",
+    "vU_mps",
+    "pitch_deg",
+    "roll_deg",
+    "heading_deg",
+)
 REFERENCE_RAD = ("lat_rad", "lon_rad", "pitch_rad", "roll_rad", "heading_rad")  # reference.csv's exact angles
 IMU_COLUMNS = ("t_s", "dtheta_x_rad", "dtheta_y_rad", "dtheta_z_rad", "dv_x_mps", "dv_y_mps", "dv_z_mps")
 
@@ -51,13 +62,19 @@ def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, n
     for a replay, those its reference gives (interpolated; exact at its epochs)."""
     if s.true_errors is not None:
         ref_t = s.true_errors.data[:, 0]
-        return {name.removeprefix("true_"): np.interp(t, ref_t, s.true_errors.data[:, j])
-                for j, name in enumerate(s.true_errors.columns) if j}
+        return {
+            name.removeprefix("true_"): np.interp(t, ref_t, s.true_errors.data[:, j])
+            for j, name in enumerate(s.true_errors.columns)
+            if j
+        }
     ones = np.ones_like(t)
     acc, gyro = s.imu_si.accel_bias_mps2, s.imu_si.gyro_bias_radps
     out = {
-        "accel_bias_x_mps2": acc[0] * ones, "accel_bias_y_mps2": acc[1] * ones,
-        "gyro_drift_x_radps": gyro[0] * ones, "gyro_drift_y_radps": gyro[1] * ones, "gyro_drift_z_radps": gyro[2] * ones,
+        "accel_bias_x_mps2": acc[0] * ones,
+        "accel_bias_y_mps2": acc[1] * ones,
+        "gyro_drift_x_radps": gyro[0] * ones,
+        "gyro_drift_y_radps": gyro[1] * ones,
+        "gyro_drift_z_radps": gyro[2] * ones,
     }
     for sensor in registry.registered(exp):
         out.update(sensor.true_errors(s.aiding[sensor.key], t))
@@ -72,8 +89,10 @@ def reference_table(exp: Experiment, motion: Motion, s: Streams) -> Table:
     t = np.arange(int(round(exp.duration_s / tick)) + 1) * tick  # the loop's tick times k * tick
     truth = motion.truth(t)
     true = true_error_states(exp, s, t)
-    return Table(TRUTH_COLUMNS + REFERENCE_RAD + tuple(f"true_{k}" for k in true),
-                 np.column_stack([truth_table(truth).data, truth.lat, truth.lon, truth.euler, *true.values()]))
+    return Table(
+        TRUTH_COLUMNS + REFERENCE_RAD + tuple(f"true_{k}" for k in true),
+        np.column_stack([truth_table(truth).data, truth.lat, truth.lon, truth.euler, *true.values()]),
+    )
 
 
 def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
@@ -86,12 +105,15 @@ def with_imu(exp: Experiment, records: dict, imu_t_s, dtheta_rad, dv_mps) -> dic
     """Each record given what the IMU measured, where its sensor takes it (an optional with_imu:
     the DVL's, for its lever arm)."""
     sensors = {sensor.key: sensor for sensor in registry.registered(exp)}
-    return {k: sensors[k].with_imu(r, imu_t_s, dtheta_rad, dv_mps) if hasattr(sensors[k], "with_imu") else r
-            for k, r in records.items()}
+    return {
+        k: sensors[k].with_imu(r, imu_t_s, dtheta_rad, dv_mps) if hasattr(sensors[k], "with_imu") else r
+        for k, r in records.items()
+    }
 
 
-def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None,
-            source: str = "<config>") -> Streams:
+def streams(
+    exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None, source: str = "<config>"
+) -> Streams:
     """All sensor records of Monte Carlo run `run_index` of an experiment, with the run's
     draws (navbench.sensors.draws); the random streams come from (exp.seed, run_index) only
     (navbench.sensors.noise). `ideal` = (t, dtheta, dv) reuses ideal increments computed before
@@ -107,8 +129,14 @@ def streams(exp: Experiment, motion: Motion | None = None, run_index: int = 0, i
     return Streams(t, dtheta_m, dv_m, dtheta, dv, records, drawn.imu_si)
 
 
-def recording_tables(exp: Experiment, truth_rate_hz: float = 10.0, run_index: int = 0, include_ideal_imu: bool = False,
-                     source: str = "<config>", motion: Motion | None = None) -> dict[str, Table]:
+def recording_tables(
+    exp: Experiment,
+    truth_rate_hz: float = 10.0,
+    run_index: int = 0,
+    include_ideal_imu: bool = False,
+    source: str = "<config>",
+    motion: Motion | None = None,
+) -> dict[str, Table]:
     """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
     as "imu_ideal" if asked), the record of every registered aiding sensor of Monte Carlo
     run `run_index` under its config section's name ("beidou", "dvl", ...: its table()) and the
