@@ -6,6 +6,8 @@ points are x +/- sqrt(n) S_i, with equal weights 1/(2n), drawn from P = S S^T
 before the measurement update.
 """
 
+from __future__ import annotations
+
 from functools import partial
 
 import jax.numpy as jnp
@@ -13,8 +15,19 @@ import jax.numpy as jnp
 from . import sigma
 
 
-def rule(n):
-    """Third-degree spherical-radial cubature rule (paper eq. 15)."""
+def rule(n: int) -> sigma.Rule:
+    """Third-degree spherical-radial cubature rule (paper eq. 15).
+
+    Parameters
+    ----------
+    n : int
+        The number of states.
+
+    Returns
+    -------
+    Rule
+        Points x +/- sqrt(n) S_i, equal weights 1/(2n) (2n,).
+    """
     w = jnp.full(2 * n, 0.5 / n)
     return sigma.Rule(jnp.sqrt(n), w, w)
 

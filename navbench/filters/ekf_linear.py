@@ -7,22 +7,62 @@ exact derivatives at zero error (jax.jacfwd), not retyped by hand. Same covarian
 `ekf` (Joseph form).
 """
 
+from __future__ import annotations
+
+from typing import Callable
+
 import jax
 import jax.numpy as jnp
 
 from . import ekf
 from .kalman import masked
+from .shapes import Cov, Mask, Obs, ObsCov
+from .state import AnyState, Innovation
 
 
-def predict(state, f, Q, *args):
-    """x = f(0) + F x, P = F P F^T + Q with F = df/dx at 0."""
+def predict(state: AnyState, f: Callable, Q: Cov, *args) -> AnyState:
+    """x = f(0) + F x, P = F P F^T + Q with F = df/dx at 0.
+
+    Parameters
+    ----------
+    state : GaussState or SqrtGaussState
+    f : callable
+        f(x, *args) -> (n,), the state transition.
+    Q : (n, n), state units squared
+        Process-noise covariance.
+    *args
+        f's extra arguments.
+
+    Returns
+    -------
+    GaussState or SqrtGaussState
+        The predicted state (the prior kept, marked failed, if refused: state.advance).
+    """
     zero = jnp.zeros_like(state.x)
     F = jax.jacfwd(f)(zero, *args)
     return ekf.propagate(state, f(zero, *args) + F @ state.x, F, Q)
 
 
-def update(state, z, h, R, mask, *args):
-    """The Kalman update of z predicted by h(0) + H x, H = dh/dx at 0. Returns (state, Innovation)."""
+def update(state: AnyState, z: Obs, h: Callable, R: ObsCov, mask: Mask, *args) -> tuple[AnyState, Innovation]:
+    """The Kalman update of z predicted by h(0) + H x, H = dh/dx at 0.
+
+    Parameters
+    ----------
+    state : GaussState or SqrtGaussState
+    z : (m,), measurement units
+    h : callable
+        h(x, *args) -> (m,), the measurement function.
+    R : (m, m), measurement units squared
+    mask : (m,) bool
+        The rows present (kalman.masked).
+    *args
+        h's extra arguments.
+
+    Returns
+    -------
+    state : GaussState or SqrtGaussState
+    innov : Innovation
+    """
     z, h, R = masked(z, h, R, mask)
     zero = jnp.zeros_like(state.x)
     H = jax.jacfwd(h)(zero, *args)

@@ -47,8 +47,15 @@ REGISTRY = {
 
 
 def register(name: str, kind: FilterKind, zero_error: bool = False) -> None:
-    """Add a filter kind: `filter.kind: name` is then accepted by the config and built by
-    make_filter (zero_error: linearised at zero error, as ekf_linear; filterpy has no counterpart)."""
+    """Add a filter kind: `filter.kind: name` is then accepted by the config and built by make_filter.
+
+    Parameters
+    ----------
+    name : str
+    kind : FilterKind
+    zero_error : bool
+        Linearised at zero error, as ekf_linear (filterpy has no counterpart).
+    """
     if name in REGISTRY:
         raise ValueError(f"filter kind {name!r} is already registered")
     REGISTRY[name] = kind
@@ -56,8 +63,20 @@ def register(name: str, kind: FilterKind, zero_error: bool = False) -> None:
 
 
 def make_filter(kind: str, params=None) -> Filter:
-    """The Filter of a registered kind; params: its parameter record (UkfParams for the UKF,
-    default UkfParams()), None for the kinds without one."""
+    """The Filter of a registered kind.
+
+    Parameters
+    ----------
+    kind : str
+        A name of REGISTRY.
+    params : optional
+        Its parameter record (UkfParams for the UKF, default UkfParams()); None for the kinds
+        without one.
+
+    Returns
+    -------
+    Filter
+    """
     entry = REGISTRY.get(kind)
     if entry is None:
         raise ValueError(f"unknown filter kind {kind!r}; expected one of {filter_kinds.names()}")

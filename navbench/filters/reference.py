@@ -8,7 +8,10 @@ not redraw the points after predict (docs/filters.md). Masked rows are dropped f
 R and h; a step with no rows skips the update.
 """
 
+from __future__ import annotations
+
 import functools
+from typing import Callable
 
 import jax
 import jax.numpy as jnp
@@ -18,6 +21,7 @@ from filterpy.kalman import ExtendedKalmanFilter, MerweScaledSigmaPoints, Unscen
 from navbench.config.filter_kinds import CUBATURE_POINTS, UkfParams
 
 from .factory import Filter
+from .shapes import Cov, MaskSeries, Mean, ObsCov, ObsSeries
 from .state import Innovation, Track, gauss_init, no_innovation
 
 
@@ -110,8 +114,32 @@ def _guarded(kf, op):
     return False
 
 
-def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), params=None):
-    """Same contract as run_sequence(backend="jax"); returns a Track of numpy arrays."""
+def run_filterpy(
+    kind: str,
+    x0: Mean,
+    P0: Cov,
+    f: Callable,
+    h: Callable,
+    Q: Cov,
+    R: ObsCov,
+    zs: ObsSeries,
+    masks: MaskSeries,
+    f_args: tuple = (),
+    h_args: tuple = (),
+    params=None,
+) -> Track:
+    """run_sequence with the filterpy backend.
+
+    Parameters
+    ----------
+    kind, x0, P0, f, h, Q, R, zs, masks, f_args, h_args, params
+        As sequence.run_sequence.
+
+    Returns
+    -------
+    Track
+        Of numpy arrays.
+    """
     zs, masks, R = np.asarray(zs, float), np.asarray(masks, bool), np.asarray(R, float)
     n, (T, m) = len(x0), zs.shape
     kf, predict, update = _backend(kind, n, m, jax.jit(f), jax.jit(h), params)
@@ -142,11 +170,25 @@ def _compiled(fn, jacobian: bool):
     return call
 
 
-def reference_filter(kind, params=None):
-    """The filterpy backend as a Filter(init, predict, update) with the JAX filters' contract,
-    for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
-    each step calls filterpy with the same f and h, which stay compiled. f and h must be
-    module-level functions taking their data as extra arguments, so they compile once."""
+def reference_filter(kind: str, params=None) -> Filter:
+    """The filterpy backend as a Filter(init, predict, update) with the JAX filters' contract.
+
+    For `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and each
+    step calls filterpy with the same f and h, which stay compiled. f and h must be module-level
+    functions taking their data as extra arguments, so they compile once.
+
+    Parameters
+    ----------
+    kind : str
+        A filter kind with a filterpy counterpart (REFERENCES).
+    params : optional
+        Its parameter record (UkfParams for the UKF).
+
+    Returns
+    -------
+    Filter
+        Named f"{kind}-filterpy".
+    """
     _reference(kind)  # refused now, not at the first step
 
     def _result(state, kf, ok):

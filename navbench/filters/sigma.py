@@ -6,13 +6,16 @@ for rules of 2n + 1 points), with mean weights `wm` and covariance weights `wc`.
 Each new covariance is factored once, when it is made, which is also its check.
 """
 
-from typing import NamedTuple
+from __future__ import annotations
+
+from typing import Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
 
 from .kalman import gain, masked, symmetrize
-from .state import Innovation, advance
+from .shapes import Cov, CrossCov, Mask, Mean, Obs, ObsCov, ObsSpread, StateSpread
+from .state import Innovation, SqrtGaussState, advance
 
 
 class Rule(NamedTuple):
@@ -24,8 +27,27 @@ class Rule(NamedTuple):
     wc: jax.Array
 
 
-def spread(g, x, S, rule, *args):
-    """Points through g: weighted mean of g, deviations dX (n, N) and dY (m, N)."""
+def spread(g: Callable, x: Mean, S: Cov, rule: Rule, *args) -> tuple[Obs, StateSpread, ObsSpread]:
+    """The points through g: weighted mean of g and the deviations of the points and of their images.
+
+    Parameters
+    ----------
+    g : callable
+        g(x, *args) -> (m,).
+    x : (n,), state units
+    S : (n, n)
+        A square root of the covariance, P = S S^T.
+    rule : Rule
+        Of p = 2n or 2n + 1 points.
+    *args
+        g's extra arguments.
+
+    Returns
+    -------
+    y : (m,)
+    dX : (n, p)
+    dY : (m, p)
+    """
     n = x.shape[0]
     centre = [jnp.zeros((n, 1))] if rule.wm.shape[0] == 2 * n + 1 else []
     dX = rule.c * jnp.hstack(centre + [S, -S])
@@ -34,22 +56,79 @@ def spread(g, x, S, rule, *args):
     return y, dX, Y - y[:, None]
 
 
-def moments(g, x, S, rule, *args):
-    """Mean of g, its covariance and the cross-covariance with x (paper sec. 2.4)."""
+def moments(g: Callable, x: Mean, S: Cov, rule: Rule, *args) -> tuple[Obs, ObsCov, CrossCov]:
+    """Mean of g, its covariance and the cross-covariance with x (paper sec. 2.4).
+
+    Parameters
+    ----------
+    g : callable
+        g(x, *args) -> (m,).
+    x : (n,), state units
+    S : (n, n)
+        P = S S^T.
+    rule : Rule
+    *args
+        g's extra arguments.
+
+    Returns
+    -------
+    y : (m,)
+    Pyy : (m, m)
+    Pxy : (n, m)
+    """
     y, dX, dY = spread(g, x, S, rule, *args)
     return y, (dY * rule.wc) @ dY.T, (dX * rule.wc) @ dY.T
 
 
-def predict(make_rule, state, f, Q, *args):
-    """Time update: x, P = moments of f over the points, P + Q; S = cholesky(P)."""
+def predict(make_rule: Callable, state: SqrtGaussState, f: Callable, Q: Cov, *args) -> SqrtGaussState:
+    """Time update: x, P = moments of f over the points, P + Q; S = cholesky(P).
+
+    Parameters
+    ----------
+    make_rule : callable
+        make_rule(n) -> Rule, the point rule of n states.
+    state : GaussState or SqrtGaussState
+    f : callable
+        f(x, *args) -> (n,), the state transition.
+    Q : (n, n), state units squared
+        Process-noise covariance.
+    *args
+        f's extra arguments.
+
+    Returns
+    -------
+    GaussState or SqrtGaussState
+        The predicted state (the prior kept, marked failed, if refused: state.advance).
+    """
     x, P, _ = moments(f, state.x, state.S, make_rule(state.x.shape[0]), *args)
     return advance(state, state._replace(x=x, S=jnp.linalg.cholesky(symmetrize(P + Q))))
 
 
-def update(make_rule, state, z, h, R, mask, *args):
+def update(
+    make_rule: Callable, state: SqrtGaussState, z: Obs, h: Callable, R: ObsCov, mask: Mask, *args
+) -> tuple[SqrtGaussState, Innovation]:
     """Measurement update on the points of the predicted P = S S^T.
 
-    K = P_xz P_zz^-1, x += K (z - z_pred), P -= K P_zz K^T. Returns (state, Innovation).
+    K = P_xz P_zz^-1, x += K (z - z_pred), P -= K P_zz K^T.
+
+    Parameters
+    ----------
+    make_rule : callable
+        make_rule(n) -> Rule, the point rule of n states.
+    state : GaussState or SqrtGaussState
+    z : (m,), measurement units
+    h : callable
+        h(x, *args) -> (m,), the measurement function.
+    R : (m, m), measurement units squared
+    mask : (m,) bool
+        The rows present (kalman.masked).
+    *args
+        h's extra arguments.
+
+    Returns
+    -------
+    state : GaussState or SqrtGaussState
+    innov : Innovation
     """
     z, h, R = masked(z, h, R, mask)
     zp, Pzz, Pxz = moments(h, state.x, state.S, make_rule(state.x.shape[0]), *args)

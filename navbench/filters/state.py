@@ -6,6 +6,8 @@ covariance that is not positive definite is refused, the state stays frozen at i
 last good value, `ok` becomes False and `fail_step` records the operation's index.
 """
 
+from __future__ import annotations
+
 from typing import NamedTuple
 
 import jax
@@ -13,13 +15,14 @@ import jax.numpy as jnp
 import numpy as np
 
 from .kalman import symmetrize
+from .shapes import Count, Cov, CovSeries, CrossCov, Flag, Mask, Mean, MeanSeries, Obs, ObsCov, Scalar
 
 
 class GaussState(NamedTuple):
     """Mean `x` (n,), covariance `P` (n, n), health flag and operation counter."""
 
-    x: jax.Array
-    P: jax.Array
+    x: Mean
+    P: Cov
     ok: jax.Array = np.bool_(True)
     fail_step: jax.Array = np.int32(-1)
     step: jax.Array = np.int32(0)
@@ -32,8 +35,8 @@ class GaussState(NamedTuple):
 class SqrtGaussState(NamedTuple):
     """Mean `x` and a square root `S` of the covariance, P = S S^T (sigma-point filters)."""
 
-    x: jax.Array
-    S: jax.Array
+    x: Mean
+    S: Cov
     ok: jax.Array = np.bool_(True)
     fail_step: jax.Array = np.int32(-1)
     step: jax.Array = np.int32(0)
@@ -47,13 +50,37 @@ class SqrtGaussState(NamedTuple):
         return jnp.all(jnp.isfinite(self.x)) & jnp.all(jnp.isfinite(self.S)) & jnp.all(jnp.diagonal(self.S) != 0)
 
 
-def gauss_init(x, P):
-    """The covariance filters' (EKF) initial GaussState of mean x (n,) and covariance P (n, n)."""
+AnyState = GaussState | SqrtGaussState  # what every filter operation takes and returns
+
+
+def gauss_init(x: Mean, P: Cov) -> GaussState:
+    """The covariance filters' (EKF) initial state.
+
+    Parameters
+    ----------
+    x : (n,), state units
+    P : (n, n), state units squared
+
+    Returns
+    -------
+    GaussState
+    """
     return GaussState(jnp.asarray(x, float), jnp.asarray(P, float))
 
 
-def sqrt_init(x, P):
-    """State with S = cholesky(P); P must be positive definite."""
+def sqrt_init(x: Mean, P: Cov) -> SqrtGaussState:
+    """The sigma-point filters' initial state, S = cholesky(P).
+
+    Parameters
+    ----------
+    x : (n,), state units
+    P : (n, n), state units squared
+        Positive definite.
+
+    Returns
+    -------
+    SqrtGaussState
+    """
     return SqrtGaussState(jnp.asarray(x, float), jnp.linalg.cholesky(jnp.asarray(P, float)))
 
 
@@ -62,27 +89,60 @@ class Innovation(NamedTuple):
     SqrtGaussState.S, a Cholesky factor) and the state-measurement cross-covariance `Pxz` (n, m) of
     the update (its gain is K = Pxz cov^-1); masked rows are y = 0, cov = I, Pxz = 0."""
 
-    y: jax.Array
-    cov: jax.Array
-    Pxz: jax.Array
-    mask: jax.Array
+    y: Obs
+    cov: ObsCov
+    Pxz: CrossCov
+    mask: Mask
 
 
-def no_innovation(n, m):
-    """The innovation of an update that applied nothing (n states, m measurement rows)."""
+def no_innovation(n: int, m: int) -> Innovation:
+    """The innovation of an update that applied nothing.
+
+    Parameters
+    ----------
+    n, m : int
+        The numbers of states and of measurement rows.
+
+    Returns
+    -------
+    Innovation
+        y = 0 (m,), cov = I (m, m), Pxz = 0 (n, m), every row masked.
+    """
     return Innovation(jnp.zeros(m), jnp.eye(m), jnp.zeros((n, m)), jnp.zeros(m, bool))
 
 
-def nis(innov):
-    """Normalised innovation squared y^T S^-1 y; its dof is `innov.mask.sum()`."""
+def nis(innov: Innovation) -> Scalar:
+    """Normalised innovation squared y^T S^-1 y.
+
+    Parameters
+    ----------
+    innov : Innovation
+
+    Returns
+    -------
+    () float
+        The NIS, of `innov.mask.sum()` degrees of freedom.
+    """
     return innov.y @ jnp.linalg.solve(innov.cov, innov.y)
 
 
-def advance(old, new, innov=None, apply=True):
+def advance(old: AnyState, new: AnyState, innov: Innovation | None = None, apply: Flag | bool = True):
     """Accept `new` if healthy (and `apply`), else keep `old`; count the operation.
 
-    Returns the next state, and with `innov` also the innovation, emptied
-    (all rows masked) when the update was not applied.
+    Parameters
+    ----------
+    old, new : GaussState or SqrtGaussState
+        The state before and after the operation.
+    innov : Innovation, optional
+        The update's innovation.
+    apply : () bool
+        False for an update with no measurement row (not applied, not a failure).
+
+    Returns
+    -------
+    GaussState or SqrtGaussState
+        The next state, and with `innov` also the innovation, emptied (all rows masked) when the
+        update was not applied.
     """
     good, apply = new.healthy(), jnp.asarray(apply, bool)
     take = old.ok & good & apply
@@ -108,14 +168,24 @@ class Track(NamedTuple):
     reference run_filterpy): posterior means (T, n) and covariances (T, n, n) after each
     step; final health."""
 
-    x: jax.Array
-    P: jax.Array
-    ok: jax.Array
-    fail_step: jax.Array
+    x: MeanSeries
+    P: CovSeries
+    ok: Flag
+    fail_step: Count
 
 
-def failure_message(state):
-    """'ok', or the reason and operation index of the failure (one unbatched state)."""
+def failure_message(state: AnyState) -> str:
+    """'ok', or the reason and operation index of the failure.
+
+    Parameters
+    ----------
+    state : GaussState or SqrtGaussState
+        One unbatched state.
+
+    Returns
+    -------
+    str
+    """
     if bool(state.ok):
         return "ok"
     return f"covariance not positive definite (or state not finite) at step {int(state.fail_step)}"
