@@ -17,6 +17,7 @@ import numpy as np
 
 from navbench.lazy_jax import jax, jnp
 from navbench.models import error_state
+from navbench.models.shapes import AttitudeSigma, BiasSensitivity, Increments, Rotation
 from navbench.physics import attitude, earth
 
 
@@ -66,9 +67,25 @@ def _body_integrals(turns, dtheta, dv) -> tuple:
     return v_b0[len(dv) - 1], v_b0[len(dv) // 2 - 1]
 
 
-def coarse_attitude(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndarray:
-    """C_b^n at the start of the window from the increments (N, 3) of a site at rest at
-    latitude lat (rad): V at half the window (the tilt) and at its end (the heading)."""
+def coarse_attitude(dtheta: Increments, dv: Increments, dt: float, lat: float, g_mps2: float) -> Rotation:
+    """C_b^n at the start of the window from the increments of a site at rest.
+
+    V at half the window (the tilt) and at its end (the heading), by TRIAD.
+
+    Parameters
+    ----------
+    dtheta, dv : (N, 3), rad and m/s
+        The gyro and accelerometer increments over the window.
+    dt : float, s
+        The IMU interval.
+    lat : float, rad
+    g_mps2 : float, m/s^2
+        Gravity at the site.
+
+    Returns
+    -------
+    (3, 3)
+    """
     dtheta, dv = np.asarray(dtheta), np.asarray(dv)
     return _triad(*_site_integrals(len(dv), dt, lat, g_mps2), *_body_integrals(_body_turns(dtheta), dtheta, dv))
 
@@ -76,14 +93,30 @@ def coarse_attitude(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndar
 _STEPS = (1e-4, 1e-4, 1e-8, 1e-8, 1e-8)  # m/s^2 and rad/s: inside the alignment's linear range
 
 
-def bias_sensitivity(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.ndarray:
-    """d phi / d b (3, 5): how coarse_attitude's error angles (eq. 1) move with constant IMU
-    biases b over the window (accelerometer x, y, gyro x, y, z: the filter's IMU states,
+def bias_sensitivity(dtheta: Increments, dv: Increments, dt: float, lat: float, g_mps2: float) -> BiasSensitivity:
+    """d phi / d b: how coarse_attitude's error angles (eq. 1) move with constant IMU biases b.
+
+    b: the biases over the window (accelerometer x, y, gyro x, y, z: the filter's IMU states,
     "computed minus true"), by differences of the alignment of the same increments plus b. About
     phi_x, phi_y = the accelerometer biases in n over g and phi_z = -eps_E / (Omega cos L): the
-    alignment turns the biases into attitude errors, so the filter's initial attitude errors and
-    IMU biases are correlated. The site's integrals are the same for every b, and so are the
-    body's turns for an accelerometer bias."""
+    alignment turns the biases into attitude errors, so the filter's initial attitude errors and IMU
+    biases are correlated. The site's integrals are the same for every b, and so are the body's
+    turns for an accelerometer bias.
+
+    Parameters
+    ----------
+    dtheta, dv : (N, 3), rad and m/s
+        The gyro and accelerometer increments over the window.
+    dt : float, s
+        The IMU interval.
+    lat : float, rad
+    g_mps2 : float, m/s^2
+        Gravity at the site.
+
+    Returns
+    -------
+    (3, 5), rad per (m/s^2) and rad per (rad/s)
+    """
     dtheta, dv = np.asarray(dtheta), np.asarray(dv)
     site = _site_integrals(len(dv), dt, lat, g_mps2)
     turns = _body_turns(dtheta)
@@ -99,12 +132,25 @@ def bias_sensitivity(dtheta, dv, dt: float, lat: float, g_mps2: float) -> np.nda
     return np.column_stack(columns)
 
 
-def noise_sigma_rad(arw_rad_per_sqrt_s, window_s: float, lat: float) -> np.ndarray:
-    """The 1-sigma errors (phi_x, phi_y, phi_z) of coarse_attitude not made by the biases
-    (bias_sensitivity), from the gyros' white noise: the heading's over the Earth's horizontal
-    rate, ARW / sqrt(T) / (Omega cos L); the level axes' the random walk of the body's turns,
-    averaged over the first half of the window (the TRIAD's first vector), ARW sqrt(T / 6).
-    The accelerometers' white noise adds below 1e-6 rad and is left out."""
+def noise_sigma_rad(arw_rad_per_sqrt_s: AttitudeSigma, window_s: float, lat: float) -> AttitudeSigma:
+    """The 1-sigma errors (phi_x, phi_y, phi_z) of coarse_attitude not made by the biases.
+
+    From the gyros' white noise: the heading's over the Earth's horizontal rate,
+    ARW / sqrt(T) / (Omega cos L); the level axes' the random walk of the body's turns, averaged over
+    the first half of the window (the TRIAD's first vector), ARW sqrt(T / 6). The accelerometers'
+    white noise adds below 1e-6 rad and is left out.
+
+    Parameters
+    ----------
+    arw_rad_per_sqrt_s : (3,), rad/sqrt(s)
+        The gyros' angle random walk.
+    window_s : float, s
+    lat : float, rad
+
+    Returns
+    -------
+    (3,), rad
+    """
     arw = np.asarray(arw_rad_per_sqrt_s)
     tilt = arw[:2] * np.sqrt(window_s / 6.0)
     return np.array([tilt[0], tilt[1], np.max(arw[:2]) / np.sqrt(window_s) / (earth.OMEGA_IE_RADPS * np.cos(lat))])

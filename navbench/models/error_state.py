@@ -19,6 +19,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 
+from navbench.models.shapes import Dcm, Dcms, ErrorCov, ErrorState, ErrorStates, Scalars, Vector3, Vectors3
 from navbench.physics import earth
 
 STATE_NAMES = (
@@ -74,21 +75,55 @@ class Params(NamedTuple):
     dvl_angle_tau_s: float
 
 
-def corrected(x, lat, lon, v):
-    """The navigation state corrected by the error states X, "computed minus true": the
-    estimate is lat - dlat, lon - dlon, v - [dvE, dvN, 0] (the vertical channel is held).
-    Broadcasts over leading axes of x (..., >= 4) and lat, lon (...), v (..., 3)."""
+def corrected(x: ErrorStates, lat: Scalars, lon: Scalars, v: Vectors3) -> tuple[Scalars, Scalars, Vectors3]:
+    """The navigation state corrected by the error states, "computed minus true".
+
+    The estimate is lat - dlat, lon - dlon, v - [dvE, dvN, 0] (the vertical channel is held).
+
+    Parameters
+    ----------
+    x : (..., 17)
+        The error states (at least the first 4).
+    lat, lon : (...), rad
+    v : (..., 3), m/s
+        ENU velocity.
+
+    Returns
+    -------
+    lat, lon : (...), rad
+    v : (..., 3), m/s
+    """
     dv = jnp.stack([x[..., DVE], x[..., DVN], jnp.zeros_like(x[..., DVE])], -1)
     return lat - x[..., DLAT], lon - x[..., DLON], v - dv
 
 
-def corrected_attitude(x, c_bn):
-    """C_b^n of the corrected attitude: C_n'^n C_b^n' with C_n^n' of the error angles (eq. 1)."""
+def corrected_attitude(x: ErrorState, c_bn: Dcm | Vector3) -> Dcm | Vector3:
+    """C_b^n of the corrected attitude: C_n'^n C_b^n' with C_n^n' of the error angles (eq. 1).
+
+    Parameters
+    ----------
+    x : (17,)
+    c_bn : (3, 3) or (3,)
+        C_b^n', or a body vector resolved in n' (then the result is that vector in n).
+
+    Returns
+    -------
+    (3, 3) or (3,)
+    """
     return error_dcm(x[ATT]).T @ c_bn
 
 
-def error_dcm(phi):
-    """C_n^n' of the Euler error angles, n -> n' by phi_z, phi_x, phi_y in turn (eq. 1)."""
+def error_dcm(phi: Vector3) -> Dcm:
+    """C_n^n' of the Euler error angles, n -> n' by phi_z, phi_x, phi_y in turn (eq. 1).
+
+    Parameters
+    ----------
+    phi : (3,), rad
+
+    Returns
+    -------
+    (3, 3)
+    """
     sx, cx = jnp.sin(phi[0]), jnp.cos(phi[0])
     sy, cy = jnp.sin(phi[1]), jnp.cos(phi[1])
     sz, cz = jnp.sin(phi[2]), jnp.cos(phi[2])
@@ -101,8 +136,17 @@ def error_dcm(phi):
     )
 
 
-def error_angles(c_nn):
-    """The Euler error angles phi of a C_n^n' (inverse of eq. 1); broadcasts over leading axes."""
+def error_angles(c_nn: Dcms) -> Vectors3:
+    """The Euler error angles phi of a C_n^n' (inverse of eq. 1).
+
+    Parameters
+    ----------
+    c_nn : (..., 3, 3)
+
+    Returns
+    -------
+    (..., 3), rad
+    """
     return jnp.stack(
         [
             jnp.arcsin(jnp.clip(c_nn[..., 1, 2], -1.0, 1.0)),
@@ -113,8 +157,17 @@ def error_angles(c_nn):
     )
 
 
-def c_omega_inv(phi):
-    """C_w^-1 of eq. (3), in closed form (det C_w = cos phi_x)."""
+def c_omega_inv(phi: Vector3) -> Dcm:
+    """C_w^-1 of eq. (3), in closed form (det C_w = cos phi_x).
+
+    Parameters
+    ----------
+    phi : (3,), rad
+
+    Returns
+    -------
+    (3, 3)
+    """
     sx, cx = jnp.sin(phi[0]), jnp.cos(phi[0])
     sy, cy = jnp.sin(phi[1]), jnp.cos(phi[1])
     return jnp.array([[cy * cx, 0.0, sy * cx], [sx * sy, cx, -sx * cy], [-sy, 0.0, cy]]) / cx
@@ -125,8 +178,20 @@ def _rates(lat, h, v):
     return w_ie, earth.omega_en_n(lat, h, v)
 
 
-def derivative(x, nom: Nominal, p: Params):
-    """dX/dt = f(X) of eq. (16) without its noise: eqs. (2), (5), (6), (7) exact, (8), (13)."""
+def derivative(x: ErrorState, nom: Nominal, p: Params) -> ErrorState:
+    """dX/dt = f(X) of eq. (16) without its noise: eqs. (2), (5), (6), (7) exact, (8), (13).
+
+    Parameters
+    ----------
+    x : (17,)
+    nom : Nominal
+        The SINS solution about which the model is written.
+    p : Params
+
+    Returns
+    -------
+    (17,), state units per s
+    """
     phi = x[ATT]
     lat_t, _, v_t = corrected(x, nom.lat, nom.lon, nom.v)  # the corrected (true) navigation state
     dv = jnp.concatenate([x[VEL], jnp.zeros(1)])
@@ -158,10 +223,24 @@ def derivative(x, nom: Nominal, p: Params):
     return jnp.concatenate([jnp.array([dlat_dot, dlon_dot]), dv_dot[:2], phi_dot, zeros, clock, dvl])
 
 
-def transition(x, nom0: Nominal, nom1: Nominal, p: Params, dt):
-    """X_k = f(X_{k-1}) over one filter step dt by Heun's method, with the SINS solution at the
-    start (nom0) and the end (nom1) of the step (second order: the error dynamics' fastest
-    time constant, the Schuler period, is 5,000 s against a step of 0.05-0.5 s)."""
+def transition(x: ErrorState, nom0: Nominal, nom1: Nominal, p: Params, dt: float) -> ErrorState:
+    """X_k = f(X_{k-1}) over one filter step dt by Heun's method.
+
+    Second order: the error dynamics' fastest time constant, the Schuler period, is 5,000 s
+    against a step of 0.05-0.5 s.
+
+    Parameters
+    ----------
+    x : (17,)
+    nom0, nom1 : Nominal
+        The SINS solution at the start and the end of the step.
+    p : Params
+    dt : float, s
+
+    Returns
+    -------
+    (17,)
+    """
     k1 = derivative(x, nom0, p)
     k2 = derivative(x + dt * k1, nom1, p)
     return x + 0.5 * dt * (k1 + k2)
@@ -177,9 +256,24 @@ class NoiseDensities(NamedTuple):
     dvl_angle_rad2ps: float
 
 
-def process_noise(x, nom: Nominal, q: NoiseDensities, dt):
-    """Q_k = G Q_c G^T dt, with the accelerometer noise entering eq. (5) through C_b^n and the
-    gyro noise entering eq. (2) through C_w^-1 C_b^n' (both at the current estimate)."""
+def process_noise(x: ErrorState, nom: Nominal, q: NoiseDensities, dt: float) -> ErrorCov:
+    """Q_k = G Q_c G^T dt of eq. (16)'s W.
+
+    The accelerometer noise enters eq. (5) through C_b^n and the gyro noise eq. (2) through
+    C_w^-1 C_b^n' (both at the current estimate).
+
+    Parameters
+    ----------
+    x : (17,)
+    nom : Nominal
+        The SINS solution about which the model is written.
+    q : NoiseDensities
+    dt : float, s
+
+    Returns
+    -------
+    (17, 17), state units squared
+    """
     c_bn_t = corrected_attitude(x, nom.c_bn)
     g_att = c_omega_inv(x[ATT]) @ nom.c_bn
     qd = jnp.zeros((N, N))
