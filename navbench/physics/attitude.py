@@ -10,14 +10,33 @@ import jax.numpy as jnp
 
 
 def skew(v):
-    """Cross-product matrix [v×]."""
+    """Cross-product matrix [v×].
+
+    Parameters
+    ----------
+    v : (..., 3)
+
+    Returns
+    -------
+    (..., 3, 3)
+    """
     x, y, z = v[..., 0], v[..., 1], v[..., 2]
     o = jnp.zeros_like(x)
     return jnp.stack([jnp.stack([o, -z, y], -1), jnp.stack([z, o, -x], -1), jnp.stack([-y, x, o], -1)], -2)
 
 
 def euler_to_dcm(pitch, roll, heading):
-    """C_b^n from pitch, roll, heading (rad)."""
+    """C_b^n = Rz(-psi) Rx(theta) Ry(gamma) from the Euler angles.
+
+    Parameters
+    ----------
+    pitch, roll, heading : (...), rad
+        theta, gamma, psi (heading clockwise from North).
+
+    Returns
+    -------
+    (..., 3, 3)
+    """
     st, ct = jnp.sin(pitch), jnp.cos(pitch)
     sg, cg = jnp.sin(roll), jnp.cos(roll)
     sp, cp = jnp.sin(heading), jnp.cos(heading)
@@ -30,7 +49,17 @@ def euler_to_dcm(pitch, roll, heading):
 
 
 def dcm_to_euler(c):
-    """(pitch, roll, heading) in rad from C_b^n; heading in [0, 2 pi)."""
+    """The Euler angles of C_b^n.
+
+    Parameters
+    ----------
+    c : (..., 3, 3)
+
+    Returns
+    -------
+    pitch, roll, heading : (...), rad
+        Heading in [0, 2 pi).
+    """
     pitch = jnp.arcsin(jnp.clip(c[..., 2, 1], -1.0, 1.0))
     roll = jnp.arctan2(-c[..., 2, 0], c[..., 2, 2])
     heading = jnp.mod(jnp.arctan2(c[..., 0, 1], c[..., 1, 1]), 2.0 * jnp.pi)
@@ -38,7 +67,17 @@ def dcm_to_euler(c):
 
 
 def euler_rates_to_body_rate(pitch, roll, d_pitch, d_roll, d_heading):
-    """w_nb^b from Euler angle rates, for C_b^n = Rz(-psi) Rx(theta) Ry(gamma)."""
+    """w_nb^b from Euler angle rates, for C_b^n = Rz(-psi) Rx(theta) Ry(gamma).
+
+    Parameters
+    ----------
+    pitch, roll : (...), rad
+    d_pitch, d_roll, d_heading : (...), rad/s
+
+    Returns
+    -------
+    (..., 3), rad/s
+    """
     st, ct = jnp.sin(pitch), jnp.cos(pitch)
     sg, cg = jnp.sin(roll), jnp.cos(roll)
     return jnp.stack(
@@ -47,7 +86,16 @@ def euler_rates_to_body_rate(pitch, roll, d_pitch, d_roll, d_heading):
 
 
 def quat_mul(p, q):
-    """Hamilton product p ⊗ q."""
+    """Hamilton product p ⊗ q.
+
+    Parameters
+    ----------
+    p, q : (..., 4)
+
+    Returns
+    -------
+    (..., 4)
+    """
     pw, px, py, pz = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
     qw, qx, qy, qz = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     return jnp.stack(
@@ -62,12 +110,30 @@ def quat_mul(p, q):
 
 
 def quat_normalize(q):
-    """q (..., 4) scaled to unit norm."""
+    """q scaled to unit norm.
+
+    Parameters
+    ----------
+    q : (..., 4)
+
+    Returns
+    -------
+    (..., 4)
+    """
     return q / jnp.linalg.norm(q, axis=-1, keepdims=True)
 
 
 def rotvec_to_quat(r):
-    """Quaternion of the rotation vector r (rad), exact for any angle, smooth at 0."""
+    """Quaternion of a rotation vector, exact for any angle, smooth at 0.
+
+    Parameters
+    ----------
+    r : (..., 3), rad
+
+    Returns
+    -------
+    (..., 4)
+    """
     angle2 = jnp.sum(r * r, axis=-1, keepdims=True)
     angle = jnp.sqrt(angle2)
     small = angle2 < 1e-12
@@ -78,7 +144,16 @@ def rotvec_to_quat(r):
 
 
 def quat_to_dcm(q):
-    """DCM of the unit quaternion q (for q_b^n this is C_b^n)."""
+    """DCM of a unit quaternion (for q_b^n this is C_b^n).
+
+    Parameters
+    ----------
+    q : (..., 4)
+
+    Returns
+    -------
+    (..., 3, 3)
+    """
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     rows = [
         [w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)],
@@ -89,7 +164,16 @@ def quat_to_dcm(q):
 
 
 def dcm_to_quat(c):
-    """Unit quaternion (w >= 0) of a DCM, by Shepperd's method (stable for every rotation)."""
+    """Unit quaternion (w >= 0) of a DCM, by Shepperd's method (stable for every rotation).
+
+    Parameters
+    ----------
+    c : (..., 3, 3)
+
+    Returns
+    -------
+    (..., 4)
+    """
     tr = c[..., 0, 0] + c[..., 1, 1] + c[..., 2, 2]
     cands = jnp.stack(
         [
@@ -134,5 +218,15 @@ def dcm_to_quat(c):
 
 
 def euler_to_quat(pitch, roll, heading):
-    """The quaternion of C_b^n for these Euler angles (rad; euler_to_dcm)."""
+    """The quaternion of C_b^n for these Euler angles (euler_to_dcm).
+
+    Parameters
+    ----------
+    pitch, roll, heading : (...), rad
+        theta, gamma, psi (heading clockwise from North).
+
+    Returns
+    -------
+    (..., 4)
+    """
     return dcm_to_quat(euler_to_dcm(pitch, roll, heading))

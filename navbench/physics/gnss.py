@@ -44,8 +44,20 @@ class Constellation(NamedTuple):
 
 
 def constellation(cfg, xp=jnp) -> Constellation:
-    """The satellites of the Beidou config section (navbench.config.Beidou, or anything with a
-    `satellites` list of the same fields), in config order."""
+    """The satellites of the Beidou config section, in config order.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Beidou
+        Or anything with a `satellites` list of the same fields.
+    xp : module
+        The array namespace (jax.numpy, or numpy without JAX).
+
+    Returns
+    -------
+    Constellation
+        Arrays (S,).
+    """
     rows = []
     for s in cfg.satellites:
         if s.geo_lon_deg is not None:
@@ -71,7 +83,19 @@ def _rot3(a, v, xp=jnp):
 
 @jit
 def satellite_ecef(const: Constellation, t):
-    """ECEF positions (m) and velocities (m/s) of every satellite at times t: shapes (..., S, 3)."""
+    """ECEF positions and velocities of every satellite at times t.
+
+    Parameters
+    ----------
+    const : Constellation
+        S satellites.
+    t : (...), s
+
+    Returns
+    -------
+    pos : (..., S, 3), m
+    vel : (..., S, 3), m/s
+    """
     return _orbit(const, jnp.asarray(t, dtype=jnp.float64)[..., None])
 
 
@@ -101,8 +125,23 @@ def _range(const, t, r_rx, tau, iterations):
 
 
 def emission_state(const, t, tau):
-    """Satellite positions (m) and velocities (m/s) at t - tau, in the ECEF axes of time t
-    (the Earth's rotation during the light time tau applied): shapes (..., S, 3)."""
+    """Satellite positions and velocities at t - tau, in the ECEF axes of time t.
+
+    The Earth's rotation during the light time tau applied.
+
+    Parameters
+    ----------
+    const : Constellation
+        S satellites.
+    t : (...), s
+    tau : (..., S), s
+        The light times.
+
+    Returns
+    -------
+    pos : (..., S, 3), m
+    vel : (..., S, 3), m/s
+    """
     pos, vel = _orbit(const, jnp.asarray(t, dtype=jnp.float64)[..., None] - tau)
     turn = earth.OMEGA_IE_RADPS * tau
     return _rot3(turn, pos), _rot3(turn, vel)
@@ -130,8 +169,21 @@ def _range_and_rate(const, t, r_rx, v_rx, tau, iterations):
 
 @jit
 def light_time(const: Constellation, t, r_rx):
-    """Light times (s, (..., S)) of every satellite's signal received at times t (...,) at
-    ECEF positions r_rx (..., 3), converged from 0 (LIGHT_TIME_ITERATIONS)."""
+    """Light times of every satellite's signal, converged from 0 (LIGHT_TIME_ITERATIONS).
+
+    Parameters
+    ----------
+    const : Constellation
+        S satellites.
+    t : (...), s
+        Reception times.
+    r_rx : (..., 3), m
+        Receiver ECEF positions.
+
+    Returns
+    -------
+    (..., S), s
+    """
     t = jnp.asarray(t, dtype=jnp.float64)
     r = _range(const, t, r_rx, _no_light_time(const, t), LIGHT_TIME_ITERATIONS - 1)
     return r / earth.C_MPS
@@ -139,11 +191,29 @@ def light_time(const: Constellation, t, r_rx):
 
 @jit
 def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
-    """Range (m) and range rate (m/s), shapes (..., S), of every satellite seen at reception
-    times t (...,) by a receiver at ECEF positions r_rx (..., 3) moving at ECEF velocities
-    v_rx (..., 3); light time and Earth rotation included. Given the light times light_time_s
-    of a nearby position (within d metres), one iteration refines them for r_rx: the range is
-    then exact to about (d / c)(|v_rel| / c)|v_rel|, 2e-5 m for d = 100 km."""
+    """Range and range rate of every satellite, light time and Earth rotation included.
+
+    Given the light times light_time_s of a nearby position (within d metres), one iteration
+    refines them for r_rx: the range is then exact to about (d / c)(|v_rel| / c)|v_rel|, 2e-5 m for
+    d = 100 km.
+
+    Parameters
+    ----------
+    const : Constellation
+        S satellites.
+    t : (...), s
+        Reception times.
+    r_rx : (..., 3), m
+        Receiver ECEF positions.
+    v_rx : (..., 3), m/s
+        Receiver ECEF velocities.
+    light_time_s : (..., S), s, optional
+
+    Returns
+    -------
+    rho : (..., S), m
+    rhodot : (..., S), m/s
+    """
     t = jnp.asarray(t, dtype=jnp.float64)
     if light_time_s is None:
         return _range_and_rate(const, t, r_rx, v_rx, _no_light_time(const, t), LIGHT_TIME_ITERATIONS)
@@ -152,20 +222,62 @@ def geometric_range(const: Constellation, t, r_rx, v_rx, light_time_s=None):
 
 @jit
 def geometric_range_instant(const: Constellation, t, r_rx, v_rx):
-    """As geometric_range without the light time (the satellite at t, no Sagnac term)."""
+    """As geometric_range without the light time (the satellite at t, no Sagnac term).
+
+    Parameters
+    ----------
+    const : Constellation
+        S satellites.
+    t : (...), s
+        Reception times.
+    r_rx : (..., 3), m
+    v_rx : (..., 3), m/s
+
+    Returns
+    -------
+    rho : (..., S), m
+    rhodot : (..., S), m/s
+    """
     t = jnp.asarray(t, dtype=jnp.float64)
     return _range_and_rate(const, t, r_rx, v_rx, _no_light_time(const, t), 0)
 
 
 @jit
 def receiver_ecef(lat, lon, h, v_n):
-    """ECEF position (m) and velocity (m/s) of a receiver at geodetic (lat, lon, h) moving at
-    v_n (ENU, m/s): shapes (..., 3)."""
+    """ECEF position and velocity of a receiver.
+
+    Parameters
+    ----------
+    lat, lon : (...), rad
+    h : (...), m
+    v_n : (..., 3), m/s
+        ENU velocity.
+
+    Returns
+    -------
+    r : (..., 3), m
+    v : (..., 3), m/s
+    """
     return earth.geodetic_to_ecef(lat, lon, h), jnp.einsum("...ij,...j->...i", earth.c_ne(lat, lon), v_n)
 
 
 def elevation(const: Constellation, t, lat, lon, h, xp=jnp):
-    """Elevation (rad, (..., S)) of every satellite at times t above the geodetic horizon."""
+    """Elevation of every satellite at times t above the geodetic horizon.
+
+    Parameters
+    ----------
+    const : Constellation
+        S satellites.
+    t : (...), s
+    lat, lon : (...), rad
+    h : (...), m
+    xp : module
+        The array namespace (jax.numpy, or numpy without JAX).
+
+    Returns
+    -------
+    (..., S), rad
+    """
     pos, _ = _orbit(const, xp.asarray(t, dtype=xp.float64)[..., None], xp)
     d = pos - earth.geodetic_to_ecef(lat, lon, h, xp)[..., None, :]
     up = earth.c_ne(lat, lon, xp)[..., :, 2]

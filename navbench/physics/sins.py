@@ -33,7 +33,20 @@ class NavState(NamedTuple):
 
 
 def initial_state(lat, lon, h, v_n, pitch, roll, heading) -> NavState:
-    """A SINS state at the given position, ENU velocity and Euler angles (rad)."""
+    """A SINS state at the given position, ENU velocity and Euler angles.
+
+    Parameters
+    ----------
+    lat, lon : float, rad
+    h : float, m
+    v_n : (3,), m/s
+        vU is set to 0.
+    pitch, roll, heading : float, rad
+
+    Returns
+    -------
+    NavState
+    """
     z = jnp.zeros(3)
     v = jnp.asarray(v_n, dtype=jnp.float64).at[2].set(0.0)
     return NavState(
@@ -42,7 +55,21 @@ def initial_state(lat, lon, h, v_n, pitch, roll, heading) -> NavState:
 
 
 def step(s: NavState, dtheta, dv, dt, g0=earth.G0_MPS2) -> NavState:
-    """Advance the SINS by one IMU interval dt with increments dtheta (rad) and dv (m/s)."""
+    """Advance the SINS by one IMU interval.
+
+    Parameters
+    ----------
+    s : NavState
+    dtheta : (3,), rad
+    dv : (3,), m/s
+    dt : float, s
+    g0 : float, m/s^2
+        Equatorial normal gravity.
+
+    Returns
+    -------
+    NavState
+    """
     w_ie = earth.omega_ie_n(s.lat)
     w_en = earth.omega_en_n(s.lat, s.h, s.v)
     zeta = (w_ie + w_en) * dt
@@ -63,7 +90,21 @@ def step(s: NavState, dtheta, dv, dt, g0=earth.G0_MPS2) -> NavState:
 
 @jax.jit
 def propagate(s0: NavState, dtheta, dv, dt, g0=earth.G0_MPS2) -> NavState:
-    """Run the SINS over increments of shape (N, 3); returns the N states after each step."""
+    """Run the SINS over a record of increments.
+
+    Parameters
+    ----------
+    s0 : NavState
+    dtheta : (N, 3), rad
+    dv : (N, 3), m/s
+    dt : float, s
+    g0 : float, m/s^2
+
+    Returns
+    -------
+    NavState
+        The N states after each step, fields with a leading N axis.
+    """
 
     def body(s, inc):
         s = step(s, inc[0], inc[1], dt, g0)
