@@ -1,31 +1,10 @@
 """The aiding-sensor interface: what the fusion loop, the simulator's outputs, the series and
 the logs need of Beidou, the DVL, the Beidou fix, or any other.
 
-An aiding sensor is a small hashable object (part of the compiled structure of a run) with
-
-    key                                   its name in a row's `sensors:` list ("bd", "dvl")
-    dim                                   the rows m of its measurement vector
-    from_config(exp)                      the sensor of a run config (a classmethod)
-    simulate(exp, motion, run_index)      its record of one Monte Carlo run (the simulator side):
-                                          a frozen dataclass whose arrays of one row per sample,
-                                          in sample-time order, include t_s (the logs decimate
-                                          it by those rows)
-    samples(record) -> Samples            sample times, arrival times and measurements (M, m)
-    params(exp)                           its numeric parameters for the filters (a pytree)
-    measurement(params, nom, t, z)        inside the jitted loop, every filter step, for the latest
-                                          sample (taken at t): Measurement(z, h, R, args,
-                                          late_args), h(x, nom, *args) predicting z from the 17
-                                          error states about the SINS solution nom
-    error_model(exp) -> dict              the parameters of the error states its errors are
-                                          (fields of models.error_state.Params and NoiseDensities;
-                                          {} for a sensor with none)
-    true_errors(record, t) -> dict        the true values of those states at times t (s), by
-                                          state name, for the series
-    table(exp, motion, record) -> Table   its record as the columns of `navbench simulate`'s CSV
-    from_table(exp, table) -> record      (optional) its record read back from such a table, the
-                                          true errors unknown (NaN): a replayed recording
-                                          (navbench.recordings.recording, docs/recordings.md)
-    log_topic(record) -> LogTopic         its raw measurements as an MCAP topic
+An aiding sensor is a small hashable object (part of the compiled structure of a run) with the
+methods of `Aiding`, each documented there once (key, dim, from_config, simulate, samples,
+params, measurement, error_model, true_errors, table, log_topic; optionally from_table and
+with_imu).
 
 The error states a sensor's h reads are those of the paper's 17-state model
 (navbench.models.error_state); a sensor adds no states. The fusion loop flags each sensor's
@@ -74,8 +53,22 @@ class MissingColumn(KeyError):
 
 
 def column(table: Table, name: str) -> np.ndarray:
-    """The column `name` of a table; an angle `X_rad` may be given as `X_deg` instead (the
-    radians are read where both are: they round-trip exactly, degrees do not)."""
+    """The column `name` of a table.
+
+    An angle `X_rad` may be given as `X_deg` instead (the radians are read where both are: they
+    round-trip exactly, degrees do not).
+
+    Parameters
+    ----------
+    table : Table
+    name : str
+        With its unit ("t_s", "lat_rad").
+
+    Returns
+    -------
+    (rows,)
+        In the unit of `name`; MissingColumn if absent.
+    """
     if name in table.columns:
         return table.data[:, table.columns.index(name)]
     deg = name.removesuffix("_rad") + "_deg"
@@ -85,7 +78,19 @@ def column(table: Table, name: str) -> np.ndarray:
 
 
 def rows(record, keep: np.ndarray):
-    """A sensor record (a frozen dataclass with sample times t_s) with the samples `keep` only."""
+    """A sensor record with the samples `keep` only.
+
+    Parameters
+    ----------
+    record
+        A frozen dataclass with sample times t_s (M,).
+    keep : (M,) bool or int indices
+
+    Returns
+    -------
+    record
+        Every array of M rows indexed by keep.
+    """
     m = len(record.t_s)
     return dataclasses.replace(
         record,
@@ -98,13 +103,36 @@ def rows(record, keep: np.ndarray):
 
 
 def unknown(n: int) -> np.ndarray:
-    """A record's true errors when it is read from a table: not known (NaN)."""
+    """A record's true errors when it is read from a table: not known.
+
+    Parameters
+    ----------
+    n : int
+
+    Returns
+    -------
+    (n,)
+        NaN.
+    """
     return np.full(n, np.nan)
 
 
 def true_at(t, t_s, values) -> np.ndarray:
-    """A record's true error at times t, interpolated between its samples; not known (NaN) when
-    the record has none (an outage over the whole run)."""
+    """A record's true error at times t, interpolated between its samples.
+
+    Parameters
+    ----------
+    t : (N,), s
+    t_s : (M,), s
+        The record's sample times.
+    values : (M,)
+        The true error at them, in its unit.
+
+    Returns
+    -------
+    (N,)
+        NaN when the record has no sample (an outage over the whole run).
+    """
     return np.interp(t, t_s, values) if len(t_s) else unknown(len(np.atleast_1d(t)))
 
 
@@ -122,26 +150,147 @@ class LogTopic(NamedTuple):
 
 
 class Aiding(Protocol):
-    """The aiding-sensor interface; each method's contract is in this module's docstring."""
+    """The aiding-sensor interface. `key`: its name in a row's `sensors:` list ("bd", "dvl");
+    `dim`: the rows m of its measurement vector. Optional: from_table(exp, table) -> record, its
+    record read back from its `table`, the true errors unknown (NaN: a replayed recording,
+    navbench.recordings.recording, docs/recordings.md); with_imu(record, imu_t_s, dtheta_rad,
+    dv_mps) -> record, the record given what the IMU measured (sensors.simulation.with_imu)."""
 
     key: str
     dim: int
 
     @classmethod
-    def from_config(cls, exp) -> "Aiding": ...
+    def from_config(cls, exp) -> "Aiding":
+        """The sensor of a run config.
 
-    def simulate(self, exp, motion, run_index: int): ...
+        Parameters
+        ----------
+        exp : navbench.config.Experiment
 
-    def samples(self, record) -> Samples: ...
+        Returns
+        -------
+        Aiding
+        """
 
-    def params(self, exp): ...
+    def simulate(self, exp, motion, run_index: int):
+        """Its record of one Monte Carlo run (the simulator side).
 
-    def measurement(self, params, nom, t, z) -> Measurement: ...
+        Parameters
+        ----------
+        exp : navbench.config.Experiment
+        motion : navbench.physics.trajectory.Motion
+            The truth.
+        run_index : int
 
-    def error_model(self, exp) -> dict: ...
+        Returns
+        -------
+        record
+            A frozen dataclass whose arrays of one row per sample, in sample-time order, include
+            t_s (M,), s (the logs decimate it by those rows: rows).
+        """
 
-    def true_errors(self, record, t: np.ndarray) -> dict[str, np.ndarray]: ...
+    def samples(self, record) -> Samples:
+        """Its sample times, arrival times and measurements.
 
-    def table(self, exp, motion, record) -> Table: ...
+        Parameters
+        ----------
+        record
+            Of simulate.
 
-    def log_topic(self, record) -> LogTopic: ...
+        Returns
+        -------
+        Samples
+            t_s, arrival_s (M,), s; z (M, m).
+        """
+
+    def params(self, exp):
+        """Its numeric parameters for the filters.
+
+        Parameters
+        ----------
+        exp : navbench.config.Experiment
+
+        Returns
+        -------
+        pytree
+            Passed to measurement inside the jitted loop.
+        """
+
+    def measurement(self, params, nom, t, z) -> Measurement:
+        """The measurement update of the latest sample, inside the jitted loop, every filter step.
+
+        Parameters
+        ----------
+        params : pytree
+            Of params.
+        nom : navbench.models.error_state.Nominal
+            The SINS solution.
+        t : (), s
+            The sample's time.
+        z : (m_z,)
+            The sample's row of Samples.z.
+
+        Returns
+        -------
+        Measurement
+            z (m,), h(x, nom, *args) predicting z from the 17 error states x (17,) about nom,
+            R (m, m), args and late_args.
+        """
+
+    def error_model(self, exp) -> dict:
+        """The parameters of the error states its errors are.
+
+        Parameters
+        ----------
+        exp : navbench.config.Experiment
+
+        Returns
+        -------
+        dict
+            Fields of models.error_state.Params and NoiseDensities (s, and their units^2 / s);
+            {} for a sensor with none.
+        """
+
+    def true_errors(self, record, t: np.ndarray) -> dict[str, np.ndarray]:
+        """The true values of those states at times t, by state name, for the series.
+
+        Parameters
+        ----------
+        record
+            Of simulate.
+        t : (N,), s
+
+        Returns
+        -------
+        dict of str to (N,)
+            In each state's unit (its name's suffix).
+        """
+
+    def table(self, exp, motion, record) -> Table:
+        """Its record as the columns of `navbench simulate`'s CSV.
+
+        Parameters
+        ----------
+        exp : navbench.config.Experiment
+        motion : navbench.physics.trajectory.Motion
+        record
+            Of simulate.
+
+        Returns
+        -------
+        Table
+            (M, columns), each column's unit in its name.
+        """
+
+    def log_topic(self, record) -> LogTopic:
+        """Its raw measurements as an MCAP topic.
+
+        Parameters
+        ----------
+        record
+            Of simulate.
+
+        Returns
+        -------
+        LogTopic
+        """

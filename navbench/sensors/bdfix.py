@@ -51,8 +51,23 @@ class FixRecord:
 
 
 def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> FixRecord:
-    """The fixes of one run along the truth trajectory (draws on the full grid, then the outage
-    samples are removed)."""
+    """The fixes of one run along the truth trajectory.
+
+    The draws are made on the full grid, then the outage samples are removed.
+
+    Parameters
+    ----------
+    cfg : navbench.config.BeidouFix
+    motion : navbench.physics.trajectory.Motion
+    duration_s : float, s
+    seed, run_index : int
+        The random streams' keys (navbench.sensors.noise.rng).
+
+    Returns
+    -------
+    FixRecord
+        M samples: lat_rad, lon_rad (M,), rad; the true North/East errors (M,), m.
+    """
     t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     lat, lon, _, _, euler, _ = motion.state_at(t)
     lat, lon = np.asarray(lat), np.asarray(lon)
@@ -74,7 +89,20 @@ def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> F
 
 
 def fix_predicted(x, nom, scale):
-    """The predicted North/East offset (m) of the true position from the SINS position."""
+    """The predicted North/East offset of the true position from the SINS position (eq. 17's position part).
+
+    Parameters
+    ----------
+    x : (17,)
+        The error states.
+    nom : navbench.models.error_state.Nominal
+    scale : (2,), m/rad
+        R_M + h and (R_N + h) cos lat.
+
+    Returns
+    -------
+    (2,), m
+    """
     lat, lon, _ = es.corrected(x, nom.lat, nom.lon, nom.v)
     return jnp.array([(lat - nom.lat) * scale[0], (lon - nom.lon) * scale[1]])
 

@@ -40,7 +40,17 @@ PSEUDORANGE_RATE_SIGMA_FLOOR_MPS = 1e-4  # the least pseudorange-rate noise std 
 
 
 def names(cfg: Beidou) -> list[str]:
-    """The satellites' names, in the order of the pseudo-range rows."""
+    """The satellites' names, in the order of the pseudo-range rows.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Beidou
+
+    Returns
+    -------
+    list of str
+        S names.
+    """
     return [s.name for s in cfg.satellites]
 
 
@@ -72,8 +82,24 @@ class BeidouRecord:
 
 
 def simulate(cfg: Beidou, motion, duration_s: float, seed: int, run_index: int = 0) -> BeidouRecord:
-    """The Beidou record of one run along the truth trajectory. Random draws happen on the
-    full sample grid before outages are removed, so outages do not change the other samples."""
+    """The Beidou record of one run along the truth trajectory.
+
+    Random draws happen on the full sample grid before outages are removed, so outages do not
+    change the other samples.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Beidou
+    motion : navbench.physics.trajectory.Motion
+    duration_s : float, s
+    seed, run_index : int
+        The random streams' keys (navbench.sensors.noise.rng).
+
+    Returns
+    -------
+    BeidouRecord
+        rho_m (M, S), m; rhodot_mps (M, S), m/s.
+    """
     t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     n, s = len(t), len(cfg.satellites)
     lat, lon, v_n, *_ = motion.state_at(t)
@@ -96,9 +122,23 @@ def simulate(cfg: Beidou, motion, duration_s: float, seed: int, run_index: int =
 
 
 def correlated_errors(cfg: Beidou, seed: int, run_index: int, t, r_rx) -> np.ndarray:
-    """The pseudo-range errors beyond white noise (N, S): per-satellite Gauss-Markov processes
-    (stream component 3) and the line-of-sight projection of a constant satellite position
-    error per satellite (component 4), each 0 when its sigma is 0."""
+    """The pseudo-range errors beyond white noise.
+
+    Per-satellite Gauss-Markov processes (stream component 3) and the line-of-sight projection of a
+    constant satellite position error per satellite (component 4), each 0 when its sigma is 0.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Beidou
+    seed, run_index : int
+    t : (N,), s
+    r_rx : (N, 3), m
+        Receiver ECEF positions.
+
+    Returns
+    -------
+    (N, S), m
+    """
     n, s = len(t), len(cfg.satellites)
     out = np.zeros((n, s))
     if cfg.pseudorange_gm_sigma_m > 0.0:
@@ -117,10 +157,24 @@ def correlated_errors(cfg: Beidou, seed: int, run_index: int, t, r_rx) -> np.nda
 
 
 def satellite_columns(cfg: Beidou, motion, t_s) -> tuple[tuple[str, ...], np.ndarray]:
-    """Each satellite's ECEF position (m) and velocity (m/s) at the transmit time t - tau of
-    the signal received at t_s (tau: the light time, 0 with beidou.light_time: false), in the
-    ECEF axes of the reception time (Earth rotation during the flight applied, eq. 17): the
-    noise-free pseudo-range is |sat - receiver| + the clock bias."""
+    """Each satellite's ECEF state at the transmit time of the signal received at t_s.
+
+    At t - tau (tau: the light time, 0 with beidou.light_time: false), in the ECEF axes of the
+    reception time (Earth rotation during the flight applied, eq. 17): the noise-free pseudo-range
+    is |sat - receiver| + the clock bias.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Beidou
+    motion : navbench.physics.trajectory.Motion
+    t_s : (N,), s
+
+    Returns
+    -------
+    columns : tuple of str
+        sat_<i>_x_m ... sat_<i>_vz_mps, 6 S names.
+    data : (N, 6 S), m and m/s
+    """
     const = constellation(cfg)
     t = np.asarray(t_s, dtype=float)
     lat, lon, v_n, *_ = motion.state_at(t)

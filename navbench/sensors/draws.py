@@ -75,8 +75,18 @@ def _drawn_outages(exp: Experiment, run_index: int, update: dict) -> dict:
 
 
 def apply(exp: Experiment, run_index: int) -> Experiment:
-    """The run's config with its drawn values in place of the configured ones (exp itself
-    when nothing is drawn)."""
+    """The run's config with its drawn values in place of the configured ones.
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    run_index : int
+
+    Returns
+    -------
+    navbench.config.Experiment
+        exp itself when nothing is drawn.
+    """
     if not exp.monte_carlo_draws:
         return exp
     update = {}

@@ -19,7 +19,20 @@ _GL_NODES = np.array([0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0)])
 
 
 def body_rates(motion: Motion, t, g0=earth.G0_MPS2):
-    """Angular rate w_ib^b (rad/s) and specific force f^b (m/s^2) at times t, shapes (N, 3)."""
+    """Angular rate w_ib^b and specific force f^b along the truth.
+
+    Parameters
+    ----------
+    motion : navbench.physics.trajectory.Motion
+    t : (N,), s
+    g0 : float, m/s^2
+        Equatorial normal gravity.
+
+    Returns
+    -------
+    w_ib_b : (N, 3), rad/s
+    f_b : (N, 3), m/s^2
+    """
     return _body_rates(*motion.state_at(t), motion.height_m, g0)
 
 
@@ -36,7 +49,21 @@ def _body_rates(lat, lon, v, a, euler, rate, h, g0):
 
 
 def ideal_increments(motion: Motion, rate_hz: float, duration_s: float, g0=earth.G0_MPS2):
-    """IMU sample times t_k = k / rate_hz (k = 1..N) and the ideal (dtheta, dv), shapes (N, 3)."""
+    """Ideal IMU increments at the sample times t_k = k / rate_hz (k = 1..N).
+
+    Parameters
+    ----------
+    motion : navbench.physics.trajectory.Motion
+    rate_hz : float, Hz
+    duration_s : float, s
+    g0 : float, m/s^2
+
+    Returns
+    -------
+    t : (N,), s
+    dtheta : (N, 3), rad
+    dv : (N, 3), m/s
+    """
     dt = 1.0 / rate_hz
     n = int(round(duration_s * rate_hz))
     t = np.arange(1, n + 1) * dt
@@ -48,13 +75,28 @@ def ideal_increments(motion: Motion, rate_hz: float, duration_s: float, g0=earth
 
 
 def corrupt_increments(si, t, dtheta, dv, seed: int, run_index: int = 0):
-    """Measured increments from the ideal ones (si: the config's Imu in SI units, ImuSI):
+    """Measured increments from the ideal ones.
 
         dtheta_m = (1 + sf_g) dtheta + (eps + b_g(t)) dt + ARW sqrt(dt) N(0, 1)
         dv_m     = (1 + sf_a) dv     + (nabla + b_a(t)) dt + VRW sqrt(dt) N(0, 1)
 
-    eps, nabla: constant gyro drift and accelerometer bias; b_g, b_a: first-order Gauss-Markov
-    bias instabilities sampled at t; sf: scale factors. Returns (dtheta_m, dv_m), shapes (N, 3).
+    eps, nabla: constant gyro drift and accelerometer bias; b_g, b_a: first-order Gauss-Markov bias
+    instabilities sampled at t; sf: scale factors.
+
+    Parameters
+    ----------
+    si : navbench.config.ImuSI
+        The config's Imu in SI units.
+    t : (N,), s
+    dtheta : (N, 3), rad
+    dv : (N, 3), m/s
+    seed, run_index : int
+        The random streams' keys (navbench.sensors.noise.rng).
+
+    Returns
+    -------
+    dtheta_m : (N, 3), rad
+    dv_m : (N, 3), m/s
     """
     from navbench.sensors import noise
 

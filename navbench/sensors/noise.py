@@ -26,16 +26,41 @@ IMU, BEIDOU, DVL, DRAWS, BDFIX = 0, 1, 2, 3, 4
 
 
 def rng(seed: int, run_index: int, sensor: int, component: int = 0) -> np.random.Generator:
-    """The generator of one error component of one sensor in Monte Carlo run `run_index`."""
+    """The generator of one error component of one sensor in Monte Carlo run `run_index`.
+
+    Parameters
+    ----------
+    seed : int
+    run_index : int
+    sensor : int
+        IMU, BEIDOU, DVL, DRAWS or BDFIX.
+    component : int
+
+    Returns
+    -------
+    numpy.random.Generator
+    """
     return np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(run_index, sensor, component)))
 
 
 def gauss_markov(gen: np.random.Generator, n: int, dt: float, sigma, tau, x0=None) -> np.ndarray:
     """n samples, dt apart, of first-order Gauss-Markov processes x' = -x/tau + w.
 
-    sigma, tau: scalars or arrays of shape (channels,) (stationary std and correlation time);
-    the result has shape (n,) or (n, channels). x0 (default: a draw from the stationary law)
-    is the value of the first sample.
+    Parameters
+    ----------
+    gen : numpy.random.Generator
+    n : int
+    dt : float, s
+    sigma : float or (channels,)
+        The stationary std, in the process's unit.
+    tau : float or (channels,), s
+        The correlation time.
+    x0 : float or (channels,), optional
+        The first sample (default: a draw from the stationary law).
+
+    Returns
+    -------
+    (n,) or (n, channels)
     """
     sigma = np.asarray(sigma, dtype=float)
     tau = np.broadcast_to(np.asarray(tau, dtype=float), sigma.shape)
@@ -69,10 +94,26 @@ def _clock_q(dt: float, sigma: float, tau: float):
 
 
 def clock(gen: np.random.Generator, t: np.ndarray, bias0: float, drift0: float, sigma: float, tau: float):
-    """Receiver clock bias (m) and drift (m/s) at sample times t (t[0] >= 0, then uniform),
-    from (bias0, drift0) at t = 0, by the exact discretisation of docs/model.md's eq. (8):
-    bias' = drift, drift' = -drift/tau + w, the white noise w scaled so that the drift's
-    stationary std is sigma."""
+    """Receiver clock bias and drift by the exact discretisation of docs/model.md's eq. (8).
+
+    bias' = drift, drift' = -drift/tau + w, the white noise w scaled so that the drift's stationary
+    std is sigma, from (bias0, drift0) at t = 0.
+
+    Parameters
+    ----------
+    gen : numpy.random.Generator
+    t : (N,), s
+        Sample times, t[0] >= 0, then uniform.
+    bias0 : float, m
+    drift0 : float, m/s
+    sigma : float, m/s
+    tau : float, s
+
+    Returns
+    -------
+    bias : (N,), m
+    drift : (N,), m/s
+    """
     t = np.asarray(t, dtype=float)
     n = len(t)
     dts = np.diff(np.concatenate([[0.0], t]))
@@ -106,7 +147,17 @@ def clock(gen: np.random.Generator, t: np.ndarray, bias0: float, drift0: float, 
 
 
 def outside_outages(t: np.ndarray, outages_s) -> np.ndarray:
-    """Mask of the samples outside every [start_s, end_s] outage window (closed intervals)."""
+    """Mask of the samples outside every [start_s, end_s] outage window (closed intervals).
+
+    Parameters
+    ----------
+    t : (N,), s
+    outages_s : list of (start_s, end_s), s
+
+    Returns
+    -------
+    (N,) bool
+    """
     keep = np.ones(len(t), dtype=bool)
     for start, end in outages_s:
         keep &= ~((t >= start) & (t <= end))

@@ -48,8 +48,19 @@ class Streams:
 
 
 def truth_table(truth: Truth) -> Table:
-    """truth.csv of navbench simulate: time, position (deg, m), ENU velocity and Euler angles (deg,
-    heading in [0, 360))."""
+    """truth.csv of navbench simulate: time, position, ENU velocity and Euler angles.
+
+    Parameters
+    ----------
+    truth : navbench.physics.trajectory.Truth
+        N samples.
+
+    Returns
+    -------
+    Table
+        (N, 10): t_s (s), lat, lon (deg), h (m), vE, vN, vU (m/s), pitch, roll, heading (deg, heading
+        in [0, 360)).
+    """
     euler = np.rad2deg(truth.euler)
     euler[:, 2] = np.mod(euler[:, 2], 360.0)
     cols = [truth.t_s, np.rad2deg(truth.lat), np.rad2deg(truth.lon), truth.h, *truth.v_n.T, *euler.T]
@@ -57,9 +68,23 @@ def truth_table(truth: Truth) -> Table:
 
 
 def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The true values of the sensor error states at times t: the constant parts of the IMU
-    errors the run was simulated with, and each aiding sensor's true_errors from its record;
-    for a replay, those its reference gives (interpolated; exact at its epochs)."""
+    """The true values of the sensor error states at times t.
+
+    The constant parts of the IMU errors the run was simulated with, and each aiding sensor's
+    true_errors from its record; for a replay, those its reference gives (interpolated; exact at
+    its epochs).
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    s : Streams
+    t : (N,), s
+
+    Returns
+    -------
+    dict of str to (N,)
+        By state name, in its unit (the name's suffix).
+    """
     if s.true_errors is not None:
         ref_t = s.true_errors.data[:, 0]
         return {
@@ -82,9 +107,22 @@ def true_error_states(exp: Experiment, s: Streams, t: np.ndarray) -> dict[str, n
 
 
 def reference_table(exp: Experiment, motion: Motion, s: Streams) -> Table:
-    """A recording's reference.csv: the truth at every fusion tick of the run from t = 0
-    (truth.csv's columns, the angles also in radians, which read back exactly) and the true
-    error states (true_<state>), so that a replay scores as the run itself (docs/recordings.md)."""
+    """A recording's reference.csv, so that a replay scores as the run itself (docs/recordings.md).
+
+    The truth at every fusion tick of the run from t = 0 (truth.csv's columns, the angles also in
+    radians, which read back exactly) and the true error states (true_<state>).
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    motion : navbench.physics.trajectory.Motion
+    s : Streams
+
+    Returns
+    -------
+    Table
+        One row per tick, each column's unit in its name.
+    """
     tick = float(exp.fusion_tick())
     t = np.arange(int(round(exp.duration_s / tick)) + 1) * tick  # the loop's tick times k * tick
     truth = motion.truth(t)
@@ -96,14 +134,42 @@ def reference_table(exp: Experiment, motion: Motion, s: Streams) -> Table:
 
 
 def aiding_streams(exp: Experiment, motion: Motion, run_index: int = 0) -> dict:
-    """The record of every registered aiding sensor in run `run_index` (no mask check): all are
-    simulated, used or not, so that the true sensor errors are known to every row."""
+    """The record of every registered aiding sensor in run `run_index` (no mask check).
+
+    All are simulated, used or not, so that the true sensor errors are known to every row.
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    motion : navbench.physics.trajectory.Motion
+    run_index : int
+
+    Returns
+    -------
+    dict
+        Records by sensor key.
+    """
     return {sensor.key: sensor.simulate(exp, motion, run_index) for sensor in registry.registered(exp)}
 
 
 def with_imu(exp: Experiment, records: dict, imu_t_s, dtheta_rad, dv_mps) -> dict:
-    """Each record given what the IMU measured, where its sensor takes it (an optional with_imu:
-    the DVL's, for its lever arm)."""
+    """Each record given what the IMU measured, where its sensor takes it.
+
+    An optional with_imu of the sensor: the DVL's, for its lever arm.
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    records : dict
+        Records by sensor key.
+    imu_t_s : (N,), s
+    dtheta_rad : (N, 3), rad
+    dv_mps : (N, 3), m/s
+
+    Returns
+    -------
+    dict
+    """
     sensors = {sensor.key: sensor for sensor in registry.registered(exp)}
     return {
         k: sensors[k].with_imu(r, imu_t_s, dtheta_rad, dv_mps) if hasattr(sensors[k], "with_imu") else r
@@ -114,10 +180,26 @@ def with_imu(exp: Experiment, records: dict, imu_t_s, dtheta_rad, dv_mps) -> dic
 def streams(
     exp: Experiment, motion: Motion | None = None, run_index: int = 0, ideal=None, source: str = "<config>"
 ) -> Streams:
-    """All sensor records of Monte Carlo run `run_index` of an experiment, with the run's
-    draws (navbench.sensors.draws); the random streams come from (exp.seed, run_index) only
-    (navbench.sensors.noise). `ideal` = (t, dtheta, dv) reuses ideal increments computed before
-    (they do not depend on the run)."""
+    """All sensor records of Monte Carlo run `run_index` of an experiment, with the run's draws.
+
+    The random streams come from (exp.seed, run_index) only (navbench.sensors.noise); the draws are
+    navbench.sensors.draws'.
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    motion : navbench.physics.trajectory.Motion, optional
+        Default Motion(exp.trajectory).
+    run_index : int
+    ideal : (t (N,), dtheta (N, 3), dv (N, 3)), optional
+        Ideal increments computed before (s, rad, m/s; they do not depend on the run).
+    source : str
+        The config's name in error messages.
+
+    Returns
+    -------
+    Streams
+    """
     motion = Motion(exp.trajectory) if motion is None else motion
     visibility.check(exp, motion, source)
     if ideal is None:
@@ -137,11 +219,29 @@ def recording_tables(
     source: str = "<config>",
     motion: Motion | None = None,
 ) -> dict[str, Table]:
-    """The truth (sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
-    as "imu_ideal" if asked), the record of every registered aiding sensor of Monte Carlo
-    run `run_index` under its config section's name ("beidou", "dvl", ...: its table()) and the
-    reference of a recording ("reference", reference_table). motion: the truth (default
-    Motion(exp.trajectory); navbench.recordings.tracks.motion for a recorded track)."""
+    """The tables of a recording of Monte Carlo run `run_index`.
+
+    The truth ("truth", sampled at truth_rate_hz), the measured IMU record ("imu"; the error-free one
+    as "imu_ideal" if asked), the record of every registered aiding sensor under its config
+    section's name ("beidou", "dvl", ...: its table()) and the reference ("reference",
+    reference_table).
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    truth_rate_hz : float, Hz
+    run_index : int
+    include_ideal_imu : bool
+    source : str
+        The config's name in error messages.
+    motion : navbench.physics.trajectory.Motion, optional
+        The truth (default Motion(exp.trajectory); navbench.recordings.tracks.motion for a recorded
+        track).
+
+    Returns
+    -------
+    dict of str to Table
+    """
     motion = Motion(exp.trajectory) if motion is None else motion
     s = streams(exp, motion, run_index, source=source)
     t_truth = np.arange(0.0, exp.duration_s + 1e-9, 1.0 / truth_rate_hz)
@@ -158,8 +258,20 @@ def recording_tables(
 
 
 def monte_carlo_streams(exp: Experiment, run_indices, motion: Motion | None = None) -> list[Streams]:
-    """The sensor records of several Monte Carlo runs (the truth and ideal IMU computed once);
-    run k's records are the same whichever other runs are in the batch."""
+    """The sensor records of several Monte Carlo runs (the truth and ideal IMU computed once).
+
+    Run k's records are the same whichever other runs are in the batch.
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    run_indices : iterable of int
+    motion : navbench.physics.trajectory.Motion, optional
+
+    Returns
+    -------
+    list of Streams
+    """
     motion = Motion(exp.trajectory) if motion is None else motion
     ideal = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
     return [streams(exp, motion, k, ideal=ideal) for k in run_indices]

@@ -14,8 +14,21 @@ from navbench.physics.trajectory import Motion
 
 
 def elevation_table(cfg: Beidou, motion: Motion, duration_s: float):
-    """Times (the Beidou sample grid over the whole run, outages included) and the elevations
-    (deg, (N, S)) along the truth trajectory."""
+    """The satellites' elevations along the truth trajectory.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Beidou
+    motion : navbench.physics.trajectory.Motion
+        Evaluated with numpy.
+    duration_s : float, s
+
+    Returns
+    -------
+    t : (N,), s
+        The Beidou sample grid over the whole run, outages included.
+    elevation : (N, S), deg
+    """
     t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     with np.errstate(all="ignore"):  # as in JAX: an overflow is an inf (a 1e300 m height), not a warning line
         lat, lon, *_ = motion.state_at(t)
@@ -23,10 +36,24 @@ def elevation_table(cfg: Beidou, motion: Motion, duration_s: float):
 
 
 def check(exp: Experiment, motion: Motion, source: str = "<config>"):
-    """A one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: satellite ...
-    is at elevation ...' for the first satellite below the mask at some sample time of the run
-    (outages included), along `motion`. Returns the times and the satellite elevations (deg,
-    (N, S)) it checked."""
+    """Refuse a config with a satellite below the elevation mask at some sample time (outages included).
+
+    Raises a one-line ConfigError naming the key, e.g. 'SOURCE: beidou.satellites.2: satellite ...
+    is at elevation ...' for the first such satellite.
+
+    Parameters
+    ----------
+    exp : navbench.config.Experiment
+    motion : navbench.physics.trajectory.Motion
+    source : str
+        The config's name in the message.
+
+    Returns
+    -------
+    t : (N,), s
+    elevation : (N, S), deg
+        What it checked.
+    """
     cfg = exp.beidou
     t, el = elevation_table(cfg, motion, exp.duration_s)
     below = el < cfg.elevation_mask_deg
