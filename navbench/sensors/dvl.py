@@ -69,8 +69,17 @@ class DvlRecord:
 
     def data(self):
         a = self.drift_angle_rad
-        return np.column_stack([self.t_s, self.arrival_s, self.speed_mps, np.rad2deg(a),
-                                self.speed_mps * np.cos(a), self.speed_mps * np.sin(a), a])
+        return np.column_stack(
+            [
+                self.t_s,
+                self.arrival_s,
+                self.speed_mps,
+                np.rad2deg(a),
+                self.speed_mps * np.cos(a),
+                self.speed_mps * np.sin(a),
+                a,
+            ]
+        )
 
 
 def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0) -> DvlRecord:
@@ -80,10 +89,16 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     n = len(t)
     _, _, v_n, _, euler, _ = motion.state_at(t)
     speed, delta = truth_speed_drift_angle(np.asarray(v_n), np.asarray(euler)[:, 2], cfg.min_speed_mps)
-    dvd = noise.gauss_markov(noise.rng(seed, run_index, noise.DVL, 0), n, cfg.interval_s,
-                             cfg.velocity_drift_sigma_mps, cfg.velocity_drift_tau_s)
-    dda = noise.gauss_markov(noise.rng(seed, run_index, noise.DVL, 1), n, cfg.interval_s,
-                             cfg.drift_angle_sigma_rad, cfg.drift_angle_tau_s)
+    dvd = noise.gauss_markov(
+        noise.rng(seed, run_index, noise.DVL, 0),
+        n,
+        cfg.interval_s,
+        cfg.velocity_drift_sigma_mps,
+        cfg.velocity_drift_tau_s,
+    )
+    dda = noise.gauss_markov(
+        noise.rng(seed, run_index, noise.DVL, 1), n, cfg.interval_s, cfg.drift_angle_sigma_rad, cfg.drift_angle_tau_s
+    )
     white = noise.rng(seed, run_index, noise.DVL, 2).standard_normal((n, 2))
     dc = cfg.scale_factor
     speed_m = (1.0 + dc) * (speed + dvd) + cfg.speed_noise_mps * white[:, 0]
@@ -92,8 +107,9 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
         across = cfg.across_track_noise_mps * noise.rng(seed, run_index, noise.DVL, 3).standard_normal(n)
         speed_m, angle_m = _with_across_track(speed_m, angle_m, across)
     if any(cfg.lever_arm_m):
-        speed_m, angle_m = _with_lever_arm(speed_m, angle_m, np.asarray(euler)[:, 2],
-                                           lever_arm_velocity_n(motion, t, cfg.lever_arm_m))
+        speed_m, angle_m = _with_lever_arm(
+            speed_m, angle_m, np.asarray(euler)[:, 2], lever_arm_velocity_n(motion, t, cfg.lever_arm_m)
+        )
     keep = noise.outside_outages(t, cfg.outages_s)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
 
@@ -144,12 +160,15 @@ def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.
     there at the under-way speed (measurements.UNDER_WAY_MPS[0]: a ship going astern). 0 (the
     body's axis) where no earlier sample is that recent."""
     t_s, speed_mps, drift_angle_rad = np.asarray(t_s), np.asarray(speed_mps), np.asarray(drift_angle_rad)
-    doubled = np.abs(speed_mps)[:, None] * np.column_stack([np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)])
+    doubled = np.abs(speed_mps)[:, None] * np.column_stack(
+        [np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)]
+    )
     axial, _ = _window_sums(t_s, doubled, window_s)
     bow = np.where(np.hypot(axial[:, 0], axial[:, 1]) > 0.0, 0.5 * np.arctan2(axial[:, 0], axial[:, 1]), 0.0)
     mean = _recent_mean(t_s, speed_mps, drift_angle_rad, window_s)
-    astern = (np.hypot(mean[:, 0], mean[:, 1]) >= measurements.UNDER_WAY_MPS[0]) & \
-        (mean[:, 0] * np.sin(bow) + mean[:, 1] * np.cos(bow) < 0.0)
+    astern = (np.hypot(mean[:, 0], mean[:, 1]) >= measurements.UNDER_WAY_MPS[0]) & (
+        mean[:, 0] * np.sin(bow) + mean[:, 1] * np.cos(bow) < 0.0
+    )
     return np.where(astern, bow - np.copysign(np.pi, bow), bow)
 
 
@@ -184,7 +203,9 @@ class DvlAiding:
 
     @classmethod
     def from_config(cls, exp) -> "DvlAiding":
-        return cls(exp.dvl.heading_linearisation == "measurement", exp.dvl.reference_window_s, tuple(exp.dvl.lever_arm_m))
+        return cls(
+            exp.dvl.heading_linearisation == "measurement", exp.dvl.reference_window_s, tuple(exp.dvl.lever_arm_m)
+        )
 
     def simulate(self, exp, motion, run_index: int) -> DvlRecord:
         return simulate(exp.dvl, motion, exp.duration_s, exp.seed, run_index)
@@ -200,9 +221,13 @@ class DvlAiding:
             forward = speed * np.cos(angle) - rec.mount_level_mps[:, 1]
             speed, angle = np.hypot(right, forward), np.arctan2(right, forward)
         window = (rec.t_s, speed, angle, self.reference_window_s)
-        return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.speed_mps, rec.drift_angle_rad,
-                                                                reference_angle_rad(*window), _recent_mean(*window),
-                                                                *rate]))
+        return Samples(
+            rec.t_s,
+            rec.arrival_s,
+            np.column_stack(
+                [rec.speed_mps, rec.drift_angle_rad, reference_angle_rad(*window), _recent_mean(*window), *rate]
+            ),
+        )
 
     def with_imu(self, rec: DvlRecord, imu_t_s, dtheta_rad, dv_mps) -> DvlRecord:
         """The record with what the lever arm's compensation needs of the IMU at each sample: the
@@ -213,43 +238,68 @@ class DvlAiding:
             return rec
         dt = np.diff(np.concatenate([[2.0 * imu_t_s[0] - imu_t_s[1]], imu_t_s]))
         mid = imu_t_s - 0.5 * dt
-        w, f = (np.column_stack([np.interp(rec.t_s, mid, inc[:, a] / dt) for a in range(3)]) for inc in (dtheta_rad, dv_mps))
-        up = f / np.linalg.norm(f, axis=1, keepdims=True)  # C_b^n's third row at rest: (-cos p sin r, sin p, cos p cos r)
-        level = np.asarray(attitude.euler_to_dcm(np.arcsin(np.clip(up[:, 1], -1.0, 1.0)), np.arctan2(-up[:, 0], up[:, 2]),
-                                                 np.zeros(len(up))))
+        w, f = (
+            np.column_stack([np.interp(rec.t_s, mid, inc[:, a] / dt) for a in range(3)]) for inc in (dtheta_rad, dv_mps)
+        )
+        up = f / np.linalg.norm(
+            f, axis=1, keepdims=True
+        )  # C_b^n's third row at rest: (-cos p sin r, sin p, cos p cos r)
+        level = np.asarray(
+            attitude.euler_to_dcm(
+                np.arcsin(np.clip(up[:, 1], -1.0, 1.0)), np.arctan2(-up[:, 0], up[:, 2]), np.zeros(len(up))
+            )
+        )
         mount = np.einsum("nij,nj->ni", level, np.cross(w, np.asarray(self.lever_arm)))[:, :2]
         return replace(rec, body_rate_radps=w, mount_level_mps=mount)
 
     def params(self, exp) -> DvlParams:
         dvl = exp.dvl
-        return DvlParams(jnp.float64(max(dvl.speed_noise_mps, VELOCITY_SIGMA_FLOOR_MPS) ** 2),
-                         jnp.float64(dvl.drift_angle_noise_rad ** 2), jnp.float64(dvl.across_track_noise_mps ** 2),
-                         jnp.float64(dvl.across_track_sigma_floor_mps ** 2))
+        return DvlParams(
+            jnp.float64(max(dvl.speed_noise_mps, VELOCITY_SIGMA_FLOOR_MPS) ** 2),
+            jnp.float64(dvl.drift_angle_noise_rad**2),
+            jnp.float64(dvl.across_track_noise_mps**2),
+            jnp.float64(dvl.across_track_sigma_floor_mps**2),
+        )
 
     def error_model(self, exp) -> dict:
         """The velocity drift and drift-angle error (eq. 13): correlation times and white-noise densities."""
         dvl = exp.dvl
-        return {"dvl_velocity_tau_s": dvl.velocity_drift_tau_s, "dvl_angle_tau_s": dvl.drift_angle_tau_s,
-                "dvl_velocity_m2ps3": 2.0 * dvl.velocity_drift_sigma_mps**2 / dvl.velocity_drift_tau_s,
-                "dvl_angle_rad2ps": 2.0 * dvl.drift_angle_sigma_rad ** 2 / dvl.drift_angle_tau_s}
+        return {
+            "dvl_velocity_tau_s": dvl.velocity_drift_tau_s,
+            "dvl_angle_tau_s": dvl.drift_angle_tau_s,
+            "dvl_velocity_m2ps3": 2.0 * dvl.velocity_drift_sigma_mps**2 / dvl.velocity_drift_tau_s,
+            "dvl_angle_rad2ps": 2.0 * dvl.drift_angle_sigma_rad**2 / dvl.drift_angle_tau_s,
+        }
 
     def true_errors(self, rec: DvlRecord, t) -> dict:
-        return {"dvl_velocity_drift_mps": true_at(t, rec.t_s, rec.velocity_drift_mps),
-                "dvl_drift_angle_rad": true_at(t, rec.t_s, rec.drift_angle_error_rad),
-                "dvl_scale_factor": rec.scale_factor * np.ones_like(t)}
+        return {
+            "dvl_velocity_drift_mps": true_at(t, rec.t_s, rec.velocity_drift_mps),
+            "dvl_drift_angle_rad": true_at(t, rec.t_s, rec.drift_angle_error_rad),
+            "dvl_scale_factor": rec.scale_factor * np.ones_like(t),
+        }
 
     def table(self, exp, motion, rec: DvlRecord) -> Table:
         return Table(rec.columns, rec.data())
 
     def from_table(self, exp, table: Table) -> DvlRecord:
         t = column(table, "t_s")
-        return DvlRecord(t, column(table, "arrival_s"), column(table, "speed_mps"), column(table, "drift_angle_rad"),
-                         unknown(len(t)), unknown(len(t)), np.nan)
+        return DvlRecord(
+            t,
+            column(table, "arrival_s"),
+            column(table, "speed_mps"),
+            column(table, "drift_angle_rad"),
+            unknown(len(t)),
+            unknown(len(t)),
+            np.nan,
+        )
 
     def log_topic(self, rec: DvlRecord) -> LogTopic:
-        return LogTopic("/dvl/raw", "navbench.DvlMeasurement",
-                        "DVL speed over ground (m/s) and drift angle (deg, as in dvl.csv) of one sample",
-                        (("speed_mps", rec.speed_mps), ("drift_angle_deg", np.rad2deg(rec.drift_angle_rad))))
+        return LogTopic(
+            "/dvl/raw",
+            "navbench.DvlMeasurement",
+            "DVL speed over ground (m/s) and drift angle (deg, as in dvl.csv) of one sample",
+            (("speed_mps", rec.speed_mps), ("drift_angle_deg", np.rad2deg(rec.drift_angle_rad))),
+        )
 
     def measurement(self, p: DvlParams, nom, t, z) -> Measurement:
         """R as simulated: the speed noise along the measured direction d, the across-track noise
