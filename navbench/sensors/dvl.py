@@ -18,6 +18,9 @@ to the vessel's velocity as measured with eq. (10)'s errors (the paper's DVL err
 the vessel's velocity). The filters predict the DVL at its mount (measurements._at_mount) with
 the gyro's rate at the sample (the record's body_rate_radps, from the IMU) and the corrected
 attitude.
+
+The speed, drift angle, across-track and lever-arm geometry of a reading is
+navbench.sensors.dvl_geometry's.
 """
 
 from __future__ import annotations
@@ -34,19 +37,15 @@ from navbench.models import measurements
 from navbench.physics import attitude, earth
 from navbench.sensors import noise
 from navbench.sensors.aiding import LogTopic, Measurement, Samples, Table, column, true_at, unknown
+from navbench.sensors.dvl_geometry import (
+    lever_arm_velocity_n,
+    truth_speed_drift_angle,
+    with_across_track,
+    with_lever_arm,
+)
 
 VELOCITY_SIGMA_FLOOR_MPS = 1e-4  # the least speed-noise std R assumes
 COLUMNS = ("t_s", "arrival_s", "speed_mps", "drift_angle_deg", "v_forward_mps", "v_right_mps", "drift_angle_rad")
-
-
-def truth_speed_drift_angle(v_n, heading, min_speed_mps: float = 1e-6):
-    """Speed over ground (m/s) and drift angle (rad, in (-pi, pi]) from ENU velocities (N, 3)
-    and headings (rad); drift angle 0 below min_speed_mps."""
-    v_n, heading = np.asarray(v_n), np.asarray(heading)
-    speed = np.hypot(v_n[..., 0], v_n[..., 1])
-    course = np.arctan2(v_n[..., 0], v_n[..., 1])
-    delta = -np.mod(-(course - heading) + np.pi, 2.0 * np.pi) + np.pi  # (-pi, pi]
-    return speed, np.where(speed < min_speed_mps, 0.0, delta)
 
 
 @dataclass(frozen=True)
@@ -105,32 +104,13 @@ def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0)
     angle_m = delta + dda + cfg.drift_angle_noise_rad * white[:, 1]
     if cfg.across_track_noise_mps > 0.0:
         across = cfg.across_track_noise_mps * noise.rng(seed, run_index, noise.DVL, 3).standard_normal(n)
-        speed_m, angle_m = _with_across_track(speed_m, angle_m, across)
+        speed_m, angle_m = with_across_track(speed_m, angle_m, across)
     if any(cfg.lever_arm_m):
-        speed_m, angle_m = _with_lever_arm(
+        speed_m, angle_m = with_lever_arm(
             speed_m, angle_m, np.asarray(euler)[:, 2], lever_arm_velocity_n(motion, t, cfg.lever_arm_m)
         )
     keep = noise.outside_outages(t, cfg.outages_s)
     return DvlRecord(t[keep], t[keep] + cfg.latency_s, speed_m[keep], angle_m[keep], dvd[keep], dda[keep], dc)
-
-
-def lever_arm_velocity_n(motion, t, arm) -> np.ndarray:
-    """C_b^n (w_eb^b x l): the velocity over ground (ENU, m/s, (N, 3)) of the point `arm` (RFU body
-    axes, m) from the IMU less the IMU's, along the truth at times t."""
-    from navbench.sensors.imu import body_rates
-
-    lat, _, _, _, euler, _ = (np.asarray(x) for x in motion.state_at(t))
-    c_bn = np.asarray(attitude.euler_to_dcm(euler[:, 0], euler[:, 1], euler[:, 2]))
-    w_eb = np.asarray(body_rates(motion, t)[0]) - np.einsum("nji,nj->ni", c_bn, np.asarray(earth.omega_ie_n(lat)))
-    return np.einsum("nij,nj->ni", c_bn, np.cross(w_eb, np.asarray(arm, dtype=float)))
-
-
-def _with_lever_arm(speed, angle, heading, lever_n):
-    """The speed and drift angle (truth_speed_drift_angle, with no speed below which it is 0) of
-    the velocity `speed` along `angle` (from `heading`) plus the lever arm's ENU velocity lever_n."""
-    course = heading + angle
-    v_n = np.column_stack([speed * np.sin(course), speed * np.cos(course)]) + lever_n[:, :2]
-    return truth_speed_drift_angle(v_n, heading, 0.0)
 
 
 def _window_sums(t_s, values, window_s: float):
@@ -170,14 +150,6 @@ def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.
         mean[:, 0] * np.sin(bow) + mean[:, 1] * np.cos(bow) < 0.0
     )
     return np.where(astern, bow - np.copysign(np.pi, bow), bow)
-
-
-def _with_across_track(speed, angle, across):
-    """The signed speed and the angle of the velocity `speed` along `angle` plus `across` at
-    angle + 90 deg (the white across-track noise, m/s)."""
-    at_rest = speed == 0.0
-    offset = np.where(at_rest, np.copysign(np.pi / 2, across), np.arctan(across / np.where(at_rest, 1.0, speed)))
-    return np.copysign(np.hypot(speed, across), np.where(at_rest, 1.0, speed)), angle + offset
 
 
 class DvlParams(NamedTuple):
