@@ -82,8 +82,23 @@ class DvlRecord:
 
 
 def simulate(cfg: Dvl, motion, duration_s: float, seed: int, run_index: int = 0) -> DvlRecord:
-    """The DVL record of one run along the truth trajectory (draws on the full grid, then
-    the outage samples are removed)."""
+    """The DVL record of one run along the truth trajectory.
+
+    The draws are made on the full grid, then the outage samples are removed.
+
+    Parameters
+    ----------
+    cfg : navbench.config.Dvl
+    motion : navbench.physics.trajectory.Motion
+    duration_s : float, s
+    seed, run_index : int
+        The random streams' keys (navbench.sensors.noise.rng).
+
+    Returns
+    -------
+    DvlRecord
+        speed_mps (M,), m/s; drift_angle_rad (M,), rad.
+    """
     t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     n = len(t)
     _, _, v_n, _, euler, _ = motion.state_at(t)
@@ -132,13 +147,26 @@ def _recent_mean(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray
 
 
 def reference_angle_rad(t_s, speed_mps, drift_angle_rad, window_s: float) -> np.ndarray:
-    """Each sample's reference drift angle (rad): the axis of the samples in [t - window_s, t),
-    their axial mean weighted by |speed| (the doubled angles' mean, halved), so that it carries
-    none of the sample's own noise and is the same whether a reading is a signed speed or a speed
-    >= 0 with its angle turned by 180 deg (an imported velocity). The axis points towards the bow
-    (the drift at rest lies along the body), or astern where the samples' mean velocity points
-    there at the under-way speed (measurements.UNDER_WAY_MPS[0]: a ship going astern). 0 (the
-    body's axis) where no earlier sample is that recent."""
+    """Each sample's reference drift angle: the axis of the samples in [t - window_s, t).
+
+    Their axial mean weighted by |speed| (the doubled angles' mean, halved), so that it carries none
+    of the sample's own noise and is the same whether a reading is a signed speed or a speed >= 0
+    with its angle turned by 180 deg (an imported velocity). The axis points towards the bow (the
+    drift at rest lies along the body), or astern where the samples' mean velocity points there at
+    the under-way speed (measurements.UNDER_WAY_MPS[0]: a ship going astern); 0 (the body's axis)
+    where no earlier sample is that recent.
+
+    Parameters
+    ----------
+    t_s : (M,), s
+    speed_mps : (M,), m/s
+    drift_angle_rad : (M,), rad
+    window_s : float, s
+
+    Returns
+    -------
+    (M,), rad
+    """
     t_s, speed_mps, drift_angle_rad = np.asarray(t_s), np.asarray(speed_mps), np.asarray(drift_angle_rad)
     doubled = np.abs(speed_mps)[:, None] * np.column_stack(
         [np.sin(2.0 * drift_angle_rad), np.cos(2.0 * drift_angle_rad)]
