@@ -1,5 +1,6 @@
 """One interface for every filter kind: Filter(init, predict, update) from make_filter, built
 from the registry of kinds (REGISTRY; register adds one, docs/architecture.md)."""
+
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -14,6 +15,7 @@ from .state import gauss_init, sqrt_init
 class Filter:
     """init(x, P) -> state; predict(state, f, Q, *args) -> state;
     update(state, z, h, R, mask, *args) -> (state, Innovation). All pure and jit/vmap-able."""
+
     kind: str
     init: Callable
     predict: Callable
@@ -25,6 +27,7 @@ class FilterKind:
     """A kind of filter: its initial state (state.gauss_init for covariance filters, sqrt_init for
     square-root ones) and steps(params) -> (predict, update) for its parameter record of type
     `params` (None: it takes none, and steps gets None)."""
+
     init: Callable
     steps: Callable
     params: Optional[type] = None
@@ -44,8 +47,15 @@ REGISTRY = {
 
 
 def register(name: str, kind: FilterKind, zero_error: bool = False) -> None:
-    """Add a filter kind: `filter.kind: name` is then accepted by the config and built by
-    make_filter (zero_error: linearised at zero error, as ekf_linear; filterpy has no counterpart)."""
+    """Add a filter kind: `filter.kind: name` is then accepted by the config and built by make_filter.
+
+    Parameters
+    ----------
+    name : str
+    kind : FilterKind
+    zero_error : bool
+        Linearised at zero error, as ekf_linear (filterpy has no counterpart).
+    """
     if name in REGISTRY:
         raise ValueError(f"filter kind {name!r} is already registered")
     REGISTRY[name] = kind
@@ -53,8 +63,20 @@ def register(name: str, kind: FilterKind, zero_error: bool = False) -> None:
 
 
 def make_filter(kind: str, params=None) -> Filter:
-    """The Filter of a registered kind; params: its parameter record (UkfParams for the UKF,
-    default UkfParams()), None for the kinds without one."""
+    """The Filter of a registered kind.
+
+    Parameters
+    ----------
+    kind : str
+        A name of REGISTRY.
+    params : optional
+        Its parameter record (UkfParams for the UKF, default UkfParams()); None for the kinds
+        without one.
+
+    Returns
+    -------
+    Filter
+    """
     entry = REGISTRY.get(kind)
     if entry is None:
         raise ValueError(f"unknown filter kind {kind!r}; expected one of {filter_kinds.names()}")

@@ -7,7 +7,11 @@ jax.jacfwd Jacobians is our EKF (at zero error: ekf_linear). filterpy's Cubature
 not redraw the points after predict (docs/filters.md). Masked rows are dropped from z,
 R and h; a step with no rows skips the update.
 """
+
+from __future__ import annotations
+
 import functools
+from typing import Callable
 
 import jax
 import jax.numpy as jnp
@@ -17,6 +21,7 @@ from filterpy.kalman import ExtendedKalmanFilter, MerweScaledSigmaPoints, Unscen
 from navbench.config.filter_kinds import CUBATURE_POINTS, UkfParams
 
 from .factory import Filter
+from .shapes import Cov, MaskSeries, Mean, ObsCov, ObsSeries
 from .state import Innovation, Track, gauss_init, no_innovation
 
 
@@ -52,6 +57,7 @@ def _extended(at_zero, n, m, f, h, params, jac_f=None, jac_h=None):
             kf.update(z, lambda x: H, lambda x: np.asarray(h(zero, *ha))[sel] + H @ x, R=R)
         else:
             kf.update(z, lambda x: np.asarray(Jh(x, *ha))[sel], lambda x: np.asarray(h(x, *ha))[sel], R=R)
+
     return kf, predict, update
 
 
@@ -59,14 +65,16 @@ def _unscented(points, n, m, f, h, params, jac_f=None, jac_h=None):
     """filterpy's UKF with MerweScaledSigmaPoints of `points` (params: the UKF's own, UkfParams,
     where points is None) and its predict(fa) / update(z, R, sel, ha) steps."""
     p = points or params or UkfParams()
-    kf = UnscentedKalmanFilter(n, m, 0.0, hx=None, fx=None,
-                               points=MerweScaledSigmaPoints(n, alpha=p.alpha, beta=p.beta, kappa=p.kappa))
+    kf = UnscentedKalmanFilter(
+        n, m, 0.0, hx=None, fx=None, points=MerweScaledSigmaPoints(n, alpha=p.alpha, beta=p.beta, kappa=p.kappa)
+    )
 
     def predict(fa):
         kf.predict(fx=lambda x, dt: np.asarray(f(x, *fa)))
 
     def update(z, R, sel, ha):
         kf.update(z, R, hx=lambda x: np.asarray(h(x, *ha))[sel])
+
     return kf, predict, update
 
 
@@ -106,8 +114,32 @@ def _guarded(kf, op):
     return False
 
 
-def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), params=None):
-    """Same contract as run_sequence(backend="jax"); returns a Track of numpy arrays."""
+def run_filterpy(
+    kind: str,
+    x0: Mean,
+    P0: Cov,
+    f: Callable,
+    h: Callable,
+    Q: Cov,
+    R: ObsCov,
+    zs: ObsSeries,
+    masks: MaskSeries,
+    f_args: tuple = (),
+    h_args: tuple = (),
+    params=None,
+) -> Track:
+    """run_sequence with the filterpy backend.
+
+    Parameters
+    ----------
+    kind, x0, P0, f, h, Q, R, zs, masks, f_args, h_args, params
+        As sequence.run_sequence.
+
+    Returns
+    -------
+    Track
+        Of numpy arrays.
+    """
     zs, masks, R = np.asarray(zs, float), np.asarray(masks, bool), np.asarray(R, float)
     n, (T, m) = len(x0), zs.shape
     kf, predict, update = _backend(kind, n, m, jax.jit(f), jax.jit(h), params)
@@ -119,8 +151,7 @@ def run_filterpy(kind, x0, P0, f, h, Q, R, zs, masks, f_args=(), h_args=(), para
         sel = masks[k]
         if fail_step < 0 and not _guarded(kf, lambda: predict(fa)):
             fail_step = 2 * k
-        if fail_step < 0 and sel.any() and not _guarded(
-                kf, lambda: update(zs[k, sel], R[np.ix_(sel, sel)], sel, ha)):
+        if fail_step < 0 and sel.any() and not _guarded(kf, lambda: update(zs[k, sel], R[np.ix_(sel, sel)], sel, ha)):
             fail_step = 2 * k + 1
         xs[k], Ps[k] = kf.x, kf.P
     return Track(xs, Ps, np.bool_(fail_step < 0), np.int32(fail_step))
@@ -135,21 +166,37 @@ def _compiled(fn, jacobian: bool):
     def call(*args):
         with jax.disable_jit(False):
             return np.asarray(jitted(*args))
+
     return call
 
 
-def reference_filter(kind, params=None):
-    """The filterpy backend as a Filter(init, predict, update) with the JAX filters' contract,
-    for `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and
-    each step calls filterpy with the same f and h, which stay compiled. f and h must be
-    module-level functions taking their data as extra arguments, so they compile once."""
+def reference_filter(kind: str, params=None) -> Filter:
+    """The filterpy backend as a Filter(init, predict, update) with the JAX filters' contract.
+
+    For `filter.backend: filterpy`: the pipeline runs its loop eagerly (jax.disable_jit) and each
+    step calls filterpy with the same f and h, which stay compiled. f and h must be module-level
+    functions taking their data as extra arguments, so they compile once.
+
+    Parameters
+    ----------
+    kind : str
+        A filter kind with a filterpy counterpart (REFERENCES).
+    params : optional
+        Its parameter record (UkfParams for the UKF).
+
+    Returns
+    -------
+    Filter
+        Named f"{kind}-filterpy".
+    """
     _reference(kind)  # refused now, not at the first step
 
     def _result(state, kf, ok):
         if ok:
             return state._replace(x=jnp.asarray(kf.x), P=jnp.asarray(kf.P), step=state.step + 1)
-        return state._replace(ok=np.bool_(False), fail_step=np.where(state.ok, state.step, state.fail_step),
-                              step=state.step + 1)
+        return state._replace(
+            ok=np.bool_(False), fail_step=np.where(state.ok, state.step, state.fail_step), step=state.step + 1
+        )
 
     def predict(state, f, Q, *args):
         if not bool(state.ok):
@@ -166,7 +213,9 @@ def reference_filter(kind, params=None):
             return state._replace(step=state.step + 1), no_innovation(n, len(sel))
         kf, _, upd = _backend(kind, n, m, None, _compiled(h, False), params, jac_h=_compiled(h, True))
         kf.x, kf.P = np.array(state.x), np.array(state.P)
-        if isinstance(kf, UnscentedKalmanFilter):  # points from the current P (filterpy draws them at the end of predict)
+        if isinstance(
+            kf, UnscentedKalmanFilter
+        ):  # points from the current P (filterpy draws them at the end of predict)
             kf.sigmas_f = kf.points_fn.sigma_points(kf.x, kf.P)
         z, R = np.asarray(z, float), np.asarray(R, float)
         ok = _guarded(kf, lambda: upd(z[sel], R[np.ix_(sel, sel)], sel, args))

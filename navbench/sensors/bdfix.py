@@ -45,21 +45,38 @@ class FixRecord:
     columns = COLUMNS
 
     def data(self):
-        return np.column_stack([self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad),
-                                self.lat_rad, self.lon_rad])
+        return np.column_stack(
+            [self.t_s, self.arrival_s, np.rad2deg(self.lat_rad), np.rad2deg(self.lon_rad), self.lat_rad, self.lon_rad]
+        )
 
 
 def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> FixRecord:
-    """The fixes of one run along the truth trajectory (draws on the full grid, then the outage
-    samples are removed)."""
+    """The fixes of one run along the truth trajectory.
+
+    The draws are made on the full grid, then the outage samples are removed.
+
+    Parameters
+    ----------
+    cfg : navbench.config.BeidouFix
+    motion : navbench.physics.trajectory.Motion
+    duration_s : float, s
+    seed, run_index : int
+        The random streams' keys (navbench.sensors.noise.rng).
+
+    Returns
+    -------
+    FixRecord
+        M samples: lat_rad, lon_rad (M,), rad; the true North/East errors (M,), m.
+    """
     t = schedule.sample_times(cfg.interval_s, cfg.phase_s, duration_s)
     lat, lon, _, _, euler, _ = motion.state_at(t)
     lat, lon = np.asarray(lat), np.asarray(lon)
     r_m, r_n = (np.asarray(r) + motion.height_m for r in earth.radii(lat))
     err = noise.rng(seed, run_index, noise.BDFIX, 0).standard_normal((len(t), 2)) * cfg.noise_m
     if cfg.gm_sigma_m:  # slow fix errors (their own stream: the white draws stay as they were)
-        err = err + noise.gauss_markov(noise.rng(seed, run_index, noise.BDFIX, 1), len(t), cfg.interval_s,
-                                       np.full(2, cfg.gm_sigma_m), cfg.gm_tau_s)
+        err = err + noise.gauss_markov(
+            noise.rng(seed, run_index, noise.BDFIX, 1), len(t), cfg.interval_s, np.full(2, cfg.gm_sigma_m), cfg.gm_tau_s
+        )
     keep = noise.outside_outages(t, cfg.outages_s)
     offset = err
     if any(cfg.lever_arm_m):
@@ -72,7 +89,20 @@ def simulate(cfg, motion, duration_s: float, seed: int, run_index: int = 0) -> F
 
 
 def fix_predicted(x, nom, scale):
-    """The predicted North/East offset (m) of the true position from the SINS position."""
+    """The predicted North/East offset of the true position from the SINS position (eq. 17's position part).
+
+    Parameters
+    ----------
+    x : (17,)
+        The error states.
+    nom : navbench.models.error_state.Nominal
+    scale : (2,), m/rad
+        R_M + h and (R_N + h) cos lat.
+
+    Returns
+    -------
+    (2,), m
+    """
     lat, lon, _ = es.corrected(x, nom.lat, nom.lon, nom.v)
     return jnp.array([(lat - nom.lat) * scale[0], (lon - nom.lon) * scale[1]])
 
@@ -102,7 +132,9 @@ class BeidouFixAiding:
         return Samples(rec.t_s, rec.arrival_s, np.column_stack([rec.lat_rad, rec.lon_rad]))
 
     def params(self, exp) -> FixParams:
-        variance = max(exp.bdfix.noise_m, NOISE_SIGMA_FLOOR_M) ** 2 + exp.bdfix.gm_sigma_m ** 2  # the GM error's variance, not its correlation
+        variance = (
+            max(exp.bdfix.noise_m, NOISE_SIGMA_FLOOR_M) ** 2 + exp.bdfix.gm_sigma_m**2
+        )  # the GM error's variance, not its correlation
         return FixParams(jnp.eye(2) * variance, jnp.asarray(exp.bdfix.lever_arm_m, jnp.float64))
 
     def error_model(self, exp) -> dict:
@@ -116,12 +148,22 @@ class BeidouFixAiding:
 
     def from_table(self, exp, table: Table) -> FixRecord:
         t = column(table, "t_s")
-        return FixRecord(t, column(table, "arrival_s"), column(table, "lat_rad"), column(table, "lon_rad"),
-                         unknown(len(t)), unknown(len(t)))
+        return FixRecord(
+            t,
+            column(table, "arrival_s"),
+            column(table, "lat_rad"),
+            column(table, "lon_rad"),
+            unknown(len(t)),
+            unknown(len(t)),
+        )
 
     def log_topic(self, rec: FixRecord) -> LogTopic:
-        return LogTopic("/bdfix/raw", "navbench.BeidouFix", "A Beidou position fix (deg) of one sample",
-                        (("lat_deg", np.rad2deg(rec.lat_rad), "lat_lon"), ("lon_deg", np.rad2deg(rec.lon_rad), "lat_lon")))
+        return LogTopic(
+            "/bdfix/raw",
+            "navbench.BeidouFix",
+            "A Beidou position fix (deg) of one sample",
+            (("lat_deg", np.rad2deg(rec.lat_rad), "lat_lon"), ("lon_deg", np.rad2deg(rec.lon_rad), "lat_lon")),
+        )
 
     def measurement(self, p: FixParams, nom, t, z) -> Measurement:
         r_m, r_n = earth.radii(nom.lat)
