@@ -417,8 +417,9 @@ def _drifting_ensemble(runs: int, seed: int, sigma_scale: float = 1.0, records: 
 def test_a_consistent_filter_whose_errors_last_is_not_flagged_however_far_its_share_falls():
     """Errors that last the whole run (a heading error lasts hours): the ensemble is inside its band
     at every record or at none, so the share of records in band says little; the interval of the
-    ANEES over resampled runs covers 1 for about 95 % of the seeds, the chance share falls to 0
-    where the ensemble leaves the band, and a filter whose sigma is half the truth's is flagged."""
+    ANEES over resampled runs covers 1 for about 95 % of the seeds (the percentile interval of 30
+    runs a little less), the chance share is far lower than for independent records, the line is
+    flagged about as often as the interval misses, and a filter whose sigma is half the truth's always."""
     from navbench.scoring import consistency
 
     scored = np.ones(500, bool)
@@ -427,9 +428,11 @@ def test_a_consistent_filter_whose_errors_last_is_not_flagged_however_far_its_sh
     assert set(np.unique(shares)) <= {0.0, 1.0} and 0.85 < shares.mean() < 0.99, shares.mean()
     covered = np.mean([e.average_ci[0] <= 1.0 <= e.average_ci[1] for e in ensembles])
     assert 0.88 < covered < 0.99, covered
-    outside = [e for e in ensembles if e.inside_share == 0.0]
-    assert outside and all(e.chance_share == 0.0 for e in outside)
+    assert np.mean([e.chance_share for e in ensembles]) < 0.75
     assert np.mean([e.flagged for e in ensembles]) < 0.12
+    rng = np.random.default_rng(1)
+    independent = [consistency.ensemble_nees(rng.chisquare(7, (30, 500)), 7, scored) for _ in range(10)]
+    assert all(0.85 < e.chance_share < 0.95 and abs(e.average - 1.0) < 0.05 for e in independent)
     optimistic = [consistency.ensemble_nees(_drifting_ensemble(30, seed, 0.5), 7, scored) for seed in range(20)]
     assert all(e.flagged and e.average_ci[0] > 1.0 for e in optimistic)
 
