@@ -215,8 +215,12 @@ def write_run(folder: Path, files: dict[str, bytes | Path], marker: dict, is_com
                 link_or_copy(data, tmp / name)
             else:
                 (tmp / name).write_bytes(data)
-        m = dict(marker, files=file_entries({name: (tmp / name).read_bytes() if isinstance(data, Path) else data
-                                             for name, data in files.items()}))
+        m = dict(
+            marker,
+            files=file_entries(
+                {name: (tmp / name).read_bytes() if isinstance(data, Path) else data for name, data in files.items()}
+            ),
+        )
         pending = tmp / PENDING  # not named metrics.json until the folder is in place (globs see hidden folders)
         pending.write_text(json.dumps(m, indent=2) + "\n", encoding="utf-8")
         for path in tmp.iterdir():

@@ -13,12 +13,20 @@ from typing import Annotated, Optional
 import typer
 
 ConfigArg = Annotated[Path, typer.Argument(metavar="CONFIG", help="Experiment YAML file.")]
-SetOpt = Annotated[Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE",
-                                                     help="Override a key: a.b.c=value (repeatable).")]
-GridOpt = Annotated[Optional[list[str]], typer.Option("--grid", metavar="KEY=V1,V2,...",
-                                                      help="Sweep a key over values (repeatable: every combination), "
-                                                           "as --set sweep.grid.KEY=[V1,V2,...] does.")]
-RundirArg = Annotated[Path, typer.Argument(metavar="RUNDIR", help="An experiment's runs folder, e.g. runs/paper/table2.")]
+SetOpt = Annotated[
+    Optional[list[str]], typer.Option("--set", metavar="KEY=VALUE", help="Override a key: a.b.c=value (repeatable).")
+]
+GridOpt = Annotated[
+    Optional[list[str]],
+    typer.Option(
+        "--grid",
+        metavar="KEY=V1,V2,...",
+        help="Sweep a key over values (repeatable: every combination), as --set sweep.grid.KEY=[V1,V2,...] does.",
+    ),
+]
+RundirArg = Annotated[
+    Path, typer.Argument(metavar="RUNDIR", help="An experiment's runs folder, e.g. runs/paper/table2.")
+]
 
 
 def print_version(value: bool):

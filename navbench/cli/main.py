@@ -20,12 +20,20 @@ from navbench.cli.args import (
     print_version,
 )
 
-app = typer.Typer(add_completion=True, no_args_is_help=True, pretty_exceptions_enable=False,
-                  context_settings={"help_option_names": ["-h", "--help"]})
+app = typer.Typer(
+    add_completion=True,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
 
 @app.callback()
-def main(version: Annotated[bool, typer.Option("--version", callback=print_version, is_eager=True,
-                                               help="Print the version and exit.")] = False):
+def main(
+    version: Annotated[
+        bool, typer.Option("--version", callback=print_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
+):
     """Reproduce and extend SINS/Beidou/DVL integrated navigation experiments (Gao, Zhang and
     Wang, Sensors 2014). Runs go to runs/<experiment>/ (make paper: runs/paper/<experiment>/).
 
@@ -54,36 +62,61 @@ def validate(cfg: ConfigArg, set_: SetOpt = None, grid: GridOpt = None):
     from navbench.config import fusion_rules
 
     rule, _ = fusion_rules.resolve(first.exp.fusion.rule, first.exp.sensors)
-    typer.echo(f"# resolved: fusion.rule: {first.exp.fusion.rule or 'paper_exact'}"
-               + (f" (runs as one filter: {rule})" if rule == "single" else "")
-               + f"; fusion.tick_s: {float(first.exp.fusion_tick()):g}"
-               + (" (the GCD tick of section 3.2)" if first.exp.fusion.tick_s is None else ""))
+    typer.echo(
+        f"# resolved: fusion.rule: {first.exp.fusion.rule or 'paper_exact'}"
+        + (f" (runs as one filter: {rule})" if rule == "single" else "")
+        + f"; fusion.tick_s: {float(first.exp.fusion_tick()):g}"
+        + (" (the GCD tick of section 3.2)" if first.exp.fusion.tick_s is None else "")
+    )
     over = batch_file.overridden(config.load_raw(cfg), str(cfg), set_ or [])
     if over:
         typer.echo(f"# the command line wins (docs/pipeline.md, Precedence): {'; '.join(over)}")
     unused = batch_file.unused(jobs)
     if unused:
-        typer.echo(f"# unused (validated, but no run uses them): {'; '.join(f'{k} ({why})' for k, why in unused.items())}")
-    typer.echo(f"# {total} runs = {rows} row(s) x {points} sweep point(s) x "
-               f"{'/'.join(map(str, seeds))} Monte Carlo run(s)")
+        typer.echo(
+            f"# unused (validated, but no run uses them): {'; '.join(f'{k} ({why})' for k, why in unused.items())}"
+        )
+    typer.echo(
+        f"# {total} runs = {rows} row(s) x {points} sweep point(s) x {'/'.join(map(str, seeds))} Monte Carlo run(s)"
+    )
 
 
-@app.command(epilog="Example: navbench run configs/paper/table2.yaml --set duration_s=1200 --set monte_carlo=2 "
-                     "(runs go to runs/table2+duration-s-1200-<hash>/); navbench run configs/paper/base.yaml "
-                     "--grid beidou.interval_s=0.5,2 --grid dvl.interval_s=0.1,1 --plan")
+@app.command(
+    epilog="Example: navbench run configs/paper/table2.yaml --set duration_s=1200 --set monte_carlo=2 "
+    "(runs go to runs/table2+duration-s-1200-<hash>/); navbench run configs/paper/base.yaml "
+    "--grid beidou.interval_s=0.5,2 --grid dvl.interval_s=0.1,1 --plan"
+)
 def run(
-    cfgs: Annotated[list[Path], typer.Argument(metavar="CONFIG", help="Experiment YAML file(s); one batch runs them all.")],
+    cfgs: Annotated[
+        list[Path], typer.Argument(metavar="CONFIG", help="Experiment YAML file(s); one batch runs them all.")
+    ],
     set_: SetOpt = None,
     grid: GridOpt = None,
-    plan: Annotated[bool, typer.Option("--plan", help="Print each run, its folder and whether it is done; run nothing.")] = False,
-    out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Runs folder: runs go to OUT/<experiment>[+<overrides>]/<run-id>/.")] = Path("runs"),
-    executor: Annotated[str, typer.Option(help="local: a dask LocalCluster on 127.0.0.1; serial: in this process.")] = "local",
-    workers: Annotated[Optional[int], typer.Option(help="Worker processes of the local cluster (default: the cores).")] = None,
+    plan: Annotated[
+        bool, typer.Option("--plan", help="Print each run, its folder and whether it is done; run nothing.")
+    ] = False,
+    out: Annotated[
+        Path,
+        typer.Option("--out", metavar="DIR", help="Runs folder: runs go to OUT/<experiment>[+<overrides>]/<run-id>/."),
+    ] = Path("runs"),
+    executor: Annotated[
+        str, typer.Option(help="local: a dask LocalCluster on 127.0.0.1; serial: in this process.")
+    ] = "local",
+    workers: Annotated[
+        Optional[int], typer.Option(help="Worker processes of the local cluster (default: the cores).")
+    ] = None,
     scheduler: Annotated[Optional[str], typer.Option(help="Use the dask cluster at tcp://HOST:PORT.")] = None,
     reuse: Annotated[bool, typer.Option(help="Copy a run done under another experiment with the same config.")] = True,
-    no_worker_timeout_s: Annotated[float, typer.Option(help="Stop when no dask worker lives for this long (s).")] = 60.0,
-    batch: Annotated[Optional[int], typer.Option(help="Runs of one compile structure fused per vmapped call "
-                                                 "(default 1: one at a time; 4 is about a quarter faster per run for large Monte Carlo batches, to rounding, docs/performance.md).")] = None,
+    no_worker_timeout_s: Annotated[
+        float, typer.Option(help="Stop when no dask worker lives for this long (s).")
+    ] = 60.0,
+    batch: Annotated[
+        Optional[int],
+        typer.Option(
+            help="Runs of one compile structure fused per vmapped call "
+            "(default 1: one at a time; 4 is about a quarter faster per run for large Monte Carlo batches, to rounding, docs/performance.md)."
+        ),
+    ] = None,
 ):
     """Run every row x sweep point x Monte Carlo run not yet complete, then print the tables.
     Exit status: 0 all complete, 1 some run failed, 2 bad input (config, option, scheduler),
@@ -103,8 +136,9 @@ def run(
     if plan:
         _print_plan(tasks, runs.plan_status(tasks, reuse))
         return
-    result = _run_batch(tasks, out, "dask" if scheduler else executor, workers, scheduler, reuse,
-                        no_worker_timeout_s, batch)
+    result = _run_batch(
+        tasks, out, "dask" if scheduler else executor, workers, scheduler, reuse, no_worker_timeout_s, batch
+    )
     if result.failed:
         raise typer.Exit(1)
 
@@ -122,8 +156,9 @@ def _check_run_options(executor: str, workers, batch, no_worker_timeout_s: float
         fail(f"--batch: must be an integer from 1 to 100000, got {batch}")
     if not math.isfinite(no_worker_timeout_s) or no_worker_timeout_s <= 0:
         fail(f"--no-worker-timeout-s: must be a finite number > 0, got {no_worker_timeout_s}")
-    if scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}",
-                                                  scheduler):
+    if scheduler is not None and not re.fullmatch(
+        r"(tcp|tls)://[A-Za-z0-9.\-]+:\d{1,5}|(tcp|tls)://\[[0-9a-fA-F:]+\]:\d{1,5}", scheduler
+    ):
         fail(f"--scheduler: expected tcp://HOST:PORT, got {scheduler!r}")
 
 
@@ -136,8 +171,16 @@ def _run_batch(tasks, out: Path, executor: str, workers, scheduler, reuse: bool,
 
     with interrupts.handled():  # the first SIGINT / SIGTERM stops the batch; later ones wait for its line
         try:
-            result = executors.run_batch(tasks, executor, workers, scheduler, RichProgress(), reuse,
-                                         no_worker_timeout_s=no_worker_timeout_s, batch=batch)
+            result = executors.run_batch(
+                tasks,
+                executor,
+                workers,
+                scheduler,
+                RichProgress(),
+                reuse,
+                no_worker_timeout_s=no_worker_timeout_s,
+                batch=batch,
+            )
         except dask_batch.SchedulerUnreachable as exc:
             fail(str(exc))
         except store.StoreError as exc:
@@ -183,14 +226,18 @@ def _print_plan(tasks, status: list[str]) -> None:
 
     typer.echo("| Experiment | Row | Point | Filter | Run | Status | Folder |\n|---|---|---|---|---|---|---|")
     for t, s in zip(tasks, status):
-        typer.echo(f"| {t.exp.name} | {t.exp.row or '-'} | {sweep_points.label(t.point) or '-'} | {t.exp.filter.kind} | "
-                   f"{t.run_index} | {s} | {t.folder} |")
+        typer.echo(
+            f"| {t.exp.name} | {t.exp.row or '-'} | {sweep_points.label(t.point) or '-'} | {t.exp.filter.kind} | "
+            f"{t.run_index} | {s} | {t.folder} |"
+        )
     typer.echo()
     for folder, t in {t.folder.parent: t for t in tasks}.items():
         typer.echo(f"{folder}: overrides {' '.join(t.overrides) or 'none'}")
     counts = {s: status.count(s) for s in ("done", "kept", "copy", "run")}
-    typer.echo(f"\n{len(tasks)} runs: {counts['done']} done, {counts['kept']} kept aside (renamed back, not run), "
-               f"{counts['copy']} copied from identical runs, {counts['run']} to run (nothing was run: --plan)")
+    typer.echo(
+        f"\n{len(tasks)} runs: {counts['done']} done, {counts['kept']} kept aside (renamed back, not run), "
+        f"{counts['copy']} copied from identical runs, {counts['run']} to run (nothing was run: --plan)"
+    )
 
 
 def _check_rundir(rundir: Path) -> None:
@@ -226,12 +273,24 @@ def _check_rundir(rundir: Path) -> None:
 def table(
     rundir: RundirArg,
     fmt: Annotated[str, typer.Option("--format", metavar="md|csv|latex", help="md, csv or latex.")] = "md",
-    columns: Annotated[str, typer.Option(metavar="short|all|KEY,...", help="LaTeX: 'short' (default, fits a page) "
-                                         "leaves out mean abs and RMSE; 'all' keeps them; metrics.json keys "
-                                         "(cep95_m,max_heading_error_deg): add each one's mean and std.")] = "short",
-    consistency: Annotated[bool, typer.Option("--consistency", help="Add the mean NEES of the 7 and 17 states and "
-                                              "the mean NIS of each sensor, with their 95 % chi-square bands; md: "
-                                              "and the ensemble NEES / NIS and normalised errors across the runs.")] = False,
+    columns: Annotated[
+        str,
+        typer.Option(
+            metavar="short|all|KEY,...",
+            help="LaTeX: 'short' (default, fits a page) "
+            "leaves out mean abs and RMSE; 'all' keeps them; metrics.json keys "
+            "(cep95_m,max_heading_error_deg): add each one's mean and std.",
+        ),
+    ] = "short",
+    consistency: Annotated[
+        bool,
+        typer.Option(
+            "--consistency",
+            help="Add the mean NEES of the 7 and 17 states and "
+            "the mean NIS of each sensor, with their 95 % chi-square bands; md: "
+            "and the ensemble NEES / NIS and normalised errors across the runs.",
+        ),
+    ] = False,
 ):
     """The paper-layout table (maximal north/east/position errors, Monte Carlo statistics); the
     notes flag the lines whose runs' NEES leaves its 95 % band."""
@@ -253,11 +312,22 @@ def table(
 @app.command(epilog="Example: navbench plot runs/paper/table3; navbench plot runs/a --compare runs/b --out cmp")
 def plot(
     rundir: RundirArg,
-    out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Figures folder (default RUNDIR/figures).")] = None,
-    compare_with: Annotated[Optional[Path], typer.Option("--compare", metavar="RUNDIR_B",
-                                                         help="Overlay the errors of RUNDIR_B on RUNDIR's (compare.png/svg).")] = None,
-    consistency: Annotated[bool, typer.Option("--consistency", help="Also consistency.png/svg: the ensemble NEES and "
-                                              "NIS of each line against time with their 95 % bands.")] = False,
+    out: Annotated[
+        Optional[Path], typer.Option("--out", metavar="DIR", help="Figures folder (default RUNDIR/figures).")
+    ] = None,
+    compare_with: Annotated[
+        Optional[Path],
+        typer.Option(
+            "--compare", metavar="RUNDIR_B", help="Overlay the errors of RUNDIR_B on RUNDIR's (compare.png/svg)."
+        ),
+    ] = None,
+    consistency: Annotated[
+        bool,
+        typer.Option(
+            "--consistency",
+            help="Also consistency.png/svg: the ensemble NEES and NIS of each line against time with their 95 % bands.",
+        ),
+    ] = False,
 ):
     """Track (Figure 4), errors over time with Monte Carlo bands (Figures 5, 6), sweep figure; PNG and SVG."""
     from navbench.report import figures
@@ -267,30 +337,45 @@ def plot(
     if compare_with is not None:
         _check_rundir(compare_with)
     try:  # every series is read before the figures' folder is made
-        paths = (figures.plot_experiment(rundir, out, consistency=consistency) if compare_with is None
-                 else figures.plot_compare(rundir, compare_with, out))
+        paths = (
+            figures.plot_experiment(rundir, out, consistency=consistency)
+            if compare_with is None
+            else figures.plot_compare(rundir, compare_with, out)
+        )
     except (FileNotFoundError, ValueError) as exc:
         fail(str(exc))
     for path in paths:
         typer.echo(f"wrote {path}")
 
 
-app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim --set duration_s=1200 --run-index 3")(data_commands.simulate)
+app.command(epilog="Example: navbench simulate configs/paper/base.yaml --out sim --set duration_s=1200 --run-index 3")(
+    data_commands.simulate
+)
 app.command("ls", epilog="Example: navbench ls runs/paper")(data_commands.ls)
 app.command(epilog="Example: navbench prune runs (then navbench prune runs --yes)")(data_commands.prune)
 app.command(epilog="Example: navbench compare runs/paper/table3::EKF runs/paper/table3::CKF")(data_commands.compare)
 app.add_typer(import_commands.import_app, name="import")
 app.add_typer(import_commands.export_app, name="export")
-app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(data_commands.golden)
+app.command(epilog="Example: navbench golden runs/paper/table2 runs/paper/table3 --against tests/golden/paper.json")(
+    data_commands.golden
+)
 
 
 @app.command(epilog="Example: navbench view runs/paper/table3/ekf_r000 --web")
 def view(
     run_dir: Annotated[Path, typer.Argument(metavar="RUN", help="Run folder (holding log.rrd) or an .rrd file.")],
-    web: Annotated[bool, typer.Option("--web", help="Serve the web viewer on 127.0.0.1 instead of opening a window.")] = False,
-    port: Annotated[Optional[int], typer.Option(help="HTTP port of the web viewer (with --web; default: a free port).")] = None,
-    grpc_port: Annotated[Optional[int], typer.Option(help="Port of the viewer's gRPC server, which serves --web's page "
-                                                          "the recording (default: a free port).")] = None,
+    web: Annotated[
+        bool, typer.Option("--web", help="Serve the web viewer on 127.0.0.1 instead of opening a window.")
+    ] = False,
+    port: Annotated[
+        Optional[int], typer.Option(help="HTTP port of the web viewer (with --web; default: a free port).")
+    ] = None,
+    grpc_port: Annotated[
+        Optional[int],
+        typer.Option(
+            help="Port of the viewer's gRPC server, which serves --web's page the recording (default: a free port)."
+        ),
+    ] = None,
 ):
     """Open a run's Rerun recording (RUN/log.rrd) in the Rerun viewer, its servers on 127.0.0.1
     and Rerun's analytics off; --web prints its address once it is up. SIGTERM and Ctrl-C stop it."""
@@ -299,7 +384,9 @@ def view(
 
     rrd = run_dir / "log.rrd" if run_dir.is_dir() else run_dir
     if not rrd.is_file():
-        fail(f"{rrd}: no Rerun recording (only run 0 of each row and point is logged unless log.runs: all; or the run had log.rerun: false)")
+        fail(
+            f"{rrd}: no Rerun recording (only run 0 of each row and point is logged unless log.runs: all; or the run had log.rerun: false)"
+        )
     try:
         port, grpc_port = viewer.ports(web, port, grpc_port)
     except ValueError as exc:
@@ -309,9 +396,12 @@ def view(
             with viewer.running(rrd, web, port, grpc_port) as proc:
                 if web:
                     typer.echo(f"serving {rrd} at {viewer.url(port, grpc_port)} (Ctrl-C to stop)", err=True)
-                    typer.echo(f"ports: web viewer {port}, gRPC {grpc_port}; from another machine forward both "
-                               f"(ssh -L {port}:127.0.0.1:{port} -L {grpc_port}:127.0.0.1:{grpc_port} HOST) "
-                               "and open the same address", err=True)
+                    typer.echo(
+                        f"ports: web viewer {port}, gRPC {grpc_port}; from another machine forward both "
+                        f"(ssh -L {port}:127.0.0.1:{port} -L {grpc_port}:127.0.0.1:{grpc_port} HOST) "
+                        "and open the same address",
+                        err=True,
+                    )
                 code = proc.wait()
         except viewer.ViewerError as exc:
             fail(str(exc), 1)

@@ -31,8 +31,14 @@ class RichProgress(NoProgress):
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
         self.console = Console(stderr=True)
-        self.bar = Progress(TextColumn("{task.fields[counts]}"), BarColumn(), TimeElapsedColumn(),
-                            TextColumn("ETA {task.fields[eta]}"), console=self.console, transient=False)
+        self.bar = Progress(
+            TextColumn("{task.fields[counts]}"),
+            BarColumn(),
+            TimeElapsedColumn(),
+            TextColumn("ETA {task.fields[eta]}"),
+            console=self.console,
+            transient=False,
+        )
         self.task, self.total, self.t0 = None, 0, 0.0
 
     def start(self, total, note=""):
@@ -47,8 +53,12 @@ class RichProgress(NoProgress):
     def update(self, done, failed, running):
         if self.task is None:
             return
-        self.bar.update(self.task, completed=done + failed, counts=counts_text(done, failed, running, self.total),
-                        eta=eta_text(time.monotonic() - self.t0, done + failed, self.total))
+        self.bar.update(
+            self.task,
+            completed=done + failed,
+            counts=counts_text(done, failed, running, self.total),
+            eta=eta_text(time.monotonic() - self.t0, done + failed, self.total),
+        )
 
     def message(self, text):
         self.console.print(text)

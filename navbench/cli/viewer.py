@@ -43,7 +43,8 @@ class ViewerError(Exception):
 def no_display() -> bool:
     """Linux without an X11 or Wayland display, where the native viewer cannot open a window."""
     return sys.platform.startswith("linux") and not any(
-        os.environ.get(k) for k in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"))
+        os.environ.get(k) for k in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET")
+    )
 
 
 def free_ports(n: int, taken: set[int] = frozenset()) -> list[int]:
@@ -87,8 +88,10 @@ def ports(web: bool, port: int | None, grpc_port: int | None) -> tuple[int, int]
         if value is not None and (web or name == "--grpc-port") and in_use(value):
             raise ValueError(f"{name} {value}: in use on {HOST} (leave {name} out for a free port)")
     if not web and no_display():
-        raise ValueError("no display (DISPLAY and WAYLAND_DISPLAY are unset) for the viewer's window: "
-                         "use navbench view RUN --web and open its address in a browser")
+        raise ValueError(
+            "no display (DISPLAY and WAYLAND_DISPLAY are unset) for the viewer's window: "
+            "use navbench view RUN --web and open its address in a browser"
+        )
     free = iter(free_ports(2, {port, grpc_port} - {None}))
     return port or next(free), grpc_port or next(free)
 
@@ -162,19 +165,21 @@ def _wait_up(proc: subprocess.Popen, relay: _Relay, pair: tuple[int, int], timeo
     t0 = time.monotonic()
     while not all(_accepts(p) for p in pair):
         if proc.poll() is not None:
-            raise ViewerError(f"the Rerun viewer exited (status {proc.returncode}) before it was up: "
-                              f"{relay.cause()}")
+            raise ViewerError(f"the Rerun viewer exited (status {proc.returncode}) before it was up: {relay.cause()}")
         if time.monotonic() - t0 > timeout_s:
-            raise ViewerError(f"the Rerun viewer did not accept connections on {HOST} ports "
-                              f"{pair[0]} and {pair[1]} within {timeout_s:g} s")
+            raise ViewerError(
+                f"the Rerun viewer did not accept connections on {HOST} ports "
+                f"{pair[0]} and {pair[1]} within {timeout_s:g} s"
+            )
         time.sleep(0.05)
     relay.go_live()
 
 
 def _analytics_off(env: dict[str, str]) -> None:
     """`rerun analytics disable` in env's XDG_CONFIG_HOME."""
-    done = subprocess.run([rerun_executable(), "analytics", "disable"], env=env, capture_output=True,
-                          text=True, timeout=60)
+    done = subprocess.run(
+        [rerun_executable(), "analytics", "disable"], env=env, capture_output=True, text=True, timeout=60
+    )
     if done.returncode != 0:
         said = (done.stderr or done.stdout).strip().splitlines() or ["no output"]
         raise ViewerError(f"rerun analytics disable exited with status {done.returncode}: {said[-1]}")
@@ -189,8 +194,9 @@ def running(rrd: Path, web: bool, port: int, grpc_port: int, timeout_s: float = 
         try:
             if web:
                 _analytics_off(env)
-            proc = subprocess.Popen(command(rrd, web, port, grpc_port), env=env,
-                                    stderr=subprocess.PIPE if web else None, text=True)
+            proc = subprocess.Popen(
+                command(rrd, web, port, grpc_port), env=env, stderr=subprocess.PIPE if web else None, text=True
+            )
         except OSError as exc:
             raise ViewerError(f"cannot start the Rerun CLI ({rerun_executable()}): {exc.strerror or exc}") from None
         except subprocess.TimeoutExpired:

@@ -22,7 +22,9 @@ class DrawnOutage(Section):
     @model_validator(mode="after")
     def _ordered(self):
         if self.start_to_s < self.start_from_s:
-            raise KeyedError("start_to_s", f"must be at least start_from_s ({self.start_from_s}), got {self.start_to_s}")
+            raise KeyedError(
+                "start_to_s", f"must be at least start_from_s ({self.start_from_s}), got {self.start_to_s}"
+            )
         return self
 
 
@@ -41,7 +43,9 @@ class Stream(Section):
 
     def _unused(self, key: str, value) -> bool:
         """No drawn_outage, a zero lever_arm_m or clock_offset_s (config.base.Section._unused)."""
-        return (key == "drawn_outage" and value is None) or (key in ("lever_arm_m", "clock_offset_s") and not np.any(value))
+        return (key == "drawn_outage" and value is None) or (
+            key in ("lever_arm_m", "clock_offset_s") and not np.any(value)
+        )
 
     @model_validator(mode="after")
     def _sampling(self):
@@ -164,8 +168,6 @@ class Dvl(Stream):
     def scale_factor(self) -> float:
         """dC (dimensionless)."""
         return self.scale_factor_ppm * 1e-6
-
-
 
 
 class BeidouFix(Stream):

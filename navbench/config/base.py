@@ -41,7 +41,6 @@ class KeyedError(ValueError):
         self.key, self.msg = key, msg
 
 
-
 class Section(BaseModel):
     """Base of every config section: unknown keys, type coercion from strings and non-finite
     numbers (inf, nan) in any float field are refused."""
@@ -57,4 +56,3 @@ class Section(BaseModel):
     @model_serializer(mode="wrap")
     def _without_unused_keys(self, handler):
         return {k: v for k, v in handler(self).items() if not self._unused(k, v)}
-

@@ -30,13 +30,15 @@ class _StrictLoader(yaml.SafeLoader):
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
-            raise yaml.MarkedYAMLError(problem=f"aliases (*{event.anchor}) are not allowed in a config",
-                                       problem_mark=event.start_mark)
+            raise yaml.MarkedYAMLError(
+                problem=f"aliases (*{event.anchor}) are not allowed in a config", problem_mark=event.start_mark
+            )
         self._depth = getattr(self, "_depth", 0) + 1
         try:
             if self._depth > MAX_DEPTH:
-                raise yaml.MarkedYAMLError(problem=f"nested deeper than {MAX_DEPTH} levels",
-                                           problem_mark=self.peek_event().start_mark)
+                raise yaml.MarkedYAMLError(
+                    problem=f"nested deeper than {MAX_DEPTH} levels", problem_mark=self.peek_event().start_mark
+                )
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -91,7 +93,9 @@ def _read_yaml(path: Path, seen: tuple[Path, ...] = ()) -> dict:
         raise ConfigError(f"{path}: the top level must be a mapping of keys")
     track = data.get("trajectory")
     for section in (data, track if isinstance(track, dict) else {}):
-        if isinstance(section.get("recording"), str):  # a recording folder (replayed, or a track) is relative to its file
+        if isinstance(
+            section.get("recording"), str
+        ):  # a recording folder (replayed, or a track) is relative to its file
             section["recording"] = str(path.parent / section["recording"])
     grid = data.get("sweep", {}).get("grid") if isinstance(data.get("sweep"), dict) else None
     for key in ("recording", "trajectory.recording"):
@@ -126,7 +130,7 @@ def set_key(data: dict, path: str, value: Any, where: str) -> dict:
         last = i == len(keys) - 1
         if isinstance(node, list):
             if not key.isdigit() or int(key) >= len(node):
-                raise ConfigError(f"{where}: {'.'.join(keys[:i + 1])}: no such list item")
+                raise ConfigError(f"{where}: {'.'.join(keys[: i + 1])}: no such list item")
             key = int(key)
         elif not isinstance(node, dict):
             raise ConfigError(f"{where}: {'.'.join(keys[:i])}: is not a section")

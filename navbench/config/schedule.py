@@ -49,8 +49,9 @@ def gcd(values: dict[str, float]) -> Fraction:
     return g
 
 
-def fusion_tick(sins_interval_s: float, imu_interval: Fraction, streams: dict[str, tuple[float, float]],
-                tick_s: float | None = None) -> Fraction:
+def fusion_tick(
+    sins_interval_s: float, imu_interval: Fraction, streams: dict[str, tuple[float, float]], tick_s: float | None = None
+) -> Fraction:
     """The fusion tick: GCD of the SINS interval and each stream's (interval, phase), or the
     given tick_s (the "conventional" coarser subdivision), which must be a multiple of the
     IMU interval like the GCD."""
@@ -61,7 +62,9 @@ def fusion_tick(sins_interval_s: float, imu_interval: Fraction, streams: dict[st
     tick = gcd(values) if tick_s is None else exact(tick_s, "fusion.tick_s")
     if (tick / imu_interval).denominator != 1:
         keys = "fusion.tick_s" if tick_s is not None else ", ".join(f"{k}={v:g}" for k, v in values.items() if v != 0)
-        raise ScheduleError(keys, f"the fusion tick {float(tick):g} s is not a multiple of the IMU interval {float(imu_interval):g} s")
+        raise ScheduleError(
+            keys, f"the fusion tick {float(tick):g} s is not a multiple of the IMU interval {float(imu_interval):g} s"
+        )
     return tick
 
 
@@ -85,8 +88,12 @@ def case_counts(flags: dict[str, np.ndarray], n_ticks: int) -> dict[str, int]:
     sensors that sampled together: sampled_<key>[+<key>...], sampled_none."""
     no_sample = np.zeros(n_ticks, bool)
     bd, dv = (np.asarray(flags.get(key, no_sample), bool) for key in PAPER_SENSORS)
-    out = {CASES[0]: int(np.sum(bd & ~dv)), CASES[1]: int(np.sum(~bd & dv)),
-           CASES[2]: int(np.sum(bd & dv)), CASES[3]: int(np.sum(~bd & ~dv))}
+    out = {
+        CASES[0]: int(np.sum(bd & ~dv)),
+        CASES[1]: int(np.sum(~bd & dv)),
+        CASES[2]: int(np.sum(bd & dv)),
+        CASES[3]: int(np.sum(~bd & ~dv)),
+    }
     if set(flags) <= set(PAPER_SENSORS):
         return out
     keys = list(flags)

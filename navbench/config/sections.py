@@ -77,8 +77,9 @@ class Trajectory(Section):
         table_1 = ("start_lat_deg", "start_lon_deg", "pitch", "roll", "heading", "segments")
         for key in table_1 if self.recording is None else ():
             if getattr(self, key) is None:
-                raise KeyedError(key, "required key is missing (or name a recording: folder whose reference.csv is "
-                                      "the track)")
+                raise KeyedError(
+                    key, "required key is missing (or name a recording: folder whose reference.csv is the track)"
+                )
         return self
 
     @model_validator(mode="after")
@@ -86,15 +87,21 @@ class Trajectory(Section):
         if self.recording is not None:  # the track's speed and attitude are checked with its reference (tracks)
             return self
         if abs(self.pitch.mean_deg) + abs(self.pitch.amplitude_deg) >= 90.0:
-            raise KeyedError("pitch.amplitude_deg", "|mean_deg| + |amplitude_deg| must be below 90 deg (the Euler angles "
-                                                     f"are singular at +-90 deg of pitch), got {self.pitch.mean_deg} and "
-                                                     f"{self.pitch.amplitude_deg}")
+            raise KeyedError(
+                "pitch.amplitude_deg",
+                "|mean_deg| + |amplitude_deg| must be below 90 deg (the Euler angles "
+                f"are singular at +-90 deg of pitch), got {self.pitch.mean_deg} and "
+                f"{self.pitch.amplitude_deg}",
+            )
         v = np.zeros(2)
         for i, s in enumerate(self.segments):  # the speed is largest at a segment's end (velocity is linear in it)
             v = v + (s.end_s - s.start_s) * np.array([s.accel_east_mps2, s.accel_north_mps2])
             if np.hypot(*v) > MAX_SPEED_MPS:
-                raise KeyedError(f"segments.{i}", f"the speed reaches {np.hypot(*v):.4g} m/s at end_s ({s.end_s} s), "
-                                                   f"above {MAX_SPEED_MPS:g} m/s (a surface vehicle)")
+                raise KeyedError(
+                    f"segments.{i}",
+                    f"the speed reaches {np.hypot(*v):.4g} m/s at end_s ({s.end_s} s), "
+                    f"above {MAX_SPEED_MPS:g} m/s (a surface vehicle)",
+                )
         return self
 
 
@@ -132,7 +139,8 @@ class Imu(Section):
             gyro_instability_radps=np.asarray(self.gyro_bias_instability_deg_per_h) * DEG / 3600.0,
             gyro_instability_tau_s=self.gyro_bias_instability_tau_s,
             accel_instability_mps2=np.asarray(self.accel_bias_instability_g0) * g0_mps2,
-            accel_instability_tau_s=self.accel_bias_instability_tau_s)
+            accel_instability_tau_s=self.accel_bias_instability_tau_s,
+        )
 
 
 class ImuSI(NamedTuple):
@@ -309,5 +317,3 @@ class Log(Section):
     rate_hz: PositiveFloat = 0.2
     raw_rate_hz: Optional[Annotated[PositiveFloat, Field(le=1e6)]] = 1.0  # 1e6: the schedule's 1e-6 s, every sample
     runs: Literal["first", "all", "none"] = "first"
-
-

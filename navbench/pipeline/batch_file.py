@@ -110,9 +110,14 @@ def grid_override(assignment: str) -> tuple[str, list, str]:
     path, raw = files.split_assignment(assignment, "--grid", "V1,V2,...")
     items = [item.strip() for item in raw.split(",")]
     if not all(items):
-        raise ConfigError(f"--grid {assignment}: {'no values' if items == [''] else 'an empty value'} "
-                          f"(expected KEY=V1,V2,...)")
-    return f"sweep.grid.{path}", [files.parse_yaml(item, f"--grid {path}") for item in items], f"sweep.grid.{path}=[{','.join(items)}]"
+        raise ConfigError(
+            f"--grid {assignment}: {'no values' if items == [''] else 'an empty value'} (expected KEY=V1,V2,...)"
+        )
+    return (
+        f"sweep.grid.{path}",
+        [files.parse_yaml(item, f"--grid {path}") for item in items],
+        f"sweep.grid.{path}=[{','.join(items)}]",
+    )
 
 
 def command_line(overrides=(), grid=()) -> list[str]:
@@ -215,14 +220,18 @@ def _same_run(source: str, sets: list[tuple[str, Any, str]], a: tuple, b: tuple)
     if name_a != name_b:
         path, _, assignment = next((s for s in sets if _sets(keys_a, s[0]) or _sets(keys_b, s[0])), sets[0])
         row = i if _sets(keys_a, path) else j
-        return ConfigError(f"{source}: --set {assignment} would make rows {name_a!r} and {name_b!r} one run "
-                           f"({path} is set by the rows, and --set wins over a row): set one row's key instead "
-                           f"(--set rows.{row}.{path}=...)")
+        return ConfigError(
+            f"{source}: --set {assignment} would make rows {name_a!r} and {name_b!r} one run "
+            f"({path} is set by the rows, and --set wins over a row): set one row's key instead "
+            f"(--set rows.{row}.{path}=...)"
+        )
     path, _, assignment = next((s for s in sets if any(_overlap(k, s[0]) for k in point_a)), sets[0])
     row = f" of row {name_a!r}" if name_a else ""
-    return ConfigError(f"{source}: --set {assignment} would make sweep points {sweep_points.label(point_a)} and "
-                       f"{sweep_points.label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
-                       f"change the sweep in the file, or drop it with --set sweep=null")
+    return ConfigError(
+        f"{source}: --set {assignment} would make sweep points {sweep_points.label(point_a)} and "
+        f"{sweep_points.label(point_b)}{row} one run ({path} is swept, and --set wins over a sweep point): "
+        f"change the sweep in the file, or drop it with --set sweep=null"
+    )
 
 
 def _split(data: dict, source: str, overrides, grid=()) -> tuple[dict, list[tuple[str, Any, str]], dict[str, str]]:
@@ -256,9 +265,14 @@ def overridden(data: dict, source: str, overrides) -> list[str]:
     swept = [key for part in ("grid", "zip") for key in ((data.get("sweep") or {}).get(part) or {})]
     out = []
     for path, _, assignment in sets:
-        rows = [row["name"] for row in data.get("rows") or []
-                if _sets({k: v for k, v in row.items() if k not in ROW_KEYS}, path)]
-        over = ([f"row{'s' * (len(rows) > 1)} {', '.join(map(repr, rows))}"] if rows else []) + (["the sweep"] if any(_overlap(k, path) for k in swept) else [])
+        rows = [
+            row["name"]
+            for row in data.get("rows") or []
+            if _sets({k: v for k, v in row.items() if k not in ROW_KEYS}, path)
+        ]
+        over = ([f"row{'s' * (len(rows) > 1)} {', '.join(map(repr, rows))}"] if rows else []) + (
+            ["the sweep"] if any(_overlap(k, path) for k in swept) else []
+        )
         if over:
             out.append(f"--set {assignment} (over {' and '.join(over)})")
     return out
@@ -293,8 +307,10 @@ def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] =
     n_points = batch.sweep.size() if batch.sweep else 1
     if len(rows) * n_points * batch.monte_carlo > MAX_RUNS:
         key = "sweep" if n_points > 1 else "monte_carlo"
-        raise ConfigError(f"{source}: {key}: {len(rows)} row(s) x {n_points} point(s) x {batch.monte_carlo} "
-                          f"runs exceed the maximum of {MAX_RUNS:,} runs of one batch")
+        raise ConfigError(
+            f"{source}: {key}: {len(rows)} row(s) x {n_points} point(s) x {batch.monte_carlo} "
+            f"runs exceed the maximum of {MAX_RUNS:,} runs of one batch"
+        )
     points = batch.sweep.points() if batch.sweep else [{}]
     paper = None
     if batch.paper is not None:

@@ -22,7 +22,13 @@ class SchedulerUnreachable(BatchStopped):
     """--scheduler names no scheduler that answers (or is malformed)."""
 
 
-QUIET_LOGGERS = ("distributed", "distributed.client", "distributed.gc", "tornado", "tornado.application")  # dask's defaults
+QUIET_LOGGERS = (
+    "distributed",
+    "distributed.client",
+    "distributed.gc",
+    "tornado",
+    "tornado.application",
+)  # dask's defaults
 
 
 def connect(scheduler: str | None, workers: int | None, connect_timeout_s: float):
@@ -39,14 +45,21 @@ def connect(scheduler: str | None, workers: int | None, connect_timeout_s: float
             logging.getLogger(name).setLevel(logging.CRITICAL + 1)
     if not scheduler:
         os.environ.setdefault("DASK_LOGGING", repr(dict.fromkeys(QUIET_LOGGERS, "critical")))
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+            silence_logs=logging.CRITICAL,
+        )
         return cluster, Client(cluster)
     try:
         return None, Client(scheduler, timeout=f"{connect_timeout_s}s")
     except (OSError, TimeoutError, ValueError) as exc:
-        raise SchedulerUnreachable(f"--scheduler {scheduler}: no dask scheduler answered within "
-                                   f"{connect_timeout_s:g} s ({type(exc).__name__})") from None
+        raise SchedulerUnreachable(
+            f"--scheduler {scheduler}: no dask scheduler answered within {connect_timeout_s:g} s ({type(exc).__name__})"
+        ) from None
 
 
 def _lost(client) -> bool:
@@ -141,15 +154,19 @@ def run(chunked, finished, state, progress, connection, scheduler, cache_dir, no
                 last_poll = time.monotonic()
                 try:
                     nthreads = client.nthreads()
-                    state["running"] = sum(sum(sorted((keys[k] for k in ks if k in keys), reverse=True)[:nthreads.get(w, 1)])
-                                           for w, ks in client.processing().items())
+                    state["running"] = sum(
+                        sum(sorted((keys[k] for k in ks if k in keys), reverse=True)[: nthreads.get(w, 1)])
+                        for w, ks in client.processing().items()
+                    )
                 except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
                     nthreads = {"?": 1}
                 if nthreads:
                     workers_seen = last_poll
                 elif last_poll - workers_seen > no_worker_timeout_s:
-                    raise BatchStopped(f"no live dask worker at {where} for {no_worker_timeout_s:g} s: "
-                                       f"{sum(map(len, futures.values()))} run(s) left not done")
+                    raise BatchStopped(
+                        f"no live dask worker at {where} for {no_worker_timeout_s:g} s: "
+                        f"{sum(map(len, futures.values()))} run(s) left not done"
+                    )
                 progress.update(state["done"], state["failed"], state["running"])
         state["running"] = 0
         progress.update(state["done"], state["failed"], 0)

@@ -69,8 +69,13 @@ class IdealInputs:
 
     @classmethod
     def of(cls, exp: Experiment, motion: Motion) -> IdealInputs:
-        return cls(json.dumps(exp.trajectory.model_dump(mode="json")), exp.imu.rate_hz, exp.duration_s,
-                   exp.earth.g0_mps2, motion)
+        return cls(
+            json.dumps(exp.trajectory.model_dump(mode="json")),
+            exp.imu.rate_hz,
+            exp.duration_s,
+            exp.earth.g0_mps2,
+            motion,
+        )
 
 
 @functools.lru_cache(maxsize=1)  # one trajectory at a time (about 60 MB for the paper's run)
@@ -105,8 +110,15 @@ def compute(exp: Experiment, run_index: int, point: dict | None = None, fused=No
         fused = (s, run_experiment(exp, run_index, motion, s), 0.0)
     s, result, t_fused = fused
     t0 -= t_fused
-    out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,
-           "run_id": run_id(exp, run_index, point), "point": point or {}, "config_key": config_key(exp)}
+    out = {
+        "experiment": exp.name,
+        "row": exp.row,
+        "run_index": run_index,
+        "seed": exp.seed,
+        "run_id": run_id(exp, run_index, point),
+        "point": point or {},
+        "config_key": config_key(exp),
+    }
     from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log, log.runs), written then read back
 
     # a diverged run's overflows and NaNs are its numbers (it is marked diverged; float32 gives
@@ -126,8 +138,9 @@ def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None =
     """compute() one run and write its folder (replacing whatever is there), with its provenance
     (in this process, alone); returns metrics.json."""
     marker, files = compute(exp, run_index, point)
-    marker["provenance"] = provenance.of_run(provenance.batch("serial", 1, 1), provenance.host(),
-                                             {"chunk_runs": 1, "chunk_position": 0})
+    marker["provenance"] = provenance.of_run(
+        provenance.batch("serial", 1, 1), provenance.host(), {"chunk_runs": 1, "chunk_position": 0}
+    )
     store.write_run(Path(out_dir), files, marker, is_complete=lambda folder: False)
     return json.loads((Path(out_dir) / store.MARKER).read_text())
 

@@ -66,8 +66,10 @@ class BatchResult:
             parts.append(f"{len(self.damaged)} damaged and redone")
         if self.interrupted or self.stopped:
             on_disk = sum(is_complete(t) for t in self.tasks)
-            parts.append(f"{'interrupted' if self.interrupted else 'stopped'}: {on_disk} of {len(self.tasks)} "
-                         f"complete on disk, {len(self.tasks) - on_disk} left")
+            parts.append(
+                f"{'interrupted' if self.interrupted else 'stopped'}: {on_disk} of {len(self.tasks)} "
+                f"complete on disk, {len(self.tasks) - on_disk} left"
+            )
         return ", ".join(parts)
 
 
@@ -84,9 +86,18 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
-def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = None, scheduler: str | None = None,
-              progress: NoProgress | None = None, reuse: bool = True, cache_dir: str | None = "default",
-              no_worker_timeout_s: float = 60.0, connect_timeout_s: float = 10.0, batch: int | None = None) -> BatchResult:
+def run_batch(
+    tasks: list[Task],
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: NoProgress | None = None,
+    reuse: bool = True,
+    cache_dir: str | None = "default",
+    no_worker_timeout_s: float = 60.0,
+    connect_timeout_s: float = 10.0,
+    batch: int | None = None,
+) -> BatchResult:
     """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged),
     after setting aside the complete runs of other configs in their folders (runs.make_way).
     executor: 'local' (a dask LocalCluster on 127.0.0.1, `workers` single-threaded processes), 'dask'
@@ -123,8 +134,16 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         elif executor == "serial":
             _run_serial(chunks(primaries, batch), recorder.finished, recorder.state, progress, cache_dir)
         else:
-            dask_batch.run(chunks(primaries, batch), recorder.finished, recorder.state, progress, connection, scheduler,
-                           cache_dir, no_worker_timeout_s)
+            dask_batch.run(
+                chunks(primaries, batch),
+                recorder.finished,
+                recorder.state,
+                progress,
+                connection,
+                scheduler,
+                cache_dir,
+                no_worker_timeout_s,
+            )
     except KeyboardInterrupt:
         result.interrupted = True
     except BatchStopped as exc:
@@ -168,9 +187,12 @@ def _note(tasks: list[Task], result: BatchResult, n_primaries: int, n_alias: int
     """The progress line's note: how many runs there are, complete, copied and to do."""
     if not n_primaries:
         return f"nothing to do: {len(tasks)} runs complete" + (
-            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
-    return (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
-            f"runs, {n_primaries + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else ""))
+            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else ""
+        )
+    return (
+        f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
+        f"runs, {n_primaries + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else "")
+    )
 
 
 @dataclass
@@ -200,8 +222,12 @@ class _Recorder:
         if status.done:
             status.marker["provenance"] = provenance.of_run(self.made, status.host, status.chunk)
             try:
-                store.write_run(task.folder, status.files, status.marker,
-                                lambda folder: folder_complete(folder, task.exp, checksums=True))
+                store.write_run(
+                    task.folder,
+                    status.files,
+                    status.marker,
+                    lambda folder: folder_complete(folder, task.exp, checksums=True),
+                )
             except store.StoreError as exc:
                 status = failed(str(exc), f"{exc}\n")
         if status.done:

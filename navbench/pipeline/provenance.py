@@ -26,12 +26,16 @@ def git_state(source: Path = SOURCE) -> dict:
     if not any((p / ".git").exists() for p in (source, *source.parents)):
         return {"git_commit": None, "git_dirty": None}
     try:
-        def git(*args):
-            return subprocess.run(["git", "-C", str(source), *args], capture_output=True, text=True, timeout=10,
-                                  check=True).stdout
 
-        return {"git_commit": git("rev-parse", "HEAD").strip(),
-                "git_dirty": bool(git("status", "--porcelain", "--untracked-files=no").strip())}
+        def git(*args):
+            return subprocess.run(
+                ["git", "-C", str(source), *args], capture_output=True, text=True, timeout=10, check=True
+            ).stdout
+
+        return {
+            "git_commit": git("rev-parse", "HEAD").strip(),
+            "git_dirty": bool(git("status", "--porcelain", "--untracked-files=no").strip()),
+        }
     except (OSError, subprocess.SubprocessError):
         return {"git_commit": None, "git_dirty": None}
 
@@ -41,8 +45,13 @@ def batch(executor: str, workers: int | None, runs_per_call: int) -> dict:
     (serial, local, dask), its worker processes (None: an existing cluster's) and --batch."""
     from navbench import __version__
 
-    return {"navbench_version": __version__, **git_state(), "executor": executor, "workers": workers,
-            "batch": runs_per_call}
+    return {
+        "navbench_version": __version__,
+        **git_state(),
+        "executor": executor,
+        "workers": workers,
+        "batch": runs_per_call,
+    }
 
 
 def _version(dist: str) -> str | None:
@@ -64,8 +73,14 @@ def _cpu() -> str:
 @functools.cache  # once per process: on the worker (or the serial driver) that runs
 def host() -> dict:
     """The process's part: Python, JAX, jaxlib and numpy versions, the CPU and its core count."""
-    return {"python": platform.python_version(), "jax": _version("jax"), "jaxlib": _version("jaxlib"),
-            "numpy": _version("numpy"), "cpu": _cpu(), "cpu_count": os.cpu_count()}
+    return {
+        "python": platform.python_version(),
+        "jax": _version("jax"),
+        "jaxlib": _version("jaxlib"),
+        "numpy": _version("numpy"),
+        "cpu": _cpu(),
+        "cpu_count": os.cpu_count(),
+    }
 
 
 def of_run(batch_part: dict, host_part: dict, chunk: dict) -> dict:

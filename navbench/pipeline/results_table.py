@@ -51,9 +51,16 @@ def canon(value):
 def flatten(marker: dict) -> dict:
     """A run's metrics.json as table cells (no stamps): the metrics with each band as _lo/_hi,
     cases.<case>, the health keys; status 'done'."""
-    row = {"run_id": marker.get("run_id"), "experiment": marker["experiment"], "row": marker.get("row"),
-           **(marker.get("point") or {}), "run_index": marker["run_index"], "seed": marker.get("seed"),
-           "status": "done", "error": None}
+    row = {
+        "run_id": marker.get("run_id"),
+        "experiment": marker["experiment"],
+        "row": marker.get("row"),
+        **(marker.get("point") or {}),
+        "run_index": marker["run_index"],
+        "seed": marker.get("seed"),
+        "status": "done",
+        "error": None,
+    }
     for key, value in marker["metrics"].items():
         if isinstance(value, (list, tuple)) or (value is None and key.endswith("_band")):
             row[f"{key}_lo"], row[f"{key}_hi"] = value if value is not None else (None, None)
@@ -100,8 +107,16 @@ def run_row(task, error: str | None = None) -> dict:
     it verifies (sizes), else failed (`error`, or error.txt's last line), damaged or missing."""
     folder = Path(task.folder)
     variant = folder.parent.name.partition("+")[2] or None
-    base = {"run_id": folder.name, "experiment": task.exp.name, "variant": variant, "row": task.exp.row, **task.point,
-            "run_index": task.run_index, "seed": task.exp.seed, **config_cells(task.exp)}
+    base = {
+        "run_id": folder.name,
+        "experiment": task.exp.name,
+        "variant": variant,
+        "row": task.exp.row,
+        **task.point,
+        "run_index": task.run_index,
+        "seed": task.exp.seed,
+        **config_cells(task.exp),
+    }
     marker = folder / store.MARKER
     problem = store.verify_run(folder, unlisted_ok=True) if marker.exists() else None
     if marker.exists() and not problem:
@@ -112,8 +127,16 @@ def run_row(task, error: str | None = None) -> dict:
             problem = f"{marker}: unreadable ({exc})"
         else:
             sizes = {name: entry.get("size_bytes") for name, entry in (m.get("files") or {}).items()}
-            return {**base, **flatten(m), STAMPS: {"metrics_json_size_bytes": st.st_size, "metrics_json_mtime_ns":
-                                                   st.st_mtime_ns, "metrics_json_inode": st.st_ino, "files_size_bytes": sizes}}
+            return {
+                **base,
+                **flatten(m),
+                STAMPS: {
+                    "metrics_json_size_bytes": st.st_size,
+                    "metrics_json_mtime_ns": st.st_mtime_ns,
+                    "metrics_json_inode": st.st_ino,
+                    "files_size_bytes": sizes,
+                },
+            }
     if problem:
         return {**base, "status": "damaged", "error": problem}
     if error is not None or (folder / store.ERROR).exists():
@@ -128,21 +151,31 @@ def columns(rows: list[dict], point_keys=()) -> list[str]:
     fixed = set(HEAD) | set(IDENTITY) | set(HEALTH) | set(point_keys) | {STAMPS}
     seen = list(dict.fromkeys(k for r in rows for k in r if k not in fixed))
     spaces = (CASES, CONFIG, PROVENANCE)
-    return [*HEAD, *point_keys, *IDENTITY, *(k for k in seen if not k.startswith(spaces)),
-            *(k for k in seen if k.startswith(CASES)), *HEALTH, *(k for p in spaces[1:] for k in seen if k.startswith(p))]
+    return [
+        *HEAD,
+        *point_keys,
+        *IDENTITY,
+        *(k for k in seen if not k.startswith(spaces)),
+        *(k for k in seen if k.startswith(CASES)),
+        *HEALTH,
+        *(k for p in spaces[1:] for k in seen if k.startswith(p)),
+    ]
 
 
 def _arrow_column(name: str, values: list):
     import pyarrow as pa
 
     present = [v for v in values if v is not None]
-    if name in TEXT or any(isinstance(v, str) for v in present) or not all(
-            isinstance(v, (bool, int, float)) for v in present):
+    if (
+        name in TEXT
+        or any(isinstance(v, str) for v in present)
+        or not all(isinstance(v, (bool, int, float)) for v in present)
+    ):
         return pa.array([canon(v) for v in values], pa.string())
     if present and all(isinstance(v, bool) for v in present):
         return pa.array(values, pa.bool_())
     if present and all(isinstance(v, int) and not isinstance(v, bool) for v in present):
-        if all(-2**63 <= v < 2**63 for v in present):
+        if all(-(2**63) <= v < 2**63 for v in present):
             return pa.array(values, pa.int64())
         return pa.array([None if v is None else str(v) for v in values], pa.string())  # beyond int64: exact, as text
     if any(isinstance(v, bool) for v in present):  # booleans among numbers: as text, not as 0/1
@@ -166,8 +199,10 @@ def write_table(rundir, rows: list[dict], point_keys=()) -> None:
 
     cols = columns(rows, point_keys)
     stamps = {r["run_id"]: r[STAMPS] for r in rows if STAMPS in r}
-    table = pa.table({c: _arrow_column(c, [r.get(c) for r in rows]) for c in cols},
-                     metadata={STAMPS_KEY: json.dumps(stamps, sort_keys=True).encode()})
+    table = pa.table(
+        {c: _arrow_column(c, [r.get(c) for r in rows]) for c in cols},
+        metadata={STAMPS_KEY: json.dumps(stamps, sort_keys=True).encode()},
+    )
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
     text = io.StringIO()
@@ -230,8 +265,9 @@ def _stamps_hold(rundir: Path, run_id: str, stamp) -> bool:
     folder = f"{rundir}{os.sep}{run_id}{os.sep}"  # thousands of stats: plain strings, not Paths
     try:
         st = os.stat(folder + store.MARKER)
-        if [st.st_size, st.st_mtime_ns, st.st_ino] != [stamp[k] for k in ("metrics_json_size_bytes",
-                                                                          "metrics_json_mtime_ns", "metrics_json_inode")]:
+        if [st.st_size, st.st_mtime_ns, st.st_ino] != [
+            stamp[k] for k in ("metrics_json_size_bytes", "metrics_json_mtime_ns", "metrics_json_inode")
+        ]:
             return False
         return all(os.stat(folder + name).st_size == size for name, size in stamp["files_size_bytes"].items())
     except (OSError, TypeError, KeyError, AttributeError):
@@ -250,8 +286,9 @@ def read_table(rundir, manifest: dict) -> list[dict] | None:
     try:
         schema = pq.read_schema(rundir / TABLE)
         stamps = json.loads((schema.metadata or {})[STAMPS_KEY])  # none: a table of an earlier navbench
-        rows = pq.read_table(rundir / TABLE, columns=[c for c in schema.names if not c.startswith((CONFIG, PROVENANCE))]
-                             ).to_pylist()  # what the tables read: not the config and provenance
+        rows = pq.read_table(
+            rundir / TABLE, columns=[c for c in schema.names if not c.startswith((CONFIG, PROVENANCE))]
+        ).to_pylist()  # what the tables read: not the config and provenance
     except (OSError, pa.ArrowException, KeyError, ValueError):
         return None
     if [r.get("run_id") for r in rows] != list(manifest.get("runs") or []) or not isinstance(stamps, dict):
@@ -259,7 +296,8 @@ def read_table(rundir, manifest: dict) -> list[dict] | None:
     for r in rows:
         done = r.get("status") == "done"
         if (done and not _stamps_hold(rundir, r["run_id"], stamps.get(r["run_id"]))) or (
-                not done and (rundir / r["run_id"] / store.MARKER).exists()):
+            not done and (rundir / r["run_id"] / store.MARKER).exists()
+        ):
             return None
     return rows
 
@@ -267,8 +305,11 @@ def read_table(rundir, manifest: dict) -> list[dict] | None:
 def point_lookup(points: list[dict]) -> dict:
     """The manifest's sweep points by the canon() of their values (what as_result matches)."""
     keys = sweep_points.keys(points)
-    return {"keys": keys, "fixed": set(HEAD) | set(IDENTITY) | set(HEALTH) | set(keys),
-            "points": {tuple(canon(p.get(k)) for k in keys): p for p in reversed(points)}}  # the first of equals
+    return {
+        "keys": keys,
+        "fixed": set(HEAD) | set(IDENTITY) | set(HEALTH) | set(keys),
+        "points": {tuple(canon(p.get(k)) for k in keys): p for p in reversed(points)},
+    }  # the first of equals
 
 
 def as_result(row: dict, lookup: dict) -> dict | None:
@@ -285,13 +326,21 @@ def as_result(row: dict, lookup: dict) -> dict | None:
         if key in fixed or key.startswith((CONFIG, PROVENANCE)):
             continue
         if key.startswith(CASES):
-            cases[key[len(CASES):]] = value
+            cases[key[len(CASES) :]] = value
         elif key.endswith("_band_lo"):
             lo, hi = value, row.get(key[:-3] + "_hi")
             m[key[:-3]] = None if lo is None and hi is None else [lo, hi]
         elif not key.endswith("_band_hi") and value is not None:
             m[key] = value
-    out = {"experiment": row["experiment"], "row": row["row"], "run_index": row["run_index"], "seed": row["seed"],
-           "run_id": row["run_id"], "point": dict(point), "metrics": m, "cases": cases}
+    out = {
+        "experiment": row["experiment"],
+        "row": row["row"],
+        "run_index": row["run_index"],
+        "seed": row["seed"],
+        "run_id": row["run_id"],
+        "point": dict(point),
+        "metrics": m,
+        "cases": cases,
+    }
     out.update({k: row[k] for k in HEALTH if row.get(k) is not None or k in ("failure", "diverged_at_s")})
     return out

@@ -71,7 +71,7 @@ def variant(overrides) -> str:
     if not parsed:
         return ""
     words = [store.slug("-".join(sweep_key(k) or (k, v))) for k, v in sorted(parsed.items())]
-    cut = words[0][:VARIANT_CHARS + 1]
+    cut = words[0][: VARIANT_CHARS + 1]
     readable = words[0] if len(words[0]) <= VARIANT_CHARS else cut.rsplit("-", 1)[0] if "-" in cut else cut[:-1]
     for word in words[1:]:
         if len(readable) + 1 + len(word) > VARIANT_CHARS:
@@ -102,8 +102,10 @@ def _same_overrides(folder: Path, overrides) -> None:
     except (OSError, ValueError, AttributeError):
         return
     if isinstance(recorded, list) and parse_overrides(recorded) != parse_overrides(overrides):
-        raise ConfigError(f"{folder}: holds the runs of other overrides ({' '.join(map(str, recorded)) or 'none'}; "
-                          f"its experiment.json): their variant's hash is this one's; use another --out")
+        raise ConfigError(
+            f"{folder}: holds the runs of other overrides ({' '.join(map(str, recorded)) or 'none'}; "
+            f"its experiment.json): their variant's hash is this one's; use another --out"
+        )
 
 
 def line_id(row: str | None, name: str, point: dict | None = None) -> str:
@@ -142,10 +144,19 @@ def structure(exp: Experiment) -> tuple:
     whose signatures differ, e.g. latency compensation with and without late samples)."""
     from navbench.sensors import registry  # the sensors' modules import JAX: not for the commands that run nothing
 
-    return (exp.filter.kind, getattr(exp.filter, "backend", ""), tuple(map(repr, registry.aiding(exp))),
-            exp.fusion.rule or "", exp.filter.feedback, exp.imu.rate_hz, exp.fusion.sins_interval_s,
-            exp.fusion.tick_s or 0.0, tuple((exp.stream(k).interval_s, exp.stream(k).phase_s) for k in exp.sensors),
-            exp.metrics.record_interval_s, exp.duration_s)
+    return (
+        exp.filter.kind,
+        getattr(exp.filter, "backend", ""),
+        tuple(map(repr, registry.aiding(exp))),
+        exp.fusion.rule or "",
+        exp.filter.feedback,
+        exp.imu.rate_hz,
+        exp.fusion.sins_interval_s,
+        exp.fusion.tick_s or 0.0,
+        tuple((exp.stream(k).interval_s, exp.stream(k).phase_s) for k in exp.sensors),
+        exp.metrics.record_interval_s,
+        exp.duration_s,
+    )
 
 
 def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
@@ -162,8 +173,10 @@ def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
         for k in range(runs):
             folder = experiments[exp.name] / run_id(exp, k, point)
             if folder in folders:
-                raise ConfigError(f"{folders[folder]} and {where}: two runs would share the folder {folder} "
-                                  f"(experiment {exp.name!r}: two experiments, or rows of one name?)")
+                raise ConfigError(
+                    f"{folders[folder]} and {where}: two runs would share the folder {folder} "
+                    f"(experiment {exp.name!r}: two experiments, or rows of one name?)"
+                )
             folders[folder] = where
             tasks.append(Task(exp, k, dict(point), folder, paper, kept))
     return tasks
@@ -183,8 +196,10 @@ def _kept_key(folder: Path) -> str | None:
     try:
         if not (folder / store.MARKER).is_file() or store.verify_run(folder) is not None:
             return None
-        return (json.loads((folder / store.MARKER).read_text()).get("config_key")
-                or store.checksum((folder / "config.yaml").read_bytes())[:16])
+        return (
+            json.loads((folder / store.MARKER).read_text()).get("config_key")
+            or store.checksum((folder / "config.yaml").read_bytes())[:16]
+        )
     except (OSError, ValueError, AttributeError):
         return None
 
@@ -244,8 +259,11 @@ def folder_complete(folder: Path, exp: Experiment, checksums: bool = False) -> b
     """metrics.json present and verified (store.verify_run: sizes, checksums if asked) and
     config.yaml equal to exp's resolved config."""
     try:
-        return ((Path(folder) / store.MARKER).is_file() and store.verify_run(folder, checksums) is None
-                and (Path(folder) / "config.yaml").read_text(encoding="utf-8") == run_config(exp))
+        return (
+            (Path(folder) / store.MARKER).is_file()
+            and store.verify_run(folder, checksums) is None
+            and (Path(folder) / "config.yaml").read_text(encoding="utf-8") == run_config(exp)
+        )
     except (OSError, UnicodeDecodeError):
         return False
 
@@ -261,8 +279,16 @@ def plan_status(tasks: list[Task], reuse: bool = True) -> list[str]:
     key>: renamed back, not run; make_way), 'copy' (an identical run elsewhere under the runs
     root: copied, not run; with reuse) or 'run'."""
     index = completed_index({t.folder.parent.parent for t in tasks}) if reuse else {}
-    return ["done" if is_complete(t) else "kept" if folder_complete(aside(t.folder, config_key(t.exp)), t.exp)
-            else "copy" if (config_key(t.exp), t.run_index) in index else "run" for t in tasks]
+    return [
+        "done"
+        if is_complete(t)
+        else "kept"
+        if folder_complete(aside(t.folder, config_key(t.exp)), t.exp)
+        else "copy"
+        if (config_key(t.exp), t.run_index) in index
+        else "run"
+        for t in tasks
+    ]
 
 
 def completed_index(roots) -> dict[tuple[str, int], Path]:
@@ -292,8 +318,13 @@ def copy_run(src: Path, task: Task) -> bool:
     files = {name: Path(src) / name for name in m["files"] if name != "config.yaml"}
     files["config.yaml"] = run_config(task.exp).encode()
     m.pop("files")
-    m.update(experiment=task.exp.name, row=task.exp.row, run_id=task.folder.name, point=task.point,
-             reused_from=os.path.relpath(src, task.folder.parent.parent))
+    m.update(
+        experiment=task.exp.name,
+        row=task.exp.row,
+        run_id=task.folder.name,
+        point=task.point,
+        reused_from=os.path.relpath(src, task.folder.parent.parent),
+    )
     store.write_run(task.folder, files, m, lambda folder: folder_complete(folder, task.exp, checksums=True))
     return True
 
@@ -304,8 +335,18 @@ def write_manifests(tasks: list[Task]) -> None:
     each line (line id -> config_key: what stale_runs holds the run folders against)."""
     by_dir: dict = {}
     for t in tasks:
-        d = by_dir.setdefault(t.folder.parent, {"experiment": t.exp.name, "rows": [], "points": [], "runs": [],
-                                                "paper": t.paper, "overrides": list(t.overrides), "configs": {}})
+        d = by_dir.setdefault(
+            t.folder.parent,
+            {
+                "experiment": t.exp.name,
+                "rows": [],
+                "points": [],
+                "runs": [],
+                "paper": t.paper,
+                "overrides": list(t.overrides),
+                "configs": {},
+            },
+        )
         if t.exp.row not in d["rows"]:
             d["rows"].append(t.exp.row)
         if t.point not in d["points"]:
