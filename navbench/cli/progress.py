@@ -1,5 +1,5 @@
 """The command line's progress bar for `navbench run` (the library reports to
-navbench.pipeline.executors.NoProgress; only navbench.cli.main imports this)."""
+navbench.pipeline.executors.NoProgress; only navbench.cli.batch_commands imports this)."""
 
 from __future__ import annotations
 
