@@ -1,7 +1,8 @@
 """Experiment configuration: YAML files read into strict, validated pydantic models.
 
 base (shared types, ConfigError), sections (vehicle, IMU, filters, scoring), aiding (the aiding
-sensors' sections), experiment (one run's config), files (YAML, extends, overrides, errors).
+sensors' sections), experiment (one run's config) with run_checks (its checks across sections),
+files (YAML, extends, overrides, errors).
 The batch around runs (rows, sweeps, Monte Carlo) is navbench.pipeline.batch_file.
 """
 

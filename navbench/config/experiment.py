@@ -11,9 +11,9 @@ from typing import Annotated, Literal, Optional
 from pydantic import AfterValidator, Field, ValidationInfo, field_validator, model_validator
 from pydantic.fields import FieldInfo
 
-from navbench.config import fusion_rules, schedule
+from navbench.config import fusion_rules, run_checks, schedule
 from navbench.config.aiding import Beidou, BeidouFix, Dvl, Stream
-from navbench.config.base import MAX_ABS_LAT_DEG, KeyedError, PositiveFloat, Section
+from navbench.config.base import KeyedError, PositiveFloat, Section
 from navbench.config.sections import (
     Alignment,
     Earth,
@@ -28,7 +28,6 @@ from navbench.config.sections import (
 )
 
 MAX_SEED = 2**63 - 1  # Rerun's metadata holds a signed 64-bit integer (a larger seed is dropped with a warning)
-MAX_SAMPLES = 10**9  # IMU samples (duration_s x imu.rate_hz) and sensor samples a run may have
 
 # The aiding sensors a run may list in `sensors`, each with its config section (more: add_sensor).
 SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl", "bdfix": "bdfix"}
@@ -36,7 +35,6 @@ SENSOR_SECTIONS = {"bd": "beidou", "dvl": "dvl", "bdfix": "bdfix"}
 # What a Monte Carlo run may draw instead of taking the configured value (navbench.sensors.draws).
 # A new kind is appended: its index is its random stream (navbench.sensors.draws), the others keep theirs.
 DRAWS = ("imu_biases", "dvl_scale_factor", "clock_bias", "initial_errors", "clock_drift", "outage_start")
-REPLAY_DRAWS = ("initial_errors", "outage_start")  # the draws that leave a recording's streams as recorded
 
 
 def _log_within_record_rate(log: Log, info: ValidationInfo) -> Log:
@@ -94,6 +92,10 @@ class Experiment(Section):
     def stream(self, sensor: str) -> Stream:
         """The config section of an aiding sensor of SENSOR_SECTIONS ("bd" -> beidou)."""
         return getattr(self, SENSOR_SECTIONS[sensor])
+
+    def all_streams(self) -> dict[str, Stream]:
+        """Every aiding sensor's config section by its name (beidou, dvl, ...), in use or not."""
+        return {name: getattr(self, name) for name in SENSOR_SECTIONS.values()}
 
     @property
     def imu_si(self) -> ImuSI:
@@ -158,212 +160,9 @@ class Experiment(Section):
         return out
 
     @model_validator(mode="after")
-    def _trajectory_or_recording(self):
-        if self.trajectory is None and self.recording is None:
-            raise KeyedError("trajectory", "required key is missing (or name a recording: folder to replay)")
-        drawn = [d for d in self.monte_carlo_draws if d not in REPLAY_DRAWS]
-        if self.recording is not None and drawn:
-            raise KeyedError(
-                "monte_carlo_draws",
-                f"{', '.join(drawn)} would change the sensors' streams, which "
-                f"the recording fixes: only {' and '.join(REPLAY_DRAWS)} can be drawn "
-                "in a replay",
-            )
-        return self
-
-    @model_validator(mode="after")
-    def _drawn_outages(self):
-        """A drawn outage needs the outage_start draw (else it would be silently left out) and ends inside the run."""
-        drawn = {s: o for s in SENSOR_SECTIONS.values() if (o := getattr(getattr(self, s, None), "drawn_outage", None))}
-        for section, o in drawn.items():
-            if "outage_start" not in self.monte_carlo_draws:
-                raise KeyedError(f"{section}.drawn_outage", "is set, but monte_carlo_draws does not list outage_start")
-            if o.start_to_s + o.duration_s > self.duration_s:
-                raise KeyedError(
-                    f"{section}.drawn_outage",
-                    f"can end at {o.start_to_s + o.duration_s:g} s "
-                    f"(start_to_s + duration_s), after duration_s ({self.duration_s:g} s)",
-                )
-        return self
-
-    @model_validator(mode="after")
-    def _bounded_size(self):
-        """A finite but absurd rate, interval or duration (1e308, 1e-300) is refused before the
-        schedule is made or anything allocates (runs before _schedule_exists)."""
-        least = 1.0 / schedule.MAX_DENOMINATOR
-        intervals = {
-            "imu.rate_hz": 1.0 / self.imu.rate_hz,
-            "fusion.sins_interval_s": self.fusion.sins_interval_s,
-            **({"fusion.tick_s": self.fusion.tick_s} if self.fusion.tick_s else {}),
-            "metrics.record_interval_s": self.metrics.record_interval_s,
-            **{f"{name}.interval_s": getattr(self, name).interval_s for name in SENSOR_SECTIONS.values()},
-        }
-        for key, value in intervals.items():
-            if value < least:
-                raise KeyedError(key, f"gives an interval of {value:g} s, below the schedule's {least:g} s")
-            if value > self.duration_s:
-                raise KeyedError(key, f"gives an interval of {value:g} s, longer than duration_s ({self.duration_s} s)")
-        if self.duration_s / min(intervals.values()) > MAX_SAMPLES:
-            raise KeyedError(
-                "duration_s",
-                f"{self.duration_s} s at an interval of {min(intervals.values()):g} s "
-                f"exceeds {MAX_SAMPLES:.0e} samples",
-            )
-        if getattr(self.fusion, "latency_buffer_s", 0.0) / self.fusion.sins_interval_s > MAX_SAMPLES:
-            raise KeyedError(
-                "fusion.latency_buffer_s",
-                f"keeps more than {MAX_SAMPLES:.0e} states, got {self.fusion.latency_buffer_s} s",
-            )
-        return self
-
-    @model_validator(mode="after")
-    def _schedule_exists(self):
-        try:
-            tick = self.fusion_tick()
-        except schedule.ScheduleError as exc:
-            raise KeyedError(exc.key, exc.detail) from None
-        record = schedule.exact(self.metrics.record_interval_s, "metrics.record_interval_s") / tick
-        if record.denominator != 1:
-            raise KeyedError(
-                "metrics.record_interval_s",
-                f"{self.metrics.record_interval_s} s is not a multiple of the fusion tick {float(tick):g} s",
-            )
-        n_ticks = Fraction(self.duration_s).limit_denominator(schedule.MAX_DENOMINATOR) / tick
-        if n_ticks.denominator != 1 or n_ticks.numerator % record.numerator != 0:
-            raise KeyedError(
-                "duration_s",
-                f"{self.duration_s} s is not a whole number of record intervals ({self.metrics.record_interval_s} s)",
-            )
-        return self
-
-    @model_validator(mode="after")
-    def _fusion_fits_sensors(self):
-        if len(set(self.sensors)) != len(self.sensors):
-            raise KeyedError("sensors", f"lists a sensor twice: {self.sensors}")
-        if len(set(self.monte_carlo_draws)) != len(self.monte_carlo_draws):
-            raise KeyedError("monte_carlo_draws", f"lists a draw twice: {self.monte_carlo_draws}")
-        if len(self.sensors) < 2 and self.fusion.rule in fusion_rules.FUSING:
-            raise KeyedError(
-                "fusion.rule", f"{self.fusion.rule!r} fuses two local filters but sensors is {self.sensors}"
-            )
-        # checked whatever the rule (wrong if unused too), but not the default a config navbench wrote holds
-        configured = (
-            "federated_betas" in self.fusion.model_fields_set
-            and self.fusion.federated_betas != type(self.fusion).model_fields["federated_betas"].default
-        )
-        if (configured or self.fusion.rule == "federated") and len(self.fusion.federated_betas) != len(self.sensors):
-            raise KeyedError(
-                "fusion.federated_betas",
-                f"needs one share per sensor ({len(self.sensors)}), got {self.fusion.federated_betas}",
-            )
-        if self.metrics.eval_start_s >= self.duration_s:
-            raise KeyedError("metrics.eval_start_s", f"must be before the end of the run ({self.duration_s} s)")
-        return self
-
-    @model_validator(mode="after")
-    def _latency_compensable(self):
-        """A latency must be shorter than the run, and compensated only within the loop's buffer
-        and by the jitted backend (every sensor's, in use or not)."""
-        for name in SENSOR_SECTIONS.values():
-            latency = getattr(self, name).latency_s
-            if latency >= self.duration_s:
-                raise KeyedError(
-                    f"{name}.latency_s", f"must be shorter than the run (duration_s {self.duration_s} s), got {latency}"
-                )
-            if self.fusion.latency == "compensate" and latency > self.fusion.latency_buffer_s:
-                raise KeyedError(
-                    f"{name}.latency_s",
-                    f"{latency} s exceeds fusion.latency_buffer_s "
-                    f"({self.fusion.latency_buffer_s} s), the longest latency compensated",
-                )
-            if self.fusion.latency == "compensate" and latency > 0 and self.filter.backend == "filterpy":
-                raise KeyedError(
-                    "fusion.latency",
-                    f"compensate (for {name}.latency_s = {latency}) runs in the jitted "
-                    "loop only: use filter.backend jax or fusion.latency ignore",
-                )
-        return self
-
-    @model_validator(mode="after")
-    def _sins_starts_off_the_poles(self):
-        if not self.table_1_track:  # a recorded track: its reference is checked with the recording
-            return self
-        lat = self.trajectory.start_lat_deg + self.initial_errors.lat_deg
-        if abs(lat) >= MAX_ABS_LAT_DEG:
-            raise KeyedError(
-                "initial_errors.lat_deg",
-                f"puts the SINS's start at latitude {lat:g} deg (trajectory."
-                f"start_lat_deg + lat_deg must be inside +-{MAX_ABS_LAT_DEG:g} deg)",
-            )
-        return self
-
-    @model_validator(mode="after")
-    def _aligned_at_rest(self):
-        a = self.alignment
-        if a.kind == "none":
-            return self
-        if a.duration_s > self.duration_s:
-            raise KeyedError(
-                "alignment.duration_s",
-                f"must be within the run (duration_s {self.duration_s} s), got "
-                f"{a.duration_s} (--set alignment.duration_s=... for a shorter run)",
-            )
-        for i, s in enumerate(self.trajectory.segments if self.table_1_track else ()):  # else the track's (tracks)
-            if s.start_s < a.duration_s and (s.accel_east_mps2 or s.accel_north_mps2):
-                raise KeyedError(
-                    "alignment.duration_s",
-                    f"the ship must be at rest over it, but trajectory.segments.{i} "
-                    f"accelerates from {s.start_s} s (got {a.duration_s} s)",
-                )
-        return self
-
-    @model_validator(mode="after")
-    def _swings_sampled(self):
-        for axis in ("pitch", "roll", "heading") if self.table_1_track else ():
-            period = getattr(self.trajectory, axis).period_s
-            if period < 2.0 / self.imu.rate_hz:
-                raise KeyedError(
-                    f"trajectory.{axis}.period_s",
-                    f"must be at least two IMU intervals (2 / imu.rate_hz = "
-                    f"{2.0 / self.imu.rate_hz:g} s), got {period}",
-                )
-        return self
-
-    @model_validator(mode="after")
-    def _segments_cover_run(self):
-        if not self.table_1_track:  # a recorded track covers the run: checked with its recording
-            return self
-        segs = self.trajectory.segments
-        if segs[0].start_s != 0.0:
-            raise KeyedError(
-                "trajectory.segments.0.start_s", f"the first segment must start at 0 (got {segs[0].start_s})"
-            )
-        for i in range(1, len(segs)):
-            if segs[i].start_s != segs[i - 1].end_s:
-                raise KeyedError(
-                    f"trajectory.segments.{i}.start_s",
-                    f"must equal the previous segment's end_s ({segs[i - 1].end_s}), got {segs[i].start_s}",
-                )
-        if segs[-1].end_s < self.duration_s:
-            raise KeyedError(
-                f"trajectory.segments.{len(segs) - 1}.end_s",
-                f"segments end at {segs[-1].end_s} s but duration_s is {self.duration_s} s",
-            )
-        return self
-
-    @model_validator(mode="after")
-    def _streams_inside_run(self):
-        for name in SENSOR_SECTIONS.values():
-            stream = getattr(self, name)
-            if stream.interval_s > self.duration_s:
-                raise KeyedError(
-                    f"{name}.interval_s", f"must not exceed duration_s ({self.duration_s}), got {stream.interval_s}"
-                )
-            for i, (start, end) in enumerate(stream.outages_s):
-                if start < 0.0 or end > self.duration_s:
-                    raise KeyedError(
-                        f"{name}.outages_s.{i}", f"[{start}, {end}] is outside the run [0, {self.duration_s}]"
-                    )
+    def _consistent(self):
+        """The checks across sections (navbench.config.run_checks)."""
+        run_checks.check(self)
         return self
 
 
