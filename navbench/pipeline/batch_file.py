@@ -1,95 +1,25 @@
 """A batch: the runs an experiment file describes, apart from the config of each run.
 
-Batch keys (BATCH_KEYS) sit at the top level of an experiment file beside the run's keys: `rows` (named
-table rows, each a mapping of run keys merged over the rest of the file), `sweep` (points over any run
-key path: `grid` crossed with `zip`), `monte_carlo` (runs per row and point, run indices 0 .. N - 1)
-and `paper` (the paper's printed results, shown beside ours). A row may carry `paper_max_error_m:
-{north, east, position}`, its line of the paper's table. Expanding a batch gives Jobs: one resolved
-run config (navbench.config.Experiment) per row and sweep point, with its number of Monte Carlo runs.
+Batch keys (BATCH_KEYS, their sections in navbench.pipeline.batch_keys) sit at the top level of
+an experiment file beside the run's keys: `rows` (named table rows, each a mapping of run keys
+merged over the rest of the file), `sweep` (points over any run key path: `grid` crossed with
+`zip`), `monte_carlo` (runs per row and point, run indices 0 .. N - 1) and `paper` (the paper's
+printed results, shown beside ours). A row may carry `paper_max_error_m: {north, east,
+position}`, its line of the paper's table. Expanding a batch gives Jobs: one resolved run config
+(navbench.config.Experiment) per row and sweep point, with its number of Monte Carlo runs.
 """
 
 from __future__ import annotations
 
-import itertools
-import json
 from pathlib import Path
-from typing import Annotated, Any, NamedTuple, Optional
+from typing import Any, NamedTuple, Optional
 
-from pydantic import Field, ValidationError, model_validator
+from pydantic import ValidationError
 
-from navbench.config import ConfigError, Experiment, Section, files
-from navbench.config.base import KeyedError
+from navbench.config import ConfigError, Experiment, files
 from navbench.pipeline import sweep_points
+from navbench.pipeline.batch_keys import BATCH_KEYS, MAX_RUNS, ROW_KEYS, Batch, PaperErrors
 from navbench.recordings import recording
-
-BATCH_KEYS = ("rows", "sweep", "monte_carlo", "paper")
-ROW_KEYS = ("name", "paper_max_error_m")  # a row's own keys; the rest are run keys
-MAX_RUNS = 1_000_000  # runs one batch file may expand to, checked before any run is planned
-
-
-class Sweep(Section):
-    """Sweep points over any key paths: `grid` (cartesian product of its lists) crossed with
-    `zip` (lists of one length, taken together). Each point's values override the row's."""
-
-    grid: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
-    zip: dict[str, Annotated[list[Any], Field(min_length=1)]] = {}
-
-    @model_validator(mode="after")
-    def _keys(self):
-        for part in ("grid", "zip"):
-            for key in getattr(self, part):
-                if key.split(".")[0] in ("name", "row") + BATCH_KEYS or not all(key.split(".")):
-                    raise KeyedError(f"{part}.{key}", "cannot be swept (not a config key path of a run)")
-        for key, values in self.grid.items():  # a value twice would be two points of one run folder
-            texts = [json.dumps(v, sort_keys=True, default=str) for v in values]
-            if len(set(texts)) < len(texts):
-                raise KeyedError(f"grid.{key}", f"lists {next(t for t in texts if texts.count(t) > 1)} twice")
-        both = set(self.grid) & set(self.zip)
-        if both:
-            raise KeyedError(f"grid.{sorted(both)[0]}", "is also in zip (a key is swept by grid or zip)")
-        lengths = {key: len(v) for key, v in self.zip.items()}
-        if len(set(lengths.values())) > 1:
-            raise KeyedError("zip", f"lists must have one length, got {lengths}")
-        return self
-
-    def size(self) -> int:
-        """The number of points, without making them (checked against MAX_RUNS first)."""
-        n = len(next(iter(self.zip.values()))) if self.zip else 1
-        for values in self.grid.values():
-            n *= len(values)
-        return n
-
-    def points(self) -> list[dict[str, Any]]:
-        """Every point, an ordered mapping key path -> value: each zip position crossed with
-        every grid combination (zip outermost, grid keys in file order)."""
-        zipped = [dict(zip(self.zip, values)) for values in zip(*self.zip.values())] if self.zip else [{}]
-        grid = [dict(zip(self.grid, values)) for values in itertools.product(*self.grid.values())]
-        return [{**z, **g} for z in zipped for g in grid]
-
-
-class PaperErrors(Section):
-    """One line of the paper's table: its maximal north, east and position errors (m)."""
-
-    north: float
-    east: float
-    position: float
-
-
-class Paper(Section):
-    """Where the paper printed what a batch reproduces: 'Table 2', 'Figure 5', and a note."""
-
-    table: str = ""
-    figure: str = ""
-    note: str = ""
-
-
-class Batch(Section):
-    """The batch keys of an experiment file (rows are checked one by one in expand)."""
-
-    rows: list[Any] = []
-    sweep: Optional[Sweep] = None
-    monte_carlo: Annotated[int, Field(ge=1, le=MAX_RUNS)] = 1
-    paper: Optional[Paper] = None
 
 
 class Job(NamedTuple):
@@ -292,6 +222,48 @@ def _replayed(run: dict, where: str) -> dict:
     return run
 
 
+def _check_size(batch: Batch, n_rows: int, source: str) -> None:
+    """Refuse a batch of more than MAX_RUNS runs (rows x sweep points x Monte Carlo runs)."""
+    n_points = batch.sweep.size() if batch.sweep else 1
+    if n_rows * n_points * batch.monte_carlo > MAX_RUNS:
+        key = "sweep" if n_points > 1 else "monte_carlo"
+        raise ConfigError(
+            f"{source}: {key}: {n_rows} row(s) x {n_points} point(s) x {batch.monte_carlo} "
+            f"runs exceed the maximum of {MAX_RUNS:,} runs of one batch"
+        )
+
+
+def _at_point(merged: dict, point: dict, named: dict[str, str], where: str) -> dict:
+    """A row's raw config (the file's keys merged with the row's) with a sweep point's values."""
+    run = merged
+    for path, value in point.items():
+        run = files.set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)
+    return run
+
+
+def _validated(run: dict, sets: list, named: dict[str, str], where: str, i: int, name: str) -> Experiment:
+    """The run config of a (row, point)'s raw config with the --set overrides and what its
+    recording sets; an error names the row (rows.<i> (name)) after `where`."""
+    try:
+        for path, value, _ in sets:
+            run = files.set_key(run, path, value, f"{where}: --set {path}")
+        run = _replayed(run, where)
+        return files.validate({**run, "row": name} if name else run, where, named)
+    except ConfigError as exc:
+        if not name:
+            raise
+        raise ConfigError(str(exc).replace(f"{where}: ", f"{where}: rows.{i} ({name}): ", 1)) from None
+
+
+def _check_one_run_each(seen: dict, exp: Experiment, before: dict, source: str, sets: list, at: tuple) -> None:
+    """Refuse (_same_run) --set overrides that make the (row, point) `at` (row index, name,
+    keys, point) one run with one seen before; `seen` maps each identity to the first (row,
+    point) with it and its raw config before the overrides."""
+    same = seen.setdefault(_identity(exp), (*at, before))
+    if same[-1] != before and (_identity(before) is None or _identity(same[-1]) != _identity(before)):
+        raise _same_run(source, sets, same[:-1], at)
+
+
 def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] = ()) -> list[Job]:
     """Every (row, sweep point) of an experiment file's raw mapping as a Job, rows outermost.
     Precedence: the file, then a row's keys, then a sweep point's values, then the --set
@@ -304,13 +276,7 @@ def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] =
     rows = _rows(batch, source)
     if batch.rows and "row" in named:
         raise ConfigError(f"{source}: --set row: the rows are named by rows.<i>.name (--set rows.<i>.name=...)")
-    n_points = batch.sweep.size() if batch.sweep else 1
-    if len(rows) * n_points * batch.monte_carlo > MAX_RUNS:
-        key = "sweep" if n_points > 1 else "monte_carlo"
-        raise ConfigError(
-            f"{source}: {key}: {len(rows)} row(s) x {n_points} point(s) x {batch.monte_carlo} "
-            f"runs exceed the maximum of {MAX_RUNS:,} runs of one batch"
-        )
+    _check_size(batch, len(rows), source)
     points = batch.sweep.points() if batch.sweep else [{}]
     paper = None
     if batch.paper is not None:
@@ -320,23 +286,10 @@ def expand(data: dict, source: str, overrides: list[str] = (), grid: list[str] =
         merged = files.deep_merge(base, keys)
         for point in points:
             where = f"{source}: sweep point {sweep_points.label(point)}" if point else source
-            run = merged
-            for path, value in point.items():
-                run = files.set_key(run, path, value, f"{where}: {named[path]}" if path in named else where)
-            before = run
-            try:
-                for path, value, _ in sets:
-                    run = files.set_key(run, path, value, f"{where}: --set {path}")
-                run = _replayed(run, where)
-                exp = files.validate({**run, "row": name} if name else run, where, named)
-            except ConfigError as exc:
-                if not name:
-                    raise
-                raise ConfigError(str(exc).replace(f"{where}: ", f"{where}: rows.{i} ({name}): ", 1)) from None
+            before = _at_point(merged, point, named, where)
+            exp = _validated(before, sets, named, where, i, name)
             if sets:
-                same = seen.setdefault(_identity(exp), (i, name, keys, point, before))
-                if same[-1] != before and (_identity(before) is None or _identity(same[-1]) != _identity(before)):
-                    raise _same_run(source, sets, same[:-1], (i, name, keys, point))
+                _check_one_run_each(seen, exp, before, source, sets, (i, name, keys, point))
             jobs.append(Job(exp, point, batch.monte_carlo, paper, source))
     return jobs
 
