@@ -90,6 +90,7 @@ def run(
     from navbench import config
     from navbench.pipeline import runs
     from navbench.pipeline.batch_file import command_line
+    from navbench.pipeline.reuse import plan_status
 
     _check_run_options(executor, workers, batch, no_worker_timeout_s, scheduler)
     check_out(out)
@@ -100,7 +101,7 @@ def run(
     except config.ConfigError as exc:
         fail(str(exc))
     if plan:
-        _print_plan(tasks, runs.plan_status(tasks, reuse))
+        _print_plan(tasks, plan_status(tasks, reuse))
         return
     result = _run_batch(
         tasks, out, "dask" if scheduler else executor, workers, scheduler, reuse, no_worker_timeout_s, batch

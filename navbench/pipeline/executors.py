@@ -18,17 +18,8 @@ from navbench import store
 from navbench.pipeline import dask_batch, interrupts, provenance, results_table
 from navbench.pipeline.dask_batch import BatchStopped
 from navbench.pipeline.execute import RunStatus, failed, run_tasks
-from navbench.pipeline.runs import (
-    Task,
-    completed_index,
-    config_key,
-    copy_run,
-    folder_complete,
-    is_complete,
-    make_way,
-    structure,
-    write_manifests,
-)
+from navbench.pipeline.reuse import completed_index, copy_run, make_way
+from navbench.pipeline.runs import Task, config_key, folder_complete, is_complete, structure, write_manifests
 
 
 class NoProgress:
@@ -99,7 +90,7 @@ def run_batch(
     batch: int | None = None,
 ) -> BatchResult:
     """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged),
-    after setting aside the complete runs of other configs in their folders (runs.make_way).
+    after setting aside the complete runs of other configs in their folders (reuse.make_way).
     executor: 'local' (a dask LocalCluster on 127.0.0.1, `workers` single-threaded processes), 'dask'
     (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this process). Runs of one compile
     structure are fused `batch` at a time (chunks(); default DEFAULT_BATCH) by one vmapped call,

@@ -3,20 +3,18 @@
 runs/<experiment>/<run-id>/ holds config.yaml (the resolved run), series.npz, the logs and
 metrics.json, each written atomically; metrics.json is written last and marks the run complete.
 plan() turns a batch's Jobs (navbench.pipeline.batch_file) into Tasks, one per run and folder
-(runs/<experiment>+<variant>/ with --set or --grid; plan_status says what `navbench run` would
-do with each: --plan); this module also says whether a run is complete (verified against
-metrics.json's sizes and checksums), finds complete runs to reuse, copies one, writes the
-batch manifests (runs/<experiment>/experiment.json), and keeps the runs of an edited config: a complete run of
-another config is set aside as <run-id>@<config key> (make_way), never replaced, and the runs
-that belong to no config of the latest batch are stale (stale_runs).
-Executing runs: navbench.pipeline.execute (one run), navbench.pipeline.executors (a batch).
+(runs/<experiment>+<variant>/ with --set or --grid); this module also says whether a run is
+complete (verified against metrics.json's sizes and checksums), writes the batch manifests
+(runs/<experiment>/experiment.json) and finds the runs that belong to no config of the latest
+batch (stale_runs). The complete runs kept, set aside or copied instead of run again:
+navbench.pipeline.reuse. Executing runs: navbench.pipeline.execute (one run),
+navbench.pipeline.executors (a batch).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -182,54 +180,6 @@ def plan(jobs: list[Job], out_root: Path, overrides=()) -> list[Task]:
     return tasks
 
 
-ASIDE = "@"  # <run-id>@<config key>: a complete run of a config that is not the current one
-
-
-def aside(folder: Path, key: str) -> Path:
-    """Where a complete run of config `key` is kept while another config's run has its folder."""
-    return folder.with_name(f"{folder.name}{ASIDE}{key}")
-
-
-def _kept_key(folder: Path) -> str | None:
-    """The config key of a complete (size-verified) run folder (one made before metrics.json had
-    it: a hash of its config.yaml); None when the folder holds no complete run."""
-    try:
-        if not (folder / store.MARKER).is_file() or store.verify_run(folder) is not None:
-            return None
-        return (
-            json.loads((folder / store.MARKER).read_text()).get("config_key")
-            or store.checksum((folder / "config.yaml").read_bytes())[:16]
-        )
-    except (OSError, ValueError, AttributeError):
-        return None
-
-
-def make_way(task: Task) -> None:
-    """Keep every config's results (issue 23 item 1): a complete run of another config in the
-    task's folder is renamed <run-id>@<its config key> (an edited config never replaces a
-    result), and a complete run of the task's own config kept so earlier is renamed back into
-    place, over what holds no result there (so editing a config back redoes nothing, even after
-    a failed run of the edit). Renames only; OSError: StoreError."""
-    folder = task.folder
-    try:
-        if folder_complete(folder, task.exp):
-            return
-        key = _kept_key(folder)
-        if key is not None:
-            kept = aside(folder, key)
-            if _kept_key(kept) == key:  # that config's run is kept already (the same numbers)
-                store.remove_folder(folder)
-            else:
-                store.remove_folder(kept)
-                os.rename(folder, kept)
-        earlier = aside(folder, config_key(task.exp))
-        if folder_complete(earlier, task.exp):
-            store.remove_folder(folder)  # a failed, incomplete or damaged run: no result to keep
-            os.rename(earlier, folder)
-    except OSError as exc:
-        raise store.StoreError(f"cannot set aside or restore {folder}: {exc.strerror or exc}") from None
-
-
 def stale_runs(rundir: Path) -> list[Path]:
     """The run folders (holding metrics.json) of an experiment folder whose config is not the
     config of their line (row and sweep point) in its latest batch (experiment.json's "configs"):
@@ -271,62 +221,6 @@ def folder_complete(folder: Path, exp: Experiment, checksums: bool = False) -> b
 def is_complete(task: Task, checksums: bool = False) -> bool:
     """The task's folder is a complete, verified run of its config (folder_complete)."""
     return folder_complete(task.folder, task.exp, checksums)
-
-
-def plan_status(tasks: list[Task], reuse: bool = True) -> list[str]:
-    """What `navbench run` would do with each task, read off the store (sizes, not checksums)
-    without changing it: 'done' (complete in its folder), 'kept' (complete as <run-id>@<config
-    key>: renamed back, not run; make_way), 'copy' (an identical run elsewhere under the runs
-    root: copied, not run; with reuse) or 'run'."""
-    index = completed_index({t.folder.parent.parent for t in tasks}) if reuse else {}
-    return [
-        "done"
-        if is_complete(t)
-        else "kept"
-        if folder_complete(aside(t.folder, config_key(t.exp)), t.exp)
-        else "copy"
-        if (config_key(t.exp), t.run_index) in index
-        else "run"
-        for t in tasks
-    ]
-
-
-def completed_index(roots) -> dict[tuple[str, int], Path]:
-    """(config_key, run_index) -> folder of every complete (size-verified) run under the given
-    runs roots, not itself a copy."""
-    index = {}
-    for root in roots:
-        for folder in store.run_folders(root, depth=2):
-            if store.verify_run(folder) is not None:
-                continue
-            try:
-                m = json.loads((folder / store.MARKER).read_text())
-            except (OSError, ValueError):
-                continue
-            if "config_key" in m and not m.get("reused_from"):
-                index.setdefault((m["config_key"], m["run_index"]), folder)
-    return index
-
-
-def copy_run(src: Path, task: Task) -> bool:
-    """Complete task's folder from an identical run in src (same config but for the names),
-    checksum-verified first; False (nothing written) when src does not verify. The files but
-    config.yaml (and the marker) are hard links to src's (store.link_or_copy): no extra disk."""
-    if store.verify_run(src, checksums=True) is not None:
-        return False
-    m = json.loads((Path(src) / store.MARKER).read_text())
-    files = {name: Path(src) / name for name in m["files"] if name != "config.yaml"}
-    files["config.yaml"] = run_config(task.exp).encode()
-    m.pop("files")
-    m.update(
-        experiment=task.exp.name,
-        row=task.exp.row,
-        run_id=task.folder.name,
-        point=task.point,
-        reused_from=os.path.relpath(src, task.folder.parent.parent),
-    )
-    store.write_run(task.folder, files, m, lambda folder: folder_complete(folder, task.exp, checksums=True))
-    return True
 
 
 def write_manifests(tasks: list[Task]) -> None:
