@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import os
 import time
+import uuid
 from concurrent.futures import CancelledError
+from dataclasses import dataclass, field
+from typing import Any
 
 from navbench.pipeline import interrupts
 from navbench.pipeline.execute import failed, run_tasks
@@ -101,73 +104,113 @@ def _cancel_reason(fut) -> str:
     return "unknown"
 
 
+@dataclass
+class _Chunks:
+    """A batch's chunks on a dask client: each future's chunk and (index, attempt), each key's
+    number of runs (the running count), and when a worker was last seen alive."""
+
+    chunked: list
+    client: Any
+    where: str  # the scheduler's address, or "the local cluster"
+    cache_dir: Any
+    no_worker_timeout_s: float
+    batch: str = field(default_factory=lambda: uuid.uuid4().hex[:8])
+    futures: dict = field(default_factory=dict)
+    placed: dict = field(default_factory=dict)
+    keys: dict = field(default_factory=dict)
+    lost: tuple = field(default_factory=_scheduler_errors)  # at submission or fetching a result: one line
+    last_poll: float = 0.0
+    workers_seen: float = 0.0
+
+    def left(self) -> int:
+        """The runs of the chunks not collected yet."""
+        return sum(map(len, self.futures.values()))
+
+    def submit(self, i: int, attempt: int, left: int) -> None:
+        """Submit chunk i (again, for attempt > 0) as one future of run_tasks."""
+        chunk = self.chunked[i]
+        try:
+            key = f"navbench-{self.batch}-{i:05d}-{chunk[0].folder.name}" + (f"-{attempt}" if attempt else "")
+            fut = self.client.submit(
+                run_tasks, chunk, self.cache_dir, key=key, priority=len(self.chunked) - i, pure=False
+            )
+        except self.lost as exc:
+            raise _scheduler_lost(self.where, left, exc) from None
+        self.futures[fut], self.placed[fut], self.keys[fut.key] = chunk, (i, attempt), len(chunk)
+
+    def submit_all(self) -> None:
+        """Submit every chunk; the wait for a live worker starts now."""
+        for i in range(len(self.chunked)):
+            self.submit(i, 0, sum(map(len, self.chunked)))
+        self.workers_seen = time.monotonic()
+
+    def collect_done(self, finished) -> None:
+        """Hand the runs of each done chunk to `finished`, up to one that the scheduler's loss
+        cancelled (not a failure of its runs: run then stops the batch)."""
+        for fut in [f for f in self.futures if f.done()]:
+            if fut.status != "finished" and _lost(self.client):
+                break
+            self._collect(fut, finished)
+
+    def _collect(self, fut, finished) -> None:
+        """A done chunk's statuses to `finished`; one dask cancelled under a live scheduler
+        submitted again, up to RESUBMITS times, its runs failed after that."""
+        left = self.left()
+        try:
+            reason = _cancel_reason(fut) if fut.status == "cancelled" else ""
+            if reason in SCHEDULER_GONE:
+                raise _scheduler_lost(self.where, left, CancelledError(reason))
+            statuses = _statuses(fut, len(self.futures[fut])) if not reason else None
+        except self.lost as exc:
+            raise _scheduler_lost(self.where, left, exc) from None
+        chunk, (i, attempt) = self.futures.pop(fut), self.placed.pop(fut)
+        fut.release()  # the driver holds the runs now; dask may forget them
+        if reason and attempt < RESUBMITS:
+            self.submit(i, attempt + 1, left)
+            return
+        cancelled = failed(f"cancelled by dask ({reason}), {attempt + 1} times")
+        for task, status in zip(chunk, statuses or [cancelled] * len(chunk)):
+            finished(task, status)
+
+    def watch(self, state, progress) -> None:
+        """Once a second: the runs running for the progress line, and BatchStopped when no worker
+        has lived for no_worker_timeout_s."""
+        if time.monotonic() - self.last_poll <= 1.0:
+            return
+        self.last_poll = time.monotonic()
+        try:
+            nthreads = self.client.nthreads()
+            state["running"] = sum(
+                sum(sorted((self.keys[k] for k in ks if k in self.keys), reverse=True)[: nthreads.get(w, 1)])
+                for w, ks in self.client.processing().items()
+            )
+        except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
+            nthreads = {"?": 1}
+        if nthreads:
+            self.workers_seen = self.last_poll
+        elif self.last_poll - self.workers_seen > self.no_worker_timeout_s:
+            raise BatchStopped(
+                f"no live dask worker at {self.where} for {self.no_worker_timeout_s:g} s: "
+                f"{self.left()} run(s) left not done"
+            )
+        progress.update(state["done"], state["failed"], state["running"])
+
+
 def run(chunked, finished, state, progress, connection, scheduler, cache_dir, no_worker_timeout_s=60.0) -> None:
     """Run the chunks on dask: each a future; a chunk dask cancels while its scheduler is alive
     (it forgot the task, as after a worker's death) is submitted again, up to RESUBMITS times,
     and its runs fail after that; a lost scheduler stops the batch in one line (BatchStopped)."""
-    import uuid
-
     cluster, client = connection
-    where = scheduler or "the local cluster"
     try:
-        batch = uuid.uuid4().hex[:8]
-        futures, placed, keys = {}, {}, {}  # future -> its chunk, (index, attempt); a chunk's key -> its runs
-        lost = _scheduler_errors()  # any of them, at submission or fetching a result, stops the batch in one line
-
-        def submit(i: int, attempt: int, left: int) -> None:
-            chunk = chunked[i]
-            try:
-                key = f"navbench-{batch}-{i:05d}-{chunk[0].folder.name}" + (f"-{attempt}" if attempt else "")
-                fut = client.submit(run_tasks, chunk, cache_dir, key=key, priority=len(chunked) - i, pure=False)
-            except lost as exc:
-                raise _scheduler_lost(where, left, exc) from None
-            futures[fut], placed[fut], keys[fut.key] = chunk, (i, attempt), len(chunk)
-
-        for i in range(len(chunked)):
-            submit(i, 0, sum(map(len, chunked)))
-        last_poll, workers_seen = 0.0, time.monotonic()
-        while futures:
+        chunks = _Chunks(chunked, client, scheduler or "the local cluster", cache_dir, no_worker_timeout_s)
+        chunks.submit_all()
+        while chunks.futures:
             time.sleep(0.2)
             interrupts.check()
-            for fut in [f for f in futures if f.done()]:
-                if fut.status != "finished" and _lost(client):
-                    break  # cancelled because the scheduler went away: not a failure of the run
-                left = sum(map(len, futures.values()))
-                try:
-                    reason = _cancel_reason(fut) if fut.status == "cancelled" else ""
-                    if reason in SCHEDULER_GONE:
-                        raise _scheduler_lost(where, left, CancelledError(reason))
-                    statuses = _statuses(fut, len(futures[fut])) if not reason else None
-                except lost as exc:
-                    raise _scheduler_lost(where, left, exc) from None
-                chunk, (i, attempt) = futures.pop(fut), placed.pop(fut)
-                fut.release()  # the driver holds the runs now; dask may forget them
-                if reason and attempt < RESUBMITS:
-                    submit(i, attempt + 1, left)
-                    continue
-                cancelled = failed(f"cancelled by dask ({reason}), {attempt + 1} times")
-                for task, status in zip(chunk, statuses or [cancelled] * len(chunk)):
-                    finished(task, status)
+            chunks.collect_done(finished)
             if _lost(client):
-                raise _scheduler_lost(where, sum(map(len, futures.values())))
-            if time.monotonic() - last_poll > 1.0:
-                last_poll = time.monotonic()
-                try:
-                    nthreads = client.nthreads()
-                    state["running"] = sum(
-                        sum(sorted((keys[k] for k in ks if k in keys), reverse=True)[: nthreads.get(w, 1)])
-                        for w, ks in client.processing().items()
-                    )
-                except Exception:  # noqa: BLE001  (a progress count is not worth failing the batch)
-                    nthreads = {"?": 1}
-                if nthreads:
-                    workers_seen = last_poll
-                elif last_poll - workers_seen > no_worker_timeout_s:
-                    raise BatchStopped(
-                        f"no live dask worker at {where} for {no_worker_timeout_s:g} s: "
-                        f"{sum(map(len, futures.values()))} run(s) left not done"
-                    )
-                progress.update(state["done"], state["failed"], state["running"])
+                raise _scheduler_lost(chunks.where, chunks.left())
+            chunks.watch(state, progress)
         state["running"] = 0
         progress.update(state["done"], state["failed"], 0)
     finally:
