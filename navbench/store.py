@@ -124,7 +124,8 @@ def verify_run(folder: Path, checksums: bool = False, unlisted_ok: bool = False)
         except OSError:
             return f"{path}: missing (listed in metrics.json)"
         if not isinstance(entry, dict) or size != entry.get("size_bytes"):
-            return f"{path}: {size} bytes, metrics.json says {entry.get('size_bytes') if isinstance(entry, dict) else entry}"
+            listed = entry.get("size_bytes") if isinstance(entry, dict) else entry
+            return f"{path}: {size} bytes, metrics.json says {listed}"
         if checksums and checksum(path.read_bytes()) != entry.get("blake2b"):
             return f"{path}: BLAKE2b checksum differs from metrics.json (damaged)"
     return None
@@ -204,8 +205,9 @@ def write_run(folder: Path, files: dict[str, bytes | Path], marker: dict, is_com
     """Write a run's files, then its marker (+ "files": each file's size and BLAKE2b), into a
     hidden sibling folder, rename it into place and then the marker to metrics.json: claimed
     atomically, never complete before every file is whole. A file given as a Path is hard-linked
-    (link_or_copy) and listed as what the link holds. An incomplete or damaged folder there is replaced; a complete one (is_complete(folder),
-    e.g. written meanwhile by another driver) is kept and False returned. OSError: StoreError."""
+    (link_or_copy) and listed as what the link holds. An incomplete or damaged folder there is
+    replaced; a complete one (is_complete(folder), e.g. written meanwhile by another driver) is
+    kept and False returned. OSError: StoreError."""
     folder = Path(folder)
     tmp = temp_sibling(folder)
     try:

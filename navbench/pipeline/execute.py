@@ -1,9 +1,10 @@
 """Executing one run: simulate, fuse, score and write its folder (navbench.pipeline.runs).
 
-compute() does one run in memory and execute() writes it; both raise what the run raises; run_tasks() is what a worker (or the
-serial executor) calls for a chunk of runs: it returns each run's files (or its failure) to the driver, which alone
-writes the store (navbench.pipeline.executors). Three per-process caches are explicit here: the error-free IMU increments of the
-last trajectory (ideal_increments, an lru_cache of one entry), JAX's persistent compilation
+compute() does one run in memory and execute() writes it; both raise what the run raises;
+run_tasks() is what a worker (or the serial executor) calls for a chunk of runs: it returns each
+run's files (or its failure) to the driver, which alone writes the store
+(navbench.pipeline.executors). Three per-process caches are explicit here: the error-free IMU
+increments of the last trajectory (ideal_increments, an lru_cache of one entry), JAX's persistent compilation
 cache, configured once per process and directory (configure_jax_cache), and JAX's compiled loops
 in memory, released before they exhaust the process's memory maps (release_compiled_code).
 """
@@ -212,8 +213,9 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[RunS
     (navbench.fusion.vmapped): each run simulated alone (a run whose simulation raises is failed
     alone), the rest fused together (if the batch raises, each run is redone alone, so that its
     neighbours still complete), then each run's series, metrics and logs. One status per task
-    (_status, with its host and place in the call: _placed), in order. Nothing raises out of here and nothing is written to the store, so a
-    retried or recomputed task cannot touch a complete run. cache_dir: JAX's compilation cache
+    (_status, with its host and place in the call: _placed), in order. Nothing raises out of here
+    and nothing is written to the store, so a retried or recomputed task cannot touch a complete
+    run. cache_dir: JAX's compilation cache
     ('default': default_jax_cache(), None: none)."""
     configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
     release_compiled_code()
