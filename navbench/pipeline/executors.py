@@ -77,6 +77,21 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
+def _prepare(tasks: list[Task], connection) -> None:
+    """Before any run: the complete runs of other configs in the tasks' folders set aside (never
+    replaced, never listed), the manifests written (the connection closed if either fails), and
+    the stale temporaries of the experiment folders removed."""
+    try:
+        for t in tasks:
+            make_way(t)
+        write_manifests(tasks)
+    except BaseException:
+        dask_batch.close(connection)
+        raise
+    for parent in dict.fromkeys(t.folder.parent for t in tasks):
+        store.remove_stale(parent)
+
+
 def run_batch(
     tasks: list[Task],
     executor: str = "local",
@@ -102,15 +117,7 @@ def run_batch(
     local_workers = workers or default_workers()  # the LocalCluster's processes (executor 'local')
     connection = dask_batch.connect(scheduler, None, connect_timeout_s) if executor == "dask" else None  # refused first
     made = provenance.batch(executor, {"serial": 1, "local": local_workers}.get(executor), batch or DEFAULT_BATCH)
-    try:
-        for t in tasks:  # a complete run of another config set aside: never replaced, never listed
-            make_way(t)
-        write_manifests(tasks)
-    except BaseException:
-        dask_batch.close(connection)
-        raise
-    for parent in dict.fromkeys(t.folder.parent for t in tasks):
-        store.remove_stale(parent)
+    _prepare(tasks, connection)
     primaries, aliases = _triage(tasks, result, reuse)
     n_alias = sum(len(v) for v in aliases.values())
     recorder = _Recorder(result, aliases, made, progress, results_table.Writer(tasks))
