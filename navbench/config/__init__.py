@@ -1,7 +1,8 @@
 """Experiment configuration: YAML files read into strict, validated pydantic models.
 
 base (shared types, ConfigError), sections (vehicle, IMU, filters, scoring), aiding (the aiding
-sensors' sections), experiment (one run's config), files (YAML, extends, overrides, errors).
+sensors' sections), experiment (one run's config) with run_checks (its checks across sections),
+files (YAML, extends, overrides, errors).
 The batch around runs (rows, sweeps, Monte Carlo) is navbench.pipeline.batch_file.
 """
 
@@ -34,7 +35,35 @@ from navbench.config.sections import (
     Trajectory,
 )
 
-__all__ = ["SENSOR_SECTIONS", "Alignment", "Beidou", "Clock", "ConfigError", "Dvl", "Earth", "Experiment", "Filter", "Fusion", "Imu",
-           "ImuSI", "InitialErrors", "InitialSigma", "Log", "Metrics", "Satellite", "Section", "Segment", "Stream",
-           "Swing", "Trajectory", "apply_override", "deep_merge", "dump", "load", "load_raw", "set_key", "validate",
-           "validation_message"]
+__all__ = [
+    "SENSOR_SECTIONS",
+    "Alignment",
+    "Beidou",
+    "Clock",
+    "ConfigError",
+    "Dvl",
+    "Earth",
+    "Experiment",
+    "Filter",
+    "Fusion",
+    "Imu",
+    "ImuSI",
+    "InitialErrors",
+    "InitialSigma",
+    "Log",
+    "Metrics",
+    "Satellite",
+    "Section",
+    "Segment",
+    "Stream",
+    "Swing",
+    "Trajectory",
+    "apply_override",
+    "deep_merge",
+    "dump",
+    "load",
+    "load_raw",
+    "set_key",
+    "validate",
+    "validation_message",
+]

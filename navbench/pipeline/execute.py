@@ -1,9 +1,10 @@
 """Executing one run: simulate, fuse, score and write its folder (navbench.pipeline.runs).
 
-compute() does one run in memory and execute() writes it; both raise what the run raises; run_tasks() is what a worker (or the
-serial executor) calls for a chunk of runs: it returns each run's files (or its failure) to the driver, which alone
-writes the store (navbench.pipeline.executors). Three per-process caches are explicit here: the error-free IMU increments of the
-last trajectory (ideal_increments, an lru_cache of one entry), JAX's persistent compilation
+compute() does one run in memory and execute() writes it; both raise what the run raises;
+run_tasks() is what a worker (or the serial executor) calls for a chunk of runs: it returns each
+run's files (or its failure) to the driver, which alone writes the store
+(navbench.pipeline.executors). Three per-process caches are explicit here: the error-free IMU
+increments of the last trajectory (ideal_increments, an lru_cache of one entry), JAX's persistent compilation
 cache, configured once per process and directory (configure_jax_cache), and JAX's compiled loops
 in memory, released before they exhaust the process's memory maps (release_compiled_code).
 """
@@ -69,8 +70,13 @@ class IdealInputs:
 
     @classmethod
     def of(cls, exp: Experiment, motion: Motion) -> IdealInputs:
-        return cls(json.dumps(exp.trajectory.model_dump(mode="json")), exp.imu.rate_hz, exp.duration_s,
-                   exp.earth.g0_mps2, motion)
+        return cls(
+            json.dumps(exp.trajectory.model_dump(mode="json")),
+            exp.imu.rate_hz,
+            exp.duration_s,
+            exp.earth.g0_mps2,
+            motion,
+        )
 
 
 @functools.lru_cache(maxsize=1)  # one trajectory at a time (about 60 MB for the paper's run)
@@ -105,8 +111,15 @@ def compute(exp: Experiment, run_index: int, point: dict | None = None, fused=No
         fused = (s, run_experiment(exp, run_index, motion, s), 0.0)
     s, result, t_fused = fused
     t0 -= t_fused
-    out = {"experiment": exp.name, "row": exp.row, "run_index": run_index, "seed": exp.seed,
-           "run_id": run_id(exp, run_index, point), "point": point or {}, "config_key": config_key(exp)}
+    out = {
+        "experiment": exp.name,
+        "row": exp.row,
+        "run_index": run_index,
+        "seed": exp.seed,
+        "run_id": run_id(exp, run_index, point),
+        "point": point or {},
+        "config_key": config_key(exp),
+    }
     from navbench.logs import write_logs  # log.mcap / log.rrd (exp.log, log.runs), written then read back
 
     # a diverged run's overflows and NaNs are its numbers (it is marked diverged; float32 gives
@@ -126,8 +139,9 @@ def execute(exp: Experiment, run_index: int, out_dir: Path, point: dict | None =
     """compute() one run and write its folder (replacing whatever is there), with its provenance
     (in this process, alone); returns metrics.json."""
     marker, files = compute(exp, run_index, point)
-    marker["provenance"] = provenance.of_run(provenance.batch("serial", 1, 1), provenance.host(),
-                                             {"chunk_runs": 1, "chunk_position": 0})
+    marker["provenance"] = provenance.of_run(
+        provenance.batch("serial", 1, 1), provenance.host(), {"chunk_runs": 1, "chunk_position": 0}
+    )
     store.write_run(Path(out_dir), files, marker, is_complete=lambda folder: False)
     return json.loads((Path(out_dir) / store.MARKER).read_text())
 
@@ -199,8 +213,9 @@ def run_tasks(tasks: list[Task], cache_dir: str | None = "default") -> list[RunS
     (navbench.fusion.vmapped): each run simulated alone (a run whose simulation raises is failed
     alone), the rest fused together (if the batch raises, each run is redone alone, so that its
     neighbours still complete), then each run's series, metrics and logs. One status per task
-    (_status, with its host and place in the call: _placed), in order. Nothing raises out of here and nothing is written to the store, so a
-    retried or recomputed task cannot touch a complete run. cache_dir: JAX's compilation cache
+    (_status, with its host and place in the call: _placed), in order. Nothing raises out of here
+    and nothing is written to the store, so a retried or recomputed task cannot touch a complete
+    run. cache_dir: JAX's compilation cache
     ('default': default_jax_cache(), None: none)."""
     configure_jax_cache(default_jax_cache() if cache_dir == "default" else cache_dir)
     release_compiled_code()

@@ -18,17 +18,8 @@ from navbench import store
 from navbench.pipeline import dask_batch, interrupts, provenance, results_table
 from navbench.pipeline.dask_batch import BatchStopped
 from navbench.pipeline.execute import RunStatus, failed, run_tasks
-from navbench.pipeline.runs import (
-    Task,
-    completed_index,
-    config_key,
-    copy_run,
-    folder_complete,
-    is_complete,
-    make_way,
-    structure,
-    write_manifests,
-)
+from navbench.pipeline.reuse import completed_index, copy_run, make_way
+from navbench.pipeline.runs import Task, config_key, folder_complete, is_complete, structure, write_manifests
 
 
 class NoProgress:
@@ -66,8 +57,10 @@ class BatchResult:
             parts.append(f"{len(self.damaged)} damaged and redone")
         if self.interrupted or self.stopped:
             on_disk = sum(is_complete(t) for t in self.tasks)
-            parts.append(f"{'interrupted' if self.interrupted else 'stopped'}: {on_disk} of {len(self.tasks)} "
-                         f"complete on disk, {len(self.tasks) - on_disk} left")
+            parts.append(
+                f"{'interrupted' if self.interrupted else 'stopped'}: {on_disk} of {len(self.tasks)} "
+                f"complete on disk, {len(self.tasks) - on_disk} left"
+            )
         return ", ".join(parts)
 
 
@@ -84,11 +77,35 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
-def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = None, scheduler: str | None = None,
-              progress: NoProgress | None = None, reuse: bool = True, cache_dir: str | None = "default",
-              no_worker_timeout_s: float = 60.0, connect_timeout_s: float = 10.0, batch: int | None = None) -> BatchResult:
+def _prepare(tasks: list[Task], connection) -> None:
+    """Before any run: the complete runs of other configs in the tasks' folders set aside (never
+    replaced, never listed), the manifests written (the connection closed if either fails), and
+    the stale temporaries of the experiment folders removed."""
+    try:
+        for t in tasks:
+            make_way(t)
+        write_manifests(tasks)
+    except BaseException:
+        dask_batch.close(connection)
+        raise
+    for parent in dict.fromkeys(t.folder.parent for t in tasks):
+        store.remove_stale(parent)
+
+
+def run_batch(
+    tasks: list[Task],
+    executor: str = "local",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: NoProgress | None = None,
+    reuse: bool = True,
+    cache_dir: str | None = "default",
+    no_worker_timeout_s: float = 60.0,
+    connect_timeout_s: float = 10.0,
+    batch: int | None = None,
+) -> BatchResult:
     """Run every task not yet complete (checksum-verified: a damaged run is redone, result.damaged),
-    after setting aside the complete runs of other configs in their folders (runs.make_way).
+    after setting aside the complete runs of other configs in their folders (reuse.make_way).
     executor: 'local' (a dask LocalCluster on 127.0.0.1, `workers` single-threaded processes), 'dask'
     (the cluster at `scheduler`, tcp://HOST:PORT) or 'serial' (in this process). Runs of one compile
     structure are fused `batch` at a time (chunks(); default DEFAULT_BATCH) by one vmapped call,
@@ -100,15 +117,7 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
     local_workers = workers or default_workers()  # the LocalCluster's processes (executor 'local')
     connection = dask_batch.connect(scheduler, None, connect_timeout_s) if executor == "dask" else None  # refused first
     made = provenance.batch(executor, {"serial": 1, "local": local_workers}.get(executor), batch or DEFAULT_BATCH)
-    try:
-        for t in tasks:  # a complete run of another config set aside: never replaced, never listed
-            make_way(t)
-        write_manifests(tasks)
-    except BaseException:
-        dask_batch.close(connection)
-        raise
-    for parent in dict.fromkeys(t.folder.parent for t in tasks):
-        store.remove_stale(parent)
+    _prepare(tasks, connection)
     primaries, aliases = _triage(tasks, result, reuse)
     n_alias = sum(len(v) for v in aliases.values())
     recorder = _Recorder(result, aliases, made, progress, results_table.Writer(tasks))
@@ -123,8 +132,16 @@ def run_batch(tasks: list[Task], executor: str = "local", workers: int | None = 
         elif executor == "serial":
             _run_serial(chunks(primaries, batch), recorder.finished, recorder.state, progress, cache_dir)
         else:
-            dask_batch.run(chunks(primaries, batch), recorder.finished, recorder.state, progress, connection, scheduler,
-                           cache_dir, no_worker_timeout_s)
+            dask_batch.run(
+                chunks(primaries, batch),
+                recorder.finished,
+                recorder.state,
+                progress,
+                connection,
+                scheduler,
+                cache_dir,
+                no_worker_timeout_s,
+            )
     except KeyboardInterrupt:
         result.interrupted = True
     except BatchStopped as exc:
@@ -168,9 +185,12 @@ def _note(tasks: list[Task], result: BatchResult, n_primaries: int, n_alias: int
     """The progress line's note: how many runs there are, complete, copied and to do."""
     if not n_primaries:
         return f"nothing to do: {len(tasks)} runs complete" + (
-            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else "")
-    return (f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
-            f"runs, {n_primaries + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else ""))
+            f" ({len(result.reused)} of them copied from identical runs now)" if result.reused else ""
+        )
+    return (
+        f"{len(tasks)} runs: {len(result.skipped)} already complete, {len(result.reused)} copied from identical "
+        f"runs, {n_primaries + n_alias} to do" + (f" ({n_alias} by copying an identical run)" if n_alias else "")
+    )
 
 
 @dataclass
@@ -200,8 +220,12 @@ class _Recorder:
         if status.done:
             status.marker["provenance"] = provenance.of_run(self.made, status.host, status.chunk)
             try:
-                store.write_run(task.folder, status.files, status.marker,
-                                lambda folder: folder_complete(folder, task.exp, checksums=True))
+                store.write_run(
+                    task.folder,
+                    status.files,
+                    status.marker,
+                    lambda folder: folder_complete(folder, task.exp, checksums=True),
+                )
             except store.StoreError as exc:
                 status = failed(str(exc), f"{exc}\n")
         if status.done:

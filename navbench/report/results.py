@@ -312,7 +312,7 @@ def load_experiment(rundir, extra_keys=()) -> ExperimentRuns:
 
 def folder_bytes(folder) -> int:
     """Disk use of a folder: the sizes of the files under it, a file hard-linked twice (a reused
-    run's, navbench.pipeline.runs.copy_run) counted once."""
+    run's, navbench.pipeline.reuse.copy_run) counted once."""
     stats = {(st.st_dev, st.st_ino): st.st_size for st in (f.stat() for f in Path(folder).rglob("*") if f.is_file())}
     return sum(stats.values())
 
