@@ -40,9 +40,10 @@ test: $(STAMP) mcap-js lint
 test-unit: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not subprocess and not cluster"
 
-# ruff's checks of pyproject.toml ([tool.ruff]) on the package, the tests and the benches.
+# ruff's checks of pyproject.toml ([tool.ruff]) and its formatter on the package, the tests and the benches.
 lint: $(STAMP)
 	$(BIN)/python -m ruff check --no-cache navbench tests bench
+	$(BIN)/python -m ruff format --check --no-cache navbench tests bench
 
 # Tables 2 and 3 (10 Monte Carlo runs each; table3's CKF row is table2's SINS/BD/DVL row, run
 # once) and Figures 4-6 under runs/paper/, then how far they are from the golden numbers

@@ -76,6 +76,7 @@ def recorded(tmp_path_factory):
         if key not in made:
             made[key] = simulate_recording(tmp_path_factory.mktemp("rec"), GOLDEN_SHORT + list(key[0]), run_index)
         return made[key]
+
     return get
 
 
@@ -84,6 +85,15 @@ def small(recorded, tmp_path):
     """A copy of a 60 s recording to damage, and a config replaying it."""
     folder = shutil.copytree(recorded([]), tmp_path / "rec")
     cfg = tmp_path / "replay.yaml"
-    cfg.write_text(yaml.safe_dump({"extends": str(PAPER_BASE), "name": "replay", "recording": "rec",
-                                   "duration_s": 60.0, "metrics": {"eval_start_s": 0.0}}))
+    cfg.write_text(
+        yaml.safe_dump(
+            {
+                "extends": str(PAPER_BASE),
+                "name": "replay",
+                "recording": "rec",
+                "duration_s": 60.0,
+                "metrics": {"eval_start_s": 0.0},
+            }
+        )
+    )
     return folder, cfg

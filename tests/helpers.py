@@ -21,8 +21,13 @@ from navbench.sensors.aiding import Measurement, Samples
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_BASE = ROOT / "configs" / "paper" / "base.yaml"
 TABLE2 = ROOT / "configs" / "paper" / "table2.yaml"
-SHORT_RUN = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
-             "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}  # 120 s of the paper's run, about 3 s compiled
+SHORT_RUN = {
+    "extends": str(PAPER_BASE),
+    "duration_s": 120.0,
+    "sensors": ["bd", "dvl"],
+    "filter": {"kind": "ckf"},
+    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+}  # 120 s of the paper's run, about 3 s compiled
 
 
 def write_yaml(path: Path, data) -> Path:
@@ -32,8 +37,14 @@ def write_yaml(path: Path, data) -> Path:
 
 def navbench(*args, env=None, timeout=300, cwd=None):
     """The CLI in a subprocess (python -m navbench ARGS), its output captured."""
-    return subprocess.run([sys.executable, "-m", "navbench", *map(str, args)], capture_output=True, text=True,
-                          env=env, timeout=timeout, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "navbench", *map(str, args)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+        cwd=cwd,
+    )
 
 
 def assert_import_refused(source: str, folder: Path, out: Path, words) -> None:
@@ -59,24 +70,36 @@ def scored(exp, run_index, motion, streams) -> dict:
 
 
 GOLDEN_SHORT = ["duration_s=60", "metrics.eval_start_s=0", "monte_carlo_draws=[imu_biases, initial_errors]"]
-GOLDEN_CASES = {  # tests/golden/short.json's cases, id: overrides (each compiles its own loop, about 15-30 s here, shared with test_batch's)
+# tests/golden/short.json's cases, id: overrides (each compiles its own loop, about 15-30 s here, shared with
+# test_batch's)
+GOLDEN_CASES = {
     **{k: [f"filter.kind={k}"] for k in ("ckf", "ekf", "srckf", "ukf", "ekf_linear")},
     **{r: [f"fusion.rule={r}"] for r in ("paper", "federated", "centralized")},
-    "bd": ["sensors=[bd]"], "dvl": ["sensors=[dvl]"], "bdfix": ["sensors=[bdfix]"], "bdfix-dvl": ["sensors=[bdfix, dvl]"],
+    "bd": ["sensors=[bd]"],
+    "dvl": ["sensors=[dvl]"],
+    "bdfix": ["sensors=[bdfix]"],
+    "bdfix-dvl": ["sensors=[bdfix, dvl]"],
     "latency-compensate": ["beidou.latency_s=0.2", "fusion.latency=compensate"],
     "latency-ignore": ["beidou.latency_s=0.2", "fusion.latency=ignore"],
 }
 GOLDEN_RUNS = (0, 1)
 
 
-
 STREAM_KEYS = ("beidou.", "dvl.", "bdfix.", "imu.")  # the overrides that change the recorded streams
 
 
-
-SMALL_ERRORS = [f"initial_errors.{k}" for k in ("lat_deg=1.0e-5", "lon_deg=1.0e-5", "vE_mps=0.1", "vN_mps=0.1", "phi_x_deg=0.1",
-                                                "phi_y_deg=0.1", "phi_z_deg=0.5")]
-
+SMALL_ERRORS = [
+    f"initial_errors.{k}"
+    for k in (
+        "lat_deg=1.0e-5",
+        "lon_deg=1.0e-5",
+        "vE_mps=0.1",
+        "vN_mps=0.1",
+        "phi_x_deg=0.1",
+        "phi_y_deg=0.1",
+        "phi_z_deg=0.5",
+    )
+]
 
 
 def table2_run(duration_s, **sets):
@@ -96,7 +119,6 @@ def table2_run(duration_s, **sets):
     return config.Experiment.model_validate(raw)
 
 
-
 def jitter_imu(folder, rng):
     """imu.csv moved to sample times 0.004-0.016 s apart, one interval of 0.02 s among them: each
     increment the regular increments' running sum between its times."""
@@ -114,15 +136,15 @@ def jitter_imu(folder, rng):
     return np.diff(times)
 
 
-
 def edit_recording_yaml(change):
     """A function of a recording folder rewriting its recording.yaml through change(meta)."""
+
     def edit(folder):
         meta = yaml.safe_load((folder / "recording.yaml").read_text())
         change(meta)
         (folder / "recording.yaml").write_text(yaml.safe_dump(meta))
-    return edit
 
+    return edit
 
 
 def simulate_recording(folder, overrides, run_index=0):
@@ -133,7 +155,6 @@ def simulate_recording(folder, overrides, run_index=0):
     exp = config.load(PAPER_BASE, overrides)
     recording.write(folder, exp, simulation.recording_tables(exp, run_index=run_index), "tests/helpers.py")
     return folder
-
 
 
 def velocity_predicted(x, nom):

@@ -20,10 +20,33 @@ from pathlib import Path
 KINDS = ("subprocess", "cluster")
 SHARED = ("helpers", "conftest")  # the modules every test file reaches (names, fixtures)
 
-PROCESS_CALLS = {"subprocess": {"run", "Popen", "call", "check_call", "check_output", "getoutput", "getstatusoutput"},
-                 "os": {"system", "popen", "fork", "forkpty", "posix_spawn", "posix_spawnp", "execv", "execve",
-                        "execvp", "execvpe", "execl", "execle", "execlp", "execlpe", "spawnv", "spawnve", "spawnvp",
-                        "spawnvpe", "spawnl", "spawnle", "spawnlp", "spawnlpe"}}
+PROCESS_CALLS = {
+    "subprocess": {"run", "Popen", "call", "check_call", "check_output", "getoutput", "getstatusoutput"},
+    "os": {
+        "system",
+        "popen",
+        "fork",
+        "forkpty",
+        "posix_spawn",
+        "posix_spawnp",
+        "execv",
+        "execve",
+        "execvp",
+        "execvpe",
+        "execl",
+        "execle",
+        "execlp",
+        "execlpe",
+        "spawnv",
+        "spawnve",
+        "spawnvp",
+        "spawnvpe",
+        "spawnl",
+        "spawnle",
+        "spawnlp",
+        "spawnlpe",
+    },
+}
 CLUSTER_CALLS = {"LocalCluster", "Client"}  # distributed's, however imported
 CLUSTER_WORDS = {"--workers", "--scheduler", "dask"}  # a driver on a local cluster or a scheduler; dask's command
 CLUSTER_MODULES = "distributed.cli"  # python -m distributed.cli.dask_scheduler (or dask_worker)
@@ -46,7 +69,8 @@ def _executor(call: ast.Call):
 
 def _is_fixture(node) -> bool:
     return isinstance(node, ast.FunctionDef) and any(
-        _dotted(d.func if isinstance(d, ast.Call) else d) in ("pytest.fixture", "fixture") for d in node.decorator_list)
+        _dotted(d.func if isinstance(d, ast.Call) else d) in ("pytest.fixture", "fixture") for d in node.decorator_list
+    )
 
 
 class _Module:
@@ -79,11 +103,17 @@ class _Module:
             where, _, function = called.rpartition(".")
             if function in PROCESS_CALLS.get(where, ()) or self.full(n) == "sys.executable":
                 kinds.add("subprocess")
-            if function in CLUSTER_CALLS or called.endswith("dask_batch.connect") or (
-                    function == "run_batch" and _executor(n) != "serial"):
+            if (
+                function in CLUSTER_CALLS
+                or called.endswith("dask_batch.connect")
+                or (function == "run_batch" and _executor(n) != "serial")
+            ):
                 kinds.add("cluster")
-            if isinstance(n, ast.Constant) and isinstance(n.value, str) and (
-                    n.value in CLUSTER_WORDS or n.value.startswith(CLUSTER_MODULES)):
+            if (
+                isinstance(n, ast.Constant)
+                and isinstance(n.value, str)
+                and (n.value in CLUSTER_WORDS or n.value.startswith(CLUSTER_MODULES))
+            ):
                 kinds.add("cluster")
             if isinstance(n, (ast.Name, ast.Attribute)):
                 where, _, name = self.full(n).rpartition(".")
@@ -110,8 +140,11 @@ class Suite:
         if not (isinstance(node, ast.FunctionDef) and (node.name.startswith("test_") or _is_fixture(node))):
             return []
         homes = [m for m in (module, self.module("conftest")) if m]
-        return [next((m.name, a.arg) for m in homes if a.arg in m.fixtures) for a in node.args.args
-                if any(a.arg in m.fixtures for m in homes)]
+        return [
+            next((m.name, a.arg) for m in homes if a.arg in m.fixtures)
+            for a in node.args.args
+            if any(a.arg in m.fixtures for m in homes)
+        ]
 
     def _starts_itself(self, key: tuple[str, str]) -> tuple[set[str], list[tuple[str, str]]]:
         """What the function or class key = (module, name) starts itself, and what it names or asks for."""

@@ -16,8 +16,12 @@ from navbench.physics.trajectory import Motion
 from navbench.sensors import registry, simulation
 
 MOORING = ["duration_s=300", "metrics.eval_start_s=0"]
-ERROR_FREE = ["imu.gyro_bias_deg_per_h=[0,0,0]", "imu.arw_deg_per_sqrt_h=[0,0,0]", "imu.accel_bias_g0=[0,0,0]",
-              "imu.vrw_g0_per_sqrt_hz=[0,0,0]"]
+ERROR_FREE = [
+    "imu.gyro_bias_deg_per_h=[0,0,0]",
+    "imu.arw_deg_per_sqrt_h=[0,0,0]",
+    "imu.accel_bias_g0=[0,0,0]",
+    "imu.vrw_g0_per_sqrt_hz=[0,0,0]",
+]
 
 
 def _alignment(exp, run_index: int):
@@ -76,18 +80,25 @@ def test_aligned_the_filters_start_with_the_attitude_correlated_with_the_imu_bia
     np.testing.assert_allclose(p, p.T, rtol=0, atol=0)
     assert np.all(np.linalg.eigvalsh(p) > 0)
     sigma = initial_sigma(exp, lat0)
-    np.testing.assert_allclose(np.diag(p)[es.ATT], sigma[es.ATT] ** 2 + np.diag(j @ p[biases, biases] @ j.T), rtol=1e-12)
+    np.testing.assert_allclose(
+        np.diag(p)[es.ATT], sigma[es.ATT] ** 2 + np.diag(j @ p[biases, biases] @ j.T), rtol=1e-12
+    )
     c_bn = alignment.coarse_attitude(s.dtheta_rad[:30_000], s.dv_mps[:30_000], 0.01, lat0, exp.earth.g0_mps2)
     east_gyro = c_bn[0, :2] / np.linalg.norm(c_bn[0, :2])  # the body x/y gyros' share of the east axis
     rho = (east_gyro @ p[6, 9:11]) / np.sqrt(p[6, 6] * (east_gyro @ p[9:11, 9:11] @ east_gyro))
     assert -0.7 < rho < -0.3  # the bias's share of the heading's variance: about a quarter
     unaligned = config.load(PAPER_BASE, MOORING)
-    np.testing.assert_array_equal(initial_covariance(unaligned, s, lat0, lat0), np.diag(initial_sigma(unaligned, lat0) ** 2))
+    np.testing.assert_array_equal(
+        initial_covariance(unaligned, s, lat0, lat0), np.diag(initial_sigma(unaligned, lat0) ** 2)
+    )
 
 
 def test_a_10_deg_azimuth_error_is_aligned_away_on_the_mooring():
-    exp = config.load(PAPER_BASE, MOORING + ["sensors=[dvl]", "initial_errors.phi_z_deg=10", "initial_errors.lat_deg=0",
-                                             "initial_errors.lon_deg=0"])
+    exp = config.load(
+        PAPER_BASE,
+        MOORING
+        + ["sensors=[dvl]", "initial_errors.phi_z_deg=10", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"],
+    )
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
     heading_error = {}
@@ -95,15 +106,22 @@ def test_a_10_deg_azimuth_error_is_aligned_away_on_the_mooring():
         e = exp.model_copy(update={"alignment": exp.alignment.model_copy(update={"kind": kind})})
         r = run_experiment(e, 0, motion, s)
         q = [initial_carry(e, motion, setup(e, registry.aiding(e)), 0, s).nav.q, r.records["q"][-1]]
-        c_nb = np.swapaxes(np.asarray(attitude.euler_to_dcm(*motion.truth(np.array([0.0, r.t_record_s[-1]])).euler.T)), -1, -2)
+        c_nb = np.swapaxes(
+            np.asarray(attitude.euler_to_dcm(*motion.truth(np.array([0.0, r.t_record_s[-1]])).euler.T)), -1, -2
+        )
         phi = es.error_angles(np.asarray(attitude.quat_to_dcm(np.asarray(q))) @ c_nb)
         heading_error[kind] = np.abs(np.rad2deg(np.asarray(phi)[:, 2]))  # at the start, at the end of the mooring
     assert heading_error["none"][0] == pytest.approx(10.0) and np.all(heading_error["coarse"] < 0.5), heading_error
 
 
 def test_alignment_needs_the_ship_at_rest():
-    with pytest.raises(config.ConfigError, match=r"alignment\.duration_s: the ship must be at rest over it, but "
-                                                 r"trajectory\.segments\.1 accelerates from 300\.0 s \(got 400\.0 s\)"):
+    with pytest.raises(
+        config.ConfigError,
+        match=r"alignment\.duration_s: the ship must be at rest over it, but "
+        r"trajectory\.segments\.1 accelerates from 300\.0 s \(got 400\.0 s\)",
+    ):
         config.load(PAPER_BASE, ["alignment.kind=coarse", "alignment.duration_s=400"])
     with pytest.raises(config.ConfigError, match=r"alignment\.duration_s: must be within the run"):
-        config.load(PAPER_BASE, MOORING[:1] + ["metrics.eval_start_s=0", "alignment.kind=coarse", "alignment.duration_s=350"])
+        config.load(
+            PAPER_BASE, MOORING[:1] + ["metrics.eval_start_s=0", "alignment.kind=coarse", "alignment.duration_s=350"]
+        )

@@ -45,7 +45,8 @@ def _ancestors(module: str):
 
 def _is_type_checking(test: ast.expr) -> bool:
     return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
 
 
 def _targets(node, package: str):
@@ -146,7 +147,7 @@ def _cycle_through(comp: set, succ: dict) -> list:
     while True:
         nxt = min(w for w in succ[path[-1]] if w in comp)
         if nxt in seen:
-            path = path[path.index(nxt):] + [nxt]
+            path = path[path.index(nxt) :] + [nxt]
             return list(zip(path, path[1:]))
         path.append(nxt)
         seen.add(nxt)
@@ -190,14 +191,18 @@ def test_no_import_cycle_among_top_level_imports():
     top, _ = import_graph()
     found = cycles(top)
     assert not found, "import cycles (top-level imports):\n" + "\n".join(
-        " -> ".join([c[0][0]] + [b for _, b in c]) + "  [" + ", ".join(top[e] for e in c) + "]" for c in found)
+        " -> ".join([c[0][0]] + [b for _, b in c]) + "  [" + ", ".join(top[e] for e in c) + "]" for c in found
+    )
 
 
-@pytest.mark.parametrize("edges, expect", [
-    ({("a", "b"), ("b", "c")}, 0),
-    ({("a", "b"), ("b", "a"), ("b", "c")}, 1),
-    ({("a", "b"), ("b", "c"), ("c", "a"), ("d", "e"), ("e", "d")}, 2),
-])
+@pytest.mark.parametrize(
+    "edges, expect",
+    [
+        ({("a", "b"), ("b", "c")}, 0),
+        ({("a", "b"), ("b", "a"), ("b", "c")}, 1),
+        ({("a", "b"), ("b", "c"), ("c", "a"), ("d", "e"), ("e", "d")}, 2),
+    ],
+)
 def test_cycle_finder(edges, expect):
     found = cycles(edges)
     assert len(found) == expect
@@ -229,8 +234,11 @@ def package_of(module: str) -> str:
 def layer_violations(edges):
     """The imports (module, target) that go from a package to one of its own layer or a higher one;
     the package `navbench` itself (its __init__ sets float64 and the version) is below every layer."""
-    return sorted((m, t) for m, t in edges if t != "navbench" and package_of(m) != package_of(t)
-                  and LAYER[package_of(m)] <= LAYER[package_of(t)])
+    return sorted(
+        (m, t)
+        for m, t in edges
+        if t != "navbench" and package_of(m) != package_of(t) and LAYER[package_of(m)] <= LAYER[package_of(t)]
+    )
 
 
 def test_every_module_is_in_a_layer():
@@ -244,30 +252,41 @@ def test_packages_import_only_from_lower_layers():
     assert not bad, "imports against the layers:\n" + "\n".join(f"{m} -> {t}  [{edges[(m, t)]}]" for m, t in bad)
 
 
-@pytest.mark.parametrize("edge, bad", [
-    (("navbench.physics.sins", "navbench.config.base"), True),  # up a layer
-    (("navbench.fusion.loop", "navbench.recordings.replay"), True),  # across one layer
-    (("navbench.fusion.loop", "navbench.fusion.latency"), False),  # inside a package
-    (("navbench.report.tables", "navbench.physics.earth"), False),  # down
-])
+@pytest.mark.parametrize(
+    "edge, bad",
+    [
+        (("navbench.physics.sins", "navbench.config.base"), True),  # up a layer
+        (("navbench.fusion.loop", "navbench.recordings.replay"), True),  # across one layer
+        (("navbench.fusion.loop", "navbench.fusion.latency"), False),  # inside a package
+        (("navbench.report.tables", "navbench.physics.earth"), False),  # down
+    ],
+)
 def test_the_layer_check_finds_an_import_against_the_layers(edge, bad):
     assert bool(layer_violations({edge})) is bad
 
 
 def test_no_module_is_longer_than_350_lines():
-    long = {str(p.relative_to(ROOT)): n for p in sorted(PACKAGE.rglob("*.py"))
-            if (n := len(p.read_text().splitlines())) > 350}
+    long = {
+        str(p.relative_to(ROOT)): n
+        for p in sorted(PACKAGE.rglob("*.py"))
+        if (n := len(p.read_text().splitlines())) > 350
+    }
     assert not long, long
 
 
 FLOAT64 = "assert jnp.zeros(1).dtype == 'float64' and jnp.asarray(0.1).dtype == 'float64'"
 
 
-@pytest.mark.parametrize("code", [
-    f"import navbench, sys; assert 'jax' not in sys.modules; import jax.numpy as jnp; {FLOAT64}",
-    f"import jax.numpy as jnp; import navbench; {FLOAT64}",  # JAX imported first: its config is switched
-    f"import navbench, subprocess, sys; sys.exit(subprocess.call([sys.executable, '-c', {'import jax.numpy as jnp; ' + FLOAT64!r}]))",
-], ids=["navbench-then-jax", "jax-then-navbench", "child-process"])
+@pytest.mark.parametrize(
+    "code",
+    [
+        f"import navbench, sys; assert 'jax' not in sys.modules; import jax.numpy as jnp; {FLOAT64}",
+        f"import jax.numpy as jnp; import navbench; {FLOAT64}",  # JAX imported first: its config is switched
+        "import navbench, subprocess, sys; "
+        f"sys.exit(subprocess.call([sys.executable, '-c', {'import jax.numpy as jnp; ' + FLOAT64!r}]))",
+    ],
+    ids=["navbench-then-jax", "jax-then-navbench", "child-process"],
+)
 def test_importing_navbench_turns_on_float64_without_importing_jax(code):
     """navbench/__init__.py sets JAX_ENABLE_X64, which JAX reads at import and a child process
     (a local dask worker, `python -m navbench`) inherits; a JAX imported before gets its config switched."""

@@ -17,8 +17,12 @@ from typer.testing import CliRunner
 from helpers import PAPER_BASE
 from navbench.cli import main as cli
 
-SHORT = {"extends": str(PAPER_BASE), "name": "bad", "duration_s": 120.0,
-         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
+SHORT = {
+    "extends": str(PAPER_BASE),
+    "name": "bad",
+    "duration_s": 120.0,
+    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+}
 
 
 def invoke(args, cwd: Path):
@@ -58,7 +62,10 @@ def write(path: Path, data, raw: bytes | None = None) -> Path:
 
 
 def short_text(extra: str = "") -> str:
-    return f"extends: {PAPER_BASE}\nname: bad\nduration_s: 120.0\nmetrics: {{eval_start_s: 0.0, record_interval_s: 1.0}}\n{extra}"
+    return (
+        f"extends: {PAPER_BASE}\nname: bad\nduration_s: 120.0\n"
+        f"metrics: {{eval_start_s: 0.0, record_interval_s: 1.0}}\n{extra}"
+    )
 
 
 COMMANDS = [["validate"], ["run", "--executor", "serial", "--out", "runs"]]
@@ -67,14 +74,19 @@ SET_COMMANDS = COMMANDS + [["simulate", "--out", "sim"]]  # every command that t
 
 # ---------------------------------------------------------------- files that are not UTF-8 text
 
+
 @pytest.mark.parametrize("command", COMMANDS, ids=["validate", "run"])
-@pytest.mark.parametrize("raw", [
-    short_text("row: caf\xe9\n").encode("latin-1"),  # Latin-1
-    short_text().encode("utf-16"),  # UTF-16 with a BOM
-    short_text().encode("utf-16-le"),
-    bytes(range(256)) * 4,  # binary
-    b"\x89PNG\r\n\x1a\n" + os.urandom(64),
-], ids=["latin1", "utf16", "utf16le", "binary", "png"])
+@pytest.mark.parametrize(
+    "raw",
+    [
+        short_text("row: caf\xe9\n").encode("latin-1"),  # Latin-1
+        short_text().encode("utf-16"),  # UTF-16 with a BOM
+        short_text().encode("utf-16-le"),
+        bytes(range(256)) * 4,  # binary
+        b"\x89PNG\r\n\x1a\n" + os.urandom(64),
+    ],
+    ids=["latin1", "utf16", "utf16le", "binary", "png"],
+)
 def test_files_that_are_not_utf8(tmp_path, command, raw):
     cfg = write(tmp_path / "enc.yaml", None, raw)
     check(tmp_path, [command[0], cfg, *command[1:]], [str(cfg.name)])
@@ -87,12 +99,17 @@ def test_utf8_with_nul_is_refused_in_one_line(tmp_path):
 
 # ---------------------------------------------------------------- very deep nesting
 
-@pytest.mark.parametrize("text", [
-    "a: " + "[" * 5000 + "]" * 5000,
-    "a: " + "{b: " * 3000 + "1" + "}" * 3000,
-    "".join("  " * i + f"k{i}:\n" for i in range(200)) + "  " * 200 + "1\n",
-    "a: " + "[" * 40 + "]" * 40,
-], ids=["flow-lists", "flow-maps", "block-maps", "just-too-deep"])
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "a: " + "[" * 5000 + "]" * 5000,
+        "a: " + "{b: " * 3000 + "1" + "}" * 3000,
+        "".join("  " * i + f"k{i}:\n" for i in range(200)) + "  " * 200 + "1\n",
+        "a: " + "[" * 40 + "]" * 40,
+    ],
+    ids=["flow-lists", "flow-maps", "block-maps", "just-too-deep"],
+)
 def test_very_deep_nesting(tmp_path, text):
     cfg = write(tmp_path / "deep.yaml", None, text.encode())
     check(tmp_path, ["validate", cfg], ["deep.yaml", "nested"])
@@ -100,42 +117,65 @@ def test_very_deep_nesting(tmp_path, text):
 
 # ---------------------------------------------------------------- inf, nan and absurd magnitudes
 
-@pytest.mark.parametrize("key,value", [
-    ("duration_s", ".inf"), ("duration_s", "1.0e+308"), ("duration_s", "1.0e+12"),
-    ("imu.rate_hz", ".inf"), ("imu.rate_hz", "1.0e+308"),
-    ("beidou.interval_s", "1.0e+308"), ("beidou.interval_s", "1.0e-300"), ("dvl.interval_s", ".inf"),
-    ("fusion.tick_s", "1.0e-308"), ("fusion.sins_interval_s", "1.0e-300"),
-    ("metrics.record_interval_s", "1.0e+308"), ("log.rate_hz", ".inf"), ("beidou.latency_s", "1.0e+308"),
-])
+
+@pytest.mark.parametrize(
+    "key,value",
+    [
+        ("duration_s", ".inf"),
+        ("duration_s", "1.0e+308"),
+        ("duration_s", "1.0e+12"),
+        ("imu.rate_hz", ".inf"),
+        ("imu.rate_hz", "1.0e+308"),
+        ("beidou.interval_s", "1.0e+308"),
+        ("beidou.interval_s", "1.0e-300"),
+        ("dvl.interval_s", ".inf"),
+        ("fusion.tick_s", "1.0e-308"),
+        ("fusion.sins_interval_s", "1.0e-300"),
+        ("metrics.record_interval_s", "1.0e+308"),
+        ("log.rate_hz", ".inf"),
+        ("beidou.latency_s", "1.0e+308"),
+    ],
+)
 def test_infinite_or_absurd_rates_intervals_durations(tmp_path, key, value):
     cfg = write(tmp_path / "c.yaml", SHORT)
     check(tmp_path, ["validate", cfg, "--set", f"{key}={value}"], ["c.yaml", key.split(".")[0]])
 
 
-@pytest.mark.parametrize("sets,key", [
-    # finite magnitudes that once ran into a hang, a traceback or a silent nonsense (a leaf-by-leaf
-    # fuzz of the resolved paper config): none is a marine surface vehicle's (docs/config.md)
-    (["trajectory.segments.0.accel_north_mps2=-1.0e+300"], "trajectory.segments.0.accel_north_mps2"),
-    (["trajectory.segments.0.accel_east_mps2=11.0"], "trajectory.segments.0.accel_east_mps2"),
-    (["trajectory.segments.0.accel_east_mps2=3.0"], "trajectory.segments.0"),  # 360 m/s by 120 s
-    (["trajectory.segments.8.end_s=1.0e+300"], "trajectory.segments.8.end_s"),
-    (["trajectory.pitch.amplitude_deg=60.0", "trajectory.pitch.mean_deg=30.0"], "trajectory.pitch"),
-    (["trajectory.heading.mean_deg=1.0e+300"], "trajectory.heading.mean_deg"),
-    (["trajectory.roll.amplitude_deg=-1.0e+300"], "trajectory.roll.amplitude_deg"),
-    (["trajectory.heading.period_s=1.0e-300"], "trajectory.heading.period_s"),
-    (["trajectory.start_lat_deg=80.0", "duration_s=6000.0", "beidou.elevation_mask_deg=-90.0",  # to the pole
-      "trajectory.segments=[{start_s: 0, end_s: 3000, accel_north_mps2: 0.0999}, {start_s: 3000, end_s: 6000}]"],
-     "trajectory.segments: the track reaches latitude 89 deg"),
-    (["beidou.satellites.2.radius_m=1.0e+300"], "beidou.satellites.2.radius_m"),
-    (["beidou.satellites.3.radius_m=1.0e-300"], "beidou.satellites.3.radius_m"),
-    (["beidou.satellites.2.inclination_deg=-1.0"], "beidou.satellites.2.inclination_deg"),
-    (["beidou.satellites.0.geo_lon_deg=-1.0e+300"], "beidou.satellites.0.geo_lon_deg"),
-    (["earth.g0_mps2=1.0e-300"], "earth.g0_mps2"),
-    (["initial_errors.lat_deg=1.0e+300"], "initial_errors.lat_deg"),
-    (["initial_errors.lat_deg=50.0"], "initial_errors.lat_deg: puts the SINS's start at latitude 95.7796"),
-    (["initial_errors.phi_x_deg=-1.0e+300"], "initial_errors.phi_x_deg"),
-    (["initial_errors.vN_mps=1.0e+300"], "initial_errors.vN_mps"),
-], ids=lambda v: v if isinstance(v, str) else None)
+@pytest.mark.parametrize(
+    "sets,key",
+    [
+        # finite magnitudes that once ran into a hang, a traceback or a silent nonsense (a leaf-by-leaf
+        # fuzz of the resolved paper config): none is a marine surface vehicle's (docs/config.md)
+        (["trajectory.segments.0.accel_north_mps2=-1.0e+300"], "trajectory.segments.0.accel_north_mps2"),
+        (["trajectory.segments.0.accel_east_mps2=11.0"], "trajectory.segments.0.accel_east_mps2"),
+        (["trajectory.segments.0.accel_east_mps2=3.0"], "trajectory.segments.0"),  # 360 m/s by 120 s
+        (["trajectory.segments.8.end_s=1.0e+300"], "trajectory.segments.8.end_s"),
+        (["trajectory.pitch.amplitude_deg=60.0", "trajectory.pitch.mean_deg=30.0"], "trajectory.pitch"),
+        (["trajectory.heading.mean_deg=1.0e+300"], "trajectory.heading.mean_deg"),
+        (["trajectory.roll.amplitude_deg=-1.0e+300"], "trajectory.roll.amplitude_deg"),
+        (["trajectory.heading.period_s=1.0e-300"], "trajectory.heading.period_s"),
+        (
+            [
+                "trajectory.start_lat_deg=80.0",
+                "duration_s=6000.0",
+                "beidou.elevation_mask_deg=-90.0",  # to the pole
+                "trajectory.segments=[{start_s: 0, end_s: 3000, accel_north_mps2: 0.0999}, "
+                "{start_s: 3000, end_s: 6000}]",
+            ],
+            "trajectory.segments: the track reaches latitude 89 deg",
+        ),
+        (["beidou.satellites.2.radius_m=1.0e+300"], "beidou.satellites.2.radius_m"),
+        (["beidou.satellites.3.radius_m=1.0e-300"], "beidou.satellites.3.radius_m"),
+        (["beidou.satellites.2.inclination_deg=-1.0"], "beidou.satellites.2.inclination_deg"),
+        (["beidou.satellites.0.geo_lon_deg=-1.0e+300"], "beidou.satellites.0.geo_lon_deg"),
+        (["earth.g0_mps2=1.0e-300"], "earth.g0_mps2"),
+        (["initial_errors.lat_deg=1.0e+300"], "initial_errors.lat_deg"),
+        (["initial_errors.lat_deg=50.0"], "initial_errors.lat_deg: puts the SINS's start at latitude 95.7796"),
+        (["initial_errors.phi_x_deg=-1.0e+300"], "initial_errors.phi_x_deg"),
+        (["initial_errors.vN_mps=1.0e+300"], "initial_errors.vN_mps"),
+    ],
+    ids=lambda v: v if isinstance(v, str) else None,
+)
 def test_physically_impossible_magnitudes(tmp_path, sets, key):
     cfg = write(tmp_path / "c.yaml", SHORT)
     check(tmp_path, ["validate", cfg, *[a for kv in sets for a in ("--set", kv)]], ["c.yaml", key])
@@ -180,19 +220,31 @@ def test_no_numeric_key_of_the_paper_config_at_1e300_crashes_or_hangs(tmp_path):
                 res = CliRunner().invoke(cli.app, ["validate", str(f)])
                 signal.alarm(0)
                 where = (".".join(map(str, path)), value)
-                assert res.exit_code in (0, 2) and (res.exception is None or isinstance(res.exception, SystemExit)), \
-                    (where, repr(res.exception))
-                assert res.exit_code == 0 or (res.stderr.count("\n") == 1 and res.stderr.startswith("error: ")), \
-                    (where, res.stderr)
+                assert res.exit_code in (0, 2) and (res.exception is None or isinstance(res.exception, SystemExit)), (
+                    where,
+                    repr(res.exception),
+                )
+                assert res.exit_code == 0 or (res.stderr.count("\n") == 1 and res.stderr.startswith("error: ")), (
+                    where,
+                    res.stderr,
+                )
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
 
 
-@pytest.mark.parametrize("key", [
-    "initial_errors.phi_z_deg", "initial_errors.lat_deg", "initial_errors.vel_e_mps", "initial_errors.height_m",
-    "beidou.pseudorange_noise_m", "trajectory.start_lat_deg", "earth.g0_mps2",
-])
+@pytest.mark.parametrize(
+    "key",
+    [
+        "initial_errors.phi_z_deg",
+        "initial_errors.lat_deg",
+        "initial_errors.vel_e_mps",
+        "initial_errors.height_m",
+        "beidou.pseudorange_noise_m",
+        "trajectory.start_lat_deg",
+        "earth.g0_mps2",
+    ],
+)
 @pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
 def test_non_finite_values_in_any_float_field(tmp_path, key, value):
     cfg = write(tmp_path / "c.yaml", SHORT)
@@ -209,23 +261,30 @@ def test_non_finite_values_written_in_the_file(tmp_path):
 
 # ---------------------------------------------------------------- duplicate keys, aliases
 
-@pytest.mark.parametrize("extra,key", [
-    ("duration_s: 130.0\n", "duration_s"),
-    ("beidou: {interval_s: 0.5, interval_s: 1.0}\n", "interval_s"),
-    ("rows:\n- {name: A, name: B}\n", "name"),
-    ("sweep: {grid: {beidou.latency_s: [0.0]}, grid: {dvl.interval_s: [0.1]}}\n", "grid"),
-])
+
+@pytest.mark.parametrize(
+    "extra,key",
+    [
+        ("duration_s: 130.0\n", "duration_s"),
+        ("beidou: {interval_s: 0.5, interval_s: 1.0}\n", "interval_s"),
+        ("rows:\n- {name: A, name: B}\n", "name"),
+        ("sweep: {grid: {beidou.latency_s: [0.0]}, grid: {dvl.interval_s: [0.1]}}\n", "grid"),
+    ],
+)
 def test_duplicate_keys(tmp_path, extra, key):
     cfg = write(tmp_path / "dup.yaml", None, short_text(extra).encode())
     check(tmp_path, ["validate", cfg], ["dup.yaml", "duplicate key", key])
 
 
-@pytest.mark.parametrize("extra", [
-    "a: &a [1, 2]\nb: *a\n",
-    "x: &x {interval_s: 0.5}\nbeidou: *x\n",
-    "".join(f"l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 9 if i else ['1'] * 9)}]\n" for i in range(9))
-    + "sweep: {grid: {beidou.latency_s: *l8}}\n",  # the billion laughs, inside a sweep value
-])
+@pytest.mark.parametrize(
+    "extra",
+    [
+        "a: &a [1, 2]\nb: *a\n",
+        "x: &x {interval_s: 0.5}\nbeidou: *x\n",
+        "".join(f"l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 9 if i else ['1'] * 9)}]\n" for i in range(9))
+        + "sweep: {grid: {beidou.latency_s: *l8}}\n",  # the billion laughs, inside a sweep value
+    ],
+)
 def test_yaml_aliases_are_refused(tmp_path, extra):
     cfg = write(tmp_path / "alias.yaml", None, short_text(extra).encode())
     check(tmp_path, ["validate", cfg], ["alias.yaml", "alias"])
@@ -233,13 +292,23 @@ def test_yaml_aliases_are_refused(tmp_path, extra):
 
 # ---------------------------------------------------------------- absurd batch sizes
 
-@pytest.mark.parametrize("extra,key", [
-    ("monte_carlo: 1000000000\n", "monte_carlo"),
-    ("monte_carlo: 1000001\n", "monte_carlo"),
-    ("sweep: {grid: {beidou.latency_s: [" + ", ".join(["0.0"] * 1000) + "], dvl.latency_s: ["
-     + ", ".join(["0.0"] * 1001) + "]}}\n", "sweep"),
-    ("monte_carlo: 1000\nsweep: {zip: {beidou.latency_s: [" + ", ".join(["0.0"] * 1001) + "]}}\n", "sweep"),
-])
+
+@pytest.mark.parametrize(
+    "extra,key",
+    [
+        ("monte_carlo: 1000000000\n", "monte_carlo"),
+        ("monte_carlo: 1000001\n", "monte_carlo"),
+        (
+            "sweep: {grid: {beidou.latency_s: ["
+            + ", ".join(["0.0"] * 1000)
+            + "], dvl.latency_s: ["
+            + ", ".join(["0.0"] * 1001)
+            + "]}}\n",
+            "sweep",
+        ),
+        ("monte_carlo: 1000\nsweep: {zip: {beidou.latency_s: [" + ", ".join(["0.0"] * 1001) + "]}}\n", "sweep"),
+    ],
+)
 def test_absurd_monte_carlo_and_sweep_sizes(tmp_path, extra, key):
     cfg = write(tmp_path / "big.yaml", None, short_text(extra).encode())
     for command in COMMANDS:
@@ -247,6 +316,7 @@ def test_absurd_monte_carlo_and_sweep_sizes(tmp_path, extra, key):
 
 
 # ---------------------------------------------------------------- a folder where a file is expected
+
 
 @pytest.mark.parametrize("where", ["config", "extends", "extends-missing", "extends-empty"])
 def test_folder_or_missing_file_where_a_file_is_expected(tmp_path, where):
@@ -265,18 +335,22 @@ def test_folder_or_missing_file_where_a_file_is_expected(tmp_path, where):
 
 # ---------------------------------------------------------------- bad command-line options
 
-@pytest.mark.parametrize("option,value,name", [
-    ("--no-worker-timeout-s", "nan", "--no-worker-timeout-s"),
-    ("--no-worker-timeout-s", "inf", "--no-worker-timeout-s"),
-    ("--no-worker-timeout-s", "-1", "--no-worker-timeout-s"),
-    ("--scheduler", "not a url", "--scheduler"),
-    ("--scheduler", "tcp://127.0.0.1", "--scheduler"),
-    ("--scheduler", "http://127.0.0.1:8786", "--scheduler"),
-    ("--scheduler", "tcp://127.0.0.1:1", "--scheduler"),  # well formed, nobody listening
-    ("--executor", "threads", "--executor"),
-    ("--workers", "0", "--workers"),
-    ("--out", "afile", "afile"),  # an existing file, refused before any simulation
-])
+
+@pytest.mark.parametrize(
+    "option,value,name",
+    [
+        ("--no-worker-timeout-s", "nan", "--no-worker-timeout-s"),
+        ("--no-worker-timeout-s", "inf", "--no-worker-timeout-s"),
+        ("--no-worker-timeout-s", "-1", "--no-worker-timeout-s"),
+        ("--scheduler", "not a url", "--scheduler"),
+        ("--scheduler", "tcp://127.0.0.1", "--scheduler"),
+        ("--scheduler", "http://127.0.0.1:8786", "--scheduler"),
+        ("--scheduler", "tcp://127.0.0.1:1", "--scheduler"),  # well formed, nobody listening
+        ("--executor", "threads", "--executor"),
+        ("--workers", "0", "--workers"),
+        ("--out", "afile", "afile"),  # an existing file, refused before any simulation
+    ],
+)
 def test_bad_run_options(tmp_path, option, value, name):
     cfg = write(tmp_path / "c.yaml", SHORT)
     (tmp_path / "afile").write_text("not a folder\n")
@@ -292,16 +366,31 @@ def test_bad_simulate_options(tmp_path, value):
 
 # ---------------------------------------------------------------- damaged run folders
 
+
 def _fake_run(folder: Path, marker: dict | None = None) -> None:
     from navbench import store
 
     data = {"series.npz": b"x" * 100, "config.yaml": b"name: e\n"}
-    store.write_run(folder, data, marker or {"experiment": "e", "row": "", "run_index": 0, "metrics": {}},
-                    lambda f: False)
+    store.write_run(
+        folder, data, marker or {"experiment": "e", "row": "", "run_index": 0, "metrics": {}}, lambda f: False
+    )
 
 
-@pytest.mark.parametrize("damage", ["empty", "truncated", "foreign-json", "list", "binary", "missing-file",
-                                    "short-file", "manifest-empty", "manifest-truncated", "manifest-foreign"])
+@pytest.mark.parametrize(
+    "damage",
+    [
+        "empty",
+        "truncated",
+        "foreign-json",
+        "list",
+        "binary",
+        "missing-file",
+        "short-file",
+        "manifest-empty",
+        "manifest-truncated",
+        "manifest-foreign",
+    ],
+)
 @pytest.mark.parametrize("command", ["table", "plot"])
 def test_damaged_run_folders_are_reported_by_name(tmp_path, damage, command):
     exp = tmp_path / "e"
@@ -329,7 +418,9 @@ def test_damaged_run_folders_are_reported_by_name(tmp_path, damage, command):
         manifest.write_text('{"experiment": "e", "ru')
     else:
         manifest.write_text(json.dumps({"experiment": "e", "runs": "r000"}))
-    name = "experiment.json" if damage.startswith("manifest") else ("series.npz" if "file" in damage else "metrics.json")
+    name = (
+        "experiment.json" if damage.startswith("manifest") else ("series.npz" if "file" in damage else "metrics.json")
+    )
     check(tmp_path, [command, exp], [name])
     assert not (exp / "figures").exists()
 
@@ -351,27 +442,34 @@ def test_plot_and_table_with_nothing_to_show_write_nothing(tmp_path, setup):
 
 # ---------------------------------------------------------------- keys that cannot apply, latency, seed
 
-@pytest.mark.parametrize("extra,key", [
-    ("rows:\n- {name: A, rows: [{name: B}]}\n", "rows.0.rows"),
-    ("rows:\n- {name: A, sweep: {grid: {beidou.latency_s: [0.0]}}}\n", "rows.0.sweep"),
-    ("rows:\n- {name: A, monte_carlo: 3}\n", "rows.0.monte_carlo"),
-    ("rows:\n- {name: A, extends: other.yaml}\n", "extends"),
-    ("paper_max_error_m: {north: 1.0, east: 1.0, position: 1.0}\n", "paper_max_error_m"),
-    ("sweep: {grid: {monte_carlo: [1, 2]}}\n", "monte_carlo"),
-])
+
+@pytest.mark.parametrize(
+    "extra,key",
+    [
+        ("rows:\n- {name: A, rows: [{name: B}]}\n", "rows.0.rows"),
+        ("rows:\n- {name: A, sweep: {grid: {beidou.latency_s: [0.0]}}}\n", "rows.0.sweep"),
+        ("rows:\n- {name: A, monte_carlo: 3}\n", "rows.0.monte_carlo"),
+        ("rows:\n- {name: A, extends: other.yaml}\n", "extends"),
+        ("paper_max_error_m: {north: 1.0, east: 1.0, position: 1.0}\n", "paper_max_error_m"),
+        ("sweep: {grid: {monte_carlo: [1, 2]}}\n", "monte_carlo"),
+    ],
+)
 def test_keys_that_cannot_apply_are_refused(tmp_path, extra, key):
     cfg = write(tmp_path / "k.yaml", None, short_text(extra).encode())
     check(tmp_path, ["validate", cfg], ["k.yaml", key])
 
 
-@pytest.mark.parametrize("key,value,name", [
-    ("beidou.latency_s", "120.0", "beidou.latency_s"),
-    ("beidou.latency_s", "500.0", "beidou.latency_s"),
-    ("dvl.latency_s", "1.0e+6", "dvl.latency_s"),
-    ("seed", "9223372036854775808", "seed"),  # 2**63: Rerun's metadata drops it
-    ("seed", "100000000000000000000000", "seed"),
-    ("seed", "-1", "seed"),
-])
+@pytest.mark.parametrize(
+    "key,value,name",
+    [
+        ("beidou.latency_s", "120.0", "beidou.latency_s"),
+        ("beidou.latency_s", "500.0", "beidou.latency_s"),
+        ("dvl.latency_s", "1.0e+6", "dvl.latency_s"),
+        ("seed", "9223372036854775808", "seed"),  # 2**63: Rerun's metadata drops it
+        ("seed", "100000000000000000000000", "seed"),
+        ("seed", "-1", "seed"),
+    ],
+)
 def test_latency_beyond_the_run_and_seed_bounds(tmp_path, key, value, name):
     cfg = write(tmp_path / "c.yaml", SHORT)
     check(tmp_path, ["validate", cfg, "--set", f"{key}={value}"], ["c.yaml", name])
@@ -385,16 +483,24 @@ def test_the_largest_seed_is_accepted(tmp_path):
 
 # ---------------------------------------------------------------- one line, naming the file
 
-@pytest.mark.parametrize("text,names", [
-    ("name: 'two\n\n  lines'\nduration_s: .nan\n", ["m.yaml", "duration_s"]),
-    ("name: x\nduration_s: 'a\nb'\n", ["m.yaml", "duration_s"]),
-    ("name: [unclosed\n", ["m.yaml", "line"]),
-    ("name: x\n\tduration_s: 1\n", ["m.yaml"]),
-    ("- a list\n- at the top\n", ["m.yaml", "mapping"]),
-], ids=["quoted-newlines", "multi-line-value", "yaml-error", "tab", "top-level-list"])
+
+@pytest.mark.parametrize(
+    "text,names",
+    [
+        ("name: 'two\n\n  lines'\nduration_s: .nan\n", ["m.yaml", "duration_s"]),
+        ("name: x\nduration_s: 'a\nb'\n", ["m.yaml", "duration_s"]),
+        ("name: [unclosed\n", ["m.yaml", "line"]),
+        ("name: x\n\tduration_s: 1\n", ["m.yaml"]),
+        ("- a list\n- at the top\n", ["m.yaml", "mapping"]),
+    ],
+    ids=["quoted-newlines", "multi-line-value", "yaml-error", "tab", "top-level-list"],
+)
 def test_messages_are_one_line_and_name_the_file(tmp_path, text, names):
-    cfg = write(tmp_path / "m.yaml", None, (f"extends: {PAPER_BASE}\n" + text).encode()
-                if not text.startswith("-") else text.encode())
+    cfg = write(
+        tmp_path / "m.yaml",
+        None,
+        (f"extends: {PAPER_BASE}\n" + text).encode() if not text.startswith("-") else text.encode(),
+    )
     for command in COMMANDS:
         res = check(tmp_path, [command[0], cfg, *command[1:]], names)
         assert "<config>" not in res.stderr
@@ -425,54 +531,84 @@ def test_a_marker_without_a_file_list_is_shown_but_not_verified(tmp_path):
 
 # ---------------------------------------------------------------- malformed --set, on every command that takes it
 
+
 @pytest.mark.parametrize("command", SET_COMMANDS, ids=["validate", "run", "simulate"])
-@pytest.mark.parametrize("assignment,names", [
-    ("=5", ["--set =5", "empty key"]),
-    (" =5", ["--set =5", "empty key"]),  # the message folds the blank
-    ("seed", ["--set seed", "KEY=VALUE"]),
-    ("a..b=1", ["--set a..b=1", "empty segment"]),
-    ("filter.=1", ["--set filter.=1", "empty segment"]),
-    (".seed=1", ["--set .seed=1", "empty segment"]),
-    ("filter.kindd=ekf", ["c.yaml", "--set filter.kindd", "unknown key"]),
-    ("filter.kind=bogus", ["c.yaml", "--set filter.kind", "bogus"]),
-    ("filter={kindd: ekf}", ["c.yaml", "--set filter: filter.kindd", "unknown key"]),
-    ("trajectory.segments.20.end_s=1", ["c.yaml", "--set trajectory.segments.20.end_s", "no such list item"]),
-    ("sweep.grid.beidou.interval_s=0.5", ["c.yaml", "--set sweep.grid.beidou.interval_s", "valid list (got 0.5)"]),
-    ("sweep.grid.beidou.interval_s=[]", ["c.yaml", "--set sweep.grid.beidou.interval_s", "at least 1 item"]),
-    ("sweep.grid.beidou.interval_s=[0.5,-1]", ["c.yaml", "--set sweep.grid.beidou.interval_s", "greater than 0 (got -1)"]),
-    ("sweep.grid.beidou.intervl_s=[0.5]", ["c.yaml", "--set sweep.grid.beidou.intervl_s", "unknown key"]),
-])
+@pytest.mark.parametrize(
+    "assignment,names",
+    [
+        ("=5", ["--set =5", "empty key"]),
+        (" =5", ["--set =5", "empty key"]),  # the message folds the blank
+        ("seed", ["--set seed", "KEY=VALUE"]),
+        ("a..b=1", ["--set a..b=1", "empty segment"]),
+        ("filter.=1", ["--set filter.=1", "empty segment"]),
+        (".seed=1", ["--set .seed=1", "empty segment"]),
+        ("filter.kindd=ekf", ["c.yaml", "--set filter.kindd", "unknown key"]),
+        ("filter.kind=bogus", ["c.yaml", "--set filter.kind", "bogus"]),
+        ("filter={kindd: ekf}", ["c.yaml", "--set filter: filter.kindd", "unknown key"]),
+        ("trajectory.segments.20.end_s=1", ["c.yaml", "--set trajectory.segments.20.end_s", "no such list item"]),
+        ("sweep.grid.beidou.interval_s=0.5", ["c.yaml", "--set sweep.grid.beidou.interval_s", "valid list (got 0.5)"]),
+        ("sweep.grid.beidou.interval_s=[]", ["c.yaml", "--set sweep.grid.beidou.interval_s", "at least 1 item"]),
+        (
+            "sweep.grid.beidou.interval_s=[0.5,-1]",
+            ["c.yaml", "--set sweep.grid.beidou.interval_s", "greater than 0 (got -1)"],
+        ),
+        ("sweep.grid.beidou.intervl_s=[0.5]", ["c.yaml", "--set sweep.grid.beidou.intervl_s", "unknown key"]),
+    ],
+)
 def test_malformed_or_wrong_set_names_set(tmp_path, command, assignment, names):
     cfg = write(tmp_path / "c.yaml", SHORT)
     res = check(tmp_path, [command[0], cfg, "--set", assignment, *command[1:]], names)
     assert "(top level)" not in res.stderr
 
 
-# ---------------------------------------------------------------- a bad --grid (issue 23 item 11), on every command that takes it
+# -------------------------------------------------- a bad --grid (issue 23 item 11), on every command that takes it
 
-@pytest.mark.parametrize("command", COMMANDS + [["run", "--plan", "--out", "runs"]], ids=["validate", "run", "run-plan"])
-@pytest.mark.parametrize("args, key, says", [
-    (["--grid", "beidou.interval_s"], "beidou.interval_s", "expected KEY=V1,V2,..."),
-    (["--grid", "beidou.interval_s="], "beidou.interval_s", "no values"),
-    (["--grid", "beidou.interval_s=0.5,,2"], "beidou.interval_s", "an empty value"),
-    (["--grid", "=0.5,2"], "=0.5,2", "empty key"),
-    (["--grid", "beidou.intervl_s=0.5,2"], "beidou.intervl_s", "unknown key"),
-    (["--grid", "beidou.interval_s=0.5,2", "--set", "beidou.interval_s=1"], "beidou.interval_s", "also set by --set beidou.interval_s=1"),
-    (["--grid", "beidou.interval_s=0.5,2", "--set", "beidou={interval_s: 1}"], "beidou.interval_s", "also set by --set beidou="),
-    (["--grid", "beidou.interval_s=0.5", "--grid", "beidou.interval_s=2"], "beidou.interval_s", "also set by another --grid"),
-    (["--grid", "beidou.interval_s=-1,2"], "beidou.interval_s", "greater than 0 (got -1)"),
-    (["--grid", "beidou.interval_s=0.5,0.5"], "beidou.interval_s", "lists 0.5 twice"),
-    (["--grid", "beidou.interval_s=a]"], "beidou.interval_s", "valid number (got 'a]')"),
-    (["--grid", "monte_carlo=1,2"], "monte_carlo", "cannot be swept"),
-    (["--grid", "trajectory.segments.20.end_s=1,2"], "trajectory.segments.20.end_s", "no such list item"),
-    (["--set", "sweep.zip.beidou.interval_s=[1,2]", "--grid", "beidou.interval_s=0.5,2"], "beidou.interval_s", "is also in zip"),
-])
+
+@pytest.mark.parametrize(
+    "command", COMMANDS + [["run", "--plan", "--out", "runs"]], ids=["validate", "run", "run-plan"]
+)
+@pytest.mark.parametrize(
+    "args, key, says",
+    [
+        (["--grid", "beidou.interval_s"], "beidou.interval_s", "expected KEY=V1,V2,..."),
+        (["--grid", "beidou.interval_s="], "beidou.interval_s", "no values"),
+        (["--grid", "beidou.interval_s=0.5,,2"], "beidou.interval_s", "an empty value"),
+        (["--grid", "=0.5,2"], "=0.5,2", "empty key"),
+        (["--grid", "beidou.intervl_s=0.5,2"], "beidou.intervl_s", "unknown key"),
+        (
+            ["--grid", "beidou.interval_s=0.5,2", "--set", "beidou.interval_s=1"],
+            "beidou.interval_s",
+            "also set by --set beidou.interval_s=1",
+        ),
+        (
+            ["--grid", "beidou.interval_s=0.5,2", "--set", "beidou={interval_s: 1}"],
+            "beidou.interval_s",
+            "also set by --set beidou=",
+        ),
+        (
+            ["--grid", "beidou.interval_s=0.5", "--grid", "beidou.interval_s=2"],
+            "beidou.interval_s",
+            "also set by another --grid",
+        ),
+        (["--grid", "beidou.interval_s=-1,2"], "beidou.interval_s", "greater than 0 (got -1)"),
+        (["--grid", "beidou.interval_s=0.5,0.5"], "beidou.interval_s", "lists 0.5 twice"),
+        (["--grid", "beidou.interval_s=a]"], "beidou.interval_s", "valid number (got 'a]')"),
+        (["--grid", "monte_carlo=1,2"], "monte_carlo", "cannot be swept"),
+        (["--grid", "trajectory.segments.20.end_s=1,2"], "trajectory.segments.20.end_s", "no such list item"),
+        (
+            ["--set", "sweep.zip.beidou.interval_s=[1,2]", "--grid", "beidou.interval_s=0.5,2"],
+            "beidou.interval_s",
+            "is also in zip",
+        ),
+    ],
+)
 def test_bad_grid_names_grid_and_the_key(tmp_path, command, args, key, says):
     cfg = write(tmp_path / "c.yaml", SHORT)
     check(tmp_path, [command[0], cfg, *args, *command[1:]], [f"--grid {key}", says])
 
 
-# ---------------------------------------------------------------- an --out that cannot be a folder, on every command that writes
+# -------------------------------------------------- an --out that cannot be a folder, on every command that writes
+
 
 def _plottable(folder: Path, series: bytes | None = None, listed: bool = True) -> None:
     """A complete fake run that `navbench plot` can draw (series.npz with the figures' keys)."""
@@ -486,8 +622,17 @@ def _plottable(folder: Path, series: bytes | None = None, listed: bool = True) -
     if series is None:
         buf = io.BytesIO()
         t = np.arange(5.0)
-        np.savez(buf, t_s=t, truth_lat_deg=45 + 1e-4 * t, truth_lon_deg=126 + 1e-4 * t, est_lat_deg=45 + 1e-4 * t,
-                 est_lon_deg=126 + 1e-4 * t, north_error_m=t, east_error_m=-t, position_error_m=np.sqrt(2) * t)
+        np.savez(
+            buf,
+            t_s=t,
+            truth_lat_deg=45 + 1e-4 * t,
+            truth_lon_deg=126 + 1e-4 * t,
+            est_lat_deg=45 + 1e-4 * t,
+            est_lon_deg=126 + 1e-4 * t,
+            north_error_m=t,
+            east_error_m=-t,
+            position_error_m=np.sqrt(2) * t,
+        )
         series = buf.getvalue()
     marker = {"experiment": "e", "row": "", "run_index": 0, "metrics": dict.fromkeys(results.METRIC_KEYS, 1.0)}
     store.write_run(folder, {"series.npz": series, "config.yaml": b"name: e\n"}, marker, lambda f: False)
@@ -509,16 +654,26 @@ def test_the_fake_run_plots(tmp_path):
 OUT_DEFAULTS = {"run": "runs", "plot": "e/figures", "plot-compare": "e/figures"}  # simulate's --out is required
 
 
-@pytest.mark.parametrize("command,out", [(c, o) for c in ["run", "simulate", "plot", "plot-compare"]
-                                         for o in ["afile", "afile/sub"] + ([None] if c in OUT_DEFAULTS else [])])
+@pytest.mark.parametrize(
+    "command,out",
+    [
+        (c, o)
+        for c in ["run", "simulate", "plot", "plot-compare"]
+        for o in ["afile", "afile/sub"] + ([None] if c in OUT_DEFAULTS else [])
+    ],
+)
 def test_an_out_that_cannot_be_a_folder(tmp_path, command, out):
     """None: the default --out (run: runs, plot: RUNDIR/figures) is a file."""
     default = OUT_DEFAULTS
     cfg = write(tmp_path / "c.yaml", SHORT)
     (tmp_path / "afile").write_text("not a folder\n")
     _plottable(tmp_path / "e" / "r000")
-    args = {"run": ["run", cfg, "--executor", "serial"], "simulate": ["simulate", cfg], "plot": ["plot", "e"],
-            "plot-compare": ["plot", "e", "--compare", "e"]}[command]
+    args = {
+        "run": ["run", cfg, "--executor", "serial"],
+        "simulate": ["simulate", cfg],
+        "plot": ["plot", "e"],
+        "plot-compare": ["plot", "e", "--compare", "e"],
+    }[command]
     if out is None:
         (tmp_path / default[command]).write_text("not a folder\n")
         check(tmp_path, args, [f"--out {default[command]}"])
@@ -528,6 +683,7 @@ def test_an_out_that_cannot_be_a_folder(tmp_path, command, out):
 
 # ---------------------------------------------------------------- nothing written before the input is known to be good
 
+
 @pytest.mark.parametrize("damage", ["unreadable-same-size", "absent-unlisted"])
 @pytest.mark.parametrize("command", ["plot", "plot-out", "plot-compare"])
 def test_plot_reads_every_series_before_it_writes(tmp_path, damage, command):
@@ -535,8 +691,11 @@ def test_plot_reads_every_series_before_it_writes(tmp_path, damage, command):
     _plottable(good / "r000")
     size = (good / "r000" / "series.npz").stat().st_size
     _plottable(bad / "r000", b"x" * size, listed=damage != "absent-unlisted")
-    args = {"plot": ["plot", bad], "plot-out": ["plot", bad, "--out", "figs"],
-            "plot-compare": ["plot", good, "--compare", bad]}[command]
+    args = {
+        "plot": ["plot", bad],
+        "plot-out": ["plot", bad, "--out", "figs"],
+        "plot-compare": ["plot", good, "--compare", bad],
+    }[command]
     check(tmp_path, args, ["series.npz", "bad"])
 
 
@@ -553,13 +712,20 @@ def test_table_consistency_without_rows_and_of_a_damaged_series(tmp_path):
 
 # ---------------------------------------------------------------- keys the run does not use are validated all the same
 
-@pytest.mark.parametrize("extra,key", [
-    ("fusion: {federated_betas: [1.0]}\n", "fusion.federated_betas"),  # two sensors under paper_exact
-    ("sensors: [bd]\nfusion: {federated_betas: [0.3, 0.7]}\n", "fusion.federated_betas"),  # one filter (the two-share default [0.5, 0.5] is what every dumped config holds: accepted, listed unused)
-    ("sensors: [dvl]\nbeidou: {latency_s: 500.0}\n", "beidou.latency_s"),  # beyond the run, Beidou unused
-    ("sensors: [bd]\ndvl: {latency_s: 50.0}\n", "dvl.latency_s"),  # beyond the latency buffer, the DVL unused
-    ("bdfix: {interval_s: 1.0e-300}\n", "bdfix.interval_s"),  # the fix unused
-])
+
+@pytest.mark.parametrize(
+    "extra,key",
+    [
+        ("fusion: {federated_betas: [1.0]}\n", "fusion.federated_betas"),  # two sensors under paper_exact
+        (
+            "sensors: [bd]\nfusion: {federated_betas: [0.3, 0.7]}\n",
+            "fusion.federated_betas",
+        ),  # one filter (the two-share default [0.5, 0.5] is what every dumped config holds: accepted, listed unused)
+        ("sensors: [dvl]\nbeidou: {latency_s: 500.0}\n", "beidou.latency_s"),  # beyond the run, Beidou unused
+        ("sensors: [bd]\ndvl: {latency_s: 50.0}\n", "dvl.latency_s"),  # beyond the latency buffer, the DVL unused
+        ("bdfix: {interval_s: 1.0e-300}\n", "bdfix.interval_s"),  # the fix unused
+    ],
+)
 def test_keys_the_run_does_not_use_are_validated_all_the_same(tmp_path, extra, key):
     cfg = write(tmp_path / "u.yaml", None, short_text(extra).encode())
     for command in COMMANDS:
@@ -572,14 +738,19 @@ def test_validate_says_which_configured_keys_no_run_uses(tmp_path):
     res = CliRunner().invoke(cli.app, ["validate", str(cfg)])
     assert res.exit_code == 0, res.stderr
     [line] = [ln for ln in res.stdout.splitlines() if ln.startswith("# unused")]
-    for key in ("dvl (sensors is ['bd'])", "filter.ukf_alpha (filter.kind is ckf)",
-                "fusion.federated_betas (fusion.rule runs as single)", "fusion.latency_buffer_s"):
+    for key in (
+        "dvl (sensors is ['bd'])",
+        "filter.ukf_alpha (filter.kind is ckf)",
+        "fusion.federated_betas (fusion.rule runs as single)",
+        "fusion.latency_buffer_s",
+    ):
         assert key in line, (key, line)
     res = CliRunner().invoke(cli.app, ["validate", str(PAPER_BASE)])
     assert res.exit_code == 0 and "# unused" not in res.stdout  # the paper's config uses every key it sets
 
 
 # ---------------------------------------------------------------- every refusal names its file
+
 
 def test_two_rows_or_files_of_one_folder_name_their_files(tmp_path):
     rows = write(tmp_path / "rows.yaml", None, short_text("rows:\n- {name: SINS/BD}\n- {name: sins bd}\n").encode())

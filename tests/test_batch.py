@@ -36,8 +36,9 @@ def _position_diff_m(a, b) -> float:
     return float(max(np.abs(a.lat - b.lat).max(), np.abs(a.lon - b.lon).max()) * R_EARTH_M)
 
 
-@pytest.mark.parametrize("overrides", [pytest.param(c[0], id=c[1], marks=[] if c[1] == "ckf" else [pytest.mark.slow])
-                                       for c in CASES])  # each case compiles two loops (about 30 s here)
+@pytest.mark.parametrize(
+    "overrides", [pytest.param(c[0], id=c[1], marks=[] if c[1] == "ckf" else [pytest.mark.slow]) for c in CASES]
+)  # each case compiles two loops (about 30 s here)
 def test_a_batch_equals_its_runs_one_at_a_time(overrides):
     exp = config.load(PAPER_BASE, SHORT + overrides)
     motion = Motion(exp.trajectory)
@@ -49,14 +50,24 @@ def test_a_batch_equals_its_runs_one_at_a_time(overrides):
         assert a.cases == b.cases
         assert _position_diff_m(a, b) < TOL_M
         sigma = np.sqrt(np.einsum("kii->ki", a.records["P"]).max(axis=0))  # each state's largest sigma of the run
-        assert np.max(np.abs(a.records["P"] - b.records["P"]) / np.outer(sigma, sigma)) < 1e-6  # (fusion.rule paper collapses P)
+        assert (
+            np.max(np.abs(a.records["P"] - b.records["P"]) / np.outer(sigma, sigma)) < 1e-6
+        )  # (fusion.rule paper collapses P)
     assert _position_diff_m(single[0], single[1]) > 1.0  # the two runs differ (their own draws), by far more than TOL_M
 
 
 def _short_tasks(tmp_path, name: str, n_runs: int = 3):
     tmp_path.mkdir(parents=True, exist_ok=True)
-    cfg = write_yaml(tmp_path / f"{name}.yaml", {"extends": str(PAPER_BASE), "name": name, "duration_s": 60.0,
-                                                 "monte_carlo": n_runs, "metrics": {"eval_start_s": 0.0}})
+    cfg = write_yaml(
+        tmp_path / f"{name}.yaml",
+        {
+            "extends": str(PAPER_BASE),
+            "name": name,
+            "duration_s": 60.0,
+            "monte_carlo": n_runs,
+            "metrics": {"eval_start_s": 0.0},
+        },
+    )
     return runs.plan(batch_file.load(cfg), tmp_path / "runs")
 
 
@@ -142,8 +153,15 @@ def test_a_batch_that_raises_is_redone_one_run_at_a_time(tmp_path, monkeypatch):
 
 def test_chunks_hold_runs_of_one_structure(tmp_path):
     mc = _short_tasks(tmp_path / "a", "mc", 5)
-    ekf = [runs.Task(t.exp.model_copy(update={"filter": t.exp.filter.model_copy(update={"kind": "ekf"})}), t.run_index,
-                     t.point, t.folder.with_name(t.folder.name + "-ekf")) for t in mc[:2]]
+    ekf = [
+        runs.Task(
+            t.exp.model_copy(update={"filter": t.exp.filter.model_copy(update={"kind": "ekf"})}),
+            t.run_index,
+            t.point,
+            t.folder.with_name(t.folder.name + "-ekf"),
+        )
+        for t in mc[:2]
+    ]
     chunked = executors.chunks(mc + ekf, 2)
     assert [len(c) for c in chunked] == [2, 2, 1, 2]
     assert all(len({runs.structure(t.exp) for t in c}) == 1 for c in chunked)
@@ -153,10 +171,16 @@ def test_chunks_hold_runs_of_one_structure(tmp_path):
 
 @pytest.mark.parametrize("value", ["0", "-3", "100001", "two"])
 def test_bad_batch_is_one_line_exit_2(tmp_path, value):
-    cfg = write_yaml(tmp_path / "c.yaml", {"extends": str(PAPER_BASE), "name": "c", "duration_s": 60.0,
-                                           "metrics": {"eval_start_s": 0.0}})
-    proc = subprocess.run([sys.executable, "-m", "navbench", "run", str(cfg), "--out", str(tmp_path / "runs"),
-                           "--batch", value], capture_output=True, text=True, timeout=120)
+    cfg = write_yaml(
+        tmp_path / "c.yaml",
+        {"extends": str(PAPER_BASE), "name": "c", "duration_s": 60.0, "metrics": {"eval_start_s": 0.0}},
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "navbench", "run", str(cfg), "--out", str(tmp_path / "runs"), "--batch", value],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and "--batch" in proc.stderr
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").rglob("metrics.json"))

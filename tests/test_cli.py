@@ -31,8 +31,10 @@ def two_variants(tmp_path_factory, env):
     """One config run twice with two --set variants (serial): (runs root, config, [proc A, proc B])."""
     root = tmp_path_factory.mktemp("cli")
     cfg = write_yaml(root / "short.yaml", SHORT)
-    procs = [navbench("run", cfg, "--executor", "serial", "--out", root / "runs", "--set", s, env=env)
-             for s in (NOISE_A, NOISE_B)]
+    procs = [
+        navbench("run", cfg, "--executor", "serial", "--out", root / "runs", "--set", s, env=env)
+        for s in (NOISE_A, NOISE_B)
+    ]
     for p in procs:
         assert p.returncode == 0, p.stderr
     return root / "runs", cfg, procs
@@ -49,6 +51,7 @@ def csv_table(folder: Path, env) -> list[dict]:
 
 
 # 1 ------------------------------------------------------------------ overrides are identity
+
 
 def test_two_set_variants_keep_both_results_and_tables_name_the_overrides(two_variants, env):
     root, _, _ = two_variants
@@ -69,6 +72,7 @@ def test_two_set_variants_keep_both_results_and_tables_name_the_overrides(two_va
 
 
 # 2 ------------------------------------------------------------------ finding things
+
 
 def test_version_help_alias_and_completion(env):
     from navbench import __version__
@@ -91,9 +95,19 @@ def test_ls_counts_done_failed_missing_and_table_on_a_parent_folder(two_variants
     shutil.rmtree(folder_of(copy, NOISE_A) / "short_r001")  # one missing
     proc = navbench("ls", copy, env=env)
     assert proc.returncode == 0, proc.stderr
-    lines = {ln.split("|")[1].strip(): [c.strip() for c in ln.split("|")[1:-1]] for ln in proc.stdout.splitlines()
-             if ln.startswith("| short")}
-    assert lines[folder_of(copy, NOISE_A).name][2:8] == ["1", "2", "1", "0", "1", "0"]  # points, runs, done, failed, missing, stale
+    lines = {
+        ln.split("|")[1].strip(): [c.strip() for c in ln.split("|")[1:-1]]
+        for ln in proc.stdout.splitlines()
+        if ln.startswith("| short")
+    }
+    assert lines[folder_of(copy, NOISE_A).name][2:8] == [
+        "1",
+        "2",
+        "1",
+        "0",
+        "1",
+        "0",
+    ]  # points, runs, done, failed, missing, stale
     assert lines[folder_of(copy, NOISE_B).name][2:8] == ["1", "2", "1", "1", "0", "0"]
     assert lines[folder_of(copy, NOISE_B).name][9] == NOISE_B and lines[folder_of(copy, NOISE_B).name][8].endswith("B")
     assert "2 experiment(s)" in proc.stdout
@@ -142,6 +156,7 @@ def test_lines_without_done_runs_are_named_and_verify_finds_the_runs_below_a_roo
 
 # 3 ------------------------------------------------------------------ compare
 
+
 def test_compare_numbers_are_the_difference_of_the_two_tables(two_variants, env, tmp_path):
     root, _, _ = two_variants
     a, b = folder_of(root, NOISE_A), folder_of(root, NOISE_B)
@@ -149,15 +164,22 @@ def test_compare_numbers_are_the_difference_of_the_two_tables(two_variants, env,
     assert proc.returncode == 0, proc.stderr
     rows = {r["metric"]: r for r in csv.DictReader(io.StringIO(proc.stdout))}
     ta, tb = csv_table(a, env)[0], csv_table(b, env)[0]
-    for metric, col in (("max_position_error_m", "position_mean_m"), ("max_north_error_m", "north_mean_m"),
-                        ("rmse_position_m", "rmse_mean_m")):
+    for metric, col in (
+        ("max_position_error_m", "position_mean_m"),
+        ("max_north_error_m", "north_mean_m"),
+        ("rmse_position_m", "rmse_mean_m"),
+    ):
         assert float(rows[metric]["diff"]) == pytest.approx(float(tb[col]) - float(ta[col]), rel=1e-12, abs=1e-12)
         assert float(rows[metric]["a_mean"]) == float(ta[col])
     assert float(rows["max_position_error_m"]["b_std"]) == float(tb["position_std_m"])
-    paired = [json.loads((f / f"short_r{k:03d}" / "metrics.json").read_text())["metrics"]["max_position_error_m"]
-              for f in (a, b) for k in (0, 1)]
+    paired = [
+        json.loads((f / f"short_r{k:03d}" / "metrics.json").read_text())["metrics"]["max_position_error_m"]
+        for f in (a, b)
+        for k in (0, 1)
+    ]
     assert float(rows["max_position_error_m"]["paired_std"]) == pytest.approx(
-        np.std(np.subtract(paired[2:], paired[:2]), ddof=1))
+        np.std(np.subtract(paired[2:], paired[:2]), ddof=1)
+    )
     md = navbench("compare", f"{a}::short", f"{b}::short", env=env)
     assert md.returncode == 0 and "| short | max position (m) |" in md.stdout
     bad = navbench("compare", f"{a}::nope", b, env=env)
@@ -169,6 +191,7 @@ def test_compare_numbers_are_the_difference_of_the_two_tables(two_variants, env,
 
 # 4 ------------------------------------------------------------------ tables
 
+
 def fake_runs(folder: Path, point_sets, runs_per_line=1, config=None) -> Path:
     """Complete-looking run folders (metrics.json, config.yaml) and a manifest."""
     rng, names = np.random.default_rng(3), []
@@ -179,10 +202,30 @@ def fake_runs(folder: Path, point_sets, runs_per_line=1, config=None) -> Path:
             names.append(d.name)
             (d / "config.yaml").write_text(json.dumps(config or {"metrics": {"eval_start_s": 900.0}}))
             m = {key: float(rng.uniform(1, 5)) for key in results.METRIC_KEYS}
-            (d / "metrics.json").write_text(json.dumps({"experiment": folder.name, "row": "SINS/BD/DVL", "run_index": k,
-                                                         "point": point, "metrics": m, "diverged": False, "files": {}}))
-    (folder / "experiment.json").write_text(json.dumps({"experiment": folder.name, "rows": ["SINS/BD/DVL"],
-                                                        "points": list(point_sets), "runs": names, "paper": None}))
+            (d / "metrics.json").write_text(
+                json.dumps(
+                    {
+                        "experiment": folder.name,
+                        "row": "SINS/BD/DVL",
+                        "run_index": k,
+                        "point": point,
+                        "metrics": m,
+                        "diverged": False,
+                        "files": {},
+                    }
+                )
+            )
+    (folder / "experiment.json").write_text(
+        json.dumps(
+            {
+                "experiment": folder.name,
+                "rows": ["SINS/BD/DVL"],
+                "points": list(point_sets),
+                "runs": names,
+                "paper": None,
+            }
+        )
+    )
     return folder
 
 
@@ -192,10 +235,14 @@ def test_sweep_columns_and_run_ids_carry_the_full_key_path(tmp_path, env):
     assert len(set(ids)) == len(ids)
     assert "beidou-interval-s-0-5-dvl-interval-s-0-1-" in ids[0]  # both keys named apart
     assert runs.point_slug({"beidou.interval_s": 0.5}) != runs.point_slug({"dvl.interval_s": 0.5})
-    assert runs.point_slug({"initial_errors.phi_z_deg": 30.0}) == "initial-errors-phi-z-deg-30-0-" + \
-        runs.point_slug({"initial_errors.phi_z_deg": 30.0})[-6:]  # stable form: readable part + 6 hex digits
-    folder = fake_runs(tmp_path / "sweep", [{"beidou.interval_s": 0.5, "dvl.interval_s": 0.1},
-                                            {"beidou.interval_s": 1.0, "dvl.interval_s": 0.5}])
+    assert (
+        runs.point_slug({"initial_errors.phi_z_deg": 30.0})
+        == "initial-errors-phi-z-deg-30-0-" + runs.point_slug({"initial_errors.phi_z_deg": 30.0})[-6:]
+    )  # stable form: readable part + 6 hex digits
+    folder = fake_runs(
+        tmp_path / "sweep",
+        [{"beidou.interval_s": 0.5, "dvl.interval_s": 0.1}, {"beidou.interval_s": 1.0, "dvl.interval_s": 0.5}],
+    )
     header = next(csv.reader(io.StringIO(navbench("table", folder, "--format", "csv", env=env).stdout)))
     assert header[1:3] == ["beidou.interval_s", "dvl.interval_s"]
     md_head = next(ln for ln in navbench("table", folder, env=env).stdout.splitlines() if ln.startswith("| Row"))
@@ -217,10 +264,16 @@ def test_one_run_std_is_a_dash_and_latex_fits_a_page(tmp_path, env):
 
 
 def test_paper_values_only_for_the_papers_duration_and_window(tmp_path, env):
-    paper = {"table": "Table 2", "figure": "Figure 5", "note": "",
-             "rows": {"SINS/BD/DVL": {"north": -118.6, "east": -98.7, "position": 109.1}}}
-    for name, cfg, shown in (("paper", {"duration_s": 10800.0, "metrics": {"eval_start_s": 900.0}}, True),
-                             ("smoke", {"duration_s": 1200.0, "metrics": {"eval_start_s": 900.0}}, False)):
+    paper = {
+        "table": "Table 2",
+        "figure": "Figure 5",
+        "note": "",
+        "rows": {"SINS/BD/DVL": {"north": -118.6, "east": -98.7, "position": 109.1}},
+    }
+    for name, cfg, shown in (
+        ("paper", {"duration_s": 10800.0, "metrics": {"eval_start_s": 900.0}}, True),
+        ("smoke", {"duration_s": 1200.0, "metrics": {"eval_start_s": 900.0}}, False),
+    ):
         folder = fake_runs(tmp_path / name, [{}], runs_per_line=2, config=cfg)
         m = json.loads((folder / "experiment.json").read_text())
         (folder / "experiment.json").write_text(json.dumps({**m, "paper": paper}))
@@ -244,8 +297,10 @@ def test_a_diverged_run_reads_cleanly_no_warning_and_large_figures_as_bounds(tmp
     (configs/sweeps/fusion_rule.yaml, here before t = 500 s) and its NEES overflows: no numpy
     warning on stderr from the run, table or compare, and no figure of more than 7 digits; a
     figure beyond +-1e6 (here the run's errors and NEES set to 1e300 and inf) as '> 1e6'."""
-    cfg = write_yaml(tmp_path / "div.yaml", {**SHORT, "name": "div", "duration_s": 600.0, "monte_carlo": 1,
-                                             "fusion": {"rule": "paper"}})
+    cfg = write_yaml(
+        tmp_path / "div.yaml",
+        {**SHORT, "name": "div", "duration_s": 600.0, "monte_carlo": 1, "fusion": {"rule": "paper"}},
+    )
     folder = tmp_path / "runs" / "div"
     ran = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "runs", env=env)
     assert ran.returncode == 0 and json.loads((folder / "div_r000" / "metrics.json").read_text())["diverged"]
@@ -254,10 +309,13 @@ def test_a_diverged_run_reads_cleanly_no_warning_and_large_figures_as_bounds(tmp
     m = json.loads(marker.read_text())
     m["metrics"].update(max_north_error_m=-3e300, max_position_error_m=float("inf"), mean_nees_17=1e300)
     marker.write_text(json.dumps(m))
-    procs = {"run": ran, "table": navbench("table", folder, "--consistency", env=env),
-             "big": navbench("table", big, "--consistency", env=env),
-             "big latex": navbench("table", big, "--format", "latex", env=env),
-             "compare": navbench("compare", big, folder, env=env)}
+    procs = {
+        "run": ran,
+        "table": navbench("table", folder, "--consistency", env=env),
+        "big": navbench("table", big, "--consistency", env=env),
+        "big latex": navbench("table", big, "--format", "latex", env=env),
+        "compare": navbench("compare", big, folder, env=env),
+    }
     for name, proc in procs.items():
         assert proc.returncode == 0 and "Warning" not in proc.stderr, (name, proc.stderr)
         assert not re.search(r"\d{8}", proc.stdout), (name, proc.stdout)
@@ -271,6 +329,7 @@ def test_a_diverged_run_reads_cleanly_no_warning_and_large_figures_as_bounds(tmp
 
 
 # 5 ------------------------------------------------------------------ progress
+
 
 def test_a_complete_rerun_says_nothing_to_do(two_variants, env):
     root, cfg, procs = two_variants
@@ -306,9 +365,17 @@ def test_a_no_op_make_paper_keeps_its_timing_file(tmp_path):
 
 # 6 ------------------------------------------------------------------ figures
 
+
 def _series(n, scale, rng, t):
-    return [{"t_s": t, "north_error_m": scale * rng.normal(size=len(t)), "east_error_m": scale * rng.normal(size=len(t)),
-             "position_error_m": scale * (1 + rng.uniform(size=len(t)))} for _ in range(n)]
+    return [
+        {
+            "t_s": t,
+            "north_error_m": scale * rng.normal(size=len(t)),
+            "east_error_m": scale * rng.normal(size=len(t)),
+            "position_error_m": scale * (1 + rng.uniform(size=len(t))),
+        }
+        for _ in range(n)
+    ]
 
 
 def test_error_figure_panels_difference_and_readable_large_errors(tmp_path):
@@ -321,8 +388,14 @@ def test_error_figure_panels_difference_and_readable_large_errors(tmp_path):
     assert "CKF - EKF" in fig.axes[3].get_legend().get_texts()[0].get_text()
     paths = figures.save_figure(fig, tmp_path / "errors")
     assert Path(paths[1]).stat().st_size < 1_000_000  # dense bands rasterised (bench: 6.2 MB before, 0.7 MB after)
-    fig = figures.error_figure([("SINS/BD", _series(3, 2.0, rng, t)), ("SINS/DVL", _series(3, 200.0, rng, t)),
-                                ("SINS/BD/DVL", _series(3, 1.9, rng, t))], 900.0)
+    fig = figures.error_figure(
+        [
+            ("SINS/BD", _series(3, 2.0, rng, t)),
+            ("SINS/DVL", _series(3, 200.0, rng, t)),
+            ("SINS/BD/DVL", _series(3, 1.9, rng, t)),
+        ],
+        900.0,
+    )
     fig.canvas.draw()
     labels = [lab.get_text() for ax in fig.axes[:3] for lab in ax.get_yticklabels()]
     assert labels and not any("^" in lab or "$" in lab for lab in labels), labels
@@ -332,10 +405,27 @@ def test_error_figure_panels_difference_and_readable_large_errors(tmp_path):
 
 # 7 ------------------------------------------------------------------ simulate
 
+
 def test_simulate_csv_floats_round_trip_and_satellites_give_the_pseudo_range(tmp_path, env):
     out = tmp_path / "sim"
-    args = ["simulate", PAPER_BASE, "--out", out, "--set", "duration_s=60", "--set", "metrics.eval_start_s=0", "--set", "beidou.pseudorange_noise_m=0",
-            "--set", "beidou.clock.bias_m=0", "--set", "beidou.clock.drift_mps=0", "--set", "beidou.clock.drift_sigma_mps=0"]
+    args = [
+        "simulate",
+        PAPER_BASE,
+        "--out",
+        out,
+        "--set",
+        "duration_s=60",
+        "--set",
+        "metrics.eval_start_s=0",
+        "--set",
+        "beidou.pseudorange_noise_m=0",
+        "--set",
+        "beidou.clock.bias_m=0",
+        "--set",
+        "beidou.clock.drift_mps=0",
+        "--set",
+        "beidou.clock.drift_sigma_mps=0",
+    ]
     proc = navbench(*args, env=env)
     assert proc.returncode == 0, proc.stderr
     text = (out / "imu.csv").read_text().splitlines()
@@ -357,9 +447,31 @@ def test_simulate_csv_floats_round_trip_and_satellites_give_the_pseudo_range(tmp
         vel = bd[:, [head.index(f"sat_{i}_{c}") for c in ("vx_mps", "vy_mps", "vz_mps")]]
         central = (sat[2:] - sat[:-2]) / (bd[2:, 0] - bd[:-2, 0])[:, None]  # the velocity is the position's rate
         assert np.max(np.abs(central - vel[1:-1])) < 0.1
-    other = navbench("simulate", PAPER_BASE, "--out", tmp_path / "k3", "--set", "duration_s=60", "--set", "metrics.eval_start_s=0", "--run-index", "3", env=env)
+    other = navbench(
+        "simulate",
+        PAPER_BASE,
+        "--out",
+        tmp_path / "k3",
+        "--set",
+        "duration_s=60",
+        "--set",
+        "metrics.eval_start_s=0",
+        "--run-index",
+        "3",
+        env=env,
+    )
     assert other.returncode == 0, other.stderr
-    base = navbench("simulate", PAPER_BASE, "--out", tmp_path / "k0", "--set", "duration_s=60", "--set", "metrics.eval_start_s=0", env=env)
+    base = navbench(
+        "simulate",
+        PAPER_BASE,
+        "--out",
+        tmp_path / "k0",
+        "--set",
+        "duration_s=60",
+        "--set",
+        "metrics.eval_start_s=0",
+        env=env,
+    )
     assert base.returncode == 0
     assert (tmp_path / "k3" / "imu.csv").read_text() != (tmp_path / "k0" / "imu.csv").read_text()
     assert navbench("simulate", PAPER_BASE, "--out", tmp_path / "x", "--run-index", "-1", env=env).returncode == 2
@@ -375,15 +487,26 @@ def test_the_ensemble_table_of_an_experiment_without_rows(two_variants, env):
 
 # 9 ------------------------------------------------------------------ an instant command line
 
+
 def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tmp_path):
     """Issue 22 item 4: --version, -h, validate, ls, prune, table, compare, verify and plot import no JAX."""
     root, cfg, _ = two_variants
     a, b = folder_of(root, NOISE_A), folder_of(root, NOISE_B)
     table2 = ROOT / "configs" / "paper" / "table2.yaml"
-    for args in (["--version"], ["-h"], ["validate", table2], ["validate", cfg, "--set", NOISE_A], ["ls", root], ["prune", root],
-                 ["table", a, "--consistency"], ["compare", a, b], ["compare", a, b, "--strata", "initial_errors.phi_z_deg=10,30"],
-                 ["verify", root], ["plot", a, "--consistency", "--out", tmp_path / "figures"],
-                 ["plot", a, "--compare", b, "--out", tmp_path / "compared"]):
+    for args in (
+        ["--version"],
+        ["-h"],
+        ["validate", table2],
+        ["validate", cfg, "--set", NOISE_A],
+        ["ls", root],
+        ["prune", root],
+        ["table", a, "--consistency"],
+        ["compare", a, b],
+        ["compare", a, b, "--strata", "initial_errors.phi_z_deg=10,30"],
+        ["verify", root],
+        ["plot", a, "--consistency", "--out", tmp_path / "figures"],
+        ["plot", a, "--compare", b, "--out", tmp_path / "compared"],
+    ):
         proc = navbench(*args, env=no_jax)
         assert proc.returncode == 0 and "unimportable" not in proc.stderr, (args, proc.stderr)
     masked = navbench("validate", table2, "--set", "beidou.elevation_mask_deg=80", env=no_jax)  # the mask check too
@@ -394,6 +517,7 @@ def test_the_commands_that_run_nothing_work_without_jax(two_variants, no_jax, tm
 
 
 # 8 ------------------------------------------------------------------ docs and help
+
 
 def test_every_command_help_has_an_example_and_plain_metavars(env):
     for cmd in ("validate", "run", "table", "plot", "simulate", "view", "ls", "prune", "compare", "verify"):
@@ -409,7 +533,10 @@ def readme_commands():
     words: comments and the [ ] of optional parts left out, `a; b` as two lines."""
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```sh\n(.*?)```", text, re.S)
-    spans = [s.replace("\n", " ") for s in re.findall(r"(?<!`)`(navbench [^`]+)`", re.sub(r"```.*?```", "", text, flags=re.S))]
+    spans = [
+        s.replace("\n", " ")
+        for s in re.findall(r"(?<!`)`(navbench [^`]+)`", re.sub(r"```.*?```", "", text, flags=re.S))
+    ]
     for line in [line for b in blocks for line in b.splitlines()] + spans:
         for part in line.split(";"):
             words = shlex.split(part.replace("[", " ").replace("]", " "), comments=True)
@@ -438,7 +565,9 @@ def test_every_readme_command_exists_and_its_configs_validate():
         for w in words:
             assert not w.startswith("-") or w.split("=")[0] in opts, f"README: navbench {' '.join(words)}: {w}?"
         paths = [m for w in words if w.startswith(("configs/", "tests/")) for m in sorted(ROOT.glob(w))]
-        assert len(paths) >= sum(w.startswith(("configs/", "tests/")) for w in words), f"README: {words}: a missing file"
+        assert len(paths) >= sum(w.startswith(("configs/", "tests/")) for w in words), (
+            f"README: {words}: a missing file"
+        )
         sets = [v for flag, v in zip(words, words[1:]) if flag == "--set"]
         for cfg in (p for p in paths if p.suffix == ".yaml") if words[0] in ("run", "simulate", "validate") else ():
             res = CliRunner().invoke(cli.app, ["validate", str(cfg), *[a for s in sets for a in ("--set", s)]])

@@ -47,7 +47,9 @@ def test_a_stated_or_configured_clock_offset_puts_the_stream_back_on_the_imu_clo
 def test_a_zero_clock_offset_stays_out_of_the_dump_and_the_run_identity():
     base = config.load(PAPER_BASE)
     zero = config.load(PAPER_BASE, ["dvl.clock_offset_s=0"])
-    assert "clock_offset_s" not in yaml.safe_load(config.dump(base))["dvl"] and runs.config_key(zero) == runs.config_key(base)
+    assert "clock_offset_s" not in yaml.safe_load(config.dump(base))["dvl"] and runs.config_key(
+        zero
+    ) == runs.config_key(base)
     late = config.load(PAPER_BASE, ["dvl.clock_offset_s=-0.25"])
     assert yaml.safe_load(config.dump(late))["dvl"]["clock_offset_s"] == -0.25
     np.testing.assert_equal(config.validate(yaml.safe_load(config.dump(late)), "config.yaml").dvl.clock_offset_s, -0.25)

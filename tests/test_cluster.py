@@ -24,8 +24,18 @@ from navbench.pipeline import batch_file, runs
 
 N = 4
 SHORT = {**SHORT_RUN, "name": "cluster", "monte_carlo": N}
-RUN_FILES = {"metrics.json", "series.npz", "log.mcap", "log.rrd", "config.yaml", "error.txt", "experiment.json",
-             "results.parquet", "results.csv", ".metrics.json.pending"}
+RUN_FILES = {
+    "metrics.json",
+    "series.npz",
+    "log.mcap",
+    "log.rrd",
+    "config.yaml",
+    "error.txt",
+    "experiment.json",
+    "results.parquet",
+    "results.csv",
+    ".metrics.json.pending",
+}
 
 
 def _dask(*args) -> list[str]:
@@ -34,7 +44,9 @@ def _dask(*args) -> list[str]:
 
 
 def _start(args, env, cwd, log: Path, started: list) -> subprocess.Popen:
-    p = subprocess.Popen(args, env=env, cwd=cwd, stdout=open(log, "w"), stderr=subprocess.STDOUT, start_new_session=True)
+    p = subprocess.Popen(
+        args, env=env, cwd=cwd, stdout=open(log, "w"), stderr=subprocess.STDOUT, start_new_session=True
+    )
     started.append(p)
     return p
 
@@ -64,8 +76,9 @@ DRIVER_ENV = {**os.environ, "NAVBENCH_JAX_CACHE": "off"}
 
 
 def _driver(driver_dir: Path, cfg: str, *args) -> subprocess.CompletedProcess:
-    return subprocess.run(_command(cfg, *args), cwd=driver_dir, env=DRIVER_ENV, capture_output=True, text=True,
-                          timeout=240)
+    return subprocess.run(
+        _command(cfg, *args), cwd=driver_dir, env=DRIVER_ENV, capture_output=True, text=True, timeout=240
+    )
 
 
 def _scheduler_lost(driver_dir: Path, address: str, sched, started: list) -> None:
@@ -73,8 +86,15 @@ def _scheduler_lost(driver_dir: Path, address: str, sched, started: list) -> Non
     serial rerun does exactly the rest."""
     (driver_dir / "lost.yaml").write_text(yaml.safe_dump({**SHORT, "name": "lost", "monte_carlo": 5, "seed": 7}))
     tasks = runs.plan(batch_file.load(driver_dir / "lost.yaml"), driver_dir / "runs")
-    driver = subprocess.Popen(_command("lost.yaml", "--scheduler", address), cwd=driver_dir, env=DRIVER_ENV,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    driver = subprocess.Popen(
+        _command("lost.yaml", "--scheduler", address),
+        cwd=driver_dir,
+        env=DRIVER_ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     started.append(driver)
     _wait(lambda: any(runs.is_complete(t) for t in tasks), driver, 180, "the batch")
     sched.kill()
@@ -96,21 +116,54 @@ def test_a_standalone_cluster_returns_every_run_to_the_driver(tmp_path):
     for d in (driver_dir, worker_dir / "tmp", sched_dir):
         d.mkdir(parents=True)
     (driver_dir / "cluster.yaml").write_text(yaml.safe_dump(SHORT, sort_keys=False))
-    worker_env = {**os.environ, "HOME": str(worker_dir), "TMPDIR": str(worker_dir / "tmp"),
-                  "NAVBENCH_JAX_CACHE": str(worker_dir / "jax-cache")}
+    worker_env = {
+        **os.environ,
+        "HOME": str(worker_dir),
+        "TMPDIR": str(worker_dir / "tmp"),
+        "NAVBENCH_JAX_CACHE": str(worker_dir / "jax-cache"),
+    }
     sfile = sched_dir / "scheduler.json"
     started: list = []
     try:
-        sched = _start(_dask("scheduler", "--host", "127.0.0.1", "--port", "0", "--dashboard-address", "127.0.0.1:0",
-                             "--scheduler-file", str(sfile)), {**os.environ, "HOME": str(sched_dir)}, sched_dir,
-                       sched_dir / "scheduler.log", started)
+        sched = _start(
+            _dask(
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--dashboard-address",
+                "127.0.0.1:0",
+                "--scheduler-file",
+                str(sfile),
+            ),
+            {**os.environ, "HOME": str(sched_dir)},
+            sched_dir,
+            sched_dir / "scheduler.log",
+            started,
+        )
         _wait(lambda: sfile.exists() and sfile.stat().st_size > 0, sched, 60, "the scheduler")
         address = json.loads(sfile.read_text())["address"]
         assert address.startswith("tcp://127.0.0.1:"), address
         for i in range(2):
-            _start(_dask("worker", "--scheduler-file", str(sfile), "--nworkers", "1", "--nthreads", "1",
-                         "--host", "127.0.0.1", "--no-dashboard"), worker_env, worker_dir, sched_dir / f"worker{i}.log",
-                   started)
+            _start(
+                _dask(
+                    "worker",
+                    "--scheduler-file",
+                    str(sfile),
+                    "--nworkers",
+                    "1",
+                    "--nthreads",
+                    "1",
+                    "--host",
+                    "127.0.0.1",
+                    "--no-dashboard",
+                ),
+                worker_env,
+                worker_dir,
+                sched_dir / f"worker{i}.log",
+                started,
+            )
         proc = _driver(driver_dir, "cluster.yaml", "--scheduler", address)
         logs = "\n".join(f"{p.name}:\n{p.read_text()[-2000:]}" for p in sorted(sched_dir.glob("*.log")))
         assert proc.returncode == 0, proc.stderr + logs
@@ -129,8 +182,13 @@ def test_a_standalone_cluster_returns_every_run_to_the_driver(tmp_path):
         # libraries' per-user folders make; the runs' temporary log folders were removed
         everything = sorted(str(p.relative_to(worker_dir)) for p in worker_dir.rglob("*"))
         names = {t.folder.name for t in tasks} | {"cluster", "runs"}
-        leaked = [p for p in everything if Path(p).name in RUN_FILES | names or Path(p).name.startswith("navbench-logs-")
-                  or Path(p).suffix in (".npz", ".mcap", ".rrd")]
+        leaked = [
+            p
+            for p in everything
+            if Path(p).name in RUN_FILES | names
+            or Path(p).name.startswith("navbench-logs-")
+            or Path(p).suffix in (".npz", ".mcap", ".rrd")
+        ]
         assert not leaked, leaked
         top = {Path(p).parts[0] for p in everything}
         assert top <= {"tmp", "jax-cache", ".cache", ".config", ".local", "dask-scratch-space"}, everything

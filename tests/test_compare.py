@@ -31,17 +31,31 @@ def fake_side(folder: Path, values: dict, seed=2014, row="CKF", config_yaml=None
         names.append(d.name)
         m = dict.fromkeys(KEYS, 1.0) | (v if isinstance(v, dict) else {"max_position_error_m": float(v)})
         (d / "config.yaml").write_text(config_yaml or json.dumps({"metrics": {"eval_start_s": 60.0}}))
-        (d / "metrics.json").write_text(json.dumps({"experiment": folder.name, "row": row, "run_index": k, "seed": seed,
-                                                     "point": {}, "metrics": m, "diverged": False, "files": {}}))
-    (folder / "experiment.json").write_text(json.dumps({"experiment": folder.name, "rows": [row], "points": [{}],
-                                                        "runs": names, "paper": None}))
+        (d / "metrics.json").write_text(
+            json.dumps(
+                {
+                    "experiment": folder.name,
+                    "row": row,
+                    "run_index": k,
+                    "seed": seed,
+                    "point": {},
+                    "metrics": m,
+                    "diverged": False,
+                    "files": {},
+                }
+            )
+        )
+    (folder / "experiment.json").write_text(
+        json.dumps({"experiment": folder.name, "rows": [row], "points": [{}], "runs": names, "paper": None})
+    )
     return str(folder)
 
 
 def compared(tmp_path, a: dict, b: dict, seeds=(2014, 2014)) -> dict:
     """compare.differences of two fake sides, by metric."""
-    rows = compare.differences(compare.select(fake_side(tmp_path / "a", a, seeds[0])),
-                               compare.select(fake_side(tmp_path / "b", b, seeds[1])))
+    rows = compare.differences(
+        compare.select(fake_side(tmp_path / "a", a, seeds[0])), compare.select(fake_side(tmp_path / "b", b, seeds[1]))
+    )
     return {r["metric"]: r for r in rows}
 
 
@@ -66,9 +80,14 @@ def test_thirty_pairs_with_a_large_difference_are_told_apart(tmp_path, d, expect
     assert r["paired_std"] == pytest.approx(diffs.std(ddof=1))
 
 
-@pytest.mark.parametrize("diffs, p_wilcoxon, why", [((-6.0, 1.0, 2.0), 1.0, "CI spans 0"),
-                                                    ((-1.0, -2.0, -3.0), 0.25, "CI spans 0"),
-                                                    ((-1.0, -1.1, -0.9), 0.25, "Wilcoxon p = 0.25")])
+@pytest.mark.parametrize(
+    "diffs, p_wilcoxon, why",
+    [
+        ((-6.0, 1.0, 2.0), 1.0, "CI spans 0"),
+        ((-1.0, -2.0, -3.0), 0.25, "CI spans 0"),
+        ((-1.0, -1.1, -0.9), 0.25, "Wilcoxon p = 0.25"),
+    ],
+)
 def test_three_pairs_cannot_tell(tmp_path, diffs, p_wilcoxon, why):
     """B better in one or in all three pairs: N = 3 is too few either way, even where the t
     interval excludes 0 (Wilcoxon exact: 2/8 at best for three pairs, where the normal
@@ -96,8 +115,13 @@ def test_runs_are_paired_by_run_index_and_unpaired_ones_left_out(tmp_path):
     assert (r["a_mean"], r["b_mean"]) == (25.0, np.mean(list(b.values())))  # each side's mean over all its runs
     md = compare.format_differences(list(compared(tmp_path / "again", a, b).values()), "A", "B")
     assert "- CKF: run indices 2 only in A; 5 only in B: left out of the pairs." in md
-    csv_row = next(r for r in csv.DictReader(io.StringIO(compare.format_differences(
-        list(compared(tmp_path / "csv", a, b).values()), "A", "B", "csv"))) if r["metric"] == "max_position_error_m")
+    csv_row = next(
+        r
+        for r in csv.DictReader(
+            io.StringIO(compare.format_differences(list(compared(tmp_path / "csv", a, b).values()), "A", "B", "csv"))
+        )
+        if r["metric"] == "max_position_error_m"
+    )
     assert (csv_row["only_a"], csv_row["only_b"], csv_row["pairs"]) == ("2", "5", "3")
 
 
@@ -167,8 +191,11 @@ def test_strata_split_each_line_by_the_drawn_magnitude_of_a_key(tmp_path):
     yaml_text = config.dump(exp)
     sides = [compare.select(fake_side(tmp_path / n, v, config_yaml=yaml_text)) for n, v in (("a", a), ("b", b))]
     key, edges = compare.parse_strata("initial_errors.phi_z_deg=10,30")
-    rows = [r for r in compare.differences(*(compare.stratify(s, key, edges) for s in sides))
-            if r["metric"] == "max_position_error_m"]
+    rows = [
+        r
+        for r in compare.differences(*(compare.stratify(s, key, edges) for s in sides))
+        if r["metric"] == "max_position_error_m"
+    ]
     name = "abs(initial_errors.phi_z_deg)"
     assert [r["line"] for r in rows] == [f"CKF {name} < 10", f"CKF 10 <= {name} < 30", f"CKF {name} >= 30"]
     mags = np.abs(list(phi.values()))
@@ -177,8 +204,9 @@ def test_strata_split_each_line_by_the_drawn_magnitude_of_a_key(tmp_path):
     assert all(r["verdict"].startswith("cannot tell") for r in rows[:2])
 
 
-@pytest.mark.parametrize("spec", ["initial_errors.phi_z_deg", "initial_errors.phi_z_deg=30,10", "=10", "x=0",
-                                  "x=1,nan", "x=a"])
+@pytest.mark.parametrize(
+    "spec", ["initial_errors.phi_z_deg", "initial_errors.phi_z_deg=30,10", "=10", "x=0", "x=1,nan", "x=a"]
+)
 def test_bad_strata_are_one_line(spec):
     with pytest.raises(ValueError, match="--strata: expected KEY=E1,E2"):
         compare.parse_strata(spec)

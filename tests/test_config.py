@@ -95,7 +95,8 @@ def test_bad_override_and_bad_file(tmp_path):
 def test_cli_reports_one_line_exit_2_and_no_traceback(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "navbench", "validate", str(PAPER_BASE), "--set", "imu.rate_hz=0"],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
@@ -103,7 +104,9 @@ def test_cli_reports_one_line_exit_2_and_no_traceback(tmp_path):
 
 
 def test_cli_validate_prints_resolved_config():
-    proc = subprocess.run([sys.executable, "-m", "navbench", "validate", str(PAPER_BASE)], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "navbench", "validate", str(PAPER_BASE)], capture_output=True, text=True
+    )
     assert proc.returncode == 0, proc.stderr
     assert "start_lat_deg: 45.7796" in proc.stdout and "rate_hz: 100.0" in proc.stdout
 

@@ -88,8 +88,9 @@ def test_dvl_r_is_the_simulated_along_and_across_track_noise():
         along, across = np.array([np.sin(k), np.cos(k)]), np.array([np.cos(k), -np.sin(k)])
         r = np.asarray(meas.R)
         assert along @ r @ along == pytest.approx(0.02**2, rel=1e-12)
-        expected = max(exp.dvl.across_track_noise_mps**2 + (speed * np.deg2rad(0.5)) ** 2,
-                       exp.dvl.across_track_sigma_floor_mps**2)
+        expected = max(
+            exp.dvl.across_track_noise_mps**2 + (speed * np.deg2rad(0.5)) ** 2, exp.dvl.across_track_sigma_floor_mps**2
+        )
         assert across @ r @ across == pytest.approx(expected, rel=1e-12)
         assert along @ r @ across == pytest.approx(0.0, abs=1e-15)
 
@@ -107,9 +108,10 @@ def test_the_dvl_heading_term_at_rest():
     heading = np.deg2rad(30.0)
     c_bn = np.array([[np.cos(heading), np.sin(heading), 0.0], [-np.sin(heading), np.cos(heading), 0.0], [0, 0, 1.0]])
     p = dvl.DvlAiding().params(config.load(PAPER_BASE))
-    for v_sins, z, lo, hi in ((np.array([2.0, 0.0, 0.0]), _dvl_z(0.0, 0.0), 1.9, 2.1),
-                              (np.array([6.0, 9.0, 0.0]), _dvl_z(np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading),
-                               0.0, 0.0)):
+    for v_sins, z, lo, hi in (
+        (np.array([2.0, 0.0, 0.0]), _dvl_z(0.0, 0.0), 1.9, 2.1),
+        (np.array([6.0, 9.0, 0.0]), _dvl_z(np.hypot(6.01, 9.0), np.arctan2(6.01, 9.0) - heading), 0.0, 0.0),
+    ):
         nom = es.Nominal(0.8, 2.2, 0.0, v_sins, c_bn, np.zeros(3))
         jac = {}
         for measured in (False, True):
@@ -191,8 +193,12 @@ def test_the_reference_direction_is_the_earlier_samples_mean_axis():
     assert ref[3] == pytest.approx(25.0)  # the two before t = 1.5 s, weights 1 and 1
     assert 30.0 < ref[4] < 40.0  # weights 1 (30 deg) and 2 (40 deg)
     doubled = np.deg2rad([80.0, 180.0])  # 40 deg (weight 2) and 90 deg: the axial mean
-    assert ref[5] == pytest.approx(0.5 * np.rad2deg(np.arctan2(2 * np.sin(doubled[0]) + np.sin(doubled[1]),
-                                                               2 * np.cos(doubled[0]) + np.cos(doubled[1]))))
+    assert ref[5] == pytest.approx(
+        0.5
+        * np.rad2deg(
+            np.arctan2(2 * np.sin(doubled[0]) + np.sin(doubled[1]), 2 * np.cos(doubled[0]) + np.cos(doubled[1]))
+        )
+    )
     rng = np.random.default_rng(3)
     t = np.arange(400) * 0.1
     speed, angle = rng.normal(0.0, 0.05, 400), rng.normal(0.0, 0.05, 400)  # a moored DVL: its drift, noise
@@ -214,8 +220,17 @@ def test_sins_dvl_with_the_across_track_noise_r_assumes_keeps_its_velocity_drift
     """The simulated across-track white noise is what R assumes (3 mm/s), and under way the filter
     stays consistent with it: with dVd along the measured direction the estimate of dVd ran 0.3-0.4
     m/s (7-9 sigma) off by 900 s and SINS/DVL reached 1.4 km in an hour (docs/model.md)."""
-    exp = config.load(PAPER_BASE, ["duration_s=900", "metrics.eval_start_s=620", "sensors=[dvl]", "alignment.kind=coarse",
-                                   "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"])
+    exp = config.load(
+        PAPER_BASE,
+        [
+            "duration_s=900",
+            "metrics.eval_start_s=620",
+            "sensors=[dvl]",
+            "alignment.kind=coarse",
+            "initial_errors.lat_deg=0",
+            "initial_errors.lon_deg=0",
+        ],
+    )
     assert exp.dvl.across_track_noise_mps == exp.dvl.across_track_sigma_floor_mps == 0.003
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
@@ -229,6 +244,7 @@ def test_sins_dvl_with_the_across_track_noise_r_assumes_keeps_its_velocity_drift
 
 
 # ---------------------------------------------------------------- divergence
+
 
 def test_divergence_by_error_or_sustained_nees_with_time_and_reason():
     t = np.arange(0.0, 200.0, 1.0)
@@ -253,12 +269,16 @@ def test_divergence_by_error_or_sustained_nees_with_time_and_reason():
     assert metrics.divergence(t, err, transient, 50.0, 1e4, 1e3, 30.0)[0] == 50.0
     assert metrics.divergence(t, err, transient, 50.0, 1e4, 1e3, 30.0, nees_start_s=100.0) == (None, "")
     assert metrics.divergence(t, err, spike, 50.0, 1e4, 1e3, 30.0, nees_start_s=100.0)[0] == 140.0
-    assert metrics.divergence(t, big, transient, 50.0, 1e4, 1e3, 30.0, nees_start_s=150.0)[0] == 120.0  # errors count from start_s
+    assert (
+        metrics.divergence(t, big, transient, 50.0, 1e4, 1e3, 30.0, nees_start_s=150.0)[0] == 120.0
+    )  # errors count from start_s
 
 
 def test_thirty_degrees_latitude_and_179_heading_is_diverged_with_a_reason():
-    exp = config.load(PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=120", "initial_errors.lat_deg=30",
-                                   "initial_errors.phi_z_deg=179"])
+    exp = config.load(
+        PAPER_BASE,
+        ["duration_s=300", "metrics.eval_start_s=120", "initial_errors.lat_deg=30", "initial_errors.phi_z_deg=179"],
+    )
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
     r = run_experiment(exp, 0, motion, s)
@@ -266,7 +286,9 @@ def test_thirty_degrees_latitude_and_179_heading_is_diverged_with_a_reason():
     print(out["failure"], out["metrics"]["max_position_error_m"])
     assert out["diverged"] is True
     assert out["failure"] and (out["diverged_at_s"] is not None or "covariance" in out["failure"])
-    good = config.load(PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=120", "metrics.divergence_nees=1000000000.0"])
+    good = config.load(
+        PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=120", "metrics.divergence_nees=1000000000.0"]
+    )
     r = run_experiment(good, 0, motion, s)
     assert series.run_metrics(good, r, series.series(good, r, s))["diverged"] is False
 
@@ -282,15 +304,24 @@ def _records_with_estimation_error(e: np.ndarray, p: np.ndarray, seed: int = 0):
     rng = np.random.default_rng(seed)
     n = len(e)
     heading = rng.uniform(0, 2 * np.pi, n)
-    truth = SimpleNamespace(lat=np.full(n, 0.8), lon=np.full(n, 2.2), v_n=rng.normal(0, 5, (n, 3)),
-                            euler=np.column_stack([np.zeros(n), np.zeros(n), heading]))
+    truth = SimpleNamespace(
+        lat=np.full(n, 0.8),
+        lon=np.full(n, 2.2),
+        v_n=rng.normal(0, 5, (n, 3)),
+        euler=np.column_stack([np.zeros(n), np.zeros(n), heading]),
+    )
     d_sins = np.column_stack([rng.normal(0, 1e-5, (n, 2)), rng.normal(0, 0.5, (n, 2))])  # SINS - truth
     x = np.zeros((n, 17))
     x[:, :4] = d_sins + e[:, :4]
     x[:, es.ATT] = e[:, es.ATT]  # the SINS's attitude error is zero
-    records = {"x": x, "P": np.broadcast_to(p, (n, 17, 17)), "lat": truth.lat + d_sins[:, 0],
-               "lon": truth.lon + d_sins[:, 1], "v": truth.v_n + np.column_stack([d_sins[:, 2:], np.zeros(n)]),
-               "q": np.asarray(attitude.euler_to_quat(truth.euler[:, 0], truth.euler[:, 1], heading))}
+    records = {
+        "x": x,
+        "P": np.broadcast_to(p, (n, 17, 17)),
+        "lat": truth.lat + d_sins[:, 0],
+        "lon": truth.lon + d_sins[:, 1],
+        "v": truth.v_n + np.column_stack([d_sins[:, 2:], np.zeros(n)]),
+        "q": np.asarray(attitude.euler_to_quat(truth.euler[:, 0], truth.euler[:, 1], heading)),
+    }
     true_sensor = rng.normal(0, 1, (n, 10)) * np.sqrt(np.diag(p)[7:])
     return records, truth, true_sensor, true_sensor + e[:, 7:]
 
@@ -301,7 +332,9 @@ def test_the_17_state_nees_takes_one_sign_convention_for_all_states():
     with the errors of every state taken as x_hat - x; with the navigation errors' sign flipped
     (the convention mixed: cross-covariances counted with the wrong sign) it is far outside."""
     n, rng = 4000, np.random.default_rng(1)
-    sigma = np.array([1e-5, 1e-5, 0.1, 0.1, 1e-4, 1e-4, 1e-3, 1e-4, 1e-4, 5e-8, 5e-8, 5e-8, 30.0, 0.01, 0.05, 3e-4, 1e-4])
+    sigma = np.array(
+        [1e-5, 1e-5, 0.1, 0.1, 1e-4, 1e-4, 1e-3, 1e-4, 1e-4, 5e-8, 5e-8, 5e-8, 30.0, 0.01, 0.05, 3e-4, 1e-4]
+    )
     corr = np.eye(17)
     for i, j, c in ((4, 8, -0.95), (5, 7, 0.95), (2, 14, 0.9), (0, 12, 0.8), (6, 11, 0.7)):
         corr[i, j] = corr[j, i] = c
@@ -332,7 +365,10 @@ def test_the_ensemble_nees_of_a_linear_gaussian_model_is_in_its_band_and_leaves_
     good = consistency.ensemble_nees(np.stack([_linear_run(1.0, n=n, seed=s) for s in range(30)]), 2, scored)
     lo, hi = metrics.chi2_band(2, 30)
     assert np.allclose(good.lo, lo) and np.allclose(good.hi, hi) and good.runs == 30
-    assert good.inside_share > 0.9 and not good.flagged and abs(good.average - 1.0) < 0.1, (good.inside_share, good.average)
+    assert good.inside_share > 0.9 and not good.flagged and abs(good.average - 1.0) < 0.1, (
+        good.inside_share,
+        good.average,
+    )
     bad = consistency.ensemble_nees(np.stack([_linear_run(0.25, n=n, seed=s) for s in range(30)]), 2, scored)
     assert bad.flagged and bad.inside_share < 0.5 and bad.average > 1.5, (bad.inside_share, bad.average)
 
@@ -366,9 +402,18 @@ def test_metrics_beyond_position_velocity_heading_cep_and_final_state_errors():
     m = metrics.table_metrics(t, lat, np.full_like(t, 2.2), np.full_like(t, lat0), np.full_like(t, 2.2), 100.0)
     assert m["cep50_m"] == pytest.approx(50.5, rel=1e-6) and m["cep95_m"] == pytest.approx(95.05, rel=1e-6)
     heading_true = np.where(t < 150.0, 1.0, 359.0)
-    ser = {"t_s": t, "est_vE_mps": 0.3 + 0 * t, "truth_vE_mps": 0 * t, "est_vN_mps": 0.4 * (t >= 100.0), "truth_vN_mps": 0 * t,
-           "est_heading_deg": np.mod(heading_true - np.where(t >= 190.0, 3.0, 2.0), 360.0), "truth_heading_deg": heading_true,
-           "est_gyro_drift_x_radps": 1e-7 + 0 * t, "true_gyro_drift_x_radps": 4e-7 + 0 * t, "est_clock_bias_m": 0 * t}
+    ser = {
+        "t_s": t,
+        "est_vE_mps": 0.3 + 0 * t,
+        "truth_vE_mps": 0 * t,
+        "est_vN_mps": 0.4 * (t >= 100.0),
+        "truth_vN_mps": 0 * t,
+        "est_heading_deg": np.mod(heading_true - np.where(t >= 190.0, 3.0, 2.0), 360.0),
+        "truth_heading_deg": heading_true,
+        "est_gyro_drift_x_radps": 1e-7 + 0 * t,
+        "true_gyro_drift_x_radps": 4e-7 + 0 * t,
+        "est_clock_bias_m": 0 * t,
+    }
     s = metrics.state_metrics(ser, 100.0)
     assert s["max_velocity_error_mps"] == pytest.approx(0.5) and s["rmse_velocity_mps"] == pytest.approx(0.5)
     assert s["max_heading_error_deg"] == pytest.approx(-3.0)  # 359 - 3 against 359, wrapped; signed
@@ -378,14 +423,23 @@ def test_metrics_beyond_position_velocity_heading_cep_and_final_state_errors():
 
 def _moored_east_gyro_share(linearisation: str) -> float:
     """The filter's sigma of the east gyro drift after an hour aligned on a mooring, over its prior."""
-    exp = config.load(PAPER_BASE, [
-        "sensors=[dvl]", "duration_s=3600", "metrics.eval_start_s=0", "alignment.kind=coarse",
-        "initial_errors.lat_deg=0", "initial_errors.lon_deg=0", f"dvl.heading_linearisation={linearisation}",
-        "trajectory.segments=[{start_s: 0.0, end_s: 3600.0, accel_east_mps2: 0.0, accel_north_mps2: 0.0}]"])
+    exp = config.load(
+        PAPER_BASE,
+        [
+            "sensors=[dvl]",
+            "duration_s=3600",
+            "metrics.eval_start_s=0",
+            "alignment.kind=coarse",
+            "initial_errors.lat_deg=0",
+            "initial_errors.lon_deg=0",
+            f"dvl.heading_linearisation={linearisation}",
+            "trajectory.segments=[{start_s: 0.0, end_s: 3600.0, accel_east_mps2: 0.0, accel_north_mps2: 0.0}]",
+        ],
+    )
     r = run_experiment(exp, 0)
     c_bn = np.asarray(attitude.quat_to_dcm(r.records["q"][-1]))
     east = np.zeros(es.N)
-    east[es.GYRO.start:es.GYRO.start + 2] = c_bn[0, :2] / np.linalg.norm(c_bn[0, :2])  # body x/y's share of East
+    east[es.GYRO.start : es.GYRO.start + 2] = c_bn[0, :2] / np.linalg.norm(c_bn[0, :2])  # body x/y's share of East
     return float(np.sqrt(east @ r.records["P"][-1] @ east) / exp.filter.initial_sigma.gyro_drift_radps)
 
 
@@ -402,8 +456,11 @@ def test_a_moored_filter_learns_nothing_the_mooring_cannot_tell(linearisation, m
     rebuilt here (the earlier samples' mean replaced by the sample itself) to show the test fails it."""
     assert _moored_east_gyro_share(linearisation) > 0.95
     if linearisation == "measurement":
-        monkeypatch.setattr(dvl, "_recent_mean", lambda t, speed, angle, window: np.column_stack(
-            [speed * np.sin(angle), speed * np.cos(angle)]))
+        monkeypatch.setattr(
+            dvl,
+            "_recent_mean",
+            lambda t, speed, angle, window: np.column_stack([speed * np.sin(angle), speed * np.cos(angle)]),
+        )
         assert _moored_east_gyro_share(linearisation) < 0.9
 
 

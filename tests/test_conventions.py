@@ -84,7 +84,9 @@ def test_wgs84_radii_against_published_values_and_ecef_geometry():
     p = lambda la, lo: np.asarray(earth.geodetic_to_ecef(la, lo, 0.0))  # noqa: E731
     r_m, r_n = earth.radii(lat)
     assert np.linalg.norm(p(lat + d, lon) - p(lat - d, lon)) / (2 * d) == pytest.approx(float(r_m), rel=1e-9)
-    assert np.linalg.norm(p(lat, lon + d) - p(lat, lon - d)) / (2 * d) == pytest.approx(float(r_n) * np.cos(lat), rel=1e-9)
+    assert np.linalg.norm(p(lat, lon + d) - p(lat, lon - d)) / (2 * d) == pytest.approx(
+        float(r_n) * np.cos(lat), rel=1e-9
+    )
 
 
 @pytest.mark.parametrize("lat_deg", [0.0, 30.0, 45.7796, 60.0, 89.0])
@@ -114,7 +116,9 @@ def test_enu_basis_in_ecef():
     np.testing.assert_allclose(c.T @ c, np.eye(3), atol=1e-15)
     d = 1e-7
     up_dir = np.asarray(earth.geodetic_to_ecef(lat, lon, 1.0)) - np.asarray(earth.geodetic_to_ecef(lat, lon, 0.0))
-    north_dir = np.asarray(earth.geodetic_to_ecef(lat + d, lon, 0.0)) - np.asarray(earth.geodetic_to_ecef(lat - d, lon, 0.0))
+    north_dir = np.asarray(earth.geodetic_to_ecef(lat + d, lon, 0.0)) - np.asarray(
+        earth.geodetic_to_ecef(lat - d, lon, 0.0)
+    )
     np.testing.assert_allclose(c[:, 2], up_dir / np.linalg.norm(up_dir), atol=1e-9)
     np.testing.assert_allclose(c[:, 1], north_dir / np.linalg.norm(north_dir), atol=1e-9)
 
@@ -122,9 +126,15 @@ def test_enu_basis_in_ecef():
 def test_the_numpy_earth_functions_agree_with_the_jax_ones():
     """radii, c_ne and geodetic_to_ecef with xp=np (the checks and figures that run without
     JAX) are the JAX functions to rounding, and return numpy arrays."""
-    lat, lon, h = np.deg2rad([-60.0, 0.0, 45.7796, 89.0]), np.deg2rad([-170.0, 0.0, 126.6705, 10.0]), np.array([0.0, 5.0, -3.0, 1e3])
+    lat, lon, h = (
+        np.deg2rad([-60.0, 0.0, 45.7796, 89.0]),
+        np.deg2rad([-170.0, 0.0, 126.6705, 10.0]),
+        np.array([0.0, 5.0, -3.0, 1e3]),
+    )
     for f, args in ((earth.radii, (lat,)), (earth.c_ne, (lat, lon)), (earth.geodetic_to_ecef, (lat, lon, h))):
         out_np, out_jax = f(*args, xp=np), f(*args)
-        for a, b in zip(out_np if isinstance(out_np, tuple) else [out_np], out_jax if isinstance(out_jax, tuple) else [out_jax]):
+        for a, b in zip(
+            out_np if isinstance(out_np, tuple) else [out_np], out_jax if isinstance(out_jax, tuple) else [out_jax]
+        ):
             assert type(a) is np.ndarray
             np.testing.assert_allclose(a, np.asarray(b), rtol=1e-15, atol=1e-9)

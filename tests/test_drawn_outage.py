@@ -15,8 +15,12 @@ from navbench.recordings import replay
 from navbench.sensors import draws, simulation
 
 OUTAGE = {"duration_s": 10.0, "start_from_s": 5.0, "start_to_s": 40.0}
-DRAWN = ["duration_s=60", "metrics.eval_start_s=0", "monte_carlo_draws=[initial_errors, outage_start]",
-         f"bdfix.drawn_outage={OUTAGE}".replace("'", "")]
+DRAWN = [
+    "duration_s=60",
+    "metrics.eval_start_s=0",
+    "monte_carlo_draws=[initial_errors, outage_start]",
+    f"bdfix.drawn_outage={OUTAGE}".replace("'", ""),
+]
 
 
 def _starts(exp, runs=range(8)):
@@ -32,7 +36,9 @@ def test_each_run_draws_its_outage_start_in_the_window_on_its_own_stream():
     alone = config.load(PAPER_BASE, DRAWN[:2] + ["monte_carlo_draws=[initial_errors]"])
     for k in range(3):  # drawing the outage does not move another draw
         assert draws.apply(exp, k).initial_errors == draws.apply(alone, k).initial_errors
-    assert "drawn_outage" not in yaml.safe_load(config.dump(alone))["bdfix"]  # absent: the dump (run identity) as before
+    assert (
+        "drawn_outage" not in yaml.safe_load(config.dump(alone))["bdfix"]
+    )  # absent: the dump (run identity) as before
 
 
 def test_simulated_and_replayed_runs_drop_the_samples_of_the_drawn_outage(small):
@@ -44,15 +50,29 @@ def test_simulated_and_replayed_runs_drop_the_samples_of_the_drawn_outage(small)
         simulated = simulation.streams(exp, None, k).aiding["bdfix"].t_s
         replayed = replay.streams(rexp, k)[1].aiding["bdfix"].t_s
         for t in (simulated, replayed):
-            assert not ((t >= start) & (t <= end)).any() and len(t) == 61 - len(np.arange(np.ceil(start), end + 1e-9))  # fixes at 0, 1, ..., 60 s
+            assert not ((t >= start) & (t <= end)).any() and len(t) == 61 - len(
+                np.arange(np.ceil(start), end + 1e-9)
+            )  # fixes at 0, 1, ..., 60 s
 
 
-@pytest.mark.parametrize("overrides, words", [
-    (["monte_carlo_draws=[initial_errors]"], "bdfix.drawn_outage: is set, but monte_carlo_draws does not list outage_start"),
-    (["bdfix.drawn_outage.start_to_s=55"], "bdfix.drawn_outage: can end at 65 s (start_to_s + duration_s), after duration_s"),
-    (["bdfix.drawn_outage.start_to_s=1"], "bdfix.drawn_outage.start_to_s: must be at least start_from_s (5.0), got 1.0"),
-    (["bdfix.drawn_outage.duration_s=0"], "bdfix.drawn_outage.duration_s"),
-])
+@pytest.mark.parametrize(
+    "overrides, words",
+    [
+        (
+            ["monte_carlo_draws=[initial_errors]"],
+            "bdfix.drawn_outage: is set, but monte_carlo_draws does not list outage_start",
+        ),
+        (
+            ["bdfix.drawn_outage.start_to_s=55"],
+            "bdfix.drawn_outage: can end at 65 s (start_to_s + duration_s), after duration_s",
+        ),
+        (
+            ["bdfix.drawn_outage.start_to_s=1"],
+            "bdfix.drawn_outage.start_to_s: must be at least start_from_s (5.0), got 1.0",
+        ),
+        (["bdfix.drawn_outage.duration_s=0"], "bdfix.drawn_outage.duration_s"),
+    ],
+)
 def test_a_bad_drawn_outage_is_refused_in_one_line(overrides, words):
     args = ["validate", str(PAPER_BASE), *(a for o in DRAWN + overrides for a in ("--set", o))]
     res = CliRunner().invoke(cli.app, args)

@@ -11,7 +11,11 @@ from navbench.fusion.runner import initial_sigma
 from navbench.physics.trajectory import Motion
 from navbench.sensors import draws, simulation
 
-SHORT = ["duration_s=120", "metrics.eval_start_s=60", "trajectory.segments=[{start_s: 0, end_s: 120, accel_east_mps2: 0.02}]"]
+SHORT = [
+    "duration_s=120",
+    "metrics.eval_start_s=60",
+    "trajectory.segments=[{start_s: 0, end_s: 120, accel_east_mps2: 0.02}]",
+]
 ALL = "monte_carlo_draws=[imu_biases, dvl_scale_factor, clock_bias, initial_errors, clock_drift]"
 
 
@@ -126,5 +130,7 @@ def test_the_paper_tables_draw_every_kind_of_error():
 
     for name in ("table2", "table3"):
         for job in batch_file.load(ROOT / "configs" / "paper" / f"{name}.yaml"):
-            errors = [d for d in DRAWS if draws.DRAWN_STATES[d]]  # outage_start draws no error (the paper has no outage)
+            errors = [
+                d for d in DRAWS if draws.DRAWN_STATES[d]
+            ]  # outage_start draws no error (the paper has no outage)
             assert sorted(job.exp.monte_carlo_draws) == sorted(errors), (name, job.exp.row)

@@ -6,7 +6,6 @@ measurably in open loop at the paper's initial errors with 30 deg azimuth, where
 is large.
 """
 
-
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -20,8 +19,14 @@ from navbench.models.measurements import dvl_predicted
 from navbench.physics import attitude
 from navbench.scoring import metrics
 
-NOM = es.Nominal(jnp.float64(0.799), jnp.float64(2.211), jnp.float64(0.0), jnp.array([6.0, 9.0, 0.0]),
-                 attitude.euler_to_dcm(0.05, -0.03, 0.6), jnp.array([0.2, 0.1, 9.78]))
+NOM = es.Nominal(
+    jnp.float64(0.799),
+    jnp.float64(2.211),
+    jnp.float64(0.0),
+    jnp.array([6.0, 9.0, 0.0]),
+    attitude.euler_to_dcm(0.05, -0.03, 0.6),
+    jnp.array([0.2, 0.1, 9.78]),
+)
 PARAMS = es.Params(1800.0, 300.0, 900.0)
 # a typical size of each error state: position, velocity, attitude, IMU, clock, DVL
 SCALE = np.array([2e-6, 2e-6, 0.5, 0.5, 0.01, 0.01, 0.1, 1e-3, 1e-3, 5e-8, 5e-8, 5e-8, 30.0, 0.01, 0.05, 3e-4, 1e-4])
@@ -65,8 +70,17 @@ def test_ekf_linear_matches_its_filterpy_reference():
     f = lambda x, dt: x + dt * (A @ x + 0.1 * jnp.sin(x) ** 2)  # noqa: E731
     h = lambda x: jnp.array([x[0] + 0.5 * x[1] ** 2])  # noqa: E731
     zs = np.random.default_rng(3).normal(size=(40, 1)) * 0.3
-    args = dict(x0=np.array([0.4, -0.2]), P0=np.diag([0.2, 0.1]), f=f, h=h, Q=1e-3 * np.eye(2), R=0.05 * np.eye(1),
-                zs=zs, masks=np.ones((40, 1), bool), f_args=(np.full(40, 0.1),))
+    args = dict(
+        x0=np.array([0.4, -0.2]),
+        P0=np.diag([0.2, 0.1]),
+        f=f,
+        h=h,
+        Q=1e-3 * np.eye(2),
+        R=0.05 * np.eye(1),
+        zs=zs,
+        masks=np.ones((40, 1), bool),
+        f_args=(np.full(40, 0.1),),
+    )
     a = run_sequence("ekf_linear", **args)
     b = run_sequence("ekf_linear", **args, backend="filterpy")
     c = run_sequence("ekf", **args)
@@ -94,6 +108,8 @@ def test_closed_loop_equal_open_loop_differs_at_30_deg():
     against 6 m; docs/filters.md)."""
     closed = [_max_error(filter__kind=k, initial_errors__phi_z_deg=30.0) for k in ("ekf", "ekf_linear")]
     assert abs(closed[0] - closed[1]) < 2e-2, closed
-    open_ = [_max_error(filter__kind=k, filter__feedback="open", initial_errors__phi_z_deg=30.0)
-             for k in ("ekf", "ekf_linear")]
+    open_ = [
+        _max_error(filter__kind=k, filter__feedback="open", initial_errors__phi_z_deg=30.0)
+        for k in ("ekf", "ekf_linear")
+    ]
     assert open_[0] < 20.0 and open_[1] > 10 * open_[0], open_

@@ -45,7 +45,9 @@ class Procs:
 
     def start(self, args, env, cwd=None, log: Path | None = None) -> subprocess.Popen:
         out = open(log, "w") if log else subprocess.DEVNULL
-        p = subprocess.Popen(args, env=env, cwd=cwd, stdout=out, stderr=subprocess.STDOUT if log else subprocess.DEVNULL)
+        p = subprocess.Popen(
+            args, env=env, cwd=cwd, stdout=out, stderr=subprocess.STDOUT if log else subprocess.DEVNULL
+        )
         self.procs.append(p)
         return p
 
@@ -136,6 +138,7 @@ def rerun_does_the_rest(cfg, out, env, before: dict, n: int, executor="serial"):
 
 # ------------------------------------------------------------------------------------ workers
 
+
 @pytest.mark.slow
 def test_worker_killed_after_completion_and_during_a_run(tmp_path, env, procs):
     """kill -9 a worker once runs are complete (the one holding finished results) and again while
@@ -143,8 +146,9 @@ def test_worker_killed_after_completion_and_during_a_run(tmp_path, env, procs):
     n, out = 6, tmp_path / "runs"
     cfg = config(tmp_path, "wk", n)
     tasks = tasks_of(cfg, out)
-    driver = procs.start([sys.executable, "-m", "navbench", "run", cfg, "--workers", "2", "--out", out],
-                         env, log=tmp_path / "driver.log")
+    driver = procs.start(
+        [sys.executable, "-m", "navbench", "run", cfg, "--workers", "2", "--out", out], env, log=tmp_path / "driver.log"
+    )
     wait_for(lambda: len(complete(tasks)) >= 2, driver)
     first = inodes(tasks)
     workers = procs.workers(driver)
@@ -167,6 +171,7 @@ def test_worker_killed_after_completion_and_during_a_run(tmp_path, env, procs):
 
 # ------------------------------------------------------------------------------------ the driver
 
+
 @pytest.mark.slow
 @pytest.mark.parametrize("batch", [1, 4])
 def test_driver_kill_9_then_rerun_completes_the_rest(tmp_path, env, procs, batch):
@@ -176,8 +181,9 @@ def test_driver_kill_9_then_rerun_completes_the_rest(tmp_path, env, procs, batch
     n, out = 5, tmp_path / "runs"
     cfg = config(tmp_path, "dk", n)
     tasks = tasks_of(cfg, out)
-    driver = procs.start([sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--batch", str(batch),
-                          "--out", out], env)
+    driver = procs.start(
+        [sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--batch", str(batch), "--out", out], env
+    )
     wait_for(lambda: len(complete(tasks)) >= 2, driver)
     driver.kill()
     driver.wait(timeout=30)
@@ -194,8 +200,13 @@ def test_signal_reports_the_runs_on_disk(tmp_path, env, procs, sig, code):
     n, out = 5, tmp_path / "runs"
     cfg = config(tmp_path, "sg", n)
     tasks = tasks_of(cfg, out)
-    driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--workers", "2", "--out", str(out)],
-                              env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    driver = subprocess.Popen(
+        [sys.executable, "-m", "navbench", "run", str(cfg), "--workers", "2", "--out", str(out)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     procs.procs.append(driver)
     wait_for(lambda: len(complete(tasks)) >= 2, driver)
     procs.children(driver)
@@ -233,8 +244,13 @@ def test_repeated_interrupts_of_a_serial_batch_at_random_moments(tmp_path, env, 
         before = inodes(tasks)
         if len(before) == n:
             break
-        driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--executor", "serial", "--out", str(out)],
-                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        driver = subprocess.Popen(
+            [sys.executable, "-m", "navbench", "run", str(cfg), "--executor", "serial", "--out", str(out)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         procs.procs.append(driver)
         lines = _stderr_lines(driver)
         wait_for(lambda: any("to do" in line for line in lines), driver, what=f"attempt {attempt}")
@@ -263,10 +279,16 @@ def test_repeated_interrupts_of_a_serial_batch_at_random_moments(tmp_path, env, 
 def test_two_drivers_on_one_store(tmp_path, env, procs):
     n, out = 4, tmp_path / "runs"
     cfg = config(tmp_path, "two", n)
-    a = procs.start([sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--out", out], env,
-                    log=tmp_path / "a.log")
-    b = procs.start([sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--out", out], env,
-                    log=tmp_path / "b.log")
+    a = procs.start(
+        [sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--out", out],
+        env,
+        log=tmp_path / "a.log",
+    )
+    b = procs.start(
+        [sys.executable, "-m", "navbench", "run", cfg, "--executor", "serial", "--out", out],
+        env,
+        log=tmp_path / "b.log",
+    )
     assert a.wait(timeout=300) == 0, (tmp_path / "a.log").read_text()
     assert b.wait(timeout=300) == 0, (tmp_path / "b.log").read_text()
     tasks = tasks_of(cfg, out)
@@ -276,6 +298,7 @@ def test_two_drivers_on_one_store(tmp_path, env, procs):
 
 
 # ------------------------------------------------------------------------------------ damaged runs
+
 
 @pytest.mark.slow
 def test_truncated_and_garbled_files_are_found_and_redone(tmp_path, env):
@@ -319,11 +342,26 @@ def test_reused_runs_are_copied_verified(tmp_path, env):
 
 # ------------------------------------------------------------------------------------ clusters
 
+
 def _scheduler(procs, tmp_path, env):
     sfile = tmp_path / "scheduler.json"
-    sched = procs.start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
-                         "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(sfile)], env,
-                        log=tmp_path / "scheduler.log")
+    sched = procs.start(
+        [
+            sys.executable,
+            "-m",
+            "distributed.cli.dask_scheduler",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--dashboard-address",
+            "127.0.0.1:0",
+            "--scheduler-file",
+            str(sfile),
+        ],
+        env,
+        log=tmp_path / "scheduler.log",
+    )
     wait_for(lambda: sfile.exists() and sfile.stat().st_size > 0, sched, timeout=60, what="the scheduler")
     return sched, json.loads(sfile.read_text())["address"], sfile
 
@@ -333,7 +371,9 @@ def test_no_live_worker_stops_the_batch(tmp_path, env, procs):
     _, address, _ = _scheduler(procs, tmp_path, env)
     cfg, out = config(tmp_path, "nw", 2), tmp_path / "runs"
     t0 = time.monotonic()
-    proc = navbench("run", cfg, "--scheduler", address, "--out", out, "--no-worker-timeout-s", "3", env=env, timeout=120)
+    proc = navbench(
+        "run", cfg, "--scheduler", address, "--out", out, "--no-worker-timeout-s", "3", env=env, timeout=120
+    )
     assert proc.returncode == 3, proc.stderr
     line = one_line(proc.stderr, "error: ")
     assert "no live dask worker" in line and "3 s" in line and "2 run(s) left" in line, proc.stderr
@@ -379,12 +419,14 @@ class _Client:
 
             def fetch():
                 raise CommClosedError("in <TCP (closed) ConnectionPool.gather>: ConnectionResetError")
+
             return _Future(key, chunk, "finished", fetch)
         if self.loss == "cancelled":  # cancelled by the lost scheduler before the client says it is lost
             from distributed.client import FutureCancelledError
 
             def fetch():
                 raise FutureCancelledError(key, "scheduler-connection-lost")
+
             return _Future(key, chunk, "cancelled", fetch)
         self.status = "closed"  # the client already knows
         return _Future(key, chunk, "cancelled", lambda: None)
@@ -410,9 +452,15 @@ def test_every_way_a_lost_scheduler_shows_stops_the_batch_in_one_line(tmp_path, 
     tasks = runs.plan(batch_file.load(config(tmp_path, "lost", 3)), tmp_path / "runs")
     got = []
     with pytest.raises(dask_batch.BatchStopped) as stopped:
-        dask_batch.run(executors.chunks(tasks, 1), lambda t, s: got.append((t.run_index, s.done)),
-                       {"done": 0, "failed": 0, "running": 0}, executors.NoProgress(), (None, _Client(loss)),
-                       "tcp://127.0.0.1:1", None)
+        dask_batch.run(
+            executors.chunks(tasks, 1),
+            lambda t, s: got.append((t.run_index, s.done)),
+            {"done": 0, "failed": 0, "running": 0},
+            executors.NoProgress(),
+            (None, _Client(loss)),
+            "tcp://127.0.0.1:1",
+            None,
+        )
     message = str(stopped.value)
     assert "\n" not in message and message.startswith("lost the dask scheduler at tcp://127.0.0.1:1"), message
     first = [] if loss == "before-submission" else [(0, True)]
@@ -506,11 +554,14 @@ def test_unreachable_scheduler_is_one_line(tmp_path, env):
         port = s.getsockname()[1]
     cfg, out = config(tmp_path, "ur", 2), tmp_path / "runs"
     proc = navbench("run", cfg, "--scheduler", f"tcp://127.0.0.1:{port}", "--out", out, env=env, timeout=120)
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "no dask scheduler answered" in proc.stderr, proc.stderr
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "no dask scheduler answered" in proc.stderr, (
+        proc.stderr
+    )
     assert not out.exists()
 
 
 # ------------------------------------------------------------------------------------ write errors
+
 
 def test_a_run_that_cannot_be_written_is_named_and_the_serial_batch_goes_on(tmp_path, env, monkeypatch):
     """A full disk (ENOSPC) while writing one run: the error names the path, the batch goes on
@@ -534,7 +585,9 @@ def test_a_run_that_cannot_be_written_is_named_and_the_serial_batch_goes_on(tmp_
     monkeypatch.setenv("NAVBENCH_JAX_CACHE", env["NAVBENCH_JAX_CACHE"])
     res = CliRunner().invoke(cli.app, ["run", str(cfg), "--executor", "serial", "--out", str(out)])
     assert res.exit_code == 1, (res.stderr, res.exception)
-    assert f"failed: wr/{blocked}: cannot write {out / 'wr' / blocked}: No space left on device" in res.stderr, res.stderr
+    assert f"failed: wr/{blocked}: cannot write {out / 'wr' / blocked}: No space left on device" in res.stderr, (
+        res.stderr
+    )
     assert "2 done" in res.stderr and "1 failed" in res.stderr
     before = inodes(tasks)
     assert set(before) == {t.folder.name for t in tasks} - {blocked}
@@ -544,6 +597,7 @@ def test_a_run_that_cannot_be_written_is_named_and_the_serial_batch_goes_on(tmp_
 
 
 # ------------------------------------------------------------------------------------ the viewer
+
 
 def test_view_binds_loopback_in_both_modes():
     from navbench.cli import viewer
@@ -562,8 +616,11 @@ def test_view_stops_its_viewer_on_sigterm(tmp_path, env, procs):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    view = procs.start([sys.executable, "-m", "navbench", "view", out / "vw" / "vw_r000", "--web", "--port", str(port)],
-                       env, log=tmp_path / "view.log")
+    view = procs.start(
+        [sys.executable, "-m", "navbench", "view", out / "vw" / "vw_r000", "--web", "--port", str(port)],
+        env,
+        log=tmp_path / "view.log",
+    )
 
     def listening():
         found = []

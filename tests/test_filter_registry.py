@@ -65,5 +65,7 @@ def test_the_registry_and_the_names_are_one_list():
     from navbench.filters import reference
 
     assert set(reference.REFERENCES) == set(filter_kinds.names())  # filterpy has each built-in kind
-    assert config.load(PAPER_BASE, ["filter.kind=ukf", "filter.ukf_alpha=0.5"]).filter.params == UkfParams(0.5, 2.0, 0.0)
+    assert config.load(PAPER_BASE, ["filter.kind=ukf", "filter.ukf_alpha=0.5"]).filter.params == UkfParams(
+        0.5, 2.0, 0.0
+    )
     assert config.load(PAPER_BASE, ["filter.kind=ckf"]).filter.params is None

@@ -1,4 +1,5 @@
 """Filter library: exact on a linear model, equal to filterpy on a nonlinear one, consistent."""
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -48,8 +49,7 @@ def test_linear_model_equals_exact_kalman_filter(kind, params):
     zs, masks = linear_data()
     x0, P0 = np.array([0.0, 0.0, 1.0, -1.0]), np.diag([1.0, 1.0, 4.0, 4.0])
     xs, Ps = exact_kalman(x0, P0, zs, masks)
-    track = run_sequence(kind, x0, P0, lambda x: F_CV @ x, lambda x: H_CV @ x,
-                         Q_CV, R_CV, zs, masks, params=params)
+    track = run_sequence(kind, x0, P0, lambda x: F_CV @ x, lambda x: H_CV @ x, Q_CV, R_CV, zs, masks, params=params)
     assert np.abs(track.x - xs).max() < 1e-9
     assert np.abs(track.P - Ps).max() < 1e-9
 
@@ -58,8 +58,9 @@ def test_linear_model_tiny_alpha_ukf():
     zs, masks = linear_data()
     x0, P0 = np.array([0.0, 0.0, 1.0, -1.0]), np.diag([1.0, 1.0, 4.0, 4.0])
     xs, Ps = exact_kalman(x0, P0, zs, masks)
-    track = run_sequence("ukf", x0, P0, lambda x: F_CV @ x, lambda x: H_CV @ x,
-                         Q_CV, R_CV, zs, masks, params=TINY_ALPHA)
+    track = run_sequence(
+        "ukf", x0, P0, lambda x: F_CV @ x, lambda x: H_CV @ x, Q_CV, R_CV, zs, masks, params=TINY_ALPHA
+    )
     assert np.abs(track.x - xs).max() < 1e-6
     assert np.abs(track.P - Ps).max() < 1e-6
 
@@ -74,8 +75,10 @@ P0_CT = np.diag([1.0, 1.0, 0.1, 0.1, 0.01])
 
 def turn(x, dt):
     """One RK4 step of p' = v, v' = omega x v, omega' = 0."""
+
     def rate(s):
         return jnp.array([s[2], s[3], -s[4] * s[3], s[4] * s[2], 0.0])
+
     k1 = rate(x)
     k2 = rate(x + 0.5 * dt * k1)
     k3 = rate(x + 0.5 * dt * k2)
@@ -91,7 +94,7 @@ def range_bearing(x, sensor):
 def simulate(key, T, runs):
     """Truth and measurements of `runs` independent runs (jax.vmap over runs)."""
     t = np.arange(T)
-    dts = 0.1 + 0.02 * np.sin(t)                                   # irregular steps
+    dts = 0.1 + 0.02 * np.sin(t)  # irregular steps
     sensors = np.stack([-20.0 + 0.05 * t, -10.0 + 0.1 * np.cos(0.05 * t)], axis=1)
     kx, kw, kv = jax.random.split(key, 3)
     x0 = X0_CT + jax.random.normal(kx, (runs, N_STATE)) @ np.sqrt(P0_CT)
@@ -103,7 +106,9 @@ def simulate(key, T, runs):
             dt, s, wk, vk = inputs
             x = turn(x, dt) + wk
             return x, (x, range_bearing(x, s) + vk)
+
         return jax.lax.scan(step, x0, (dts, sensors, w, v))[1]
+
     truth, zs = jax.vmap(run)(x0, w, v)
     return dts, sensors, np.asarray(truth), np.asarray(zs)
 
@@ -112,8 +117,18 @@ def nonlinear_case(T=250):
     dts, sensors, _, zs = simulate(jax.random.key(1), T, 1)
     masks = np.random.default_rng(2).random((T, 2)) > 0.2
     masks[50:60] = False
-    return dict(x0=X0_CT, P0=P0_CT, f=turn, h=range_bearing, Q=Q_CT, R=R_RB, zs=zs[0],
-                masks=masks, f_args=(dts,), h_args=(sensors,))
+    return dict(
+        x0=X0_CT,
+        P0=P0_CT,
+        f=turn,
+        h=range_bearing,
+        Q=Q_CT,
+        R=R_RB,
+        zs=zs[0],
+        masks=masks,
+        f_args=(dts,),
+        h_args=(sensors,),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -121,8 +136,7 @@ def nonlinear():
     return nonlinear_case()
 
 
-@pytest.mark.parametrize("kind,params", [c for c in CASES if c[0] != "srckf"],
-                         ids=[i for i in IDS if i != "srckf"])
+@pytest.mark.parametrize("kind,params", [c for c in CASES if c[0] != "srckf"], ids=[i for i in IDS if i != "srckf"])
 def test_nonlinear_model_equals_filterpy(nonlinear, kind, params):
     ours = run_sequence(kind, **nonlinear, params=params)
     ref = run_sequence(kind, **nonlinear, backend="filterpy", params=params)
@@ -153,12 +167,14 @@ def test_average_nees_lies_in_95_percent_chi_square_band():
     masks = np.ones((T, 2), bool)
 
     def one(z):
-        return run_sequence("ckf", X0_CT, P0_CT, turn, range_bearing, Q_CT, R_RB, z, masks,
-                            f_args=(dts,), h_args=(sensors,))
+        return run_sequence(
+            "ckf", X0_CT, P0_CT, turn, range_bearing, Q_CT, R_RB, z, masks, f_args=(dts,), h_args=(sensors,)
+        )
+
     track = jax.jit(jax.vmap(one))(zs)
     e = truth - track.x
     nees = np.einsum("rti,rti->rt", e, np.linalg.solve(track.P, e[..., None])[..., 0])
-    mean = nees.mean(axis=0)                                      # over runs, per step
+    mean = nees.mean(axis=0)  # over runs, per step
     lo, hi = chi2.ppf([0.025, 0.975], runs * N_STATE) / runs
     assert np.all(track.ok)
     assert lo < mean.mean() < hi
@@ -197,8 +213,9 @@ def test_partial_mask_equals_update_with_present_rows(prior, kind, params):
     mask = jnp.array([True, False, True])
     full, innov = flt.update(state, z, three_outputs, R, mask, sensor)
     rows = np.array([0, 2])
-    part, innov_p = flt.update(state, z[rows], lambda x, s: three_outputs(x, s)[rows],
-                               R[np.ix_(rows, rows)], jnp.ones(2, bool), sensor)
+    part, innov_p = flt.update(
+        state, z[rows], lambda x, s: three_outputs(x, s)[rows], R[np.ix_(rows, rows)], jnp.ones(2, bool), sensor
+    )
     assert np.abs(full.x - part.x).max() < 1e-12
     assert np.abs(full.P - part.P).max() < 1e-12
     assert abs(nis(innov) - nis(innov_p)) < 1e-10 and int(innov.mask.sum()) == 2
@@ -210,22 +227,20 @@ def assert_frozen(state, good, step):
     assert np.allclose(state.x, good.x, rtol=0, atol=1e-12)
     assert np.allclose(state.P, good.P, rtol=0, atol=1e-12)
     assert np.all(np.isfinite(state.x)) and np.all(np.isfinite(state.P))
-    assert failure_message(state) == (
-        f"covariance not positive definite (or state not finite) at step {step}")
+    assert failure_message(state) == (f"covariance not positive definite (or state not finite) at step {step}")
 
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_indefinite_innovation_covariance_is_reported_and_frozen(prior, kind):
     flt = make_filter(kind)
     sensor, z, R, mask = jnp.zeros(2), jnp.array([10.0, 0.3, -0.5]), 0.1 * jnp.eye(3), jnp.ones(3, bool)
-    step = jax.jit(lambda s, R: flt.update(flt.predict(s, turn, Q_CT, 0.1), z, three_outputs,
-                                           R, mask, sensor)[0])
+    step = jax.jit(lambda s, R: flt.update(flt.predict(s, turn, Q_CT, 0.1), z, three_outputs, R, mask, sensor)[0])
     good = step(flt.init(*prior), R)
     assert bool(good.ok) and failure_message(good) == "ok"
-    bad = step(good, -100.0 * R)                                   # P_zz indefinite
+    bad = step(good, -100.0 * R)  # P_zz indefinite
     predicted = flt.predict(good, turn, Q_CT, 0.1)
     assert_frozen(bad, predicted, 3)
-    later = step(bad, R)                                           # stays frozen
+    later = step(bad, R)  # stays frozen
     assert_frozen(later, predicted, 3)
     assert np.array_equal(later.x, bad.x) and np.array_equal(later.P, bad.P)
     assert int(later.step) == 6

@@ -40,11 +40,18 @@ def _write(runs: dict[str, dict]) -> None:
     kept = golden.loads(GOLDEN.read_text()) if GOLDEN.exists() else {}
     kept = {k: v for k, v in kept.items() if k.split("/")[0] in GOLDEN_CASES}
     GOLDEN.parent.mkdir(exist_ok=True)
-    GOLDEN.write_text(golden.dumps({**kept, **runs}, "short runs of tests/test_golden.py (60 s of the paper "
-                                   "scenario from a 55 km initial error, scored from 0 s), run indices 0 and 1"))
+    GOLDEN.write_text(
+        golden.dumps(
+            {**kept, **runs},
+            "short runs of tests/test_golden.py (60 s of the paper "
+            "scenario from a 55 km initial error, scored from 0 s), run indices 0 and 1",
+        )
+    )
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=[] if c in ("ckf", "bd") else [pytest.mark.slow]) for c in GOLDEN_CASES])
+@pytest.mark.parametrize(
+    "case", [pytest.param(c, marks=[] if c in ("ckf", "bd") else [pytest.mark.slow]) for c in GOLDEN_CASES]
+)
 def test_short_runs_keep_their_golden_numbers(case):
     runs = _scored(case)
     if UPDATE:
@@ -89,10 +96,20 @@ def test_the_golden_command_compares_writes_and_refuses_bad_input_in_one_line(tm
     for k in range(2):
         d = exp / f"ckf_r{k:03d}"
         d.mkdir(parents=True)
-        m = {"max_north_error_m": 1.0 + k, "max_east_error_m": 1.0, "max_position_error_m": 2.0, "rmse_position_m": 1.0,
-             "final_position_error_m": 1.0, "mean_nees_7": 7.0, "mean_nees_17": 17.0}
-        (d / "metrics.json").write_text(json.dumps({"experiment": "table3", "run_id": d.name, "row": "CKF", "run_index": k,
-                                                     "point": {}, "metrics": m}))
+        m = {
+            "max_north_error_m": 1.0 + k,
+            "max_east_error_m": 1.0,
+            "max_position_error_m": 2.0,
+            "rmse_position_m": 1.0,
+            "final_position_error_m": 1.0,
+            "mean_nees_7": 7.0,
+            "mean_nees_17": 17.0,
+        }
+        (d / "metrics.json").write_text(
+            json.dumps(
+                {"experiment": "table3", "run_id": d.name, "row": "CKF", "run_index": k, "point": {}, "metrics": m}
+            )
+        )
     gold = tmp_path / "gold.json"
     run = CliRunner().invoke
     res = run(cli.app, ["golden", str(exp), "--against", str(gold), "--write"])
@@ -107,10 +124,13 @@ def test_the_golden_command_compares_writes_and_refuses_bad_input_in_one_line(tm
     (tmp_path / "empty").mkdir()
     (tmp_path / "bad.json").write_text("{")
     (tmp_path / "other.json").write_text("[1]")
-    for args, words in (([str(tmp_path / "nope")], "not a folder"), ([str(tmp_path / "empty")], "no complete runs"),
-                        ([str(exp), "--against", str(tmp_path)], "is a folder"),
-                        ([str(exp), "--against", str(tmp_path / "bad.json")], "bad.json"),
-                        ([str(exp), "--against", str(tmp_path / "other.json")], "not a navbench golden file")):
+    for args, words in (
+        ([str(tmp_path / "nope")], "not a folder"),
+        ([str(tmp_path / "empty")], "no complete runs"),
+        ([str(exp), "--against", str(tmp_path)], "is a folder"),
+        ([str(exp), "--against", str(tmp_path / "bad.json")], "bad.json"),
+        ([str(exp), "--against", str(tmp_path / "other.json")], "not a navbench golden file"),
+    ):
         if "--against" not in args:
             args = args + ["--against", str(gold)]
         res = run(cli.app, ["golden", *args])

@@ -9,8 +9,13 @@ import pytest
 from helpers import PAPER_BASE, navbench, write_yaml
 from navbench.pipeline import runs
 
-TINY = {"extends": str(PAPER_BASE), "name": "tiny", "duration_s": 20.0,
-        "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "monte_carlo": 1}
+TINY = {
+    "extends": str(PAPER_BASE),
+    "name": "tiny",
+    "duration_s": 20.0,
+    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+    "monte_carlo": 1,
+}
 GRID = ["--grid", "beidou.interval_s=0.5,2", "--grid", "dvl.interval_s=0.1,1"]
 
 
@@ -29,23 +34,49 @@ def plan_lines(proc) -> list[list[str]]:
 def test_plan_lists_every_combination_and_its_folder_without_jax_or_running(tiny, tmp_path, no_jax):
     proc = navbench("run", tiny, *GRID, "--out", tmp_path / "runs", "--plan", env=no_jax)
     lines = plan_lines(proc)
-    assert [ln[2] for ln in lines] == ["beidou.interval_s=0.5, dvl.interval_s=0.1", "beidou.interval_s=0.5, dvl.interval_s=1",
-                                       "beidou.interval_s=2, dvl.interval_s=0.1", "beidou.interval_s=2, dvl.interval_s=1"]
-    assert {ln[3] for ln in lines} == {"ckf"} and {ln[4] for ln in lines} == {"0"} and {ln[5] for ln in lines} == {"run"}
-    folder = tmp_path / "runs" / f"tiny+{runs.variant(['sweep.grid.beidou.interval_s=[0.5,2]', 'sweep.grid.dvl.interval_s=[0.1,1]'])}"
+    assert [ln[2] for ln in lines] == [
+        "beidou.interval_s=0.5, dvl.interval_s=0.1",
+        "beidou.interval_s=0.5, dvl.interval_s=1",
+        "beidou.interval_s=2, dvl.interval_s=0.1",
+        "beidou.interval_s=2, dvl.interval_s=1",
+    ]
+    assert (
+        {ln[3] for ln in lines} == {"ckf"} and {ln[4] for ln in lines} == {"0"} and {ln[5] for ln in lines} == {"run"}
+    )
+    folder = (
+        tmp_path
+        / "runs"
+        / f"tiny+{runs.variant(['sweep.grid.beidou.interval_s=[0.5,2]', 'sweep.grid.dvl.interval_s=[0.1,1]'])}"
+    )
     assert folder.name == "tiny+grid-beidou-interval-s-77cdf8"  # short: the swept keys' paths, the rest in the hash
-    assert len({ln[6] for ln in lines}) == 4 and all(ln[6].startswith(f"{folder}/tiny_beidou-interval-s-") for ln in lines)
+    assert len({ln[6] for ln in lines}) == 4 and all(
+        ln[6].startswith(f"{folder}/tiny_beidou-interval-s-") for ln in lines
+    )
     assert f"{folder}: overrides sweep.grid.beidou.interval_s=[0.5,2] sweep.grid.dvl.interval_s=[0.1,1]" in proc.stdout
     assert "4 runs: 0 done" in proc.stdout and "4 to run" in proc.stdout
     assert not (tmp_path / "runs").exists()  # nothing written
     # --set sweep.grid.KEY=[...] is the same batch, the same folders; validate counts it
-    same = navbench("run", tiny, "--set", "sweep.grid.beidou.interval_s=[0.5,2]", "--set", "sweep.grid.dvl.interval_s=[0.1,1]",
-                    "--out", tmp_path / "runs", "--plan", env=no_jax)
+    same = navbench(
+        "run",
+        tiny,
+        "--set",
+        "sweep.grid.beidou.interval_s=[0.5,2]",
+        "--set",
+        "sweep.grid.dvl.interval_s=[0.1,1]",
+        "--out",
+        tmp_path / "runs",
+        "--plan",
+        env=no_jax,
+    )
     assert plan_lines(same) == lines
     counted = navbench("validate", tiny, *GRID, env=no_jax)
-    assert counted.returncode == 0 and counted.stdout.endswith("# 4 runs = 1 row(s) x 4 sweep point(s) x 1 Monte Carlo run(s)\n")
+    assert counted.returncode == 0 and counted.stdout.endswith(
+        "# 4 runs = 1 row(s) x 4 sweep point(s) x 1 Monte Carlo run(s)\n"
+    )
     # a --grid over a key the file sweeps replaces its values, and crosses the file's other swept keys
-    swept = write_yaml(tmp_path / "swept.yaml", {**TINY, "sweep": {"grid": {"beidou.interval_s": [1, 2, 4], "seed": [1, 2]}}})
+    swept = write_yaml(
+        tmp_path / "swept.yaml", {**TINY, "sweep": {"grid": {"beidou.interval_s": [1, 2, 4], "seed": [1, 2]}}}
+    )
     crossed = navbench("validate", swept, *GRID, env=no_jax)
     assert crossed.returncode == 0 and "# 8 runs = 1 row(s) x 8 sweep point(s)" in crossed.stdout, crossed.stderr
 
@@ -54,7 +85,9 @@ def test_a_grid_run_goes_to_short_folders_resumes_and_a_wider_grid_copies_what_i
     """Two runs of one compile structure (the noise is no part of it); then --plan sees them done,
     and a grid with a third value copies the two (another variant) and runs one."""
     out = tmp_path / "runs"
-    proc = navbench("run", tiny, "--grid", "beidou.pseudorange_noise_m=4,6", "--executor", "serial", "--out", out, env=env)
+    proc = navbench(
+        "run", tiny, "--grid", "beidou.pseudorange_noise_m=4,6", "--executor", "serial", "--out", out, env=env
+    )
     assert proc.returncode == 0, proc.stderr
     [folder] = out.iterdir()
     assert folder.name == f"tiny+{runs.variant(['sweep.grid.beidou.pseudorange_noise_m=[4,6]'])}"
@@ -69,8 +102,14 @@ def test_a_grid_run_goes_to_short_folders_resumes_and_a_wider_grid_copies_what_i
     assert [ln[5] for ln in plan_lines(again)] == ["done", "done"] and "2 runs: 2 done" in again.stdout
     wider = navbench("run", tiny, "--grid", "beidou.pseudorange_noise_m=4,6,8", "--out", out, "--plan", env=env)
     assert [ln[5] for ln in plan_lines(wider)] == ["copy", "copy", "run"]
-    assert [ln[5] for ln in plan_lines(navbench("run", tiny, "--grid", "beidou.pseudorange_noise_m=4,6,8", "--out", out,
-                                                "--plan", "--no-reuse", env=env))] == ["run"] * 3
+    assert [
+        ln[5]
+        for ln in plan_lines(
+            navbench(
+                "run", tiny, "--grid", "beidou.pseudorange_noise_m=4,6,8", "--out", out, "--plan", "--no-reuse", env=env
+            )
+        )
+    ] == ["run"] * 3
     listed = navbench("ls", out, env=env)
     assert listed.returncode == 0 and f"| {folder.name} | - | 2 | 2 | 2 | 0 | 0 | 0 |" in listed.stdout, listed.stdout
     assert "sweep.grid.beidou.pseudorange_noise_m=[4,6] |" in listed.stdout
@@ -99,7 +138,13 @@ def test_a_folder_that_records_other_overrides_is_refused(tiny, tmp_path, env):
     folder.mkdir(parents=True)
     (folder / "experiment.json").write_text(json.dumps({"experiment": "tiny", "runs": [], "overrides": ["seed=4"]}))
     proc = navbench("run", tiny, "--set", "seed=3", "--out", tmp_path, "--plan", env=env)
-    assert proc.returncode == 2 and proc.stderr == f"error: {folder}: holds the runs of other overrides (seed=4; its " \
-                                                   "experiment.json): their variant's hash is this one's; use another --out\n"
-    (folder / "experiment.json").write_text(json.dumps({"experiment": "tiny", "runs": [], "overrides": ["seed=3", "monte_carlo=2"]}))
+    assert (
+        proc.returncode == 2
+        and proc.stderr
+        == f"error: {folder}: holds the runs of other overrides (seed=4; its "
+        "experiment.json): their variant's hash is this one's; use another --out\n"
+    )
+    (folder / "experiment.json").write_text(
+        json.dumps({"experiment": "tiny", "runs": [], "overrides": ["seed=3", "monte_carlo=2"]})
+    )
     assert navbench("run", tiny, "--set", "seed=3", "--out", tmp_path, "--plan", env=env).returncode == 0

@@ -17,13 +17,17 @@ from navbench.pipeline import batch_file, execute
 from navbench.recordings import recording
 from navbench.sensors import simulation
 
-MOVING = ["duration_s=61", "metrics.eval_start_s=0", "dvl.interval_s=1.0",  # from rest, a new acceleration every 10 s
-          "trajectory.segments=[{start_s: 0, end_s: 10, accel_east_mps2: 0.1, accel_north_mps2: 0.1},"
-          "{start_s: 10, end_s: 20, accel_east_mps2: -0.05, accel_north_mps2: 0.02},"
-          "{start_s: 20, end_s: 30, accel_east_mps2: 0.02, accel_north_mps2: -0.08},"
-          "{start_s: 30, end_s: 40, accel_east_mps2: 0.06, accel_north_mps2: 0.04},"
-          "{start_s: 40, end_s: 50, accel_east_mps2: -0.08, accel_north_mps2: -0.03},"
-          "{start_s: 50, end_s: 61, accel_east_mps2: 0.01, accel_north_mps2: 0.05}]"]
+MOVING = [
+    "duration_s=61",
+    "metrics.eval_start_s=0",
+    "dvl.interval_s=1.0",  # from rest, a new acceleration every 10 s
+    "trajectory.segments=[{start_s: 0, end_s: 10, accel_east_mps2: 0.1, accel_north_mps2: 0.1},"
+    "{start_s: 10, end_s: 20, accel_east_mps2: -0.05, accel_north_mps2: 0.02},"
+    "{start_s: 20, end_s: 30, accel_east_mps2: 0.02, accel_north_mps2: -0.08},"
+    "{start_s: 30, end_s: 40, accel_east_mps2: 0.06, accel_north_mps2: 0.04},"
+    "{start_s: 40, end_s: 50, accel_east_mps2: -0.08, accel_north_mps2: -0.03},"
+    "{start_s: 50, end_s: 61, accel_east_mps2: 0.01, accel_north_mps2: 0.05}]",
+]
 FRD = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])  # FRD = FRD @ RFU (and back)
 
 
@@ -70,13 +74,19 @@ def _akit(rec, folder, imu_lag_s=0.0, dvl_lag_samples=0):
     r = {c: ref.data[:, j] for j, c in enumerate(ref.columns)}
     folder.mkdir()
     lat, lon, h, v_ned = _at_gt(r)
-    _write(folder / "GT_trajectory1.csv", akit.GT_COLUMNS,
-           [_linspace(len(ref.data), 1.0), lon, lat, h, *v_ned.T, r["roll_rad"], r["pitch_rad"], r["heading_rad"]])
+    _write(
+        folder / "GT_trajectory1.csv",
+        akit.GT_COLUMNS,
+        [_linspace(len(ref.data), 1.0), lon, lat, h, *v_ned.T, r["roll_rad"], r["pitch_rad"], r["heading_rad"]],
+    )
     rates = imu.data[:, 1:] * 100.0  # the increments' rates, RFU
-    rates = np.vstack([rates[:1], rates])[round(-imu_lag_s * 100):]  # row 0 covers the interval before t = 0
+    rates = np.vstack([rates[:1], rates])[round(-imu_lag_s * 100) :]  # row 0 covers the interval before t = 0
     gyro, acc = rates[:, :3] @ FRD.T, rates[:, 3:] @ FRD.T
-    _write(folder / "IMU_trajectory1.csv", akit.IMU_COLUMNS,
-           [_linspace(len(rates), 0.01), *(acc * akit.AXIS_SIGNS).T, *(gyro * akit.AXIS_SIGNS).T])
+    _write(
+        folder / "IMU_trajectory1.csv",
+        akit.IMU_COLUMNS,
+        [_linspace(len(rates), 0.01), *(acc * akit.AXIS_SIGNS).T, *(gyro * akit.AXIS_SIGNS).T],
+    )
     d = {c: dvl.data[dvl_lag_samples:, j] for j, c in enumerate(dvl.columns)}
     at = {k: np.interp(d["t_s"], r["t_s"], r[f"{k}_rad"]) for k in ("pitch", "roll", "heading")}
     course = at["heading"] + d["drift_angle_rad"]
@@ -90,8 +100,15 @@ def _akit(rec, folder, imu_lag_s=0.0, dvl_lag_samples=0):
 
 
 def _replay(folder):
-    over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[dvl]", "monte_carlo_draws=[initial_errors]",
-            f"recording={folder}", "initial_errors.lat_deg=0", "initial_errors.lon_deg=0"]
+    over = [
+        "duration_s=59",
+        "metrics.eval_start_s=0",
+        "sensors=[dvl]",
+        "monte_carlo_draws=[initial_errors]",
+        f"recording={folder}",
+        "initial_errors.lat_deg=0",
+        "initial_errors.lon_deg=0",
+    ]
     exp = batch_file.load(PAPER_BASE, over)[0].exp
     return scored(exp, 0, *execute.run_inputs(exp, 0))
 
@@ -102,8 +119,9 @@ def test_an_imported_trajectory_replays_as_the_recording_it_was_made_from(simula
     0.01 s, the GT moved to the IMU, the DVL's velocity turned, moved and levelled: rounding only;
     measured, 0 m on every scored length)."""
     folder = _akit(simulated, tmp_path / "Trajectory1")
-    proc = navbench("import", "akit", folder, "--out", tmp_path / "imported", "--imu-lag-s", "0", "--dvl-lag-s", "0",
-                    env=no_jax)
+    proc = navbench(
+        "import", "akit", folder, "--out", tmp_path / "imported", "--imu-lag-s", "0", "--dvl-lag-s", "0", env=no_jax
+    )
     assert proc.returncode == 0 and proc.stdout.count("wrote ") == 4, proc.stderr
     meta = yaml.safe_load((tmp_path / "imported" / "recording.yaml").read_text())
     assert "IMU lag +0.00 s (given)" in meta["provenance"] and "DVL lag +0.00 s (given)" in meta["provenance"]
@@ -131,30 +149,41 @@ def _edit(name, fn):
     def damage(folder):
         path = folder / f"{name}_trajectory1.csv"
         path.write_text(fn(path.read_text())) if fn else path.unlink()
+
     return damage
 
 
 def _cell(row, col, fn):
     """A change of the text of a CSV: cell (data row, column index) through fn."""
+
     def change(text):
         lines = text.splitlines()
         cells = lines[row].split(",")
         cells[col] = fn(cells[col], lines[row + 1].split(",")[col])
         lines[row] = ",".join(cells)
         return "\n".join(lines) + "\n"
+
     return change
 
 
 BAD = {  # class: (damage, words of the one line)
     "a missing file": (_edit("DVL", None), ["DVL_trajectory1.csv: file not found"]),
-    "a missing column": (_edit("GT", lambda s: s.replace("V East [m/s]", "V East")),
-                         ["GT_trajectory1.csv: column V East [m/s]: missing"]),
-    "not a number": (_edit("IMU", _cell(3, 2, lambda v, _: "abc")),
-                     ["IMU_trajectory1.csv: column ACC Y [m/s^2], row 3: 'abc' is not a number"]),
-    "times going back": (_edit("DVL", _cell(5, 0, lambda v, after: after)),
-                         ["DVL_trajectory1.csv: column Time [s], row 6", "time goes back or repeats"]),
-    "uneven times": (_edit("GT", _cell(3, 0, lambda v, _: repr(float(v) + 0.01))),
-                     ["GT_trajectory1.csv: column Time [s], row", "not evenly spaced"]),
+    "a missing column": (
+        _edit("GT", lambda s: s.replace("V East [m/s]", "V East")),
+        ["GT_trajectory1.csv: column V East [m/s]: missing"],
+    ),
+    "not a number": (
+        _edit("IMU", _cell(3, 2, lambda v, _: "abc")),
+        ["IMU_trajectory1.csv: column ACC Y [m/s^2], row 3: 'abc' is not a number"],
+    ),
+    "times going back": (
+        _edit("DVL", _cell(5, 0, lambda v, after: after)),
+        ["DVL_trajectory1.csv: column Time [s], row 6", "time goes back or repeats"],
+    ),
+    "uneven times": (
+        _edit("GT", _cell(3, 0, lambda v, _: repr(float(v) + 0.01))),
+        ["GT_trajectory1.csv: column Time [s], row", "not evenly spaced"],
+    ),
 }
 
 
@@ -181,9 +210,19 @@ def test_a_sweep_over_recordings_names_them_relative_to_its_file(simulated, tmp_
     as a top-level `recording:` is."""
     (tmp_path / "configs").mkdir()
     cfg = tmp_path / "configs" / "sweep.yaml"
-    cfg.write_text(yaml.safe_dump({"extends": str(PAPER_BASE), "name": "s", "duration_s": 30.0, "sensors": ["dvl"],
-                                   "monte_carlo_draws": ["initial_errors"], "metrics": {"eval_start_s": 0.0},
-                                   "sweep": {"grid": {"recording": [f"../{simulated.name}"]}}}))
+    cfg.write_text(
+        yaml.safe_dump(
+            {
+                "extends": str(PAPER_BASE),
+                "name": "s",
+                "duration_s": 30.0,
+                "sensors": ["dvl"],
+                "monte_carlo_draws": ["initial_errors"],
+                "metrics": {"eval_start_s": 0.0},
+                "sweep": {"grid": {"recording": [f"../{simulated.name}"]}},
+            }
+        )
+    )
     (tmp_path / simulated.name).symlink_to(simulated)
     runs = batch_file.load(cfg, [])
     assert [r.exp.recording for r in runs] == [str(tmp_path / "configs" / f"../{simulated.name}")]
@@ -194,7 +233,16 @@ def test_a_sweep_over_recordings_is_plotted_by_their_folder_names():
     from navbench.report.records import AggregatedLine, MetricStatistics
 
     metrics = dict.fromkeys(figures.SWEPT, MetricStatistics(1.0, 0.0, 1.0, 1.0))
-    groups = [AggregatedLine("s", "EKF", {"recording": f"/x/configs/real/../../data/real/akit-traj{n}"}, runs=1,
-                             diverged=0, metrics=metrics) for n in (1, 2)]
+    groups = [
+        AggregatedLine(
+            "s",
+            "EKF",
+            {"recording": f"/x/configs/real/../../data/real/akit-traj{n}"},
+            runs=1,
+            diverged=0,
+            metrics=metrics,
+        )
+        for n in (1, 2)
+    ]
     fig = figures.sweep_figure(groups)
     assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["akit-traj1", "akit-traj2"]

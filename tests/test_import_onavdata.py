@@ -15,13 +15,15 @@ from navbench.recordings import recording
 
 T0 = 100.0  # the synthetic drive's SystemTov at the recording's t = 0
 
-HEAD = {"attitude": "SystemTov,GpsTov,EulerAttitude[0],EulerAttitude[1],EulerAttitude[2],EulerAttitudeStdv[0],"
-                    "EulerAttitudeStdv[1],EulerAttitudeStdv[2],\t\t\t\tInsGnssBIT.InsMode",
-        "position": "SystemTov,GpsTov,Latitude,Longitude,AltitudeAboveEllipsoid,InsGnssBIT.InsMode, StdvNED[0],StdvNED[1]",
-        "velocity": "SystemTov,GpsTov,VelocityNED[0],VelocityNED[1],VelocityNED[2],InsGnssBIT.InsMode",
-        "imu-nav": "SystemTov,DeltaTheta[0],DeltaTheta[1],DeltaTheta[2],DeltaVelocity[0],DeltaVelocity[1],"
-                   "DeltaVelocity[2],InsGnssBIT.InsMode",
-        "gnss-pvt": "SystemTov,GpsTov,GnssLatitude,GnssLongitude,GnssStdvLat,GnssStdvLon"}
+HEAD = {
+    "attitude": "SystemTov,GpsTov,EulerAttitude[0],EulerAttitude[1],EulerAttitude[2],EulerAttitudeStdv[0],"
+    "EulerAttitudeStdv[1],EulerAttitudeStdv[2],\t\t\t\tInsGnssBIT.InsMode",
+    "position": "SystemTov,GpsTov,Latitude,Longitude,AltitudeAboveEllipsoid,InsGnssBIT.InsMode, StdvNED[0],StdvNED[1]",
+    "velocity": "SystemTov,GpsTov,VelocityNED[0],VelocityNED[1],VelocityNED[2],InsGnssBIT.InsMode",
+    "imu-nav": "SystemTov,DeltaTheta[0],DeltaTheta[1],DeltaTheta[2],DeltaVelocity[0],DeltaVelocity[1],"
+    "DeltaVelocity[2],InsGnssBIT.InsMode",
+    "gnss-pvt": "SystemTov,GpsTov,GnssLatitude,GnssLongitude,GnssStdvLat,GnssStdvLon",
+}
 
 
 def _n380(rec, folder):
@@ -36,10 +38,13 @@ def _n380(rec, folder):
 
     def pad(x):
         return np.concatenate([[0.0, 0.0], x])
+
     sigma = np.full(len(t), np.deg2rad(0.1))
-    cols = {"attitude": [t, t, pad(r["roll_rad"]), pad(r["pitch_rad"]), pad(r["heading_rad"]), sigma, sigma, sigma, mode],
-            "position": [t, t, pad(r["lat_rad"]), pad(r["lon_rad"]), pad(r["h_m"]), mode, t * 0 + 0.3, t * 0 + 0.3],
-            "velocity": [t, t, pad(r["vN_mps"]), pad(r["vE_mps"]), -pad(r["vU_mps"]), mode]}
+    cols = {
+        "attitude": [t, t, pad(r["roll_rad"]), pad(r["pitch_rad"]), pad(r["heading_rad"]), sigma, sigma, sigma, mode],
+        "position": [t, t, pad(r["lat_rad"]), pad(r["lon_rad"]), pad(r["h_m"]), mode, t * 0 + 0.3, t * 0 + 0.3],
+        "velocity": [t, t, pad(r["vN_mps"]), pad(r["vE_mps"]), -pad(r["vU_mps"]), mode],
+    }
     raw = imu.data[:, 1:].reshape(-1, 2, 3) @ np.array(onavdata.MOUNTING)  # RFU = M @ raw, M orthonormal
     cols["imu-nav"] = [imu.data[:, 0] + T0, *raw.reshape(-1, 6).T, np.full(len(imu.data), 4.0)]
     f = {c: fix.data[:, j] for j, c in enumerate(fix.columns)}
@@ -62,8 +67,14 @@ def drive(recorded, tmp_path):
 
 
 def _replay(folder, tmp_path):
-    over = ["duration_s=59", "metrics.eval_start_s=0", "sensors=[bdfix]", "monte_carlo_draws=[initial_errors]",
-            f"recording={folder}", *SMALL_ERRORS]
+    over = [
+        "duration_s=59",
+        "metrics.eval_start_s=0",
+        "sensors=[bdfix]",
+        "monte_carlo_draws=[initial_errors]",
+        f"recording={folder}",
+        *SMALL_ERRORS,
+    ]
     exp = batch_file.load(PAPER_BASE, over)[0].exp
     return scored(exp, 0, *execute.run_inputs(exp, 0))
 
@@ -73,16 +84,24 @@ def test_an_imported_drive_replays_as_the_recording_it_was_made_from(drive, tmp_
     rounding of the time shift, 100 s added and taken off)."""
     rec, folder = drive
     proc = navbench("import", "onavdata", folder, "--out", tmp_path / "imported", env=no_jax)
-    assert proc.returncode == 0 and proc.stdout.count("wrote ") == 4 and proc.stdout.count("measured: ") == 4, proc.stderr
+    assert proc.returncode == 0 and proc.stdout.count("wrote ") == 4 and proc.stdout.count("measured: ") == 4, (
+        proc.stderr
+    )
     meta = yaml.safe_load((tmp_path / "imported" / "recording.yaml").read_text())
     assert meta["imu"]["mounting_rotation"] == onavdata.MOUNTING and meta["streams"]["bdfix"]["noise"]["noise_m"] == 0.0
     assert meta["lever_arms_m"]["gnss"] == [0.0, 0.0, 0.0]
     assert "not independent" in meta["provenance"] and "no licence" in meta["licence"]
-    assert set(p.name for p in (tmp_path / "imported").iterdir()) == {"imu.csv", "reference.csv", "bdfix.csv",
-                                                                      "recording.yaml"}
+    assert set(p.name for p in (tmp_path / "imported").iterdir()) == {
+        "imu.csv",
+        "reference.csv",
+        "bdfix.csv",
+        "recording.yaml",
+    }
     imported, original = _replay(tmp_path / "imported", tmp_path), _replay(rec, tmp_path)
     assert set(imported) == set(original) - {"mean_nees_17"}  # no true sensor errors in a real log
-    assert max(abs(imported[k] - original[k]) for k in imported if k.endswith("_m")) < 1e-6, {k: (imported[k], original[k]) for k in imported}
+    assert max(abs(imported[k] - original[k]) for k in imported if k.endswith("_m")) < 1e-6, {
+        k: (imported[k], original[k]) for k in imported
+    }
 
 
 def test_the_import_measures_the_antenna_lever_arm(recorded, tmp_path):
@@ -102,15 +121,28 @@ def _zap(name, fn):
         if fn is not None:
             with zipfile.ZipFile(path, "w") as z:
                 z.writestr(f"n380-{name}.csv", fn(text))
+
     return damage
 
 
 BAD = {  # class: (damage, words of the one line)
     "a missing file": (_zap("velocity", None), ["n380-velocity.csv(.zip): file not found"]),
-    "a missing column": (_zap("gnss-pvt", lambda s: s.replace("GnssStdvLon", "Other")), ["column GnssStdvLon: missing"]),
-    "not a number": (_zap("imu-nav", lambda s: s.replace("\n100.", "\nx100.", 1)), ["n380-imu-nav.csv.zip: cannot read"]),
-    "no navigation epoch": (_zap("attitude", lambda s: s.replace(",4.0\n", ",1.0\n")), ["no navigation epoch (InsMode 4)"]),
-    "other epochs": (_zap("position", lambda s: s.replace("\n100.", "\n100.5", 1)), ["column SystemTov: not the attitude"]),
+    "a missing column": (
+        _zap("gnss-pvt", lambda s: s.replace("GnssStdvLon", "Other")),
+        ["column GnssStdvLon: missing"],
+    ),
+    "not a number": (
+        _zap("imu-nav", lambda s: s.replace("\n100.", "\nx100.", 1)),
+        ["n380-imu-nav.csv.zip: cannot read"],
+    ),
+    "no navigation epoch": (
+        _zap("attitude", lambda s: s.replace(",4.0\n", ",1.0\n")),
+        ["no navigation epoch (InsMode 4)"],
+    ),
+    "other epochs": (
+        _zap("position", lambda s: s.replace("\n100.", "\n100.5", 1)),
+        ["column SystemTov: not the attitude"],
+    ),
 }
 
 

@@ -64,8 +64,10 @@ def test_nonlinear_error_model_tracks_the_real_sins_error():
     azimuth over the first 600 s of the paper track (mooring, then Table 1's first
     acceleration): eq. (16) integrated from that initial error along the SINS solution follows
     the actual SINS-minus-truth error; the model linearised at zero does measurably worse."""
-    exp = config.load(PAPER_BASE, ["duration_s=600", "metrics.eval_start_s=0",
-                                   "initial_errors.phi_x_deg=0", "initial_errors.phi_y_deg=0"])
+    exp = config.load(
+        PAPER_BASE,
+        ["duration_s=600", "metrics.eval_start_s=0", "initial_errors.phi_x_deg=0", "initial_errors.phi_y_deg=0"],
+    )
     motion = Motion(exp.trajectory)
     t, dtheta, dv = ideal_increments(motion, exp.imu.rate_hz, exp.duration_s, exp.earth.g0_mps2)
     nav0 = initial_carry(exp, motion, setup(exp, aiding(exp))).nav
@@ -76,12 +78,33 @@ def test_nonlinear_error_model_tracks_the_real_sins_error():
     f_n = f_inc.reshape(-1, m, 3).sum(axis=1) / 0.05
     idx = np.arange(m - 1, len(t), m)
     pick = lambda a, i: jnp.asarray(np.asarray(a)[i])  # noqa: E731
-    ends = es.Nominal(pick(states.lat, idx), pick(states.lon, idx), pick(states.h, idx), pick(states.v, idx),
-                      attitude.quat_to_dcm(pick(states.q, idx)), jnp.asarray(f_n))
-    starts = jax.tree.map(lambda a0, a: jnp.concatenate([jnp.asarray(a0)[None], a[:-1]]),
-                          es.Nominal(nav0.lat, nav0.lon, nav0.h, nav0.v, attitude.quat_to_dcm(nav0.q), jnp.asarray(f_n[0])), ends)
+    ends = es.Nominal(
+        pick(states.lat, idx),
+        pick(states.lon, idx),
+        pick(states.h, idx),
+        pick(states.v, idx),
+        attitude.quat_to_dcm(pick(states.q, idx)),
+        jnp.asarray(f_n),
+    )
+    starts = jax.tree.map(
+        lambda a0, a: jnp.concatenate([jnp.asarray(a0)[None], a[:-1]]),
+        es.Nominal(nav0.lat, nav0.lon, nav0.h, nav0.v, attitude.quat_to_dcm(nav0.q), jnp.asarray(f_n[0])),
+        ends,
+    )
     p = es.Params(1800.0, 300.0, 900.0)
-    x0 = jnp.zeros(es.N).at[0].set(np.deg2rad(0.5)).at[1].set(np.deg2rad(0.5)).at[2].set(0.8).at[3].set(0.8).at[6].set(np.deg2rad(5.0))
+    x0 = (
+        jnp.zeros(es.N)
+        .at[0]
+        .set(np.deg2rad(0.5))
+        .at[1]
+        .set(np.deg2rad(0.5))
+        .at[2]
+        .set(0.8)
+        .at[3]
+        .set(0.8)
+        .at[6]
+        .set(np.deg2rad(5.0))
+    )
 
     def nonlinear(x, noms):
         x = es.transition(x, noms[0], noms[1], p, 0.05)
@@ -101,7 +124,10 @@ def test_nonlinear_error_model_tracks_the_real_sins_error():
     err_nl = np.abs(np.asarray(model)[:, 2:4] - true[:, 2:4]).max()
     err_lin = np.abs(np.asarray(lin)[:, 2:4] - true[:, 2:4]).max()
     err_az = np.abs(np.asarray(model)[:, 6] - true[:, 6]).max()
-    print(f"velocity error up to {dv_true:.3f} m/s; model misses it by {err_nl:.2e} m/s (nonlinear), {err_lin:.2e} m/s (linear)")
+    print(
+        f"velocity error up to {dv_true:.3f} m/s; model misses it by {err_nl:.2e} m/s (nonlinear), "
+        f"{err_lin:.2e} m/s (linear)"
+    )
     assert err_nl < 0.01 * dv_true  # the nonlinear model follows the real error to 1 %
     assert err_az < 1e-5  # azimuth error followed to 2 arcsec
     assert err_lin > 5 * err_nl  # linearising at zero is measurably worse
@@ -110,8 +136,9 @@ def test_nonlinear_error_model_tracks_the_real_sins_error():
 def test_every_sampling_case_is_reached_and_counted(base_raw):
     """BD every 0.3 s, DVL every 0.2 s: tick 0.05 s; over 60 s (first tick at 0.05 s) BD-only
     at 0.3 (mod 0.6) s, DVL-only at 0.2, 0.4 (mod 0.6) s, both every 0.6 s, none otherwise."""
-    exp = config.load(PAPER_BASE, ["duration_s=60", "metrics.eval_start_s=0", "beidou.interval_s=0.3",
-                                   "dvl.interval_s=0.2"])
+    exp = config.load(
+        PAPER_BASE, ["duration_s=60", "metrics.eval_start_s=0", "beidou.interval_s=0.3", "dvl.interval_s=0.2"]
+    )
     r = run_experiment(exp)
     assert r.tick_s == 0.05
     assert r.cases == {"a_bd_only": 100, "b_dvl_only": 200, "c_both": 100, "d_none": 800}
@@ -134,8 +161,10 @@ def test_fused_beats_each_subsystem(table2_short):
     rows, results = table2_short
     worst = {}
     for exp in rows:
-        maxima = [metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, 900.0)["max_position_error_m"]
-                  for r in results[exp.row]]
+        maxima = [
+            metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, 900.0)["max_position_error_m"]
+            for r in results[exp.row]
+        ]
         worst[exp.row] = float(np.mean(maxima))
         assert not any(r.failure for r in results[exp.row])
     print("mean maximal position error (m):", worst)
@@ -159,15 +188,35 @@ def test_fused_nees_is_consistent(table2_short):
     assert inside > 0.7
 
 
-@pytest.mark.parametrize("override,key", [
-    ("rows.0.sensors=[]", "sensors"),
-    ("filter.kind=pf", "filter.kind"),
-    ("rows.0.fusion.rule=federated", "fusion.rule"),
-    ("dvl.interval_s=0.123457", "dvl.interval_s"),
-])
+@pytest.mark.parametrize(
+    "override,key",
+    [
+        ("rows.0.sensors=[]", "sensors"),
+        ("filter.kind=pf", "filter.kind"),
+        ("rows.0.fusion.rule=federated", "fusion.rule"),
+        ("dvl.interval_s=0.123457", "dvl.interval_s"),
+    ],
+)
 def test_bad_navigation_configs_are_refused(override, key, tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "navbench", "run", str(TABLE2), "--out", str(tmp_path), "--set", override,
-                           "--set", "duration_s=60", "--set", "metrics.eval_start_s=0"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "navbench",
+            "run",
+            str(TABLE2),
+            "--out",
+            str(tmp_path),
+            "--set",
+            override,
+            "--set",
+            "duration_s=60",
+            "--set",
+            "metrics.eval_start_s=0",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr and key in proc.stderr and proc.stderr.count("\n") == 1
 
@@ -180,8 +229,14 @@ def test_pipeline_matches_the_filterpy_reference(kind):
     55 km: from a 55 km prior the first BD update's innovation covariance has a condition number
     near 1e9 and the implementations' different solves (filterpy inverts) differ by centimetres
     (measured: 3.7 cm for the EKF; for the CKF the second update then amplifies it to 1e-2 sigma)."""
-    over = ["duration_s=1", "metrics.eval_start_s=0", "metrics.record_interval_s=0.05", f"filter.kind={kind}",
-            "initial_errors.lat_deg=0.001", "initial_errors.lon_deg=0.001"]
+    over = [
+        "duration_s=1",
+        "metrics.eval_start_s=0",
+        "metrics.record_interval_s=0.05",
+        f"filter.kind={kind}",
+        "initial_errors.lat_deg=0.001",
+        "initial_errors.lon_deg=0.001",
+    ]
     ours = run_experiment(config.load(PAPER_BASE, over))
     ref = run_experiment(config.load(PAPER_BASE, over + ["filter.backend=filterpy"]))
     assert not ours.failure and not ref.failure
@@ -190,8 +245,10 @@ def test_pipeline_matches_the_filterpy_reference(kind):
     np.testing.assert_allclose(ours.lat, ref.lat, rtol=0, atol=1e-13)  # 0.6 mm
     np.testing.assert_allclose(ours.lon, ref.lon, rtol=0, atol=1e-13)
     sigma = np.sqrt(np.einsum("kii->ki", ours.records["P"]))
-    x_err = np.max(np.abs(ours.records["x"] - ref.records["x"])[:, es.CLOCK.start:] / sigma[:, es.CLOCK.start:])
+    x_err = np.max(np.abs(ours.records["x"] - ref.records["x"])[:, es.CLOCK.start :] / sigma[:, es.CLOCK.start :])
     p_err = np.max(np.abs(ours.records["P"] - ref.records["P"]) / (sigma[:, :, None] * sigma[:, None, :]))
-    print(f"{kind}: position to {np.abs(ours.lat - ref.lat).max():.1e} rad, clock/DVL states to {x_err:.1e} sigma, "
-          f"P to {p_err:.1e} (correlation units)")
+    print(
+        f"{kind}: position to {np.abs(ours.lat - ref.lat).max():.1e} rad, clock/DVL states to {x_err:.1e} sigma, "
+        f"P to {p_err:.1e} (correlation units)"
+    )
     assert x_err < 1e-7 and p_err < 1e-9

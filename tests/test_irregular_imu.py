@@ -19,8 +19,6 @@ def test_a_constant_rate_sampled_at_any_intervals_gives_the_same_grid_increments
     np.testing.assert_allclose(grid, np.tile(rate * 0.01, (len(grid), 1)), rtol=0, atol=1e-13)
 
 
-
-
 def test_a_jittered_recording_replays_within_half_a_metre_of_its_regular_twin(small):
     folder, cfg = small
     exp = batch_file.load(cfg)[0].exp

@@ -24,20 +24,28 @@ def _on_time_inputs(inputs):
     """The compensated run's inputs for the plain loop: every sample at its sample tick, those
     that never arrive within the run dropped (the filter that had each sample on time)."""
     n = inputs.record_flag.shape[0]
-    return inputs._replace(rewind=None, aiding=tuple(
-        loop.SensorTicks(t.flag & (t.arrive <= n - 1), t.t, t.z) for t in inputs.aiding))
+    return inputs._replace(
+        rewind=None, aiding=tuple(loop.SensorTicks(t.flag & (t.arrive <= n - 1), t.t, t.z) for t in inputs.aiding)
+    )
 
 
-@pytest.mark.parametrize("kind, rule, feedback", [
-    ("ckf", "paper_exact", "closed"), ("ekf", "federated", "closed"),
-    ("srckf", "centralized", "open"), ("ukf", "paper", "closed")])
+@pytest.mark.parametrize(
+    "kind, rule, feedback",
+    [
+        ("ckf", "paper_exact", "closed"),
+        ("ekf", "federated", "closed"),
+        ("srckf", "centralized", "open"),
+        ("ukf", "paper", "closed"),
+    ],
+)
 def test_compensated_filter_equals_the_filter_with_the_samples_on_time(kind, rule, feedback):
     """Both sensors late (Beidou 1.2 s, DVL 0.3 s: several samples in flight, arrivals between
     ticks): after the run, every filter and the SINS equal those of the plain loop given each
     sample at its sample tick, for each filter kind, fusion rule and feedback, on the paper's
     nonlinear model (the re-filtering is exact, so no linear model is needed for equality)."""
-    exp = table2_run(30.0, filter__kind=kind, fusion__rule=rule, filter__feedback=feedback,
-               beidou__latency_s=1.2, dvl__latency_s=0.3)
+    exp = table2_run(
+        30.0, filter__kind=kind, fusion__rule=rule, filter__feedback=feedback, beidou__latency_s=1.2, dvl__latency_s=0.3
+    )
     motion = Motion(exp.trajectory)
     st, num, c0, inputs = prepare(exp, motion, streams(exp, motion, 0))
     assert inputs.rewind is not None and int(inputs.rewind.max()) == 24  # 1.2 s / 0.05 s
@@ -55,7 +63,8 @@ def _max_position_error(exp, run_index):
     r = run_experiment(exp, run_index)
     assert r.failure == ""
     return metrics.table_metrics(r.t_s, r.lat, r.lon, r.truth_lat, r.truth_lon, exp.metrics.eval_start_s)[
-        "max_position_error_m"]
+        "max_position_error_m"
+    ]
 
 
 @pytest.mark.slow
@@ -63,8 +72,10 @@ def test_beidou_latency_2s_compensated_matches_zero_latency_and_ignore_is_worse(
     """1,800 s of the paper run (SINS/BD/DVL, CKF), seeds 0 and 1, scored from 900 s: Beidou
     latency 2 s compensated is within 10 % of no latency; ignored, the stale pseudo-ranges of a
     ship at up to 16 m/s pull the estimate back by metres."""
-    zero, comp, ign = ([_max_position_error(table2_run(1800.0, **sets), k) for k in (0, 1)] for sets in (
-        {}, {"beidou__latency_s": 2.0}, {"beidou__latency_s": 2.0, "fusion__latency": "ignore"}))
+    zero, comp, ign = (
+        [_max_position_error(table2_run(1800.0, **sets), k) for k in (0, 1)]
+        for sets in ({}, {"beidou__latency_s": 2.0}, {"beidou__latency_s": 2.0, "fusion__latency": "ignore"})
+    )
     zero, comp, ign = np.mean(zero), np.mean(comp), np.mean(ign)
     assert abs(comp - zero) <= 0.10 * zero, (zero, comp, ign)
     assert ign > 1.5 * zero and ign > comp + 1.0, (zero, comp, ign)
@@ -81,12 +92,16 @@ def test_zero_latency_runs_the_plain_loop():
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
 
 
-@pytest.mark.parametrize("sets, key, detail", [
-    (["beidou.latency_s=11"], "beidou.latency_s", "exceeds fusion.latency_buffer_s"),
-    (["dvl.latency_s=3", "fusion.latency_buffer_s=2"], "dvl.latency_s", "exceeds fusion.latency_buffer_s"),
-    (["beidou.latency_s=20", "duration_s=20", "fusion.latency=ignore"], "beidou.latency_s", "shorter than the run"),
-    (["dvl.latency_s=0.5", "filter.backend=filterpy"], "fusion.latency", "jitted loop only"),
-    (["fusion.latency=late"], "fusion.latency", "")])
+@pytest.mark.parametrize(
+    "sets, key, detail",
+    [
+        (["beidou.latency_s=11"], "beidou.latency_s", "exceeds fusion.latency_buffer_s"),
+        (["dvl.latency_s=3", "fusion.latency_buffer_s=2"], "dvl.latency_s", "exceeds fusion.latency_buffer_s"),
+        (["beidou.latency_s=20", "duration_s=20", "fusion.latency=ignore"], "beidou.latency_s", "shorter than the run"),
+        (["dvl.latency_s=0.5", "filter.backend=filterpy"], "fusion.latency", "jitted loop only"),
+        (["fusion.latency=late"], "fusion.latency", ""),
+    ],
+)
 def test_bad_latency_config_is_one_line_naming_the_key(sets, key, detail):
     """Every sensor's latency against the buffer and the run, compensation with the filterpy backend."""
     with pytest.raises(config.ConfigError) as info:
@@ -96,8 +111,11 @@ def test_bad_latency_config_is_one_line_naming_the_key(sets, key, detail):
 
 
 def test_cli_refuses_a_latency_longer_than_the_buffer_exit_2():
-    proc = subprocess.run([sys.executable, "-m", "navbench", "validate", str(PAPER_BASE),
-                           "--set", "beidou.latency_s=12"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "navbench", "validate", str(PAPER_BASE), "--set", "beidou.latency_s=12"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "beidou.latency_s" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert config.load(PAPER_BASE, ["beidou.latency_s=12", "fusion.latency=ignore"]).beidou.latency_s == 12

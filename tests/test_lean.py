@@ -17,8 +17,13 @@ from navbench import store
 from navbench.report import results
 from navbench.scoring import series
 
-SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
-         "metrics": {"eval_start_s": 0.0}}
+SHORT = {
+    "extends": str(PAPER_BASE),
+    "duration_s": 120.0,
+    "sensors": ["bd", "dvl"],
+    "filter": {"kind": "ckf"},
+    "metrics": {"eval_start_s": 0.0},
+}
 LOGS = {"log.mcap", "log.rrd"}
 
 
@@ -56,8 +61,9 @@ def test_a_reused_run_is_hard_links_and_takes_no_extra_disk(out, env):
         own = {p.name for p in copy.iterdir() if p.stat().st_nlink == 1}
         assert own == {"config.yaml", store.MARKER}  # the only bytes the copy adds
     both = results.folder_bytes(out)  # navbench ls: a linked file counted once
-    assert both == results.folder_bytes(out / "la") + sum((f.stat().st_size for f in (out / "lb").rglob("*")
-                                                           if f.is_file() and f.stat().st_nlink == 1))
+    assert both == results.folder_bytes(out / "la") + sum(
+        (f.stat().st_size for f in (out / "lb").rglob("*") if f.is_file() and f.stat().st_nlink == 1)
+    )
     assert navbench("verify", out / "la", out / "lb", env=env).returncode == 0
 
 
@@ -98,8 +104,13 @@ def test_series_npz_dtypes_as_docs_series_md_says(out):
     assert all(v.dtype == np.float32 for k, v in ser.items() if k not in doubles)
     # why the absolute positions stay float64: float32 would round them by decimetres
     lon = ser["truth_lon_deg"]
-    lost_m = np.max(np.abs(lon.astype(np.float32).astype(np.float64) - lon)) * np.pi / 180 * 6.378e6 * np.cos(
-        np.deg2rad(ser["truth_lat_deg"][0]))
+    lost_m = (
+        np.max(np.abs(lon.astype(np.float32).astype(np.float64) - lon))
+        * np.pi
+        / 180
+        * 6.378e6
+        * np.cos(np.deg2rad(ser["truth_lat_deg"][0]))
+    )
     assert lost_m > 0.01
     assert {"north_error_m", "position_error_m", "nees", "est_clock_bias_m"} <= set(ser) - doubles
     assert np.all(np.diff(ser["t_s"]) == 1.0)  # record times exact

@@ -17,10 +17,20 @@ from navbench.scoring import golden
 from navbench.sensors import simulation
 
 ARM = [0.0, -1.4, 0.8]
-RUN = ["duration_s=300", "metrics.eval_start_s=0", "sensors=[bdfix]", "bdfix.noise_m=0.3", "initial_errors.lat_deg=1.0e-5",
-       "initial_errors.lon_deg=1.0e-5", "initial_errors.vE_mps=0.05", "initial_errors.vN_mps=0.05",
-       "initial_errors.phi_x_deg=0.05", "initial_errors.phi_y_deg=0.05", "initial_errors.phi_z_deg=0.2",
-       "filter.initial_sigma.position_floor_m=1.0"]
+RUN = [
+    "duration_s=300",
+    "metrics.eval_start_s=0",
+    "sensors=[bdfix]",
+    "bdfix.noise_m=0.3",
+    "initial_errors.lat_deg=1.0e-5",
+    "initial_errors.lon_deg=1.0e-5",
+    "initial_errors.vE_mps=0.05",
+    "initial_errors.vN_mps=0.05",
+    "initial_errors.phi_x_deg=0.05",
+    "initial_errors.phi_y_deg=0.05",
+    "initial_errors.phi_z_deg=0.2",
+    "filter.initial_sigma.position_floor_m=1.0",
+]
 
 
 DVL_ARM = [0.5, 2.0, -1.5]
@@ -29,7 +39,9 @@ DVL_RUN = ["sensors=[dvl]" if o == "sensors=[bdfix]" else o for o in RUN if not 
 
 def _scored(simulated_with, filtered_with, section="bdfix", run=RUN):
     """Run 0's scored metrics: the streams of one config through the filter of another."""
-    sim, flt = (config.load(PAPER_BASE, run + [f"{section}.lever_arm_m={arm}"]) for arm in (simulated_with, filtered_with))
+    sim, flt = (
+        config.load(PAPER_BASE, run + [f"{section}.lever_arm_m={arm}"]) for arm in (simulated_with, filtered_with)
+    )
     motion = Motion(sim.trajectory)
     return scored(flt, 0, motion, simulation.streams(sim, motion, 0))
 
@@ -44,8 +56,9 @@ def test_a_compensated_lever_arm_scores_as_no_arm_and_an_ignored_one_does_not():
 def test_a_compensated_dvl_lever_arm_scores_as_no_arm_and_an_ignored_one_does_not():
     """Measured: final position 1.57 m with the arm compensated against 1.58 m without an arm, the
     NEES-7 3.5 against 3.3; ignored, 4.6 m and a NEES-7 of 1e4."""
-    none, compensated, ignored = (_scored(a, b, "dvl", DVL_RUN) for a, b in
-                                  (([0, 0, 0], [0, 0, 0]), (DVL_ARM, DVL_ARM), (DVL_ARM, [0, 0, 0])))
+    none, compensated, ignored = (
+        _scored(a, b, "dvl", DVL_RUN) for a, b in (([0, 0, 0], [0, 0, 0]), (DVL_ARM, DVL_ARM), (DVL_ARM, [0, 0, 0]))
+    )
     lengths = [k for k in none if k.endswith("_m")]
     assert max(abs(compensated[k] - none[k]) for k in lengths) < 0.1, {k: (none[k], compensated[k]) for k in lengths}
     assert abs(compensated["mean_nees_7"] / none["mean_nees_7"] - 1.0) < 0.2 and compensated["mean_nis_dvl"] < 2.5
@@ -74,6 +87,8 @@ def test_a_zero_lever_arm_stays_out_of_the_dump_and_the_run_identity():
         assert "lever_arm_m" not in yaml.safe_load(config.dump(base))[section]
         assert runs.config_key(zero) == runs.config_key(base)
     arm = config.load(PAPER_BASE, [f"bdfix.lever_arm_m={ARM}"])
-    assert yaml.safe_load(config.dump(arm))["bdfix"]["lever_arm_m"] == ARM and runs.config_key(arm) != runs.config_key(base)
+    assert yaml.safe_load(config.dump(arm))["bdfix"]["lever_arm_m"] == ARM and runs.config_key(arm) != runs.config_key(
+        base
+    )
     assert config.validate(yaml.safe_load(config.dump(arm)), "config.yaml") == arm
     np.testing.assert_array_equal(arm.bdfix.lever_arm_m, ARM)

@@ -47,8 +47,10 @@ JS_PACKAGES = ("@mcap/core", "@mcap/nodejs", "@mcap/support")
 def short_exp():
     """SINS/BD/DVL of Table 2, 120 s, scored from 0 (one JIT compile for the whole file), logged
     at the record rate (so that the metrics can be recomputed from the logs); raw at the default."""
-    return batch_file.rows(ROOT / "configs/paper/table2.yaml", ["duration_s=120", "metrics.eval_start_s=0",
-                                                           "alignment.duration_s=60", "log.rate_hz=1"])[2]
+    return batch_file.rows(
+        ROOT / "configs/paper/table2.yaml",
+        ["duration_s=120", "metrics.eval_start_s=0", "alignment.duration_s=60", "log.rate_hz=1"],
+    )[2]
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +59,14 @@ def run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("run") / "sins-bd-dvl_r000"
     metrics = execute(exp, 0, folder)
     streams = simulation.streams(exp, run_index=0)
-    return {"exp": exp, "dir": folder, "metrics": metrics, "ser": store.read_npz(folder / "series.npz"),
-            "streams": streams, "raw": logs.raw_decimated(streams, exp.log.raw_rate_hz)}
+    return {
+        "exp": exp,
+        "dir": folder,
+        "metrics": metrics,
+        "ser": store.read_npz(folder / "series.npz"),
+        "streams": streams,
+        "raw": logs.raw_decimated(streams, exp.log.raw_rate_hz),
+    }
 
 
 def assert_printed(actual, expected, fmt: str = nb_mcap.NUM):
@@ -66,10 +74,17 @@ def assert_printed(actual, expected, fmt: str = nb_mcap.NUM):
     the rounding docs/logs.md states for that format."""
     expected = np.asarray(expected, dtype=np.float64)
     actual = np.asarray(actual, dtype=np.float64)
-    np.testing.assert_array_equal(actual, [float(fmt % v) for v in expected.ravel()] if expected.ndim < 2
-                                  else np.vectorize(lambda v: float(fmt % v))(expected))
-    bound = {nb_mcap.NUM: dict(rtol=0.5 * 10.0 ** (1 - nb_mcap.DIGITS), atol=0),
-             nb_mcap.LAT_LON: dict(rtol=0, atol=5e-10), nb_mcap.RANGE: dict(rtol=0, atol=5e-4)}[fmt]
+    np.testing.assert_array_equal(
+        actual,
+        [float(fmt % v) for v in expected.ravel()]
+        if expected.ndim < 2
+        else np.vectorize(lambda v: float(fmt % v))(expected),
+    )
+    bound = {
+        nb_mcap.NUM: dict(rtol=0.5 * 10.0 ** (1 - nb_mcap.DIGITS), atol=0),
+        nb_mcap.LAT_LON: dict(rtol=0, atol=5e-10),
+        nb_mcap.RANGE: dict(rtol=0, atol=5e-4),
+    }[fmt]
     np.testing.assert_allclose(actual, expected, **bound)
 
 
@@ -142,8 +157,15 @@ def schema_errors(value, schema: dict, where: str = "$") -> list[str]:
 
 
 def test_schema_checker_rejects_bad_messages():
-    fix = {"timestamp": {"sec": 1, "nsec": 0}, "frame_id": "x", "latitude": 1.0, "longitude": 2.0, "altitude": 0.0,
-           "position_covariance": [0.0] * 9, "position_covariance_type": 2}
+    fix = {
+        "timestamp": {"sec": 1, "nsec": 0},
+        "frame_id": "x",
+        "latitude": 1.0,
+        "longitude": 2.0,
+        "altitude": 0.0,
+        "position_covariance": [0.0] * 9,
+        "position_covariance_type": 2,
+    }
     assert schema_errors(fix, nb_mcap.LOCATION_FIX) == []
     assert schema_errors({**fix, "position_covariance_type": 7}, nb_mcap.LOCATION_FIX)
     assert schema_errors({**fix, "position_covariance": [0.0] * 8}, nb_mcap.LOCATION_FIX)
@@ -164,7 +186,9 @@ def read_mcap(path: Path):
         for schema, channel, message in reader.iter_messages(log_time_order=False):
             assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
             schemas[channel.topic] = json.loads(schema.data)
-            msgs.setdefault(channel.topic, []).append((message.log_time, message.publish_time, json.loads(message.data)))
+            msgs.setdefault(channel.topic, []).append(
+                (message.log_time, message.publish_time, json.loads(message.data))
+            )
             times.append(message.log_time)
         metadata = {m.name: m.metadata for m in reader.iter_metadata()}
     return msgs, schemas, metadata, summary, times
@@ -174,8 +198,14 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     exp, ser, s = run["exp"], run["ser"], run["raw"]
     msgs, schemas, metadata, summary, times = read_mcap(run["dir"] / "log.mcap")
     n = len(ser["t_s"])  # rate 1 Hz = the record rate: every record
-    expected = {**{t: n for t in SERIES_TOPICS}, "/beidou/raw": len(s.aiding["bd"].t_s), "/dvl/raw": len(s.aiding["dvl"].t_s)}
-    assert len(s.aiding["dvl"].t_s) == 121 < len(run["streams"].aiding["dvl"].t_s)  # raw at log.raw_rate_hz (1 Hz, 0-120 s), not 10 Hz
+    expected = {
+        **{t: n for t in SERIES_TOPICS},
+        "/beidou/raw": len(s.aiding["bd"].t_s),
+        "/dvl/raw": len(s.aiding["dvl"].t_s),
+    }
+    assert (
+        len(s.aiding["dvl"].t_s) == 121 < len(run["streams"].aiding["dvl"].t_s)
+    )  # raw at log.raw_rate_hz (1 Hz, 0-120 s), not 10 Hz
     assert {t: len(m) for t, m in msgs.items()} == expected
     assert {c.topic: summary.statistics.channel_message_counts[c.id] for c in summary.channels.values()} == expected
     assert {ci.compression for ci in summary.chunk_indexes} == {"zstd"}
@@ -225,7 +255,9 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     assert [lt for lt, _, _ in bd] == np.round(s.aiding["bd"].arrival_s * 1e9).astype(np.int64).tolist()
     assert [pt for _, pt, _ in bd] == np.round(s.aiding["bd"].t_s * 1e9).astype(np.int64).tolist()
     assert_printed(col("/dvl/raw", "speed_mps"), s.aiding["dvl"].speed_mps)
-    assert_printed(col("/dvl/raw", "drift_angle_deg"), np.rad2deg(s.aiding["dvl"].drift_angle_rad))  # dvl.csv's name and unit
+    assert_printed(
+        col("/dvl/raw", "drift_angle_deg"), np.rad2deg(s.aiding["dvl"].drift_angle_rad)
+    )  # dvl.csv's name and unit
     np.testing.assert_array_equal(col("/dvl/raw", "t_s"), s.aiding["dvl"].t_s)
 
     meta = metadata["navbench"]
@@ -234,13 +266,16 @@ def test_mcap_reads_back_against_schemas_and_series(run):
     assert (meta["seed"], meta["run_index"], meta["row"]) == (str(exp.seed), "0", "SINS/BD/DVL")
 
 
-@pytest.mark.skipif(NODE is None or not all((MCAP_JS / "node_modules" / p).is_dir() for p in JS_PACKAGES),
-                    reason="node or tests/mcap_js/node_modules absent (make mcap-js installs them where node is)")
+@pytest.mark.skipif(
+    NODE is None or not all((MCAP_JS / "node_modules" / p).is_dir() for p in JS_PACKAGES),
+    reason="node or tests/mcap_js/node_modules absent (make mcap-js installs them where node is)",
+)
 def test_the_foxglove_apps_indexed_reader_reads_every_message(run):
     """@mcap/core's McapIndexedReader (the Foxglove app's reader; it refused files without
     message indexes) reads, CRCs validated, the messages the Python reader reads, topic by topic."""
-    res = subprocess.run([NODE, MCAP_JS / "read_indexed.mjs", run["dir"] / "log.mcap"], capture_output=True, text=True,
-                         timeout=120)
+    res = subprocess.run(
+        [NODE, MCAP_JS / "read_indexed.mjs", run["dir"] / "log.mcap"], capture_output=True, text=True, timeout=120
+    )
     assert res.returncode == 0, res.stderr
     got = json.loads(res.stdout)
     msgs, _, metadata, summary, _ = read_mcap(run["dir"] / "log.mcap")
@@ -315,7 +350,9 @@ def test_rrd_holds_the_series_the_metrics_were_computed_from(run):
 
     t, north = data[("/errors/north", "Scalars:scalars")]
     np.testing.assert_array_equal(t, t_ns)
-    np.testing.assert_array_equal(north, np.column_stack([ser["north_error_m"], 3 * ser["north_sigma_m"], -3 * ser["north_sigma_m"]]))
+    np.testing.assert_array_equal(
+        north, np.column_stack([ser["north_error_m"], 3 * ser["north_sigma_m"], -3 * ser["north_sigma_m"]])
+    )
     _, east = data[("/errors/east", "Scalars:scalars")]
     np.testing.assert_array_equal(east[:, 0], ser["east_error_m"])
     _, pos = data[("/errors/position", "Scalars:scalars")]
@@ -403,7 +440,9 @@ def test_log_rate_decimates_and_log_flags_switch_files_off(run, tmp_path):
     every = exp.model_copy(update={"log": config.Log(raw_rate_hz=None, rerun=False)})
     logs.write_logs(tmp_path / "every", every, ser, s, run_index=0)
     msgs, _, _, _, _ = read_mcap(tmp_path / "every" / "log.mcap")
-    assert len(msgs["/dvl/raw"]) == len(s.aiding["dvl"].t_s) == 1201 and len(msgs["/beidou/raw"]) == len(s.aiding["bd"].t_s)
+    assert len(msgs["/dvl/raw"]) == len(s.aiding["dvl"].t_s) == 1201 and len(msgs["/beidou/raw"]) == len(
+        s.aiding["bd"].t_s
+    )
 
 
 @pytest.mark.parametrize("runs, logged", [("first", [0]), ("all", [0, 1, 2]), ("none", [])])
@@ -429,15 +468,22 @@ def test_non_finite_values_of_a_diverged_run(run, tmp_path):
     assert len(msgs["/estimate/fix"]) == n - 1 and len(msgs["/truth/fix"]) == n  # the row without a fix is left out
     assert msgs["/errors/position"][3][2]["north_m"] is None
     assert msgs["/error_states"][7][2]["clock_bias_m"]["sigma"] is None
-    res = subprocess.run([*RERUN, "rrd", "verify", str(tmp_path / "log.rrd")], capture_output=True, text=True, timeout=60)
+    res = subprocess.run(
+        [*RERUN, "rrd", "verify", str(tmp_path / "log.rrd")], capture_output=True, text=True, timeout=60
+    )
     assert res.returncode == 0 and _verified(res.stdout + res.stderr) == 1
 
 
 def test_log_config_section():
     base = ROOT / "configs/paper/base.yaml"
     exp = config.load(base)
-    assert (exp.log.mcap, exp.log.rerun, exp.log.rate_hz, exp.log.raw_rate_hz, exp.log.runs) == (True, True, 0.2, 1.0,
-                                                                                                 "first")
+    assert (exp.log.mcap, exp.log.rerun, exp.log.rate_hz, exp.log.raw_rate_hz, exp.log.runs) == (
+        True,
+        True,
+        0.2,
+        1.0,
+        "first",
+    )
     with pytest.raises(config.ConfigError, match=r"log\.rate_hz: must not exceed the record rate"):
         config.load(base, ["log.rate_hz=2"])
     with pytest.raises(config.ConfigError, match=r"log\.rate_hz: must not exceed"):
@@ -459,6 +505,7 @@ def test_log_config_section():
 
 # ------------------------------------------------------------------- navbench view (docs/logs.md)
 
+
 @pytest.fixture(scope="module")
 def tiny_rrd(tmp_path_factory):
     """A one-scalar recording written with rerun-sdk: what the viewer tests open."""
@@ -475,6 +522,7 @@ def tiny_rrd(tmp_path_factory):
 
 class _Popen:
     """subprocess.Popen recording its command and environment; the viewer exits at once."""
+
     calls = []
 
     def __init__(self, cmd, env=None, **kw):
@@ -504,9 +552,11 @@ def test_view_command(tiny_rrd, tmp_path, monkeypatch):
     res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd)])
     assert res.exit_code == 0 and 0 < int(_Popen.calls[-1][0][_Popen.calls[-1][0].index("--port") + 1]) < 65536
     n = len(_Popen.calls)
-    for bad, says in ((["--port", "0"], "--port: must be 1-65535, got 0"),
-                      (["--grpc-port", "70000"], "--grpc-port: must be 1-65535, got 70000"),
-                      (["--web", "--port", "9200", "--grpc-port", "9200"], "--port and --grpc-port: must differ")):
+    for bad, says in (
+        (["--port", "0"], "--port: must be 1-65535, got 0"),
+        (["--grpc-port", "70000"], "--grpc-port: must be 1-65535, got 70000"),
+        (["--web", "--port", "9200", "--grpc-port", "9200"], "--port and --grpc-port: must differ"),
+    ):
         res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd), *bad])
         assert res.exit_code == 2 and says in res.output, res.output
     res = CliRunner().invoke(cli.app, ["view", str(tmp_path)])
@@ -530,8 +580,9 @@ def test_view_without_a_display_says_to_use_web(tiny_rrd, monkeypatch):
 
 def _viewer(args, env, log: Path) -> subprocess.Popen:
     with open(log, "w") as err:
-        return subprocess.Popen([sys.executable, "-m", "navbench", "view", *map(str, args)], env=env,
-                                stdout=subprocess.DEVNULL, stderr=err)
+        return subprocess.Popen(
+            [sys.executable, "-m", "navbench", "view", *map(str, args)], env=env, stdout=subprocess.DEVNULL, stderr=err
+        )
 
 
 def _stop(procs) -> None:
@@ -581,8 +632,9 @@ def test_two_web_viewers_at_once(tiny_rrd, tmp_path):
             [rerun] = psutil.Process(proc.pid).children()
             child = rerun.environ()
             assert child["CI"] == "1" and "FORCE_RERUN_ANALYTICS" not in child, child
-            assert {(c.laddr.ip, c.laddr.port) for c in rerun.net_connections("inet")
-                    if c.status == psutil.CONN_LISTEN} == {("127.0.0.1", web), ("127.0.0.1", grpc)}
+            assert {
+                (c.laddr.ip, c.laddr.port) for c in rerun.net_connections("inet") if c.status == psutil.CONN_LISTEN
+            } == {("127.0.0.1", web), ("127.0.0.1", grpc)}
         assert len(set(ports)) == 4, ports
         assert all(p.poll() is None for p in procs), "a viewer stopped"
     finally:
@@ -610,11 +662,14 @@ def test_a_taken_port_is_one_line_before_any_viewer_starts(tiny_rrd, tmp_path):
 def test_a_viewer_that_exits_before_it_is_up_is_one_line(tiny_rrd, monkeypatch):
     """The viewer process ending before its ports accept connections (a port taken between
     navbench choosing it and Rerun binding it): its cause in one line, no address, exit 1."""
-    said = ("import sys; print('\\x1b[2m2026-12-17T12:00:00Z\\x1b[0m  INFO re_importer: Loading', file=sys.stderr); "
-            "print('\\x1b[2m2026-12-17T12:00:01Z\\x1b[0m  WARN rerun::commands::entrypoint: Address already in use "
-            "(os error 98)', file=sys.stderr); print('shutting down', file=sys.stderr); sys.exit(1)")
+    said = (
+        "import sys; print('\\x1b[2m2026-12-17T12:00:00Z\\x1b[0m  INFO re_importer: Loading', file=sys.stderr); "
+        "print('\\x1b[2m2026-12-17T12:00:01Z\\x1b[0m  WARN rerun::commands::entrypoint: Address already in use "
+        "(os error 98)', file=sys.stderr); print('shutting down', file=sys.stderr); sys.exit(1)"
+    )
     monkeypatch.setattr(viewer, "command", lambda *a: [sys.executable, "-c", said])
     res = CliRunner().invoke(cli.app, ["view", str(tiny_rrd), "--web"])
     assert res.exit_code == 1 and "serving" not in res.output, res.output
-    assert res.output.strip().splitlines()[-1] == ("error: the Rerun viewer exited (status 1) before it was up: "
-                                                   "Address already in use (os error 98)"), res.output
+    assert res.output.strip().splitlines()[-1] == (
+        "error: the Rerun viewer exited (status 1) before it was up: Address already in use (os error 98)"
+    ), res.output

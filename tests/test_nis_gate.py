@@ -47,7 +47,9 @@ def test_the_gate_refuses_outliers_and_opens_after_max_rejections(small):
     assert abs(gated["max_position_error_m"] - clean["max_position_error_m"]) < 1.0, (clean, gated)
     # max_rejections 1: the second outlier in a row is applied (and the clean fixes after the jump are
     # refused in turn until the filter is back: measured 46 updates)
-    assert opened["max_position_error_m"] > gated["max_position_error_m"] + 100 and opened["updates"] != gated["updates"]
+    assert (
+        opened["max_position_error_m"] > gated["max_position_error_m"] + 100 and opened["updates"] != gated["updates"]
+    )
 
 
 def test_an_unset_gate_stays_out_of_the_dump_and_the_run_identity():

@@ -24,8 +24,13 @@ from navbench import config
 from navbench.pipeline import batch_file, runs
 from navbench.report import results, tables
 
-SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
-         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
+SHORT = {
+    "extends": str(PAPER_BASE),
+    "duration_s": 120.0,
+    "sensors": ["bd", "dvl"],
+    "filter": {"kind": "ckf"},
+    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+}
 
 
 def short_config(path: Path, name: str, **keys) -> Path:
@@ -38,11 +43,18 @@ def metrics_of(folder: Path) -> dict:
 
 # ----------------------------------------------------------------------------- expansion
 
+
 def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path):
-    raw = {**base_raw, "name": "exp", "monte_carlo": 2,
-           "rows": [{"name": "EKF", "filter": {"kind": "ekf"}}, {"name": "CKF", "filter": {"kind": "ckf"}}],
-           "sweep": {"grid": {"initial_errors.phi_z_deg": [1.0, 5.0, 30.0]},
-                     "zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1, 0.2]}}}
+    raw = {
+        **base_raw,
+        "name": "exp",
+        "monte_carlo": 2,
+        "rows": [{"name": "EKF", "filter": {"kind": "ekf"}}, {"name": "CKF", "filter": {"kind": "ckf"}}],
+        "sweep": {
+            "grid": {"initial_errors.phi_z_deg": [1.0, 5.0, 30.0]},
+            "zip": {"beidou.interval_s": [0.5, 1.0], "dvl.interval_s": [0.1, 0.2]},
+        },
+    }
     jobs = batch_file.expand(raw, "exp.yaml")
     assert len(jobs) == 2 * 3 * 2
     assert [job.exp.row for job in jobs] == ["EKF"] * 6 + ["CKF"] * 6
@@ -60,8 +72,13 @@ def test_rows_sweep_and_monte_carlo_expand_to_stable_run_ids(base_raw, tmp_path)
     assert ids[0].startswith("ekf_") and ids[0].endswith("_r000") and ids[1].endswith("_r001")
     assert "phi-z-deg-1-0" in ids[0]
     # a run id depends on its row, point and index only, not on the other points of the sweep
-    raw2 = {**raw, "sweep": {"grid": {"initial_errors.phi_z_deg": [30.0]},
-                             "zip": {"beidou.interval_s": [1.0], "dvl.interval_s": [0.2]}}}
+    raw2 = {
+        **raw,
+        "sweep": {
+            "grid": {"initial_errors.phi_z_deg": [30.0]},
+            "zip": {"beidou.interval_s": [1.0], "dvl.interval_s": [0.2]},
+        },
+    }
     ids2 = {t.folder.name for t in runs.plan(batch_file.expand(raw2, "exp.yaml"), tmp_path)}
     assert ids2 < set(ids)
     # no sweep, no rows: one experiment, <name>_r<k>
@@ -91,7 +108,12 @@ def test_batch_keys_in_a_row_and_too_many_runs_are_refused(base_raw, tmp_path, m
     # more than batch_file.MAX_RUNS runs: refused when the file is read, before any run is planned
     huge = {**base_raw, "name": "x", "monte_carlo": 2_000_000}
     assert huge["monte_carlo"] > batch_file.MAX_RUNS
-    many = {**base_raw, "name": "x", "monte_carlo": batch_file.MAX_RUNS // 2 + 1, "rows": [{"name": "A"}, {"name": "B"}]}
+    many = {
+        **base_raw,
+        "name": "x",
+        "monte_carlo": batch_file.MAX_RUNS // 2 + 1,
+        "rows": [{"name": "A"}, {"name": "B"}],
+    }
     for raw in (huge, many):
         with pytest.raises(config.ConfigError, match=r"^x.yaml: monte_carlo: ") as err:
             batch_file.expand(raw, "x.yaml")
@@ -105,20 +127,28 @@ def test_batch_keys_in_a_row_and_too_many_runs_are_refused(base_raw, tmp_path, m
         raise AssertionError("planned")
 
     monkeypatch.setattr(runs, "plan", no_plan)
-    res = CliRunner().invoke(cli.app, ["run", str(write_yaml(tmp_path / "x.yaml", huge)), "--out", str(tmp_path / "runs")])
+    res = CliRunner().invoke(
+        cli.app, ["run", str(write_yaml(tmp_path / "x.yaml", huge)), "--out", str(tmp_path / "runs")]
+    )
     assert res.exit_code == 2 and res.output.count("\n") == 1 and "monte_carlo" in res.output, res.output
     assert not (tmp_path / "runs").exists()
 
 
 def test_validate_prints_the_run_count(tmp_path, env):
-    cfg = short_config(tmp_path, "count", monte_carlo=4, rows=[{"name": "A"}, {"name": "B"}],
-                       sweep={"grid": {"beidou.latency_s": [0.0, 0.5, 1.0]}})
+    cfg = short_config(
+        tmp_path,
+        "count",
+        monte_carlo=4,
+        rows=[{"name": "A"}, {"name": "B"}],
+        sweep={"grid": {"beidou.latency_s": [0.0, 0.5, 1.0]}},
+    )
     proc = navbench("validate", cfg, env=env)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.splitlines()[-1] == "# 24 runs = 2 row(s) x 3 sweep point(s) x 4 Monte Carlo run(s)"
 
 
 # ----------------------------------------------------------------------------- executors
+
 
 def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
     cfg = short_config(tmp_path, "same", monte_carlo=3, sweep={"grid": {"beidou.latency_s": [0.0, 0.5]}})
@@ -137,16 +167,38 @@ def test_local_cluster_gives_the_serial_numbers_and_reruns_skip(tmp_path, env):
     again = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "serial", env=env)
     assert again.returncode == 0 and "6 already complete" in again.stderr and "0 done" in again.stderr
     # a changed config is not complete: the runs are done again
-    changed = navbench("run", cfg, "--executor", "serial", "--out", tmp_path / "serial", "--set", "beidou.pseudorange_noise_m=6",
-                       "--set", "monte_carlo=1", env=env)
+    changed = navbench(
+        "run",
+        cfg,
+        "--executor",
+        "serial",
+        "--out",
+        tmp_path / "serial",
+        "--set",
+        "beidou.pseudorange_noise_m=6",
+        "--set",
+        "monte_carlo=1",
+        env=env,
+    )
     assert changed.returncode == 0 and "2 done" in changed.stderr, changed.stderr
     # metrics beyond position (issue 20 item 9) in metrics.json, the results table and `table --columns`
-    beyond = ("cep50_m", "cep95_m", "max_velocity_error_mps", "rmse_velocity_mps", "max_heading_error_deg",
-              "rmse_heading_deg", "final_error_gyro_drift_z_radps", "final_error_dvl_scale_factor", "final_error_clock_bias_m")
+    beyond = (
+        "cep50_m",
+        "cep95_m",
+        "max_velocity_error_mps",
+        "rmse_velocity_mps",
+        "max_heading_error_deg",
+        "rmse_heading_deg",
+        "final_error_gyro_drift_z_radps",
+        "final_error_dvl_scale_factor",
+        "final_error_clock_bias_m",
+    )
     assert all(np.isfinite(m["metrics"][k]) for m in a.values() for k in beyond)
     head = (tmp_path / "cluster" / "same" / "results.csv").read_text().splitlines()[0].split(",")
     assert set(beyond) <= set(head)
-    table = navbench("table", tmp_path / "cluster" / "same", "--format", "csv", "--columns", "cep95_m,rmse_heading_deg", env=env)
+    table = navbench(
+        "table", tmp_path / "cluster" / "same", "--format", "csv", "--columns", "cep95_m,rmse_heading_deg", env=env
+    )
     assert table.returncode == 0 and "cep95_m_mean" in table.stdout.splitlines()[0], table.stderr
     plot = navbench("plot", tmp_path / "cluster" / "same", env=env)
     assert plot.returncode == 0, plot.stderr
@@ -185,12 +237,17 @@ def test_an_edited_config_keeps_the_earlier_runs_which_ls_and_prune_call_stale(t
     assert all(after[name]["metrics"] != first[name]["metrics"] for name in first)
     csv_rows = list(csv.DictReader(io.StringIO(invoke("table", folder, "--format", "csv").stdout)))
     assert [int(r["runs"]) for r in csv_rows] == [2]  # the current config's runs only
-    assert float(csv_rows[0]["position_mean_m"]) == np.mean([after[n]["metrics"]["max_position_error_m"] for n in first])
+    assert float(csv_rows[0]["position_mean_m"]) == np.mean(
+        [after[n]["metrics"]["max_position_error_m"] for n in first]
+    )
     ls = invoke("ls", out)
     assert ls.exit_code == 0 and "| edit | - | 1 | 2 | 2 | 0 | 0 | 2 |" in ls.stdout and "2 stale run(s)" in ls.stdout
     dry = invoke("prune", out, "--dry-run")
-    assert dry.exit_code == 0 and [ln.split(": ")[1] for ln in dry.stdout.splitlines()[:-1]] == [
-        str(folder / name) for name in sorted(kept)] and (folder / sorted(kept)[0]).is_dir(), dry.stdout
+    assert (
+        dry.exit_code == 0
+        and [ln.split(": ")[1] for ln in dry.stdout.splitlines()[:-1]] == [str(folder / name) for name in sorted(kept)]
+        and (folder / sorted(kept)[0]).is_dir()
+    ), dry.stdout
 
     (folder / "edit_r000" / "metrics.json").unlink()  # as if the edit's run 0 had failed: no result there
     (folder / "edit_r000" / "error.txt").write_text("boom\n")
@@ -213,8 +270,12 @@ def test_a_run_that_raises_is_recorded_and_the_others_finish(tmp_path, monkeypat
     from navbench.cli import main as cli
     from navbench.pipeline import execute
 
-    cfg = short_config(tmp_path, "fails", monte_carlo=2,
-                       rows=[{"name": "good"}, {"name": "blocked", "beidou": {"pseudorange_noise_m": 6.0}}])
+    cfg = short_config(
+        tmp_path,
+        "fails",
+        monte_carlo=2,
+        rows=[{"name": "good"}, {"name": "blocked", "beidou": {"pseudorange_noise_m": 6.0}}],
+    )
     real = execute.run_experiment
 
     def fusion(exp, *args, **kwargs):
@@ -249,10 +310,15 @@ def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
     out = tmp_path / "runs"
     folder = out / "resume"
     log = open(tmp_path / "driver.log", "w")
-    driver = subprocess.Popen([sys.executable, "-m", "navbench", "run", str(cfg), "--workers", "2", "--out", str(out)],
-                              stdout=log, stderr=subprocess.STDOUT, env=env)
+    driver = subprocess.Popen(
+        [sys.executable, "-m", "navbench", "run", str(cfg), "--workers", "2", "--out", str(out)],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env=env,
+    )
     started = []
     try:
+
         def wait_for(count, timeout=240):
             t0 = time.monotonic()
             while len(list(folder.glob("*/metrics.json"))) < count:
@@ -309,10 +375,16 @@ def test_resume_after_a_killed_worker_and_an_interrupt(tmp_path, env):
 # ----------------------------------------------------------------------------- tables
 
 # The paper's printed Table 2, as the batch manifest carries it (the paper block of table2.yaml).
-TABLE2_PAPER = {"table": "Table 2", "figure": "Figure 5", "note": None,
-                "rows": {"SINS/BD": {"north": 275.1, "east": -183.4, "position": 219.8},
-                         "SINS/DVL": {"north": -314.5, "east": -185.9, "position": 202.3},
-                         "SINS/BD/DVL": {"north": -118.6, "east": -98.7, "position": 109.1}}}
+TABLE2_PAPER = {
+    "table": "Table 2",
+    "figure": "Figure 5",
+    "note": None,
+    "rows": {
+        "SINS/BD": {"north": 275.1, "east": -183.4, "position": 219.8},
+        "SINS/DVL": {"north": -314.5, "east": -185.9, "position": 202.3},
+        "SINS/BD/DVL": {"north": -118.6, "east": -98.7, "position": 109.1},
+    },
+}
 
 
 def _fake_runs(folder: Path, rng) -> dict:
@@ -329,14 +401,32 @@ def _fake_runs(folder: Path, rng) -> dict:
             d.mkdir(parents=True)
             runs.append(d.name)
             ie = {"lat_deg": 0.0, "lon_deg": 0.0} if sensors == ["dvl"] else {"lat_deg": 0.5, "lon_deg": 0.5}
-            (d / "config.yaml").write_text(json.dumps({"sensors": sensors, "initial_errors": ie,
-                                                        "metrics": {"eval_start_s": 900.0}}))
-            m = {"max_north_error_m": north[k], "max_east_error_m": east[k], "max_position_error_m": pos[k],
-                 "rmse_position_m": pos[k] / 2, "final_position_error_m": 1.0, "mean_nees": 17.0}
-            (d / "metrics.json").write_text(json.dumps({"experiment": "table2", "row": row, "run_index": k,
-                                                         "point": {}, "metrics": m, "diverged": k == 3 and row == "SINS/BD"}))
-    (folder / "experiment.json").write_text(json.dumps({"experiment": "table2", "rows": list(values), "points": [{}],
-                                                        "runs": runs, "paper": TABLE2_PAPER}))
+            (d / "config.yaml").write_text(
+                json.dumps({"sensors": sensors, "initial_errors": ie, "metrics": {"eval_start_s": 900.0}})
+            )
+            m = {
+                "max_north_error_m": north[k],
+                "max_east_error_m": east[k],
+                "max_position_error_m": pos[k],
+                "rmse_position_m": pos[k] / 2,
+                "final_position_error_m": 1.0,
+                "mean_nees": 17.0,
+            }
+            (d / "metrics.json").write_text(
+                json.dumps(
+                    {
+                        "experiment": "table2",
+                        "row": row,
+                        "run_index": k,
+                        "point": {},
+                        "metrics": m,
+                        "diverged": k == 3 and row == "SINS/BD",
+                    }
+                )
+            )
+    (folder / "experiment.json").write_text(
+        json.dumps({"experiment": "table2", "rows": list(values), "points": [{}], "runs": runs, "paper": TABLE2_PAPER})
+    )
     return values
 
 

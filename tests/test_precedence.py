@@ -17,8 +17,12 @@ from navbench.pipeline import batch_file
 from navbench.recordings import recording
 from navbench.sensors import simulation
 
-SHORT = {"extends": str(PAPER_BASE), "name": "prec", "duration_s": 120.0,
-         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}}
+SHORT = {
+    "extends": str(PAPER_BASE),
+    "name": "prec",
+    "duration_s": 120.0,
+    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+}
 
 # Every key a row may set (the run keys of navbench.config.Experiment but its names): a key path
 # in it, the row's value and the command line's (both valid on SHORT).
@@ -97,12 +101,31 @@ def test_set_that_makes_two_rows_one_run_is_refused_naming_them(tmp_path, key):
         assert name in lines[0], (name, lines[0])
 
 
-@pytest.mark.parametrize("row,cli_set,expect", [
-    ({"filter": {"kind": "ekf", "feedback": "open"}}, "filter.kind=ukf", {"filter.kind": "ukf", "filter.feedback": "open"}),
-    ({"filter": {"kind": "ekf"}}, "filter={kind: ukf, ukf_alpha: 0.5}", {"filter.kind": "ukf", "filter.ukf_alpha": 0.5}),
-    ({"trajectory": {"segments": [{"start_s": 0.0, "end_s": 200.0}]}}, "trajectory.segments.0.end_s=300",
-     {"trajectory.segments": [{"start_s": 0.0, "end_s": 300.0, "accel_east_mps2": 0.0, "accel_north_mps2": 0.0}]}),
-], ids=["leaf-under-a-row-section", "section-over-a-row-leaf", "list-item-of-a-row-list"])
+@pytest.mark.parametrize(
+    "row,cli_set,expect",
+    [
+        (
+            {"filter": {"kind": "ekf", "feedback": "open"}},
+            "filter.kind=ukf",
+            {"filter.kind": "ukf", "filter.feedback": "open"},
+        ),
+        (
+            {"filter": {"kind": "ekf"}},
+            "filter={kind: ukf, ukf_alpha: 0.5}",
+            {"filter.kind": "ukf", "filter.ukf_alpha": 0.5},
+        ),
+        (
+            {"trajectory": {"segments": [{"start_s": 0.0, "end_s": 200.0}]}},
+            "trajectory.segments.0.end_s=300",
+            {
+                "trajectory.segments": [
+                    {"start_s": 0.0, "end_s": 300.0, "accel_east_mps2": 0.0, "accel_north_mps2": 0.0}
+                ]
+            },
+        ),
+    ],
+    ids=["leaf-under-a-row-section", "section-over-a-row-leaf", "list-item-of-a-row-list"],
+)
 def test_set_wins_over_a_row_at_any_depth(tmp_path, row, cli_set, expect):
     rows = [{"name": "A", **row}, {"name": "B", "seed": 5}]
     _, res = validate(tmp_path, {**SHORT, "rows": rows}, cli_set)
@@ -118,12 +141,22 @@ def test_set_wins_over_a_single_sweep_point_and_over_a_swept_key_of_a_zip(tmp_pa
     assert first_run(res)["seed"] == 7 and "# 2 runs" in res.stdout  # the points still differ in duration_s
 
 
-@pytest.mark.parametrize("sweep,cli_set,names", [
-    ({"grid": {"seed": [5, 6]}}, "seed=7", ["seed=5", "seed=6", "seed is swept"]),
-    ({"grid": {"filter.kind": ["ekf", "ckf"]}}, "filter={kind: ukf}", ["filter.kind=ekf", "filter.kind=ckf", "filter is swept"]),
-    ({"grid": {"initial_errors.phi_z_deg": [1.0, 5.0]}}, "initial_errors.phi_z_deg=30",
-     ["initial_errors.phi_z_deg=1.0", "initial_errors.phi_z_deg=5.0", "sweep=null"]),
-])
+@pytest.mark.parametrize(
+    "sweep,cli_set,names",
+    [
+        ({"grid": {"seed": [5, 6]}}, "seed=7", ["seed=5", "seed=6", "seed is swept"]),
+        (
+            {"grid": {"filter.kind": ["ekf", "ckf"]}},
+            "filter={kind: ukf}",
+            ["filter.kind=ekf", "filter.kind=ckf", "filter is swept"],
+        ),
+        (
+            {"grid": {"initial_errors.phi_z_deg": [1.0, 5.0]}},
+            "initial_errors.phi_z_deg=30",
+            ["initial_errors.phi_z_deg=1.0", "initial_errors.phi_z_deg=5.0", "sweep=null"],
+        ),
+    ],
+)
 def test_set_that_makes_two_sweep_points_one_run_is_refused_naming_them(tmp_path, sweep, cli_set, names):
     cfg, res = validate(tmp_path, {**SHORT, "sweep": sweep}, cli_set)
     assert res.exit_code == 2 and isinstance(res.exception, SystemExit), (res.stdout, res.stderr)
@@ -143,8 +176,9 @@ def test_table3_with_the_ekf_for_both_rows_is_refused_and_a_row_key_can_be_set()
 
 def test_validate_says_where_the_command_line_wins():
     table2 = PAPER_BASE.parent / "table2.yaml"
-    res = CliRunner().invoke(cli.app, ["validate", str(table2), "--set", "initial_errors.lat_deg=0.1",
-                                       "--set", "duration_s=1200"])
+    res = CliRunner().invoke(
+        cli.app, ["validate", str(table2), "--set", "initial_errors.lat_deg=0.1", "--set", "duration_s=1200"]
+    )
     assert res.exit_code == 0, res.stderr
     [line] = [ln for ln in res.stdout.splitlines() if ln.startswith("# the command line wins")]
     assert line.endswith(": --set initial_errors.lat_deg=0.1 (over row 'SINS/DVL')"), line  # duration_s: no row sets it
@@ -181,10 +215,13 @@ def two_recordings(tmp_path_factory):
 
 def test_set_wins_over_a_rows_recording_or_is_refused_naming_the_rows(tmp_path, two_recordings):
     a, b = two_recordings
-    _, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A", "recording": a}, {"name": "B", "seed": 5}]}, f"recording={b}")
+    _, res = validate(
+        tmp_path, {**SHORT, "rows": [{"name": "A", "recording": a}, {"name": "B", "seed": 5}]}, f"recording={b}"
+    )
     assert get(first_run(res), "recording") == b
-    cfg, res = validate(tmp_path, {**SHORT, "rows": [{"name": "A", "recording": a}, {"name": "B", "recording": b}]},
-                        f"recording={b}")
+    cfg, res = validate(
+        tmp_path, {**SHORT, "rows": [{"name": "A", "recording": a}, {"name": "B", "recording": b}]}, f"recording={b}"
+    )
     assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, (res.stdout, res.stderr)
     for name in (str(cfg), f"--set recording={b}", "'A'", "'B'"):
         assert name in res.stderr, (name, res.stderr)

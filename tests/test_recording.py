@@ -22,9 +22,6 @@ from navbench.sensors import simulation
 REPLAY = [o for o in GOLDEN_SHORT if not o.startswith("monte_carlo_draws")] + ["monte_carlo_draws=[initial_errors]"]
 
 
-
-
-
 def _edit(path, change):
     """Rewrite a CSV through change(header list, rows list of lists of str)."""
     lines = path.read_text().splitlines()
@@ -36,7 +33,8 @@ def _edit(path, change):
 def _drop(name):
     def change(head, rows):
         j = head.index(name)
-        return head[:j] + head[j + 1:], [r[:j] + r[j + 1:] for r in rows]
+        return head[:j] + head[j + 1 :], [r[:j] + r[j + 1 :] for r in rows]
+
     return change
 
 
@@ -44,6 +42,7 @@ def _cell(name, row, value):
     def change(head, rows):
         rows[row - 1][head.index(name)] = value(rows[row - 1][head.index(name)])
         return head, rows
+
     return change
 
 
@@ -51,51 +50,96 @@ def _rows(fn):
     return lambda head, rows: (head, fn(rows))
 
 
-
-
 def _rates(folder):  # increments declared as rates: the columns renamed, not converted
     edit_recording_yaml(lambda m: m["imu"].update(quantity="rates"))(folder)
-    _edit(folder / "imu.csv", lambda h, r: ([c.replace("dtheta", "omega").replace("_rad", "_radps")
-                                             .replace("dv", "f").replace("_mps", "_mps2") for c in h], r))
+    _edit(
+        folder / "imu.csv",
+        lambda h, r: (
+            [
+                c.replace("dtheta", "omega").replace("_rad", "_radps").replace("dv", "f").replace("_mps", "_mps2")
+                for c in h
+            ],
+            r,
+        ),
+    )
 
 
 BAD = {  # class: (damage to the folder, words of the one line)
     "missing column": (lambda f: _edit(f / "imu.csv", _drop("dv_z_mps")), ["imu.csv", "column dv_z_mps", "missing"]),
-    "time goes back": (lambda f: _edit(f / "beidou.csv", _rows(lambda r: r[:3] + [r[4], r[3]] + r[5:])),
-                       ["beidou.csv", "column t_s, row 5", "time goes back"]),
-    "duplicated time": (lambda f: _edit(f / "dvl.csv", _rows(lambda r: r[:5] + [r[4]] + r[5:])),
-                        ["dvl.csv", "column t_s, row 6", "duplicated time"]),
-    "NaN": (lambda f: _edit(f / "dvl.csv", _cell("speed_mps", 7, lambda v: "nan")),
-            ["dvl.csv", "column speed_mps, row 7", "not a finite number"]),
-    "not a number": (lambda f: _edit(f / "reference.csv", _cell("h_m", 3, lambda v: "abc")),
-                     ["reference.csv", "column h_m, row 3", "'abc' is not a number"]),
-    "short row": (lambda f: _edit(f / "beidou.csv", _rows(lambda r: r[:8] + [r[8][:-1]] + r[9:])),
-                  ["beidou.csv", "row 9", "values for"]),
-    "pseudo-range in km": (lambda f: _edit(f / "beidou.csv", _cell("rho_0_m", 2, lambda v: repr(float(v) / 1e3))),
-                           ["beidou.csv", "column rho_0_m, row 2", "cannot be a satellite pseudo-range in metres"]),
-    "latitude in degrees as radians": (lambda f: _edit(f / "reference.csv", _cell("lat_rad", 1, lambda v: "45.7796")),
-                                       ["reference.csv", "column lat_rad, row 1", "cannot be a latitude in radians"]),
-    "rates as increments": (lambda f: _edit(f / "imu.csv", _cell("dv_z_mps", 4, lambda v: repr(float(v) * 100))),
-                            ["imu.csv", "column dv_z_mps, row 4", "wrong units"]),
+    "time goes back": (
+        lambda f: _edit(f / "beidou.csv", _rows(lambda r: r[:3] + [r[4], r[3]] + r[5:])),
+        ["beidou.csv", "column t_s, row 5", "time goes back"],
+    ),
+    "duplicated time": (
+        lambda f: _edit(f / "dvl.csv", _rows(lambda r: r[:5] + [r[4]] + r[5:])),
+        ["dvl.csv", "column t_s, row 6", "duplicated time"],
+    ),
+    "NaN": (
+        lambda f: _edit(f / "dvl.csv", _cell("speed_mps", 7, lambda v: "nan")),
+        ["dvl.csv", "column speed_mps, row 7", "not a finite number"],
+    ),
+    "not a number": (
+        lambda f: _edit(f / "reference.csv", _cell("h_m", 3, lambda v: "abc")),
+        ["reference.csv", "column h_m, row 3", "'abc' is not a number"],
+    ),
+    "short row": (
+        lambda f: _edit(f / "beidou.csv", _rows(lambda r: r[:8] + [r[8][:-1]] + r[9:])),
+        ["beidou.csv", "row 9", "values for"],
+    ),
+    "pseudo-range in km": (
+        lambda f: _edit(f / "beidou.csv", _cell("rho_0_m", 2, lambda v: repr(float(v) / 1e3))),
+        ["beidou.csv", "column rho_0_m, row 2", "cannot be a satellite pseudo-range in metres"],
+    ),
+    "latitude in degrees as radians": (
+        lambda f: _edit(f / "reference.csv", _cell("lat_rad", 1, lambda v: "45.7796")),
+        ["reference.csv", "column lat_rad, row 1", "cannot be a latitude in radians"],
+    ),
+    "rates as increments": (
+        lambda f: _edit(f / "imu.csv", _cell("dv_z_mps", 4, lambda v: repr(float(v) * 100))),
+        ["imu.csv", "column dv_z_mps, row 4", "wrong units"],
+    ),
     "increments as rates": (_rates, ["imu.csv", "columns f_*_mps2", "mean specific force"]),
-    "IMU gap": (lambda f: _edit(f / "imu.csv", _rows(lambda r: r[:99] + r[102:])),
-                ["imu.csv", "column t_s, row 100", "a gap of 0.04 s", "longer than imu.max_interval_s, 0.025 s"]),
-    "IMU gap beyond a set bound": (lambda f: (edit_recording_yaml(lambda m: m["imu"].update(max_interval_s=0.015))(f),
-                                              _edit(f / "imu.csv", _rows(lambda r: r[:99] + r[100:]))),
-                                   ["imu.csv", "column t_s, row 100", "a gap of 0.02 s", "imu.max_interval_s, 0.015 s"]),
-    "IMU starting late": (lambda f: _edit(f / "imu.csv", _rows(lambda r: r[2:])),
-                          ["imu.csv", "column t_s, row 1", "0.03 s", "must start by t = 0 s"]),
-    "arrival before sample": (lambda f: _edit(f / "dvl.csv", _cell("arrival_s", 2, lambda v: "0.0")),
-                              ["dvl.csv", "column arrival_s, row 2", "before its sample time"]),
-    "DVL lever arm of two numbers": (edit_recording_yaml(lambda m: m["lever_arms_m"].update(dvl=[0.5, 1.2])),
-                                     ["recording.yaml", "lever_arms_m.dvl"]),
+    "IMU gap": (
+        lambda f: _edit(f / "imu.csv", _rows(lambda r: r[:99] + r[102:])),
+        ["imu.csv", "column t_s, row 100", "a gap of 0.04 s", "longer than imu.max_interval_s, 0.025 s"],
+    ),
+    "IMU gap beyond a set bound": (
+        lambda f: (
+            edit_recording_yaml(lambda m: m["imu"].update(max_interval_s=0.015))(f),
+            _edit(f / "imu.csv", _rows(lambda r: r[:99] + r[100:])),
+        ),
+        ["imu.csv", "column t_s, row 100", "a gap of 0.02 s", "imu.max_interval_s, 0.015 s"],
+    ),
+    "IMU starting late": (
+        lambda f: _edit(f / "imu.csv", _rows(lambda r: r[2:])),
+        ["imu.csv", "column t_s, row 1", "0.03 s", "must start by t = 0 s"],
+    ),
+    "arrival before sample": (
+        lambda f: _edit(f / "dvl.csv", _cell("arrival_s", 2, lambda v: "0.0")),
+        ["dvl.csv", "column arrival_s, row 2", "before its sample time"],
+    ),
+    "DVL lever arm of two numbers": (
+        edit_recording_yaml(lambda m: m["lever_arms_m"].update(dvl=[0.5, 1.2])),
+        ["recording.yaml", "lever_arms_m.dvl"],
+    ),
     "unknown key": (edit_recording_yaml(lambda m: m.update(colour="red")), ["recording.yaml", "colour", "unknown key"]),
     "missing stream file": (lambda f: (f / "dvl.csv").unlink(), ["dvl.csv", "file not found"]),
-    "unlisted stream": (edit_recording_yaml(lambda m: m["streams"].pop("dvl")), ["dvl.csv", "not in recording.yaml's streams"]),
-    "a sensor's column": (lambda f: _edit(f / "beidou.csv", _drop("rho_3_m")), ["beidou.csv", "column rho_3_m", "missing"]),
-    "short reference": (lambda f: _edit(f / "reference.csv", _rows(lambda r: r[:600])), ["reference.csv", "ends at t = 29.95 s"]),
-    "reference after t = 0": (lambda f: _edit(f / "reference.csv", _rows(lambda r: r[1:])),
-                              ["reference.csv", "column t_s, row 1", "must start at t = 0"]),
+    "unlisted stream": (
+        edit_recording_yaml(lambda m: m["streams"].pop("dvl")),
+        ["dvl.csv", "not in recording.yaml's streams"],
+    ),
+    "a sensor's column": (
+        lambda f: _edit(f / "beidou.csv", _drop("rho_3_m")),
+        ["beidou.csv", "column rho_3_m", "missing"],
+    ),
+    "short reference": (
+        lambda f: _edit(f / "reference.csv", _rows(lambda r: r[:600])),
+        ["reference.csv", "ends at t = 29.95 s"],
+    ),
+    "reference after t = 0": (
+        lambda f: _edit(f / "reference.csv", _rows(lambda r: r[1:])),
+        ["reference.csv", "column t_s, row 1", "must start at t = 0"],
+    ),
 }
 
 
@@ -140,9 +184,12 @@ def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
                 cols[f"{q}_{a}_{u}"] = [r[head.index(f"{q}_{b}_{u}")] for r in rows]
             cols[f"{q}_z_{u}"] = [repr(-float(v)) for v in cols[f"{q}_z_{u}"]]
         return head, [[cols[c][i] for c in head] for i in range(len(rows))]
+
     _edit(folder / "imu.csv", to_frd)
-    for change in (lambda m: m["imu"].update(axes="FRD"),
-                   lambda m: m["imu"].update(axes="RFU", mounting_rotation=recording_meta.AXES["FRD"].tolist())):
+    for change in (
+        lambda m: m["imu"].update(axes="FRD"),
+        lambda m: m["imu"].update(axes="RFU", mounting_rotation=recording_meta.AXES["FRD"].tolist()),
+    ):
         edit_recording_yaml(change)(folder)
         _, twin = replay.streams(exp)
         np.testing.assert_array_equal(twin.dtheta_rad, rfu.dtheta_rad)
@@ -151,19 +198,26 @@ def test_an_imu_in_frd_or_a_mounting_rotation_replays_as_its_rfu_twin(small):
 
 def test_the_recording_sets_the_sampling_and_its_stated_noise_where_the_config_does_not(small, tmp_path):
     folder, cfg = small
-    edit_recording_yaml(lambda m: (m["streams"]["beidou"]["noise"].update(pseudorange_noise_m=7.0),
-                     m["streams"]["dvl"].update(interval_s=0.2)))(folder)
+    edit_recording_yaml(
+        lambda m: (
+            m["streams"]["beidou"]["noise"].update(pseudorange_noise_m=7.0),
+            m["streams"]["dvl"].update(interval_s=0.2),
+        )
+    )(folder)
     _edit(folder / "dvl.csv", _rows(lambda r: r[::2]))
     exp = batch_file.load(cfg)[0].exp  # extends the paper's base, which sets the noise
     assert exp.beidou.pseudorange_noise_m == 5.0 and exp.dvl.interval_s == 0.2 and exp.trajectory is not None
     bare = tmp_path / "bare.yaml"  # no trajectory, no noise keys: the recording's
-    bare.write_text(yaml.safe_dump({"name": "bare", "recording": "rec", "duration_s": 60.0,
-                                    "metrics": {"eval_start_s": 0.0}}))
+    bare.write_text(
+        yaml.safe_dump({"name": "bare", "recording": "rec", "duration_s": 60.0, "metrics": {"eval_start_s": 0.0}})
+    )
     exp = batch_file.load(bare)[0].exp
     assert exp.beidou.pseudorange_noise_m == 7.0 and exp.dvl.interval_s == 0.2 and exp.trajectory is None
     assert CliRunner().invoke(cli.app, ["validate", str(bare)]).exit_code == 0
-    for args, words in ((["--set", "monte_carlo_draws=[imu_biases]"], "only initial_errors and outage_start can be drawn"),
-                        (["--set", f"recording={tmp_path / 'nope'}"], "nope: recording: not a folder")):
+    for args, words in (
+        (["--set", "monte_carlo_draws=[imu_biases]"], "only initial_errors and outage_start can be drawn"),
+        (["--set", f"recording={tmp_path / 'nope'}"], "nope: recording: not a folder"),
+    ):
         res = CliRunner().invoke(cli.app, ["validate", str(bare), *args])
         assert res.exit_code == 2 and words in res.output and len(res.output.strip().splitlines()) == 1, res.output
 
@@ -182,8 +236,10 @@ def test_a_simulated_run_keeps_its_config_dump_and_identity(small):
 ROUND_TRIP = [c for c in GOLDEN_CASES if c not in ("bd", "dvl", "bdfix")]  # every kind, rule and latency mode; the fix
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, marks=[] if c in ("ckf", "latency-compensate") else [pytest.mark.slow])
-                                  for c in ROUND_TRIP])
+@pytest.mark.parametrize(
+    "case",
+    [pytest.param(c, marks=[] if c in ("ckf", "latency-compensate") else [pytest.mark.slow]) for c in ROUND_TRIP],
+)
 def test_a_simulated_run_replayed_from_its_recording_scores_as_the_run(recorded, case):
     """The direct run and its replay (one compiled loop for both), both Monte Carlo runs of the
     golden cases (but the single-sensor rows bdfix-dvl covers): every scored metric within 1e-6 m
@@ -192,7 +248,9 @@ def test_a_simulated_run_replayed_from_its_recording_scores_as_the_run(recorded,
     motion = Motion(exp.trajectory)
     for k in GOLDEN_RUNS:
         direct = scored(exp, k, motion, simulation.streams(exp, motion, k))
-        rexp = batch_file.load(PAPER_BASE, REPLAY + GOLDEN_CASES[case] + [f"recording={recorded(GOLDEN_CASES[case], k)}"])[0].exp
+        rexp = batch_file.load(
+            PAPER_BASE, REPLAY + GOLDEN_CASES[case] + [f"recording={recorded(GOLDEN_CASES[case], k)}"]
+        )[0].exp
         replayed = scored(rexp, k, *execute.run_inputs(rexp, k))
         assert set(replayed) == set(direct) and len(direct) >= 8
         d = golden.distance({case: replayed}, {case: direct})
@@ -205,9 +263,13 @@ def test_a_recording_in_degrees_without_true_errors_replays_within_rounding(reco
     no 17-state NEES; the degrees move the scores by rounding only."""
     folder = shutil.copytree(recorded([]), tmp_path / "rec")
     for name in ("reference", "dvl"):
-        _edit(folder / f"{name}.csv", lambda head, rows: (
-            [c for c in head if not (c.endswith("_rad") or c.startswith("true_"))],
-            [[v for c, v in zip(head, r) if not (c.endswith("_rad") or c.startswith("true_"))] for r in rows]))
+        _edit(
+            folder / f"{name}.csv",
+            lambda head, rows: (
+                [c for c in head if not (c.endswith("_rad") or c.startswith("true_"))],
+                [[v for c, v in zip(head, r) if not (c.endswith("_rad") or c.startswith("true_"))] for r in rows],
+            ),
+        )
     exp = config.load(PAPER_BASE, GOLDEN_SHORT)
     motion = Motion(exp.trajectory)
     direct = scored(exp, 0, motion, simulation.streams(exp, motion, 0))

@@ -12,8 +12,14 @@ from navbench.recordings import recording
 from navbench.scoring import series
 from navbench.sensors import simulation
 
-START = ["duration_s=120", "metrics.eval_start_s=0", "sensors=[dvl]", "initial_errors.lat_deg=0.0",
-         "initial_errors.lon_deg=0.0", "initial_errors.phi_z_deg=5.0"]
+START = [
+    "duration_s=120",
+    "metrics.eval_start_s=0",
+    "sensors=[dvl]",
+    "initial_errors.lat_deg=0.0",
+    "initial_errors.lon_deg=0.0",
+    "initial_errors.phi_z_deg=5.0",
+]
 
 
 @pytest.fixture(scope="module")

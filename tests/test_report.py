@@ -301,7 +301,9 @@ def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_ba
     norm = ensemble.split("Normalised squared errors")[1]
     north = next(ln for ln in norm.splitlines() if ln.startswith("| north_position |"))
     clock = next(ln for ln in norm.splitlines() if ln.startswith("| clock_bias_m |"))
-    assert all(abs(float(v.split()[0]) - 1.0) < 0.1 for v in north.strip("|").split("|")[1:]), north  # sigma 2 m, error 2 m
+    assert all(abs(float(v.split()[0]) - 1.0) < 0.1 for v in north.strip("|").split("|")[1:]), (
+        north
+    )  # sigma 2 m, error 2 m
     assert all(abs(float(v) - 1.0) < 0.1 for v in clock.strip("|").split("|")[1:]), clock
     expected = {"east_velocity": 1.0, "north_velocity": 0.25, "heading": 1.0}  # wrapped, degrees against radians
     for state, value in expected.items():

@@ -31,9 +31,16 @@ from navbench.cli import main as cli
 from navbench.pipeline import batch_file, execute, results_table, runs
 from navbench.report import results
 
-SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "sensors": ["bd", "dvl"], "filter": {"kind": "ckf"},
-         "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0}, "log": {"mcap": False, "rerun": False},
-         "monte_carlo": 2, "sweep": {"grid": {"initial_errors.phi_z_deg": [5.0, 30.0]}}}
+SHORT = {
+    "extends": str(PAPER_BASE),
+    "duration_s": 120.0,
+    "sensors": ["bd", "dvl"],
+    "filter": {"kind": "ckf"},
+    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+    "log": {"mcap": False, "rerun": False},
+    "monte_carlo": 2,
+    "sweep": {"grid": {"initial_errors.phi_z_deg": [5.0, 30.0]}},
+}
 KEY = "initial_errors.phi_z_deg"
 FAILING = (30.0, 1)  # (point value, run index) of the run made to raise in the first batch
 
@@ -57,9 +64,20 @@ def csv_rows(rundir: Path) -> list[dict]:
 
 def expected_cells(m: dict) -> dict:
     """What a run's row must hold, written out from its metrics.json independently of the writer."""
-    cells = {"run_id": m["run_id"], "experiment": m["experiment"], "variant": None, "row": m["row"], "run_index": m["run_index"],
-             "seed": m["seed"], "status": "done", "wall_s": m["wall_s"], "diverged": m["diverged"],
-             "config_key": m["config_key"], "reused_from": m.get("reused_from"), **m["point"]}
+    cells = {
+        "run_id": m["run_id"],
+        "experiment": m["experiment"],
+        "variant": None,
+        "row": m["row"],
+        "run_index": m["run_index"],
+        "seed": m["seed"],
+        "status": "done",
+        "wall_s": m["wall_s"],
+        "diverged": m["diverged"],
+        "config_key": m["config_key"],
+        "reused_from": m.get("reused_from"),
+        **m["point"],
+    }
     for k, v in m["metrics"].items():
         if isinstance(v, list):
             cells[f"{k}_lo"], cells[f"{k}_hi"] = v
@@ -145,8 +163,9 @@ def test_results_table_follows_the_runs_resume_failures_and_reuse(tmp_path, monk
     assert [r["run_id"] for r in tabled] == [t.folder.name for t in tasks]
     for r in tabled:  # what the tables and figures read, as in metrics.json
         m = json.loads((rundir / r["run_id"] / "metrics.json").read_text())
-        assert {k: m[k] for k in ("experiment", "row", "run_index", "seed", "point", "cases", "diverged")} == \
-            {k: r[k] for k in ("experiment", "row", "run_index", "seed", "point", "cases", "diverged")}
+        assert {k: m[k] for k in ("experiment", "row", "run_index", "seed", "point", "cases", "diverged")} == {
+            k: r[k] for k in ("experiment", "row", "run_index", "seed", "point", "cases", "diverged")
+        }
         assert r["metrics"] == {k: v for k, v in m["metrics"].items() if v is not None}
     assert results.load_results(rundir) == tabled
     for damage in ("missing", "garbage", "stale"):
@@ -159,8 +178,9 @@ def test_results_table_follows_the_runs_resume_failures_and_reuse(tmp_path, monk
             os.utime(marker, ns=(marker.stat().st_atime_ns, marker.stat().st_mtime_ns + 1))
         assert results.from_table(rundir, results.read_manifest(rundir)) is None, damage
         folders = results.load_results(rundir)  # from the folders: the same runs and numbers
-        assert [(r["run_id"], r["point"], r["metrics"]) for r in folders] == [(r["run_id"], r["point"], r["metrics"])
-                                                                            for r in tabled]
+        assert [(r["run_id"], r["point"], r["metrics"]) for r in folders] == [
+            (r["run_id"], r["point"], r["metrics"]) for r in tabled
+        ]
         res = run(cfg, out)
         assert res.exit_code == 0 and "0 done, 4 already complete" in res.stderr, res.stderr
         assert_table_equals_folders(rundir)
@@ -190,16 +210,33 @@ def test_table_command_reads_the_table_and_equals_the_folders(tmp_path, monkeypa
     assert f"{KEY}" in from_table.output.splitlines()[0]
 
 
-@pytest.mark.parametrize("values", [[1, 2.5], ["auto", 0.1], [True, 2.0], [[1, 2], None], [3, 2**63]],
-                         ids=["int-float", "str-float", "bool-float", "list-none", "int-beyond-int64"])
+@pytest.mark.parametrize(
+    "values",
+    [[1, 2.5], ["auto", 0.1], [True, 2.0], [[1, 2], None], [3, 2**63]],
+    ids=["int-float", "str-float", "bool-float", "list-none", "int-beyond-int64"],
+)
 def test_swept_values_of_mixed_types_match_their_points(values):
     """A column of mixed types is kept (numbers as float, else text) and each row finds its point."""
     points = [{"a.b_s": v} for v in values]
-    rows = [{"run_id": f"r{i}", "experiment": "e", "row": None, **p, "run_index": 0, "seed": 1, "status": "done",
-             "error": None, "max_position_error_m": 1.0} for i, p in enumerate(points)]
+    rows = [
+        {
+            "run_id": f"r{i}",
+            "experiment": "e",
+            "row": None,
+            **p,
+            "run_index": 0,
+            "seed": 1,
+            "status": "done",
+            "error": None,
+            "max_position_error_m": 1.0,
+        }
+        for i, p in enumerate(points)
+    ]
     import pyarrow as pa
 
-    table = pa.table({c: results_table._arrow_column(c, [r.get(c) for r in rows]) for c in results_table.columns(rows, ["a.b_s"])})
+    table = pa.table(
+        {c: results_table._arrow_column(c, [r.get(c) for r in rows]) for c in results_table.columns(rows, ["a.b_s"])}
+    )
     for row, point in zip(table.to_pylist(), points):
         found = results_table.as_result(row, results_table.point_lookup(points))
         if values[-1] == 2**63:  # text, exact: no point matches it as a number, so the folders are read
@@ -234,8 +271,9 @@ def test_the_table_has_every_resolved_key_the_variant_and_no_bookkeeping_and_rea
     the experiment's variant, the store's stamps in the parquet file's metadata instead of among
     the results; pandas (a dependency) reads it, and the README's analysis works as written."""
     cfg, out = config(tmp_path, "full"), tmp_path / "runs"
-    res = CliRunner().invoke(cli.app, ["run", str(cfg), "--executor", "serial", "--out", str(out),
-                                       "--set", "beidou.pseudorange_noise_m=6"])
+    res = CliRunner().invoke(
+        cli.app, ["run", str(cfg), "--executor", "serial", "--out", str(out), "--set", "beidou.pseudorange_noise_m=6"]
+    )
     assert res.exit_code == 0, res.stderr
     [rundir] = out.iterdir()
     df = pd.read_parquet(rundir / results_table.TABLE)
@@ -255,7 +293,9 @@ def test_the_table_has_every_resolved_key_the_variant_and_no_bookkeeping_and_rea
 
     readme = (ROOT / "README.md").read_text()
     code = readme.split("```python\n", 1)[1].split("```", 1)[0]
-    assert len(code.strip().splitlines()) == 4 and "runs/paper/table2/results.parquet" in code  # import, read, group, plot
+    assert (
+        len(code.strip().splitlines()) == 4 and "runs/paper/table2/results.parquet" in code
+    )  # import, read, group, plot
     code = code.replace("runs/paper/table2/results.parquet", str(rundir / results_table.TABLE))
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
     assert proc.returncode == 0 and proc.stdout.split()[:3] == ["mean", "std", "max"], proc.stderr
@@ -275,9 +315,14 @@ def test_every_run_records_its_provenance_apart_from_its_identity(tmp_path, monk
     rundir = out / "prov"
     commit, dirty = None, None  # the suite run from an unpacked archive: no checkout
     if (ROOT / ".git").exists():
+
         def git(*a):
             return subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True, text=True, check=True).stdout
-        commit, dirty = git("rev-parse", "HEAD").strip(), bool(git("status", "--porcelain", "--untracked-files=no").strip())
+
+        commit, dirty = (
+            git("rev-parse", "HEAD").strip(),
+            bool(git("status", "--porcelain", "--untracked-files=no").strip()),
+        )
     df = pd.read_parquet(rundir / results_table.TABLE)
     for run_id in df["run_id"]:
         p = json.loads((rundir / run_id / "metrics.json").read_text())["provenance"]

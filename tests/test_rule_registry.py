@@ -28,7 +28,9 @@ def rules(monkeypatch):
         def counted(*args):
             calls.append(name)
             return fuse(*args)
+
         rule_steps.register_rule(name, counted, keeps_local_filters)
+
     return register, calls
 
 

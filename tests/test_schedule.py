@@ -21,16 +21,28 @@ def test_the_tick_is_the_exact_gcd_of_the_intervals_and_phases():
     assert schedule.fusion_tick(0.1, Fraction(1, 100), {"beidou": (1.0, 0.0), "dvl": (0.3, 0.0)}) == Fraction(1, 10)
 
 
-@pytest.mark.parametrize("call, key, detail", [
-    (lambda: schedule.exact(0.5000001, "dvl.interval_s"), "dvl.interval_s", "not a ratio of integers"),
-    (lambda: schedule.exact(2**0.5, "beidou.phase_s"), "beidou.phase_s", "not a ratio of integers"),
-    (lambda: schedule.gcd({"a.interval_s": 1.0, "b.interval_s": 1.00001}), "a.interval_s=1, b.interval_s=1.00001",
-     "no common divisor"),
-    (lambda: schedule.fusion_tick(0.01, Fraction(1, 100), {"dvl": (0.1, 0.0)}, tick_s=0.015), "fusion.tick_s",
-     "not a multiple of the IMU interval"),
-    (lambda: schedule.fusion_tick(0.015, Fraction(1, 100), {"dvl": (0.03, 0.0)}), "fusion.sins_interval_s=0.015",
-     "not a multiple of the IMU interval"),
-])
+@pytest.mark.parametrize(
+    "call, key, detail",
+    [
+        (lambda: schedule.exact(0.5000001, "dvl.interval_s"), "dvl.interval_s", "not a ratio of integers"),
+        (lambda: schedule.exact(2**0.5, "beidou.phase_s"), "beidou.phase_s", "not a ratio of integers"),
+        (
+            lambda: schedule.gcd({"a.interval_s": 1.0, "b.interval_s": 1.00001}),
+            "a.interval_s=1, b.interval_s=1.00001",
+            "no common divisor",
+        ),
+        (
+            lambda: schedule.fusion_tick(0.01, Fraction(1, 100), {"dvl": (0.1, 0.0)}, tick_s=0.015),
+            "fusion.tick_s",
+            "not a multiple of the IMU interval",
+        ),
+        (
+            lambda: schedule.fusion_tick(0.015, Fraction(1, 100), {"dvl": (0.03, 0.0)}),
+            "fusion.sins_interval_s=0.015",
+            "not a multiple of the IMU interval",
+        ),
+    ],
+)
 def test_intervals_without_a_usable_tick_are_refused_naming_the_keys(call, key, detail):
     with pytest.raises(schedule.ScheduleError) as err:
         call()
@@ -56,18 +68,25 @@ def test_case_counts_are_the_papers_cases_and_the_sets_of_other_sensors():
     more = schedule.case_counts({"bd": bd, "bdfix": fix}, 6)
     assert {k: more[k] for k in schedule.CASES} == {"a_bd_only": 3, "b_dvl_only": 0, "c_both": 0, "d_none": 3}
     assert {k: v for k, v in more.items() if k.startswith("sampled_")} == {
-        "sampled_none": 1, "sampled_bd": 3, "sampled_bdfix": 2, "sampled_bd+bdfix": 0}
+        "sampled_none": 1,
+        "sampled_bd": 3,
+        "sampled_bdfix": 2,
+        "sampled_bd+bdfix": 0,
+    }
     assert sum(v for k, v in more.items() if k.startswith("sampled_")) == 6
 
 
-@pytest.mark.parametrize("rule, sensors, expect", [
-    (None, ("bd", "dvl"), ("paper_exact", ())),
-    ("paper", ("bd", "dvl"), ("paper", ())),
-    ("federated", ("bd", "dvl", "bdfix"), ("federated", ((0,), (1,), (2,)))),
-    ("centralized", ("bd", "dvl"), ("single", ((0, 1),))),
-    ("federated", ("dvl",), ("single", ((0,),))),  # one sensor: one filter, whatever the rule
-    (None, ("bd",), ("single", ((0,),))),
-])
+@pytest.mark.parametrize(
+    "rule, sensors, expect",
+    [
+        (None, ("bd", "dvl"), ("paper_exact", ())),
+        ("paper", ("bd", "dvl"), ("paper", ())),
+        ("federated", ("bd", "dvl", "bdfix"), ("federated", ((0,), (1,), (2,)))),
+        ("centralized", ("bd", "dvl"), ("single", ((0, 1),))),
+        ("federated", ("dvl",), ("single", ((0,),))),  # one sensor: one filter, whatever the rule
+        (None, ("bd",), ("single", ((0,),))),
+    ],
+)
 def test_each_rule_makes_its_local_filters_of_the_rows_sensors(rule, sensors, expect):
     assert fusion_rules.resolve(rule, sensors) == expect
 

@@ -14,8 +14,12 @@ from navbench.physics.gnss import receiver_ecef
 from navbench.physics.trajectory import Motion
 from navbench.sensors import bdfix, beidou
 
-SHORT = ["duration_s=300", "metrics.eval_start_s=200",
-         "trajectory.segments=[{start_s: 0, end_s: 100}, {start_s: 100, end_s: 300, accel_east_mps2: 0.025, accel_north_mps2: 0.035}]"]
+SHORT = [
+    "duration_s=300",
+    "metrics.eval_start_s=200",
+    "trajectory.segments=[{start_s: 0, end_s: 100}, "
+    "{start_s: 100, end_s: 300, accel_east_mps2: 0.025, accel_north_mps2: 0.035}]",
+]
 
 
 def load(*over):
@@ -53,7 +57,9 @@ def test_errors_beyond_white_noise_add_to_the_pseudoranges_and_change_no_other_s
     on = beidou.simulate(on_cfg, motion, exp.duration_s, exp.seed, 3)
     lat, lon, v_n, *_ = motion.state_at(off.t_s)
     r, _ = receiver_ecef(lat, lon, np.full_like(lat, motion.height_m), v_n)
-    np.testing.assert_allclose(on.rho_m - off.rho_m, beidou.correlated_errors(on_cfg, exp.seed, 3, off.t_s, r), atol=1e-6)
+    np.testing.assert_allclose(
+        on.rho_m - off.rho_m, beidou.correlated_errors(on_cfg, exp.seed, 3, off.t_s, r), atol=1e-6
+    )
     np.testing.assert_array_equal(on.rhodot_mps, off.rhodot_mps)  # the rate noise and the clock keep their streams
     np.testing.assert_array_equal(on.clock_bias_m, off.clock_bias_m)
     assert np.std(on.rho_m - off.rho_m) > 1.0

@@ -36,15 +36,25 @@ def _velocity_rms(exp, result, motion):
 
 @pytest.fixture(scope="module")
 def short():
-    exp = config.load(PAPER_BASE, ["duration_s=300", "metrics.eval_start_s=0", "sensors=[bd]",
-                                   "initial_errors.vE_mps=0.8", "initial_errors.vN_mps=0.8"])
+    exp = config.load(
+        PAPER_BASE,
+        [
+            "duration_s=300",
+            "metrics.eval_start_s=0",
+            "sensors=[bd]",
+            "initial_errors.vE_mps=0.8",
+            "initial_errors.vN_mps=0.8",
+        ],
+    )
     return exp, Motion(exp.trajectory)
 
 
 @pytest.mark.parametrize("rule", ["paper_exact", "centralized"])
 def test_a_third_sensor_is_fused_through_the_interface(short, rule):
     exp, motion = short
-    exp = exp.model_copy(update={"fusion": exp.fusion.model_copy(update={"rule": None if rule == "paper_exact" else rule})})
+    exp = exp.model_copy(
+        update={"fusion": exp.fusion.model_copy(update={"rule": None if rule == "paper_exact" else rule})}
+    )
     alone = run_experiment(exp, 0, motion)
     with_log = run_experiment(exp, 0, motion, aiding=registry.aiding(exp) + (VelocityLog(),))
     assert not alone.failure and not with_log.failure
@@ -136,13 +146,26 @@ def _invoke(*args):
 
 def test_a_registered_sensor_and_the_fix_reach_every_output(speed_log, tmp_path):
     cfg = tmp_path / "toy.yaml"
-    cfg.write_text(yaml.safe_dump({
-        "extends": str(PAPER_BASE), "name": "toy", "duration_s": 60.0, "rows": [{"name": "SINS/BD/BDfix/speed",
-        "sensors": ["bd", "bdfix", "speed"]}], "fusion": {"rule": "centralized"}, "metrics": {"eval_start_s": 0.0},
-        "log": {"rerun": False}, "speed_log": {"interval_s": 1.0, "phase_s": 0.25}}))
+    cfg.write_text(
+        yaml.safe_dump(
+            {
+                "extends": str(PAPER_BASE),
+                "name": "toy",
+                "duration_s": 60.0,
+                "rows": [{"name": "SINS/BD/BDfix/speed", "sensors": ["bd", "bdfix", "speed"]}],
+                "fusion": {"rule": "centralized"},
+                "metrics": {"eval_start_s": 0.0},
+                "log": {"rerun": False},
+                "speed_log": {"interval_s": 1.0, "phase_s": 0.25},
+            }
+        )
+    )
     sim = tmp_path / "sim"
     _invoke("simulate", cfg, "--out", sim)
-    for name, head in (("speed_log", ["t_s", "arrival_s", "speed_mps"]), ("bdfix", ["t_s", "arrival_s", "lat_deg", "lon_deg", "lat_rad", "lon_rad"])):
+    for name, head in (
+        ("speed_log", ["t_s", "arrival_s", "speed_mps"]),
+        ("bdfix", ["t_s", "arrival_s", "lat_deg", "lon_deg", "lat_rad", "lon_rad"]),
+    ):
         rows = list(csv.reader((sim / f"{name}.csv").open()))
         assert rows[0] == head and len(rows) > 50
 
@@ -151,10 +174,20 @@ def test_a_registered_sensor_and_the_fix_reach_every_output(speed_log, tmp_path)
     m = json.loads((folder / "metrics.json").read_text())
     # of the 1200 ticks (fusion.sins_interval_s 0.05 s), at k + 0.25 s: the speed log; k + 0.5: Beidou;
     # k + 1: Beidou and the fix; the others none
-    assert m["cases"] == {"a_bd_only": 120, "b_dvl_only": 0, "c_both": 0, "d_none": 1080,
-                          "sampled_none": 1020, "sampled_bd": 60, "sampled_bdfix": 0, "sampled_bd+bdfix": 60,
-                          "sampled_speed": 60, "sampled_bd+speed": 0, "sampled_bdfix+speed": 0,
-                          "sampled_bd+bdfix+speed": 0}
+    assert m["cases"] == {
+        "a_bd_only": 120,
+        "b_dvl_only": 0,
+        "c_both": 0,
+        "d_none": 1080,
+        "sampled_none": 1020,
+        "sampled_bd": 60,
+        "sampled_bdfix": 0,
+        "sampled_bd+bdfix": 60,
+        "sampled_speed": 60,
+        "sampled_bd+speed": 0,
+        "sampled_bdfix+speed": 0,
+        "sampled_bd+bdfix+speed": 0,
+    }
     assert m["metrics"]["nis_updates_speed"] == 60 and m["metrics"]["nis_updates_bdfix"] == 60
     with (folder / "log.mcap").open("rb") as fh:
         summary = make_reader(fh).get_summary()
@@ -168,5 +201,7 @@ def test_a_registered_sensor_and_the_fix_reach_every_output(speed_log, tmp_path)
 
 
 def test_an_unregistered_sensor_is_refused_in_one_line():
-    with pytest.raises(config.ConfigError, match=r"sensors\.1: Input should be one of 'bd', 'dvl', 'bdfix' \(got 'speed'\)"):
+    with pytest.raises(
+        config.ConfigError, match=r"sensors\.1: Input should be one of 'bd', 'dvl', 'bdfix' \(got 'speed'\)"
+    ):
         config.load(PAPER_BASE, ["sensors=[bd, speed]"])

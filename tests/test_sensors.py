@@ -1,7 +1,6 @@
 """Sensor models: error processes against theory, noise-free streams against independent
 geometry, seeded streams, and the one-line errors of bad sensor configs."""
 
-
 import numpy as np
 import pytest
 from scipy import stats
@@ -15,8 +14,9 @@ from navbench.sensors.imu import corrupt_increments
 
 SHORT = {
     "duration_s": 1000.0,  # past the 900 s evaluation start of other sections
-    "trajectory.segments": "[{start_s: 0, end_s: 300}, {start_s: 300, end_s: 620, accel_east_mps2: 0.025, accel_north_mps2: 0.035},"
-                           " {start_s: 620, end_s: 1000}]",
+    "trajectory.segments": "[{start_s: 0, end_s: 300}, "
+    "{start_s: 300, end_s: 620, accel_east_mps2: 0.025, accel_north_mps2: 0.035},"
+    " {start_s: 620, end_s: 1000}]",
 }
 MU = 3.986004418e14
 W = earth.OMEGA_IE_RADPS
@@ -40,6 +40,7 @@ def short():
 
 
 # ---------------------------------------------------------------- Gauss-Markov and random walks
+
 
 def test_gauss_markov_stationary_std_and_autocorrelation():
     # M independent runs (channels) of a GM process, started from the stationary law, 100
@@ -84,7 +85,7 @@ def test_clock_mean_path_is_exact_and_drift_is_stationary():
     bias, drift = noise.clock(np.random.default_rng(3), t, 0.0, 0.0, 0.01, 1800.0)
     phi = np.exp(-0.5 / 1800.0)
     tol = 5.0 * np.sqrt(2.0 / len(t) * (1 + phi**2) / (1 - phi**2))
-    assert abs(drift[len(t) // 100:].var() / 0.01**2 - 1.0) < tol
+    assert abs(drift[len(t) // 100 :].var() / 0.01**2 - 1.0) < tol
     # the bias integrates the drift: an increment minus the trapezoid of the drift is the
     # integral of a Brownian bridge, variance S dt^3 / 12 (S = 2 sigma^2 / tau the white-noise
     # intensity; O(dt/tau) = 3e-4 relative corrections), independent from step to step
@@ -94,8 +95,9 @@ def test_clock_mean_path_is_exact_and_drift_is_stationary():
 
 def _imu_cfg(**kw):
     zero = [0.0, 0.0, 0.0]
-    base = dict(rate_hz=100.0, gyro_bias_deg_per_h=zero, arw_deg_per_sqrt_h=zero, accel_bias_g0=zero,
-                vrw_g0_per_sqrt_hz=zero)
+    base = dict(
+        rate_hz=100.0, gyro_bias_deg_per_h=zero, arw_deg_per_sqrt_h=zero, accel_bias_g0=zero, vrw_g0_per_sqrt_hz=zero
+    )
     base.update(kw)
     return config.Imu(**base)
 
@@ -110,15 +112,21 @@ def _chi2_ok(s2, sigma2, dof, alpha=1e-6):
 def test_random_walks_give_arw_and_vrw_sqrt_dt():
     n, g0 = 1_000_000, 9.7805
     t = np.arange(1, n + 1) / 100.0
-    cfg = _imu_cfg(arw_deg_per_sqrt_h=[0.005, 0.01, 0.02], vrw_g0_per_sqrt_hz=[1e-5, 2e-5, 4e-5],
-                   gyro_bias_deg_per_h=[0.01, -0.02, 0.03], accel_bias_g0=[1e-4, 0.0, -1e-4])
+    cfg = _imu_cfg(
+        arw_deg_per_sqrt_h=[0.005, 0.01, 0.02],
+        vrw_g0_per_sqrt_hz=[1e-5, 2e-5, 4e-5],
+        gyro_bias_deg_per_h=[0.01, -0.02, 0.03],
+        accel_bias_g0=[1e-4, 0.0, -1e-4],
+    )
     zeros = np.zeros((n, 3))
     dth, dv = corrupt_increments(cfg.si(g0), t, zeros, zeros, seed=5)
     dt = 0.01
     arw = np.array([0.005, 0.01, 0.02]) * np.pi / 180 / 60 * np.sqrt(dt)
     vrw = np.array([1e-5, 2e-5, 4e-5]) * g0 * np.sqrt(dt)
-    for x, std, mean in ((dth, arw, np.array([0.01, -0.02, 0.03]) * np.pi / 180 / 3600 * dt),
-                         (dv, vrw, np.array([1e-4, 0.0, -1e-4]) * g0 * dt)):
+    for x, std, mean in (
+        (dth, arw, np.array([0.01, -0.02, 0.03]) * np.pi / 180 / 3600 * dt),
+        (dv, vrw, np.array([1e-4, 0.0, -1e-4]) * g0 * dt),
+    ):
         for j in range(3):
             assert _chi2_ok(x[:, j].var(ddof=1), std[j] ** 2, n - 1), (j, x[:, j].std(), std[j])
             assert abs(x[:, j].mean() - mean[j]) < 5.0 * std[j] / np.sqrt(n)  # 5 standard errors
@@ -140,13 +148,23 @@ def test_imu_scale_factor_and_bias_are_deterministic():
 
 # ---------------------------------------------------------------- noise-free streams
 
+
 def _noise_free(exp):
-    return load(**SHORT, **{
-        "beidou.pseudorange_noise_m": 0, "beidou.pseudorange_rate_noise_mps": 0, "beidou.clock.bias_m": 0,
-        "beidou.clock.drift_mps": 0, "beidou.clock.drift_sigma_mps": 0,
-        "dvl.velocity_drift_sigma_mps": 0, "dvl.drift_angle_sigma_arcmin": 0, "dvl.scale_factor_ppm": 0,
-        "dvl.speed_noise_mps": 0, "dvl.across_track_noise_mps": 0,
-    })
+    return load(
+        **SHORT,
+        **{
+            "beidou.pseudorange_noise_m": 0,
+            "beidou.pseudorange_rate_noise_mps": 0,
+            "beidou.clock.bias_m": 0,
+            "beidou.clock.drift_mps": 0,
+            "beidou.clock.drift_sigma_mps": 0,
+            "dvl.velocity_drift_sigma_mps": 0,
+            "dvl.drift_angle_sigma_arcmin": 0,
+            "dvl.scale_factor_ppm": 0,
+            "dvl.speed_noise_mps": 0,
+            "dvl.across_track_noise_mps": 0,
+        },
+    )
 
 
 def _rz(a):
@@ -163,7 +181,12 @@ def _sat_inertial(sat, t):
         r, inc, raan, u0 = (MU / W**2) ** (1 / 3), 0.0, np.deg2rad(sat.geo_lon_deg), 0.0
         u = u0 + W * t
     else:
-        r, inc, raan, u0 = sat.radius_m, np.deg2rad(sat.inclination_deg), np.deg2rad(sat.raan_deg), np.deg2rad(sat.arg_lat_deg)
+        r, inc, raan, u0 = (
+            sat.radius_m,
+            np.deg2rad(sat.inclination_deg),
+            np.deg2rad(sat.raan_deg),
+            np.deg2rad(sat.arg_lat_deg),
+        )
         u = u0 + np.sqrt(MU / r**3) * t
     ci, si = np.cos(inc), np.sin(inc)
     rx = np.array([[1, 0, 0], [0, ci, -si], [0, si, ci]])
@@ -259,7 +282,9 @@ def test_noise_free_dvl_equals_truth(short):
     np.testing.assert_allclose(rec.drift_angle_rad, delta, rtol=0, atol=1e-12)
     assert np.all(rec.drift_angle_rad[rec.t_s <= 300.0] == 0.0) and np.ptp(rec.drift_angle_rad) > 0.1
     table = rec.data()
-    np.testing.assert_allclose(table[:, 4:6], np.column_stack([speed * np.cos(delta), speed * np.sin(delta)]), atol=1e-12)
+    np.testing.assert_allclose(
+        table[:, 4:6], np.column_stack([speed * np.cos(delta), speed * np.sin(delta)]), atol=1e-12
+    )
 
 
 def test_dvl_errors_follow_the_model(short):
@@ -279,10 +304,18 @@ def test_dvl_errors_follow_the_model(short):
 
 # ---------------------------------------------------------------- sampling, latency, outages
 
+
 def test_sampling_phase_latency_and_outages(short):
     exp, motion = short
-    exp = load(**SHORT, **{"beidou.phase_s": 0.2, "beidou.latency_s": 0.35, "beidou.outages_s": "[[100, 150], [990, 1000]]",
-                           "dvl.outages_s": "[[10, 20]]"})
+    exp = load(
+        **SHORT,
+        **{
+            "beidou.phase_s": 0.2,
+            "beidou.latency_s": 0.35,
+            "beidou.outages_s": "[[100, 150], [990, 1000]]",
+            "dvl.outages_s": "[[10, 20]]",
+        },
+    )
     rec = beidou.simulate(exp.beidou, motion, exp.duration_s, exp.seed)
     assert rec.t_s[0] == 0.2 and np.allclose(np.diff(rec.t_s[:10]), 0.5)
     assert not np.any((rec.t_s >= 100) & (rec.t_s <= 150)) and rec.t_s[-1] < 990
@@ -296,12 +329,20 @@ def test_sampling_phase_latency_and_outages(short):
 
 # ---------------------------------------------------------------- seeds
 
+
 def _same(a, b):
     return all(np.array_equal(x, y) for x, y in zip(_arrays(a), _arrays(b)))
 
 
 def _arrays(s):
-    return [s.dtheta_rad, s.dv_mps, s.aiding["bd"].rho_m, s.aiding["bd"].rhodot_mps, s.aiding["dvl"].speed_mps, s.aiding["dvl"].drift_angle_rad]
+    return [
+        s.dtheta_rad,
+        s.dv_mps,
+        s.aiding["bd"].rho_m,
+        s.aiding["bd"].rhodot_mps,
+        s.aiding["dvl"].speed_mps,
+        s.aiding["dvl"].drift_angle_rad,
+    ]
 
 
 def test_seeds_and_monte_carlo_runs(short):
@@ -315,7 +356,9 @@ def test_seeds_and_monte_carlo_runs(short):
     other = simulation.monte_carlo_streams(load(**SHORT, seed=exp.seed + 1), [3], motion)[0]
     assert all(not np.array_equal(x, y) for x, y in zip(_arrays(one), _arrays(other)))
     # sensors draw from different streams: the DVL white noise is not the IMU's
-    assert not np.array_equal(noise.rng(1, 0, noise.IMU).standard_normal(5), noise.rng(1, 0, noise.DVL).standard_normal(5))
+    assert not np.array_equal(
+        noise.rng(1, 0, noise.IMU).standard_normal(5), noise.rng(1, 0, noise.DVL).standard_normal(5)
+    )
     # the documented equivalence with SeedSequence.spawn
     child = np.random.SeedSequence(7).spawn(3)[2].spawn(2)[1].spawn(1)[0]
     assert np.array_equal(np.random.default_rng(child).random(4), noise.rng(7, 2, 1, 0).random(4))
@@ -355,11 +398,18 @@ def test_mask_violation_names_the_satellite_and_time(paper):
     with pytest.raises(config.ConfigError) as err:
         visibility.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
     msg = str(err.value)
-    assert "\n" not in msg and msg.startswith("base.yaml: beidou.satellites.4: ") and "'C99'" in msg and "t = 0 s" in msg
+    assert (
+        "\n" not in msg and msg.startswith("base.yaml: beidou.satellites.4: ") and "'C99'" in msg and "t = 0 s" in msg
+    )
     # an IGSO setting during the run (elevation 51 deg at t = 0, 8.4 deg at the end)
     raw = exp.model_dump()
-    raw["beidou"]["satellites"][3] = {"name": "IGSO-X", "radius_m": 42164172.0, "inclination_deg": 55.0,
-                                      "raan_deg": -47.0, "arg_lat_deg": 165.0}
+    raw["beidou"]["satellites"][3] = {
+        "name": "IGSO-X",
+        "radius_m": 42164172.0,
+        "inclination_deg": 55.0,
+        "raan_deg": -47.0,
+        "arg_lat_deg": 165.0,
+    }
     with pytest.raises(config.ConfigError) as err:
         visibility.check(config.validate(raw, "base.yaml"), motion, source="base.yaml")
     msg = str(err.value)
@@ -385,8 +435,10 @@ def test_a_sensor_out_over_the_whole_run_leaves_a_free_inertial_run(key):
     from navbench.sensors import registry
 
     section = config.SENSOR_SECTIONS[key]
-    exp = config.load(PAPER_BASE, ["duration_s=20", "metrics.eval_start_s=0", f"sensors=[{key}]",
-                                   f"{section}.outages_s=[[0.0, 20.0]]"])
+    exp = config.load(
+        PAPER_BASE,
+        ["duration_s=20", "metrics.eval_start_s=0", f"sensors=[{key}]", f"{section}.outages_s=[[0.0, 20.0]]"],
+    )
     motion = Motion(exp.trajectory)
     s = simulation.streams(exp, motion, 0)
     r = run_experiment(exp, 0, motion, s)
@@ -395,4 +447,6 @@ def test_a_sensor_out_over_the_whole_run_leaves_a_free_inertial_run(key):
     (sensor,) = registry.aiding(exp)
     sampled = {k: v for k, v in sensor.true_errors(s.aiding[key], ser["t_s"]).items() if k != "dvl_scale_factor"}
     assert all(np.isnan(v).all() for v in sampled.values())  # (the DVL's scale factor is a constant: known)
-    assert ("nees_17" in ser) == all(np.isfinite(ser[k]).all() for k in ser if k.startswith("true_"))  # no NEES of unknowns
+    assert ("nees_17" in ser) == all(
+        np.isfinite(ser[k]).all() for k in ser if k.startswith("true_")
+    )  # no NEES of unknowns

@@ -12,9 +12,24 @@ from navbench.recordings import recording
 def test_simulate_writes_truth_imu_and_track(tmp_path):
     out = tmp_path / "sim"
     proc = subprocess.run(
-        [sys.executable, "-m", "navbench", "simulate", str(PAPER_BASE), "--out", str(out),
-         "--set", "duration_s=400", "--set", "metrics.eval_start_s=0", "--set", "trajectory.segments=[{start_s: 0, end_s: 300}, {start_s: 300, end_s: 400, accel_east_mps2: 0.025, accel_north_mps2: 0.035}]"],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "navbench",
+            "simulate",
+            str(PAPER_BASE),
+            "--out",
+            str(out),
+            "--set",
+            "duration_s=400",
+            "--set",
+            "metrics.eval_start_s=0",
+            "--set",
+            "trajectory.segments=[{start_s: 0, end_s: 300}, "
+            "{start_s: 300, end_s: 400, accel_east_mps2: 0.025, accel_north_mps2: 0.035}]",
+        ],
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 0, proc.stderr
     truth_head = (out / "truth.csv").read_text().splitlines()[0]

@@ -37,7 +37,9 @@ def test_truth_follows_table1_and_swings(base_raw):
     truth = Motion(exp.trajectory).truth(np.array([0.0, 300.0, 620.0, 2.0, 10800.0]))
     np.testing.assert_allclose(truth.v_n[2], [0.025 * 320, 0.035 * 320, 0.0], atol=1e-12)
     np.testing.assert_allclose(truth.v_n[-1], [11.0, 7.6, 0.0], atol=1e-9)
-    np.testing.assert_allclose(truth.euler[3], np.deg2rad([5 * np.sin(np.pi / 2), 3 * np.sin(2 * np.pi / 3), 8 * np.sin(0.4 * np.pi) + 30]))
+    np.testing.assert_allclose(
+        truth.euler[3], np.deg2rad([5 * np.sin(np.pi / 2), 3 * np.sin(2 * np.pi / 3), 8 * np.sin(0.4 * np.pi) + 30])
+    )
     # position: lat' = vN / R_M integrates the north velocity; check the mooring stays put
     assert truth.lat[1] == pytest.approx(np.deg2rad(45.7796), abs=1e-15)
 
@@ -56,7 +58,9 @@ def test_truth_position_interpolation_matches_ode_solution(base_raw):
         return [v[1] / r_m, v[0] / (r_n * np.cos(y[0]))]
 
     y0 = motion.truth(np.array([1000.0]))
-    ref = solve_ivp(rhs, (1000.0, 1700.0), [y0.lat[0], y0.lon[0]], t_eval=t, rtol=1e-13, atol=1e-16, method="DOP853", max_step=5.0)
+    ref = solve_ivp(
+        rhs, (1000.0, 1700.0), [y0.lat[0], y0.lon[0]], t_eval=t, rtol=1e-13, atol=1e-16, method="DOP853", max_step=5.0
+    )
     truth = motion.truth(t)
     dn, de = earth.north_east_error_m(truth.lat, truth.lon, ref.y[0], ref.y[1])
     assert np.max(np.hypot(dn, de)) < 1e-3
@@ -77,7 +81,10 @@ def test_error_free_round_trip_over_the_paper_run(base_raw):
     velocity = np.abs(np.asarray(states.v) - truth.v_n).max(axis=1)
     euler = np.stack(attitude.dcm_to_euler(attitude.quat_to_dcm(states.q)), -1)
     att = np.abs(np.mod(euler - truth.euler + np.pi, 2 * np.pi) - np.pi).max()
-    print(f"round trip: max horizontal {horizontal.max():.3f} m, max velocity {velocity.max():.2e} m/s, max attitude {att:.2e} rad")
+    print(
+        f"round trip: max horizontal {horizontal.max():.3f} m, max velocity {velocity.max():.2e} m/s, "
+        f"max attitude {att:.2e} rad"
+    )
     assert horizontal.max() < 1.0
     assert velocity.max() < 1e-3
     assert att < 1e-6

@@ -20,8 +20,10 @@ from navbench.scoring import golden
 from navbench.sensors import simulation
 from navbench.sensors.imu import ideal_increments
 
-MOVING = ["trajectory.segments=[{start_s: 0.0, end_s: 60.0, accel_east_mps2: 0.1, accel_north_mps2: 0.05}, "
-          "{start_s: 60.0, end_s: 11000.0}]"]  # under way from the start
+MOVING = [
+    "trajectory.segments=[{start_s: 0.0, end_s: 60.0, accel_east_mps2: 0.1, accel_north_mps2: 0.05}, "
+    "{start_s: 60.0, end_s: 11000.0}]"
+]  # under way from the start
 
 
 def _track_of(truth, xp=np):
@@ -99,8 +101,9 @@ def test_a_run_along_its_own_recorded_track_scores_as_the_run(moving_recording):
 
 def _validate(tmp_path, *keys):
     cfg = tmp_path / "track.yaml"
-    cfg.write_text(yaml.safe_dump({"extends": str(PAPER_BASE), "name": "track", "metrics": {"eval_start_s": 0.0},
-                                   **dict(keys)}))
+    cfg.write_text(
+        yaml.safe_dump({"extends": str(PAPER_BASE), "name": "track", "metrics": {"eval_start_s": 0.0}, **dict(keys)})
+    )
     return CliRunner().invoke(cli.app, ["validate", str(cfg)])
 
 
@@ -112,17 +115,32 @@ def _edited(src, folder, values: dict, row: int):
     table = recording.read_csv(folder / "reference.csv")
     data = table.data.copy()
     for column, value in values.items():
-        data[row - 1:, table.columns.index(column)] = value
+        data[row - 1 :, table.columns.index(column)] = value
     store.write_csv(folder / "reference.csv", table.columns, data)
     return folder
 
 
-@pytest.mark.parametrize("values,message", [
-    ({"pitch_rad": np.deg2rad(89.5)}, "reference.csv: column pitch_rad, row 300: at t = 14.95 s the pitch reaches 89 deg"),
-    ({"vE_mps": 250.0, "vN_mps": 250.0}, "reference.csv: column vE_mps, row 300: at t = 14.95 s the speed exceeds 300 m/s"),
-    ({"lat_rad": np.deg2rad(89.5)}, "reference.csv: column lat_rad, row 300: at t = 14.95 s the latitude reaches 89 deg"),
-], ids=["pitched-up", "too-fast", "polar"])
-def test_a_track_beyond_what_a_ship_does_is_one_line_naming_the_column_and_row(moving_recording, tmp_path, values, message):
+@pytest.mark.parametrize(
+    "values,message",
+    [
+        (
+            {"pitch_rad": np.deg2rad(89.5)},
+            "reference.csv: column pitch_rad, row 300: at t = 14.95 s the pitch reaches 89 deg",
+        ),
+        (
+            {"vE_mps": 250.0, "vN_mps": 250.0},
+            "reference.csv: column vE_mps, row 300: at t = 14.95 s the speed exceeds 300 m/s",
+        ),
+        (
+            {"lat_rad": np.deg2rad(89.5)},
+            "reference.csv: column lat_rad, row 300: at t = 14.95 s the latitude reaches 89 deg",
+        ),
+    ],
+    ids=["pitched-up", "too-fast", "polar"],
+)
+def test_a_track_beyond_what_a_ship_does_is_one_line_naming_the_column_and_row(
+    moving_recording, tmp_path, values, message
+):
     """Each bound of tracks._check (the recording's own checks take what no vehicle's reference can be)."""
     folder = _edited(moving_recording[0], tmp_path / "rec", values, 300)
     result = _validate(tmp_path, ("trajectory", {"recording": str(folder)}), ("duration_s", 60.0))
@@ -130,13 +148,22 @@ def test_a_track_beyond_what_a_ship_does_is_one_line_naming_the_column_and_row(m
     assert len(result.output.strip().splitlines()) == 1
 
 
-@pytest.mark.parametrize("keys,message", [
-    ({"duration_s": 120.0}, "reference.csv: ends at t = 60 s, before duration_s (120 s)"),
-    ({"duration_s": 60.0, "alignment": {"kind": "coarse", "duration_s": 30.0}},
-     "reference.csv: column vE_mps, row 10: at t = 0.45 s the track moves faster than 0.05 m/s within "
-     "alignment.duration_s (30 s)"),
-    ({"duration_s": 60.0, "no_reference": True}, "reference.csv: file not found (trajectory.recording: the track is"),
-], ids=["too-short", "under-way-while-aligning", "no-reference"])
+@pytest.mark.parametrize(
+    "keys,message",
+    [
+        ({"duration_s": 120.0}, "reference.csv: ends at t = 60 s, before duration_s (120 s)"),
+        (
+            {"duration_s": 60.0, "alignment": {"kind": "coarse", "duration_s": 30.0}},
+            "reference.csv: column vE_mps, row 10: at t = 0.45 s the track moves faster than 0.05 m/s within "
+            "alignment.duration_s (30 s)",
+        ),
+        (
+            {"duration_s": 60.0, "no_reference": True},
+            "reference.csv: file not found (trajectory.recording: the track is",
+        ),
+    ],
+    ids=["too-short", "under-way-while-aligning", "no-reference"],
+)
 def test_a_track_the_simulator_cannot_follow_is_one_line_naming_the_file(moving_recording, tmp_path, keys, message):
     folder, _ = moving_recording
     if keys.pop("no_reference", False):

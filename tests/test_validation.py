@@ -2,7 +2,6 @@
 trajectory) is checked by `navbench validate` and by `navbench run` while the batch is planned,
 one line on stderr naming the file and the satellite, exit code 2."""
 
-
 from helpers import PAPER_BASE, navbench, write_yaml
 
 SHORT = {"extends": str(PAPER_BASE), "duration_s": 120.0, "metrics": {"eval_start_s": 0.0}}
@@ -26,8 +25,14 @@ def test_validate_refuses_a_satellite_below_the_mask(tmp_path):
 
 
 def test_validate_checks_every_row(tmp_path):
-    cfg = write_yaml(tmp_path / "rows.yaml", {**SHORT, "name": "rows", "rows": [
-        {"name": "good"}, {"name": "masked", "beidou": {"elevation_mask_deg": 80.0}}]})
+    cfg = write_yaml(
+        tmp_path / "rows.yaml",
+        {
+            **SHORT,
+            "name": "rows",
+            "rows": [{"name": "good"}, {"name": "masked", "beidou": {"elevation_mask_deg": 80.0}}],
+        },
+    )
     _one_masked_line(navbench("validate", cfg), cfg)
 
 

@@ -33,7 +33,8 @@ def _ensemble_table(lines: list[Scored]) -> list[str]:
     stats = list(dict.fromkeys(k for _, c, _ in lines for k in c.ensembles))
     heads = ["Line", "Runs", *(k.replace("nees_", "NEES ").replace("nis_", "NIS ") for k in stats)]
     out = [
-        "**Ensemble consistency: ANEES / ANIS [95 % interval over resampled runs] (share of records inside the 95 % band)**",
+        "**Ensemble consistency: ANEES / ANIS [95 % interval over resampled runs] "
+        "(share of records inside the 95 % band)**",
         "",
         "| " + " | ".join(heads) + " |",
         "|" + "---|" * len(heads),
