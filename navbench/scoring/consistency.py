@@ -65,8 +65,8 @@ def resampled_runs(runs: int) -> np.ndarray:
 
 def _ratio(weights, sums, counts):
     """The pooled statistic per record, sum_i w_i sums_i / sum_i w_i counts_i, NaN without a count."""
-    total, count = weights @ sums, weights @ counts
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        total, count = weights @ sums, weights @ counts
         return np.where(count > 0, total / np.where(count > 0, count, 1.0), np.nan), count
 
 
@@ -90,6 +90,14 @@ def _chance_share(sums, counts, value, lo, hi, ok, dim) -> float:
     return float(np.quantile(_inside(resampled, lo, hi, ok), 1.0 - LEVEL))
 
 
+def _interval(resampled: np.ndarray) -> tuple[float, float]:
+    """The two-sided LEVEL percentile interval of a statistic's resampled values (a diverged run's
+    infinities kept: the interval is then infinite, not a warning)."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = np.nanquantile(resampled, [(1.0 - LEVEL) / 2.0, (1.0 + LEVEL) / 2.0])
+    return float(lo), float(hi)
+
+
 def _summarise(dim: int, sums: np.ndarray, counts: np.ndarray, lo, hi, scored) -> Ensemble:
     """The Ensemble of per-run statistics pooled as sum(sums) / sum(counts) at each record."""
     runs = len(sums)
@@ -99,7 +107,7 @@ def _summarise(dim: int, sums: np.ndarray, counts: np.ndarray, lo, hi, scored) -
         return Ensemble(dim, runs, value, lo, hi, float("nan"), float("nan"), (float("nan"),) * 2, float("nan"))
     resampled, resampled_count = _ratio(resampled_runs(runs), sums, counts)
     averages = _average(resampled, resampled_count, ok, dim)
-    ci = tuple(float(q) for q in np.nanquantile(averages, [(1.0 - LEVEL) / 2.0, (1.0 + LEVEL) / 2.0]))
+    ci = _interval(averages)
     return Ensemble(
         dim,
         runs,
@@ -147,7 +155,8 @@ def normalised_squared_errors(errors: np.ndarray, sigmas: np.ndarray, scored: np
         return Normalised(float("nan"), float("nan"), float("nan"))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         per_run = np.mean((e / s) ** 2, axis=1)
-    lo, hi = np.nanquantile(resampled_runs(len(per_run)) @ per_run, [(1.0 - LEVEL) / 2.0, (1.0 + LEVEL) / 2.0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        lo, hi = _interval(resampled_runs(len(per_run)) @ per_run)
     return Normalised(float(np.mean(per_run)), float(lo), float(hi))
 
 
