@@ -297,7 +297,7 @@ def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_ba
     assert cells["CKF"][1] == "20" and not any("!" in c for c in cells["CKF"]), ckf  # consistent: about 1, in band
     assert cells["EKF"][2].startswith("1.6") and cells["EKF"][2].endswith("!") and cells["EKF"][4].endswith("!"), ekf
     assert not cells["EKF"][3].endswith("!")  # its 17-state NEES is consistent
-    assert "Outside their band: EKF nees_7; EKF nis_bd." in ensemble
+    assert "Flagged (!): EKF nees_7; EKF nis_bd." in ensemble
     norm = ensemble.split("Normalised squared errors")[1]
     north = next(ln for ln in norm.splitlines() if ln.startswith("| north_position |"))
     clock = next(ln for ln in norm.splitlines() if ln.startswith("| clock_bias_m |"))

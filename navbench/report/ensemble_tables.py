@@ -57,7 +57,7 @@ def _ensemble_table(lines: list[Scored]) -> list[str]:
         "over time as these do stays above in 95 % of its ensembles (each record scaled to the band's centre, "
         "the runs resampled). '!': the interval excludes 1 or the share is below chance.",
     ]
-    return out + (["- Outside their band: " + "; ".join(flagged) + "."] if flagged else [])
+    return out + (["- Flagged (!): " + "; ".join(flagged) + "."] if flagged else [])
 
 
 def _normalised_table(lines: list[Scored]) -> list[str]:
