@@ -282,6 +282,14 @@ def _ensemble_experiment(folder: Path, inflate: dict, full: bool = True) -> Path
     return folder
 
 
+def _normalised_means(table: str, state: str) -> list[float]:
+    """The means of a state's row of the normalised-error table, each cell 'mean [lo, hi]' with lo <= mean <= hi."""
+    row = next(ln for ln in table.splitlines() if ln.startswith(f"| {state} |"))
+    cells = [c.split() for c in row.strip("|").split("|")[1:]]
+    assert all(float(lo.strip("[,")) <= float(m) <= float(hi.strip("]")) for m, lo, hi in cells), row
+    return [float(m) for m, _, _ in cells]
+
+
 def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_bands(tmp_path):
     from typer.testing import CliRunner
 
@@ -299,16 +307,13 @@ def test_table_and_plot_consistency_give_the_ensemble_nees_and_nis_with_their_ba
     assert not cells["EKF"][3].endswith("!")  # its 17-state NEES is consistent
     assert "Flagged (!): EKF nees_7; EKF nis_bd." in ensemble
     norm = ensemble.split("Normalised squared errors")[1]
-    north = next(ln for ln in norm.splitlines() if ln.startswith("| north_position |"))
-    clock = next(ln for ln in norm.splitlines() if ln.startswith("| clock_bias_m |"))
-    assert all(abs(float(v.split()[0]) - 1.0) < 0.1 for v in north.strip("|").split("|")[1:]), (
-        north
+    means = {state: _normalised_means(norm, state) for state in ("north_position", "clock_bias_m")}
+    assert all(abs(v - 1.0) < 0.1 for v in means["north_position"] + means["clock_bias_m"]), (
+        means
     )  # sigma 2 m, error 2 m
-    assert all(abs(float(v) - 1.0) < 0.1 for v in clock.strip("|").split("|")[1:]), clock
     expected = {"east_velocity": 1.0, "north_velocity": 0.25, "heading": 1.0}  # wrapped, degrees against radians
     for state, value in expected.items():
-        line = next(ln for ln in norm.splitlines() if ln.startswith(f"| {state} |"))
-        assert all(abs(float(v) - value) < 0.1 * value for v in line.strip("|").split("|")[1:]), line
+        assert all(abs(v - value) < 0.1 * value for v in _normalised_means(norm, state)), state
     res = CliRunner().invoke(cli.app, ["plot", str(folder), "--consistency", "--out", str(tmp_path / "figs")])
     assert res.exit_code == 0, res.output
     assert (tmp_path / "figs" / "consistency.png").stat().st_size > 10_000
