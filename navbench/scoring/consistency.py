@@ -81,12 +81,13 @@ def _inside(value, lo, hi, ok) -> np.ndarray:
     return np.mean((value[..., ok] >= lo[ok]) & (value[..., ok] <= hi[ok]), axis=-1)
 
 
-def _chance_share(sums, counts, value, lo, hi, ok, dim) -> float:
-    """The 1 - LEVEL quantile of the share inside the band of resampled ensembles of the runs, each
-    run's statistic scaled at every record so that the ensemble is exactly dim there: a consistent
-    filter whose runs' records are correlated over time as these are (the band of the original counts)."""
+def _chance_share(weights, sums, counts, value, lo, hi, ok, dim) -> float:
+    """The 1 - LEVEL quantile of the share inside the band of the ensembles of the resampled runs
+    (weights: resampled_runs), each run's statistic scaled at every record so that the ensemble is
+    exactly dim there: a consistent filter whose runs' records are correlated over time as these are
+    (the band of the original counts)."""
     scale = np.where(ok & (value > 0), dim / np.where(value > 0, value, 1.0), 1.0)
-    resampled, _ = _ratio(resampled_runs(len(sums)), sums * scale, counts)
+    resampled, _ = _ratio(weights, sums * scale, counts)
     return float(np.quantile(_inside(resampled, lo, hi, ok), 1.0 - LEVEL))
 
 
@@ -105,7 +106,8 @@ def _summarise(dim: int, sums: np.ndarray, counts: np.ndarray, lo, hi, scored) -
     ok = scored & np.isfinite(value) & (count > 0)
     if not ok.any():
         return Ensemble(dim, runs, value, lo, hi, float("nan"), float("nan"), (float("nan"),) * 2, float("nan"))
-    resampled, resampled_count = _ratio(resampled_runs(runs), sums, counts)
+    weights = resampled_runs(runs)
+    resampled, resampled_count = _ratio(weights, sums, counts)
     averages = _average(resampled, resampled_count, ok, dim)
     ci = _interval(averages)
     return Ensemble(
@@ -117,7 +119,7 @@ def _summarise(dim: int, sums: np.ndarray, counts: np.ndarray, lo, hi, scored) -
         float(_inside(value, lo, hi, ok)),
         float(_average(value, count, ok, dim)),
         ci,
-        _chance_share(sums, counts, value, lo, hi, ok, dim),
+        _chance_share(weights, sums, counts, value, lo, hi, ok, dim),
     )
 
 
