@@ -13,6 +13,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/python -m navbench.native.build
 	touch $(STAMP)
 
 # The reference TypeScript MCAP reader (@mcap/core's McapIndexedReader, the Foxglove app's) that

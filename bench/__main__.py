@@ -10,7 +10,6 @@ from bench import (  # noqa: E402
     batching,
     filters,
     foundation,
-    fused_spread,
     integration,
     logs,
     pipeline,
@@ -18,6 +17,7 @@ from bench import (  # noqa: E402
     results_table,
     sensors,
     startup,
+    time_update,
 )
 
 
@@ -42,7 +42,7 @@ def main() -> None:
         f"Filters: one predict + update, {filters.N} states, {filters.M} measurements (one core)", filters.run()
     )
     print_table("Integrated navigation (one core)", integration.run())
-    print_table("Fused time-update spread: issue 14 item 2, not used by navbench (one core)", fused_spread.run())
+    print_table("CKF time update: the JAX path against the native kernel (one core)", time_update.run())
     print_table("Run logs (one core)", logs.run())
     print_table("Recorded data: replay and import (one core)", replay.run())
     print_table(

@@ -215,7 +215,7 @@ LAYERS = (  # lowest first: a package imports only from packages of lower layers
     ("navbench.physics",),
     ("navbench.config",),
     ("navbench.models", "navbench.filters"),
-    ("navbench.sensors",),
+    ("navbench.sensors", "navbench.native"),
     ("navbench.fusion", "navbench.recordings", "navbench.logs"),
     ("navbench.scoring", "navbench.imports"),
     ("navbench.pipeline",),

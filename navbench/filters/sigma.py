@@ -80,6 +80,11 @@ def moments(g: Callable, x: Mean, S: Cov, rule: Rule, *args) -> tuple[Obs, ObsCo
     return y, (dY * rule.wc) @ dY.T, (dX * rule.wc) @ dY.T
 
 
+TIME_UPDATES: dict[Callable, Callable] = {}
+"""A transition's whole time update as one kernel, f -> kernel(x, S, rule, Q, *args) -> (x, S), used
+by predict for rules of 2n points (navbench.native.time_update registers es.transition's)."""
+
+
 def predict(make_rule: Callable, state: SqrtGaussState, f: Callable, Q: Cov, *args) -> SqrtGaussState:
     """Time update: x, P = moments of f over the points, P + Q; S = cholesky(P).
 
@@ -100,8 +105,14 @@ def predict(make_rule: Callable, state: SqrtGaussState, f: Callable, Q: Cov, *ar
     GaussState or SqrtGaussState
         The predicted state (the prior kept, marked failed, if refused: state.advance).
     """
-    x, P, _ = moments(f, state.x, state.S, make_rule(state.x.shape[0]), *args)
-    return advance(state, state._replace(x=x, S=jnp.linalg.cholesky(symmetrize(P + Q))))
+    rule = make_rule(state.x.shape[0])
+    kernel = TIME_UPDATES.get(f)
+    if kernel is not None and rule.wm.shape[0] == 2 * state.x.shape[0]:
+        x, S = kernel(state.x, state.S, rule, Q, *args)
+    else:
+        x, P, _ = moments(f, state.x, state.S, rule, *args)
+        S = jnp.linalg.cholesky(symmetrize(P + Q))
+    return advance(state, state._replace(x=x, S=S))
 
 
 def update(

@@ -23,6 +23,7 @@ from navbench.filters import Filter
 from navbench.filters.state import nis, no_innovation
 from navbench.fusion import rules
 from navbench.models import error_state as es
+from navbench.native import time_update
 from navbench.physics import attitude, sins
 
 
@@ -163,6 +164,7 @@ def make_steps(setup: Setup, num: Numbers):
     states' scales) and halves the cost of the paper's schedule.
     """
     flt = setup.filter
+    time_update.install()  # es.transition's time update as one kernel where it builds (CPU)
 
     def filter_step(carry: Carry, inp: TickInputs) -> Carry:
         dt = carry.pending_s

@@ -2,7 +2,7 @@
 provenance.* columns (docs/pipeline.md, Run store). The batch's part (navbench's version, the git
 commit of its source and whether tracked files were changed, the executor and batch layout) is
 made once per batch on the driver, the host's part (Python, JAX, jaxlib and numpy versions, the
-CPU) once per process where the run ran. None of it enters a run's identity (runs.config_key)
+CPU, the CKF time update) once per process where the run ran. None of it enters a run's identity (runs.config_key)
 or the files that `navbench verify` checks.
 """
 
@@ -72,7 +72,10 @@ def _cpu() -> str:
 
 @functools.cache  # once per process: on the worker (or the serial driver) that runs
 def host() -> dict:
-    """The process's part: Python, JAX, jaxlib and numpy versions, the CPU and its core count."""
+    """The process's part: Python, JAX, jaxlib and numpy versions, the CPU and its core count, and
+    the CKF time update its loops run ("native" or "jax": navbench.native.time_update)."""
+    from navbench.native import time_update
+
     return {
         "python": platform.python_version(),
         "jax": _version("jax"),
@@ -80,6 +83,7 @@ def host() -> dict:
         "numpy": _version("numpy"),
         "cpu": _cpu(),
         "cpu_count": os.cpu_count(),
+        "time_update": time_update.install(),
     }
 
 

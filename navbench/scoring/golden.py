@@ -21,6 +21,7 @@ LENGTH_KEYS = (
 RATIO_PREFIXES = ("mean_nees_7", "mean_nees_17", "mean_nis_")
 TOLERANCE_M = 1e-6  # the paper's configs, scored after the transient
 TRANSIENT_TOLERANCE_M = 1e-4  # configs scored from inside the convergence transient
+COLLAPSED = 1e12  # a NEES or NIS above it on both sides compares as equal: its digits are the rounding of a singular P
 
 
 def scored(metrics: dict) -> dict[str, float]:
@@ -72,6 +73,8 @@ def _gap(a: float, b: float, relative: bool) -> float:
         return 0.0
     if not (math.isfinite(a) and math.isfinite(b)):
         return math.inf
+    if relative and min(a, b) > COLLAPSED:
+        return 0.0
     return abs(a - b) / max(abs(b), 1e-300) if relative else abs(a - b)
 
 
