@@ -84,6 +84,19 @@ def test_distance_finds_a_moved_metric_a_missing_run_and_a_nan():
     assert golden.distance(nan, nan).within(0.0)  # a diverged golden run stays diverged
 
 
+def test_a_collapsed_covariance_s_nees_compares_as_collapsed_only():
+    """A NEES whose P has collapsed (5.5e34 on the printed rule) has the rounding of a singular P for
+    digits: two such compare equal, but not one such against a finite-band value, nor lengths."""
+    base = {"a/r0": {"max_position_error_m": 2.0, "mean_nees_17": 5.5e34, "mean_nis_dvl": 2.0}}
+    moved = {"a/r0": {"max_position_error_m": 2.0, "mean_nees_17": 5.5e34 * 1.01, "mean_nis_dvl": 2.0}}
+    assert golden.distance(moved, base).within(0.0)
+    for name, value in (("mean_nees_17", 17.0), ("mean_nis_dvl", 2.0 * golden.COLLAPSED)):
+        other = {"a/r0": {**base["a/r0"], name: value}}
+        assert not golden.distance(other, base).within(1e-5), name
+    big = {"a/r0": {**base["a/r0"], "max_position_error_m": 2e13}}
+    assert not golden.distance(big, {"a/r0": {**base["a/r0"], "max_position_error_m": 3e13}}).within(1.0)
+
+
 def test_the_golden_command_compares_writes_and_refuses_bad_input_in_one_line(tmp_path):
     """navbench golden on fake run folders: --write then compare (within, exit 0), a moved metric
     (outside, exit 1, naming the run), and bad input in one line with exit 2: a missing folder,
