@@ -45,10 +45,8 @@ def time_update(x, S, rule: sigma.Rule, Q, nom0: es.Nominal, nom1: es.Nominal, p
     rule : Rule
         Of 2n points (no centre).
     Q : (17, 17), state units squared
-    nom0, nom1 : Nominal
-        The SINS solution at the start and the end of the step.
-    p : Params
-    dt : float, s
+    nom0, nom1, p, dt
+        es.transition's arguments after x: the SINS solution at the step's ends, Params, the step (s).
 
     Returns
     -------
