@@ -117,7 +117,7 @@ def test_where_the_kernel_cannot_be_had_the_jax_path_runs_after_one_line(change,
     assert not list((tmp_path / "cache").glob("*.so"))
 
 
-def test_an_edited_kernel_or_another_jaxlib_gets_its_own_library(tmp_path, monkeypatch):
+def test_an_edited_kernel_another_jaxlib_or_another_cpu_gets_its_own_library(tmp_path, monkeypatch):
     cxx = build.compiler() or "/bin/sh"
     source = tmp_path / build.SOURCE.name
     source.write_text(build.SOURCE.read_text())
@@ -126,7 +126,9 @@ def test_an_edited_kernel_or_another_jaxlib_gets_its_own_library(tmp_path, monke
     source.write_text(build.SOURCE.read_text() + "// an edit\n")
     edited = build._key(cxx)
     monkeypatch.setattr(build.importlib.metadata, "version", lambda dist: "0.0.1")
-    assert len({first, edited, build._key(cxx)}) == 3
+    upgraded = build._key(cxx)
+    monkeypatch.setattr(build, "_cpu_flags", lambda: "flags : fpu sse2")
+    assert len({first, edited, upgraded, build._key(cxx)}) == 4
 
 
 def test_the_library_is_kept_where_the_environment_says(tmp_path, monkeypatch):

@@ -1,9 +1,10 @@
-"""Compile navbench's C++ kernels into a shared library, once per source, compiler and jaxlib.
+"""Compile navbench's C++ kernels into a shared library, once per source, compiler, jaxlib and CPU.
 
 The library lands in a cache folder (`NAVBENCH_NATIVE_CACHE`, else `$XDG_CACHE_HOME/navbench/native`,
 else `~/.cache/navbench/native`) under a name hashed from the source, the compiler's version, the
-flags and jaxlib's version, so an edit or an upgrade rebuilds it and concurrent processes (dask
-workers) share one build: each compiles to its own temporary name and renames it into place.
+flags, jaxlib's version and the CPU's feature flags, so an edit or an upgrade rebuilds it, and
+concurrent processes (dask workers) share one build: each compiles to its own temporary name and
+renames it into place.
 `make setup` builds it (`python -m navbench.native.build`); a process that finds none builds it
 at first use. Without a compiler (`CXX`, else g++ or c++) it returns None with the reason.
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import os
+import platform
 import shutil
 import subprocess
 import sys
@@ -38,9 +40,18 @@ def compiler() -> str | None:
     return shutil.which("g++") or shutil.which("c++")
 
 
+def _cpu_flags() -> str:
+    """The CPU's feature flags (-march=native compiles for them): a cache shared by two machines keeps two."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
+            return next((ln for ln in fh if ln.startswith(("flags", "Features"))), "")
+    except OSError:
+        return platform.machine()
+
+
 def _key(cxx: str) -> str:
     version = subprocess.run([cxx, "--version"], capture_output=True, text=True, timeout=60).stdout
-    parts = (SOURCE.read_bytes(), version, " ".join(FLAGS), importlib.metadata.version("jaxlib"))
+    parts = (SOURCE.read_bytes(), version, " ".join(FLAGS), importlib.metadata.version("jaxlib"), _cpu_flags())
     return hashlib.sha256(b"\0".join(p if isinstance(p, bytes) else p.encode() for p in parts)).hexdigest()[:16]
 
 
