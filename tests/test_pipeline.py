@@ -19,18 +19,12 @@ import numpy as np
 import psutil
 import pytest
 
-from helpers import PAPER_BASE, navbench, write_yaml
+from helpers import SHORT_RUN, navbench, write_yaml
 from navbench import config
 from navbench.pipeline import batch_file, runs
 from navbench.report import results, tables
 
-SHORT = {
-    "extends": str(PAPER_BASE),
-    "duration_s": 120.0,
-    "sensors": ["bd", "dvl"],
-    "filter": {"kind": "ckf"},
-    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
-}
+SHORT = SHORT_RUN
 
 
 def short_config(path: Path, name: str, **keys) -> Path:

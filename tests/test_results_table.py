@@ -26,17 +26,13 @@ import yaml
 from typer.testing import CliRunner
 
 import navbench
-from helpers import PAPER_BASE, ROOT, write_yaml
+from helpers import ROOT, SHORT_RUN, write_yaml
 from navbench.cli import main as cli
 from navbench.pipeline import batch_file, execute, results_table, runs
 from navbench.report import results
 
 SHORT = {
-    "extends": str(PAPER_BASE),
-    "duration_s": 120.0,
-    "sensors": ["bd", "dvl"],
-    "filter": {"kind": "ckf"},
-    "metrics": {"eval_start_s": 0.0, "record_interval_s": 1.0},
+    **SHORT_RUN,
     "log": {"mcap": False, "rerun": False},
     "monte_carlo": 2,
     "sweep": {"grid": {"initial_errors.phi_z_deg": [5.0, 30.0]}},
